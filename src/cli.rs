@@ -1,0 +1,304 @@
+//! Command-line interface (clap). Every flag has an env fallback `RELIT_…`; the defaults run
+//! the embedded subject with no files at all.
+
+use crate::envmap::{procedural, Envmap, LightGrid};
+use crate::features::shading::ShadingGrid;
+use crate::math::Side;
+use crate::render::{Knobs, Prepared, Renderer, Timings};
+use crate::scene::{arrange, camera_preset, Hands};
+use crate::subject::pose::{Pose, PoseFile};
+use crate::subject::{Subject, Tier};
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+#[derive(Parser, Debug)]
+#[command(name = "relit", version, about = "Neural relighting of articulated hands (RelightableHands)")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a relit hand to PNG (and optionally EXR / depth).
+    Render(RenderArgs),
+    /// Subject tools: import a skinned glTF hand, export the default one, describe a subject.
+    #[command(subcommand)]
+    Subject(SubjectCmd),
+    /// Per-stage latency medians and knob errors (a benchmark, never a test).
+    Bench(crate::bench::BenchArgs),
+    /// Write a procedural envmap as EXR.
+    Envmap {
+        /// Preset (sky, studio, random, uniform, black, with `:key=value,...`).
+        #[arg(long, env = "RELIT_ENVMAP", default_value = "sky")]
+        envmap: String,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum SubjectCmd {
+    /// Import a skinned glTF 2.0 hand (.glb/.gltf) into a subject bundle directory.
+    Import {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Which hand the file holds (default: from joint names, else right).
+        #[arg(long)]
+        side: Option<String>,
+    },
+    /// Export a hand of the default subject as a skinned .glb.
+    Export {
+        #[arg(long, default_value = "right")]
+        side: String,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Write the default subject as a bundle directory.
+    Write {
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Describe a subject (the default, or a bundle).
+    Info {
+        #[arg(long, env = "RELIT_SUBJECT")]
+        subject: Option<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// right, left or both.
+    #[arg(long, env = "RELIT_HANDS", default_value = "right")]
+    pub hands: String,
+    /// Pose preset (open, relaxed, fist, point, pinch, thumbs_up) or a pose JSON file.
+    #[arg(long, env = "RELIT_POSE", default_value = "relaxed")]
+    pub pose: String,
+    /// Envmap preset (sky, studio, random, uniform, black; `name:key=value,...`) or a file
+    /// (.exr, .hdr, .png, .jpg).
+    #[arg(long, env = "RELIT_ENVMAP", default_value = "sky")]
+    pub envmap: String,
+    /// Rotate the envmap about +Y, degrees.
+    #[arg(long, env = "RELIT_YAW", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub yaw: f32,
+    /// front, back, side, top, three-quarter.
+    #[arg(long, env = "RELIT_CAMERA", default_value = "front")]
+    pub camera: String,
+    #[arg(long, env = "RELIT_WIDTH", default_value_t = 512)]
+    pub width: u32,
+    #[arg(long, env = "RELIT_HEIGHT", default_value_t = 512)]
+    pub height: u32,
+    /// tiny, lite or paper.
+    #[arg(long, env = "RELIT_TIER", default_value = "lite")]
+    pub tier: String,
+    #[arg(long, env = "RELIT_OUT", default_value = "relit.png")]
+    pub out: PathBuf,
+    /// Also write linear premultiplied HDR RGBA as EXR.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Also write depth as a 16-bit PNG in millimetres.
+    #[arg(long)]
+    pub depth: Option<PathBuf>,
+    /// A subject bundle directory (from `relit subject import`); default: the embedded one.
+    #[arg(long, env = "RELIT_SUBJECT")]
+    pub subject: Option<PathBuf>,
+    /// Exposure in stops.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Trace visibility on a grid this many times coarser per axis (1 = full).
+    #[arg(long, default_value_t = 1)]
+    pub vis_factor: usize,
+    /// Turn visibility off (no shadows in the features).
+    #[arg(long)]
+    pub no_visibility: bool,
+    /// Specular sub-samples per cell axis.
+    #[arg(long, default_value_t = 2)]
+    pub spec_sub: usize,
+    /// Ray-march step in voxels.
+    #[arg(long, default_value_t = 0.5)]
+    pub step: f32,
+}
+
+pub fn load_subject(dir: Option<&Path>) -> Result<Subject> {
+    match dir {
+        None => Ok(Subject::default_subject()),
+        Some(d) => crate::subject::bundle::load(d).with_context(|| format!("loading subject {}", d.display())),
+    }
+}
+
+/// An envmap from a preset name or a file path.
+pub fn load_envmap(spec: &str) -> Result<Envmap> {
+    let p = Path::new(spec);
+    let is_file = p.extension().is_some() && (p.exists() || spec.contains('/'));
+    if is_file {
+        let (env, rep) = Envmap::load(p)?;
+        if !rep.is_clean() {
+            eprintln!(
+                "envmap {}: clamped {} negative and {} non-finite texel values to 0",
+                p.display(),
+                rep.clamped_negative,
+                rep.non_finite
+            );
+        }
+        Ok(env)
+    } else {
+        Ok(procedural::from_name(spec)?)
+    }
+}
+
+pub fn load_pose(spec: &str, subject: &Subject, side: Side) -> Result<Pose> {
+    let sk = &subject.hand(side).with_context(|| format!("subject has no {} hand", side.name()))?.skeleton;
+    let mut pose = if spec.ends_with(".json") {
+        let text = std::fs::read_to_string(spec).with_context(|| format!("reading pose {spec}"))?;
+        PoseFile::parse(&text)?.to_pose(sk)?
+    } else {
+        Pose::preset(spec, side)?
+    };
+    for c in pose.clamp_to_limits(sk) {
+        eprintln!("pose ({}): {c}", side.name());
+    }
+    Ok(pose)
+}
+
+pub fn print_timings(label: &str, t: &Timings) {
+    let parts: Vec<String> = Timings::STAGES.iter().map(|s| format!("{s} {:.2}", t.get(s) * 1e3)).collect();
+    println!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
+}
+
+pub fn run_render(a: &RenderArgs) -> Result<()> {
+    let subject = Arc::new(load_subject(a.subject.as_deref())?);
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    let hands = Hands::parse(&a.hands).map_err(anyhow::Error::msg)?;
+    let mut posed = Vec::new();
+    for side in hands.sides() {
+        posed.push((side, load_pose(&a.pose, &subject, side)?));
+    }
+    let env = load_envmap(&a.envmap)?;
+    let scene = arrange(&subject, &posed, 0.0);
+    let camera = camera_preset(&a.camera, &subject, &scene, a.width, a.height)?;
+    let t0 = std::time::Instant::now();
+    let prepared = Arc::new(Prepared::new(subject.clone(), tier));
+    let prep = t0.elapsed();
+    let spec = prepared.spec;
+    let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, a.spec_sub);
+    let sgrid = ShadingGrid::new(&grid);
+    let knobs = Knobs {
+        visibility: if a.no_visibility { None } else { Some(a.vis_factor) },
+        spec_sub: a.spec_sub,
+        step: a.step,
+        ..Knobs::default()
+    };
+    let mut r = Renderer::new(prepared.clone(), knobs);
+    let t = r.render(&scene, &grid, &sgrid, &camera)?;
+    println!(
+        "subject {} ({} tier: {}×{} primitives, {:.1}% active, prepared in {:.0} ms)",
+        subject.name,
+        tier.name(),
+        spec.prims,
+        spec.prims,
+        prepared.hands[0].layout.active_share() * 100.0,
+        prep.as_secs_f64() * 1e3
+    );
+    print_timings("stages (ms)", &t);
+    let tm = crate::encode::ToneMap { exposure: a.exposure, filmic: true };
+    if a.out.as_os_str().is_empty() {
+        bail!("`--out` must name a file");
+    }
+    crate::encode::write_png(&a.out, &r.image, tm).map_err(anyhow::Error::msg)?;
+    println!("wrote {}", a.out.display());
+    if let Some(p) = &a.exr {
+        crate::encode::write_exr(p, &r.image).map_err(anyhow::Error::msg)?;
+        println!("wrote {}", p.display());
+    }
+    if let Some(p) = &a.depth {
+        crate::encode::write_depth_png(p, &r.image).map_err(anyhow::Error::msg)?;
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn parse_side(s: &str) -> Result<Side> {
+    match s {
+        "right" => Ok(Side::Right),
+        "left" => Ok(Side::Left),
+        _ => bail!("`side` must be right or left, got {s:?}"),
+    }
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Render(a) => run_render(&a),
+        Command::Bench(b) => crate::bench::run(&b),
+        Command::Envmap { envmap, out } => {
+            let env = load_envmap(&envmap)?;
+            env.write_exr(&out)?;
+            println!("wrote {} ({}×{}, energy {:.4})", out.display(), env.width, env.height, env.energy());
+            Ok(())
+        }
+        Command::Subject(SubjectCmd::Import { file, out, side }) => {
+            let side = side.as_deref().map(parse_side).transpose()?;
+            let subject = crate::subject::gltf::import(&file, side)?;
+            crate::subject::bundle::write(&subject, &out)?;
+            let h = &subject.hands[0];
+            println!(
+                "imported {} hand: {} vertices, {} triangles → {}",
+                h.side().name(),
+                h.coarse.vertex_count(),
+                h.coarse.triangles.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Subject(SubjectCmd::Export { side, out }) => {
+            let s = Subject::default_subject();
+            let side = parse_side(&side)?;
+            let hand = s.hand(side).context("no such hand")?;
+            let bytes = crate::subject::gltf::export_glb(hand);
+            crate::encode::write_atomic(&out, &bytes)?;
+            println!("wrote {} ({} bytes)", out.display(), bytes.len());
+            Ok(())
+        }
+        Command::Subject(SubjectCmd::Write { out }) => {
+            crate::subject::bundle::write(&Subject::default_subject(), &out)?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Subject(SubjectCmd::Info { subject }) => {
+            let s = load_subject(subject.as_deref())?;
+            println!("subject {} (sha256 {})", s.name, s.content_hash());
+            for h in &s.hands {
+                println!(
+                    "  {} hand: length {:.1} cm, coarse {} vertices / {} triangles, fine {} / {}",
+                    h.side().name(),
+                    h.skeleton.length() * 100.0,
+                    h.coarse.vertex_count(),
+                    h.coarse.triangles.len(),
+                    h.fine.vertex_count(),
+                    h.fine.triangles.len()
+                );
+            }
+            for tier in Tier::ALL {
+                let spec = tier.spec();
+                let table = crate::subject::atlas::TexelTable::build(&s.hands[0].coarse, spec.uv_res, 4);
+                let layout = crate::subject::primitives::Layout::build(&s.hands[0].coarse, &table, spec.prims);
+                println!(
+                    "  tier {}: {}×{} primitives of {:?} voxels, UV {}², envmap {}×{}: {:.1}% of texels on charts, {} active primitives ({:.1}%)",
+                    tier.name(),
+                    spec.prims,
+                    spec.prims,
+                    spec.voxels,
+                    spec.uv_res,
+                    spec.env[0],
+                    spec.env[1],
+                    table.coverage() * 100.0,
+                    layout.slots.len(),
+                    layout.active_share() * 100.0
+                );
+            }
+            Ok(())
+        }
+    }
+}

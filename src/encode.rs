@@ -1,0 +1,120 @@
+//! Tone mapping and image output. Files are written atomically: to a temporary file in the
+//! same directory, flushed, then renamed over the target, so a crash never leaves a
+//! half-written file under the final name.
+
+use crate::math::linear_to_srgb;
+use crate::mvp::march::Image;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Write `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temp_path(path);
+    let res = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
+/// Let `write` produce the file at a temporary path, then rename it into place.
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let tmp = temp_path(path);
+    let res = write(&tmp).and_then(|_| {
+        std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| e.to_string())?;
+        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
+    });
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
+/// Tone-mapping settings: exposure in stops and the curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToneMap {
+    pub exposure: f32,
+    /// Filmic shoulder (ACES fit by Narkowicz) if true, plain clamp otherwise.
+    pub filmic: bool,
+}
+
+impl Default for ToneMap {
+    fn default() -> Self {
+        ToneMap { exposure: 0.0, filmic: true }
+    }
+}
+
+fn aces(x: f32) -> f32 {
+    ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+}
+
+/// Premultiplied linear RGBA → straight-alpha sRGB RGBA8.
+pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
+    let k = 2f32.powf(tm.exposure);
+    out.clear();
+    out.reserve(img.rgba.len() * 4);
+    for p in &img.rgba {
+        let a = p[3].clamp(0.0, 1.0);
+        for c in 0..3 {
+            let lin = if a > 1e-6 { (p[c] / a).max(0.0) * k } else { 0.0 };
+            let v = if tm.filmic { aces(lin) } else { lin.clamp(0.0, 1.0) };
+            let v = if v.is_finite() { v } else { 0.0 };
+            out.push((linear_to_srgb(v) * 255.0 + 0.5) as u8);
+        }
+        out.push((a * 255.0 + 0.5) as u8);
+    }
+}
+
+pub fn encode_png_rgba8(width: usize, height: usize, rgba: &[u8]) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut buf = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut buf)
+        .write_image(rgba, width as u32, height as u32, image::ExtendedColorType::Rgba8)
+        .map_err(|e| e.to_string())?;
+    Ok(buf)
+}
+
+pub fn write_png(path: &Path, img: &Image, tm: ToneMap) -> Result<(), String> {
+    let mut px = Vec::new();
+    tonemap_rgba8(img, tm, &mut px);
+    let bytes = encode_png_rgba8(img.width, img.height, &px)?;
+    write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Depth as a 16-bit greyscale PNG in millimetres (0 = no surface; saturates at 65.535 m).
+pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), String> {
+    use image::ImageEncoder;
+    let mut px = Vec::with_capacity(img.depth.len() * 2);
+    for d in &img.depth {
+        let mm = if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 };
+        px.extend_from_slice(&mm.to_be_bytes());
+    }
+    let mut buf = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut buf)
+        .write_image(&px, img.width as u32, img.height as u32, image::ExtendedColorType::L16)
+        .map_err(|e| e.to_string())?;
+    write_atomic(path, &buf).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Linear premultiplied RGBA as a float EXR (EXR's own convention is premultiplied).
+pub fn write_exr(path: &Path, img: &Image) -> Result<(), String> {
+    let w = img.width;
+    write_atomic_with(path, |tmp| {
+        exr::prelude::write_rgba_file(tmp, img.width, img.height, |x, y| {
+            let p = img.rgba[y * w + x];
+            (p[0], p[1], p[2], p[3])
+        })
+        .map_err(|e| e.to_string())
+    })
+    .map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -1,0 +1,197 @@
+//! The H×W light grid (16×32 for the paper): each cell a directional light with radiance E_m
+//! and exact solid angle ω_m = (2π/W)(cos θ_top − cos θ_bottom), Σ ω_m = 4π, obtained by
+//! area-weighted (solid-angle) box filtering of the source texels, never point sampling.
+
+use super::{direction, Envmap};
+use glam::{Quat, Vec3, Vec3A};
+use std::f32::consts::{PI, TAU};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightGrid {
+    pub rows: usize,
+    pub cols: usize,
+    /// Rotation of the environment about +Y, radians (lights move with it).
+    pub yaw: f32,
+    /// Cell-centre directions (rotated by yaw).
+    pub dirs: Vec<Vec3A>,
+    pub solid_angle: Vec<f32>,
+    pub radiance: Vec<[f32; 3]>,
+    /// Sub-sampling of each cell (ns × ns sub-cells of equal solid angle) for the narrow
+    /// specular lobes; `sub_dirs[m * ns² + k]`, each of solid angle ω_m / ns².
+    pub ns: usize,
+    pub sub_dirs: Vec<Vec3A>,
+}
+
+/// Length of the overlap of intervals [a0, a1] and [b0, b1].
+fn overlap(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
+    (a1.min(b1) - a0.max(b0)).max(0.0)
+}
+
+impl LightGrid {
+    /// Area-weighted downsampling of `env` to rows × cols, rotated by `yaw_deg` about +Y,
+    /// with ns × ns specular sub-samples per cell.
+    pub fn from_envmap(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
+        let (sw, sh) = (env.width, env.height);
+        // Horizontal pass: mean over each target column's φ range, per source row.
+        let mut tmp = vec![[0.0f64; 3]; sh * cols];
+        for m in 0..cols {
+            let (b0, b1) = (m as f64 / cols as f64, (m + 1) as f64 / cols as f64);
+            let c0 = (b0 * sw as f64).floor() as usize;
+            let c1 = ((b1 * sw as f64).ceil() as usize).min(sw);
+            for r in 0..sh {
+                let mut acc = [0.0f64; 3];
+                for c in c0..c1 {
+                    let w = overlap(c as f64 / sw as f64, (c + 1) as f64 / sw as f64, b0, b1);
+                    let e = env.data[r * sw + c];
+                    for k in 0..3 {
+                        acc[k] += w * e[k] as f64;
+                    }
+                }
+                tmp[r * cols + m] = acc.map(|a| a / (b1 - b0));
+            }
+        }
+        // Vertical pass: weight source rows by their overlap in cos θ (solid angle).
+        let ct = |t: f64| (std::f64::consts::PI * t).cos();
+        let mut radiance = vec![[0.0f32; 3]; rows * cols];
+        let mut solid_angle = vec![0.0f32; rows * cols];
+        let mut dirs = vec![Vec3A::ZERO; rows * cols];
+        let rot = Quat::from_rotation_y(yaw_deg.to_radians());
+        for i in 0..rows {
+            let (b0, b1) = (i as f64 / rows as f64, (i + 1) as f64 / rows as f64);
+            let r0 = (b0 * sh as f64).floor() as usize;
+            let r1 = ((b1 * sh as f64).ceil() as usize).min(sh);
+            let omega_cos = ct(b0) - ct(b1);
+            for m in 0..cols {
+                let mut acc = [0.0f64; 3];
+                for r in r0..r1 {
+                    let (a0, a1) = (r as f64 / sh as f64, (r + 1) as f64 / sh as f64);
+                    let lo = a0.max(b0);
+                    let hi = a1.min(b1);
+                    if hi <= lo {
+                        continue;
+                    }
+                    let w = ct(lo) - ct(hi);
+                    let e = tmp[r * cols + m];
+                    for k in 0..3 {
+                        acc[k] += w * e[k];
+                    }
+                }
+                let idx = i * cols + m;
+                radiance[idx] = acc.map(|a| (a / omega_cos) as f32);
+                solid_angle[idx] = (TAU as f64 / cols as f64 * omega_cos) as f32;
+                let theta = PI * (i as f32 + 0.5) / rows as f32;
+                let phi = TAU * (m as f32 + 0.5) / cols as f32 - PI;
+                dirs[idx] = (rot * direction(theta, phi)).into();
+            }
+        }
+        let mut g = LightGrid {
+            rows,
+            cols,
+            yaw: yaw_deg.to_radians(),
+            dirs,
+            solid_angle,
+            radiance,
+            ns: 1,
+            sub_dirs: Vec::new(),
+        };
+        g.set_subsamples(ns);
+        g
+    }
+
+    /// (Re)build the specular sub-sample directions: ns rows equal in cos θ × ns columns.
+    pub fn set_subsamples(&mut self, ns: usize) {
+        let ns = ns.max(1);
+        self.ns = ns;
+        self.sub_dirs.clear();
+        let rot = Quat::from_rotation_y(self.yaw);
+        for i in 0..self.rows {
+            let c0 = (PI * i as f32 / self.rows as f32).cos();
+            let c1 = (PI * (i + 1) as f32 / self.rows as f32).cos();
+            for m in 0..self.cols {
+                for a in 0..ns {
+                    let cz = c0 + (c1 - c0) * (a as f32 + 0.5) / ns as f32;
+                    let theta = cz.clamp(-1.0, 1.0).acos();
+                    for b in 0..ns {
+                        let phi = TAU * (m as f32 + (b as f32 + 0.5) / ns as f32) / self.cols as f32 - PI;
+                        self.sub_dirs.push((rot * direction(theta, phi)).into());
+                    }
+                }
+            }
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.dirs.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.dirs.is_empty()
+    }
+
+    /// ∫ E dω per channel.
+    pub fn integral(&self) -> [f64; 3] {
+        let mut s = [0.0f64; 3];
+        for (e, w) in self.radiance.iter().zip(&self.solid_angle) {
+            for k in 0..3 {
+                s[k] += (e[k] * w) as f64;
+            }
+        }
+        s
+    }
+
+    /// Mean grey radiance over the sphere: the energy s of DESIGN.md.
+    pub fn energy(&self) -> f32 {
+        let s = self.integral();
+        ((s[0] + s[1] + s[2]) / 3.0 / (4.0 * std::f64::consts::PI)) as f32
+    }
+
+    /// Cell of a (world) direction.
+    pub fn cell_of(&self, d: Vec3) -> usize {
+        let local = Quat::from_rotation_y(-self.yaw) * d;
+        let (t, p) = super::angles(local.normalize());
+        let row = ((t / PI * self.rows as f32) as usize).min(self.rows - 1);
+        let col = (((p + PI) / TAU * self.cols as f32) as usize) % self.cols;
+        row * self.cols + col
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solid_angles_sum_to_4pi_and_energy_is_kept() {
+        let env = super::super::procedural::random(5, 256);
+        for (r, c) in [(16, 32), (8, 16), (5, 7), (4, 8)] {
+            let g = LightGrid::from_envmap(&env, r, c, 0.0, 1);
+            let total: f32 = g.solid_angle.iter().sum();
+            assert!((total - 4.0 * PI).abs() < 1e-4, "{total}");
+            let a = env.integral();
+            let b = g.integral();
+            for k in 0..3 {
+                assert!(((a[k] - b[k]) / a[k]).abs() < 0.005, "{r}x{c} channel {k}: {} vs {}", a[k], b[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn uniform_stays_uniform() {
+        let env = Envmap::new(100, 50, [2.0, 1.0, 0.5]);
+        let g = LightGrid::from_envmap(&env, 16, 32, 0.0, 1);
+        for e in &g.radiance {
+            assert!((e[0] - 2.0).abs() < 1e-4 && (e[2] - 0.5).abs() < 1e-4);
+        }
+        assert!((g.energy() - 3.5 / 3.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn subsamples_cover_their_cell() {
+        let env = Envmap::new(64, 32, [1.0; 3]);
+        let g = LightGrid::from_envmap(&env, 16, 32, 30.0, 3);
+        assert_eq!(g.sub_dirs.len(), 16 * 32 * 9);
+        for m in (0..g.len()).step_by(37) {
+            for k in 0..9 {
+                assert_eq!(g.cell_of(g.sub_dirs[m * 9 + k].into()), m);
+            }
+        }
+    }
+}

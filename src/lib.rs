@@ -1,0 +1,16 @@
+//! relit: neural relighting of articulated hand models (after RelightableHands, CVPR 2023).
+//!
+//! Module dependencies run one way (STYLE.md 1):
+//! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `render` → `encode` → `cli`.
+
+pub mod bench;
+pub mod camera;
+pub mod cli;
+pub mod encode;
+pub mod envmap;
+pub mod features;
+pub mod math;
+pub mod mvp;
+pub mod render;
+pub mod scene;
+pub mod subject;

@@ -1,0 +1,371 @@
+//! One student-path frame on the CPU, stage by stage (DESIGN.md "Data flow"): LBS → BVH →
+//! visibility → diffuse/specular → UV projection → colour volumes → ray march. Until the
+//! networks exist the colour stage is the physics-only baseline: albedo · d / π plus the
+//! specular lobes weighted by the material's roughness and F0.
+
+use crate::camera::Camera;
+use crate::envmap::LightGrid;
+use crate::features::shading::{shade, ShadingGrid};
+use crate::features::visibility::{self, SceneBvh, VisDirections, Visibility, VertexDedup};
+use crate::features::{projection, CHANNELS};
+use crate::math::Side;
+use crate::mvp::march::{march, Image, MarchParams, MarchScene};
+use crate::mvp::volumes::OpacityVolumes;
+use crate::subject::atlas::TexelTable;
+use crate::subject::mesh::{skin, Posed};
+use crate::subject::pose::Pose;
+use crate::subject::primitives::{Layout, PrimitivePose};
+use crate::subject::{Subject, Tier, TierSpec};
+use glam::Vec2;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Per-frame knobs that trade speed for accuracy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Knobs {
+    /// Visibility: None = off (h = 1), Some(f) = traced on a grid f× coarser per axis.
+    pub visibility: Option<usize>,
+    /// Recompute visibility every N frames (reused in between; 1 = every frame).
+    pub vis_every: u32,
+    /// Specular sub-samples per cell axis (1 = cell centres only).
+    pub spec_sub: usize,
+    /// Ray-march step as a fraction of the voxel size.
+    pub step: f32,
+    /// Early-termination transmittance.
+    pub t_min: f32,
+}
+
+impl Default for Knobs {
+    fn default() -> Self {
+        Knobs { visibility: Some(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 }
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RenderError {
+    #[error("the subject has no {0} hand")]
+    MissingHand(&'static str),
+    #[error("`hands` must name each hand at most once, got {0} twice")]
+    DuplicateHand(&'static str),
+    #[error("`knobs.{field}` must be {bound}, got {value}")]
+    Knob { field: &'static str, bound: &'static str, value: String },
+}
+
+impl Knobs {
+    pub fn validate(&self) -> Result<(), RenderError> {
+        if let Some(f) = self.visibility {
+            if !(1..=8).contains(&f) {
+                return Err(RenderError::Knob { field: "visibility", bound: "in 1..=8", value: f.to_string() });
+            }
+        }
+        if self.vis_every == 0 || self.vis_every > 1000 {
+            return Err(RenderError::Knob { field: "vis_every", bound: "in 1..=1000", value: self.vis_every.to_string() });
+        }
+        if !(1..=8).contains(&self.spec_sub) {
+            return Err(RenderError::Knob { field: "spec_sub", bound: "in 1..=8", value: self.spec_sub.to_string() });
+        }
+        if !(self.step.is_finite() && (0.05..=4.0).contains(&self.step)) {
+            return Err(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: self.step.to_string() });
+        }
+        if !(self.t_min.is_finite() && (0.0..0.5).contains(&self.t_min)) {
+            return Err(RenderError::Knob { field: "t_min", bound: "in 0..0.5", value: self.t_min.to_string() });
+        }
+        Ok(())
+    }
+}
+
+/// Everything derived once per hand and tier.
+pub struct HandTier {
+    pub side: Side,
+    pub table: TexelTable,
+    pub layout: Layout,
+    pub volumes: OpacityVolumes,
+    pub dedup: VertexDedup,
+    /// Per texel: linear albedo and the specular weight of each lobe (F0 included).
+    pub albedo: Vec<[f32; 3]>,
+    pub spec_weight: Vec<[f32; 3]>,
+    /// Visibility ray offset (metres).
+    pub eps: f32,
+}
+
+/// A subject prepared for one tier.
+pub struct Prepared {
+    pub subject: Arc<Subject>,
+    pub spec: TierSpec,
+    pub hands: Vec<HandTier>,
+}
+
+/// Blend weights over the α = 16, 32, 64 lobes for a GGX roughness (Beckmann-equivalent
+/// Phong exponent α ≈ 2/r⁴ − 2, interpolated in log2 α).
+pub fn lobe_weights(roughness: f32) -> [f32; 3] {
+    let r = roughness.clamp(0.05, 1.0);
+    let alpha = (2.0 / r.powi(4) - 2.0).max(1.0);
+    let t = (alpha.log2() - 4.0).clamp(0.0, 2.0);
+    if t <= 1.0 {
+        [1.0 - t, t, 0.0]
+    } else {
+        [0.0, 2.0 - t, t - 1.0]
+    }
+}
+
+impl Prepared {
+    pub fn new(subject: Arc<Subject>, tier: Tier) -> Prepared {
+        let spec = tier.spec();
+        let hands = subject
+            .hands
+            .iter()
+            .map(|h| {
+                let table = TexelTable::build(&h.coarse, spec.uv_res, 4);
+                let layout = Layout::build(&h.coarse, &table, spec.prims);
+                let volumes = OpacityVolumes::build(&layout, &h.coarse, &h.fine, spec.voxels, spec.uv_res);
+                let n = spec.uv_res * spec.uv_res;
+                let mut albedo = Vec::with_capacity(n);
+                let mut spec_weight = Vec::with_capacity(n);
+                for y in 0..spec.uv_res {
+                    for x in 0..spec.uv_res {
+                        let uv = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / spec.uv_res as f32;
+                        let (a, rough) = h.material.sample(uv);
+                        albedo.push(a);
+                        spec_weight.push(lobe_weights(rough).map(|w| w * h.material.f0));
+                    }
+                }
+                HandTier {
+                    side: h.side(),
+                    table,
+                    layout,
+                    volumes,
+                    dedup: VertexDedup::new(&h.coarse),
+                    albedo,
+                    spec_weight,
+                    eps: visibility::EPS_REL * h.skeleton.length(),
+                }
+            })
+            .collect();
+        Prepared { subject, spec, hands }
+    }
+}
+
+/// One hand in a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneHand {
+    pub side: Side,
+    pub pose: Pose,
+}
+
+/// Wall time of each stage of the last frame, seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Timings {
+    pub lbs: f64,
+    pub bvh: f64,
+    pub visibility: f64,
+    pub shading: f64,
+    pub projection: f64,
+    pub colour: f64,
+    pub march: f64,
+}
+
+impl Timings {
+    pub const STAGES: [&'static str; 7] = ["lbs", "bvh", "visibility", "shading", "projection", "colour", "march"];
+    pub fn get(&self, stage: &str) -> f64 {
+        match stage {
+            "lbs" => self.lbs,
+            "bvh" => self.bvh,
+            "visibility" => self.visibility,
+            "shading" => self.shading,
+            "projection" => self.projection,
+            "colour" => self.colour,
+            "march" => self.march,
+            _ => 0.0,
+        }
+    }
+    pub fn total(&self) -> f64 {
+        Self::STAGES.iter().map(|s| self.get(s)).sum()
+    }
+}
+
+/// Per-hand buffers reused frame to frame.
+#[derive(Default)]
+struct HandScratch {
+    posed: Posed,
+    vis: Visibility,
+    features: Vec<[f32; CHANNELS]>,
+    uv: Vec<f32>,
+    colour: Vec<[f32; 3]>,
+    prims: Vec<PrimitivePose>,
+}
+
+/// Renders frames of one prepared subject; owns every per-frame buffer.
+pub struct Renderer {
+    pub prepared: Arc<Prepared>,
+    pub knobs: Knobs,
+    scratch: Vec<HandScratch>,
+    march_scene: MarchScene,
+    pub image: Image,
+    frame: u64,
+    /// (hand indices, factor, yaw) the cached visibility was traced for.
+    vis_key: Option<(Vec<usize>, usize, u32)>,
+    /// Rays traced in the last frame.
+    pub rays: u64,
+}
+
+impl Renderer {
+    pub fn new(prepared: Arc<Prepared>, knobs: Knobs) -> Renderer {
+        let n = prepared.hands.len();
+        let voxels = prepared.spec.voxels;
+        Renderer {
+            prepared,
+            knobs,
+            scratch: (0..n).map(|_| HandScratch::default()).collect(),
+            march_scene: MarchScene::new(voxels),
+            image: Image::default(),
+            frame: 0,
+            vis_key: None,
+            rays: 0,
+        }
+    }
+
+    fn hand_indices(&self, scene: &[SceneHand]) -> Result<Vec<usize>, RenderError> {
+        let mut idx = Vec::new();
+        for h in scene {
+            let i = self.prepared.hands.iter().position(|t| t.side == h.side).ok_or(RenderError::MissingHand(h.side.name()))?;
+            if idx.contains(&i) {
+                return Err(RenderError::DuplicateHand(h.side.name()));
+            }
+            idx.push(i);
+        }
+        Ok(idx)
+    }
+
+    /// Features of one frame (LBS → visibility → shading → projection) without colour or
+    /// marching; the UV planes are then in `uv_features(i)`.
+    pub fn features(&mut self, scene: &[SceneHand], grid: &LightGrid, sgrid: &ShadingGrid, eye: glam::Vec3A, t: &mut Timings) -> Result<Vec<usize>, RenderError> {
+        self.knobs.validate()?;
+        let idx = self.hand_indices(scene)?;
+        let prepared = self.prepared.clone();
+        let subject = &prepared.subject;
+        let s0 = Instant::now();
+        for (h, &i) in scene.iter().zip(&idx) {
+            let hand = &subject.hands[i];
+            let m = h.pose.skinning_matrices(&hand.skeleton);
+            skin(&hand.coarse, &m, &mut self.scratch[i].posed);
+        }
+        t.lbs = s0.elapsed().as_secs_f64();
+        // Visibility: traced when due, reused otherwise (update-rate knob).
+        let mut rays = 0;
+        if let Some(f) = self.knobs.visibility {
+            let key = (idx.clone(), f, grid.yaw.to_bits());
+            let due = self.frame % self.knobs.vis_every as u64 == 0 || self.vis_key.as_ref() != Some(&key);
+            if due {
+                let s1 = Instant::now();
+                let meshes: Vec<_> = idx.iter().map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed)).collect();
+                let bvh = SceneBvh::build(&meshes);
+                t.bvh = s1.elapsed().as_secs_f64();
+                let s2 = Instant::now();
+                let dirs = VisDirections::new(grid, f);
+                for &i in &idx {
+                    let ht = &prepared.hands[i];
+                    let sc = &mut self.scratch[i];
+                    visibility::compute(&bvh, &sc.posed, &ht.dedup.dup_of, &dirs, ht.eps, &mut sc.vis);
+                    rays += sc.vis.rays;
+                }
+                t.visibility = s2.elapsed().as_secs_f64();
+                self.vis_key = Some(key);
+            }
+        }
+        self.rays = rays;
+        let s3 = Instant::now();
+        let dirs = self.knobs.visibility.map(|f| VisDirections::new(grid, f));
+        for &i in &idx {
+            let sc = &mut self.scratch[i];
+            let vis = dirs.as_ref().map(|d| (&sc.vis, d));
+            shade(&sc.posed, sgrid, vis, eye, &mut sc.features);
+        }
+        t.shading = s3.elapsed().as_secs_f64();
+        let s4 = Instant::now();
+        for &i in &idx {
+            let sc = &mut self.scratch[i];
+            projection::project(&subject.hands[i].coarse, &prepared.hands[i].table, &sc.features, &mut sc.uv);
+        }
+        t.projection = s4.elapsed().as_secs_f64();
+        Ok(idx)
+    }
+
+    /// Channels-first UV feature planes of hand `i` from the last `features` call.
+    pub fn uv_features(&self, i: usize) -> &[f32] {
+        &self.scratch[i].uv
+    }
+    /// Per-vertex features of hand `i` from the last call.
+    pub fn vertex_features(&self, i: usize) -> &[[f32; CHANNELS]] {
+        &self.scratch[i].features
+    }
+    pub fn visibility(&self, i: usize) -> &Visibility {
+        &self.scratch[i].vis
+    }
+    pub fn posed(&self, i: usize) -> &Posed {
+        &self.scratch[i].posed
+    }
+
+    /// Render one frame with physics-only colour.
+    pub fn render(&mut self, scene: &[SceneHand], grid: &LightGrid, sgrid: &ShadingGrid, camera: &Camera) -> Result<Timings, RenderError> {
+        let mut t = Timings::default();
+        let idx = self.features(scene, grid, sgrid, camera.position(), &mut t)?;
+        let prepared = self.prepared.clone();
+        let subject = &prepared.subject;
+        let s5 = Instant::now();
+        let res = prepared.spec.uv_res;
+        let plane = res * res;
+        let per = prepared.hands[0].volumes.per_prim();
+        let mut total = 0;
+        for &i in &idx {
+            total += prepared.hands[i].layout.slots.len() * per;
+        }
+        self.march_scene.data.resize(total, [0.0; 4]);
+        let mut offset = 0usize;
+        for &i in &idx {
+            let ht = &prepared.hands[i];
+            let sc = &mut self.scratch[i];
+            sc.colour.resize(plane, [0.0; 3]);
+            let uv = &sc.uv;
+            for (k, c) in sc.colour.iter_mut().enumerate() {
+                let a = ht.albedo[k];
+                let w = ht.spec_weight[k];
+                for ch in 0..3 {
+                    let d = uv[ch * plane + k];
+                    let s = w[0] * uv[(3 + ch) * plane + k] + w[1] * uv[(6 + ch) * plane + k] + w[2] * uv[(9 + ch) * plane + k];
+                    c[ch] = a[ch] * d * std::f32::consts::FRAC_1_PI + s;
+                }
+            }
+            let n = ht.layout.slots.len() * per;
+            let dst = &mut self.march_scene.data[offset..offset + n];
+            for (v, d) in dst.iter_mut().enumerate() {
+                let c = sc.colour[ht.volumes.surface_texel[v] as usize];
+                *d = [c[0], c[1], c[2], ht.volumes.density[v]];
+            }
+            ht.layout.pose(&subject.hands[i].coarse, &sc.posed, &mut sc.prims);
+            offset += n;
+        }
+        t.colour = s5.elapsed().as_secs_f64();
+        let s6 = Instant::now();
+        let mut sizes = Vec::new();
+        let mut poses = Vec::new();
+        let mut off = 0u32;
+        for &i in &idx {
+            let sc = &self.scratch[i];
+            for p in &sc.prims {
+                poses.push((*p, off));
+                off += per as u32;
+                sizes.push((0..3).map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32).fold(f32::INFINITY, f32::min));
+            }
+        }
+        // The step follows the median voxel: boxes at cap poles are far smaller than the rest
+        // and would otherwise force a tiny step on every ray.
+        let mid = sizes.len() / 2;
+        let voxel_size = if sizes.is_empty() { 1.0 } else { *sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
+        self.march_scene.set_prims(poses.into_iter());
+        let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
+        march(&self.march_scene, camera, &params, &mut self.image);
+        t.march = s6.elapsed().as_secs_f64();
+        self.frame += 1;
+        Ok(t)
+    }
+}

@@ -1,0 +1,344 @@
+//! Skinned glTF 2.0 hands: import (.glb or .gltf with embedded/data-URI/relative buffers)
+//! and export of our own hands as .glb.
+//!
+//! Import needs POSITION, NORMAL, TEXCOORD_0 (in [0,1]), JOINTS_0, WEIGHTS_0 on triangle
+//! primitives of a skinned mesh node, and a skin whose joints name the hand joints in OpenXR
+//! (`XR_HAND_JOINT_INDEX_PROXIMAL_EXT`), WebXR (`index-finger-phalanx-proximal`) or snake
+//! case (`index_proximal`) form. WebXR has no palm joint: it is placed at the middle of the
+//! middle metacarpal. Vertices bound to extra bones (a forearm, say) move to the nearest
+//! hand-joint ancestor. The hand is moved into subject space (wrist at the origin, fingers
+//! −Z, back of the hand +Y). The fine mesh is the imported mesh itself; the material is the
+//! uniform skin (textures are not read).
+
+use super::material::Material;
+use super::mesh::Mesh;
+use super::skeleton::{joint_by_name, rest_frames, Skeleton, FINGERS, JOINT_COUNT, JOINT_NAMES, PALM, PARENTS, WRIST};
+use super::{HandModel, Subject};
+use crate::math::Side;
+use glam::{Mat3, Mat4, Quat, Vec2, Vec3};
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum GltfError {
+    #[error("cannot read {path}: {msg}")]
+    Io { path: String, msg: String },
+    #[error("not a valid glTF 2.0 file: {0}")]
+    Parse(String),
+    #[error("glTF: {0}")]
+    Invalid(String),
+    #[error("glTF: mesh primitive {primitive} has no {attribute} attribute")]
+    MissingAttribute { primitive: usize, attribute: &'static str },
+    #[error("glTF: skin is missing hand joints {0:?}")]
+    MissingJoints(Vec<&'static str>),
+}
+
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let val = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes: Vec<u8> = s.bytes().filter(|c| !c.is_ascii_whitespace() && *c != b'=').collect();
+    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
+    for chunk in bytes.chunks(4) {
+        let mut acc = 0u32;
+        for (i, &c) in chunk.iter().enumerate() {
+            acc |= val(c)? << (18 - 6 * i);
+        }
+        let n = chunk.len();
+        if n < 2 {
+            return None;
+        }
+        out.push((acc >> 16) as u8);
+        if n > 2 {
+            out.push((acc >> 8) as u8);
+        }
+        if n > 3 {
+            out.push(acc as u8);
+        }
+    }
+    Some(out)
+}
+
+/// Import a skinned hand from a .glb / .gltf file.
+pub fn import(path: &Path, side: Option<Side>) -> Result<Subject, GltfError> {
+    let bytes = std::fs::read(path).map_err(|e| GltfError::Io { path: path.display().to_string(), msg: e.to_string() })?;
+    import_bytes(&bytes, path.parent(), side)
+}
+
+pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Result<Subject, GltfError> {
+    let g = gltf::Gltf::from_slice(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
+    let doc = &g.document;
+    let mut buffers = Vec::new();
+    for b in doc.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| GltfError::Invalid("buffer refers to a missing GLB binary chunk".into()))?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, b64) = rest.split_once(";base64,").ok_or_else(|| GltfError::Invalid(format!("buffer {}: only base64 data URIs are supported", b.index())))?;
+                    base64_decode(b64).ok_or_else(|| GltfError::Invalid(format!("buffer {}: bad base64", b.index())))?
+                } else {
+                    if uri.contains("..") || uri.starts_with('/') || uri.contains("://") {
+                        return Err(GltfError::Invalid(format!("buffer {}: uri {uri:?} must be a relative file beside the .gltf", b.index())));
+                    }
+                    let p = base.unwrap_or(Path::new(".")).join(uri);
+                    std::fs::read(&p).map_err(|e| GltfError::Io { path: p.display().to_string(), msg: e.to_string() })?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(GltfError::Invalid(format!("buffer {} holds {} bytes, declares {}", b.index(), data.len(), b.length())));
+        }
+        buffers.push(data);
+    }
+    let node = doc
+        .nodes()
+        .find(|n| n.mesh().is_some() && n.skin().is_some())
+        .ok_or_else(|| GltfError::Invalid("no node with both a mesh and a skin".into()))?;
+    let skin = node.skin().unwrap();
+    let mesh = node.mesh().unwrap();
+    // Skin joints → hand joints.
+    let joint_nodes: Vec<gltf::Node> = skin.joints().collect();
+    let mut parent_of = vec![None; doc.nodes().len()];
+    for n in doc.nodes() {
+        for c in n.children() {
+            parent_of[c.index()] = Some(n.index());
+        }
+    }
+    let mapped: Vec<Option<usize>> = joint_nodes.iter().map(|n| n.name().and_then(joint_by_name)).collect();
+    let side = side.unwrap_or_else(|| {
+        let names: String = joint_nodes.iter().filter_map(|n| n.name()).collect::<Vec<_>>().join(" ").to_ascii_lowercase();
+        if names.contains("left") || names.contains("_l ") || names.starts_with("l_") { Side::Left } else { Side::Right }
+    });
+    let reader = skin.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+    let ibms: Vec<Mat4> = match reader.read_inverse_bind_matrices() {
+        Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+        None => vec![Mat4::IDENTITY; joint_nodes.len()],
+    };
+    if ibms.len() != joint_nodes.len() {
+        return Err(GltfError::Invalid(format!("skin has {} joints but {} inverse bind matrices", joint_nodes.len(), ibms.len())));
+    }
+    let mut pos = [None::<Vec3>; JOINT_COUNT];
+    for (k, m) in mapped.iter().enumerate() {
+        if let Some(j) = m {
+            let bind = ibms[k].inverse();
+            if !bind.is_finite() {
+                return Err(GltfError::Invalid(format!("joint {:?}: inverse bind matrix is singular", joint_nodes[k].name())));
+            }
+            pos[*j] = Some(bind.w_axis.truncate());
+        }
+    }
+    if pos[PALM].is_none() {
+        if let (Some(a), Some(b)) = (pos[FINGERS[1]], pos[FINGERS[1] + 1]) {
+            pos[PALM] = Some((a + b) * 0.5);
+        }
+    }
+    let missing: Vec<&str> = (0..JOINT_COUNT).filter(|&j| pos[j].is_none()).map(|j| JOINT_NAMES[j]).collect();
+    if !missing.is_empty() {
+        return Err(GltfError::MissingJoints(missing));
+    }
+    let pos: [Vec3; JOINT_COUNT] = std::array::from_fn(|j| pos[j].unwrap());
+    // Skin joint k → hand joint, through ancestors for unmapped bones.
+    let mut remap = vec![0u16; joint_nodes.len()];
+    for (k, n) in joint_nodes.iter().enumerate() {
+        let mut cur = Some(n.index());
+        let mut found = None;
+        while let Some(c) = cur {
+            if let Some(kk) = joint_nodes.iter().position(|jn| jn.index() == c) {
+                if let Some(j) = mapped[kk] {
+                    found = Some(j);
+                    break;
+                }
+            }
+            cur = parent_of[c];
+        }
+        remap[k] = match found {
+            Some(j) => j as u16,
+            None => WRIST as u16, // bones above the wrist (forearm) follow the wrist
+        };
+    }
+    // Subject-space frame from the skeleton.
+    let w = pos[WRIST];
+    let f = (pos[FINGERS[1] + 1] - w).normalize();
+    let across = match side {
+        Side::Right => pos[FINGERS[3] + 1] - pos[FINGERS[0] + 1],
+        Side::Left => pos[FINGERS[0] + 1] - pos[FINGERS[3] + 1],
+    };
+    let z = -f;
+    let x = (across - z * z.dot(across)).normalize();
+    if !x.is_finite() || !z.is_finite() {
+        return Err(GltfError::Invalid("hand joints are degenerate (coincident knuckles or wrist)".into()));
+    }
+    let r = Mat3::from_cols(x, z.cross(x), z);
+    let to_subject = |p: Vec3| r.transpose() * (p - w);
+    let mut m = Mesh::default();
+    for (pi, prim) in mesh.primitives().enumerate() {
+        if prim.mode() != gltf::mesh::Mode::Triangles {
+            return Err(GltfError::Invalid(format!("mesh primitive {pi}: mode {:?}, only triangles are supported", prim.mode())));
+        }
+        let rd = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+        let miss = |attribute| GltfError::MissingAttribute { primitive: pi, attribute };
+        let p: Vec<Vec3> = rd.read_positions().ok_or(miss("POSITION"))?.map(Vec3::from_array).collect();
+        let n: Vec<Vec3> = rd.read_normals().ok_or(miss("NORMAL"))?.map(Vec3::from_array).collect();
+        let uv: Vec<Vec2> = rd.read_tex_coords(0).ok_or(miss("TEXCOORD_0"))?.into_f32().map(Vec2::from_array).collect();
+        let jn: Vec<[u16; 4]> = rd.read_joints(0).ok_or(miss("JOINTS_0"))?.into_u16().collect();
+        let wt: Vec<[f32; 4]> = rd.read_weights(0).ok_or(miss("WEIGHTS_0"))?.into_f32().collect();
+        let nv = p.len();
+        for (name, len) in [("NORMAL", n.len()), ("TEXCOORD_0", uv.len()), ("JOINTS_0", jn.len()), ("WEIGHTS_0", wt.len())] {
+            if len != nv {
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: {name} has {len} entries, POSITION {nv}")));
+            }
+        }
+        let base = m.positions.len() as u32;
+        for i in 0..nv {
+            if !p[i].is_finite() || !n[i].is_finite() {
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} is not finite")));
+            }
+            if !uv[i].is_finite() || uv[i].min_element() < 0.0 || uv[i].max_element() > 1.0 {
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: TEXCOORD_0 of vertex {i} is {:?}, must lie in [0,1]", uv[i])));
+            }
+            m.positions.push(to_subject(p[i]));
+            m.normals.push((r.transpose() * n[i]).normalize_or(Vec3::Y));
+            m.uvs.push(uv[i]);
+            let mut jj = [0u16; 4];
+            let mut ww = wt[i];
+            for k in 0..4 {
+                let sj = jn[i][k] as usize;
+                if sj >= remap.len() {
+                    if ww[k] > 0.0 {
+                        return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} uses joint {sj}, the skin has {}", remap.len())));
+                    }
+                    ww[k] = 0.0;
+                } else {
+                    jj[k] = remap[sj];
+                }
+            }
+            let s: f32 = ww.iter().sum();
+            if !(s > 1e-6) || ww.iter().any(|x| *x < 0.0 || !x.is_finite()) {
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} has weights {:?}", wt[i])));
+            }
+            m.joints.push(jj);
+            m.weights.push(ww.map(|x| x / s));
+        }
+        let idx: Vec<u32> = match rd.read_indices() {
+            Some(it) => it.into_u32().collect(),
+            None => (0..nv as u32).collect(),
+        };
+        if idx.len() % 3 != 0 {
+            return Err(GltfError::Invalid(format!("mesh primitive {pi}: {} indices, not a multiple of 3", idx.len())));
+        }
+        for t in idx.chunks(3) {
+            if t.iter().any(|&k| k as usize >= nv) {
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: index {t:?} beyond {nv} vertices")));
+            }
+            m.triangles.push([base + t[0], base + t[1], base + t[2]]);
+            m.tri_part.push(pi.min(255) as u8);
+        }
+    }
+    m.check().map_err(GltfError::Invalid)?;
+    let spos: [Vec3; JOINT_COUNT] = std::array::from_fn(|j| to_subject(pos[j]));
+    let default = Skeleton::default_hand(side);
+    let scale = spos[WRIST].distance(spos[FINGERS[1] + 4]) / default.length();
+    let skeleton = Skeleton {
+        side,
+        rest_position: spos.to_vec(),
+        rest_rotation: rest_frames(&spos, side).to_vec(),
+        radius: default.radius.iter().map(|r| r * scale).collect(),
+        limits: default.limits.clone(),
+    };
+    Ok(Subject {
+        name: "imported".into(),
+        hands: vec![HandModel { skeleton, fine: m.clone(), coarse: m, material: Material::uniform() }],
+    })
+}
+
+/// Export a hand as a skinned binary glTF with OpenXR joint names.
+pub fn export_glb(hand: &HandModel) -> Vec<u8> {
+    let m = &hand.coarse;
+    let sk = &hand.skeleton;
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut push = |bytes: &[u8], target: Option<u32>| {
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        let off = bin.len();
+        bin.extend_from_slice(bytes);
+        let mut v = serde_json::json!({"buffer": 0, "byteOffset": off, "byteLength": bytes.len()});
+        if let Some(t) = target {
+            v["target"] = t.into();
+        }
+        views.push(v);
+        views.len() - 1
+    };
+    let v_pos = push(bytemuck::cast_slice(&m.positions), Some(34962));
+    let v_nrm = push(bytemuck::cast_slice(&m.normals), Some(34962));
+    let v_uv = push(bytemuck::cast_slice(&m.uvs), Some(34962));
+    let v_j = push(bytemuck::cast_slice(&m.joints), Some(34962));
+    let v_w = push(bytemuck::cast_slice(&m.weights), Some(34962));
+    let v_i = push(bytemuck::cast_slice(&m.triangles), Some(34963));
+    let ibm: Vec<[f32; 16]> = (0..JOINT_COUNT)
+        .map(|j| Mat4::from_rotation_translation(sk.rest_rotation[j], sk.rest_position[j]).inverse().to_cols_array())
+        .collect();
+    let v_ibm = push(bytemuck::cast_slice(&ibm), None);
+    let (lo, hi) = m.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let nv = m.positions.len();
+    let accessors = serde_json::json!([
+        {"bufferView": v_pos, "componentType": 5126, "count": nv, "type": "VEC3", "min": lo.to_array(), "max": hi.to_array()},
+        {"bufferView": v_nrm, "componentType": 5126, "count": nv, "type": "VEC3"},
+        {"bufferView": v_uv, "componentType": 5126, "count": nv, "type": "VEC2"},
+        {"bufferView": v_j, "componentType": 5123, "count": nv, "type": "VEC4"},
+        {"bufferView": v_w, "componentType": 5126, "count": nv, "type": "VEC4"},
+        {"bufferView": v_i, "componentType": 5125, "count": m.triangles.len() * 3, "type": "SCALAR"},
+        {"bufferView": v_ibm, "componentType": 5126, "count": JOINT_COUNT, "type": "MAT4"},
+    ]);
+    let mut nodes = vec![serde_json::json!({"name": format!("{}_hand", sk.side.name()), "mesh": 0, "skin": 0})];
+    for j in 0..JOINT_COUNT {
+        let (q, t): (Quat, Vec3) = sk.rest_local(j);
+        let children: Vec<usize> = (0..JOINT_COUNT).filter(|&c| PARENTS[c] == Some(j)).map(|c| c + 1).collect();
+        let mut n = serde_json::json!({
+            "name": format!("XR_HAND_JOINT_{}_EXT", JOINT_NAMES[j].to_ascii_uppercase()),
+            "translation": t.to_array(),
+            "rotation": q.to_array(),
+        });
+        if !children.is_empty() {
+            n["children"] = children.into();
+        }
+        nodes.push(n);
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let json = serde_json::json!({
+        "asset": {"version": "2.0", "generator": "relit"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, WRIST + 1]}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "JOINTS_0": 3, "WEIGHTS_0": 4}, "indices": 5}]}],
+        "skins": [{"joints": (1..=JOINT_COUNT).collect::<Vec<_>>(), "inverseBindMatrices": 6, "skeleton": WRIST + 1}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": bin.len()}],
+    });
+    let mut js = serde_json::to_vec(&json).expect("json");
+    while js.len() % 4 != 0 {
+        js.push(b' ');
+    }
+    let total = 12 + 8 + js.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&js);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}

@@ -1,0 +1,118 @@
+//! Skin material: albedo map, roughness map and translucency parameters, in UV space.
+
+use glam::{Vec2, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub res: usize,
+    /// Linear diffuse albedo, row-major, row 0 at v = 0.
+    pub albedo: Vec<[f32; 3]>,
+    /// GGX roughness (perceptual), same layout.
+    pub roughness: Vec<f32>,
+    /// Colour that light takes on after scattering through thin parts (backlit fingers).
+    pub subsurface_color: [f32; 3],
+    /// Mean free path in metres for the translucency term.
+    pub mean_free_path: f32,
+    /// Specular reflectance at normal incidence (skin ≈ 0.028).
+    pub f0: f32,
+}
+
+/// Base colours (linear): dorsal skin, palmar skin, nail plate.
+const DORSAL: Vec3 = Vec3::new(0.56, 0.36, 0.28);
+const PALMAR: Vec3 = Vec3::new(0.64, 0.40, 0.34);
+const NAIL: Vec3 = Vec3::new(0.78, 0.62, 0.60);
+
+impl Material {
+    /// A uniform skin material (used for imported subjects without textures).
+    pub fn uniform() -> Material {
+        Material {
+            res: 1,
+            albedo: vec![DORSAL.to_array()],
+            roughness: vec![0.45],
+            subsurface_color: [0.9, 0.32, 0.22],
+            mean_free_path: 0.002,
+            f0: 0.028,
+        }
+    }
+
+    /// Generate from a description of each UV point: (part, nail mask, fine displacement,
+    /// sin of the angle around the part: +1 dorsal, −1 palmar), or None off the charts.
+    pub fn generate(res: usize, f: impl Fn(Vec2) -> Option<(u8, f32, f32, f32)>) -> Material {
+        let mut albedo = vec![[0.0; 3]; res * res];
+        let mut roughness = vec![0.45; res * res];
+        for y in 0..res {
+            for x in 0..res {
+                let uv = Vec2::new((x as f32 + 0.5) / res as f32, (y as f32 + 0.5) / res as f32);
+                let i = y * res + x;
+                let Some((_part, nail, disp, side)) = f(uv) else {
+                    albedo[i] = DORSAL.to_array();
+                    continue;
+                };
+                let skin = DORSAL.lerp(PALMAR, ((1.0 - side) * 0.5).clamp(0.0, 1.0));
+                // Creases (negative displacement) are darker; a faint value noise breaks
+                // up the flat colour.
+                let crease = (1.0 + disp.min(0.0) * 600.0).clamp(0.7, 1.0);
+                let noise = 1.0 + 0.04 * value_noise(uv * 40.0);
+                let c = skin.lerp(NAIL, nail) * crease * noise;
+                albedo[i] = c.to_array();
+                roughness[i] = 0.45 + (0.15 - 0.45) * nail;
+            }
+        }
+        Material {
+            res,
+            albedo,
+            roughness,
+            ..Material::uniform()
+        }
+    }
+
+    /// Bilinear sample at uv (clamped to the edge).
+    pub fn sample(&self, uv: Vec2) -> ([f32; 3], f32) {
+        let r = self.res as f32;
+        let p = (uv * r - 0.5).clamp(Vec2::ZERO, Vec2::splat(r - 1.0));
+        let (x0, y0) = (p.x.floor() as usize, p.y.floor() as usize);
+        let (x1, y1) = ((x0 + 1).min(self.res - 1), (y0 + 1).min(self.res - 1));
+        let (fx, fy) = (p.x - x0 as f32, p.y - y0 as f32);
+        let idx = |x: usize, y: usize| y * self.res + x;
+        let w = [
+            ((1.0 - fx) * (1.0 - fy), idx(x0, y0)),
+            (fx * (1.0 - fy), idx(x1, y0)),
+            ((1.0 - fx) * fy, idx(x0, y1)),
+            (fx * fy, idx(x1, y1)),
+        ];
+        let mut a = [0.0f32; 3];
+        let mut rough = 0.0;
+        for (wt, i) in w {
+            for c in 0..3 {
+                a[c] += wt * self.albedo[i][c];
+            }
+            rough += wt * self.roughness[i];
+        }
+        (a, rough)
+    }
+
+    pub fn hash_into(&self, h: &mut impl sha2::Digest) {
+        h.update((self.res as u64).to_le_bytes());
+        h.update(bytemuck::cast_slice::<[f32; 3], u8>(&self.albedo));
+        h.update(bytemuck::cast_slice::<f32, u8>(&self.roughness));
+        h.update(bytemuck::cast_slice::<f32, u8>(&self.subsurface_color));
+        h.update(self.mean_free_path.to_le_bytes());
+        h.update(self.f0.to_le_bytes());
+    }
+}
+
+/// Smooth deterministic value noise in [-1, 1].
+fn value_noise(p: Vec2) -> f32 {
+    let hash = |x: i32, y: i32| {
+        let mut h = (x as u32).wrapping_mul(0x8da6_b343) ^ (y as u32).wrapping_mul(0xd816_3841);
+        h = (h ^ (h >> 13)).wrapping_mul(0x85eb_ca6b);
+        h ^= h >> 16;
+        (h & 0xffff) as f32 / 32767.5 - 1.0
+    };
+    let (x0, y0) = (p.x.floor() as i32, p.y.floor() as i32);
+    let f = p - Vec2::new(x0 as f32, y0 as f32);
+    let s = f * f * (Vec2::splat(3.0) - 2.0 * f);
+    let a = hash(x0, y0) + (hash(x0 + 1, y0) - hash(x0, y0)) * s.x;
+    let b = hash(x0, y0 + 1) + (hash(x0 + 1, y0 + 1) - hash(x0, y0 + 1)) * s.x;
+    a + (b - a) * s.y
+}
