@@ -39,7 +39,10 @@ pub fn posed_bounds(subject: &Subject, h: &SceneHand) -> (Vec3, Vec3) {
     let m = h.pose.skinning_matrices(&hand.skeleton);
     let mut posed = crate::subject::mesh::Posed::default();
     crate::subject::mesh::skin(&hand.coarse, &m, &mut posed);
-    posed.positions.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| (lo.min((*p).into()), hi.max((*p).into())))
+    posed.positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min((*p).into()), hi.max((*p).into())),
+    )
 }
 
 /// Hands held up in front of a viewer on +Z, palms towards it, side by side when both, the
@@ -49,8 +52,14 @@ pub fn arrange(subject: &Subject, hands: &[(Side, Pose)], yaw_deg: f32) -> Vec<S
         .iter()
         .map(|(side, pose)| {
             let mut p = pose.clone();
-            p.root = Root { rotation: upright_palm_forward(*side), translation: Vec3::ZERO };
-            SceneHand { side: *side, pose: p }
+            p.root = Root {
+                rotation: upright_palm_forward(*side),
+                translation: Vec3::ZERO,
+            };
+            SceneHand {
+                side: *side,
+                pose: p,
+            }
         })
         .collect();
     // Centre each hand, then spread them apart along X (right hand on the viewer's left).
@@ -78,7 +87,13 @@ pub fn arrange(subject: &Subject, hands: &[(Side, Pose)], yaw_deg: f32) -> Vec<S
 pub const CAMERA_PRESETS: [&str; 5] = ["front", "back", "side", "top", "three-quarter"];
 
 /// A camera preset framing the scene's bounds with a 30° vertical field of view.
-pub fn camera_preset(name: &str, subject: &Subject, scene: &[SceneHand], width: u32, height: u32) -> Result<Camera, CameraError> {
+pub fn camera_preset(
+    name: &str,
+    subject: &Subject,
+    scene: &[SceneHand],
+    width: u32,
+    height: u32,
+) -> Result<Camera, CameraError> {
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for h in scene {
         let (a, b) = posed_bounds(subject, h);
@@ -100,7 +115,11 @@ pub fn camera_preset(name: &str, subject: &Subject, scene: &[SceneHand], width: 
         "top" => (Vec3::Y, Vec3::NEG_Z),
         "three-quarter" => (Vec3::new(0.45, 0.3, 0.84).normalize(), Vec3::Y),
         _ => {
-            return Err(CameraError::Bound { field: "camera", bound: "one of front, back, side, top, three-quarter", value: name.to_string() });
+            return Err(CameraError::Bound {
+                field: "camera",
+                bound: "one of front, back, side, top, three-quarter",
+                value: name.to_string(),
+            });
         }
     };
     Camera::look_at(centre + dir * dist, centre, up, vfov, width, height)

@@ -40,7 +40,11 @@ pub fn angles(d: Vec3) -> (f32, f32) {
 
 impl Envmap {
     pub fn new(width: usize, height: usize, fill: [f32; 3]) -> Envmap {
-        Envmap { width, height, data: vec![fill; width * height] }
+        Envmap {
+            width,
+            height,
+            data: vec![fill; width * height],
+        }
     }
 
     /// Centre direction of texel (row, col).
@@ -93,14 +97,15 @@ impl Envmap {
         }
     }
 
-    /// Rotate the environment by `deg` about +Y (resampled linearly in φ; rows are kept).
-    /// A light that was at azimuth φ ends up at φ + deg.
+    /// Rotate the environment by `deg` about +Y (right-handed, the same rotation as the light
+    /// grid's yaw), resampled linearly in φ; rows are kept. A light that was at azimuth φ
+    /// ends up at φ − deg (−Z turns towards −X).
     pub fn rotate_yaw(&self, deg: f32) -> Envmap {
         let shift = deg / 360.0 * self.width as f32;
         let mut out = self.clone();
         for r in 0..self.height {
             for c in 0..self.width {
-                let src = (c as f32 - shift).rem_euclid(self.width as f32);
+                let src = (c as f32 + shift).rem_euclid(self.width as f32);
                 let c0 = src.floor() as usize % self.width;
                 let c1 = (c0 + 1) % self.width;
                 let f = src - src.floor();

@@ -5,7 +5,12 @@ use crate::subject::atlas::{TexelTable, NO_TRIANGLE};
 use crate::subject::mesh::Mesh;
 use rayon::prelude::*;
 
-pub fn project<const C: usize>(mesh: &Mesh, table: &TexelTable, per_vertex: &[[f32; C]], out: &mut Vec<f32>) {
+pub fn project<const C: usize>(
+    mesh: &Mesh,
+    table: &TexelTable,
+    per_vertex: &[[f32; C]],
+    out: &mut Vec<f32>,
+) {
     let res = table.res;
     out.resize(C * res * res, 0.0);
     // One task per (channel, row): rows of every plane are independent.
@@ -19,7 +24,9 @@ pub fn project<const C: usize>(mesh: &Mesh, table: &TexelTable, per_vertex: &[[f
             } else {
                 let tri = mesh.triangles[t as usize];
                 let b = table.bary[i];
-                b[0] * per_vertex[tri[0] as usize][c] + b[1] * per_vertex[tri[1] as usize][c] + b[2] * per_vertex[tri[2] as usize][c]
+                b[0] * per_vertex[tri[0] as usize][c]
+                    + b[1] * per_vertex[tri[1] as usize][c]
+                    + b[2] * per_vertex[tri[2] as usize][c]
             };
         }
     });

@@ -64,7 +64,13 @@ fn lobes(c: f32) -> [f32; 3] {
 }
 
 /// Shade every vertex for a viewer at `eye`. `vis = None` means visibility off (h = 1).
-pub fn shade(posed: &Posed, grid: &ShadingGrid, vis: Option<(&Visibility, &VisDirections)>, eye: Vec3A, out: &mut Vec<[f32; CHANNELS]>) {
+pub fn shade(
+    posed: &Posed,
+    grid: &ShadingGrid,
+    vis: Option<(&Visibility, &VisDirections)>,
+    eye: Vec3A,
+    out: &mut Vec<[f32; CHANNELS]>,
+) {
     let n = posed.positions.len();
     out.resize(n, [0.0; CHANNELS]);
     let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);

@@ -36,14 +36,23 @@ impl OpacityVolumes {
         self.voxels[0] * self.voxels[1] * self.voxels[2]
     }
 
-    pub fn build(layout: &Layout, coarse: &Mesh, fine: &Mesh, voxels: [usize; 3], uv_res: usize) -> OpacityVolumes {
+    pub fn build(
+        layout: &Layout,
+        coarse: &Mesh,
+        fine: &Mesh,
+        voxels: [usize; 3],
+        uv_res: usize,
+    ) -> OpacityVolumes {
         let parts: Vec<u8> = {
             let mut p = fine.tri_part.clone();
             p.sort_unstable();
             p.dedup();
             p
         };
-        let trees: Vec<(u8, ClosestBvh)> = parts.iter().map(|&part| (part, ClosestBvh::build(fine, |t| fine.tri_part[t] == part))).collect();
+        let trees: Vec<(u8, ClosestBvh)> = parts
+            .iter()
+            .map(|&part| (part, ClosestBvh::build(fine, |t| fine.tri_part[t] == part)))
+            .collect();
         let per = voxels[0] * voxels[1] * voxels[2];
         let mut density = vec![0.0f32; layout.slots.len() * per];
         let mut surface_texel = vec![0u32; layout.slots.len() * per];
@@ -53,11 +62,20 @@ impl OpacityVolumes {
             .zip(layout.slots.par_iter())
             .for_each(|((dens, tex), slot)| {
                 let part = coarse.tri_part[slot.tri as usize];
-                let tree = &trees.iter().find(|(p, _)| *p == part).expect("part has fine triangles").1;
-                let h = (0..3).map(|a| 2.0 * slot.rest_half[a] / voxels[a] as f32).fold(f32::INFINITY, f32::min);
+                let tree = &trees
+                    .iter()
+                    .find(|(p, _)| *p == part)
+                    .expect("part has fine triangles")
+                    .1;
+                let h = (0..3)
+                    .map(|a| 2.0 * slot.rest_half[a] / voxels[a] as f32)
+                    .fold(f32::INFINITY, f32::min);
                 let sigma_max = SIGMA_VOXELS / h;
                 let w = layout.w as f32;
-                let cell = glam::Vec2::new((slot.cell as usize % layout.w) as f32, (slot.cell as usize / layout.w) as f32);
+                let cell = glam::Vec2::new(
+                    (slot.cell as usize % layout.w) as f32,
+                    (slot.cell as usize / layout.w) as f32,
+                );
                 let cell_lo = cell / w;
                 let cell_hi = (cell + 1.0) / w;
                 for z in 0..voxels[2] {
@@ -72,11 +90,14 @@ impl OpacityVolumes {
                             let (sdf, tri, bary) = tree.signed_distance(fine, p);
                             let i = (z * voxels[1] + y) * voxels[0] + x;
                             let t = fine.triangles[tri as usize];
-                            let uv = fine.uvs[t[0] as usize] * bary.x + fine.uvs[t[1] as usize] * bary.y + fine.uvs[t[2] as usize] * bary.z;
+                            let uv = fine.uvs[t[0] as usize] * bary.x
+                                + fine.uvs[t[1] as usize] * bary.y
+                                + fine.uvs[t[2] as usize] * bary.z;
                             // Distance outside the cell in cells; density fades to 0 at the margin
                             // so that neighbouring boxes blend where they overlap.
                             let out = ((cell_lo - uv).max(uv - cell_hi)).max(glam::Vec2::ZERO) * w;
-                            let keep = 1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
+                            let keep =
+                                1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
                             dens[i] = keep * sigma_max * (0.5 - sdf / h).clamp(0.0, 1.0);
                             let tx = ((uv.x * uv_res as f32) as usize).min(uv_res - 1);
                             let ty = ((uv.y * uv_res as f32) as usize).min(uv_res - 1);
@@ -85,7 +106,11 @@ impl OpacityVolumes {
                     }
                 }
             });
-        OpacityVolumes { voxels, density, surface_texel }
+        OpacityVolumes {
+            voxels,
+            density,
+            surface_texel,
+        }
     }
 }
 
@@ -107,19 +132,40 @@ struct Node {
 
 impl ClosestBvh {
     pub fn build(mesh: &Mesh, keep: impl Fn(usize) -> bool) -> ClosestBvh {
-        let mut tris: Vec<u32> = (0..mesh.triangles.len()).filter(|&t| keep(t)).map(|t| t as u32).collect();
+        let mut tris: Vec<u32> = (0..mesh.triangles.len())
+            .filter(|&t| keep(t))
+            .map(|t| t as u32)
+            .collect();
         let cent: Vec<Vec3A> = mesh
             .triangles
             .iter()
-            .map(|t| (Vec3A::from(mesh.positions[t[0] as usize]) + Vec3A::from(mesh.positions[t[1] as usize]) + Vec3A::from(mesh.positions[t[2] as usize])) / 3.0)
+            .map(|t| {
+                (Vec3A::from(mesh.positions[t[0] as usize])
+                    + Vec3A::from(mesh.positions[t[1] as usize])
+                    + Vec3A::from(mesh.positions[t[2] as usize]))
+                    / 3.0
+            })
             .collect();
-        let mut nodes = vec![Node { min: Vec3A::ZERO, max: Vec3A::ZERO, start: 0, count: 0 }];
+        let mut nodes = vec![Node {
+            min: Vec3A::ZERO,
+            max: Vec3A::ZERO,
+            start: 0,
+            count: 0,
+        }];
         let n = tris.len();
         Self::split(mesh, &cent, &mut tris, &mut nodes, 0, 0, n);
         ClosestBvh { nodes, tris }
     }
 
-    fn split(mesh: &Mesh, cent: &[Vec3A], tris: &mut [u32], nodes: &mut Vec<Node>, node: usize, lo: usize, hi: usize) {
+    fn split(
+        mesh: &Mesh,
+        cent: &[Vec3A],
+        tris: &mut [u32],
+        nodes: &mut Vec<Node>,
+        node: usize,
+        lo: usize,
+        hi: usize,
+    ) {
         let (mut mn, mut mx) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
         for &t in &tris[lo..hi] {
             for &v in &mesh.triangles[t as usize] {
@@ -136,12 +182,30 @@ impl ClosestBvh {
             return;
         }
         let ext = mx - mn;
-        let axis = if ext.x >= ext.y && ext.x >= ext.z { 0 } else if ext.y >= ext.z { 1 } else { 2 };
+        let axis = if ext.x >= ext.y && ext.x >= ext.z {
+            0
+        } else if ext.y >= ext.z {
+            1
+        } else {
+            2
+        };
         let mid = (lo + hi) / 2;
-        tris[lo..hi].select_nth_unstable_by(mid - lo, |a, b| cent[*a as usize][axis].total_cmp(&cent[*b as usize][axis]));
+        tris[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
+            cent[*a as usize][axis].total_cmp(&cent[*b as usize][axis])
+        });
         let left = nodes.len();
-        nodes.push(Node { min: mn, max: mx, start: 0, count: 0 });
-        nodes.push(Node { min: mn, max: mx, start: 0, count: 0 });
+        nodes.push(Node {
+            min: mn,
+            max: mx,
+            start: 0,
+            count: 0,
+        });
+        nodes.push(Node {
+            min: mn,
+            max: mx,
+            start: 0,
+            count: 0,
+        });
         nodes[node].start = left as u32;
         nodes[node].count = 0;
         Self::split(mesh, cent, tris, nodes, left, lo, mid);
@@ -192,9 +256,15 @@ impl ClosestBvh {
         let tri = mesh.triangles[t as usize];
         let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
         let q = a * w.x + b * w.y + c * w.z;
-        let nrm = mesh.normals[tri[0] as usize] * w.x + mesh.normals[tri[1] as usize] * w.y + mesh.normals[tri[2] as usize] * w.z;
+        let nrm = mesh.normals[tri[0] as usize] * w.x
+            + mesh.normals[tri[1] as usize] * w.y
+            + mesh.normals[tri[2] as usize] * w.z;
         let face = (b - a).cross(c - a);
-        let nrm = if nrm.length_squared() > 1e-12 { nrm } else { face };
+        let nrm = if nrm.length_squared() > 1e-12 {
+            nrm
+        } else {
+            face
+        };
         let sign = if (p - q).dot(nrm) < 0.0 { -1.0 } else { 1.0 };
         (sign * d2.sqrt(), t, w)
     }
@@ -209,7 +279,9 @@ mod tests {
     fn signed_distance_on_the_default_hand() {
         let s = Subject::default_subject();
         let fine = &s.hands[0].fine;
-        let tree = ClosestBvh::build(fine, |t| fine.tri_part[t] == crate::subject::procedural::PART_PALM);
+        let tree = ClosestBvh::build(fine, |t| {
+            fine.tri_part[t] == crate::subject::procedural::PART_PALM
+        });
         // A point well inside the palm and one well above its back.
         let (d_in, ..) = tree.signed_distance(fine, Vec3::new(0.004, -0.001, -0.05));
         let (d_out, ..) = tree.signed_distance(fine, Vec3::new(0.004, 0.05, -0.05));

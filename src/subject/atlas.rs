@@ -35,7 +35,9 @@ impl TexelTable {
             for y in y0 as isize..=y1 {
                 for x in x0 as isize..=x1 {
                     let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-                    let Some(b) = barycentric_2d(p, uv[0], uv[1], uv[2]) else { continue };
+                    let Some(b) = barycentric_2d(p, uv[0], uv[1], uv[2]) else {
+                        continue;
+                    };
                     if b.min_element() >= -1e-5 {
                         let i = y as usize * res + x as usize;
                         if tri[i] == NO_TRIANGLE {
@@ -57,7 +59,16 @@ impl TexelTable {
                     if prev_tri[i] != NO_TRIANGLE {
                         continue;
                     }
-                    let nb = [(0i32, -1i32), (-1, 0), (1, 0), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)];
+                    let nb = [
+                        (0i32, -1i32),
+                        (-1, 0),
+                        (1, 0),
+                        (0, 1),
+                        (-1, -1),
+                        (1, -1),
+                        (-1, 1),
+                        (1, 1),
+                    ];
                     for (dx, dy) in nb {
                         let (nx, ny) = (x as i32 + dx, y as i32 + dy);
                         if nx < 0 || ny < 0 || nx >= res as i32 || ny >= res as i32 {
@@ -73,7 +84,12 @@ impl TexelTable {
                 }
             }
         }
-        TexelTable { res, tri, bary, covered }
+        TexelTable {
+            res,
+            tri,
+            bary,
+            covered,
+        }
     }
 
     /// Share of texels that lie on a chart.

@@ -60,7 +60,9 @@ impl Mesh {
             ("weights", self.weights.len()),
         ] {
             if len != v {
-                return Err(format!("`{name}` has {len} entries, expected {v} (one per vertex)"));
+                return Err(format!(
+                    "`{name}` has {len} entries, expected {v} (one per vertex)"
+                ));
             }
         }
         if self.tri_part.len() != self.triangles.len() {
@@ -81,11 +83,18 @@ impl Mesh {
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(format!("vertex {i} position is not finite"));
         }
-        if let Some(i) = self.uvs.iter().position(|u| !u.is_finite() || u.min_element() < 0.0 || u.max_element() > 1.0) {
+        if let Some(i) = self
+            .uvs
+            .iter()
+            .position(|u| !u.is_finite() || u.min_element() < 0.0 || u.max_element() > 1.0)
+        {
             return Err(format!("vertex {i} uv {:?} outside [0,1]", self.uvs[i]));
         }
         for (i, (j, w)) in self.joints.iter().zip(&self.weights).enumerate() {
-            if let Some(&bad) = j.iter().find(|&&x| x as usize >= super::skeleton::JOINT_COUNT) {
+            if let Some(&bad) = j
+                .iter()
+                .find(|&&x| x as usize >= super::skeleton::JOINT_COUNT)
+            {
                 return Err(format!("vertex {i} joint index {bad} beyond 26 joints"));
             }
             let s: f32 = w.iter().sum();

@@ -5,7 +5,6 @@ pub mod atlas;
 pub mod bundle;
 pub mod gltf;
 
-
 pub mod material;
 pub mod mesh;
 pub mod pose;
@@ -45,9 +44,27 @@ impl Tier {
     pub const ALL: [Tier; 3] = [Tier::Tiny, Tier::Lite, Tier::Paper];
     pub fn spec(self) -> TierSpec {
         match self {
-            Tier::Tiny => TierSpec { tier: self, prims: 8, voxels: [4, 4, 4], uv_res: 32, env: [8, 16] },
-            Tier::Lite => TierSpec { tier: self, prims: 16, voxels: [8, 8, 8], uv_res: 128, env: [16, 32] },
-            Tier::Paper => TierSpec { tier: self, prims: 64, voxels: [16, 16, 8], uv_res: 1024, env: [16, 32] },
+            Tier::Tiny => TierSpec {
+                tier: self,
+                prims: 8,
+                voxels: [4, 4, 4],
+                uv_res: 32,
+                env: [8, 16],
+            },
+            Tier::Lite => TierSpec {
+                tier: self,
+                prims: 16,
+                voxels: [8, 8, 8],
+                uv_res: 128,
+                env: [16, 32],
+            },
+            Tier::Paper => TierSpec {
+                tier: self,
+                prims: 64,
+                voxels: [16, 16, 8],
+                uv_res: 1024,
+                env: [16, 32],
+            },
         }
     }
     pub fn name(self) -> &'static str {

@@ -19,7 +19,9 @@ pub enum PoseError {
     NonFinite { field: String, value: Vec<f32> },
     #[error("`{field}`: unknown joint name {name:?} (expected one of the 26 OpenXR joints)")]
     UnknownJoint { field: String, name: String },
-    #[error("unknown pose preset {0:?} (expected one of open, relaxed, fist, point, pinch, thumbs_up)")]
+    #[error(
+        "unknown pose preset {0:?} (expected one of open, relaxed, fist, point, pinch, thumbs_up)"
+    )]
     UnknownPreset(String),
     #[error("`openxr` must hold exactly {expected} joint poses, got {got}")]
     WrongJointCount { expected: usize, got: usize },
@@ -336,12 +338,13 @@ pub struct XrJointPose {
 
 fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
     let mut a = [Angles::default(); JOINT_COUNT];
-    let finger = |a: &mut [Angles; JOINT_COUNT], f: usize, mcp: f32, pip: f32, dip: f32, abd: f32| {
-        let b = FINGERS[f];
-        a[b + 1] = Angles::new(mcp, abd, 0.0);
-        a[b + 2] = Angles::new(pip, 0.0, 0.0);
-        a[b + 3] = Angles::new(dip, 0.0, 0.0);
-    };
+    let finger =
+        |a: &mut [Angles; JOINT_COUNT], f: usize, mcp: f32, pip: f32, dip: f32, abd: f32| {
+            let b = FINGERS[f];
+            a[b + 1] = Angles::new(mcp, abd, 0.0);
+            a[b + 2] = Angles::new(pip, 0.0, 0.0);
+            a[b + 3] = Angles::new(dip, 0.0, 0.0);
+        };
     let thumb = |a: &mut [Angles; JOINT_COUNT], cmc: Angles, mcp: f32, ip: f32| {
         a[THUMB] = cmc;
         a[THUMB + 1] = Angles::new(mcp, 0.0, 0.0);
@@ -362,7 +365,14 @@ fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
         }
         "relaxed" => {
             for (f, k) in [0.8, 1.0, 1.15, 1.3].into_iter().enumerate() {
-                finger(&mut a, f, 18.0 * k, 30.0 * k, 15.0 * k, [4.0, 0.0, -3.0, -7.0][f]);
+                finger(
+                    &mut a,
+                    f,
+                    18.0 * k,
+                    30.0 * k,
+                    15.0 * k,
+                    [4.0, 0.0, -3.0, -7.0][f],
+                );
             }
             thumb(&mut a, Angles::new(10.0, 22.0, 8.0), 15.0, 10.0);
         }
@@ -378,7 +388,14 @@ fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
         "pinch" => {
             finger(&mut a, 0, 38.0, 48.0, 22.0, 2.0);
             for (f, k) in [1.0, 1.15, 1.3].into_iter().enumerate() {
-                finger(&mut a, f + 1, 25.0 * k, 35.0 * k, 18.0 * k, [0.0, -4.0, -9.0][f]);
+                finger(
+                    &mut a,
+                    f + 1,
+                    25.0 * k,
+                    35.0 * k,
+                    18.0 * k,
+                    [0.0, -4.0, -9.0][f],
+                );
             }
             thumb(&mut a, Angles::new(30.0, 38.0, 28.0), 22.0, 15.0);
         }
@@ -457,10 +474,11 @@ impl PoseFile {
             None => Pose::rest(),
         };
         for (name, j) in &self.joints {
-            let idx = super::skeleton::joint_by_name(name).ok_or_else(|| PoseError::UnknownJoint {
-                field: format!("joints.{name}"),
-                name: name.clone(),
-            })?;
+            let idx =
+                super::skeleton::joint_by_name(name).ok_or_else(|| PoseError::UnknownJoint {
+                    field: format!("joints.{name}"),
+                    name: name.clone(),
+                })?;
             p.local[idx] = match j {
                 JointJson::Rotation { rotation } => Quat::from_array(*rotation),
                 JointJson::Angles(a) => {
@@ -513,13 +531,20 @@ mod tests {
         let s = sk();
         for name in PRESETS {
             for side in [Side::Right, Side::Left] {
-                let sk = if side == Side::Right { s.clone() } else { s.mirrored() };
+                let sk = if side == Side::Right {
+                    s.clone()
+                } else {
+                    s.mirrored()
+                };
                 let mut p = Pose::preset(name, side).unwrap();
                 let c = p.clamp_to_limits(&sk);
                 assert!(c.is_empty(), "{name}: {c:?}");
             }
         }
-        assert!(matches!(Pose::preset("wave", Side::Right), Err(PoseError::UnknownPreset(_))));
+        assert!(matches!(
+            Pose::preset("wave", Side::Right),
+            Err(PoseError::UnknownPreset(_))
+        ));
     }
 
     #[test]
@@ -544,10 +569,16 @@ mod tests {
         let mut p = Pose::rest();
         p.local[9] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
         let e = p.validate().unwrap_err();
-        assert!(e.to_string().contains("joints.index_distal.rotation"), "{e}");
+        assert!(
+            e.to_string().contains("joints.index_distal.rotation"),
+            "{e}"
+        );
         let mut p = Pose::rest();
         p.local[3] = Quat::from_xyzw(0.0, 0.0, 0.0, 0.0);
-        assert!(matches!(p.validate(), Err(PoseError::InvalidRotation { .. })));
+        assert!(matches!(
+            p.validate(),
+            Err(PoseError::InvalidRotation { .. })
+        ));
         let mut p = Pose::rest();
         p.root.translation = Vec3::new(0.0, f32::INFINITY, 0.0);
         assert!(matches!(p.validate(), Err(PoseError::NonFinite { .. })));
@@ -568,13 +599,22 @@ mod tests {
                 let q = Pose::from_openxr(&xr, &s).unwrap();
                 let xr2 = q.to_openxr(&s);
                 for j in 0..JOINT_COUNT {
-                    assert!(xr[j].position.distance(xr2[j].position) < 1e-5, "{side:?} joint {j}");
+                    assert!(
+                        xr[j].position.distance(xr2[j].position) < 1e-5,
+                        "{side:?} joint {j}"
+                    );
                     assert!(xr[j].orientation.angle_between(xr2[j].orientation) < 1e-3);
                 }
             }
         }
         let e = Pose::from_openxr(&[], &sk()).unwrap_err();
-        assert_eq!(e, PoseError::WrongJointCount { expected: 26, got: 0 });
+        assert_eq!(
+            e,
+            PoseError::WrongJointCount {
+                expected: 26,
+                got: 0
+            }
+        );
     }
 
     #[test]
@@ -615,8 +655,14 @@ mod tests {
         let f = PoseFile::parse(r#"{"joints":{"elbow":{"flex":1}}}"#).unwrap();
         assert!(matches!(f.to_pose(&s), Err(PoseError::UnknownJoint { .. })));
         let f = PoseFile::parse(r#"{"joints":{"wrist":{"rotation":[0,0,0,0]}}}"#).unwrap();
-        assert!(matches!(f.to_pose(&s), Err(PoseError::InvalidRotation { .. })));
+        assert!(matches!(
+            f.to_pose(&s),
+            Err(PoseError::InvalidRotation { .. })
+        ));
         assert!(matches!(PoseFile::parse("{"), Err(PoseError::Parse(_))));
-        assert!(matches!(PoseFile::parse(r#"{"bogus":1}"#), Err(PoseError::Parse(_))));
+        assert!(matches!(
+            PoseFile::parse(r#"{"bogus":1}"#),
+            Err(PoseError::Parse(_))
+        ));
     }
 }

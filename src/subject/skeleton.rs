@@ -70,8 +70,19 @@ pub const PARENTS: [Option<usize>; JOINT_COUNT] = {
 /// Index of a joint by name. Accepts OpenXR (`XR_HAND_JOINT_INDEX_PROXIMAL_EXT`), WebXR
 /// (`index-finger-phalanx-proximal`) and our snake case, with optional side prefixes.
 pub fn joint_by_name(name: &str) -> Option<usize> {
-    let mut n = name.trim().to_ascii_lowercase().replace(['-', ' ', '.'], "_");
-    for pre in ["xr_hand_joint_", "hand_", "left_", "right_", "l_", "r_", "mixamorig:"] {
+    let mut n = name
+        .trim()
+        .to_ascii_lowercase()
+        .replace(['-', ' ', '.'], "_");
+    for pre in [
+        "xr_hand_joint_",
+        "hand_",
+        "left_",
+        "right_",
+        "l_",
+        "r_",
+        "mixamorig:",
+    ] {
         if let Some(s) = n.strip_prefix(pre) {
             n = s.to_string();
         }

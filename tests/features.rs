@@ -1,0 +1,290 @@
+//! Analytic checks of the light features (DESIGN.md "Physics of the features").
+
+mod common;
+use common::*;
+use glam::{Quat, Vec3, Vec3A};
+use relit::envmap::{procedural, Envmap};
+use relit::math::Side;
+use relit::render::Knobs;
+use std::f32::consts::PI;
+
+const NO_VIS: Knobs = Knobs {
+    visibility: None,
+    vis_every: 1,
+    spec_sub: 2,
+    step: 0.5,
+    t_min: 1e-3,
+};
+
+fn normals(side: Side, preset: &str, rot: Quat, t: Vec3) -> Vec<Vec3A> {
+    let s = subject();
+    let h = s.hand(side).unwrap();
+    let mut p = relit::subject::pose::Pose::preset(preset, side).unwrap();
+    p.root = relit::subject::pose::Root {
+        rotation: rot,
+        translation: t,
+    };
+    let mut posed = relit::subject::mesh::Posed::default();
+    relit::subject::mesh::skin(&h.coarse, &p.skinning_matrices(&h.skeleton), &mut posed);
+    posed.normals
+}
+
+#[test]
+fn white_furnace_diffuse_is_pi() {
+    let env = Envmap::new(128, 64, [1.0; 3]);
+    let scene = [hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::ZERO)];
+    let f = &features(&scene, &env, 0.0, Vec3A::new(0.0, 0.3, 0.5), NO_VIS)[0];
+    let mut worst = 0.0f32;
+    for v in f {
+        for c in 0..3 {
+            worst = worst.max((v[c] - PI).abs() / PI);
+        }
+    }
+    assert!(worst < 0.01, "worst relative diffuse error {worst}");
+}
+
+/// Worst |s − 1| per lobe over vertices whose reflected view lies within ~18° of the normal.
+fn specular_furnace_error(spec_sub: usize) -> [f32; 3] {
+    let env = Envmap::new(128, 64, [1.0; 3]);
+    let scene = [hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)];
+    let eye = Vec3A::new(0.0, 2.0, -0.05);
+    let f = &features(&scene, &env, 0.0, eye, Knobs { spec_sub, ..NO_VIS })[0];
+    let n = normals(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO);
+    let s = subject();
+    let pos = &s.hands[0].coarse.positions;
+    let mut worst = [0.0f32; 3];
+    let mut checked = 0;
+    for (i, v) in f.iter().enumerate() {
+        let view = (eye - Vec3A::from(pos[i])).normalize();
+        if n[i].dot(view) > 0.95 {
+            for lobe in 0..3 {
+                worst[lobe] = worst[lobe].max((v[3 + 3 * lobe] - 1.0).abs());
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "only {checked} vertices face the viewer");
+    worst
+}
+
+#[test]
+fn white_furnace_specular_is_one_where_the_lobe_clears_the_horizon() {
+    // 4×4 sub-samples per cell resolve even the α = 64 lobe to 1.5 %.
+    let e4 = specular_furnace_error(4);
+    assert!(e4.iter().all(|&e| e < 0.015), "{e4:?}");
+    // Cell centres alone under-resolve the narrow lobes; sub-sampling converges.
+    let e1 = specular_furnace_error(1);
+    let e2 = specular_furnace_error(2);
+    for l in 0..3 {
+        assert!(
+            e1[l] > e2[l] && e2[l] > e4[l],
+            "lobe {l}: {e1:?} {e2:?} {e4:?}"
+        );
+    }
+    assert!(
+        e1[2] > 0.05,
+        "α = 64 at cell centres should be visibly off: {e1:?}"
+    );
+}
+
+#[test]
+fn a_sun_at_a_known_pixel_lights_the_side_facing_it() {
+    // The texel (row 32, col 96) of a 128×64 map looks along +X (see envmap docs).
+    let mut env = Envmap::new(128, 64, [0.0; 3]);
+    assert!((env.texel_direction(32, 96) - Vec3::X).length() < 0.05);
+    let sun = env.texel_direction(32, 96);
+    procedural::add_disc(&mut env, sun, 0.5, [10.0; 3]);
+    let scene = [hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)];
+    let f = &features(&scene, &env, 0.0, Vec3A::new(0.0, 0.5, 0.0), NO_VIS)[0];
+    let n = normals(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO);
+    let (mut lit, mut nlit) = (0.0, 0);
+    for (i, v) in f.iter().enumerate() {
+        if n[i].x > 0.7 {
+            lit += v[0];
+            nlit += 1;
+        }
+        if n[i].x < -0.2 {
+            assert_eq!(v[0], 0.0, "vertex {i} faces away from the sun but is lit");
+        }
+    }
+    let mean = lit / nlit as f32;
+    assert!(
+        mean > 5.0,
+        "mean diffuse facing the sun {mean} (sun power 10)"
+    );
+}
+
+#[test]
+fn yawing_hand_and_envmap_together_leaves_features_unchanged() {
+    let env = procedural::from_name("random:seed=9").unwrap();
+    let eye = Vec3A::new(0.1, 0.2, 0.5);
+    let knobs = Knobs::default();
+    let base = &features(
+        &[hand(Side::Right, "pinch", Quat::IDENTITY, Vec3::ZERO)],
+        &env,
+        0.0,
+        eye,
+        knobs,
+    )[0];
+    let yaw = 37.0f32;
+    let q = Quat::from_rotation_y(yaw.to_radians());
+    let rot = &features(
+        &[hand(Side::Right, "pinch", q, Vec3::ZERO)],
+        &env,
+        yaw,
+        Vec3A::from(q * Vec3::from(eye)),
+        knobs,
+    )[0];
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for (a, b) in base.iter().zip(rot) {
+        for c in 0..12 {
+            num += ((a[c] - b[c]) as f64).powi(2);
+            den += (a[c] as f64).powi(2);
+        }
+    }
+    let rel = (num / den).sqrt();
+    assert!(rel < 0.01, "relative L2 difference {rel}");
+}
+
+fn palm_diffuse(preset: &str) -> f32 {
+    let env = Envmap::new(64, 32, [1.0; 3]);
+    let scene = [hand(Side::Right, preset, Quat::IDENTITY, Vec3::ZERO)];
+    let f = &features(
+        &scene,
+        &env,
+        0.0,
+        Vec3A::new(0.0, -0.5, 0.0),
+        Knobs::default(),
+    )[0];
+    let s = subject();
+    let m = &s.hands[0].coarse;
+    // Palmar vertices of the palm part at rest (normal −Y, within the knuckle line).
+    let mut sum = 0.0;
+    let mut n = 0;
+    for (t, tri) in m.triangles.iter().enumerate() {
+        if m.tri_part[t] != relit::subject::procedural::PART_PALM {
+            continue;
+        }
+        for &v in tri {
+            let v = v as usize;
+            if m.normals[v].y < -0.8 && m.positions[v].z < -0.04 {
+                sum += f[v][0];
+                n += 1;
+            }
+        }
+    }
+    sum / n as f32
+}
+
+#[test]
+fn a_fist_shadows_its_palm() {
+    let open = palm_diffuse("open");
+    let fist = palm_diffuse("fist");
+    assert!(open > 2.5, "open palm under a uniform sky: {open}");
+    assert!(fist < 0.6 * open, "fist {fist} vs open {open}");
+}
+
+#[test]
+fn a_hand_held_above_another_shadows_it() {
+    let mut env = Envmap::new(128, 64, [0.0; 3]);
+    procedural::add_disc(&mut env, Vec3::Y, 3.0, [10.0; 3]);
+    let eye = Vec3A::new(0.0, 1.0, 0.3);
+    let alone = &features(
+        &[hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)],
+        &env,
+        0.0,
+        eye,
+        Knobs::default(),
+    )[0];
+    let both = features(
+        &[
+            hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO),
+            hand(
+                Side::Left,
+                "open",
+                Quat::IDENTITY,
+                Vec3::new(0.0, 0.06, 0.0),
+            ),
+        ],
+        &env,
+        0.0,
+        eye,
+        Knobs::default(),
+    );
+    let s = subject();
+    let m = &s.hands[0].coarse;
+    let (mut a, mut b, mut n) = (0.0, 0.0, 0);
+    for (v, nrm) in m.normals.iter().enumerate() {
+        // Back of the palm, under the other hand.
+        if nrm.y > 0.8
+            && m.positions[v].z < -0.03
+            && m.positions[v].z > -0.08
+            && m.positions[v].x.abs() < 0.02
+        {
+            a += alone[v][0];
+            b += both[0][v][0];
+            n += 1;
+        }
+    }
+    assert!(n > 10);
+    assert!(
+        a / n as f32 > 5.0,
+        "back of the hand alone under an overhead sun: {}",
+        a / n as f32
+    );
+    assert!(b < 0.1 * a, "shadowed {b} vs alone {a}");
+}
+
+#[test]
+fn features_are_scale_equivariant() {
+    let env = procedural::from_name("sky").unwrap();
+    let scene = [hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::ZERO)];
+    let eye = Vec3A::new(0.0, 0.2, 0.5);
+    let base = &features(&scene, &env, 0.0, eye, Knobs::default())[0];
+    for k in [1e-4f32, 1e-2, 1e3, 1e5] {
+        let f = &features(&scene, &env.scaled(k), 0.0, eye, Knobs::default())[0];
+        for (a, b) in base.iter().zip(f) {
+            for c in 0..12 {
+                let want = a[c] * k;
+                assert!(
+                    (b[c] - want).abs() <= 1e-5 * want.abs() + 1e-30,
+                    "k={k}: {} vs {want}",
+                    b[c]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn coarser_visibility_stays_close_to_full() {
+    let env = procedural::from_name("studio").unwrap();
+    let scene = [hand(Side::Right, "fist", Quat::IDENTITY, Vec3::ZERO)];
+    let eye = Vec3A::new(0.0, 0.2, 0.5);
+    let full = &features(&scene, &env, 0.0, eye, Knobs::default())[0];
+    let coarse = &features(
+        &scene,
+        &env,
+        0.0,
+        eye,
+        Knobs {
+            visibility: Some(2),
+            ..Knobs::default()
+        },
+    )[0];
+    let off = &features(&scene, &env, 0.0, eye, NO_VIS)[0];
+    let err = |x: &Vec<[f32; 12]>| {
+        let (mut n, mut d) = (0.0f64, 0.0f64);
+        for (a, b) in full.iter().zip(x) {
+            n += ((a[0] - b[0]) as f64).powi(2);
+            d += (a[0] as f64).powi(2);
+        }
+        (n / d).sqrt()
+    };
+    let (e2, eoff) = (err(coarse), err(off));
+    assert!(
+        e2 < eoff,
+        "coarse visibility ({e2}) should beat no visibility ({eoff})"
+    );
+    assert!(e2 < 0.25, "{e2}");
+}

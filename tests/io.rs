@@ -1,0 +1,365 @@
+//! File formats and their errors: envmaps (EXR, HDR, PNG), subject bundles, glTF import,
+//! and the deterministic default subject.
+
+mod common;
+use common::*;
+use relit::envmap::{Envmap, EnvmapError};
+use relit::math::Side;
+use relit::subject::bundle::{self, BundleError};
+use relit::subject::gltf::{self, GltfError};
+use relit::subject::Subject;
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("relit-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// SHA-256 of the generated default subject. Any change to the generator changes it: update
+/// the constant deliberately, together with the golden image. (sin/cos/powf come from the
+/// platform libm: a different libm may change the last bits and this hash.)
+const DEFAULT_SUBJECT_SHA256: &str =
+    "d4f1cf58545dd62da20f272c30a370f1e30d548b1b6fe9c44a108cf0117ee326";
+
+#[test]
+fn default_subject_is_deterministic() {
+    let a = Subject::default_subject();
+    let b = Subject::default_subject();
+    assert_eq!(a.content_hash(), b.content_hash());
+    assert_eq!(
+        a.content_hash(),
+        DEFAULT_SUBJECT_SHA256,
+        "generator output changed"
+    );
+    for h in &a.hands {
+        h.coarse.check().unwrap();
+        h.fine.check().unwrap();
+        let v = h.coarse.vertex_count();
+        assert!((1500..=3000).contains(&v), "coarse vertices {v}");
+        assert!(h.fine.triangles.len() >= 4 * h.coarse.triangles.len());
+        assert!(h.coarse.joints.iter().zip(&h.coarse.weights).all(|(_, w)| w
+            .iter()
+            .filter(|x| **x > 0.0)
+            .count()
+            <= 4));
+    }
+}
+
+#[test]
+fn exr_round_trip_and_clamping() {
+    let d = tmp("exr");
+    let mut e = Envmap::new(32, 16, [0.5, 0.25, 2.0]);
+    e.data[3] = [-0.1, 0.2, 0.3];
+    let p = d.join("a.exr");
+    e.write_exr(&p).unwrap();
+    let (back, rep) = Envmap::load(&p).unwrap();
+    assert_eq!((back.width, back.height), (32, 16));
+    assert_eq!(rep.clamped_negative, 1);
+    assert_eq!(back.data[3][0], 0.0);
+    assert!((back.data[5][2] - 2.0).abs() < 1e-6);
+    // A non-lat-long EXR is refused with its size.
+    let sq = Envmap::new(16, 16, [1.0; 3]);
+    sq.write_exr(&d.join("sq.exr")).unwrap();
+    let err = Envmap::load(&d.join("sq.exr")).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            EnvmapError::NotLatLong {
+                width: 16,
+                height: 16,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
+
+/// Patch the data and display windows of a small EXR to claim 2,000,000 × 1,000,000 pixels.
+fn absurd_exr(path: &Path) -> Vec<u8> {
+    Envmap::new(8, 4, [1.0; 3]).write_exr(path).unwrap();
+    let mut b = std::fs::read(path).unwrap();
+    for name in [&b"dataWindow\0box2i\0"[..], &b"displayWindow\0box2i\0"[..]] {
+        let at = b
+            .windows(name.len())
+            .position(|w| w == name)
+            .expect("window attribute")
+            + name.len()
+            + 4;
+        b[at + 8..at + 12].copy_from_slice(&1_999_999i32.to_le_bytes());
+        b[at + 12..at + 16].copy_from_slice(&999_999i32.to_le_bytes());
+    }
+    b
+}
+
+#[test]
+fn envmap_errors_name_the_problem() {
+    let d = tmp("enverr");
+    // Absurd header: refused before any pixel is allocated.
+    let bytes = absurd_exr(&d.join("huge.exr"));
+    let err = Envmap::from_exr_bytes(&bytes, Path::new("huge.exr")).unwrap_err();
+    match &err {
+        EnvmapError::Size {
+            field, value, max, ..
+        } => assert!(
+            *field == "width" && *value == 2_000_000 && *max == 16384,
+            "{err}"
+        ),
+        e => panic!("unexpected {e}"),
+    }
+    // Missing file, garbage, unknown extension.
+    assert!(matches!(
+        Envmap::load(&d.join("nope.exr")),
+        Err(EnvmapError::Io { .. })
+    ));
+    std::fs::write(d.join("junk.exr"), b"not an exr at all").unwrap();
+    assert!(matches!(
+        Envmap::load(&d.join("junk.exr")),
+        Err(EnvmapError::Decode { .. })
+    ));
+    std::fs::write(d.join("junk.hdr"), b"#?RADIANCE\ngarbage").unwrap();
+    assert!(matches!(
+        Envmap::load(&d.join("junk.hdr")),
+        Err(EnvmapError::Decode { .. })
+    ));
+    std::fs::write(d.join("a.txt"), b"x").unwrap();
+    assert!(matches!(
+        Envmap::load(&d.join("a.txt")),
+        Err(EnvmapError::Format { .. })
+    ));
+    // Truncated EXR.
+    let good = d.join("good.exr");
+    Envmap::new(64, 32, [1.0; 3]).write_exr(&good).unwrap();
+    let b = std::fs::read(&good).unwrap();
+    assert!(Envmap::from_exr_bytes(&b[..b.len() / 2], &good).is_err());
+    // Writing into a missing directory.
+    assert!(matches!(
+        Envmap::new(8, 4, [0.0; 3]).write_exr(&d.join("no/such/dir.exr")),
+        Err(EnvmapError::Write { .. })
+    ));
+    // A PNG that is not lat-long.
+    let png = relit::encode::encode_png_rgba8(4, 4, &[128u8; 64]).unwrap();
+    std::fs::write(d.join("sq.png"), png).unwrap();
+    assert!(matches!(
+        Envmap::load(&d.join("sq.png")),
+        Err(EnvmapError::NotLatLong { .. })
+    ));
+}
+
+#[test]
+fn ldr_and_hdr_files_load_as_linear() {
+    let d = tmp("ldr");
+    // sRGB 188 ≈ linear 0.5.
+    let png = relit::encode::encode_png_rgba8(8, 4, &[188u8; 8 * 4 * 4]).unwrap();
+    std::fs::write(d.join("a.png"), png).unwrap();
+    let (e, _) = Envmap::load(&d.join("a.png")).unwrap();
+    assert!((e.data[0][0] - 0.5).abs() < 0.01, "{:?}", e.data[0]);
+    // Radiance HDR keeps values above 1.
+    let px: Vec<image::Rgb<f32>> = (0..32).map(|_| image::Rgb([3.0f32, 0.5, 0.25])).collect();
+    let mut buf = Vec::new();
+    image::codecs::hdr::HdrEncoder::new(&mut buf)
+        .encode(&px, 8, 4)
+        .unwrap();
+    std::fs::write(d.join("a.hdr"), buf).unwrap();
+    let (e, _) = Envmap::load(&d.join("a.hdr")).unwrap();
+    assert!((e.data[7][0] - 3.0).abs() < 0.05, "{:?}", e.data[7]);
+}
+
+#[test]
+fn bundle_round_trip_and_refusals() {
+    let d = tmp("bundle");
+    let s = subject();
+    let dir = d.join("default");
+    bundle::write(&s, &dir).unwrap();
+    let back = bundle::load(&dir).unwrap();
+    assert!(back == *s, "bundle round trip changed the subject");
+    assert!(matches!(
+        bundle::write(&s, &dir),
+        Err(BundleError::Exists { .. })
+    ));
+    // A flipped byte is caught by the hash.
+    let f = dir.join("right.fine.safetensors");
+    let mut b = std::fs::read(&f).unwrap();
+    let n = b.len();
+    b[n - 5] ^= 0x40;
+    std::fs::write(&f, &b).unwrap();
+    let err = bundle::load(&dir).unwrap_err();
+    assert!(matches!(err, BundleError::Hash { .. }), "{err}");
+    b[n - 5] ^= 0x40;
+    std::fs::write(&f, &b).unwrap();
+    bundle::load(&dir).unwrap();
+    // A missing file, a wrong version, a bad manifest.
+    let man = dir.join("subject.json");
+    let text = std::fs::read_to_string(&man).unwrap();
+    std::fs::write(&man, text.replace("\"version\": 1", "\"version\": 7")).unwrap();
+    let err = bundle::load(&dir).unwrap_err().to_string();
+    assert!(err.contains("`version` must be 1, got 7"), "{err}");
+    std::fs::write(&man, "{").unwrap();
+    assert!(matches!(
+        bundle::load(&dir),
+        Err(BundleError::Manifest { .. })
+    ));
+    std::fs::write(&man, &text).unwrap();
+    std::fs::remove_file(dir.join("left.coarse.safetensors")).unwrap();
+    assert!(matches!(bundle::load(&dir), Err(BundleError::Io { .. })));
+}
+
+fn split_glb(b: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let jl = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+    let json = serde_json::from_slice(&b[20..20 + jl]).unwrap();
+    let bin = b[20 + jl + 8..].to_vec();
+    (json, bin)
+}
+
+fn join_glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut js = serde_json::to_vec(json).unwrap();
+    while js.len() % 4 != 0 {
+        js.push(b' ');
+    }
+    let total = 12 + 8 + js.len() + 8 + bin.len();
+    let mut out = b"glTF".to_vec();
+    out.extend(2u32.to_le_bytes());
+    out.extend((total as u32).to_le_bytes());
+    out.extend((js.len() as u32).to_le_bytes());
+    out.extend(b"JSON");
+    out.extend(js);
+    out.extend((bin.len() as u32).to_le_bytes());
+    out.extend(b"BIN\0");
+    out.extend(bin);
+    out
+}
+
+#[test]
+fn gltf_round_trip() {
+    let s = subject();
+    for side in [Side::Right, Side::Left] {
+        let h = s.hand(side).unwrap();
+        let glb = gltf::export_glb(h);
+        let imp = gltf::import_bytes(&glb, None, Some(side)).unwrap();
+        let g = &imp.hands[0];
+        assert_eq!(g.side(), side);
+        assert_eq!(g.coarse.vertex_count(), h.coarse.vertex_count());
+        assert_eq!(g.coarse.triangles, h.coarse.triangles);
+        assert_eq!(g.coarse.uvs, h.coarse.uvs);
+        assert_eq!(g.coarse.joints, h.coarse.joints);
+        // Moved into subject space by a rigid transform: edge lengths are kept.
+        for t in h.coarse.triangles.iter().step_by(7) {
+            let e = |m: &relit::subject::mesh::Mesh| {
+                m.positions[t[0] as usize].distance(m.positions[t[1] as usize])
+            };
+            assert!((e(&h.coarse) - e(&g.coarse)).abs() < 1e-5);
+        }
+        assert!((g.skeleton.length() - h.skeleton.length()).abs() < 1e-5);
+        // The wrist lands at the origin, fingers towards −Z.
+        assert!(g.skeleton.rest_position[1].length() < 1e-5);
+        assert!(g.skeleton.rest_position[15].z < -0.15);
+    }
+    // Through a file and a bundle, then rendered.
+    let d = tmp("gltf");
+    let f = d.join("hand.glb");
+    std::fs::write(&f, gltf::export_glb(&s.hands[0])).unwrap();
+    let imp = gltf::import(&f, None).unwrap();
+    bundle::write(&imp, &d.join("imported")).unwrap();
+    let back = bundle::load(&d.join("imported")).unwrap();
+    let prepared = std::sync::Arc::new(relit::render::Prepared::new(
+        std::sync::Arc::new(back),
+        relit::subject::Tier::Tiny,
+    ));
+    let scene = relit::scene::arrange(
+        &prepared.subject,
+        &[(
+            Side::Right,
+            relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap(),
+        )],
+        0.0,
+    );
+    let cam = relit::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
+    let (g, sg) = grid(
+        &relit::envmap::procedural::from_name("sky").unwrap(),
+        0.0,
+        1,
+    );
+    let mut r = relit::render::Renderer::new(prepared, relit::render::Knobs::default());
+    r.render(&scene, &g, &sg, &cam).unwrap();
+    assert!(r.image.rgba.iter().filter(|p| p[3] > 0.5).count() > 50);
+}
+
+#[test]
+fn gltf_errors_name_the_problem() {
+    let s = subject();
+    let glb = gltf::export_glb(&s.hands[0]);
+    assert!(matches!(
+        gltf::import_bytes(b"garbage", None, None),
+        Err(GltfError::Parse(_))
+    ));
+    assert!(matches!(
+        gltf::import(Path::new("/nonexistent/hand.glb"), None),
+        Err(GltfError::Io { .. })
+    ));
+    let (json, bin) = split_glb(&glb);
+    // Missing NORMAL.
+    let mut j = json.clone();
+    j["meshes"][0]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("NORMAL");
+    let err = gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            GltfError::MissingAttribute {
+                attribute: "NORMAL",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    for attr in ["TEXCOORD_0", "JOINTS_0", "WEIGHTS_0", "POSITION"] {
+        let mut j = json.clone();
+        j["meshes"][0]["primitives"][0]["attributes"]
+            .as_object_mut()
+            .unwrap()
+            .remove(attr);
+        assert!(
+            gltf::import_bytes(&join_glb(&j, &bin), None, None).is_err(),
+            "{attr}"
+        );
+    }
+    // A joint that no longer names a hand joint.
+    let mut j = json.clone();
+    j["nodes"][8]["name"] = "elbow".into();
+    let err = gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap_err();
+    match err {
+        GltfError::MissingJoints(m) => assert_eq!(m, vec!["index_proximal"]),
+        e => panic!("{e}"),
+    }
+    // No skin.
+    let mut j = json.clone();
+    j["nodes"][0].as_object_mut().unwrap().remove("skin");
+    assert!(matches!(
+        gltf::import_bytes(&join_glb(&j, &bin), None, None),
+        Err(GltfError::Invalid(_))
+    ));
+    // Points instead of triangles.
+    let mut j = json.clone();
+    j["meshes"][0]["primitives"][0]["mode"] = 0.into();
+    assert!(matches!(
+        gltf::import_bytes(&join_glb(&j, &bin), None, None),
+        Err(GltfError::Invalid(_))
+    ));
+    // WebXR names import too (no palm joint: it is synthesised).
+    let mut j = json;
+    let webxr = [
+        "wrist",
+        "thumb-metacarpal",
+        "thumb-phalanx-proximal",
+        "thumb-phalanx-distal",
+        "thumb-tip",
+    ];
+    for (k, n) in webxr.iter().enumerate() {
+        j["nodes"][2 + k]["name"] = (*n).into();
+    }
+    j["nodes"][1]["name"] = "something-else".into();
+    gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap();
+}
