@@ -1,9 +1,393 @@
-//! `relit bench`.
+//! `relit bench`: per-stage medians for one and two hands at lite/256², raw obvhs occlusion
+//! throughput measured in the same run on the same rays, and each speed knob's latency
+//! against its error. A benchmark, never a test: nothing here gates CI.
+
+use crate::camera::Camera;
+use crate::envmap::{procedural, LightGrid};
+use crate::features::shading::ShadingGrid;
+use crate::features::visibility::{SceneBvh, VisDirections};
+use crate::math::Side;
+use crate::mvp::march::Image;
+use crate::render::{Knobs, Prepared, Renderer, SceneHand, Timings};
+use crate::scene::{arrange, camera_preset};
+use crate::subject::pose::Pose;
+use crate::subject::{Subject, Tier};
+use glam::Vec3A;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::Instant;
+
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
+    /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// Timed frames per configuration (after 2 warm-up frames).
+    #[arg(long, default_value_t = 15)]
+    pub frames: usize,
+    #[arg(long, default_value = "lite")]
+    pub tier: String,
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
 }
-pub fn run(_a: &BenchArgs) -> anyhow::Result<()> {
-    anyhow::bail!("bench is being written")
+
+#[derive(Serialize, Default)]
+struct StageRow {
+    scene: String,
+    median_ms: std::collections::BTreeMap<String, f64>,
+    total_ms: f64,
+    rays_per_frame: u64,
+}
+
+#[derive(Serialize)]
+struct KnobRow {
+    knob: String,
+    setting: String,
+    /// Median of the stages the knob affects (ms).
+    latency_ms: f64,
+    stages: String,
+    /// Relative L2 error of the per-vertex features against the reference setting.
+    feature_rel_l2: f64,
+    /// PSNR (dB) of the tone-mapped frame on hand pixels against the reference setting.
+    image_psnr_db: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    machine_threads: usize,
+    tier: String,
+    size: u32,
+    frames: usize,
+    stages: Vec<StageRow>,
+    obvhs_raw_mrays_per_s: f64,
+    ours_mrays_per_s: f64,
+    ours_over_raw: f64,
+    knobs: Vec<KnobRow>,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        0.0
+    } else {
+        v[v.len() / 2]
+    }
+}
+
+struct Setup {
+    grid: LightGrid,
+    sgrid: ShadingGrid,
+}
+
+fn setup(spec_sub: usize) -> Setup {
+    let env = procedural::from_name("studio").expect("preset");
+    let grid = LightGrid::from_envmap(&env, 16, 32, 0.0, spec_sub);
+    let sgrid = ShadingGrid::new(&grid);
+    Setup { grid, sgrid }
+}
+
+/// Time `frames` renders; returns per-stage medians, the last renderer, the most rays in a
+/// frame and the mean (amortised) time of the visibility-bearing stages.
+fn time_frames(
+    prepared: &Arc<Prepared>,
+    knobs: Knobs,
+    scenes: &[Vec<SceneHand>],
+    cam: &Camera,
+    st: &Setup,
+    frames: usize,
+) -> (Timings, Renderer, u64, f64) {
+    let mut r = Renderer::new(prepared.clone(), knobs);
+    let mut all: Vec<Timings> = Vec::new();
+    let mut rays = 0;
+    for f in 0..frames + 2 {
+        let scene = &scenes[f % scenes.len()];
+        let t = r.render(scene, &st.grid, &st.sgrid, cam).expect("render");
+        if f >= 2 {
+            all.push(t);
+            rays = rays.max(r.rays);
+        }
+    }
+    let mut med = Timings::default();
+    let pick = |get: fn(&Timings) -> f64| median(&mut all.iter().map(get).collect::<Vec<_>>());
+    med.lbs = pick(|t| t.lbs);
+    med.bvh = pick(|t| t.bvh);
+    med.visibility = pick(|t| t.visibility);
+    med.shading = pick(|t| t.shading);
+    med.projection = pick(|t| t.projection);
+    med.colour = pick(|t| t.colour);
+    med.march = pick(|t| t.march);
+    let mean = all.iter().map(|t| t.bvh + t.visibility + t.shading).sum::<f64>() / all.len() as f64;
+    (med, r, rays, mean)
+}
+
+fn tonemapped(img: &Image) -> Vec<u8> {
+    let mut px = Vec::new();
+    crate::encode::tonemap_rgba8(img, crate::encode::ToneMap::default(), &mut px);
+    px
+}
+
+/// PSNR over pixels where either image has coverage, on tone-mapped premultiplied values.
+fn psnr(a: &Image, b: &Image) -> f64 {
+    let (pa, pb) = (tonemapped(a), tonemapped(b));
+    let (mut se, mut n) = (0.0f64, 0usize);
+    for i in 0..a.rgba.len() {
+        if a.rgba[i][3] > 0.01 || b.rgba[i][3] > 0.01 {
+            for c in 0..3 {
+                let x = pa[4 * i + c] as f64 * pa[4 * i + 3] as f64 / (255.0 * 255.0);
+                let y = pb[4 * i + c] as f64 * pb[4 * i + 3] as f64 / (255.0 * 255.0);
+                se += (x - y).powi(2);
+                n += 1;
+            }
+        }
+    }
+    if n == 0 || se == 0.0 {
+        return f64::INFINITY;
+    }
+    10.0 * (1.0 / (se / n as f64)).log10()
+}
+
+fn feature_err(a: &Renderer, b: &Renderer, hands: usize) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for i in 0..hands {
+        for (x, y) in a.vertex_features(i).iter().zip(b.vertex_features(i)) {
+            for c in 0..12 {
+                num += ((x[c] - y[c]) as f64).powi(2);
+                den += (x[c] as f64).powi(2);
+            }
+        }
+    }
+    (num / den.max(1e-30)).sqrt()
+}
+
+/// Raw obvhs occlusion throughput on exactly the rays visibility traces.
+fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64, u64) {
+    let subject = &prepared.subject;
+    let mut posed = crate::subject::mesh::Posed::default();
+    let hand = subject.hand(scene[0].side).expect("hand");
+    crate::subject::mesh::skin(&hand.coarse, &scene[0].pose.skinning_matrices(&hand.skeleton), &mut posed);
+    let bvh = SceneBvh::build(&[(&hand.coarse, &posed)]);
+    let dirs = VisDirections::new(grid, 1);
+    let eps = crate::features::visibility::EPS_REL * hand.skeleton.length();
+    let ht = &prepared.hands[subject.hands.iter().position(|h| h.side() == scene[0].side).unwrap()];
+    let mut rays: Vec<(Vec3A, Vec3A)> = Vec::new();
+    for (v, p) in posed.positions.iter().enumerate() {
+        if ht.dedup.dup_of[v] as usize != v {
+            continue;
+        }
+        let n = posed.normals[v];
+        for d in &dirs.dirs {
+            if n.dot(*d) > 0.0 {
+                rays.push((*p + n * eps, *d));
+            }
+        }
+    }
+    let mut best = f64::INFINITY;
+    let mut escaped = 0;
+    for _ in 0..5 {
+        let t = Instant::now();
+        escaped = rays
+            .par_chunks(512)
+            .map(|c| {
+                c.iter()
+                    .filter(|(o, d)| {
+                        bvh.bvh.ray_traverse_miss(obvhs::ray::Ray::new(*o, *d, 0.0, f32::INFINITY), |r, id| {
+                            bvh.tris[id].intersect(r)
+                        })
+                    })
+                    .count() as u64
+            })
+            .sum::<u64>();
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let _ = escaped;
+    (rays.len() as f64 / best / 1e6, rays.len() as u64)
+}
+
+pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    let subject = Arc::new(Subject::default_subject());
+    let prepared = Arc::new(Prepared::new(subject.clone(), tier));
+    let frames = a.frames.max(3);
+    let one = arrange(&subject, &[(Side::Right, Pose::preset("relaxed", Side::Right)?)], 0.0);
+    let two = arrange(
+        &subject,
+        &[(Side::Right, Pose::preset("relaxed", Side::Right)?), (Side::Left, Pose::preset("pinch", Side::Left)?)],
+        0.0,
+    );
+    let cam1 = camera_preset("front", &subject, &one, a.size, a.size)?;
+    let cam2 = camera_preset("front", &subject, &two, a.size, a.size)?;
+    let st = setup(Knobs::default().spec_sub);
+    let mut report = Report {
+        machine_threads: rayon::current_num_threads(),
+        tier: tier.name().into(),
+        size: a.size,
+        frames,
+        stages: Vec::new(),
+        obvhs_raw_mrays_per_s: 0.0,
+        ours_mrays_per_s: 0.0,
+        ours_over_raw: 0.0,
+        knobs: Vec::new(),
+    };
+    let mut vis_time = 0.0;
+    let mut vis_rays = 0;
+    for (label, scene, cam) in [("one hand", &one, &cam1), ("two hands", &two, &cam2)] {
+        let (t, _, rays, _) = time_frames(&prepared, Knobs::default(), std::slice::from_ref(scene), cam, &st, frames);
+        if label == "one hand" {
+            vis_time = t.visibility;
+            vis_rays = rays;
+        }
+        let mut row =
+            StageRow { scene: label.into(), total_ms: t.total() * 1e3, rays_per_frame: rays, ..Default::default() };
+        for s in Timings::STAGES {
+            row.median_ms.insert(s.into(), t.get(s) * 1e3);
+        }
+        // Tone map + PNG-free RGBA8 conversion, timed on the last frame.
+        report.stages.push(row);
+    }
+    let (raw, raw_rays) = raw_obvhs(&prepared, &one, &st.grid);
+    report.obvhs_raw_mrays_per_s = raw;
+    report.ours_mrays_per_s = vis_rays as f64 / vis_time / 1e6;
+    report.ours_over_raw = report.ours_mrays_per_s / raw;
+    debug_assert_eq!(raw_rays, vis_rays);
+
+    // Knobs, one at a time from the default, on the one-hand scene.
+    let (_, reference, _, _) = time_frames(
+        &prepared,
+        Knobs { spec_sub: 4, step: 0.25, ..Knobs::default() },
+        std::slice::from_ref(&one),
+        &cam1,
+        &setup(4),
+        1,
+    );
+    let mut knob_rows = Vec::new();
+    let mut add = |knob: &str,
+                   setting: String,
+                   knobs: Knobs,
+                   st: &Setup,
+                   stages: &[&str],
+                   scenes: &[Vec<SceneHand>],
+                   refr: &Renderer| {
+        let (t, r, _, _) = time_frames(&prepared, knobs, scenes, &cam1, st, frames);
+        let lat: f64 = stages.iter().map(|s| t.get(s)).sum::<f64>() * 1e3;
+        knob_rows.push(KnobRow {
+            knob: knob.into(),
+            setting,
+            latency_ms: lat,
+            stages: stages.join("+"),
+            feature_rel_l2: feature_err(refr, &r, 1),
+            image_psnr_db: psnr(&refr.image, &r.image),
+        });
+    };
+    let vs = ["bvh", "visibility", "shading"];
+    for (name, vis) in [("full (16×32)", Some(1)), ("8×16", Some(2)), ("4×8", Some(4)), ("off", None)] {
+        add(
+            "visibility",
+            name.into(),
+            Knobs { visibility: vis, ..Knobs::default() },
+            &st,
+            &vs,
+            std::slice::from_ref(&one),
+            &reference,
+        );
+    }
+    for ns in [1usize, 2, 3, 4] {
+        add(
+            "spec_sub",
+            format!("{ns}×{ns}"),
+            Knobs { spec_sub: ns, ..Knobs::default() },
+            &setup(ns),
+            &["shading"],
+            std::slice::from_ref(&one),
+            &reference,
+        );
+    }
+    for step in [0.25f32, 0.5, 1.0, 2.0] {
+        add(
+            "march_step",
+            format!("{step} voxel"),
+            Knobs { step, ..Knobs::default() },
+            &st,
+            &["march"],
+            std::slice::from_ref(&one),
+            &reference,
+        );
+    }
+    // Update rate on a moving hand: frame k reuses the visibility of frame k − (k mod N).
+    let seq: Vec<Vec<SceneHand>> = (0..8)
+        .map(|k| {
+            let p = Pose::preset("relaxed", Side::Right)
+                .unwrap()
+                .lerp(&Pose::preset("fist", Side::Right).unwrap(), k as f32 / 24.0);
+            arrange(&subject, &[(Side::Right, p)], 0.0)
+        })
+        .collect();
+    for (every, factor) in [(1u32, Some(1)), (2, Some(1)), (4, Some(1)), (4, Some(2)), (2, Some(4))] {
+        let knobs = Knobs { vis_every: every, visibility: factor, ..Knobs::default() };
+        let (_, _, _, mean) = time_frames(&prepared, knobs, &seq, &cam1, &st, 8);
+        // Error averaged over the sequence, against fresh full visibility on every frame.
+        let mut fresh = Renderer::new(prepared.clone(), Knobs::default());
+        let mut test = Renderer::new(prepared.clone(), knobs);
+        let (mut fe, mut ps) = (0.0, 0.0);
+        for scene in &seq {
+            fresh.render(scene, &st.grid, &st.sgrid, &cam1)?;
+            test.render(scene, &st.grid, &st.sgrid, &cam1)?;
+            fe += feature_err(&fresh, &test, 1) / seq.len() as f64;
+            ps += psnr(&fresh.image, &test.image).min(99.0) / seq.len() as f64;
+        }
+        let grid = match factor {
+            Some(1) => "16×32",
+            Some(2) => "8×16",
+            _ => "4×8",
+        };
+        knob_rows.push(KnobRow {
+            knob: "vis_every".into(),
+            setting: format!("{grid}, every {every}"),
+            latency_ms: mean * 1e3,
+            stages: "bvh+visibility+shading, mean (moving)".into(),
+            feature_rel_l2: fe,
+            image_psnr_db: ps,
+        });
+    }
+    report.knobs = knob_rows;
+
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "relit bench: {} tier, {}², {} timed frames, {} threads",
+        report.tier, a.size, frames, report.machine_threads
+    );
+    println!("\nper-stage medians (ms):");
+    print!("{:<10}", "scene");
+    for s in Timings::STAGES {
+        print!("{s:>11}");
+    }
+    println!("{:>9}{:>12}", "total", "rays");
+    for r in &report.stages {
+        print!("{:<10}", r.scene);
+        for s in Timings::STAGES {
+            print!("{:>11.2}", r.median_ms[s]);
+        }
+        println!("{:>9.2}{:>12}", r.total_ms, r.rays_per_frame);
+    }
+    println!(
+        "\nocclusion rays: raw obvhs {:.2} Mrays/s, ours (visibility stage) {:.2} Mrays/s = {:.0}% of raw",
+        report.obvhs_raw_mrays_per_s,
+        report.ours_mrays_per_s,
+        report.ours_over_raw * 100.0
+    );
+    println!("\nknobs (one hand; error against full visibility, 4×4 specular, 0.25-voxel step):");
+    println!(
+        "{:<12}{:<16}{:>12}  {:<34}{:>14}{:>12}",
+        "knob", "setting", "latency ms", "stages", "feature err", "PSNR dB"
+    );
+    for k in &report.knobs {
+        println!(
+            "{:<12}{:<16}{:>12.2}  {:<34}{:>14.4}{:>12.1}",
+            k.knob, k.setting, k.latency_ms, k.stages, k.feature_rel_l2, k.image_psnr_db
+        );
+    }
+    Ok(())
 }

@@ -16,11 +16,7 @@ use glam::{Affine3A, Mat3, Quat, Vec3, Vec3A};
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum CameraError {
     #[error("`{field}` must be {bound}, got {value}")]
-    Bound {
-        field: &'static str,
-        bound: &'static str,
-        value: String,
-    },
+    Bound { field: &'static str, bound: &'static str, value: String },
 }
 
 pub const MAX_RESOLUTION: u32 = 8192;
@@ -47,11 +43,7 @@ pub struct Camera {
 fn check_res(width: u32, height: u32) -> Result<(), CameraError> {
     for (field, v) in [("width", width), ("height", height)] {
         if v == 0 || v > MAX_RESOLUTION {
-            return Err(CameraError::Bound {
-                field,
-                bound: "in 1..=8192",
-                value: v.to_string(),
-            });
+            return Err(CameraError::Bound { field, bound: "in 1..=8192", value: v.to_string() });
         }
     }
     Ok(())
@@ -68,11 +60,7 @@ impl Camera {
     ) -> Result<Camera, CameraError> {
         check_res(width, height)?;
         if !position.is_finite() {
-            return Err(CameraError::Bound {
-                field: "pose.position",
-                bound: "finite",
-                value: format!("{position:?}"),
-            });
+            return Err(CameraError::Bound { field: "pose.position", bound: "finite", value: format!("{position:?}") });
         }
         if !crate::math::quat_is_valid(orientation) {
             return Err(CameraError::Bound {
@@ -82,18 +70,10 @@ impl Camera {
             });
         }
         let lim = 1.55; // ~89°: beyond that tan blows up
-        for (field, v) in [
-            ("fov.left", fov.left),
-            ("fov.right", fov.right),
-            ("fov.up", fov.up),
-            ("fov.down", fov.down),
-        ] {
+        for (field, v) in [("fov.left", fov.left), ("fov.right", fov.right), ("fov.up", fov.up), ("fov.down", fov.down)]
+        {
             if !v.is_finite() || v.abs() > lim {
-                return Err(CameraError::Bound {
-                    field,
-                    bound: "finite, within ±1.55 rad",
-                    value: v.to_string(),
-                });
+                return Err(CameraError::Bound { field, bound: "finite, within ±1.55 rad", value: v.to_string() });
             }
         }
         if fov.right <= fov.left {
@@ -110,12 +90,7 @@ impl Camera {
                 value: fov.up.to_string(),
             });
         }
-        let (tl, tr, tu, td) = (
-            fov.left.tan(),
-            fov.right.tan(),
-            fov.up.tan(),
-            fov.down.tan(),
-        );
+        let (tl, tr, tu, td) = (fov.left.tan(), fov.right.tan(), fov.up.tan(), fov.down.tan());
         let fx = width as f32 / (tr - tl);
         let fy = height as f32 / (tu - td);
         Ok(Camera {
@@ -130,31 +105,17 @@ impl Camera {
     }
 
     /// From OpenCV-style K [R | t] (x_cam = R x_world + t, camera looks along +Z, y down).
-    pub fn from_opencv(
-        k: Mat3,
-        r: Mat3,
-        t: Vec3,
-        width: u32,
-        height: u32,
-    ) -> Result<Camera, CameraError> {
+    pub fn from_opencv(k: Mat3, r: Mat3, t: Vec3, width: u32, height: u32) -> Result<Camera, CameraError> {
         check_res(width, height)?;
         // Mat3 is column-major: k.col(0).x = fx, k.col(1).y = fy, k.col(2) = (cx, cy, 1).
         let (fx, fy, cx, cy) = (k.x_axis.x, k.y_axis.y, k.z_axis.x, k.z_axis.y);
         for (field, v) in [("K.fx", fx), ("K.fy", fy)] {
             if !v.is_finite() || v <= 0.0 {
-                return Err(CameraError::Bound {
-                    field,
-                    bound: "finite and > 0",
-                    value: v.to_string(),
-                });
+                return Err(CameraError::Bound { field, bound: "finite and > 0", value: v.to_string() });
             }
         }
         if !cx.is_finite() || !cy.is_finite() || !t.is_finite() {
-            return Err(CameraError::Bound {
-                field: "K/t",
-                bound: "finite",
-                value: format!("{cx} {cy} {t:?}"),
-            });
+            return Err(CameraError::Bound { field: "K/t", bound: "finite", value: format!("{cx} {cy} {t:?}") });
         }
         if (r.determinant() - 1.0).abs() > 1e-3 || !r.is_finite() {
             return Err(CameraError::Bound {
@@ -167,15 +128,7 @@ impl Camera {
         let flip = Mat3::from_diagonal(Vec3::new(1.0, -1.0, -1.0));
         let rot = r.transpose() * flip;
         let pos = -(r.transpose() * t);
-        Ok(Camera {
-            width,
-            height,
-            world_from_cam: Affine3A::from_mat3_translation(rot, pos),
-            fx,
-            fy,
-            cx,
-            cy,
-        })
+        Ok(Camera { width, height, world_from_cam: Affine3A::from_mat3_translation(rot, pos), fx, fy, cx, cy })
     }
 
     /// OpenCV K, R, t of this camera (the inverse of `from_opencv`).
@@ -203,11 +156,7 @@ impl Camera {
     ) -> Result<Camera, CameraError> {
         check_res(width, height)?;
         if !(1.0..=170.0).contains(&vfov_deg) {
-            return Err(CameraError::Bound {
-                field: "vfov",
-                bound: "in 1..=170 degrees",
-                value: vfov_deg.to_string(),
-            });
+            return Err(CameraError::Bound { field: "vfov", bound: "in 1..=170 degrees", value: vfov_deg.to_string() });
         }
         let back = (eye - target).normalize();
         let right = up.cross(back).normalize_or(Vec3::X);
@@ -218,12 +167,7 @@ impl Camera {
         Camera::from_openxr(
             eye,
             rot,
-            Fov {
-                left: -tr.atan(),
-                right: tr.atan(),
-                up: tu.atan(),
-                down: -tu.atan(),
-            },
+            Fov { left: -tr.atan(), right: tr.atan(), up: tu.atan(), down: -tu.atan() },
             width,
             height,
         )
@@ -237,10 +181,7 @@ impl Camera {
     #[inline]
     pub fn ray(&self, u: f32, v: f32) -> (Vec3A, Vec3A) {
         let d = Vec3A::new((u - self.cx) / self.fx, -(v - self.cy) / self.fy, -1.0);
-        (
-            self.world_from_cam.translation,
-            self.world_from_cam.matrix3.mul_vec3a(d).normalize(),
-        )
+        (self.world_from_cam.translation, self.world_from_cam.matrix3.mul_vec3a(d).normalize())
     }
 
     /// Camera-space depth (distance along the view axis) of a world point.
@@ -266,20 +207,8 @@ mod tests {
 
     #[test]
     fn openxr_asymmetric_fov_maps_edges() {
-        let fov = Fov {
-            left: -0.9,
-            right: 0.6,
-            up: 0.7,
-            down: -0.8,
-        };
-        let c = Camera::from_openxr(
-            Vec3::new(0.1, 1.5, 0.3),
-            Quat::from_rotation_y(0.4),
-            fov,
-            200,
-            100,
-        )
-        .unwrap();
+        let fov = Fov { left: -0.9, right: 0.6, up: 0.7, down: -0.8 };
+        let c = Camera::from_openxr(Vec3::new(0.1, 1.5, 0.3), Quat::from_rotation_y(0.4), fov, 200, 100).unwrap();
         let cam_dir = |u: f32, v: f32| c.world_from_cam.matrix3.inverse().mul_vec3a(c.ray(u, v).1);
         let l = cam_dir(0.0, 50.0);
         assert!(((l.x / -l.z) - fov.left.tan()).abs() < 1e-4);
@@ -294,11 +223,7 @@ mod tests {
 
     #[test]
     fn opencv_round_trip_and_projection() {
-        let k = Mat3::from_cols(
-            Vec3::new(500.0, 0.0, 0.0),
-            Vec3::new(0.0, 480.0, 0.0),
-            Vec3::new(130.0, 120.0, 1.0),
-        );
+        let k = Mat3::from_cols(Vec3::new(500.0, 0.0, 0.0), Vec3::new(0.0, 480.0, 0.0), Vec3::new(130.0, 120.0, 1.0));
         let r = Mat3::from_quat(Quat::from_euler(glam::EulerRot::XYZ, 0.2, -0.5, 0.1));
         let t = Vec3::new(0.05, -0.1, 0.6);
         let c = Camera::from_opencv(k, r, t, 256, 256).unwrap();
@@ -306,10 +231,7 @@ mod tests {
         let xc = r * xw + t;
         let (u, v) = (500.0 * xc.x / xc.z + 130.0, 480.0 * xc.y / xc.z + 120.0);
         let (pu, pv, d) = c.project(xw.into()).unwrap();
-        assert!(
-            (pu - u).abs() < 1e-2 && (pv - v).abs() < 1e-2,
-            "{pu} {pv} vs {u} {v}"
-        );
+        assert!((pu - u).abs() < 1e-2 && (pv - v).abs() < 1e-2, "{pu} {pv} vs {u} {v}");
         assert!((d - xc.z).abs() < 1e-4);
         let (k2, r2, t2) = c.to_opencv();
         assert!(
@@ -321,39 +243,11 @@ mod tests {
 
     #[test]
     fn bad_cameras_are_refused() {
-        let fov = Fov {
-            left: -0.5,
-            right: 0.5,
-            up: 0.5,
-            down: -0.5,
-        };
+        let fov = Fov { left: -0.5, right: 0.5, up: 0.5, down: -0.5 };
         let e = Camera::from_openxr(Vec3::ZERO, Quat::IDENTITY, fov, 0, 10).unwrap_err();
-        assert!(
-            e.to_string().contains("`width` must be in 1..=8192, got 0"),
-            "{e}"
-        );
-        assert!(Camera::from_openxr(
-            Vec3::ZERO,
-            Quat::IDENTITY,
-            Fov { right: -0.6, ..fov },
-            10,
-            10
-        )
-        .is_err());
-        assert!(
-            Camera::from_openxr(Vec3::ZERO, Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), fov, 10, 10)
-                .is_err()
-        );
-        assert!(Camera::from_openxr(
-            Vec3::ZERO,
-            Quat::IDENTITY,
-            Fov {
-                up: f32::NAN,
-                ..fov
-            },
-            10,
-            10
-        )
-        .is_err());
+        assert!(e.to_string().contains("`width` must be in 1..=8192, got 0"), "{e}");
+        assert!(Camera::from_openxr(Vec3::ZERO, Quat::IDENTITY, Fov { right: -0.6, ..fov }, 10, 10).is_err());
+        assert!(Camera::from_openxr(Vec3::ZERO, Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), fov, 10, 10).is_err());
+        assert!(Camera::from_openxr(Vec3::ZERO, Quat::IDENTITY, Fov { up: f32::NAN, ..fov }, 10, 10).is_err());
     }
 }

@@ -14,11 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 #[derive(Parser, Debug)]
-#[command(
-    name = "relit",
-    version,
-    about = "Neural relighting of articulated hands (RelightableHands)"
-)]
+#[command(name = "relit", version, about = "Neural relighting of articulated hands (RelightableHands)")]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -86,12 +82,7 @@ pub struct RenderArgs {
     #[arg(long, env = "RELIT_ENVMAP", default_value = "sky")]
     pub envmap: String,
     /// Rotate the envmap about +Y, degrees.
-    #[arg(
-        long,
-        env = "RELIT_YAW",
-        default_value_t = 0.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, env = "RELIT_YAW", default_value_t = 0.0, allow_negative_numbers = true)]
     pub yaw: f32,
     /// front, back, side, top, three-quarter.
     #[arg(long, env = "RELIT_CAMERA", default_value = "front")]
@@ -134,8 +125,7 @@ pub struct RenderArgs {
 pub fn load_subject(dir: Option<&Path>) -> Result<Subject> {
     match dir {
         None => Ok(Subject::default_subject()),
-        Some(d) => crate::subject::bundle::load(d)
-            .with_context(|| format!("loading subject {}", d.display())),
+        Some(d) => crate::subject::bundle::load(d).with_context(|| format!("loading subject {}", d.display())),
     }
 }
 
@@ -160,10 +150,7 @@ pub fn load_envmap(spec: &str) -> Result<Envmap> {
 }
 
 pub fn load_pose(spec: &str, subject: &Subject, side: Side) -> Result<Pose> {
-    let sk = &subject
-        .hand(side)
-        .with_context(|| format!("subject has no {} hand", side.name()))?
-        .skeleton;
+    let sk = &subject.hand(side).with_context(|| format!("subject has no {} hand", side.name()))?.skeleton;
     let mut pose = if spec.ends_with(".json") {
         let text = std::fs::read_to_string(spec).with_context(|| format!("reading pose {spec}"))?;
         PoseFile::parse(&text)?.to_pose(sk)?
@@ -177,15 +164,8 @@ pub fn load_pose(spec: &str, subject: &Subject, side: Side) -> Result<Pose> {
 }
 
 pub fn print_timings(label: &str, t: &Timings) {
-    let parts: Vec<String> = Timings::STAGES
-        .iter()
-        .map(|s| format!("{s} {:.2}", t.get(s) * 1e3))
-        .collect();
-    println!(
-        "{label}: {} | total {:.2} ms",
-        parts.join(", "),
-        t.total() * 1e3
-    );
+    let parts: Vec<String> = Timings::STAGES.iter().map(|s| format!("{s} {:.2}", t.get(s) * 1e3)).collect();
+    println!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
 }
 
 pub fn run_render(a: &RenderArgs) -> Result<()> {
@@ -206,11 +186,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, a.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
     let knobs = Knobs {
-        visibility: if a.no_visibility {
-            None
-        } else {
-            Some(a.vis_factor)
-        },
+        visibility: if a.no_visibility { None } else { Some(a.vis_factor) },
         spec_sub: a.spec_sub,
         step: a.step,
         ..Knobs::default()
@@ -227,10 +203,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         prep.as_secs_f64() * 1e3
     );
     print_timings("stages (ms)", &t);
-    let tm = crate::encode::ToneMap {
-        exposure: a.exposure,
-        filmic: true,
-    };
+    let tm = crate::encode::ToneMap { exposure: a.exposure, filmic: true };
     if a.out.as_os_str().is_empty() {
         bail!("`--out` must name a file");
     }
@@ -262,13 +235,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Envmap { envmap, out } => {
             let env = load_envmap(&envmap)?;
             env.write_exr(&out)?;
-            println!(
-                "wrote {} ({}×{}, energy {:.4})",
-                out.display(),
-                env.width,
-                env.height,
-                env.energy()
-            );
+            println!("wrote {} ({}×{}, energy {:.4})", out.display(), env.width, env.height, env.energy());
             Ok(())
         }
         Command::Subject(SubjectCmd::Import { file, out, side }) => {
@@ -315,13 +282,8 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             for tier in Tier::ALL {
                 let spec = tier.spec();
-                let table =
-                    crate::subject::atlas::TexelTable::build(&s.hands[0].coarse, spec.uv_res, 4);
-                let layout = crate::subject::primitives::Layout::build(
-                    &s.hands[0].coarse,
-                    &table,
-                    spec.prims,
-                );
+                let table = crate::subject::atlas::TexelTable::build(&s.hands[0].coarse, spec.uv_res, 4);
+                let layout = crate::subject::primitives::Layout::build(&s.hands[0].coarse, &table, spec.prims);
                 println!(
                     "  tier {}: {}×{} primitives of {:?} voxels, UV {}², envmap {}×{}: {:.1}% of texels on charts, {} active primitives ({:.1}%)",
                     tier.name(),

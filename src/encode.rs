@@ -8,10 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
@@ -31,15 +28,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// Let `write` produce the file at a temporary path, then rename it into place.
-pub fn write_atomic_with(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), String> {
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
     let tmp = temp_path(path);
     let res = write(&tmp).and_then(|_| {
-        std::fs::File::open(&tmp)
-            .and_then(|f| f.sync_all())
-            .map_err(|e| e.to_string())?;
+        std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| e.to_string())?;
         std::fs::rename(&tmp, path).map_err(|e| e.to_string())
     });
     if res.is_err() {
@@ -58,10 +50,7 @@ pub struct ToneMap {
 
 impl Default for ToneMap {
     fn default() -> Self {
-        ToneMap {
-            exposure: 0.0,
-            filmic: true,
-        }
+        ToneMap { exposure: 0.0, filmic: true }
     }
 }
 
@@ -77,16 +66,8 @@ pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
     for p in &img.rgba {
         let a = p[3].clamp(0.0, 1.0);
         for c in 0..3 {
-            let lin = if a > 1e-6 {
-                (p[c] / a).max(0.0) * k
-            } else {
-                0.0
-            };
-            let v = if tm.filmic {
-                aces(lin)
-            } else {
-                lin.clamp(0.0, 1.0)
-            };
+            let lin = if a > 1e-6 { (p[c] / a).max(0.0) * k } else { 0.0 };
+            let v = if tm.filmic { aces(lin) } else { lin.clamp(0.0, 1.0) };
             let v = if v.is_finite() { v } else { 0.0 };
             out.push((linear_to_srgb(v) * 255.0 + 0.5) as u8);
         }
@@ -98,12 +79,7 @@ pub fn encode_png_rgba8(width: usize, height: usize, rgba: &[u8]) -> Result<Vec<
     use image::ImageEncoder;
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
-        .write_image(
-            rgba,
-            width as u32,
-            height as u32,
-            image::ExtendedColorType::Rgba8,
-        )
+        .write_image(rgba, width as u32, height as u32, image::ExtendedColorType::Rgba8)
         .map_err(|e| e.to_string())?;
     Ok(buf)
 }
@@ -120,21 +96,12 @@ pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), String> {
     use image::ImageEncoder;
     let mut px = Vec::with_capacity(img.depth.len() * 2);
     for d in &img.depth {
-        let mm = if d.is_finite() && *d > 0.0 {
-            (d * 1000.0).round().clamp(1.0, 65535.0) as u16
-        } else {
-            0
-        };
+        let mm = if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 };
         px.extend_from_slice(&mm.to_be_bytes());
     }
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
-        .write_image(
-            &px,
-            img.width as u32,
-            img.height as u32,
-            image::ExtendedColorType::L16,
-        )
+        .write_image(&px, img.width as u32, img.height as u32, image::ExtendedColorType::L16)
         .map_err(|e| e.to_string())?;
     write_atomic(path, &buf).map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -37,13 +37,7 @@ pub struct Knobs {
 
 impl Default for Knobs {
     fn default() -> Self {
-        Knobs {
-            visibility: Some(1),
-            vis_every: 1,
-            spec_sub: 2,
-            step: 0.5,
-            t_min: 1e-3,
-        }
+        Knobs { visibility: Some(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 }
     }
 }
 
@@ -54,22 +48,14 @@ pub enum RenderError {
     #[error("`hands` must name each hand at most once, got {0} twice")]
     DuplicateHand(&'static str),
     #[error("`knobs.{field}` must be {bound}, got {value}")]
-    Knob {
-        field: &'static str,
-        bound: &'static str,
-        value: String,
-    },
+    Knob { field: &'static str, bound: &'static str, value: String },
 }
 
 impl Knobs {
     pub fn validate(&self) -> Result<(), RenderError> {
         if let Some(f) = self.visibility {
             if !(1..=8).contains(&f) {
-                return Err(RenderError::Knob {
-                    field: "visibility",
-                    bound: "in 1..=8",
-                    value: f.to_string(),
-                });
+                return Err(RenderError::Knob { field: "visibility", bound: "in 1..=8", value: f.to_string() });
             }
         }
         if self.vis_every == 0 || self.vis_every > 1000 {
@@ -80,25 +66,13 @@ impl Knobs {
             });
         }
         if !(1..=8).contains(&self.spec_sub) {
-            return Err(RenderError::Knob {
-                field: "spec_sub",
-                bound: "in 1..=8",
-                value: self.spec_sub.to_string(),
-            });
+            return Err(RenderError::Knob { field: "spec_sub", bound: "in 1..=8", value: self.spec_sub.to_string() });
         }
         if !(self.step.is_finite() && (0.05..=4.0).contains(&self.step)) {
-            return Err(RenderError::Knob {
-                field: "step",
-                bound: "in 0.05..=4 voxels",
-                value: self.step.to_string(),
-            });
+            return Err(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: self.step.to_string() });
         }
         if !(self.t_min.is_finite() && (0.0..0.5).contains(&self.t_min)) {
-            return Err(RenderError::Knob {
-                field: "t_min",
-                bound: "in 0..0.5",
-                value: self.t_min.to_string(),
-            });
+            return Err(RenderError::Knob { field: "t_min", bound: "in 0..0.5", value: self.t_min.to_string() });
         }
         Ok(())
     }
@@ -147,8 +121,7 @@ impl Prepared {
             .map(|h| {
                 let table = TexelTable::build(&h.coarse, spec.uv_res, 4);
                 let layout = Layout::build(&h.coarse, &table, spec.prims);
-                let volumes =
-                    OpacityVolumes::build(&layout, &h.coarse, &h.fine, spec.voxels, spec.uv_res);
+                let volumes = OpacityVolumes::build(&layout, &h.coarse, &h.fine, spec.voxels, spec.uv_res);
                 let n = spec.uv_res * spec.uv_res;
                 let mut albedo = Vec::with_capacity(n);
                 let mut spec_weight = Vec::with_capacity(n);
@@ -172,11 +145,7 @@ impl Prepared {
                 }
             })
             .collect();
-        Prepared {
-            subject,
-            spec,
-            hands,
-        }
+        Prepared { subject, spec, hands }
     }
 }
 
@@ -200,15 +169,7 @@ pub struct Timings {
 }
 
 impl Timings {
-    pub const STAGES: [&'static str; 7] = [
-        "lbs",
-        "bvh",
-        "visibility",
-        "shading",
-        "projection",
-        "colour",
-        "march",
-    ];
+    pub const STAGES: [&'static str; 7] = ["lbs", "bvh", "visibility", "shading", "projection", "colour", "march"];
     pub fn get(&self, stage: &str) -> f64 {
         match stage {
             "lbs" => self.lbs,
@@ -309,14 +270,10 @@ impl Renderer {
         let mut rays = 0;
         if let Some(f) = self.knobs.visibility {
             let key = (idx.clone(), f, grid.yaw.to_bits());
-            let due = self.frame % self.knobs.vis_every as u64 == 0
-                || self.vis_key.as_ref() != Some(&key);
+            let due = self.frame % self.knobs.vis_every as u64 == 0 || self.vis_key.as_ref() != Some(&key);
             if due {
                 let s1 = Instant::now();
-                let meshes: Vec<_> = idx
-                    .iter()
-                    .map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed))
-                    .collect();
+                let meshes: Vec<_> = idx.iter().map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed)).collect();
                 let bvh = SceneBvh::build(&meshes);
                 t.bvh = s1.elapsed().as_secs_f64();
                 let s2 = Instant::now();
@@ -324,14 +281,7 @@ impl Renderer {
                 for &i in &idx {
                     let ht = &prepared.hands[i];
                     let sc = &mut self.scratch[i];
-                    visibility::compute(
-                        &bvh,
-                        &sc.posed,
-                        &ht.dedup.dup_of,
-                        &dirs,
-                        ht.eps,
-                        &mut sc.vis,
-                    );
+                    visibility::compute(&bvh, &sc.posed, &ht.dedup.dup_of, &dirs, ht.eps, &mut sc.vis);
                     rays += sc.vis.rays;
                 }
                 t.visibility = s2.elapsed().as_secs_f64();
@@ -350,12 +300,7 @@ impl Renderer {
         let s4 = Instant::now();
         for &i in &idx {
             let sc = &mut self.scratch[i];
-            projection::project(
-                &subject.hands[i].coarse,
-                &prepared.hands[i].table,
-                &sc.features,
-                &mut sc.uv,
-            );
+            projection::project(&subject.hands[i].coarse, &prepared.hands[i].table, &sc.features, &mut sc.uv);
         }
         t.projection = s4.elapsed().as_secs_f64();
         Ok(idx)
@@ -420,8 +365,7 @@ impl Renderer {
                 let c = sc.colour[ht.volumes.surface_texel[v] as usize];
                 *d = [c[0], c[1], c[2], ht.volumes.density[v]];
             }
-            ht.layout
-                .pose(&subject.hands[i].coarse, &sc.posed, &mut sc.prims);
+            ht.layout.pose(&subject.hands[i].coarse, &sc.posed, &mut sc.prims);
             offset += n;
         }
         t.colour = s5.elapsed().as_secs_f64();
@@ -431,29 +375,20 @@ impl Renderer {
         let mut off = 0u32;
         for &i in &idx {
             let sc = &self.scratch[i];
-            for p in &sc.prims {
-                poses.push((*p, off));
+            for (k, p) in sc.prims.iter().enumerate() {
+                poses.push((*p, off, prepared.hands[i].volumes.occupied[k]));
                 off += per as u32;
                 sizes.push(
-                    (0..3)
-                        .map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32)
-                        .fold(f32::INFINITY, f32::min),
+                    (0..3).map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32).fold(f32::INFINITY, f32::min),
                 );
             }
         }
         // The step follows the median voxel: boxes at cap poles are far smaller than the rest
         // and would otherwise force a tiny step on every ray.
         let mid = sizes.len() / 2;
-        let voxel_size = if sizes.is_empty() {
-            1.0
-        } else {
-            *sizes.select_nth_unstable_by(mid, f32::total_cmp).1
-        };
+        let voxel_size = if sizes.is_empty() { 1.0 } else { *sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
         self.march_scene.set_prims(poses.into_iter());
-        let params = MarchParams {
-            step: self.knobs.step * voxel_size,
-            t_min: self.knobs.t_min,
-        };
+        let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
         march(&self.march_scene, camera, &params, &mut self.image);
         t.march = s6.elapsed().as_secs_f64();
         self.frame += 1;

@@ -39,10 +39,9 @@ pub fn posed_bounds(subject: &Subject, h: &SceneHand) -> (Vec3, Vec3) {
     let m = h.pose.skinning_matrices(&hand.skeleton);
     let mut posed = crate::subject::mesh::Posed::default();
     crate::subject::mesh::skin(&hand.coarse, &m, &mut posed);
-    posed.positions.iter().fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(lo, hi), p| (lo.min((*p).into()), hi.max((*p).into())),
-    )
+    posed.positions.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
+        (lo.min((*p).into()), hi.max((*p).into()))
+    })
 }
 
 /// Hands held up in front of a viewer on +Z, palms towards it, side by side when both, the
@@ -52,14 +51,8 @@ pub fn arrange(subject: &Subject, hands: &[(Side, Pose)], yaw_deg: f32) -> Vec<S
         .iter()
         .map(|(side, pose)| {
             let mut p = pose.clone();
-            p.root = Root {
-                rotation: upright_palm_forward(*side),
-                translation: Vec3::ZERO,
-            };
-            SceneHand {
-                side: *side,
-                pose: p,
-            }
+            p.root = Root { rotation: upright_palm_forward(*side), translation: Vec3::ZERO };
+            SceneHand { side: *side, pose: p }
         })
         .collect();
     // Centre each hand, then spread them apart along X (right hand on the viewer's left).

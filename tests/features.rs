@@ -8,22 +8,13 @@ use relit::math::Side;
 use relit::render::Knobs;
 use std::f32::consts::PI;
 
-const NO_VIS: Knobs = Knobs {
-    visibility: None,
-    vis_every: 1,
-    spec_sub: 2,
-    step: 0.5,
-    t_min: 1e-3,
-};
+const NO_VIS: Knobs = Knobs { visibility: None, vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 };
 
 fn normals(side: Side, preset: &str, rot: Quat, t: Vec3) -> Vec<Vec3A> {
     let s = subject();
     let h = s.hand(side).unwrap();
     let mut p = relit::subject::pose::Pose::preset(preset, side).unwrap();
-    p.root = relit::subject::pose::Root {
-        rotation: rot,
-        translation: t,
-    };
+    p.root = relit::subject::pose::Root { rotation: rot, translation: t };
     let mut posed = relit::subject::mesh::Posed::default();
     relit::subject::mesh::skin(&h.coarse, &p.skinning_matrices(&h.skeleton), &mut posed);
     posed.normals
@@ -76,15 +67,9 @@ fn white_furnace_specular_is_one_where_the_lobe_clears_the_horizon() {
     let e1 = specular_furnace_error(1);
     let e2 = specular_furnace_error(2);
     for l in 0..3 {
-        assert!(
-            e1[l] > e2[l] && e2[l] > e4[l],
-            "lobe {l}: {e1:?} {e2:?} {e4:?}"
-        );
+        assert!(e1[l] > e2[l] && e2[l] > e4[l], "lobe {l}: {e1:?} {e2:?} {e4:?}");
     }
-    assert!(
-        e1[2] > 0.05,
-        "α = 64 at cell centres should be visibly off: {e1:?}"
-    );
+    assert!(e1[2] > 0.05, "α = 64 at cell centres should be visibly off: {e1:?}");
 }
 
 #[test]
@@ -108,10 +93,7 @@ fn a_sun_at_a_known_pixel_lights_the_side_facing_it() {
         }
     }
     let mean = lit / nlit as f32;
-    assert!(
-        mean > 5.0,
-        "mean diffuse facing the sun {mean} (sun power 10)"
-    );
+    assert!(mean > 5.0, "mean diffuse facing the sun {mean} (sun power 10)");
 }
 
 #[test]
@@ -119,22 +101,11 @@ fn yawing_hand_and_envmap_together_leaves_features_unchanged() {
     let env = procedural::from_name("random:seed=9").unwrap();
     let eye = Vec3A::new(0.1, 0.2, 0.5);
     let knobs = Knobs::default();
-    let base = &features(
-        &[hand(Side::Right, "pinch", Quat::IDENTITY, Vec3::ZERO)],
-        &env,
-        0.0,
-        eye,
-        knobs,
-    )[0];
+    let base = &features(&[hand(Side::Right, "pinch", Quat::IDENTITY, Vec3::ZERO)], &env, 0.0, eye, knobs)[0];
     let yaw = 37.0f32;
     let q = Quat::from_rotation_y(yaw.to_radians());
-    let rot = &features(
-        &[hand(Side::Right, "pinch", q, Vec3::ZERO)],
-        &env,
-        yaw,
-        Vec3A::from(q * Vec3::from(eye)),
-        knobs,
-    )[0];
+    let rot =
+        &features(&[hand(Side::Right, "pinch", q, Vec3::ZERO)], &env, yaw, Vec3A::from(q * Vec3::from(eye)), knobs)[0];
     let (mut num, mut den) = (0.0f64, 0.0f64);
     for (a, b) in base.iter().zip(rot) {
         for c in 0..12 {
@@ -149,13 +120,7 @@ fn yawing_hand_and_envmap_together_leaves_features_unchanged() {
 fn palm_diffuse(preset: &str) -> f32 {
     let env = Envmap::new(64, 32, [1.0; 3]);
     let scene = [hand(Side::Right, preset, Quat::IDENTITY, Vec3::ZERO)];
-    let f = &features(
-        &scene,
-        &env,
-        0.0,
-        Vec3A::new(0.0, -0.5, 0.0),
-        Knobs::default(),
-    )[0];
+    let f = &features(&scene, &env, 0.0, Vec3A::new(0.0, -0.5, 0.0), Knobs::default())[0];
     let s = subject();
     let m = &s.hands[0].coarse;
     // Palmar vertices of the palm part at rest (normal −Y, within the knuckle line).
@@ -189,22 +154,12 @@ fn a_hand_held_above_another_shadows_it() {
     let mut env = Envmap::new(128, 64, [0.0; 3]);
     procedural::add_disc(&mut env, Vec3::Y, 3.0, [10.0; 3]);
     let eye = Vec3A::new(0.0, 1.0, 0.3);
-    let alone = &features(
-        &[hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)],
-        &env,
-        0.0,
-        eye,
-        Knobs::default(),
-    )[0];
+    let alone =
+        &features(&[hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)], &env, 0.0, eye, Knobs::default())[0];
     let both = features(
         &[
             hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO),
-            hand(
-                Side::Left,
-                "open",
-                Quat::IDENTITY,
-                Vec3::new(0.0, 0.06, 0.0),
-            ),
+            hand(Side::Left, "open", Quat::IDENTITY, Vec3::new(0.0, 0.06, 0.0)),
         ],
         &env,
         0.0,
@@ -216,22 +171,14 @@ fn a_hand_held_above_another_shadows_it() {
     let (mut a, mut b, mut n) = (0.0, 0.0, 0);
     for (v, nrm) in m.normals.iter().enumerate() {
         // Back of the palm, under the other hand.
-        if nrm.y > 0.8
-            && m.positions[v].z < -0.03
-            && m.positions[v].z > -0.08
-            && m.positions[v].x.abs() < 0.02
-        {
+        if nrm.y > 0.8 && m.positions[v].z < -0.03 && m.positions[v].z > -0.08 && m.positions[v].x.abs() < 0.02 {
             a += alone[v][0];
             b += both[0][v][0];
             n += 1;
         }
     }
     assert!(n > 10);
-    assert!(
-        a / n as f32 > 5.0,
-        "back of the hand alone under an overhead sun: {}",
-        a / n as f32
-    );
+    assert!(a / n as f32 > 5.0, "back of the hand alone under an overhead sun: {}", a / n as f32);
     assert!(b < 0.1 * a, "shadowed {b} vs alone {a}");
 }
 
@@ -246,11 +193,7 @@ fn features_are_scale_equivariant() {
         for (a, b) in base.iter().zip(f) {
             for c in 0..12 {
                 let want = a[c] * k;
-                assert!(
-                    (b[c] - want).abs() <= 1e-5 * want.abs() + 1e-30,
-                    "k={k}: {} vs {want}",
-                    b[c]
-                );
+                assert!((b[c] - want).abs() <= 1e-5 * want.abs() + 1e-30, "k={k}: {} vs {want}", b[c]);
             }
         }
     }
@@ -262,16 +205,7 @@ fn coarser_visibility_stays_close_to_full() {
     let scene = [hand(Side::Right, "fist", Quat::IDENTITY, Vec3::ZERO)];
     let eye = Vec3A::new(0.0, 0.2, 0.5);
     let full = &features(&scene, &env, 0.0, eye, Knobs::default())[0];
-    let coarse = &features(
-        &scene,
-        &env,
-        0.0,
-        eye,
-        Knobs {
-            visibility: Some(2),
-            ..Knobs::default()
-        },
-    )[0];
+    let coarse = &features(&scene, &env, 0.0, eye, Knobs { visibility: Some(2), ..Knobs::default() })[0];
     let off = &features(&scene, &env, 0.0, eye, NO_VIS)[0];
     let err = |x: &Vec<[f32; 12]>| {
         let (mut n, mut d) = (0.0f64, 0.0f64);
@@ -282,9 +216,6 @@ fn coarser_visibility_stays_close_to_full() {
         (n / d).sqrt()
     };
     let (e2, eoff) = (err(coarse), err(off));
-    assert!(
-        e2 < eoff,
-        "coarse visibility ({e2}) should beat no visibility ({eoff})"
-    );
+    assert!(e2 < eoff, "coarse visibility ({e2}) should beat no visibility ({eoff})");
     assert!(e2 < 0.25, "{e2}");
 }

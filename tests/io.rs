@@ -20,30 +20,26 @@ fn tmp(name: &str) -> PathBuf {
 /// SHA-256 of the generated default subject. Any change to the generator changes it: update
 /// the constant deliberately, together with the golden image. (sin/cos/powf come from the
 /// platform libm: a different libm may change the last bits and this hash.)
-const DEFAULT_SUBJECT_SHA256: &str =
-    "d4f1cf58545dd62da20f272c30a370f1e30d548b1b6fe9c44a108cf0117ee326";
+const DEFAULT_SUBJECT_SHA256: &str = "d4f1cf58545dd62da20f272c30a370f1e30d548b1b6fe9c44a108cf0117ee326";
 
 #[test]
 fn default_subject_is_deterministic() {
     let a = Subject::default_subject();
     let b = Subject::default_subject();
     assert_eq!(a.content_hash(), b.content_hash());
-    assert_eq!(
-        a.content_hash(),
-        DEFAULT_SUBJECT_SHA256,
-        "generator output changed"
-    );
+    assert_eq!(a.content_hash(), DEFAULT_SUBJECT_SHA256, "generator output changed");
     for h in &a.hands {
         h.coarse.check().unwrap();
         h.fine.check().unwrap();
         let v = h.coarse.vertex_count();
         assert!((1500..=3000).contains(&v), "coarse vertices {v}");
         assert!(h.fine.triangles.len() >= 4 * h.coarse.triangles.len());
-        assert!(h.coarse.joints.iter().zip(&h.coarse.weights).all(|(_, w)| w
+        assert!(h
+            .coarse
+            .joints
             .iter()
-            .filter(|x| **x > 0.0)
-            .count()
-            <= 4));
+            .zip(&h.coarse.weights)
+            .all(|(_, w)| w.iter().filter(|x| **x > 0.0).count() <= 4));
     }
 }
 
@@ -63,17 +59,7 @@ fn exr_round_trip_and_clamping() {
     let sq = Envmap::new(16, 16, [1.0; 3]);
     sq.write_exr(&d.join("sq.exr")).unwrap();
     let err = Envmap::load(&d.join("sq.exr")).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            EnvmapError::NotLatLong {
-                width: 16,
-                height: 16,
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert!(matches!(err, EnvmapError::NotLatLong { width: 16, height: 16, .. }), "{err}");
 }
 
 /// Patch the data and display windows of a small EXR to claim 2,000,000 × 1,000,000 pixels.
@@ -81,12 +67,7 @@ fn absurd_exr(path: &Path) -> Vec<u8> {
     Envmap::new(8, 4, [1.0; 3]).write_exr(path).unwrap();
     let mut b = std::fs::read(path).unwrap();
     for name in [&b"dataWindow\0box2i\0"[..], &b"displayWindow\0box2i\0"[..]] {
-        let at = b
-            .windows(name.len())
-            .position(|w| w == name)
-            .expect("window attribute")
-            + name.len()
-            + 4;
+        let at = b.windows(name.len()).position(|w| w == name).expect("window attribute") + name.len() + 4;
         b[at + 8..at + 12].copy_from_slice(&1_999_999i32.to_le_bytes());
         b[at + 12..at + 16].copy_from_slice(&999_999i32.to_le_bytes());
     }
@@ -100,34 +81,19 @@ fn envmap_errors_name_the_problem() {
     let bytes = absurd_exr(&d.join("huge.exr"));
     let err = Envmap::from_exr_bytes(&bytes, Path::new("huge.exr")).unwrap_err();
     match &err {
-        EnvmapError::Size {
-            field, value, max, ..
-        } => assert!(
-            *field == "width" && *value == 2_000_000 && *max == 16384,
-            "{err}"
-        ),
+        EnvmapError::Size { field, value, max, .. } => {
+            assert!(*field == "width" && *value == 2_000_000 && *max == 16384, "{err}")
+        }
         e => panic!("unexpected {e}"),
     }
     // Missing file, garbage, unknown extension.
-    assert!(matches!(
-        Envmap::load(&d.join("nope.exr")),
-        Err(EnvmapError::Io { .. })
-    ));
+    assert!(matches!(Envmap::load(&d.join("nope.exr")), Err(EnvmapError::Io { .. })));
     std::fs::write(d.join("junk.exr"), b"not an exr at all").unwrap();
-    assert!(matches!(
-        Envmap::load(&d.join("junk.exr")),
-        Err(EnvmapError::Decode { .. })
-    ));
+    assert!(matches!(Envmap::load(&d.join("junk.exr")), Err(EnvmapError::Decode { .. })));
     std::fs::write(d.join("junk.hdr"), b"#?RADIANCE\ngarbage").unwrap();
-    assert!(matches!(
-        Envmap::load(&d.join("junk.hdr")),
-        Err(EnvmapError::Decode { .. })
-    ));
+    assert!(matches!(Envmap::load(&d.join("junk.hdr")), Err(EnvmapError::Decode { .. })));
     std::fs::write(d.join("a.txt"), b"x").unwrap();
-    assert!(matches!(
-        Envmap::load(&d.join("a.txt")),
-        Err(EnvmapError::Format { .. })
-    ));
+    assert!(matches!(Envmap::load(&d.join("a.txt")), Err(EnvmapError::Format { .. })));
     // Truncated EXR.
     let good = d.join("good.exr");
     Envmap::new(64, 32, [1.0; 3]).write_exr(&good).unwrap();
@@ -141,10 +107,7 @@ fn envmap_errors_name_the_problem() {
     // A PNG that is not lat-long.
     let png = relit::encode::encode_png_rgba8(4, 4, &[128u8; 64]).unwrap();
     std::fs::write(d.join("sq.png"), png).unwrap();
-    assert!(matches!(
-        Envmap::load(&d.join("sq.png")),
-        Err(EnvmapError::NotLatLong { .. })
-    ));
+    assert!(matches!(Envmap::load(&d.join("sq.png")), Err(EnvmapError::NotLatLong { .. })));
 }
 
 #[test]
@@ -158,9 +121,7 @@ fn ldr_and_hdr_files_load_as_linear() {
     // Radiance HDR keeps values above 1.
     let px: Vec<image::Rgb<f32>> = (0..32).map(|_| image::Rgb([3.0f32, 0.5, 0.25])).collect();
     let mut buf = Vec::new();
-    image::codecs::hdr::HdrEncoder::new(&mut buf)
-        .encode(&px, 8, 4)
-        .unwrap();
+    image::codecs::hdr::HdrEncoder::new(&mut buf).encode(&px, 8, 4).unwrap();
     std::fs::write(d.join("a.hdr"), buf).unwrap();
     let (e, _) = Envmap::load(&d.join("a.hdr")).unwrap();
     assert!((e.data[7][0] - 3.0).abs() < 0.05, "{:?}", e.data[7]);
@@ -174,10 +135,7 @@ fn bundle_round_trip_and_refusals() {
     bundle::write(&s, &dir).unwrap();
     let back = bundle::load(&dir).unwrap();
     assert!(back == *s, "bundle round trip changed the subject");
-    assert!(matches!(
-        bundle::write(&s, &dir),
-        Err(BundleError::Exists { .. })
-    ));
+    assert!(matches!(bundle::write(&s, &dir), Err(BundleError::Exists { .. })));
     // A flipped byte is caught by the hash.
     let f = dir.join("right.fine.safetensors");
     let mut b = std::fs::read(&f).unwrap();
@@ -196,10 +154,7 @@ fn bundle_round_trip_and_refusals() {
     let err = bundle::load(&dir).unwrap_err().to_string();
     assert!(err.contains("`version` must be 1, got 7"), "{err}");
     std::fs::write(&man, "{").unwrap();
-    assert!(matches!(
-        bundle::load(&dir),
-        Err(BundleError::Manifest { .. })
-    ));
+    assert!(matches!(bundle::load(&dir), Err(BundleError::Manifest { .. })));
     std::fs::write(&man, &text).unwrap();
     std::fs::remove_file(dir.join("left.coarse.safetensors")).unwrap();
     assert!(matches!(bundle::load(&dir), Err(BundleError::Io { .. })));
@@ -245,9 +200,7 @@ fn gltf_round_trip() {
         assert_eq!(g.coarse.joints, h.coarse.joints);
         // Moved into subject space by a rigid transform: edge lengths are kept.
         for t in h.coarse.triangles.iter().step_by(7) {
-            let e = |m: &relit::subject::mesh::Mesh| {
-                m.positions[t[0] as usize].distance(m.positions[t[1] as usize])
-            };
+            let e = |m: &relit::subject::mesh::Mesh| m.positions[t[0] as usize].distance(m.positions[t[1] as usize]);
             assert!((e(&h.coarse) - e(&g.coarse)).abs() < 1e-5);
         }
         assert!((g.skeleton.length() - h.skeleton.length()).abs() < 1e-5);
@@ -262,24 +215,15 @@ fn gltf_round_trip() {
     let imp = gltf::import(&f, None).unwrap();
     bundle::write(&imp, &d.join("imported")).unwrap();
     let back = bundle::load(&d.join("imported")).unwrap();
-    let prepared = std::sync::Arc::new(relit::render::Prepared::new(
-        std::sync::Arc::new(back),
-        relit::subject::Tier::Tiny,
-    ));
+    let prepared =
+        std::sync::Arc::new(relit::render::Prepared::new(std::sync::Arc::new(back), relit::subject::Tier::Tiny));
     let scene = relit::scene::arrange(
         &prepared.subject,
-        &[(
-            Side::Right,
-            relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap(),
-        )],
+        &[(Side::Right, relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap())],
         0.0,
     );
     let cam = relit::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
-    let (g, sg) = grid(
-        &relit::envmap::procedural::from_name("sky").unwrap(),
-        0.0,
-        1,
-    );
+    let (g, sg) = grid(&relit::envmap::procedural::from_name("sky").unwrap(), 0.0, 1);
     let mut r = relit::render::Renderer::new(prepared, relit::render::Knobs::default());
     r.render(&scene, &g, &sg, &cam).unwrap();
     assert!(r.image.rgba.iter().filter(|p| p[3] > 0.5).count() > 50);
@@ -289,42 +233,18 @@ fn gltf_round_trip() {
 fn gltf_errors_name_the_problem() {
     let s = subject();
     let glb = gltf::export_glb(&s.hands[0]);
-    assert!(matches!(
-        gltf::import_bytes(b"garbage", None, None),
-        Err(GltfError::Parse(_))
-    ));
-    assert!(matches!(
-        gltf::import(Path::new("/nonexistent/hand.glb"), None),
-        Err(GltfError::Io { .. })
-    ));
+    assert!(matches!(gltf::import_bytes(b"garbage", None, None), Err(GltfError::Parse(_))));
+    assert!(matches!(gltf::import(Path::new("/nonexistent/hand.glb"), None), Err(GltfError::Io { .. })));
     let (json, bin) = split_glb(&glb);
     // Missing NORMAL.
     let mut j = json.clone();
-    j["meshes"][0]["primitives"][0]["attributes"]
-        .as_object_mut()
-        .unwrap()
-        .remove("NORMAL");
+    j["meshes"][0]["primitives"][0]["attributes"].as_object_mut().unwrap().remove("NORMAL");
     let err = gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            GltfError::MissingAttribute {
-                attribute: "NORMAL",
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert!(matches!(err, GltfError::MissingAttribute { attribute: "NORMAL", .. }), "{err}");
     for attr in ["TEXCOORD_0", "JOINTS_0", "WEIGHTS_0", "POSITION"] {
         let mut j = json.clone();
-        j["meshes"][0]["primitives"][0]["attributes"]
-            .as_object_mut()
-            .unwrap()
-            .remove(attr);
-        assert!(
-            gltf::import_bytes(&join_glb(&j, &bin), None, None).is_err(),
-            "{attr}"
-        );
+        j["meshes"][0]["primitives"][0]["attributes"].as_object_mut().unwrap().remove(attr);
+        assert!(gltf::import_bytes(&join_glb(&j, &bin), None, None).is_err(), "{attr}");
     }
     // A joint that no longer names a hand joint.
     let mut j = json.clone();
@@ -337,26 +257,14 @@ fn gltf_errors_name_the_problem() {
     // No skin.
     let mut j = json.clone();
     j["nodes"][0].as_object_mut().unwrap().remove("skin");
-    assert!(matches!(
-        gltf::import_bytes(&join_glb(&j, &bin), None, None),
-        Err(GltfError::Invalid(_))
-    ));
+    assert!(matches!(gltf::import_bytes(&join_glb(&j, &bin), None, None), Err(GltfError::Invalid(_))));
     // Points instead of triangles.
     let mut j = json.clone();
     j["meshes"][0]["primitives"][0]["mode"] = 0.into();
-    assert!(matches!(
-        gltf::import_bytes(&join_glb(&j, &bin), None, None),
-        Err(GltfError::Invalid(_))
-    ));
+    assert!(matches!(gltf::import_bytes(&join_glb(&j, &bin), None, None), Err(GltfError::Invalid(_))));
     // WebXR names import too (no palm joint: it is synthesised).
     let mut j = json;
-    let webxr = [
-        "wrist",
-        "thumb-metacarpal",
-        "thumb-phalanx-proximal",
-        "thumb-phalanx-distal",
-        "thumb-tip",
-    ];
+    let webxr = ["wrist", "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip"];
     for (k, n) in webxr.iter().enumerate() {
         j["nodes"][2 + k]["name"] = (*n).into();
     }

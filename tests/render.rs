@@ -22,26 +22,16 @@ fn render(tier: Tier, scene: &[SceneHand], env: &Envmap, cam: &Camera) -> relit:
 
 fn default_scene(preset: &str) -> Vec<SceneHand> {
     let s = subject();
-    arrange(
-        &s,
-        &[(Side::Right, Pose::preset(preset, Side::Right).unwrap())],
-        0.0,
-    )
+    arrange(&s, &[(Side::Right, Pose::preset(preset, Side::Right).unwrap())], 0.0)
 }
 
 fn assert_finite(img: &relit::mvp::march::Image, what: &str) {
     for (i, p) in img.rgba.iter().enumerate() {
         assert!(p.iter().all(|c| c.is_finite()), "{what}: pixel {i} = {p:?}");
         assert!((0.0..=1.0).contains(&p[3]), "{what}: alpha {} at {i}", p[3]);
-        assert!(
-            p[..3].iter().all(|&c| c >= 0.0),
-            "{what}: negative colour {p:?}"
-        );
+        assert!(p[..3].iter().all(|&c| c >= 0.0), "{what}: negative colour {p:?}");
     }
-    assert!(
-        img.depth.iter().all(|d| d.is_finite() && *d >= 0.0),
-        "{what}: depth"
-    );
+    assert!(img.depth.iter().all(|d| d.is_finite() && *d >= 0.0), "{what}: depth");
 }
 
 #[test]
@@ -58,11 +48,7 @@ fn physics_render_is_scale_equivariant() {
             assert!((a[3] - b[3]).abs() < 1e-6, "alpha must not depend on light");
             for c in 0..3 {
                 let want = a[c] * k;
-                assert!(
-                    (b[c] - want).abs() <= 1e-5 * want.abs() + 1e-35,
-                    "k={k}: {} vs {want}",
-                    b[c]
-                );
+                assert!((b[c] - want).abs() <= 1e-5 * want.abs() + 1e-35, "k={k}: {} vs {want}", b[c]);
             }
         }
     }
@@ -88,21 +74,9 @@ fn extremes_give_finite_output() {
     sun.data[10 * 64 + 20] = [1e5; 3];
     let cases: Vec<(&str, Pose, Envmap)> = vec![
         ("at limits", p_at, procedural::from_name("sky").unwrap()),
-        (
-            "beyond limits",
-            p_beyond,
-            procedural::from_name("random").unwrap(),
-        ),
-        (
-            "black envmap",
-            Pose::preset("fist", Side::Right).unwrap(),
-            Envmap::new(64, 32, [0.0; 3]),
-        ),
-        (
-            "1e5 sun texel",
-            Pose::preset("open", Side::Right).unwrap(),
-            sun,
-        ),
+        ("beyond limits", p_beyond, procedural::from_name("random").unwrap()),
+        ("black envmap", Pose::preset("fist", Side::Right).unwrap(), Envmap::new(64, 32, [0.0; 3])),
+        ("1e5 sun texel", Pose::preset("open", Side::Right).unwrap(), sun),
     ];
     for (what, pose, env) in cases {
         let scene = arrange(&s, &[(Side::Right, pose)], 0.0);
@@ -113,21 +87,9 @@ fn extremes_give_finite_output() {
     }
     // A camera inside the palm, looking along the fingers.
     let scene = vec![hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::ZERO)];
-    let cam = Camera::look_at(
-        Vec3::new(0.004, -0.001, -0.05),
-        Vec3::new(0.0, 0.0, -1.0),
-        Vec3::Y,
-        90.0,
-        40,
-        40,
-    )
-    .unwrap();
-    let img = render(
-        Tier::Tiny,
-        &scene,
-        &procedural::from_name("sky").unwrap(),
-        &cam,
-    );
+    let cam =
+        Camera::look_at(Vec3::new(0.004, -0.001, -0.05), Vec3::new(0.0, 0.0, -1.0), Vec3::Y, 90.0, 40, 40).unwrap();
+    let img = render(Tier::Tiny, &scene, &procedural::from_name("sky").unwrap(), &cam);
     assert_finite(&img, "camera inside the hand");
 }
 
@@ -138,19 +100,10 @@ fn primitives_cover_the_surface() {
         let scene = default_scene(preset);
         let s = subject();
         let cam = camera_preset("front", &s, &scene, 96, 96).unwrap();
-        let img = render(
-            Tier::Lite,
-            &scene,
-            &procedural::from_name("sky").unwrap(),
-            &cam,
-        );
+        let img = render(Tier::Lite, &scene, &procedural::from_name("sky").unwrap(), &cam);
         let h = s.hand(Side::Right).unwrap();
         let mut posed = relit::subject::mesh::Posed::default();
-        relit::subject::mesh::skin(
-            &h.coarse,
-            &scene[0].pose.skinning_matrices(&h.skeleton),
-            &mut posed,
-        );
+        relit::subject::mesh::skin(&h.coarse, &scene[0].pose.skinning_matrices(&h.skeleton), &mut posed);
         let bvh = relit::features::visibility::SceneBvh::build(&[(&h.coarse, &posed)]);
         let (mut hit, mut covered) = (0, 0);
         for y in 0..96 {
@@ -166,11 +119,7 @@ fn primitives_cover_the_surface() {
         }
         let share = covered as f32 / hit as f32;
         assert!(hit > 1000, "{preset}: mesh covers {hit} pixels");
-        assert!(
-            share > 0.97,
-            "{preset}: only {:.1}% of mesh pixels are opaque",
-            share * 100.0
-        );
+        assert!(share > 0.97, "{preset}: only {:.1}% of mesh pixels are opaque", share * 100.0);
     }
 }
 
@@ -186,37 +135,19 @@ fn two_hands_render_and_depth_is_in_front_of_the_camera() {
         15.0,
     );
     let cam = camera_preset("front", &s, &scene, 64, 48).unwrap();
-    let img = render(
-        Tier::Tiny,
-        &scene,
-        &procedural::from_name("sky").unwrap(),
-        &cam,
-    );
+    let img = render(Tier::Tiny, &scene, &procedural::from_name("sky").unwrap(), &cam);
     assert_finite(&img, "two hands");
     let centre = Vec3A::ZERO;
     let dist = cam.view_depth(centre);
     for (p, d) in img.rgba.iter().zip(&img.depth) {
         if p[3] > 0.9 {
-            assert!(
-                *d > dist - 0.15 && *d < dist + 0.15,
-                "depth {d} vs centre {dist}"
-            );
+            assert!(*d > dist - 0.15 && *d < dist + 0.15, "depth {d} vs centre {dist}");
         }
     }
     // Left half and right half both show a hand.
     let w = 64;
-    let left = img
-        .rgba
-        .iter()
-        .enumerate()
-        .filter(|(i, p)| i % w < w / 2 && p[3] > 0.5)
-        .count();
-    let right = img
-        .rgba
-        .iter()
-        .enumerate()
-        .filter(|(i, p)| i % w >= w / 2 && p[3] > 0.5)
-        .count();
+    let left = img.rgba.iter().enumerate().filter(|(i, p)| i % w < w / 2 && p[3] > 0.5).count();
+    let right = img.rgba.iter().enumerate().filter(|(i, p)| i % w >= w / 2 && p[3] > 0.5).count();
     assert!(left > 50 && right > 50, "{left} {right}");
 }
 
@@ -229,28 +160,16 @@ fn golden_default_render() {
     let scene = default_scene("relaxed");
     let s = subject();
     let cam = camera_preset("front", &s, &scene, 128, 128).unwrap();
-    let img = render(
-        Tier::Lite,
-        &scene,
-        &procedural::from_name("sky").unwrap(),
-        &cam,
-    );
+    let img = render(Tier::Lite, &scene, &procedural::from_name("sky").unwrap(), &cam);
     let mut px = Vec::new();
     relit::encode::tonemap_rgba8(&img, relit::encode::ToneMap::default(), &mut px);
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/default_lite_128.png");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/default_lite_128.png");
     if std::env::var("RELIT_UPDATE_GOLDEN").is_ok_and(|v| v == "1") {
-        std::fs::write(
-            &path,
-            relit::encode::encode_png_rgba8(128, 128, &px).unwrap(),
-        )
-        .unwrap();
+        std::fs::write(&path, relit::encode::encode_png_rgba8(128, 128, &px).unwrap()).unwrap();
         eprintln!("regenerated {}", path.display());
         return;
     }
-    let golden = image::open(&path)
-        .expect("golden image missing: run with RELIT_UPDATE_GOLDEN=1")
-        .to_rgba8();
+    let golden = image::open(&path).expect("golden image missing: run with RELIT_UPDATE_GOLDEN=1").to_rgba8();
     assert_eq!(golden.dimensions(), (128, 128));
     let g = golden.as_raw();
     let mut sum = 0u64;

@@ -30,13 +30,7 @@ fn overlap(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
 impl LightGrid {
     /// Area-weighted downsampling of `env` to rows × cols, rotated by `yaw_deg` about +Y,
     /// with ns × ns specular sub-samples per cell.
-    pub fn from_envmap(
-        env: &Envmap,
-        rows: usize,
-        cols: usize,
-        yaw_deg: f32,
-        ns: usize,
-    ) -> LightGrid {
+    pub fn from_envmap(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
         let (sw, sh) = (env.width, env.height);
         // Horizontal pass: mean over each target column's φ range, per source row.
         let mut tmp = vec![[0.0f64; 3]; sh * cols];
@@ -118,8 +112,7 @@ impl LightGrid {
                     let cz = c0 + (c1 - c0) * (a as f32 + 0.5) / ns as f32;
                     let theta = cz.clamp(-1.0, 1.0).acos();
                     for b in 0..ns {
-                        let phi =
-                            TAU * (m as f32 + (b as f32 + 0.5) / ns as f32) / self.cols as f32 - PI;
+                        let phi = TAU * (m as f32 + (b as f32 + 0.5) / ns as f32) / self.cols as f32 - PI;
                         self.sub_dirs.push((rot * direction(theta, phi)).into());
                     }
                 }
@@ -175,12 +168,7 @@ mod tests {
             let a = env.integral();
             let b = g.integral();
             for k in 0..3 {
-                assert!(
-                    ((a[k] - b[k]) / a[k]).abs() < 0.005,
-                    "{r}x{c} channel {k}: {} vs {}",
-                    a[k],
-                    b[k]
-                );
+                assert!(((a[k] - b[k]) / a[k]).abs() < 0.005, "{r}x{c} channel {k}: {} vs {}", a[k], b[k]);
             }
         }
     }

@@ -21,28 +21,15 @@ pub enum EnvmapError {
     #[error("envmap {path}: {msg}")]
     Decode { path: PathBuf, msg: String },
     #[error("envmap {path}: `{field}` must be in 1..={max}, got {value}")]
-    Size {
-        path: PathBuf,
-        field: &'static str,
-        max: usize,
-        value: usize,
-    },
+    Size { path: PathBuf, field: &'static str, max: usize, value: usize },
     #[error("envmap {path}: must be lat-long (width = 2 × height), got {width}×{height}")]
-    NotLatLong {
-        path: PathBuf,
-        width: usize,
-        height: usize,
-    },
+    NotLatLong { path: PathBuf, width: usize, height: usize },
     #[error("envmap {path}: unsupported file type (expected .exr, .hdr, .png, .jpg or .jpeg)")]
     Format { path: PathBuf },
     #[error("unknown envmap preset {0:?} (expected uniform, black, sky, studio or random, or a file path)")]
     UnknownPreset(String),
     #[error("envmap preset `{field}` must be {bound}, got {value:?}")]
-    Param {
-        field: String,
-        bound: &'static str,
-        value: String,
-    },
+    Param { field: String, bound: &'static str, value: String },
     #[error("cannot write envmap {path}: {msg}")]
     Write { path: PathBuf, msg: String },
 }
@@ -64,27 +51,13 @@ impl LoadReport {
 
 fn check_size(path: &Path, w: usize, h: usize) -> Result<(), EnvmapError> {
     if w == 0 || w > MAX_WIDTH {
-        return Err(EnvmapError::Size {
-            path: path.into(),
-            field: "width",
-            max: MAX_WIDTH,
-            value: w,
-        });
+        return Err(EnvmapError::Size { path: path.into(), field: "width", max: MAX_WIDTH, value: w });
     }
     if h == 0 || h > MAX_HEIGHT {
-        return Err(EnvmapError::Size {
-            path: path.into(),
-            field: "height",
-            max: MAX_HEIGHT,
-            value: h,
-        });
+        return Err(EnvmapError::Size { path: path.into(), field: "height", max: MAX_HEIGHT, value: h });
     }
     if w != 2 * h {
-        return Err(EnvmapError::NotLatLong {
-            path: path.into(),
-            width: w,
-            height: h,
-        });
+        return Err(EnvmapError::NotLatLong { path: path.into(), width: w, height: h });
     }
     Ok(())
 }
@@ -109,15 +82,8 @@ fn sanitize(data: &mut [[f32; 3]]) -> LoadReport {
 impl Envmap {
     /// Load by extension (.exr, .hdr, .png, .jpg, .jpeg).
     pub fn load(path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        let bytes = std::fs::read(path).map_err(|source| EnvmapError::Io {
-            path: path.into(),
-            source,
-        })?;
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let bytes = std::fs::read(path).map_err(|source| EnvmapError::Io { path: path.into(), source })?;
         match ext.as_str() {
             "exr" => Envmap::from_exr_bytes(&bytes, path),
             "hdr" | "png" | "jpg" | "jpeg" => Envmap::from_image_bytes(&bytes, path),
@@ -128,23 +94,16 @@ impl Envmap {
     /// Decode an EXR held in memory (`path` only names it in errors).
     pub fn from_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
         use exr::prelude::*;
-        let dec = |e: exr::error::Error| EnvmapError::Decode {
-            path: path.into(),
-            msg: e.to_string(),
-        };
-        let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
-            .map_err(dec)?;
-        let header = meta.headers.first().ok_or_else(|| EnvmapError::Decode {
-            path: path.into(),
-            msg: "no image layer".into(),
-        })?;
+        let dec = |e: exr::error::Error| EnvmapError::Decode { path: path.into(), msg: e.to_string() };
+        let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(dec)?;
+        let header = meta
+            .headers
+            .first()
+            .ok_or_else(|| EnvmapError::Decode { path: path.into(), msg: "no image layer".into() })?;
         let size = header.layer_size;
         check_size(path, size.width(), size.height())?;
         if header.deep {
-            return Err(EnvmapError::Decode {
-                path: path.into(),
-                msg: "deep data is not supported".into(),
-            });
+            return Err(EnvmapError::Decode { path: path.into(), msg: "deep data is not supported".into() });
         }
         let img = read()
             .no_deep_data()
@@ -163,39 +122,20 @@ impl Envmap {
         let h = data.len() / w.max(1);
         check_size(path, w, h)?;
         let rep = sanitize(&mut data);
-        Ok((
-            Envmap {
-                width: w,
-                height: h,
-                data,
-            },
-            rep,
-        ))
+        Ok((Envmap { width: w, height: h, data }, rep))
     }
 
     /// Decode Radiance HDR (linear) or PNG/JPEG (sRGB, converted to linear).
-    pub fn from_image_bytes(
-        bytes: &[u8],
-        path: &Path,
-    ) -> Result<(Envmap, LoadReport), EnvmapError> {
-        let dec = |e: image::ImageError| EnvmapError::Decode {
-            path: path.into(),
-            msg: e.to_string(),
-        };
+    pub fn from_image_bytes(bytes: &[u8], path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
+        let dec = |e: image::ImageError| EnvmapError::Decode { path: path.into(), msg: e.to_string() };
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
-            .map_err(|source| EnvmapError::Io {
-                path: path.into(),
-                source,
-            })?;
+            .map_err(|source| EnvmapError::Io { path: path.into(), source })?;
         let (w, h) = reader.into_dimensions().map_err(dec)?;
         check_size(path, w as usize, h as usize)?;
         reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
-            .map_err(|source| EnvmapError::Io {
-                path: path.into(),
-                source,
-            })?;
+            .map_err(|source| EnvmapError::Io { path: path.into(), source })?;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_WIDTH as u32);
         limits.max_image_height = Some(MAX_HEIGHT as u32);
@@ -206,20 +146,10 @@ impl Envmap {
         let mut data: Vec<[f32; 3]> = if linear_input {
             img.to_rgb32f().pixels().map(|p| p.0).collect()
         } else {
-            img.to_rgb16()
-                .pixels()
-                .map(|p| p.0.map(|c| srgb_to_linear(c as f32 / 65535.0)))
-                .collect()
+            img.to_rgb16().pixels().map(|p| p.0.map(|c| srgb_to_linear(c as f32 / 65535.0))).collect()
         };
         let rep = sanitize(&mut data);
-        Ok((
-            Envmap {
-                width: w,
-                height: h,
-                data,
-            },
-            rep,
-        ))
+        Ok((Envmap { width: w, height: h, data }, rep))
     }
 
     /// Write as an RGB float EXR, atomically (temp file + rename).
@@ -232,9 +162,6 @@ impl Envmap {
             })
             .map_err(|e| e.to_string())
         })
-        .map_err(|msg| EnvmapError::Write {
-            path: path.into(),
-            msg,
-        })
+        .map_err(|msg| EnvmapError::Write { path: path.into(), msg })
     }
 }

@@ -40,11 +40,7 @@ pub fn angles(d: Vec3) -> (f32, f32) {
 
 impl Envmap {
     pub fn new(width: usize, height: usize, fill: [f32; 3]) -> Envmap {
-        Envmap {
-            width,
-            height,
-            data: vec![fill; width * height],
-        }
+        Envmap { width, height, data: vec![fill; width * height] }
     }
 
     /// Centre direction of texel (row, col).
@@ -91,10 +87,7 @@ impl Envmap {
     }
 
     pub fn scaled(&self, k: f32) -> Envmap {
-        Envmap {
-            data: self.data.iter().map(|e| e.map(|x| x * k)).collect(),
-            ..self.clone()
-        }
+        Envmap { data: self.data.iter().map(|e| e.map(|x| x * k)).collect(), ..self.clone() }
     }
 
     /// Rotate the environment by `deg` about +Y (right-handed, the same rotation as the light

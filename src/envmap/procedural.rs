@@ -88,11 +88,7 @@ pub fn studio(n: usize, width: usize) -> Envmap {
 pub fn random(seed: u64, width: usize) -> Envmap {
     let mut rng = Rng::new(seed);
     let mut env = Envmap::new(width, width / 2, [0.0; 3]);
-    let amb_top = Vec3::new(
-        rng.range(0.05, 0.5),
-        rng.range(0.05, 0.5),
-        rng.range(0.05, 0.5),
-    );
+    let amb_top = Vec3::new(rng.range(0.05, 0.5), rng.range(0.05, 0.5), rng.range(0.05, 0.5));
     let amb_bot = amb_top * rng.range(0.1, 0.6);
     let n = 2 + (rng.next_u64() % 5) as usize;
     let lobes: Vec<(Vec3, f32, Vec3)> = (0..n)
@@ -100,11 +96,7 @@ pub fn random(seed: u64, width: usize) -> Envmap {
             let mut d = rng.unit_vector();
             d.y = d.y.abs() * 0.8 + 0.1 * d.y;
             let kappa = 10f32.powf(rng.range(0.5, 2.5));
-            let col = Vec3::new(
-                rng.range(0.3, 1.0),
-                rng.range(0.3, 1.0),
-                rng.range(0.3, 1.0),
-            );
+            let col = Vec3::new(rng.range(0.3, 1.0), rng.range(0.3, 1.0), rng.range(0.3, 1.0));
             (d.normalize(), kappa, col * rng.range(1.0, 8.0))
         })
         .collect();
@@ -148,11 +140,7 @@ fn num(
         None => Ok(default),
         Some(v) => match v.parse::<f32>() {
             Ok(x) if x.is_finite() && (lo..=hi).contains(&x) => Ok(x),
-            _ => Err(EnvmapError::Param {
-                field: key.into(),
-                bound,
-                value: v.clone(),
-            }),
+            _ => Err(EnvmapError::Param { field: key.into(), bound, value: v.clone() }),
         },
     }
 }
@@ -163,9 +151,7 @@ pub const PRESETS: [&str; 5] = ["sky", "studio", "random", "uniform", "black"];
 /// Build a procedural envmap from its name and parameters.
 pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
     let (name, p, bare) = params(spec);
-    let known = [
-        "elev", "azim", "size", "sun", "sky", "n", "seed", "res", "value",
-    ];
+    let known = ["elev", "azim", "size", "sun", "sky", "n", "seed", "res", "value"];
     if let Some(k) = p.keys().find(|k| !known.contains(&k.as_str())) {
         return Err(EnvmapError::Param {
             field: k.clone(),
@@ -173,16 +159,7 @@ pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
             value: p[k].clone(),
         });
     }
-    let res = num(
-        &p,
-        "res",
-        DEFAULT_RES as f32,
-        8.0,
-        4096.0,
-        "an even number in 8..=4096",
-    )? as usize
-        / 2
-        * 2;
+    let res = num(&p, "res", DEFAULT_RES as f32, 8.0, 4096.0, "an even number in 8..=4096")? as usize / 2 * 2;
     match name.as_str() {
         "sky" => Ok(sky(
             num(&p, "elev", 40.0, -90.0, 90.0, "in -90..=90 degrees")?,
@@ -192,34 +169,23 @@ pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
             num(&p, "sky", 0.5, 0.0, 1e9, "in 0..=1e9")?,
             res,
         )),
-        "studio" => Ok(studio(
-            num(&p, "n", 3.0, 1.0, 6.0, "in 1..=6")? as usize,
-            res,
-        )),
+        "studio" => Ok(studio(num(&p, "n", 3.0, 1.0, 6.0, "in 1..=6")? as usize, res)),
         "random" => {
             let seed = match (p.get("seed"), &bare) {
-                (Some(s), _) | (None, Some(s)) => {
-                    s.parse::<u64>().map_err(|_| EnvmapError::Param {
-                        field: "seed".into(),
-                        bound: "a non-negative integer",
-                        value: s.clone(),
-                    })?
-                }
+                (Some(s), _) | (None, Some(s)) => s.parse::<u64>().map_err(|_| EnvmapError::Param {
+                    field: "seed".into(),
+                    bound: "a non-negative integer",
+                    value: s.clone(),
+                })?,
                 _ => 1,
             };
             Ok(random(seed, res))
         }
         "uniform" => {
             let v = match &bare {
-                Some(b) => b
-                    .parse::<f32>()
-                    .ok()
-                    .filter(|x| x.is_finite() && *x >= 0.0)
-                    .ok_or_else(|| EnvmapError::Param {
-                        field: "value".into(),
-                        bound: "a finite radiance >= 0",
-                        value: b.clone(),
-                    })?,
+                Some(b) => b.parse::<f32>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| {
+                    EnvmapError::Param { field: "value".into(), bound: "a finite radiance >= 0", value: b.clone() }
+                })?,
                 None => num(&p, "value", 1.0, 0.0, 1e9, "a finite radiance >= 0")?,
             };
             Ok(uniform([v; 3], res))
@@ -250,26 +216,11 @@ mod tests {
             assert_eq!(e.width, 2 * e.height);
         }
         assert!(from_name("random:seed=3").unwrap() != from_name("random:seed=4").unwrap());
-        assert_eq!(
-            from_name("random:3").unwrap(),
-            from_name("random:seed=3").unwrap()
-        );
+        assert_eq!(from_name("random:3").unwrap(), from_name("random:seed=3").unwrap());
         let err = from_name("sky:elev=200").unwrap_err().to_string();
-        assert!(
-            err.contains("elev") && err.contains("-90..=90") && err.contains("200"),
-            "{err}"
-        );
-        assert!(matches!(
-            from_name("disco"),
-            Err(EnvmapError::UnknownPreset(_))
-        ));
-        assert!(matches!(
-            from_name("sky:colour=1"),
-            Err(EnvmapError::Param { .. })
-        ));
-        assert!(matches!(
-            from_name("uniform:-1"),
-            Err(EnvmapError::Param { .. })
-        ));
+        assert!(err.contains("elev") && err.contains("-90..=90") && err.contains("200"), "{err}");
+        assert!(matches!(from_name("disco"), Err(EnvmapError::UnknownPreset(_))));
+        assert!(matches!(from_name("sky:colour=1"), Err(EnvmapError::Param { .. })));
+        assert!(matches!(from_name("uniform:-1"), Err(EnvmapError::Param { .. })));
     }
 }

@@ -5,12 +5,7 @@ use crate::subject::atlas::{TexelTable, NO_TRIANGLE};
 use crate::subject::mesh::Mesh;
 use rayon::prelude::*;
 
-pub fn project<const C: usize>(
-    mesh: &Mesh,
-    table: &TexelTable,
-    per_vertex: &[[f32; C]],
-    out: &mut Vec<f32>,
-) {
+pub fn project<const C: usize>(mesh: &Mesh, table: &TexelTable, per_vertex: &[[f32; C]], out: &mut Vec<f32>) {
     let res = table.res;
     out.resize(C * res * res, 0.0);
     // One task per (channel, row): rows of every plane are independent.

@@ -35,12 +35,7 @@ pub struct ShadingGrid {
 
 impl ShadingGrid {
     pub fn new(grid: &LightGrid) -> ShadingGrid {
-        let weight = grid
-            .radiance
-            .iter()
-            .zip(&grid.solid_angle)
-            .map(|(e, w)| e.map(|c| c * w))
-            .collect();
+        let weight = grid.radiance.iter().zip(&grid.solid_angle).map(|(e, w)| e.map(|c| c * w)).collect();
         let cell_deg = 180.0 / grid.rows as f32;
         let reach = (LOBE_REACH_DEG + cell_deg * std::f32::consts::FRAC_1_SQRT_2 * 1.5).min(180.0);
         ShadingGrid {

@@ -33,16 +33,8 @@ impl SceneBvh {
             }));
         }
         let mut dt = Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-            &tris,
-            BvhBuildParams::very_fast_build(),
-            &mut dt,
-        );
-        let tris = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| tris[i as usize])
-            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut dt);
+        let tris = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
         SceneBvh { bvh, tris }
     }
 
@@ -50,8 +42,7 @@ impl SceneBvh {
     #[inline]
     pub fn escapes(&self, origin: Vec3A, dir: Vec3A) -> bool {
         let ray = Ray::new(origin, dir, 0.0, f32::INFINITY);
-        self.bvh
-            .ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
+        self.bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
     }
 }
 
@@ -76,21 +67,13 @@ impl VisDirections {
         for i in 0..rows {
             for j in 0..cols {
                 let theta = std::f32::consts::PI * (i as f32 + 0.5) / rows as f32;
-                let phi =
-                    std::f32::consts::TAU * (j as f32 + 0.5) / cols as f32 - std::f32::consts::PI;
+                let phi = std::f32::consts::TAU * (j as f32 + 0.5) / cols as f32 - std::f32::consts::PI;
                 dirs.push((rot * crate::envmap::direction(theta, phi)).into());
             }
         }
-        let of_cell = (0..grid.rows * grid.cols)
-            .map(|m| ((m / grid.cols) / f * cols + (m % grid.cols) / f) as u16)
-            .collect();
-        VisDirections {
-            factor: f,
-            rows,
-            cols,
-            dirs,
-            of_cell,
-        }
+        let of_cell =
+            (0..grid.rows * grid.cols).map(|m| ((m / grid.cols) / f * cols + (m % grid.cols) / f) as u16).collect();
+        VisDirections { factor: f, rows, cols, dirs, of_cell }
     }
     pub fn words(&self) -> usize {
         self.dirs.len().div_ceil(64)
@@ -122,14 +105,7 @@ impl Visibility {
 
 /// Trace visibility for every vertex of `posed` that is the first of its position
 /// (`dup_of`, see `VertexDedup`); duplicates copy its bits.
-pub fn compute(
-    bvh: &SceneBvh,
-    posed: &Posed,
-    dup_of: &[u32],
-    dirs: &VisDirections,
-    eps: f32,
-    out: &mut Visibility,
-) {
+pub fn compute(bvh: &SceneBvh, posed: &Posed, dup_of: &[u32], dirs: &VisDirections, eps: f32, out: &mut Visibility) {
     let words = dirs.words();
     let n = posed.positions.len();
     out.words = words;

@@ -32,6 +32,9 @@ pub struct MarchPrim {
     pub inv: Mat3A,
     /// Offset of its first voxel in the voxel array.
     pub offset: u32,
+    /// Occupied sub-box in local coordinates (empty space skipping).
+    pub lo: Vec3A,
+    pub hi: Vec3A,
 }
 
 /// Everything the marcher reads for one frame.
@@ -41,49 +44,35 @@ pub struct MarchScene {
     /// (r, g, b, σ) per voxel, σ in 1/m of world space.
     pub data: Vec<[f32; 4]>,
     pub bvh: Option<CwBvh>,
+    aabbs: Vec<Aabb>,
 }
 
 impl MarchScene {
     pub fn new(voxels: [usize; 3]) -> MarchScene {
-        MarchScene {
-            voxels,
-            prims: Vec::new(),
-            data: Vec::new(),
-            bvh: None,
-        }
+        MarchScene { voxels, prims: Vec::new(), data: Vec::new(), bvh: None, aabbs: Vec::new() }
     }
 
-    /// Set the primitives (poses + voxel offsets) and build the BVH over their world bounds.
-    pub fn set_prims(&mut self, poses: impl Iterator<Item = (PrimitivePose, u32)>) {
+    /// Set the primitives (poses, voxel offsets, occupied local bounds) and build the BVH
+    /// over their occupied world bounds.
+    pub fn set_prims(&mut self, poses: impl Iterator<Item = (PrimitivePose, u32, [Vec3A; 2])>) {
         self.prims.clear();
-        let mut aabbs = Vec::new();
-        for (p, offset) in poses {
+        self.aabbs.clear();
+        for (p, offset, [lo, hi]) in poses {
             let r = Mat3A::from(p.rotation);
-            let inv = Mat3A::from_cols(
-                r.x_axis / p.half.x,
-                r.y_axis / p.half.y,
-                r.z_axis / p.half.z,
-            )
-            .transpose();
-            self.prims.push(MarchPrim {
-                center: p.center,
-                inv,
-                offset,
-            });
-            // World half-extent of the oriented box along each axis.
-            let e =
-                r.x_axis.abs() * p.half.x + r.y_axis.abs() * p.half.y + r.z_axis.abs() * p.half.z;
-            aabbs.push(Aabb::new(p.center - e, p.center + e));
+            let inv = Mat3A::from_cols(r.x_axis / p.half.x, r.y_axis / p.half.y, r.z_axis / p.half.z).transpose();
+            self.prims.push(MarchPrim { center: p.center, inv, offset, lo, hi });
+            // World bounds of the occupied part of the oriented box.
+            let cl = (lo + hi) * 0.5 * p.half;
+            let hl = (hi - lo) * 0.5 * p.half;
+            let c = p.center + r * cl;
+            let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
+            self.aabbs.push(Aabb::new(c - e, c + e));
         }
-        self.bvh = if aabbs.is_empty() {
+        self.bvh = if self.aabbs.is_empty() {
             None
         } else {
             let mut dt = Duration::ZERO;
-            Some(obvhs::cwbvh::builder::build_cwbvh(
-                &aabbs,
-                BvhBuildParams::very_fast_build(),
-                &mut dt,
-            ))
+            Some(obvhs::cwbvh::builder::build_cwbvh(&self.aabbs, BvhBuildParams::very_fast_build(), &mut dt))
         };
     }
 
@@ -92,22 +81,13 @@ impl MarchScene {
     fn sample(&self, p: &MarchPrim, l: Vec3A) -> [f32; 4] {
         let [sx, sy, sz] = self.voxels;
         let g = (l * 0.5 + 0.5) * Vec3A::new(sx as f32, sy as f32, sz as f32) - 0.5;
-        let g = g.clamp(
-            Vec3A::ZERO,
-            Vec3A::new(sx as f32 - 1.0, sy as f32 - 1.0, sz as f32 - 1.0),
-        );
+        let g = g.clamp(Vec3A::ZERO, Vec3A::new(sx as f32 - 1.0, sy as f32 - 1.0, sz as f32 - 1.0));
         let (x0, y0, z0) = (g.x as usize, g.y as usize, g.z as usize);
-        let (x1, y1, z1) = (
-            (x0 + 1).min(sx - 1),
-            (y0 + 1).min(sy - 1),
-            (z0 + 1).min(sz - 1),
-        );
+        let (x1, y1, z1) = ((x0 + 1).min(sx - 1), (y0 + 1).min(sy - 1), (z0 + 1).min(sz - 1));
         let f = g - Vec3A::new(x0 as f32, y0 as f32, z0 as f32);
         let base = p.offset as usize;
         let at = |x: usize, y: usize, z: usize| self.data[base + (z * sy + y) * sx + x];
-        let lerp = |a: [f32; 4], b: [f32; 4], t: f32| {
-            std::array::from_fn::<f32, 4, _>(|k| a[k] + (b[k] - a[k]) * t)
-        };
+        let lerp = |a: [f32; 4], b: [f32; 4], t: f32| std::array::from_fn::<f32, 4, _>(|k| a[k] + (b[k] - a[k]) * t);
         let c00 = lerp(at(x0, y0, z0), at(x1, y0, z0), f.x);
         let c10 = lerp(at(x0, y1, z0), at(x1, y1, z0), f.x);
         let c01 = lerp(at(x0, y0, z1), at(x1, y0, z1), f.x);
@@ -143,20 +123,11 @@ struct Interval {
 
 /// March one ray; returns (premultiplied rgba, distance along the ray where opacity
 /// reached ½ or 0).
-pub fn march_ray(
-    scene: &MarchScene,
-    origin: Vec3A,
-    dir: Vec3A,
-    params: &MarchParams,
-) -> ([f32; 4], f32) {
+pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchParams) -> ([f32; 4], f32) {
     let Some(bvh) = &scene.bvh else {
         return ([0.0; 4], 0.0);
     };
-    let mut iv = [Interval {
-        t0: 0.0,
-        t1: 0.0,
-        prim: 0,
-    }; MAX_INTERVALS];
+    let mut iv = [Interval { t0: 0.0, t1: 0.0, prim: 0 }; MAX_INTERVALS];
     let mut n = 0usize;
     let ray = Ray::new(origin, dir, 0.0, f32::INFINITY);
     bvh.ray_traverse_anyhit(ray, |_, id| {
@@ -164,10 +135,10 @@ pub fn march_ray(
         let p = &scene.prims[pi as usize];
         let o = p.inv * (origin - p.center);
         let d = p.inv * dir;
-        // Slab test against [−1, 1]³ in local space.
+        // Slab test against the occupied part of [−1, 1]³ in local space.
         let inv_d = d.recip();
-        let a = (Vec3A::NEG_ONE - o) * inv_d;
-        let b = (Vec3A::ONE - o) * inv_d;
+        let a = (p.lo - o) * inv_d;
+        let b = (p.hi - o) * inv_d;
         let t0 = a.min(b).max_element().max(0.0);
         let t1 = a.max(b).min_element();
         if t1 > t0 && n < MAX_INTERVALS {
@@ -207,12 +178,7 @@ pub fn march_ray(
         }
         if !any_active {
             // Gap between boxes: jump to the next entry.
-            match iv[first..]
-                .iter()
-                .filter(|it| it.t0 > t)
-                .map(|it| it.t0)
-                .reduce(f32::min)
-            {
+            match iv[first..].iter().filter(|it| it.t0 > t).map(|it| it.t0).reduce(f32::min) {
                 Some(t0) => {
                     t = t0;
                     continue;
@@ -266,18 +232,14 @@ pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mu
     let (w, h) = (camera.width as usize, camera.height as usize);
     out.resize(w, h);
     let fwd = -camera.world_from_cam.matrix3.z_axis;
-    out.rgba
-        .par_chunks_mut(w)
-        .zip(out.depth.par_chunks_mut(w))
-        .enumerate()
-        .for_each(|(y, (rgba, depth))| {
-            for x in 0..w {
-                let (o, d) = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
-                let (c, t) = march_ray(scene, o, d, params);
-                rgba[x] = c;
-                depth[x] = if t > 0.0 { t * d.dot(fwd) } else { 0.0 };
-            }
-        });
+    out.rgba.par_chunks_mut(w).zip(out.depth.par_chunks_mut(w)).enumerate().for_each(|(y, (rgba, depth))| {
+        for x in 0..w {
+            let (o, d) = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let (c, t) = march_ray(scene, o, d, params);
+            rgba[x] = c;
+            depth[x] = if t > 0.0 { t * d.dot(fwd) } else { 0.0 };
+        }
+    });
 }
 
 #[cfg(test)]
@@ -289,12 +251,9 @@ mod tests {
         let mut s = MarchScene::new([4, 4, 4]);
         s.data = vec![[0.5, 0.25, 1.0, sigma]; 64];
         s.set_prims(std::iter::once((
-            PrimitivePose {
-                center: Vec3A::ZERO,
-                rotation: Mat3::IDENTITY,
-                half: Vec3A::new(1.0, 1.0, half_z),
-            },
+            PrimitivePose { center: Vec3A::ZERO, rotation: Mat3::IDENTITY, half: Vec3A::new(1.0, 1.0, half_z) },
             0,
+            [Vec3A::NEG_ONE, Vec3A::ONE],
         )));
         s
     }
@@ -303,21 +262,10 @@ mod tests {
     fn slab_transmittance_matches_beer_lambert() {
         for (sigma, d) in [(5.0f32, 0.2f32), (40.0, 0.05), (1.0, 1.0), (200.0, 0.01)] {
             let s = slab_scene(sigma, d / 2.0);
-            let (c, t) = march_ray(
-                &s,
-                Vec3A::new(0.1, -0.2, 5.0),
-                Vec3A::NEG_Z,
-                &MarchParams {
-                    step: 0.0037,
-                    t_min: 1e-6,
-                },
-            );
+            let (c, t) =
+                march_ray(&s, Vec3A::new(0.1, -0.2, 5.0), Vec3A::NEG_Z, &MarchParams { step: 0.0037, t_min: 1e-6 });
             let expect = 1.0 - (-sigma * d).exp();
-            assert!(
-                (c[3] - expect).abs() <= 0.01 * expect,
-                "σ={sigma} d={d}: {} vs {expect}",
-                c[3]
-            );
+            assert!((c[3] - expect).abs() <= 0.01 * expect, "σ={sigma} d={d}: {} vs {expect}", c[3]);
             // Premultiplied colour = alpha × voxel colour.
             assert!((c[0] - 0.5 * c[3]).abs() < 1e-4 && (c[2] - c[3]).abs() < 1e-4);
             if expect > 0.5 {
@@ -330,15 +278,7 @@ mod tests {
     #[test]
     fn rays_that_miss_are_empty() {
         let s = slab_scene(10.0, 0.1);
-        let (c, t) = march_ray(
-            &s,
-            Vec3A::new(3.0, 0.0, 5.0),
-            Vec3A::NEG_Z,
-            &MarchParams {
-                step: 0.01,
-                t_min: 1e-3,
-            },
-        );
+        let (c, t) = march_ray(&s, Vec3A::new(3.0, 0.0, 5.0), Vec3A::NEG_Z, &MarchParams { step: 0.01, t_min: 1e-3 });
         assert_eq!((c, t), ([0.0; 4], 0.0));
         let _ = Vec3::ZERO;
     }
@@ -348,21 +288,10 @@ mod tests {
         let mut s = MarchScene::new([2, 2, 2]);
         s.data = vec![[1.0, 0.0, 0.0, 3.0]; 8];
         s.data.extend(vec![[0.0, 0.0, 1.0, 1.0]; 8]);
-        let pose = PrimitivePose {
-            center: Vec3A::ZERO,
-            rotation: Mat3::IDENTITY,
-            half: Vec3A::splat(0.5),
-        };
-        s.set_prims([(pose, 0), (pose, 8)].into_iter());
-        let (c, _) = march_ray(
-            &s,
-            Vec3A::new(0.0, 0.0, 2.0),
-            Vec3A::NEG_Z,
-            &MarchParams {
-                step: 0.01,
-                t_min: 1e-6,
-            },
-        );
+        let pose = PrimitivePose { center: Vec3A::ZERO, rotation: Mat3::IDENTITY, half: Vec3A::splat(0.5) };
+        let b = [Vec3A::NEG_ONE, Vec3A::ONE];
+        s.set_prims([(pose, 0, b), (pose, 8, b)].into_iter());
+        let (c, _) = march_ray(&s, Vec3A::new(0.0, 0.0, 2.0), Vec3A::NEG_Z, &MarchParams { step: 0.01, t_min: 1e-6 });
         let expect = 1.0 - (-4.0f32).exp();
         assert!((c[3] - expect).abs() < 1e-3);
         assert!((c[0] / c[3] - 0.75).abs() < 1e-3 && (c[2] / c[3] - 0.25).abs() < 1e-3);

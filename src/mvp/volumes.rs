@@ -29,6 +29,9 @@ pub struct OpacityVolumes {
     pub density: Vec<f32>,
     /// Per voxel: texel index (y · res + x) of the nearest fine-surface point.
     pub surface_texel: Vec<u32>,
+    /// Per primitive: the sub-box (local coordinates in [−1, 1]³) holding every voxel with
+    /// density, grown by one voxel for trilinear filtering; the marcher skips the rest.
+    pub occupied: Vec<[Vec3A; 2]>,
 }
 
 impl OpacityVolumes {
@@ -36,46 +39,27 @@ impl OpacityVolumes {
         self.voxels[0] * self.voxels[1] * self.voxels[2]
     }
 
-    pub fn build(
-        layout: &Layout,
-        coarse: &Mesh,
-        fine: &Mesh,
-        voxels: [usize; 3],
-        uv_res: usize,
-    ) -> OpacityVolumes {
+    pub fn build(layout: &Layout, coarse: &Mesh, fine: &Mesh, voxels: [usize; 3], uv_res: usize) -> OpacityVolumes {
         let parts: Vec<u8> = {
             let mut p = fine.tri_part.clone();
             p.sort_unstable();
             p.dedup();
             p
         };
-        let trees: Vec<(u8, ClosestBvh)> = parts
-            .iter()
-            .map(|&part| (part, ClosestBvh::build(fine, |t| fine.tri_part[t] == part)))
-            .collect();
+        let trees: Vec<(u8, ClosestBvh)> =
+            parts.iter().map(|&part| (part, ClosestBvh::build(fine, |t| fine.tri_part[t] == part))).collect();
         let per = voxels[0] * voxels[1] * voxels[2];
         let mut density = vec![0.0f32; layout.slots.len() * per];
         let mut surface_texel = vec![0u32; layout.slots.len() * per];
-        density
-            .par_chunks_mut(per)
-            .zip(surface_texel.par_chunks_mut(per))
-            .zip(layout.slots.par_iter())
-            .for_each(|((dens, tex), slot)| {
+        density.par_chunks_mut(per).zip(surface_texel.par_chunks_mut(per)).zip(layout.slots.par_iter()).for_each(
+            |((dens, tex), slot)| {
                 let part = coarse.tri_part[slot.tri as usize];
-                let tree = &trees
-                    .iter()
-                    .find(|(p, _)| *p == part)
-                    .expect("part has fine triangles")
-                    .1;
-                let h = (0..3)
-                    .map(|a| 2.0 * slot.rest_half[a] / voxels[a] as f32)
-                    .fold(f32::INFINITY, f32::min);
+                let tree = &trees.iter().find(|(p, _)| *p == part).expect("part has fine triangles").1;
+                let h = (0..3).map(|a| 2.0 * slot.rest_half[a] / voxels[a] as f32).fold(f32::INFINITY, f32::min);
                 let sigma_max = SIGMA_VOXELS / h;
                 let w = layout.w as f32;
-                let cell = glam::Vec2::new(
-                    (slot.cell as usize % layout.w) as f32,
-                    (slot.cell as usize / layout.w) as f32,
-                );
+                let cell =
+                    glam::Vec2::new((slot.cell as usize % layout.w) as f32, (slot.cell as usize / layout.w) as f32);
                 let cell_lo = cell / w;
                 let cell_hi = (cell + 1.0) / w;
                 for z in 0..voxels[2] {
@@ -96,8 +80,7 @@ impl OpacityVolumes {
                             // Distance outside the cell in cells; density fades to 0 at the margin
                             // so that neighbouring boxes blend where they overlap.
                             let out = ((cell_lo - uv).max(uv - cell_hi)).max(glam::Vec2::ZERO) * w;
-                            let keep =
-                                1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
+                            let keep = 1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
                             dens[i] = keep * sigma_max * (0.5 - sdf / h).clamp(0.0, 1.0);
                             let tx = ((uv.x * uv_res as f32) as usize).min(uv_res - 1);
                             let ty = ((uv.y * uv_res as f32) as usize).min(uv_res - 1);
@@ -105,13 +88,37 @@ impl OpacityVolumes {
                         }
                     }
                 }
-            });
-        OpacityVolumes {
-            voxels,
-            density,
-            surface_texel,
+            },
+        );
+        let occupied = density.chunks(per).map(|d| occupied_bounds(d, voxels)).collect();
+        OpacityVolumes { voxels, density, surface_texel, occupied }
+    }
+}
+
+/// Local bounds of the voxels with density, grown by one voxel (empty: a zero-size box).
+pub fn occupied_bounds(d: &[f32], voxels: [usize; 3]) -> [Vec3A; 2] {
+    let (mut lo, mut hi) = ([usize::MAX; 3], [0usize; 3]);
+    for z in 0..voxels[2] {
+        for y in 0..voxels[1] {
+            for x in 0..voxels[0] {
+                if d[(z * voxels[1] + y) * voxels[0] + x] > 0.0 {
+                    for (a, v) in [x, y, z].into_iter().enumerate() {
+                        lo[a] = lo[a].min(v);
+                        hi[a] = hi[a].max(v);
+                    }
+                }
+            }
         }
     }
+    if lo[0] == usize::MAX {
+        return [Vec3A::ZERO, Vec3A::ZERO];
+    }
+    // Voxel v's centre is at (v + ½)/S·2 − 1; its trilinear support reaches one voxel further.
+    let to_local = |v: f32, a: usize| (v / voxels[a] as f32 * 2.0 - 1.0).clamp(-1.0, 1.0);
+    [
+        Vec3A::new(to_local(lo[0] as f32 - 0.5, 0), to_local(lo[1] as f32 - 0.5, 1), to_local(lo[2] as f32 - 0.5, 2)),
+        Vec3A::new(to_local(hi[0] as f32 + 1.5, 0), to_local(hi[1] as f32 + 1.5, 1), to_local(hi[2] as f32 + 1.5, 2)),
+    ]
 }
 
 /// A binary AABB tree over a subset of a mesh's triangles, for closest-point queries.
@@ -132,10 +139,7 @@ struct Node {
 
 impl ClosestBvh {
     pub fn build(mesh: &Mesh, keep: impl Fn(usize) -> bool) -> ClosestBvh {
-        let mut tris: Vec<u32> = (0..mesh.triangles.len())
-            .filter(|&t| keep(t))
-            .map(|t| t as u32)
-            .collect();
+        let mut tris: Vec<u32> = (0..mesh.triangles.len()).filter(|&t| keep(t)).map(|t| t as u32).collect();
         let cent: Vec<Vec3A> = mesh
             .triangles
             .iter()
@@ -146,26 +150,13 @@ impl ClosestBvh {
                     / 3.0
             })
             .collect();
-        let mut nodes = vec![Node {
-            min: Vec3A::ZERO,
-            max: Vec3A::ZERO,
-            start: 0,
-            count: 0,
-        }];
+        let mut nodes = vec![Node { min: Vec3A::ZERO, max: Vec3A::ZERO, start: 0, count: 0 }];
         let n = tris.len();
         Self::split(mesh, &cent, &mut tris, &mut nodes, 0, 0, n);
         ClosestBvh { nodes, tris }
     }
 
-    fn split(
-        mesh: &Mesh,
-        cent: &[Vec3A],
-        tris: &mut [u32],
-        nodes: &mut Vec<Node>,
-        node: usize,
-        lo: usize,
-        hi: usize,
-    ) {
+    fn split(mesh: &Mesh, cent: &[Vec3A], tris: &mut [u32], nodes: &mut Vec<Node>, node: usize, lo: usize, hi: usize) {
         let (mut mn, mut mx) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
         for &t in &tris[lo..hi] {
             for &v in &mesh.triangles[t as usize] {
@@ -190,22 +181,11 @@ impl ClosestBvh {
             2
         };
         let mid = (lo + hi) / 2;
-        tris[lo..hi].select_nth_unstable_by(mid - lo, |a, b| {
-            cent[*a as usize][axis].total_cmp(&cent[*b as usize][axis])
-        });
+        tris[lo..hi]
+            .select_nth_unstable_by(mid - lo, |a, b| cent[*a as usize][axis].total_cmp(&cent[*b as usize][axis]));
         let left = nodes.len();
-        nodes.push(Node {
-            min: mn,
-            max: mx,
-            start: 0,
-            count: 0,
-        });
-        nodes.push(Node {
-            min: mn,
-            max: mx,
-            start: 0,
-            count: 0,
-        });
+        nodes.push(Node { min: mn, max: mx, start: 0, count: 0 });
+        nodes.push(Node { min: mn, max: mx, start: 0, count: 0 });
         nodes[node].start = left as u32;
         nodes[node].count = 0;
         Self::split(mesh, cent, tris, nodes, left, lo, mid);
@@ -260,11 +240,7 @@ impl ClosestBvh {
             + mesh.normals[tri[1] as usize] * w.y
             + mesh.normals[tri[2] as usize] * w.z;
         let face = (b - a).cross(c - a);
-        let nrm = if nrm.length_squared() > 1e-12 {
-            nrm
-        } else {
-            face
-        };
+        let nrm = if nrm.length_squared() > 1e-12 { nrm } else { face };
         let sign = if (p - q).dot(nrm) < 0.0 { -1.0 } else { 1.0 };
         (sign * d2.sqrt(), t, w)
     }
@@ -279,9 +255,7 @@ mod tests {
     fn signed_distance_on_the_default_hand() {
         let s = Subject::default_subject();
         let fine = &s.hands[0].fine;
-        let tree = ClosestBvh::build(fine, |t| {
-            fine.tri_part[t] == crate::subject::procedural::PART_PALM
-        });
+        let tree = ClosestBvh::build(fine, |t| fine.tri_part[t] == crate::subject::procedural::PART_PALM);
         // A point well inside the palm and one well above its back.
         let (d_in, ..) = tree.signed_distance(fine, Vec3::new(0.004, -0.001, -0.05));
         let (d_out, ..) = tree.signed_distance(fine, Vec3::new(0.004, 0.05, -0.05));

@@ -59,16 +59,7 @@ impl TexelTable {
                     if prev_tri[i] != NO_TRIANGLE {
                         continue;
                     }
-                    let nb = [
-                        (0i32, -1i32),
-                        (-1, 0),
-                        (1, 0),
-                        (0, 1),
-                        (-1, -1),
-                        (1, -1),
-                        (-1, 1),
-                        (1, 1),
-                    ];
+                    let nb = [(0i32, -1i32), (-1, 0), (1, 0), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)];
                     for (dx, dy) in nb {
                         let (nx, ny) = (x as i32 + dx, y as i32 + dy);
                         if nx < 0 || ny < 0 || nx >= res as i32 || ny >= res as i32 {
@@ -84,12 +75,7 @@ impl TexelTable {
                 }
             }
         }
-        TexelTable {
-            res,
-            tri,
-            bary,
-            covered,
-        }
+        TexelTable { res, tri, bary, covered }
     }
 
     /// Share of texels that lie on a chart.

@@ -29,17 +29,9 @@ pub enum BundleError {
     #[error("{path}: manifest is not valid: {msg}")]
     Manifest { path: PathBuf, msg: String },
     #[error("{file}: sha256 is {got}, the manifest says {want}")]
-    Hash {
-        file: String,
-        got: String,
-        want: String,
-    },
+    Hash { file: String, got: String, want: String },
     #[error("{file}: tensor `{tensor}`: {msg}")]
-    Tensor {
-        file: String,
-        tensor: String,
-        msg: String,
-    },
+    Tensor { file: String, tensor: String, msg: String },
     #[error("{file}: {msg}")]
     Invalid { file: String, msg: String },
     #[error("{path} already exists; choose a new directory")]
@@ -86,42 +78,12 @@ fn mesh_tensors(m: &Mesh) -> Result<Vec<u8>, String> {
     let v = m.positions.len();
     let t = m.triangles.len();
     let views = vec![
-        (
-            "positions",
-            Dtype::F32,
-            vec![v, 3],
-            bytemuck::cast_slice::<Vec3, u8>(&m.positions).to_vec(),
-        ),
-        (
-            "normals",
-            Dtype::F32,
-            vec![v, 3],
-            bytemuck::cast_slice::<Vec3, u8>(&m.normals).to_vec(),
-        ),
-        (
-            "uvs",
-            Dtype::F32,
-            vec![v, 2],
-            bytemuck::cast_slice::<Vec2, u8>(&m.uvs).to_vec(),
-        ),
-        (
-            "joints",
-            Dtype::U16,
-            vec![v, 4],
-            bytemuck::cast_slice::<[u16; 4], u8>(&m.joints).to_vec(),
-        ),
-        (
-            "weights",
-            Dtype::F32,
-            vec![v, 4],
-            bytemuck::cast_slice::<[f32; 4], u8>(&m.weights).to_vec(),
-        ),
-        (
-            "triangles",
-            Dtype::U32,
-            vec![t, 3],
-            bytemuck::cast_slice::<[u32; 3], u8>(&m.triangles).to_vec(),
-        ),
+        ("positions", Dtype::F32, vec![v, 3], bytemuck::cast_slice::<Vec3, u8>(&m.positions).to_vec()),
+        ("normals", Dtype::F32, vec![v, 3], bytemuck::cast_slice::<Vec3, u8>(&m.normals).to_vec()),
+        ("uvs", Dtype::F32, vec![v, 2], bytemuck::cast_slice::<Vec2, u8>(&m.uvs).to_vec()),
+        ("joints", Dtype::U16, vec![v, 4], bytemuck::cast_slice::<[u16; 4], u8>(&m.joints).to_vec()),
+        ("weights", Dtype::F32, vec![v, 4], bytemuck::cast_slice::<[f32; 4], u8>(&m.weights).to_vec()),
+        ("triangles", Dtype::U32, vec![t, 3], bytemuck::cast_slice::<[u32; 3], u8>(&m.triangles).to_vec()),
         ("tri_part", Dtype::U8, vec![t], m.tri_part.clone()),
     ];
     serialize(views)
@@ -130,29 +92,15 @@ fn mesh_tensors(m: &Mesh) -> Result<Vec<u8>, String> {
 fn serialize(views: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)>) -> Result<Vec<u8>, String> {
     let tv: Vec<(String, TensorView)> = views
         .iter()
-        .map(|(n, d, s, b)| {
-            TensorView::new(*d, s.clone(), b)
-                .map(|t| (n.to_string(), t))
-                .map_err(|e| e.to_string())
-        })
+        .map(|(n, d, s, b)| TensorView::new(*d, s.clone(), b).map(|t| (n.to_string(), t)).map_err(|e| e.to_string()))
         .collect::<Result<_, _>>()?;
     safetensors::serialize(tv, None).map_err(|e| e.to_string())
 }
 
 fn material_tensors(m: &Material) -> Result<Vec<u8>, String> {
     serialize(vec![
-        (
-            "albedo",
-            Dtype::F32,
-            vec![m.res, m.res, 3],
-            bytemuck::cast_slice::<[f32; 3], u8>(&m.albedo).to_vec(),
-        ),
-        (
-            "roughness",
-            Dtype::F32,
-            vec![m.res, m.res],
-            bytemuck::cast_slice::<f32, u8>(&m.roughness).to_vec(),
-        ),
+        ("albedo", Dtype::F32, vec![m.res, m.res, 3], bytemuck::cast_slice::<[f32; 3], u8>(&m.albedo).to_vec()),
+        ("roughness", Dtype::F32, vec![m.res, m.res], bytemuck::cast_slice::<f32, u8>(&m.roughness).to_vec()),
     ])
 }
 
@@ -161,10 +109,7 @@ pub fn write(subject: &Subject, dir: &Path) -> Result<(), BundleError> {
     if dir.exists() {
         return Err(BundleError::Exists { path: dir.into() });
     }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -181,15 +126,9 @@ pub fn write(subject: &Subject, dir: &Path) -> Result<(), BundleError> {
     for h in &subject.hands {
         let side = h.side().name();
         let files = [
-            (
-                format!("{side}.coarse.safetensors"),
-                mesh_tensors(&h.coarse),
-            ),
+            (format!("{side}.coarse.safetensors"), mesh_tensors(&h.coarse)),
             (format!("{side}.fine.safetensors"), mesh_tensors(&h.fine)),
-            (
-                format!("{side}.material.safetensors"),
-                material_tensors(&h.material),
-            ),
+            (format!("{side}.material.safetensors"), material_tensors(&h.material)),
         ];
         for (f, bytes) in &files {
             let bytes = bytes.clone().map_err(enc(f))?;
@@ -213,13 +152,7 @@ pub fn write(subject: &Subject, dir: &Path) -> Result<(), BundleError> {
             f0: h.material.f0,
         });
     }
-    let m = Manifest {
-        format: FORMAT.into(),
-        version: VERSION,
-        name: subject.name.clone(),
-        hands,
-        sha256: sha,
-    };
+    let m = Manifest { format: FORMAT.into(), version: VERSION, name: subject.name.clone(), hands, sha256: sha };
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
     std::fs::write(tmp.join("subject.json"), json).map_err(io(&tmp.join("subject.json")))?;
     std::fs::rename(&tmp, dir).map_err(io(dir))?;
@@ -233,30 +166,22 @@ fn tensor<'a, T: bytemuck::Pod>(
     dtype: Dtype,
     shape: &[Option<usize>],
 ) -> Result<(Vec<T>, Vec<usize>), BundleError> {
-    let err = |msg: String| BundleError::Tensor {
-        file: file.into(),
-        tensor: name.into(),
-        msg,
-    };
+    let err = |msg: String| BundleError::Tensor { file: file.into(), tensor: name.into(), msg };
     let t = st.tensor(name).map_err(|e| err(e.to_string()))?;
     if t.dtype() != dtype {
         return Err(err(format!("dtype must be {dtype:?}, got {:?}", t.dtype())));
     }
     let s = t.shape().to_vec();
     if s.len() != shape.len() || s.iter().zip(shape).any(|(a, b)| b.is_some_and(|b| b != *a)) {
-        return Err(err(format!(
-            "shape must be {shape:?} (None = any), got {s:?}"
-        )));
+        return Err(err(format!("shape must be {shape:?} (None = any), got {s:?}")));
     }
     let data: Vec<T> = bytemuck::pod_collect_to_vec(t.data());
     Ok((data, s))
 }
 
 fn read_mesh(bytes: &[u8], file: &str) -> Result<Mesh, BundleError> {
-    let st = SafeTensors::deserialize(bytes).map_err(|e| BundleError::Invalid {
-        file: file.into(),
-        msg: e.to_string(),
-    })?;
+    let st =
+        SafeTensors::deserialize(bytes).map_err(|e| BundleError::Invalid { file: file.into(), msg: e.to_string() })?;
     let (positions, s) = tensor::<Vec3>(&st, file, "positions", Dtype::F32, &[None, Some(3)])?;
     let v = Some(s[0]);
     let (normals, _) = tensor::<Vec3>(&st, file, "normals", Dtype::F32, &[v, Some(3)])?;
@@ -265,51 +190,25 @@ fn read_mesh(bytes: &[u8], file: &str) -> Result<Mesh, BundleError> {
     let (weights, _) = tensor::<[f32; 4]>(&st, file, "weights", Dtype::F32, &[v, Some(4)])?;
     let (triangles, ts) = tensor::<[u32; 3]>(&st, file, "triangles", Dtype::U32, &[None, Some(3)])?;
     let (tri_part, _) = tensor::<u8>(&st, file, "tri_part", Dtype::U8, &[Some(ts[0])])?;
-    let m = Mesh {
-        positions,
-        normals,
-        uvs,
-        joints,
-        weights,
-        triangles,
-        tri_part,
-    };
-    m.check().map_err(|msg| BundleError::Invalid {
-        file: file.into(),
-        msg,
-    })?;
+    let m = Mesh { positions, normals, uvs, joints, weights, triangles, tri_part };
+    m.check().map_err(|msg| BundleError::Invalid { file: file.into(), msg })?;
     Ok(m)
 }
 
 /// Load and validate a bundle.
 pub fn load(dir: &Path) -> Result<Subject, BundleError> {
     let mpath = dir.join("subject.json");
-    let text = std::fs::read(&mpath).map_err(|source| BundleError::Io {
-        path: mpath.clone(),
-        source,
-    })?;
-    let bad = |msg: String| BundleError::Manifest {
-        path: mpath.clone(),
-        msg,
-    };
+    let text = std::fs::read(&mpath).map_err(|source| BundleError::Io { path: mpath.clone(), source })?;
+    let bad = |msg: String| BundleError::Manifest { path: mpath.clone(), msg };
     let m: Manifest = serde_json::from_slice(&text).map_err(|e| bad(e.to_string()))?;
     if m.format != FORMAT {
-        return Err(bad(format!(
-            "`format` must be {FORMAT:?}, got {:?}",
-            m.format
-        )));
+        return Err(bad(format!("`format` must be {FORMAT:?}, got {:?}", m.format)));
     }
     if m.version != VERSION {
-        return Err(bad(format!(
-            "`version` must be {VERSION}, got {}",
-            m.version
-        )));
+        return Err(bad(format!("`version` must be {VERSION}, got {}", m.version)));
     }
     if m.hands.is_empty() || m.hands.len() > 2 {
-        return Err(bad(format!(
-            "`hands` must hold 1 or 2 hands, got {}",
-            m.hands.len()
-        )));
+        return Err(bad(format!("`hands` must hold 1 or 2 hands, got {}", m.hands.len())));
     }
     let read = |file: &str| -> Result<Vec<u8>, BundleError> {
         if file.contains('/') || file.contains('\\') || file.starts_with('.') {
@@ -326,11 +225,7 @@ pub fn load(dir: &Path) -> Result<Subject, BundleError> {
         })?;
         let got = hex(&Sha256::digest(&bytes));
         if &got != want {
-            return Err(BundleError::Hash {
-                file: file.into(),
-                got,
-                want: want.clone(),
-            });
+            return Err(BundleError::Hash { file: file.into(), got, want: want.clone() });
         }
         Ok(bytes)
     };
@@ -347,34 +242,18 @@ pub fn load(dir: &Path) -> Result<Subject, BundleError> {
             ("limits", sk.limits.len()),
         ] {
             if len != JOINT_COUNT {
-                return Err(bad(format!(
-                    "`hands[{i}].skeleton.{field}` must hold {JOINT_COUNT} joints, got {len}"
-                )));
+                return Err(bad(format!("`hands[{i}].skeleton.{field}` must hold {JOINT_COUNT} joints, got {len}")));
             }
         }
-        if sk
-            .rest_position
-            .iter()
-            .flatten()
-            .chain(sk.rest_rotation.iter().flatten())
-            .any(|x| !x.is_finite())
-        {
+        if sk.rest_position.iter().flatten().chain(sk.rest_rotation.iter().flatten()).any(|x| !x.is_finite()) {
             return Err(bad(format!("`hands[{i}].skeleton` has non-finite values")));
         }
         let coarse = read_mesh(&read(&h.coarse)?, &h.coarse)?;
         let fine = read_mesh(&read(&h.fine)?, &h.fine)?;
         let mbytes = read(&h.material)?;
-        let st = SafeTensors::deserialize(&mbytes).map_err(|e| BundleError::Invalid {
-            file: h.material.clone(),
-            msg: e.to_string(),
-        })?;
-        let (albedo, s) = tensor::<[f32; 3]>(
-            &st,
-            &h.material,
-            "albedo",
-            Dtype::F32,
-            &[None, None, Some(3)],
-        )?;
+        let st = SafeTensors::deserialize(&mbytes)
+            .map_err(|e| BundleError::Invalid { file: h.material.clone(), msg: e.to_string() })?;
+        let (albedo, s) = tensor::<[f32; 3]>(&st, &h.material, "albedo", Dtype::F32, &[None, None, Some(3)])?;
         if s[0] != s[1] || s[0] == 0 {
             return Err(BundleError::Tensor {
                 file: h.material.clone(),
@@ -382,26 +261,12 @@ pub fn load(dir: &Path) -> Result<Subject, BundleError> {
                 msg: format!("must be square and non-empty, got {s:?}"),
             });
         }
-        let (roughness, _) = tensor::<f32>(
-            &st,
-            &h.material,
-            "roughness",
-            Dtype::F32,
-            &[Some(s[0]), Some(s[0])],
-        )?;
+        let (roughness, _) = tensor::<f32>(&st, &h.material, "roughness", Dtype::F32, &[Some(s[0]), Some(s[0])])?;
         hands.push(HandModel {
             skeleton: Skeleton {
                 side: h.side,
-                rest_position: sk
-                    .rest_position
-                    .iter()
-                    .map(|p| Vec3::from_array(*p))
-                    .collect(),
-                rest_rotation: sk
-                    .rest_rotation
-                    .iter()
-                    .map(|q| Quat::from_array(*q).normalize())
-                    .collect(),
+                rest_position: sk.rest_position.iter().map(|p| Vec3::from_array(*p)).collect(),
+                rest_rotation: sk.rest_rotation.iter().map(|q| Quat::from_array(*q).normalize()).collect(),
                 radius: sk.radius.clone(),
                 limits: sk.limits.clone(),
             },
@@ -417,8 +282,5 @@ pub fn load(dir: &Path) -> Result<Subject, BundleError> {
             },
         });
     }
-    Ok(Subject {
-        name: m.name,
-        hands,
-    })
+    Ok(Subject { name: m.name, hands })
 }

@@ -12,9 +12,7 @@
 
 use super::material::Material;
 use super::mesh::Mesh;
-use super::skeleton::{
-    joint_by_name, rest_frames, Skeleton, FINGERS, JOINT_COUNT, JOINT_NAMES, PALM, PARENTS, WRIST,
-};
+use super::skeleton::{joint_by_name, rest_frames, Skeleton, FINGERS, JOINT_COUNT, JOINT_NAMES, PALM, PARENTS, WRIST};
 use super::{HandModel, Subject};
 use crate::math::Side;
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3};
@@ -29,10 +27,7 @@ pub enum GltfError {
     #[error("glTF: {0}")]
     Invalid(String),
     #[error("glTF: mesh primitive {primitive} has no {attribute} attribute")]
-    MissingAttribute {
-        primitive: usize,
-        attribute: &'static str,
-    },
+    MissingAttribute { primitive: usize, attribute: &'static str },
     #[error("glTF: skin is missing hand joints {0:?}")]
     MissingJoints(Vec<&'static str>),
 }
@@ -48,10 +43,7 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
             _ => return None,
         } as u32)
     };
-    let bytes: Vec<u8> = s
-        .bytes()
-        .filter(|c| !c.is_ascii_whitespace() && *c != b'=')
-        .collect();
+    let bytes: Vec<u8> = s.bytes().filter(|c| !c.is_ascii_whitespace() && *c != b'=').collect();
     let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
     for chunk in bytes.chunks(4) {
         let mut acc = 0u32;
@@ -75,37 +67,27 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 
 /// Import a skinned hand from a .glb / .gltf file.
 pub fn import(path: &Path, side: Option<Side>) -> Result<Subject, GltfError> {
-    let bytes = std::fs::read(path).map_err(|e| GltfError::Io {
-        path: path.display().to_string(),
-        msg: e.to_string(),
-    })?;
+    let bytes =
+        std::fs::read(path).map_err(|e| GltfError::Io { path: path.display().to_string(), msg: e.to_string() })?;
     import_bytes(&bytes, path.parent(), side)
 }
 
-pub fn import_bytes(
-    bytes: &[u8],
-    base: Option<&Path>,
-    side: Option<Side>,
-) -> Result<Subject, GltfError> {
+pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Result<Subject, GltfError> {
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
     let doc = &g.document;
     let mut buffers = Vec::new();
     for b in doc.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
-                GltfError::Invalid("buffer refers to a missing GLB binary chunk".into())
-            })?,
+            gltf::buffer::Source::Bin => g
+                .blob
+                .clone()
+                .ok_or_else(|| GltfError::Invalid("buffer refers to a missing GLB binary chunk".into()))?,
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(rest) = uri.strip_prefix("data:") {
                     let (_, b64) = rest.split_once(";base64,").ok_or_else(|| {
-                        GltfError::Invalid(format!(
-                            "buffer {}: only base64 data URIs are supported",
-                            b.index()
-                        ))
+                        GltfError::Invalid(format!("buffer {}: only base64 data URIs are supported", b.index()))
                     })?;
-                    base64_decode(b64).ok_or_else(|| {
-                        GltfError::Invalid(format!("buffer {}: bad base64", b.index()))
-                    })?
+                    base64_decode(b64).ok_or_else(|| GltfError::Invalid(format!("buffer {}: bad base64", b.index())))?
                 } else {
                     if uri.contains("..") || uri.starts_with('/') || uri.contains("://") {
                         return Err(GltfError::Invalid(format!(
@@ -114,10 +96,8 @@ pub fn import_bytes(
                         )));
                     }
                     let p = base.unwrap_or(Path::new(".")).join(uri);
-                    std::fs::read(&p).map_err(|e| GltfError::Io {
-                        path: p.display().to_string(),
-                        msg: e.to_string(),
-                    })?
+                    std::fs::read(&p)
+                        .map_err(|e| GltfError::Io { path: p.display().to_string(), msg: e.to_string() })?
                 }
             }
         };
@@ -145,17 +125,10 @@ pub fn import_bytes(
             parent_of[c.index()] = Some(n.index());
         }
     }
-    let mapped: Vec<Option<usize>> = joint_nodes
-        .iter()
-        .map(|n| n.name().and_then(joint_by_name))
-        .collect();
+    let mapped: Vec<Option<usize>> = joint_nodes.iter().map(|n| n.name().and_then(joint_by_name)).collect();
     let side = side.unwrap_or_else(|| {
-        let names: String = joint_nodes
-            .iter()
-            .filter_map(|n| n.name())
-            .collect::<Vec<_>>()
-            .join(" ")
-            .to_ascii_lowercase();
+        let names: String =
+            joint_nodes.iter().filter_map(|n| n.name()).collect::<Vec<_>>().join(" ").to_ascii_lowercase();
         if names.contains("left") || names.contains("_l ") || names.starts_with("l_") {
             Side::Left
         } else {
@@ -192,10 +165,7 @@ pub fn import_bytes(
             pos[PALM] = Some((a + b) * 0.5);
         }
     }
-    let missing: Vec<&str> = (0..JOINT_COUNT)
-        .filter(|&j| pos[j].is_none())
-        .map(|j| JOINT_NAMES[j])
-        .collect();
+    let missing: Vec<&str> = (0..JOINT_COUNT).filter(|&j| pos[j].is_none()).map(|j| JOINT_NAMES[j]).collect();
     if !missing.is_empty() {
         return Err(GltfError::MissingJoints(missing));
     }
@@ -229,9 +199,7 @@ pub fn import_bytes(
     let z = -f;
     let x = (across - z * z.dot(across)).normalize();
     if !x.is_finite() || !z.is_finite() {
-        return Err(GltfError::Invalid(
-            "hand joints are degenerate (coincident knuckles or wrist)".into(),
-        ));
+        return Err(GltfError::Invalid("hand joints are degenerate (coincident knuckles or wrist)".into()));
     }
     let r = Mat3::from_cols(x, z.cross(x), z);
     let to_subject = |p: Vec3| r.transpose() * (p - w);
@@ -244,43 +212,16 @@ pub fn import_bytes(
             )));
         }
         let rd = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
-        let miss = |attribute| GltfError::MissingAttribute {
-            primitive: pi,
-            attribute,
-        };
-        let p: Vec<Vec3> = rd
-            .read_positions()
-            .ok_or(miss("POSITION"))?
-            .map(Vec3::from_array)
-            .collect();
-        let n: Vec<Vec3> = rd
-            .read_normals()
-            .ok_or(miss("NORMAL"))?
-            .map(Vec3::from_array)
-            .collect();
-        let uv: Vec<Vec2> = rd
-            .read_tex_coords(0)
-            .ok_or(miss("TEXCOORD_0"))?
-            .into_f32()
-            .map(Vec2::from_array)
-            .collect();
-        let jn: Vec<[u16; 4]> = rd
-            .read_joints(0)
-            .ok_or(miss("JOINTS_0"))?
-            .into_u16()
-            .collect();
-        let wt: Vec<[f32; 4]> = rd
-            .read_weights(0)
-            .ok_or(miss("WEIGHTS_0"))?
-            .into_f32()
-            .collect();
+        let miss = |attribute| GltfError::MissingAttribute { primitive: pi, attribute };
+        let p: Vec<Vec3> = rd.read_positions().ok_or(miss("POSITION"))?.map(Vec3::from_array).collect();
+        let n: Vec<Vec3> = rd.read_normals().ok_or(miss("NORMAL"))?.map(Vec3::from_array).collect();
+        let uv: Vec<Vec2> = rd.read_tex_coords(0).ok_or(miss("TEXCOORD_0"))?.into_f32().map(Vec2::from_array).collect();
+        let jn: Vec<[u16; 4]> = rd.read_joints(0).ok_or(miss("JOINTS_0"))?.into_u16().collect();
+        let wt: Vec<[f32; 4]> = rd.read_weights(0).ok_or(miss("WEIGHTS_0"))?.into_f32().collect();
         let nv = p.len();
-        for (name, len) in [
-            ("NORMAL", n.len()),
-            ("TEXCOORD_0", uv.len()),
-            ("JOINTS_0", jn.len()),
-            ("WEIGHTS_0", wt.len()),
-        ] {
+        for (name, len) in
+            [("NORMAL", n.len()), ("TEXCOORD_0", uv.len()), ("JOINTS_0", jn.len()), ("WEIGHTS_0", wt.len())]
+        {
             if len != nv {
                 return Err(GltfError::Invalid(format!(
                     "mesh primitive {pi}: {name} has {len} entries, POSITION {nv}"
@@ -290,9 +231,7 @@ pub fn import_bytes(
         let base = m.positions.len() as u32;
         for i in 0..nv {
             if !p[i].is_finite() || !n[i].is_finite() {
-                return Err(GltfError::Invalid(format!(
-                    "mesh primitive {pi}: vertex {i} is not finite"
-                )));
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} is not finite")));
             }
             if !uv[i].is_finite() || uv[i].min_element() < 0.0 || uv[i].max_element() > 1.0 {
                 return Err(GltfError::Invalid(format!(
@@ -321,10 +260,7 @@ pub fn import_bytes(
             }
             let s: f32 = ww.iter().sum();
             if !(s > 1e-6) || ww.iter().any(|x| *x < 0.0 || !x.is_finite()) {
-                return Err(GltfError::Invalid(format!(
-                    "mesh primitive {pi}: vertex {i} has weights {:?}",
-                    wt[i]
-                )));
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} has weights {:?}", wt[i])));
             }
             m.joints.push(jj);
             m.weights.push(ww.map(|x| x / s));
@@ -334,16 +270,11 @@ pub fn import_bytes(
             None => (0..nv as u32).collect(),
         };
         if idx.len() % 3 != 0 {
-            return Err(GltfError::Invalid(format!(
-                "mesh primitive {pi}: {} indices, not a multiple of 3",
-                idx.len()
-            )));
+            return Err(GltfError::Invalid(format!("mesh primitive {pi}: {} indices, not a multiple of 3", idx.len())));
         }
         for t in idx.chunks(3) {
             if t.iter().any(|&k| k as usize >= nv) {
-                return Err(GltfError::Invalid(format!(
-                    "mesh primitive {pi}: index {t:?} beyond {nv} vertices"
-                )));
+                return Err(GltfError::Invalid(format!("mesh primitive {pi}: index {t:?} beyond {nv} vertices")));
             }
             m.triangles.push([base + t[0], base + t[1], base + t[2]]);
             m.tri_part.push(pi.min(255) as u8);
@@ -362,12 +293,7 @@ pub fn import_bytes(
     };
     Ok(Subject {
         name: "imported".into(),
-        hands: vec![HandModel {
-            skeleton,
-            fine: m.clone(),
-            coarse: m,
-            material: Material::uniform(),
-        }],
+        hands: vec![HandModel { skeleton, fine: m.clone(), coarse: m, material: Material::uniform() }],
     })
 }
 
@@ -397,17 +323,11 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let v_w = push(bytemuck::cast_slice(&m.weights), Some(34962));
     let v_i = push(bytemuck::cast_slice(&m.triangles), Some(34963));
     let ibm: Vec<[f32; 16]> = (0..JOINT_COUNT)
-        .map(|j| {
-            Mat4::from_rotation_translation(sk.rest_rotation[j], sk.rest_position[j])
-                .inverse()
-                .to_cols_array()
-        })
+        .map(|j| Mat4::from_rotation_translation(sk.rest_rotation[j], sk.rest_position[j]).inverse().to_cols_array())
         .collect();
     let v_ibm = push(bytemuck::cast_slice(&ibm), None);
-    let (lo, hi) = m.positions.iter().fold(
-        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
-        |(a, b), p| (a.min(*p), b.max(*p)),
-    );
+    let (lo, hi) =
+        m.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(*p), b.max(*p)));
     let nv = m.positions.len();
     let accessors = serde_json::json!([
         {"bufferView": v_pos, "componentType": 5126, "count": nv, "type": "VEC3", "min": lo.to_array(), "max": hi.to_array()},
@@ -418,14 +338,10 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
         {"bufferView": v_i, "componentType": 5125, "count": m.triangles.len() * 3, "type": "SCALAR"},
         {"bufferView": v_ibm, "componentType": 5126, "count": JOINT_COUNT, "type": "MAT4"},
     ]);
-    let mut nodes =
-        vec![serde_json::json!({"name": format!("{}_hand", sk.side.name()), "mesh": 0, "skin": 0})];
+    let mut nodes = vec![serde_json::json!({"name": format!("{}_hand", sk.side.name()), "mesh": 0, "skin": 0})];
     for j in 0..JOINT_COUNT {
         let (q, t): (Quat, Vec3) = sk.rest_local(j);
-        let children: Vec<usize> = (0..JOINT_COUNT)
-            .filter(|&c| PARENTS[c] == Some(j))
-            .map(|c| c + 1)
-            .collect();
+        let children: Vec<usize> = (0..JOINT_COUNT).filter(|&c| PARENTS[c] == Some(j)).map(|c| c + 1).collect();
         let mut n = serde_json::json!({
             "name": format!("XR_HAND_JOINT_{}_EXT", JOINT_NAMES[j].to_ascii_uppercase()),
             "translation": t.to_array(),

@@ -58,12 +58,7 @@ impl Material {
                 roughness[i] = 0.45 + (0.15 - 0.45) * nail;
             }
         }
-        Material {
-            res,
-            albedo,
-            roughness,
-            ..Material::uniform()
-        }
+        Material { res, albedo, roughness, ..Material::uniform() }
     }
 
     /// Bilinear sample at uv (clamped to the edge).

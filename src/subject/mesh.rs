@@ -40,11 +40,7 @@ impl Mesh {
         for (i, p) in self.positions.iter().enumerate() {
             *groups.entry(key(*p)).or_default() += n[i];
         }
-        self.normals = self
-            .positions
-            .iter()
-            .map(|p| groups[&key(*p)].normalize_or(Vec3::Y))
-            .collect();
+        self.normals = self.positions.iter().map(|p| groups[&key(*p)].normalize_or(Vec3::Y)).collect();
     }
 
     /// Check internal consistency; returns the first problem found.
@@ -60,41 +56,24 @@ impl Mesh {
             ("weights", self.weights.len()),
         ] {
             if len != v {
-                return Err(format!(
-                    "`{name}` has {len} entries, expected {v} (one per vertex)"
-                ));
+                return Err(format!("`{name}` has {len} entries, expected {v} (one per vertex)"));
             }
         }
         if self.tri_part.len() != self.triangles.len() {
-            return Err(format!(
-                "`tri_part` has {} entries, expected {}",
-                self.tri_part.len(),
-                self.triangles.len()
-            ));
+            return Err(format!("`tri_part` has {} entries, expected {}", self.tri_part.len(), self.triangles.len()));
         }
-        if let Some((i, t)) = self
-            .triangles
-            .iter()
-            .enumerate()
-            .find(|(_, t)| t.iter().any(|&x| x as usize >= v))
-        {
+        if let Some((i, t)) = self.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&x| x as usize >= v)) {
             return Err(format!("triangle {i} indexes {t:?}, beyond {v} vertices"));
         }
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(format!("vertex {i} position is not finite"));
         }
-        if let Some(i) = self
-            .uvs
-            .iter()
-            .position(|u| !u.is_finite() || u.min_element() < 0.0 || u.max_element() > 1.0)
+        if let Some(i) = self.uvs.iter().position(|u| !u.is_finite() || u.min_element() < 0.0 || u.max_element() > 1.0)
         {
             return Err(format!("vertex {i} uv {:?} outside [0,1]", self.uvs[i]));
         }
         for (i, (j, w)) in self.joints.iter().zip(&self.weights).enumerate() {
-            if let Some(&bad) = j
-                .iter()
-                .find(|&&x| x as usize >= super::skeleton::JOINT_COUNT)
-            {
+            if let Some(&bad) = j.iter().find(|&&x| x as usize >= super::skeleton::JOINT_COUNT) {
                 return Err(format!("vertex {i} joint index {bad} beyond 26 joints"));
             }
             let s: f32 = w.iter().sum();
@@ -129,25 +108,21 @@ pub fn skin(mesh: &Mesh, matrices: &[Affine3A], out: &mut Posed) {
     let n = mesh.positions.len();
     out.positions.resize(n, Vec3A::ZERO);
     out.normals.resize(n, Vec3A::ZERO);
-    out.positions
-        .par_chunks_mut(256)
-        .zip(out.normals.par_chunks_mut(256))
-        .enumerate()
-        .for_each(|(c, (pos, nor))| {
-            for k in 0..pos.len() {
-                let i = c * 256 + k;
-                let p = Vec3A::from(mesh.positions[i]);
-                let nn = Vec3A::from(mesh.normals[i]);
-                let (mut sp, mut sn) = (Vec3A::ZERO, Vec3A::ZERO);
-                for (&j, &w) in mesh.joints[i].iter().zip(&mesh.weights[i]) {
-                    if w > 0.0 {
-                        let m = &matrices[j as usize];
-                        sp += w * m.transform_point3a(p);
-                        sn += w * m.transform_vector3a(nn);
-                    }
+    out.positions.par_chunks_mut(256).zip(out.normals.par_chunks_mut(256)).enumerate().for_each(|(c, (pos, nor))| {
+        for k in 0..pos.len() {
+            let i = c * 256 + k;
+            let p = Vec3A::from(mesh.positions[i]);
+            let nn = Vec3A::from(mesh.normals[i]);
+            let (mut sp, mut sn) = (Vec3A::ZERO, Vec3A::ZERO);
+            for (&j, &w) in mesh.joints[i].iter().zip(&mesh.weights[i]) {
+                if w > 0.0 {
+                    let m = &matrices[j as usize];
+                    sp += w * m.transform_point3a(p);
+                    sn += w * m.transform_vector3a(nn);
                 }
-                pos[k] = sp;
-                nor[k] = sn.normalize_or(Vec3A::Y);
             }
-        });
+            pos[k] = sp;
+            nor[k] = sn.normalize_or(Vec3A::Y);
+        }
+    });
 }

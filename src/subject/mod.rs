@@ -44,27 +44,9 @@ impl Tier {
     pub const ALL: [Tier; 3] = [Tier::Tiny, Tier::Lite, Tier::Paper];
     pub fn spec(self) -> TierSpec {
         match self {
-            Tier::Tiny => TierSpec {
-                tier: self,
-                prims: 8,
-                voxels: [4, 4, 4],
-                uv_res: 32,
-                env: [8, 16],
-            },
-            Tier::Lite => TierSpec {
-                tier: self,
-                prims: 16,
-                voxels: [8, 8, 8],
-                uv_res: 128,
-                env: [16, 32],
-            },
-            Tier::Paper => TierSpec {
-                tier: self,
-                prims: 64,
-                voxels: [16, 16, 8],
-                uv_res: 1024,
-                env: [16, 32],
-            },
+            Tier::Tiny => TierSpec { tier: self, prims: 8, voxels: [4, 4, 4], uv_res: 32, env: [8, 16] },
+            Tier::Lite => TierSpec { tier: self, prims: 16, voxels: [8, 8, 8], uv_res: 128, env: [16, 32] },
+            Tier::Paper => TierSpec { tier: self, prims: 64, voxels: [16, 16, 8], uv_res: 1024, env: [16, 32] },
         }
     }
     pub fn name(self) -> &'static str {
@@ -116,16 +98,8 @@ impl Subject {
             fine: procedural::mirror_mesh(&g.fine),
             material: g.material.clone(),
         };
-        let right = HandModel {
-            skeleton: right_sk,
-            coarse: g.coarse,
-            fine: g.fine,
-            material: g.material,
-        };
-        Subject {
-            name: "default".into(),
-            hands: vec![right, left],
-        }
+        let right = HandModel { skeleton: right_sk, coarse: g.coarse, fine: g.fine, material: g.material };
+        Subject { name: "default".into(), hands: vec![right, left] }
     }
 
     pub fn hand(&self, side: Side) -> Option<&HandModel> {

@@ -19,9 +19,7 @@ pub enum PoseError {
     NonFinite { field: String, value: Vec<f32> },
     #[error("`{field}`: unknown joint name {name:?} (expected one of the 26 OpenXR joints)")]
     UnknownJoint { field: String, name: String },
-    #[error(
-        "unknown pose preset {0:?} (expected one of open, relaxed, fist, point, pinch, thumbs_up)"
-    )]
+    #[error("unknown pose preset {0:?} (expected one of open, relaxed, fist, point, pinch, thumbs_up)")]
     UnknownPreset(String),
     #[error("`openxr` must hold exactly {expected} joint poses, got {got}")]
     WrongJointCount { expected: usize, got: usize },
@@ -36,10 +34,7 @@ pub struct Root {
 }
 
 impl Root {
-    pub const IDENTITY: Root = Root {
-        rotation: Quat::IDENTITY,
-        translation: Vec3::ZERO,
-    };
+    pub const IDENTITY: Root = Root { rotation: Quat::IDENTITY, translation: Vec3::ZERO };
     pub fn affine(&self) -> Affine3A {
         Affine3A::from_rotation_translation(self.rotation, self.translation)
     }
@@ -78,11 +73,7 @@ impl Angles {
     pub fn from_quat(q: Quat, side: Side) -> Self {
         let s = side.sign();
         let (x, y, z) = q.to_euler(EulerRot::XYZ);
-        Angles {
-            flex: -x.to_degrees(),
-            abd: s * y.to_degrees(),
-            twist: s * z.to_degrees(),
-        }
+        Angles { flex: -x.to_degrees(), abd: s * y.to_degrees(), twist: s * z.to_degrees() }
     }
 }
 
@@ -99,20 +90,13 @@ pub struct Clamped {
 
 impl std::fmt::Display for Clamped {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{}.{} = {:.1}° clamped to {:.1}°",
-            self.joint, self.dof, self.value, self.bound
-        )
+        write!(f, "{}.{} = {:.1}° clamped to {:.1}°", self.joint, self.dof, self.value, self.bound)
     }
 }
 
 impl Pose {
     pub fn rest() -> Pose {
-        Pose {
-            root: Root::IDENTITY,
-            local: [Quat::IDENTITY; JOINT_COUNT],
-        }
+        Pose { root: Root::IDENTITY, local: [Quat::IDENTITY; JOINT_COUNT] }
     }
 
     /// Build from anatomical angles per joint.
@@ -196,20 +180,13 @@ impl Pose {
             let lim = skeleton.limits[j];
             let a = Angles::from_quat(self.local[j], skeleton.side);
             let mut c = a;
-            for (dof, v, r) in [
-                ("flex", &mut c.flex, lim.flex),
-                ("abd", &mut c.abd, lim.abd),
-                ("twist", &mut c.twist, lim.twist),
-            ] {
+            for (dof, v, r) in
+                [("flex", &mut c.flex, lim.flex), ("abd", &mut c.abd, lim.abd), ("twist", &mut c.twist, lim.twist)]
+            {
                 // 0.01° of slack so that a pose at its limit survives the Euler round trip.
                 let bound = v.clamp(r[0], r[1]);
                 if (*v - bound).abs() > 1e-2 {
-                    out.push(Clamped {
-                        joint: JOINT_NAMES[j],
-                        dof,
-                        value: *v,
-                        bound,
-                    });
+                    out.push(Clamped { joint: JOINT_NAMES[j], dof, value: *v, bound });
                 }
                 *v = bound;
             }
@@ -241,10 +218,7 @@ impl Pose {
     pub fn skinning_matrices(&self, skeleton: &Skeleton) -> [Affine3A; JOINT_COUNT] {
         let g = self.joint_transforms(skeleton);
         std::array::from_fn(|j| {
-            let rest = Affine3A::from_rotation_translation(
-                skeleton.rest_rotation[j],
-                skeleton.rest_position[j],
-            );
+            let rest = Affine3A::from_rotation_translation(skeleton.rest_rotation[j], skeleton.rest_position[j]);
             g[j] * rest.inverse()
         })
     }
@@ -254,11 +228,7 @@ impl Pose {
         let g = self.joint_transforms(skeleton);
         std::array::from_fn(|j| {
             let (_, r, t) = g[j].to_scale_rotation_translation();
-            XrJointPose {
-                position: t,
-                orientation: r.normalize(),
-                radius: skeleton.radius[j],
-            }
+            XrJointPose { position: t, orientation: r.normalize(), radius: skeleton.radius[j] }
         })
     }
 
@@ -267,10 +237,7 @@ impl Pose {
     /// into the root.
     pub fn from_openxr(xr: &[XrJointPose], skeleton: &Skeleton) -> Result<Pose, PoseError> {
         if xr.len() != JOINT_COUNT {
-            return Err(PoseError::WrongJointCount {
-                expected: JOINT_COUNT,
-                got: xr.len(),
-            });
+            return Err(PoseError::WrongJointCount { expected: JOINT_COUNT, got: xr.len() });
         }
         for (j, x) in xr.iter().enumerate() {
             if !quat_is_valid(x.orientation) {
@@ -289,10 +256,8 @@ impl Pose {
         let rot: Vec<Quat> = xr.iter().map(|x| x.orientation.normalize()).collect();
         let mut p = Pose::rest();
         let root_rot = (rot[WRIST] * skeleton.rest_rotation[WRIST].inverse()).normalize();
-        p.root = Root {
-            rotation: root_rot,
-            translation: xr[WRIST].position - root_rot * skeleton.rest_position[WRIST],
-        };
+        p.root =
+            Root { rotation: root_rot, translation: xr[WRIST].position - root_rot * skeleton.rest_position[WRIST] };
         for j in 0..JOINT_COUNT {
             if let Some(par) = PARENTS[j] {
                 let (rq, _) = skeleton.rest_local(j);
@@ -338,13 +303,12 @@ pub struct XrJointPose {
 
 fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
     let mut a = [Angles::default(); JOINT_COUNT];
-    let finger =
-        |a: &mut [Angles; JOINT_COUNT], f: usize, mcp: f32, pip: f32, dip: f32, abd: f32| {
-            let b = FINGERS[f];
-            a[b + 1] = Angles::new(mcp, abd, 0.0);
-            a[b + 2] = Angles::new(pip, 0.0, 0.0);
-            a[b + 3] = Angles::new(dip, 0.0, 0.0);
-        };
+    let finger = |a: &mut [Angles; JOINT_COUNT], f: usize, mcp: f32, pip: f32, dip: f32, abd: f32| {
+        let b = FINGERS[f];
+        a[b + 1] = Angles::new(mcp, abd, 0.0);
+        a[b + 2] = Angles::new(pip, 0.0, 0.0);
+        a[b + 3] = Angles::new(dip, 0.0, 0.0);
+    };
     let thumb = |a: &mut [Angles; JOINT_COUNT], cmc: Angles, mcp: f32, ip: f32| {
         a[THUMB] = cmc;
         a[THUMB + 1] = Angles::new(mcp, 0.0, 0.0);
@@ -365,14 +329,7 @@ fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
         }
         "relaxed" => {
             for (f, k) in [0.8, 1.0, 1.15, 1.3].into_iter().enumerate() {
-                finger(
-                    &mut a,
-                    f,
-                    18.0 * k,
-                    30.0 * k,
-                    15.0 * k,
-                    [4.0, 0.0, -3.0, -7.0][f],
-                );
+                finger(&mut a, f, 18.0 * k, 30.0 * k, 15.0 * k, [4.0, 0.0, -3.0, -7.0][f]);
             }
             thumb(&mut a, Angles::new(10.0, 22.0, 8.0), 15.0, 10.0);
         }
@@ -388,14 +345,7 @@ fn preset_angles(name: &str) -> Option<[Angles; JOINT_COUNT]> {
         "pinch" => {
             finger(&mut a, 0, 38.0, 48.0, 22.0, 2.0);
             for (f, k) in [1.0, 1.15, 1.3].into_iter().enumerate() {
-                finger(
-                    &mut a,
-                    f + 1,
-                    25.0 * k,
-                    35.0 * k,
-                    18.0 * k,
-                    [0.0, -4.0, -9.0][f],
-                );
+                finger(&mut a, f + 1, 25.0 * k, 35.0 * k, 18.0 * k, [0.0, -4.0, -9.0][f]);
             }
             thumb(&mut a, Angles::new(30.0, 38.0, 28.0), 22.0, 15.0);
         }
@@ -474,30 +424,21 @@ impl PoseFile {
             None => Pose::rest(),
         };
         for (name, j) in &self.joints {
-            let idx =
-                super::skeleton::joint_by_name(name).ok_or_else(|| PoseError::UnknownJoint {
-                    field: format!("joints.{name}"),
-                    name: name.clone(),
-                })?;
+            let idx = super::skeleton::joint_by_name(name)
+                .ok_or_else(|| PoseError::UnknownJoint { field: format!("joints.{name}"), name: name.clone() })?;
             p.local[idx] = match j {
                 JointJson::Rotation { rotation } => Quat::from_array(*rotation),
                 JointJson::Angles(a) => {
                     let v = [a.flex, a.abd, a.twist];
                     if v.iter().any(|x| !x.is_finite()) {
-                        return Err(PoseError::NonFinite {
-                            field: format!("joints.{name}"),
-                            value: v.to_vec(),
-                        });
+                        return Err(PoseError::NonFinite { field: format!("joints.{name}"), value: v.to_vec() });
                     }
                     a.to_quat(side)
                 }
             };
         }
         if let Some(r) = &self.root {
-            p.root = Root {
-                rotation: Quat::from_array(r.rotation),
-                translation: Vec3::from_array(r.translation),
-            };
+            p.root = Root { rotation: Quat::from_array(r.rotation), translation: Vec3::from_array(r.translation) };
         }
         p.validate()?;
         Ok(p)
@@ -531,20 +472,13 @@ mod tests {
         let s = sk();
         for name in PRESETS {
             for side in [Side::Right, Side::Left] {
-                let sk = if side == Side::Right {
-                    s.clone()
-                } else {
-                    s.mirrored()
-                };
+                let sk = if side == Side::Right { s.clone() } else { s.mirrored() };
                 let mut p = Pose::preset(name, side).unwrap();
                 let c = p.clamp_to_limits(&sk);
                 assert!(c.is_empty(), "{name}: {c:?}");
             }
         }
-        assert!(matches!(
-            Pose::preset("wave", Side::Right),
-            Err(PoseError::UnknownPreset(_))
-        ));
+        assert!(matches!(Pose::preset("wave", Side::Right), Err(PoseError::UnknownPreset(_))));
     }
 
     #[test]
@@ -569,16 +503,10 @@ mod tests {
         let mut p = Pose::rest();
         p.local[9] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
         let e = p.validate().unwrap_err();
-        assert!(
-            e.to_string().contains("joints.index_distal.rotation"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("joints.index_distal.rotation"), "{e}");
         let mut p = Pose::rest();
         p.local[3] = Quat::from_xyzw(0.0, 0.0, 0.0, 0.0);
-        assert!(matches!(
-            p.validate(),
-            Err(PoseError::InvalidRotation { .. })
-        ));
+        assert!(matches!(p.validate(), Err(PoseError::InvalidRotation { .. })));
         let mut p = Pose::rest();
         p.root.translation = Vec3::new(0.0, f32::INFINITY, 0.0);
         assert!(matches!(p.validate(), Err(PoseError::NonFinite { .. })));
@@ -599,22 +527,13 @@ mod tests {
                 let q = Pose::from_openxr(&xr, &s).unwrap();
                 let xr2 = q.to_openxr(&s);
                 for j in 0..JOINT_COUNT {
-                    assert!(
-                        xr[j].position.distance(xr2[j].position) < 1e-5,
-                        "{side:?} joint {j}"
-                    );
+                    assert!(xr[j].position.distance(xr2[j].position) < 1e-5, "{side:?} joint {j}");
                     assert!(xr[j].orientation.angle_between(xr2[j].orientation) < 1e-3);
                 }
             }
         }
         let e = Pose::from_openxr(&[], &sk()).unwrap_err();
-        assert_eq!(
-            e,
-            PoseError::WrongJointCount {
-                expected: 26,
-                got: 0
-            }
-        );
+        assert_eq!(e, PoseError::WrongJointCount { expected: 26, got: 0 });
     }
 
     #[test]
@@ -655,14 +574,8 @@ mod tests {
         let f = PoseFile::parse(r#"{"joints":{"elbow":{"flex":1}}}"#).unwrap();
         assert!(matches!(f.to_pose(&s), Err(PoseError::UnknownJoint { .. })));
         let f = PoseFile::parse(r#"{"joints":{"wrist":{"rotation":[0,0,0,0]}}}"#).unwrap();
-        assert!(matches!(
-            f.to_pose(&s),
-            Err(PoseError::InvalidRotation { .. })
-        ));
+        assert!(matches!(f.to_pose(&s), Err(PoseError::InvalidRotation { .. })));
         assert!(matches!(PoseFile::parse("{"), Err(PoseError::Parse(_))));
-        assert!(matches!(
-            PoseFile::parse(r#"{"bogus":1}"#),
-            Err(PoseError::Parse(_))
-        ));
+        assert!(matches!(PoseFile::parse(r#"{"bogus":1}"#), Err(PoseError::Parse(_))));
     }
 }

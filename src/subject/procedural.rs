@@ -20,9 +20,7 @@ pub const PART_PALM: u8 = 0;
 pub const PART_THUMB: u8 = 1;
 /// Index, middle, ring, little are parts 2..=5.
 pub const PART_WRIST: u8 = 6;
-pub const PART_NAMES: [&str; 7] = [
-    "palm", "thumb", "index", "middle", "ring", "little", "wrist",
-];
+pub const PART_NAMES: [&str; 7] = ["palm", "thumb", "index", "middle", "ring", "little", "wrist"];
 
 #[derive(Clone, Copy, Debug)]
 struct Node {
@@ -57,29 +55,12 @@ pub struct Chart {
 }
 
 impl Tube {
-    fn new(
-        part: u8,
-        nodes: Vec<Node>,
-        cap0: f32,
-        cap1: f32,
-        exponent: f32,
-        res: [usize; 3],
-    ) -> Tube {
+    fn new(part: u8, nodes: Vec<Node>, cap0: f32, cap1: f32, exponent: f32, res: [usize; 3]) -> Tube {
         let mut s = vec![0.0];
         for w in nodes.windows(2) {
             s.push(s.last().unwrap() + w[0].p.distance(w[1].p));
         }
-        Tube {
-            part,
-            nodes,
-            s,
-            cap0,
-            cap1,
-            exponent,
-            n_around: res[0],
-            n_cap: res[1],
-            n_body: res[2],
-        }
+        Tube { part, nodes, s, cap0, cap1, exponent, n_around: res[0], n_cap: res[1], n_body: res[2] }
     }
     fn body_len(&self) -> f32 {
         *self.s.last().unwrap()
@@ -97,37 +78,20 @@ impl Tube {
     /// Centre line at body coordinate s (clamped): position, frame axes, radii, tangent.
     fn axis(&self, s: f32) -> (Vec3, Vec3, Vec3, f32, f32, Vec3) {
         let s = s.clamp(0.0, self.body_len());
-        let i = (0..self.nodes.len() - 1)
-            .find(|&i| s <= self.s[i + 1])
-            .unwrap_or(self.nodes.len() - 2);
+        let i = (0..self.nodes.len() - 1).find(|&i| s <= self.s[i + 1]).unwrap_or(self.nodes.len() - 2);
         let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
         let t = ((s - self.s[i]) / (self.s[i + 1] - self.s[i]).max(1e-9)).clamp(0.0, 1.0);
         let p = a.p.lerp(b.p, t);
         // Tangent blended across nodes so frames turn smoothly through bends.
         let seg = |k: usize| (self.nodes[k + 1].p - self.nodes[k].p).normalize();
-        let d0 = if i > 0 {
-            (seg(i - 1) + seg(i)).normalize()
-        } else {
-            seg(i)
-        };
-        let d1 = if i + 2 < self.nodes.len() {
-            (seg(i) + seg(i + 1)).normalize()
-        } else {
-            seg(i)
-        };
+        let d0 = if i > 0 { (seg(i - 1) + seg(i)).normalize() } else { seg(i) };
+        let d1 = if i + 2 < self.nodes.len() { (seg(i) + seg(i + 1)).normalize() } else { seg(i) };
         let dir = d0.lerp(d1, t).normalize();
         let y = a.y.lerp(b.y, t);
         let y = (y - dir * dir.dot(y)).normalize();
         let x = y.cross(dir);
         let _ = (a.x, b.x);
-        (
-            p,
-            x,
-            y,
-            a.rx + (b.rx - a.rx) * t,
-            a.ry + (b.ry - a.ry) * t,
-            dir,
-        )
+        (p, x, y, a.rx + (b.rx - a.rx) * t, a.ry + (b.ry - a.ry) * t, dir)
     }
     /// Map v ∈ [0,1] to (body s, cap radial scale, axial offset beyond the body ends).
     fn along(&self, v: f32) -> (f32, f32, f32) {
@@ -211,14 +175,7 @@ impl Tube {
 
 fn node(p: Vec3, y_hint: Vec3, dir: Vec3, rx: f32, ry: f32, joint: usize) -> Node {
     let y = (y_hint - dir * dir.dot(y_hint)).normalize();
-    Node {
-        p,
-        x: y.cross(dir),
-        y,
-        rx,
-        ry,
-        joint: joint as u16,
-    }
+    Node { p, x: y.cross(dir), y, rx, ry, joint: joint as u16 }
 }
 
 fn tubes(sk: &Skeleton, res_scale: usize) -> Vec<Tube> {
@@ -238,24 +195,10 @@ fn tubes(sk: &Skeleton, res_scale: usize) -> Vec<Tube> {
             let hw = 0.030 + 0.5 * (knuckle_x1 - knuckle_x0 - 0.060) * t;
             let cx = 0.5 * (knuckle_x0 + knuckle_x1) * t;
             let ht = 0.0125 + 0.003 * (PI * t).sin() - 0.002 * t;
-            node(
-                Vec3::new(cx, -0.001, z),
-                Vec3::Y,
-                Vec3::NEG_Z,
-                hw,
-                ht,
-                if t < 0.5 { WRIST } else { PALM },
-            )
+            node(Vec3::new(cx, -0.001, z), Vec3::Y, Vec3::NEG_Z, hw, ht, if t < 0.5 { WRIST } else { PALM })
         })
         .collect();
-    out.push(Tube::new(
-        PART_PALM,
-        palm_nodes,
-        0.010,
-        0.012,
-        3.5,
-        [28 * k, 4 * k, 20 * k],
-    ));
+    out.push(Tube::new(PART_PALM, palm_nodes, 0.010, 0.012, 3.5, [28 * k, 4 * k, 20 * k]));
     // Thumb: from the carpometacarpal joint (thenar) to the tip.
     let th: Vec<usize> = (THUMB..THUMB + 4).collect();
     let dorsal = sk.rest_rotation[THUMB] * Vec3::Y;
@@ -267,84 +210,28 @@ fn tubes(sk: &Skeleton, res_scale: usize) -> Vec<Tube> {
         let rr = r[j];
         nodes.push(node(p[j], dorsal, dir, rr * 1.05, rr * 0.92, j));
     }
-    nodes.push(node(
-        end,
-        dorsal,
-        tip_dir,
-        r[th[3]] * 1.05,
-        r[th[3]] * 0.92,
-        th[2],
-    ));
-    out.push(Tube::new(
-        PART_THUMB,
-        nodes,
-        r[THUMB] * 0.9,
-        r[th[3]],
-        2.0,
-        [14 * k, 3 * k, 16 * k],
-    ));
+    nodes.push(node(end, dorsal, tip_dir, r[th[3]] * 1.05, r[th[3]] * 0.92, th[2]));
+    out.push(Tube::new(PART_THUMB, nodes, r[THUMB] * 0.9, r[th[3]], 2.0, [14 * k, 3 * k, 16 * k]));
     // Fingers: from inside the palm through MCP, PIP, DIP to the tip.
     for (f, &b) in FINGERS.iter().enumerate() {
         let dir = (p[b + 2] - p[b + 1]).normalize();
         let meta = (p[b + 1] - p[b]).normalize();
         let start = p[b + 1] - meta * 0.020;
         let end = p[b + 4] - dir * r[b + 4];
-        let mut nodes = vec![node(
-            start,
-            Vec3::Y,
-            meta,
-            r[b + 1] * 1.08,
-            r[b + 1] * 0.9,
-            b,
-        )];
+        let mut nodes = vec![node(start, Vec3::Y, meta, r[b + 1] * 1.08, r[b + 1] * 0.9, b)];
         for j in b + 1..b + 4 {
             let d = (p[j + 1] - p[j]).normalize();
             nodes.push(node(p[j], Vec3::Y, d, r[j] * 1.06, r[j] * 0.9, j));
         }
-        nodes.push(node(
-            end,
-            Vec3::Y,
-            dir,
-            r[b + 4] * 1.04,
-            r[b + 4] * 0.9,
-            b + 3,
-        ));
-        out.push(Tube::new(
-            PART_THUMB + 1 + f as u8,
-            nodes,
-            r[b + 1] * 0.8,
-            r[b + 4],
-            2.2,
-            [12 * k, 3 * k, 18 * k],
-        ));
+        nodes.push(node(end, Vec3::Y, dir, r[b + 4] * 1.04, r[b + 4] * 0.9, b + 3));
+        out.push(Tube::new(PART_THUMB + 1 + f as u8, nodes, r[b + 1] * 0.8, r[b + 4], 2.2, [12 * k, 3 * k, 18 * k]));
     }
     // Wrist stub, towards the forearm (+Z).
     let nodes = vec![
-        node(
-            Vec3::new(0.0, -0.001, -0.006),
-            Vec3::Y,
-            Vec3::Z,
-            0.029,
-            0.017,
-            WRIST,
-        ),
-        node(
-            Vec3::new(0.0, -0.001, 0.045),
-            Vec3::Y,
-            Vec3::Z,
-            0.027,
-            0.019,
-            WRIST,
-        ),
+        node(Vec3::new(0.0, -0.001, -0.006), Vec3::Y, Vec3::Z, 0.029, 0.017, WRIST),
+        node(Vec3::new(0.0, -0.001, 0.045), Vec3::Y, Vec3::Z, 0.027, 0.019, WRIST),
     ];
-    out.push(Tube::new(
-        PART_WRIST,
-        nodes,
-        0.008,
-        0.010,
-        2.6,
-        [20 * k, 3 * k, 5 * k],
-    ));
+    out.push(Tube::new(PART_WRIST, nodes, 0.008, 0.010, 2.6, [20 * k, 3 * k, 5 * k]));
     out
 }
 
@@ -369,9 +256,7 @@ fn layout(tubes: &[Tube], gutter: f32) -> Vec<Chart> {
             }
             let charts = rows_to_charts(&assign, rows, &circ, &len, gutter, tubes);
             let mut cost = 0.0;
-            let dens: Vec<f32> = (0..n)
-                .map(|i| (charts[i].size.x / circ[i]) * (charts[i].size.y / len[i]))
-                .collect();
+            let dens: Vec<f32> = (0..n).map(|i| (charts[i].size.x / circ[i]) * (charts[i].size.y / len[i])).collect();
             let mean = dens.iter().map(|d| d.ln()).sum::<f32>() / n as f32;
             for i in 0..n {
                 let aniso = (charts[i].size.y / len[i]) / (charts[i].size.x / circ[i]);
@@ -385,14 +270,7 @@ fn layout(tubes: &[Tube], gutter: f32) -> Vec<Chart> {
     best.1
 }
 
-fn rows_to_charts(
-    assign: &[usize],
-    rows: usize,
-    circ: &[f32],
-    len: &[f32],
-    g: f32,
-    tubes: &[Tube],
-) -> Vec<Chart> {
+fn rows_to_charts(assign: &[usize], rows: usize, circ: &[f32], len: &[f32], g: f32, tubes: &[Tube]) -> Vec<Chart> {
     let n = assign.len();
     let mut h = vec![0.0f32; rows];
     let mut rho = vec![0.0f32; rows];
@@ -404,24 +282,13 @@ fn rows_to_charts(
         h[r] = rho[r] * mean_len;
     }
     let f = (1.0 - g * (rows as f32 + 1.0)) / h.iter().sum::<f32>();
-    let mut charts = vec![
-        Chart {
-            part: 0,
-            min: Vec2::ZERO,
-            size: Vec2::ZERO
-        };
-        n
-    ];
+    let mut charts = vec![Chart { part: 0, min: Vec2::ZERO, size: Vec2::ZERO }; n];
     let mut y = g;
     for r in 0..rows {
         let mut x = g;
         for i in (0..n).filter(|&i| assign[i] == r) {
             let w = circ[i] * rho[r];
-            charts[i] = Chart {
-                part: tubes[i].part,
-                min: Vec2::new(x, y),
-                size: Vec2::new(w, h[r] * f),
-            };
+            charts[i] = Chart { part: tubes[i].part, min: Vec2::new(x, y), size: Vec2::new(w, h[r] * f) };
             x += w + g;
         }
         y += h[r] * f + g;
@@ -468,8 +335,7 @@ fn nail_mask(t: &Tube, u: f32, s: f32, ax: f32) -> f32 {
     let s_eff = s + ax.max(0.0);
     let start = s0 + 0.35 * (s1 - s0);
     let end = s1 + 0.55 * t.cap1;
-    let along =
-        smoothstep(start, start + 0.0015, s_eff) * (1.0 - smoothstep(end - 0.0012, end, s_eff));
+    let along = smoothstep(start, start + 0.0015, s_eff) * (1.0 - smoothstep(end - 0.0012, end, s_eff));
     // a = π/2 is the nail side (+Y of the finger frame).
     let da = (TAU * u - FRAC_PI_2).abs();
     let across = 1.0 - smoothstep(0.45, 0.65, da);
@@ -486,11 +352,7 @@ pub struct Generated {
 
 /// Generate the right-hand geometry for `sk` (left hands are mirrored by the caller).
 pub fn generate(sk: &Skeleton) -> Generated {
-    assert_eq!(
-        sk.side,
-        Side::Right,
-        "the generator builds the right hand; mirror for the left"
-    );
+    assert_eq!(sk.side, Side::Right, "the generator builds the right hand; mirror for the left");
     let coarse_t = tubes(sk, 1);
     let charts = layout(&coarse_t, 1.0 / 256.0);
     let coarse = build_mesh(&coarse_t, &charts, 1, false);
@@ -499,19 +361,9 @@ pub fn generate(sk: &Skeleton) -> Generated {
         let (i, u, v) = chart_at(&charts, uv)?;
         let t = &coarse_t[i];
         let (s, _, ax) = t.along(v);
-        Some((
-            t.part,
-            nail_mask(t, u, s, ax),
-            displacement(t, u, v),
-            (TAU * u).sin(),
-        ))
+        Some((t.part, nail_mask(t, u, s, ax), displacement(t, u, v), (TAU * u).sin()))
     });
-    Generated {
-        coarse,
-        fine,
-        charts,
-        material,
-    }
+    Generated { coarse, fine, charts, material }
 }
 
 fn chart_at(charts: &[Chart], uv: Vec2) -> Option<(usize, f32, f32)> {
@@ -594,13 +446,8 @@ fn skin_entry(t: &Tube, sw: &[(u16, f32)], p: Vec3) -> ([u16; 4], [f32; 4]) {
         let zc = t.nodes[0].p.z;
         let ze = t.nodes.last().unwrap().p.z;
         let ramp = smoothstep(0.35, 1.0, (p.z - zc) / (ze - zc));
-        let xs: Vec<f32> = (0..4)
-            .map(|f| t.nodes.last().unwrap().p.x - 0.028 + 0.019 * f as f32)
-            .collect();
-        let g: Vec<f32> = xs
-            .iter()
-            .map(|x| (-((p.x - x) / 0.012).powi(2)).exp() + 1e-6)
-            .collect();
+        let xs: Vec<f32> = (0..4).map(|f| t.nodes.last().unwrap().p.x - 0.028 + 0.019 * f as f32).collect();
+        let g: Vec<f32> = xs.iter().map(|x| (-((p.x - x) / 0.012).powi(2)).exp() + 1e-6).collect();
         let sum: f32 = g.iter().sum();
         let mut w = vec![(WRIST as u16, 1.0 - ramp)];
         for f in 0..4 {

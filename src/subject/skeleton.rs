@@ -70,19 +70,8 @@ pub const PARENTS: [Option<usize>; JOINT_COUNT] = {
 /// Index of a joint by name. Accepts OpenXR (`XR_HAND_JOINT_INDEX_PROXIMAL_EXT`), WebXR
 /// (`index-finger-phalanx-proximal`) and our snake case, with optional side prefixes.
 pub fn joint_by_name(name: &str) -> Option<usize> {
-    let mut n = name
-        .trim()
-        .to_ascii_lowercase()
-        .replace(['-', ' ', '.'], "_");
-    for pre in [
-        "xr_hand_joint_",
-        "hand_",
-        "left_",
-        "right_",
-        "l_",
-        "r_",
-        "mixamorig:",
-    ] {
+    let mut n = name.trim().to_ascii_lowercase().replace(['-', ' ', '.'], "_");
+    for pre in ["xr_hand_joint_", "hand_", "left_", "right_", "l_", "r_", "mixamorig:"] {
         if let Some(s) = n.strip_prefix(pre) {
             n = s.to_string();
         }
@@ -95,10 +84,7 @@ pub fn joint_by_name(name: &str) -> Option<usize> {
             n = s.to_string();
         }
     }
-    let n = n
-        .replace("pinky", "little")
-        .replace("_finger", "")
-        .replace("phalanx_", "");
+    let n = n.replace("pinky", "little").replace("_finger", "").replace("phalanx_", "");
     JOINT_NAMES.iter().position(|&j| j == n)
 }
 
@@ -112,11 +98,7 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
-    pub const FIXED: JointLimits = JointLimits {
-        flex: [0.0, 0.0],
-        abd: [0.0, 0.0],
-        twist: [0.0, 0.0],
-    };
+    pub const FIXED: JointLimits = JointLimits { flex: [0.0, 0.0], abd: [0.0, 0.0], twist: [0.0, 0.0] };
     pub fn is_fixed(&self) -> bool {
         *self == Self::FIXED
     }
@@ -124,11 +106,7 @@ impl JointLimits {
 
 /// Adult joint limits (degrees), from standard goniometry tables, rounded.
 pub fn default_limits() -> [JointLimits; JOINT_COUNT] {
-    let l = |f: [f32; 2], a: [f32; 2], t: [f32; 2]| JointLimits {
-        flex: f,
-        abd: a,
-        twist: t,
-    };
+    let l = |f: [f32; 2], a: [f32; 2], t: [f32; 2]| JointLimits { flex: f, abd: a, twist: t };
     let mut lim = [JointLimits::FIXED; JOINT_COUNT];
     lim[WRIST] = l([-70.0, 80.0], [-30.0, 20.0], [0.0, 0.0]);
     lim[THUMB] = l([-15.0, 45.0], [-10.0, 50.0], [-20.0, 35.0]);
@@ -164,10 +142,7 @@ impl Skeleton {
             None => (self.rest_rotation[j], self.rest_position[j]),
             Some(p) => {
                 let inv = self.rest_rotation[p].inverse();
-                (
-                    (inv * self.rest_rotation[j]).normalize(),
-                    inv * (self.rest_position[j] - self.rest_position[p]),
-                )
+                ((inv * self.rest_rotation[j]).normalize(), inv * (self.rest_position[j] - self.rest_position[p]))
             }
         }
     }
@@ -209,12 +184,7 @@ impl Skeleton {
             Vec3::new(0.015, 0.000, -0.088),
             Vec3::new(0.032, -0.003, -0.078),
         ];
-        let lens = [
-            [0.044, 0.026, 0.022],
-            [0.048, 0.030, 0.023],
-            [0.045, 0.028, 0.022],
-            [0.034, 0.021, 0.020],
-        ];
+        let lens = [[0.044, 0.026, 0.022], [0.048, 0.030, 0.023], [0.045, 0.028, 0.022], [0.034, 0.021, 0.020]];
         let radii = [
             [0.0100, 0.0090, 0.0080, 0.0072],
             [0.0102, 0.0092, 0.0082, 0.0074],

@@ -10,8 +10,7 @@ use std::sync::{Arc, OnceLock};
 
 pub fn subject() -> Arc<Subject> {
     static S: OnceLock<Arc<Subject>> = OnceLock::new();
-    S.get_or_init(|| Arc::new(Subject::default_subject()))
-        .clone()
+    S.get_or_init(|| Arc::new(Subject::default_subject())).clone()
 }
 
 pub fn prepared(tier: Tier) -> Arc<Prepared> {
@@ -22,16 +21,12 @@ pub fn prepared(tier: Tier) -> Arc<Prepared> {
         Tier::Tiny => &T,
         Tier::Paper => panic!("paper tier is too slow for tests"),
     };
-    cell.get_or_init(|| Arc::new(Prepared::new(subject(), tier)))
-        .clone()
+    cell.get_or_init(|| Arc::new(Prepared::new(subject(), tier))).clone()
 }
 
 pub fn hand(side: Side, preset: &str, rotation: Quat, translation: Vec3) -> SceneHand {
     let mut pose = Pose::preset(preset, side).unwrap();
-    pose.root = Root {
-        rotation,
-        translation,
-    };
+    pose.root = Root { rotation, translation };
     SceneHand { side, pose }
 }
 
@@ -42,13 +37,7 @@ pub fn grid(env: &Envmap, yaw: f32, ns: usize) -> (LightGrid, ShadingGrid) {
 }
 
 /// Per-vertex features for a scene; returns one Vec per scene hand.
-pub fn features(
-    scene: &[SceneHand],
-    env: &Envmap,
-    yaw: f32,
-    eye: Vec3A,
-    knobs: Knobs,
-) -> Vec<Vec<[f32; 12]>> {
+pub fn features(scene: &[SceneHand], env: &Envmap, yaw: f32, eye: Vec3A, knobs: Knobs) -> Vec<Vec<[f32; 12]>> {
     let (g, s) = grid(env, yaw, knobs.spec_sub);
     let mut r = Renderer::new(prepared(Tier::Lite), knobs);
     let mut t = Timings::default();
