@@ -3,6 +3,10 @@
 //! Module dependencies run one way (STYLE.md 1):
 //! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `render` → `encode` → `cli`.
 
+// Numeric kernels index several parallel arrays by the same loop variable; iterator chains
+// would hide that, so this lint is off crate-wide.
+#![allow(clippy::needless_range_loop)]
+
 pub mod bench;
 pub mod camera;
 pub mod cli;

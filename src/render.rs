@@ -17,6 +17,7 @@ use crate::subject::pose::Pose;
 use crate::subject::primitives::{Layout, PrimitivePose};
 use crate::subject::{Subject, Tier, TierSpec};
 use glam::Vec2;
+use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -210,6 +211,9 @@ pub struct Renderer {
     vis_key: Option<(Vec<usize>, usize, u32)>,
     /// Rays traced in the last frame.
     pub rays: u64,
+    dirs: Option<((usize, usize, u32, usize), Arc<VisDirections>)>,
+    poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
+    sizes: Vec<f32>,
 }
 
 impl Renderer {
@@ -225,6 +229,9 @@ impl Renderer {
             frame: 0,
             vis_key: None,
             rays: 0,
+            dirs: None,
+            poses: Vec::new(),
+            sizes: Vec::new(),
         }
     }
 
@@ -277,7 +284,7 @@ impl Renderer {
                 let bvh = SceneBvh::build(&meshes);
                 t.bvh = s1.elapsed().as_secs_f64();
                 let s2 = Instant::now();
-                let dirs = VisDirections::new(grid, f);
+                let dirs = self.vis_dirs(grid, f).clone();
                 for &i in &idx {
                     let ht = &prepared.hands[i];
                     let sc = &mut self.scratch[i];
@@ -290,10 +297,10 @@ impl Renderer {
         }
         self.rays = rays;
         let s3 = Instant::now();
-        let dirs = self.knobs.visibility.map(|f| VisDirections::new(grid, f));
+        let dirs = self.knobs.visibility.map(|f| self.vis_dirs(grid, f).clone());
         for &i in &idx {
             let sc = &mut self.scratch[i];
-            let vis = dirs.as_ref().map(|d| (&sc.vis, d));
+            let vis = dirs.as_deref().map(|d| (&sc.vis, d));
             shade(&sc.posed, sgrid, vis, eye, &mut sc.features);
         }
         t.shading = s3.elapsed().as_secs_f64();
@@ -304,6 +311,15 @@ impl Renderer {
         }
         t.projection = s4.elapsed().as_secs_f64();
         Ok(idx)
+    }
+
+    /// Visibility directions for this grid and factor, built once per (grid, yaw, factor).
+    fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> &Arc<VisDirections> {
+        let key = (grid.rows, grid.cols, grid.yaw.to_bits(), f);
+        if self.dirs.as_ref().is_none_or(|(k, _)| *k != key) {
+            self.dirs = Some((key, Arc::new(VisDirections::new(grid, f))));
+        }
+        &self.dirs.as_ref().expect("just set").1
     }
 
     /// Channels-first UV feature planes of hand `i` from the last `features` call.
@@ -361,17 +377,22 @@ impl Renderer {
             }
             let n = ht.layout.slots.len() * per;
             let dst = &mut self.march_scene.data[offset..offset + n];
-            for (v, d) in dst.iter_mut().enumerate() {
-                let c = sc.colour[ht.volumes.surface_texel[v] as usize];
-                *d = [c[0], c[1], c[2], ht.volumes.density[v]];
-            }
+            let colour = &sc.colour;
+            dst.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
+                for (k, d) in chunk.iter_mut().enumerate() {
+                    let v = ci * 4096 + k;
+                    let c = colour[ht.volumes.surface_texel[v] as usize];
+                    *d = [c[0], c[1], c[2], ht.volumes.density[v]];
+                }
+            });
             ht.layout.pose(&subject.hands[i].coarse, &sc.posed, &mut sc.prims);
             offset += n;
         }
         t.colour = s5.elapsed().as_secs_f64();
         let s6 = Instant::now();
-        let mut sizes = Vec::new();
-        let mut poses = Vec::new();
+        let (sizes, poses) = (&mut self.sizes, &mut self.poses);
+        sizes.clear();
+        poses.clear();
         let mut off = 0u32;
         for &i in &idx {
             let sc = &self.scratch[i];
@@ -387,7 +408,7 @@ impl Renderer {
         // and would otherwise force a tiny step on every ray.
         let mid = sizes.len() / 2;
         let voxel_size = if sizes.is_empty() { 1.0 } else { *sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
-        self.march_scene.set_prims(poses.into_iter());
+        self.march_scene.set_prims(poses.iter().copied());
         let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
         march(&self.march_scene, camera, &params, &mut self.image);
         t.march = s6.elapsed().as_secs_f64();

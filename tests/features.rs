@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Analytic checks of the light features (DESIGN.md "Physics of the features").
 
 mod common;

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! File formats and their errors: envmaps (EXR, HDR, PNG), subject bundles, glTF import,
 //! and the deterministic default subject.
 

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Whole-frame checks of the physics-only render: linearity in light, finite output at the
 //! extremes, coverage of the surface by primitives, and a golden image.
 

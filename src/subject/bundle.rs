@@ -159,8 +159,8 @@ pub fn write(subject: &Subject, dir: &Path) -> Result<(), BundleError> {
     Ok(())
 }
 
-fn tensor<'a, T: bytemuck::Pod>(
-    st: &'a SafeTensors,
+fn tensor<T: bytemuck::Pod>(
+    st: &SafeTensors,
     file: &str,
     name: &str,
     dtype: Dtype,

@@ -259,7 +259,7 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
                 }
             }
             let s: f32 = ww.iter().sum();
-            if !(s > 1e-6) || ww.iter().any(|x| *x < 0.0 || !x.is_finite()) {
+            if s.is_nan() || s <= 1e-6 || ww.iter().any(|x| *x < 0.0 || !x.is_finite()) {
                 return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} has weights {:?}", wt[i])));
             }
             m.joints.push(jj);
