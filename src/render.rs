@@ -199,6 +199,9 @@ struct HandScratch {
     prims: Vec<PrimitivePose>,
 }
 
+/// (grid rows, grid cols, yaw bits, factor) a direction table was built for.
+type DirsKey = (usize, usize, u32, usize);
+
 /// Renders frames of one prepared subject; owns every per-frame buffer.
 pub struct Renderer {
     pub prepared: Arc<Prepared>,
@@ -211,7 +214,7 @@ pub struct Renderer {
     vis_key: Option<(Vec<usize>, usize, u32)>,
     /// Rays traced in the last frame.
     pub rays: u64,
-    dirs: Option<((usize, usize, u32, usize), Arc<VisDirections>)>,
+    dirs: Option<(DirsKey, Arc<VisDirections>)>,
     poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
     sizes: Vec<f32>,
 }
