@@ -232,7 +232,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     let mut vis_time = 0.0;
     let mut vis_rays = 0;
     for (label, scene, cam) in [("one hand", &one, &cam1), ("two hands", &two, &cam2)] {
-        let (t, _, rays, _) = time_frames(&prepared, Knobs::default(), std::slice::from_ref(scene), cam, &st, frames);
+        let (t, r, rays, _) = time_frames(&prepared, Knobs::default(), std::slice::from_ref(scene), cam, &st, frames);
         if label == "one hand" {
             vis_time = t.visibility;
             vis_rays = rays;
@@ -242,7 +242,18 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         for s in Timings::STAGES {
             row.median_ms.insert(s.into(), t.get(s) * 1e3);
         }
-        // Tone map + PNG-free RGBA8 conversion, timed on the last frame.
+        // Tone map (exposure, filmic curve, sRGB, straight alpha → RGBA8) of the last frame.
+        let mut px = Vec::with_capacity(r.image.rgba.len() * 4);
+        let mut tm: Vec<f64> = (0..frames)
+            .map(|_| {
+                let t0 = Instant::now();
+                crate::encode::tonemap_rgba8(&r.image, crate::encode::ToneMap::default(), &mut px);
+                t0.elapsed().as_secs_f64()
+            })
+            .collect();
+        let tone = median(&mut tm);
+        row.median_ms.insert("tonemap".into(), tone * 1e3);
+        row.total_ms += tone * 1e3;
         report.stages.push(row);
     }
     let (raw, raw_rays) = raw_obvhs(&prepared, &one, &st.grid);
@@ -361,14 +372,14 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     );
     println!("\nper-stage medians (ms):");
     print!("{:<10}", "scene");
-    for s in Timings::STAGES {
+    for s in Timings::STAGES.iter().chain(&["tonemap"]) {
         print!("{s:>11}");
     }
     println!("{:>9}{:>12}", "total", "rays");
     for r in &report.stages {
         print!("{:<10}", r.scene);
-        for s in Timings::STAGES {
-            print!("{:>11.2}", r.median_ms[s]);
+        for s in Timings::STAGES.iter().chain(&["tonemap"]) {
+            print!("{:>11.2}", r.median_ms[*s]);
         }
         println!("{:>9.2}{:>12}", r.total_ms, r.rays_per_frame);
     }

@@ -272,3 +272,77 @@ fn gltf_errors_name_the_problem() {
     j["nodes"][1]["name"] = "something-else".into();
     gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap();
 }
+
+/// Replace a bundle file and fix its hash in the manifest, so the content checks are reached.
+fn replace_in_bundle(dir: &Path, file: &str, bytes: &[u8]) {
+    use sha2::Digest;
+    let old = std::fs::read(dir.join(file)).unwrap();
+    let hex = |d: &[u8]| sha2::Sha256::digest(d).iter().map(|b| format!("{b:02x}")).collect::<String>();
+    std::fs::write(dir.join(file), bytes).unwrap();
+    let man = dir.join("subject.json");
+    let text = std::fs::read_to_string(&man).unwrap().replace(&hex(&old), &hex(bytes));
+    std::fs::write(man, text).unwrap();
+}
+
+#[test]
+fn bundle_content_is_checked_beyond_hashes() {
+    let d = tmp("bundle2");
+    let s = subject();
+    let dir = d.join("b");
+    bundle::write(&s, &dir).unwrap();
+    // A material file where a mesh belongs: tensors missing.
+    let mat = std::fs::read(dir.join("right.material.safetensors")).unwrap();
+    replace_in_bundle(&dir, "right.coarse.safetensors", &mat);
+    let err = bundle::load(&dir).unwrap_err();
+    assert!(matches!(err, BundleError::Tensor { ref tensor, .. } if tensor == "positions"), "{err}");
+    // A triangle that indexes beyond the vertices.
+    let mut m = s.hands[0].coarse.clone();
+    m.triangles[5][1] = 1_000_000;
+    let views = [
+        (
+            "positions",
+            bytemuck::cast_slice::<glam::Vec3, u8>(&m.positions).to_vec(),
+            vec![m.positions.len(), 3],
+            safetensors::Dtype::F32,
+        ),
+        (
+            "normals",
+            bytemuck::cast_slice::<glam::Vec3, u8>(&m.normals).to_vec(),
+            vec![m.positions.len(), 3],
+            safetensors::Dtype::F32,
+        ),
+        (
+            "uvs",
+            bytemuck::cast_slice::<glam::Vec2, u8>(&m.uvs).to_vec(),
+            vec![m.positions.len(), 2],
+            safetensors::Dtype::F32,
+        ),
+        (
+            "joints",
+            bytemuck::cast_slice::<[u16; 4], u8>(&m.joints).to_vec(),
+            vec![m.positions.len(), 4],
+            safetensors::Dtype::U16,
+        ),
+        (
+            "weights",
+            bytemuck::cast_slice::<[f32; 4], u8>(&m.weights).to_vec(),
+            vec![m.positions.len(), 4],
+            safetensors::Dtype::F32,
+        ),
+        (
+            "triangles",
+            bytemuck::cast_slice::<[u32; 3], u8>(&m.triangles).to_vec(),
+            vec![m.triangles.len(), 3],
+            safetensors::Dtype::U32,
+        ),
+        ("tri_part", m.tri_part.clone(), vec![m.triangles.len()], safetensors::Dtype::U8),
+    ];
+    let tv: Vec<(String, safetensors::tensor::TensorView)> = views
+        .iter()
+        .map(|(n, b, sh, dt)| (n.to_string(), safetensors::tensor::TensorView::new(*dt, sh.clone(), b).unwrap()))
+        .collect();
+    let bytes = safetensors::serialize(tv, None).unwrap();
+    replace_in_bundle(&dir, "right.coarse.safetensors", &bytes);
+    let err = bundle::load(&dir).unwrap_err();
+    assert!(err.to_string().contains("triangle 5 indexes"), "{err}");
+}

@@ -186,3 +186,31 @@ fn golden_default_render() {
     assert!(mean <= 1.0, "mean abs difference {mean}");
     assert!(big <= px.len() / 100, "{big} values differ by more than 16");
 }
+
+#[test]
+fn render_errors_name_the_problem() {
+    let s = subject();
+    let scene = default_scene("relaxed");
+    let cam = camera_preset("front", &s, &scene, 16, 16).unwrap();
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let p = prepared(Tier::Tiny);
+    let twice = vec![scene[0].clone(), scene[0].clone()];
+    let e = Renderer::new(p.clone(), Knobs::default()).render(&twice, &g, &sg, &cam).unwrap_err();
+    assert_eq!(e, relit::render::RenderError::DuplicateHand("right"));
+    for (knobs, field) in [
+        (Knobs { visibility: Some(0), ..Knobs::default() }, "visibility"),
+        (Knobs { vis_every: 0, ..Knobs::default() }, "vis_every"),
+        (Knobs { spec_sub: 9, ..Knobs::default() }, "spec_sub"),
+        (Knobs { step: f32::NAN, ..Knobs::default() }, "step"),
+        (Knobs { t_min: 0.7, ..Knobs::default() }, "t_min"),
+    ] {
+        let e = Renderer::new(p.clone(), knobs).render(&scene, &g, &sg, &cam).unwrap_err();
+        assert!(e.to_string().contains(&format!("`knobs.{field}` must be")), "{e}");
+    }
+    // A subject with only a right hand refuses a left one.
+    let right_only = relit::subject::Subject { name: "r".into(), hands: vec![s.hands[0].clone()] };
+    let p1 = std::sync::Arc::new(relit::render::Prepared::new(std::sync::Arc::new(right_only), Tier::Tiny));
+    let left = vec![hand(Side::Left, "open", Quat::IDENTITY, Vec3::ZERO)];
+    let e = Renderer::new(p1, Knobs::default()).render(&left, &g, &sg, &cam).unwrap_err();
+    assert_eq!(e, relit::render::RenderError::MissingHand("left"));
+}
