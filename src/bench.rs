@@ -8,7 +8,7 @@ use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{SceneBvh, VisDirections};
 use crate::math::Side;
 use crate::mvp::march::Image;
-use crate::render::{Knobs, Prepared, Renderer, SceneHand, Timings};
+use crate::render::{Knobs, Prepared, Renderer, SceneHand, Timings, VisMode};
 use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
@@ -291,10 +291,12 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         });
     };
     let vs = ["bvh", "visibility", "shading"];
-    for (name, vis) in [("full (16×32)", Some(1)), ("8×16", Some(2)), ("4×8", Some(4)), ("off", None)] {
+    for vis in
+        [VisMode::Grid(1), VisMode::Adaptive(2), VisMode::Adaptive(4), VisMode::Grid(2), VisMode::Grid(4), VisMode::Off]
+    {
         add(
             "visibility",
-            name.into(),
+            vis.name(),
             Knobs { visibility: vis, ..Knobs::default() },
             &st,
             &vs,
@@ -333,8 +335,15 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             arrange(&subject, &[(Side::Right, p)], 0.0)
         })
         .collect();
-    for (every, factor) in [(1u32, Some(1)), (2, Some(1)), (4, Some(1)), (4, Some(2)), (2, Some(4))] {
-        let knobs = Knobs { vis_every: every, visibility: factor, ..Knobs::default() };
+    for (every, vis) in [
+        (1u32, VisMode::Grid(1)),
+        (2, VisMode::Grid(1)),
+        (4, VisMode::Grid(1)),
+        (2, VisMode::Adaptive(2)),
+        (4, VisMode::Adaptive(2)),
+        (4, VisMode::Grid(2)),
+    ] {
+        let knobs = Knobs { vis_every: every, visibility: vis, ..Knobs::default() };
         let (_, _, _, mean) = time_frames(&prepared, knobs, &seq, &cam1, &st, 8);
         // Error averaged over the sequence, against fresh full visibility on every frame.
         let mut fresh = Renderer::new(prepared.clone(), Knobs::default());
@@ -346,14 +355,9 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             fe += feature_err(&fresh, &test, 1) / seq.len() as f64;
             ps += psnr(&fresh.image, &test.image).min(99.0) / seq.len() as f64;
         }
-        let grid = match factor {
-            Some(1) => "16×32",
-            Some(2) => "8×16",
-            _ => "4×8",
-        };
         knob_rows.push(KnobRow {
             knob: "vis_every".into(),
-            setting: format!("{grid}, every {every}"),
+            setting: format!("{}, every {every}", vis.name()),
             latency_ms: mean * 1e3,
             stages: "bvh+visibility+shading, mean (moving)".into(),
             feature_rel_l2: fe,

@@ -108,12 +108,10 @@ pub struct RenderArgs {
     /// Exposure in stops.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
-    /// Trace visibility on a grid this many times coarser per axis (1 = full).
-    #[arg(long, default_value_t = 1)]
-    pub vis_factor: usize,
-    /// Turn visibility off (no shadows in the features).
-    #[arg(long)]
-    pub no_visibility: bool,
+    /// Visibility: full, off, grid/F (traced F× coarser per axis) or adaptive/F (coarse, then
+    /// refined at shadow boundaries).
+    #[arg(long, env = "RELIT_VISIBILITY", default_value = "full")]
+    pub visibility: String,
     /// Specular sub-samples per cell axis.
     #[arg(long, default_value_t = 2)]
     pub spec_sub: usize,
@@ -186,7 +184,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, a.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
     let knobs = Knobs {
-        visibility: if a.no_visibility { None } else { Some(a.vis_factor) },
+        visibility: crate::render::VisMode::parse(&a.visibility).map_err(anyhow::Error::msg)?,
         spec_sub: a.spec_sub,
         step: a.step,
         ..Knobs::default()

@@ -21,11 +21,63 @@ use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// Visibility knob.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VisMode {
+    /// No visibility: h = 1 everywhere (no shadows in the features).
+    Off,
+    /// Traced on a grid f× coarser per axis than the light grid (1 = exact); each fine cell
+    /// takes the bit of the coarse direction it lies in.
+    Grid(usize),
+    /// Traced on a grid f× coarser, then refined to the light grid where neighbouring coarse
+    /// bits disagree (shadow boundaries).
+    Adaptive(usize),
+}
+
+impl VisMode {
+    pub fn factor(self) -> Option<usize> {
+        match self {
+            VisMode::Off => None,
+            VisMode::Grid(f) | VisMode::Adaptive(f) => Some(f),
+        }
+    }
+    /// Factor of the bit layout the shading reads (adaptive output is at full resolution).
+    fn shading_factor(self) -> Option<usize> {
+        match self {
+            VisMode::Off => None,
+            VisMode::Grid(f) => Some(f),
+            VisMode::Adaptive(_) => Some(1),
+        }
+    }
+    /// Parse `off`, `full`, `grid/F` or `adaptive/F`.
+    pub fn parse(s: &str) -> Result<VisMode, String> {
+        let bad = || format!("`visibility` must be off, full, grid/F or adaptive/F with F in 1..=8, got {s:?}");
+        let factor = |f: &str| f.parse::<usize>().ok().filter(|f| (1..=8).contains(f)).ok_or_else(bad);
+        match s {
+            "off" => Ok(VisMode::Off),
+            "full" => Ok(VisMode::Grid(1)),
+            _ => match s.split_once('/') {
+                Some(("grid", f)) => Ok(VisMode::Grid(factor(f)?)),
+                Some(("adaptive", f)) => Ok(VisMode::Adaptive(factor(f)?)),
+                _ => Err(bad()),
+            },
+        }
+    }
+    pub fn name(self) -> String {
+        match self {
+            VisMode::Off => "off".into(),
+            VisMode::Grid(1) => "full".into(),
+            VisMode::Grid(f) => format!("grid/{f}"),
+            VisMode::Adaptive(f) => format!("adaptive/{f}"),
+        }
+    }
+}
+
 /// Per-frame knobs that trade speed for accuracy.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Knobs {
-    /// Visibility: None = off (h = 1), Some(f) = traced on a grid f× coarser per axis.
-    pub visibility: Option<usize>,
+    /// How visibility is traced.
+    pub visibility: VisMode,
     /// Recompute visibility every N frames (reused in between; 1 = every frame).
     pub vis_every: u32,
     /// Specular sub-samples per cell axis (1 = cell centres only).
@@ -38,7 +90,7 @@ pub struct Knobs {
 
 impl Default for Knobs {
     fn default() -> Self {
-        Knobs { visibility: Some(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 }
+        Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 }
     }
 }
 
@@ -54,7 +106,7 @@ pub enum RenderError {
 
 impl Knobs {
     pub fn validate(&self) -> Result<(), RenderError> {
-        if let Some(f) = self.visibility {
+        if let Some(f) = self.visibility.factor() {
             if !(1..=8).contains(&f) {
                 return Err(RenderError::Knob { field: "visibility", bound: "in 1..=8", value: f.to_string() });
             }
@@ -211,10 +263,10 @@ pub struct Renderer {
     pub image: Image,
     frame: u64,
     /// (hand indices, factor, yaw) the cached visibility was traced for.
-    vis_key: Option<(Vec<usize>, usize, u32)>,
+    vis_key: Option<(Vec<usize>, VisMode, u32)>,
     /// Rays traced in the last frame.
     pub rays: u64,
-    dirs: Option<(DirsKey, Arc<VisDirections>)>,
+    dirs: Vec<(DirsKey, Arc<VisDirections>)>,
     poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
     sizes: Vec<f32>,
 }
@@ -232,7 +284,7 @@ impl Renderer {
             frame: 0,
             vis_key: None,
             rays: 0,
-            dirs: None,
+            dirs: Vec::new(),
             poses: Vec::new(),
             sizes: Vec::new(),
         }
@@ -278,8 +330,9 @@ impl Renderer {
         t.lbs = s0.elapsed().as_secs_f64();
         // Visibility: traced when due, reused otherwise (update-rate knob).
         let mut rays = 0;
-        if let Some(f) = self.knobs.visibility {
-            let key = (idx.clone(), f, grid.yaw.to_bits());
+        let mode = self.knobs.visibility;
+        if let Some(f) = mode.factor() {
+            let key = (idx.clone(), mode, grid.yaw.to_bits());
             let due = self.frame % self.knobs.vis_every as u64 == 0 || self.vis_key.as_ref() != Some(&key);
             if due {
                 let s1 = Instant::now();
@@ -287,11 +340,23 @@ impl Renderer {
                 let bvh = SceneBvh::build(&meshes);
                 t.bvh = s1.elapsed().as_secs_f64();
                 let s2 = Instant::now();
-                let dirs = self.vis_dirs(grid, f).clone();
+                let dirs = self.vis_dirs(grid, f);
+                let fine = self.vis_dirs(grid, 1);
                 for &i in &idx {
                     let ht = &prepared.hands[i];
                     let sc = &mut self.scratch[i];
-                    visibility::compute(&bvh, &sc.posed, &ht.dedup.dup_of, &dirs, ht.eps, &mut sc.vis);
+                    match mode {
+                        VisMode::Adaptive(_) => visibility::compute_adaptive(
+                            &bvh,
+                            &sc.posed,
+                            &ht.dedup.dup_of,
+                            &dirs,
+                            &fine,
+                            ht.eps,
+                            &mut sc.vis,
+                        ),
+                        _ => visibility::compute(&bvh, &sc.posed, &ht.dedup.dup_of, &dirs, ht.eps, &mut sc.vis),
+                    }
                     rays += sc.vis.rays;
                 }
                 t.visibility = s2.elapsed().as_secs_f64();
@@ -300,7 +365,7 @@ impl Renderer {
         }
         self.rays = rays;
         let s3 = Instant::now();
-        let dirs = self.knobs.visibility.map(|f| self.vis_dirs(grid, f).clone());
+        let dirs = mode.shading_factor().map(|f| self.vis_dirs(grid, f));
         for &i in &idx {
             let sc = &mut self.scratch[i];
             let vis = dirs.as_deref().map(|d| (&sc.vis, d));
@@ -317,12 +382,17 @@ impl Renderer {
     }
 
     /// Visibility directions for this grid and factor, built once per (grid, yaw, factor).
-    fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> &Arc<VisDirections> {
+    fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> Arc<VisDirections> {
         let key = (grid.rows, grid.cols, grid.yaw.to_bits(), f);
-        if self.dirs.as_ref().is_none_or(|(k, _)| *k != key) {
-            self.dirs = Some((key, Arc::new(VisDirections::new(grid, f))));
+        if let Some((_, d)) = self.dirs.iter().find(|(k, _)| *k == key) {
+            return d.clone();
         }
-        &self.dirs.as_ref().expect("just set").1
+        if self.dirs.len() >= 8 {
+            self.dirs.remove(0);
+        }
+        let d = Arc::new(VisDirections::new(grid, f));
+        self.dirs.push((key, d.clone()));
+        d
     }
 
     /// Channels-first UV feature planes of hand `i` from the last `features` call.

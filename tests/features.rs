@@ -6,10 +6,10 @@ use common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::envmap::{procedural, Envmap};
 use relit::math::Side;
-use relit::render::Knobs;
+use relit::render::{Knobs, VisMode};
 use std::f32::consts::PI;
 
-const NO_VIS: Knobs = Knobs { visibility: None, vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 };
+const NO_VIS: Knobs = Knobs { visibility: VisMode::Off, vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 };
 
 fn normals(side: Side, preset: &str, rot: Quat, t: Vec3) -> Vec<Vec3A> {
     let s = subject();
@@ -201,14 +201,13 @@ fn features_are_scale_equivariant() {
 }
 
 #[test]
-fn coarser_visibility_stays_close_to_full() {
+fn visibility_knobs_order_by_accuracy() {
     let env = procedural::from_name("studio").unwrap();
     let scene = [hand(Side::Right, "fist", Quat::IDENTITY, Vec3::ZERO)];
     let eye = Vec3A::new(0.0, 0.2, 0.5);
     let full = &features(&scene, &env, 0.0, eye, Knobs::default())[0];
-    let coarse = &features(&scene, &env, 0.0, eye, Knobs { visibility: Some(2), ..Knobs::default() })[0];
-    let off = &features(&scene, &env, 0.0, eye, NO_VIS)[0];
-    let err = |x: &Vec<[f32; 12]>| {
+    let err = |mode: VisMode| {
+        let x = &features(&scene, &env, 0.0, eye, Knobs { visibility: mode, ..Knobs::default() })[0];
         let (mut n, mut d) = (0.0f64, 0.0f64);
         for (a, b) in full.iter().zip(x) {
             n += ((a[0] - b[0]) as f64).powi(2);
@@ -216,7 +215,17 @@ fn coarser_visibility_stays_close_to_full() {
         }
         (n / d).sqrt()
     };
-    let (e2, eoff) = (err(coarse), err(off));
-    assert!(e2 < eoff, "coarse visibility ({e2}) should beat no visibility ({eoff})");
-    assert!(e2 < 0.25, "{e2}");
+    let (ad2, g2, g4, off) =
+        (err(VisMode::Adaptive(2)), err(VisMode::Grid(2)), err(VisMode::Grid(4)), err(VisMode::Off));
+    assert!(ad2 < 0.03, "adaptive/2 should stay within 3 % of full: {ad2}");
+    assert!(ad2 < g2 && g2 < g4 && g4 < off, "adaptive/2 {ad2}, grid/2 {g2}, grid/4 {g4}, off {off}");
+    assert!(err(VisMode::Grid(1)) == 0.0);
+}
+
+#[test]
+fn visibility_mode_parses() {
+    assert_eq!(VisMode::parse("adaptive/2"), Ok(VisMode::Adaptive(2)));
+    assert_eq!(VisMode::parse("full"), Ok(VisMode::Grid(1)));
+    let e = VisMode::parse("grid/0").unwrap_err();
+    assert!(e.contains("`visibility`") && e.contains("grid/0"), "{e}");
 }

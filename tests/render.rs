@@ -198,7 +198,7 @@ fn render_errors_name_the_problem() {
     let e = Renderer::new(p.clone(), Knobs::default()).render(&twice, &g, &sg, &cam).unwrap_err();
     assert_eq!(e, relit::render::RenderError::DuplicateHand("right"));
     for (knobs, field) in [
-        (Knobs { visibility: Some(0), ..Knobs::default() }, "visibility"),
+        (Knobs { visibility: relit::render::VisMode::Grid(0), ..Knobs::default() }, "visibility"),
         (Knobs { vis_every: 0, ..Knobs::default() }, "vis_every"),
         (Knobs { spec_sub: 9, ..Knobs::default() }, "spec_sub"),
         (Knobs { step: f32::NAN, ..Knobs::default() }, "step"),

@@ -33,7 +33,7 @@ impl SceneBvh {
             }));
         }
         let mut dt = Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut dt);
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::slow_build(), &mut dt);
         let tris = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
         SceneBvh { bvh, tris }
     }
@@ -56,6 +56,9 @@ pub struct VisDirections {
     pub dirs: Vec<Vec3A>,
     /// For each shading cell: its visibility direction.
     pub of_cell: Vec<u16>,
+    /// For each shading cell: that direction and its 8 neighbours on this grid (φ wraps, θ
+    /// clamps), for adaptive refinement.
+    pub around: Vec<[u16; 9]>,
 }
 
 impl VisDirections {
@@ -71,9 +74,26 @@ impl VisDirections {
                 dirs.push((rot * crate::envmap::direction(theta, phi)).into());
             }
         }
-        let of_cell =
+        let of_cell: Vec<u16> =
             (0..grid.rows * grid.cols).map(|m| ((m / grid.cols) / f * cols + (m % grid.cols) / f) as u16).collect();
-        VisDirections { factor: f, rows, cols, dirs, of_cell }
+        let around = (0..grid.rows * grid.cols)
+            .map(|m: usize| {
+                let c = of_cell[m] as usize;
+                let (i, j) = ((c / cols) as isize, (c % cols) as isize);
+                let mut a = [0u16; 9];
+                let mut k = 0;
+                for di in -1..=1isize {
+                    for dj in -1..=1isize {
+                        let ii = (i + di).clamp(0, rows as isize - 1) as usize;
+                        let jj = (j + dj).rem_euclid(cols as isize) as usize;
+                        a[k] = (ii * cols + jj) as u16;
+                        k += 1;
+                    }
+                }
+                a
+            })
+            .collect();
+        VisDirections { factor: f, rows, cols, dirs, of_cell, around }
     }
     pub fn words(&self) -> usize {
         self.dirs.len().div_ceil(64)
@@ -138,6 +158,85 @@ pub fn compute(bvh: &SceneBvh, posed: &Posed, dup_of: &[u32], dirs: &VisDirectio
         })
         .sum();
     // Copy bits to seam duplicates.
+    for v in 0..n {
+        let r = dup_of[v] as usize;
+        if r != v {
+            out.bits.copy_within(r * words..(r + 1) * words, v * words);
+        }
+    }
+    out.rays = rays;
+}
+
+/// Adaptive visibility: trace the coarse grid `coarse` first, then a fine (shading-grid)
+/// direction only where the coarse bits around it disagree, i.e. near a shadow boundary or
+/// the horizon; elsewhere the fine bit copies the coarse one. The result has the fine grid's
+/// layout. It can miss an occluder that falls entirely between coarse directions and is
+/// surrounded by agreeing ones; `relit bench` measures what that costs.
+pub fn compute_adaptive(
+    bvh: &SceneBvh,
+    posed: &Posed,
+    dup_of: &[u32],
+    coarse: &VisDirections,
+    fine: &VisDirections,
+    eps: f32,
+    out: &mut Visibility,
+) {
+    let words = fine.words();
+    let n = posed.positions.len();
+    out.words = words;
+    out.bits.resize(n * words, 0);
+    assert!(coarse.dirs.len() <= 512, "adaptive visibility keeps the coarse bits on the stack");
+    let rays: u64 = out
+        .bits
+        .par_chunks_mut(words)
+        .enumerate()
+        .map(|(v, w)| {
+            if dup_of[v] != v as u32 {
+                return 0;
+            }
+            let p = posed.positions[v];
+            let nrm = posed.normals[v];
+            let o = p + nrm * eps;
+            let mut count = 0u64;
+            let mut cb = [0u64; 8];
+            let mut traced = [0u64; 8];
+            for (c, d) in coarse.dirs.iter().enumerate() {
+                let visible = if nrm.dot(*d) <= 0.0 {
+                    true
+                } else {
+                    count += 1;
+                    traced[c / 64] |= 1 << (c % 64);
+                    bvh.escapes(o, *d)
+                };
+                if visible {
+                    cb[c / 64] |= 1 << (c % 64);
+                }
+            }
+            let bit = |c: u16| (cb[c as usize / 64] >> (c % 64)) & 1 == 1;
+            // Coarse directions below the horizon were not traced: they do not vote.
+            let was_traced = |c: u16| (traced[c as usize / 64] >> (c % 64)) & 1 == 1;
+            w.fill(0);
+            for (m, d) in fine.dirs.iter().enumerate() {
+                let visible = if nrm.dot(*d) <= 0.0 {
+                    true
+                } else {
+                    let a = &coarse.around[m];
+                    let mut votes = a.iter().filter(|&&c| was_traced(c)).map(|&c| bit(c));
+                    let first = votes.next();
+                    if let Some(b0) = first.filter(|&b0| votes.all(|b| b == b0)) {
+                        b0
+                    } else {
+                        count += 1;
+                        bvh.escapes(o, *d)
+                    }
+                };
+                if visible {
+                    w[m / 64] |= 1 << (m % 64);
+                }
+            }
+            count
+        })
+        .sum();
     for v in 0..n {
         let r = dup_of[v] as usize;
         if r != v {
