@@ -126,3 +126,63 @@ pub fn skin(mesh: &Mesh, matrices: &[Affine3A], out: &mut Posed) {
         }
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Side;
+    use crate::subject::pose::{Pose, Root};
+    use crate::subject::Subject;
+    use glam::Quat;
+
+    #[test]
+    fn lbs_is_identity_at_rest_and_rigid_under_the_root() {
+        let s = Subject::default_subject();
+        let h = s.hand(Side::Right).unwrap();
+        for mesh in [&h.coarse, &h.fine] {
+            let mut out = Posed::default();
+            skin(mesh, &Pose::rest().skinning_matrices(&h.skeleton), &mut out);
+            for (a, b) in mesh.positions.iter().zip(&out.positions) {
+                assert!(a.distance(Vec3::from(*b)) < 1e-6);
+            }
+            let mut p = Pose::rest();
+            p.root = Root { rotation: Quat::from_rotation_z(1.0), translation: Vec3::new(0.2, 0.0, 0.1) };
+            skin(mesh, &p.skinning_matrices(&h.skeleton), &mut out);
+            let r = p.root.affine();
+            for (i, (a, b)) in mesh.positions.iter().zip(&out.positions).enumerate() {
+                assert!(Vec3::from(r.transform_point3(*a)).distance(Vec3::from(*b)) < 1e-5);
+                assert!(Vec3::from(r.transform_vector3(mesh.normals[i])).distance(Vec3::from(out.normals[i])) < 1e-4);
+            }
+        }
+    }
+
+    #[test]
+    fn flexing_a_finger_moves_only_that_finger() {
+        let s = Subject::default_subject();
+        let h = s.hand(Side::Right).unwrap();
+        let mut a = [crate::subject::pose::Angles::default(); 26];
+        a[13] = crate::subject::pose::Angles::new(90.0, 0.0, 0.0); // middle intermediate (PIP)
+        let p = Pose::from_angles(Side::Right, &a);
+        let mut out = Posed::default();
+        skin(&h.coarse, &p.skinning_matrices(&h.skeleton), &mut out);
+        let pip = h.skeleton.rest_position[13];
+        let mut part = vec![u8::MAX; h.coarse.vertex_count()];
+        for (t, tri) in h.coarse.triangles.iter().enumerate() {
+            for &v in tri {
+                part[v as usize] = h.coarse.tri_part[t];
+            }
+        }
+        let middle = crate::subject::procedural::PART_THUMB + 2;
+        for (i, (r, q)) in h.coarse.positions.iter().zip(&out.positions).enumerate() {
+            let moved = r.distance(Vec3::from(*q)) > 1e-4;
+            if part[i] == middle && r.z < pip.z - 0.012 {
+                assert!(moved, "vertex {i} past the middle PIP did not move");
+                // Flexion curls towards the palm (−Y in subject space).
+                assert!(q.y < r.y, "vertex {i} went the wrong way");
+            }
+            if part[i] != middle && part[i] != u8::MAX {
+                assert!(!moved, "vertex {i} of part {} moved", part[i]);
+            }
+        }
+    }
+}
