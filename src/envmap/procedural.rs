@@ -70,12 +70,12 @@ pub fn sky(elev: f32, azim: f32, size_deg: f32, sun: f32, sky: f32, width: usize
 pub fn studio(n: usize, width: usize) -> Envmap {
     let mut env = Envmap::new(width, width / 2, [0.03, 0.03, 0.03]);
     let boxes = [
-        (35.0, 140.0, 6.0),
-        (15.0, -150.0, 2.5),
-        (50.0, 10.0, 4.0),
-        (-20.0, 80.0, 1.5),
-        (70.0, -60.0, 2.0),
-        (5.0, -30.0, 1.0),
+        (35.0, 140.0, 2.5),
+        (15.0, -150.0, 1.0),
+        (50.0, 10.0, 1.5),
+        (-20.0, 80.0, 0.6),
+        (70.0, -60.0, 0.8),
+        (5.0, -30.0, 0.4),
     ];
     for &(elev, azim, power) in boxes.iter().cycle().take(n) {
         let d = direction((90.0f32 - elev).to_radians(), (azim as f32).to_radians());
