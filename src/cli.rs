@@ -23,7 +23,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render a relit hand to PNG (and optionally EXR / depth).
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
     /// Subject tools: import a skinned glTF hand, export the default one, describe a subject.
     #[command(subcommand)]
     Subject(SubjectCmd),
@@ -118,6 +118,15 @@ pub struct RenderArgs {
     /// Ray-march step in voxels.
     #[arg(long, default_value_t = 0.5)]
     pub step: f32,
+    /// Render with the light stage's path-traced reference renderer (fine mesh) instead.
+    #[arg(long)]
+    pub reference: bool,
+    /// Samples per pixel for --reference.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Diffuse bounces for --reference.
+    #[arg(long, default_value_t = 1)]
+    pub bounces: u32,
 }
 
 pub fn load_subject(dir: Option<&Path>) -> Result<Subject> {
@@ -177,6 +186,12 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let env = load_envmap(&a.envmap)?;
     let scene = arrange(&subject, &posed, 0.0);
     let camera = camera_preset(&a.camera, &subject, &scene, a.width, a.height)?;
+    if a.out.as_os_str().is_empty() {
+        bail!("`--out` must name a file");
+    }
+    if a.reference {
+        return run_reference(a, &subject, &scene, &camera, env);
+    }
     let t0 = std::time::Instant::now();
     let prepared = Arc::new(Prepared::new(subject.clone(), tier));
     let prep = t0.elapsed();
@@ -201,21 +216,51 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         prep.as_secs_f64() * 1e3
     );
     print_timings("stages (ms)", &t);
+    write_outputs(a, &r.image)
+}
+
+fn write_outputs(a: &RenderArgs, image: &crate::mvp::march::Image) -> Result<()> {
     let tm = crate::encode::ToneMap { exposure: a.exposure, filmic: true };
-    if a.out.as_os_str().is_empty() {
-        bail!("`--out` must name a file");
-    }
-    crate::encode::write_png(&a.out, &r.image, tm).map_err(anyhow::Error::msg)?;
+    crate::encode::write_png(&a.out, image, tm).map_err(anyhow::Error::msg)?;
     println!("wrote {}", a.out.display());
     if let Some(p) = &a.exr {
-        crate::encode::write_exr(p, &r.image).map_err(anyhow::Error::msg)?;
+        crate::encode::write_exr(p, image).map_err(anyhow::Error::msg)?;
         println!("wrote {}", p.display());
     }
     if let Some(p) = &a.depth {
-        crate::encode::write_depth_png(p, &r.image).map_err(anyhow::Error::msg)?;
+        crate::encode::write_depth_png(p, image).map_err(anyhow::Error::msg)?;
         println!("wrote {}", p.display());
     }
     Ok(())
+}
+
+fn run_reference(
+    a: &RenderArgs,
+    subject: &Subject,
+    scene: &[crate::render::SceneHand],
+    camera: &crate::camera::Camera,
+    env: Envmap,
+) -> Result<()> {
+    use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
+    let hands: Vec<_> =
+        scene.iter().map(|h| (Arc::new(subject.hand(h.side).expect("hand").clone()), h.pose.clone())).collect();
+    let env = if a.yaw != 0.0 { env.rotate_yaw(a.yaw) } else { env };
+    let t0 = std::time::Instant::now();
+    let rs = RefScene::new(&hands);
+    let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
+    let settings = Settings { spp: a.spp.max(1), bounces: a.bounces, ..Settings::default() };
+    let mut img = crate::mvp::march::Image::default();
+    PathTracer { scene: &rs, lights: &lights, settings }.render(camera, &mut img);
+    let secs = t0.elapsed().as_secs_f64();
+    let samples = camera.width as f64 * camera.height as f64 * settings.spp as f64;
+    println!(
+        "reference: {} spp, {} bounce(s), {:.2} s ({:.2} Msamples/s)",
+        settings.spp,
+        settings.bounces,
+        secs,
+        samples / secs / 1e6
+    );
+    write_outputs(a, &img)
 }
 
 fn parse_side(s: &str) -> Result<Side> {

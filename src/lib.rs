@@ -9,6 +9,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod capture;
 pub mod cli;
 pub mod encode;
 pub mod envmap;

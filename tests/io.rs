@@ -21,7 +21,7 @@ fn tmp(name: &str) -> PathBuf {
 /// SHA-256 of the generated default subject. Any change to the generator changes it: update
 /// the constant deliberately, together with the golden image. (sin/cos/powf come from the
 /// platform libm: a different libm may change the last bits and this hash.)
-const DEFAULT_SUBJECT_SHA256: &str = "d4f1cf58545dd62da20f272c30a370f1e30d548b1b6fe9c44a108cf0117ee326";
+const DEFAULT_SUBJECT_SHA256: &str = "e2cc2ee4d90074c0fe41f423941e1cb977fbc4dc0bdf25335c6607dba7c1dd89";
 
 #[test]
 fn default_subject_is_deterministic() {

@@ -30,7 +30,7 @@ impl Material {
             albedo: vec![DORSAL.to_array()],
             roughness: vec![0.45],
             subsurface_color: [0.9, 0.32, 0.22],
-            mean_free_path: 0.002,
+            mean_free_path: 0.004,
             f0: 0.028,
         }
     }

@@ -150,8 +150,8 @@ mod tests {
             skin(mesh, &p.skinning_matrices(&h.skeleton), &mut out);
             let r = p.root.affine();
             for (i, (a, b)) in mesh.positions.iter().zip(&out.positions).enumerate() {
-                assert!(Vec3::from(r.transform_point3(*a)).distance(Vec3::from(*b)) < 1e-5);
-                assert!(Vec3::from(r.transform_vector3(mesh.normals[i])).distance(Vec3::from(out.normals[i])) < 1e-4);
+                assert!(r.transform_point3(*a).distance(Vec3::from(*b)) < 1e-5);
+                assert!(r.transform_vector3(mesh.normals[i]).distance(Vec3::from(out.normals[i])) < 1e-4);
             }
         }
     }
