@@ -137,6 +137,9 @@ pub struct Settings {
     pub translucency: bool,
     /// Replace the albedo map by a constant (the furnace test uses 1).
     pub albedo_override: Option<f32>,
+    /// With many point/directional lights (a fully-lit dome), sample this many of them per
+    /// shading point (uniformly, weighted N/k; unbiased, but no longer exactly linear).
+    pub light_samples: Option<u32>,
 }
 
 impl Default for Settings {
@@ -149,6 +152,7 @@ impl Default for Settings {
             specular: true,
             translucency: true,
             albedo_override: None,
+            light_samples: None,
         }
     }
 }
@@ -320,33 +324,52 @@ impl Renderer<'_> {
                 }
             }
         };
+        let n_local = self.lights.iter().filter(|l| !matches!(l, Light::Env(_))).count();
+        let pick = s.light_samples.filter(|&k| (k as usize) < n_local);
+        let mut lrng = Rng::new(stream ^ 0x9E6C_63D0_676A_9A99);
+        let mut local = |l: &Light, weight: f32, back: &mut Option<Option<(Vec3A, [f32; 3])>>| match l {
+            Light::Point { position, intensity } => {
+                let to = Vec3A::from(*position) - h.p;
+                let d2 = to.length_squared();
+                let d = d2.sqrt();
+                add(to / d, intensity.map(|i| weight * i / d2), d - eps, 1.0, back);
+            }
+            Light::Directional { towards, irradiance } => {
+                add(Vec3A::from(*towards).normalize(), irradiance.map(|e| weight * e), f32::INFINITY, 1.0, back);
+            }
+            Light::Env(_) => {}
+        };
+        match pick {
+            Some(k) => {
+                let w = n_local as f32 / k as f32;
+                for _ in 0..k {
+                    let i = (lrng.next_u64() % n_local as u64) as usize;
+                    let l = if n_local == self.lights.len() {
+                        &self.lights[i]
+                    } else {
+                        self.lights.iter().filter(|l| !matches!(l, Light::Env(_))).nth(i).expect("i < n_local")
+                    };
+                    local(l, w, &mut back);
+                }
+            }
+            None => self.lights.iter().for_each(|l| local(l, 1.0, &mut back)),
+        }
         for l in self.lights {
-            match l {
-                Light::Point { position, intensity } => {
-                    let to = Vec3A::from(*position) - h.p;
-                    let d2 = to.length_squared();
-                    let d = d2.sqrt();
-                    add(to / d, intensity.map(|i| i / d2), d - eps, 1.0, &mut back);
+            if let Light::Env(es) = l {
+                if es.is_black() {
+                    continue;
                 }
-                Light::Directional { towards, irradiance } => {
-                    add(Vec3A::from(*towards).normalize(), *irradiance, f32::INFINITY, 1.0, &mut back);
-                }
-                Light::Env(es) => {
-                    if es.is_black() {
-                        continue;
-                    }
-                    let n = s.env_samples.max(1);
-                    // The stream depends on the light's content, not its position in the list.
-                    let mut rng = Rng::new(stream ^ es.id);
-                    for _ in 0..n {
-                        let (d, l) = es.sample(&mut rng);
-                        let dv = Vec3A::from(d);
-                        // Power heuristic: n light samples against one cosine sample.
-                        let pl = n as f32 * es.pdf(d);
-                        let pb = h.n.dot(dv).max(0.0) * FRAC_1_PI;
-                        let wd = if pl > 0.0 { pl * pl / (pl * pl + pb * pb) } else { 0.0 };
-                        add(dv, l.map(|x| x / n as f32), f32::INFINITY, wd, &mut back);
-                    }
+                let n = s.env_samples.max(1);
+                // The stream depends on the light's content, not its position in the list.
+                let mut rng = Rng::new(stream ^ es.id);
+                for _ in 0..n {
+                    let (d, l) = es.sample(&mut rng);
+                    let dv = Vec3A::from(d);
+                    // Power heuristic: n light samples against one cosine sample.
+                    let pl = n as f32 * es.pdf(d);
+                    let pb = h.n.dot(dv).max(0.0) * FRAC_1_PI;
+                    let wd = if pl > 0.0 { pl * pl / (pl * pl + pb * pb) } else { 0.0 };
+                    add(dv, l.map(|x| x / n as f32), f32::INFINITY, wd, &mut back);
                 }
             }
         }

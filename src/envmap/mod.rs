@@ -10,6 +10,7 @@
 pub mod grid;
 pub mod io;
 pub mod procedural;
+pub mod sets;
 
 pub use grid::LightGrid;
 pub use io::{EnvmapError, LoadReport};
