@@ -64,6 +64,17 @@ struct Report {
     ours_mrays_per_s: f64,
     ours_over_raw: f64,
     knobs: Vec<KnobRow>,
+    reference: Vec<RefRow>,
+}
+
+#[derive(Serialize)]
+struct RefRow {
+    lighting: String,
+    size: u32,
+    spp: u32,
+    bounces: u32,
+    seconds_per_image: f64,
+    msamples_per_s: f64,
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -228,6 +239,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         ours_mrays_per_s: 0.0,
         ours_over_raw: 0.0,
         knobs: Vec::new(),
+        reference: Vec::new(),
     };
     let mut vis_time = 0.0;
     let mut vis_rays = 0;
@@ -366,6 +378,46 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     }
     report.knobs = knob_rows;
 
+    // The light stage's reference renderer at the training settings (capture synth defaults).
+    {
+        use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
+        use crate::capture::rig;
+        let spec = rig::RigSpec { width: 256, height: 256, ..rig::RigSpec::default() };
+        let lights = rig::dome(&spec);
+        let group: Vec<Light> = rig::groups(&lights, 5)[10]
+            .iter()
+            .map(|&k| {
+                let l = &lights[k as usize];
+                Light::Point { position: glam::Vec3::from_array(l.position), intensity: l.intensity }
+            })
+            .collect();
+        let env = vec![Light::Env(Arc::new(EnvSampler::new(procedural::from_name("sky")?)))];
+        let hands: Vec<_> =
+            one.iter().map(|h| (Arc::new(subject.hand(h.side).expect("hand").clone()), h.pose.clone())).collect();
+        let scene = RefScene::new(&hands);
+        let cam = camera_preset("front", &subject, &one, 256, 256)?;
+        for (name, lights) in [("group of 5 point lights", &group), ("envmap (sky)", &env)] {
+            let settings = Settings { spp: 16, bounces: 1, ..Settings::default() };
+            let mut img = Image::default();
+            let mut times: Vec<f64> = (0..3)
+                .map(|_| {
+                    let t0 = Instant::now();
+                    PathTracer { scene: &scene, lights, settings }.render(&cam, &mut img);
+                    t0.elapsed().as_secs_f64()
+                })
+                .collect();
+            let t = median(&mut times);
+            report.reference.push(RefRow {
+                lighting: name.into(),
+                size: 256,
+                spp: 16,
+                bounces: 1,
+                seconds_per_image: t,
+                msamples_per_s: 256.0 * 256.0 * 16.0 / t / 1e6,
+            });
+        }
+    }
+
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -402,6 +454,13 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "{:<12}{:<16}{:>12.2}  {:<34}{:>14.4}{:>12.1}",
             k.knob, k.setting, k.latency_ms, k.stages, k.feature_rel_l2, k.image_psnr_db
+        );
+    }
+    println!("\nreference renderer (light stage, fine mesh, path traced):");
+    for r in &report.reference {
+        println!(
+            "  {:<26} {}², {} spp, {} bounce: {:.2} s per image, {:.2} Msamples/s",
+            r.lighting, r.size, r.spp, r.bounces, r.seconds_per_image, r.msamples_per_s
         );
     }
     Ok(())

@@ -76,14 +76,14 @@ pub enum CaptureCmd {
 pub struct CaptureArgs {
     #[arg(long, default_value_t = 460)]
     pub lights: usize,
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 12)]
     pub cameras: usize,
     /// Image width and height.
     #[arg(long, default_value_t = 128)]
     pub size: u32,
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 20)]
     pub segments: usize,
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 6)]
     pub frames_per_segment: usize,
     /// right, left or both.
     #[arg(long, default_value = "right")]

@@ -94,9 +94,30 @@ pub fn dome(spec: &RigSpec) -> Vec<RigLight> {
         .collect()
 }
 
-/// Groups of `size` neighbouring lights (the paper lights 5 at a time for brightness).
-pub fn groups(lights: usize, size: usize) -> Vec<Vec<u32>> {
-    (0..lights as u32).collect::<Vec<_>>().chunks(size.max(1)).map(|c| c.to_vec()).collect()
+/// Groups of `size` neighbouring lights (the paper lights 5 at a time for brightness):
+/// greedily, the first ungrouped light (in index order) with its nearest ungrouped ones.
+pub fn groups(lights: &[RigLight], size: usize) -> Vec<Vec<u32>> {
+    let size = size.max(1);
+    let pos: Vec<Vec3> = lights.iter().map(|l| Vec3::from_array(l.position)).collect();
+    let mut free = vec![true; lights.len()];
+    let mut out = Vec::new();
+    for seed in 0..lights.len() {
+        if !free[seed] {
+            continue;
+        }
+        let mut near: Vec<usize> = (0..lights.len()).filter(|&k| free[k] && k != seed).collect();
+        near.sort_by(|&a, &b| {
+            pos[a].distance_squared(pos[seed]).total_cmp(&pos[b].distance_squared(pos[seed])).then(a.cmp(&b))
+        });
+        let mut g = vec![seed as u32];
+        g.extend(near.iter().take(size - 1).map(|&k| k as u32));
+        for &k in &g {
+            free[k as usize] = false;
+        }
+        g.sort_unstable();
+        out.push(g);
+    }
+    out
 }
 
 /// Cameras spread over a sphere (avoiding the poles), looking at the centre.
@@ -129,15 +150,19 @@ mod tests {
             let e = x.intensity[1] / (d * d);
             assert!((0.94..=1.06).contains(&e));
         }
-        let g = groups(460, 5);
+        let g = groups(&l, 5);
         assert_eq!(g.len(), 92);
-        // Grouped lights are neighbours: within ~20° of each other.
-        for grp in &g {
-            let a = Vec3::from_array(l[grp[0] as usize].position).normalize();
-            for &k in grp {
-                assert!(a.dot(Vec3::from_array(l[k as usize].position).normalize()) > 0.9);
-            }
-        }
+        assert!(g.iter().all(|x| x.len() == 5));
+        // Grouped lights are neighbours: most groups span less than ~25°; stragglers left
+        // for the last groups may be farther apart.
+        let tight = g
+            .iter()
+            .filter(|grp| {
+                let a = Vec3::from_array(l[grp[0] as usize].position).normalize();
+                grp.iter().all(|&k| a.dot(Vec3::from_array(l[k as usize].position).normalize()) > 0.9)
+            })
+            .count();
+        assert!(tight >= 80, "{tight} of 92 groups are tight");
         for c in cameras(&spec) {
             let cam = c.camera().unwrap();
             // Every camera sees the rig centre in the middle of its image.

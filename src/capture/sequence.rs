@@ -80,6 +80,8 @@ pub fn generate(
                     };
                     // Centre the (rest) hand on the rig: the palm joint goes near the origin.
                     let sk = &subject.hand(side).expect("hand").skeleton;
+                    // Slerp between two poses within limits can step just outside them.
+                    pose.clamp_to_limits(sk);
                     let palm = pose.root.rotation * sk.rest_position[0];
                     let spread = if sides.len() == 2 {
                         if side == Side::Right {

@@ -33,14 +33,14 @@ pub struct OlatSpec {
 }
 
 impl Default for OlatSpec {
-    /// The default small capture: 460 lights, 8 cameras at 128², 60 frames (12 segments of 5,
-    /// every third frame fully lit), 16 spp, 1 bounce.
+    /// The default capture: 460 lights, 12 cameras at 128², 120 frames (20 segments of 6,
+    /// every third frame fully lit, every fifth segment held out), 16 spp, 1 bounce.
     fn default() -> Self {
         OlatSpec {
-            rig: RigSpec::default(),
+            rig: RigSpec { cameras: 12, ..RigSpec::default() },
             sides: vec![Side::Right],
-            segments: 12,
-            frames_per_segment: 5,
+            segments: 20,
+            frames_per_segment: 6,
             group_size: 5,
             render: RenderParams { spp: 16, bounces: 1, seed: 1, light_samples: 16 },
             seed: 1,
@@ -56,7 +56,7 @@ fn subject_ref(subject: &Subject) -> SubjectRef {
 /// seeded order, every third frame fully lit (as a real stage interleaves tracking frames).
 pub fn olat_manifest(subject: &Subject, spec: &OlatSpec) -> Manifest {
     let lights = rig::dome(&spec.rig);
-    let groups = rig::groups(lights.len(), spec.group_size);
+    let groups = rig::groups(&lights, spec.group_size);
     let cameras = rig::cameras(&spec.rig);
     let seq = sequence::generate(subject, &spec.sides, spec.segments, spec.frames_per_segment, spec.seed);
     let mut order: Vec<u32> = (0..groups.len() as u32).collect();

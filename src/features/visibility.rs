@@ -33,7 +33,7 @@ impl SceneBvh {
             }));
         }
         let mut dt = Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::slow_build(), &mut dt);
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut dt);
         let tris = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
         SceneBvh { bvh, tris }
     }
