@@ -32,6 +32,10 @@ pub enum Command {
     /// The synthetic light stage: write, inspect and extend captures.
     #[command(subcommand)]
     Capture(CaptureCmd),
+    /// Serve relit hands over gRPC (health, reflection; Prometheus metrics on their own port).
+    Serve(ServeArgs),
+    /// Stream a moving hand to a server and save the frames it sends back.
+    Client(ClientArgs),
     /// Write a procedural envmap as EXR.
     Envmap {
         /// Preset (sky, studio, random, uniform, black, with `:key=value,...`).
@@ -40,6 +44,41 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ServeArgs {
+    #[arg(long, env = "RELIT_LISTEN", default_value = "127.0.0.1:50051")]
+    pub listen: std::net::SocketAddr,
+    /// Prometheus metrics address ("off" to disable).
+    #[arg(long, env = "RELIT_METRICS_LISTEN", default_value = "127.0.0.1:9464")]
+    pub metrics_listen: String,
+    #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
+    pub max_sessions: usize,
+    /// Subject bundles to serve besides the embedded default (directories).
+    #[arg(long, env = "RELIT_SUBJECTS")]
+    pub subject: Vec<PathBuf>,
+    /// Require `authorization: Bearer TOKEN`.
+    #[arg(long, env = "RELIT_TOKEN")]
+    pub token: Option<String>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ClientArgs {
+    #[arg(long, env = "RELIT_SERVER", default_value = "http://127.0.0.1:50051")]
+    pub server: String,
+    #[arg(long, default_value_t = 30)]
+    pub frames: u64,
+    /// Frames per second to send.
+    #[arg(long, default_value_t = 72.0)]
+    pub rate: f64,
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Directory for the received frames (PNG); none = do not save.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long, env = "RELIT_TOKEN")]
+    pub token: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -446,6 +485,25 @@ pub fn run(cli: Cli) -> Result<()> {
             run_synth(&out, &m, &subject, spec.quiet)
         }
         Command::Capture(CaptureCmd::Info { dir }) => capture_info(&dir),
+        Command::Serve(a) => {
+            let mut subjects = vec![Arc::new(Subject::default_subject())];
+            for d in &a.subject {
+                subjects.push(Arc::new(load_subject(Some(d))?));
+            }
+            let metrics = if a.metrics_listen == "off" {
+                None
+            } else {
+                Some(a.metrics_listen.parse().context("`metrics-listen`")?)
+            };
+            let config =
+                crate::server::Config { max_sessions: a.max_sessions, token: a.token.clone(), ..Default::default() };
+            let rt = tokio::runtime::Runtime::new()?;
+            rt.block_on(crate::server::serve(a.listen, metrics, subjects, config))
+        }
+        Command::Client(a) => {
+            let rt = tokio::runtime::Runtime::new()?;
+            rt.block_on(crate::server::client::run(&a))
+        }
         Command::Envmap { envmap, out } => {
             let env = load_envmap(&envmap)?;
             env.write_exr(&out)?;

@@ -18,4 +18,5 @@ pub mod math;
 pub mod mvp;
 pub mod render;
 pub mod scene;
+pub mod server;
 pub mod subject;

@@ -1,0 +1,360 @@
+//! The gRPC service (tonic): real-time streams of relit hands, a unary render, subject
+//! listing, standard health (NOT_SERVING until subjects are loaded) and reflection, and
+//! Prometheus metrics on their own port.
+//!
+//! This first slice renders each session on the CPU with the physics-only colour; the worker
+//! pool with cross-session batching, teacher jobs and the load test are still to come.
+
+pub mod client;
+pub mod session;
+pub mod validate;
+
+pub mod proto {
+    tonic::include_proto!("relit.v1");
+    /// Encoded descriptor set for server reflection.
+    pub const DESCRIPTOR: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/relit_descriptor.bin"));
+}
+
+use crate::render::Prepared;
+use crate::subject::{Subject, Tier};
+use proto::relit_server::{Relit, RelitServer};
+use proto::stream_request::Msg;
+use std::collections::HashMap;
+use std::net::SocketAddr;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+use tokio::sync::{mpsc, Notify, OnceCell};
+use tokio_stream::Stream;
+use tonic::{Request, Response, Status, Streaming};
+
+/// Server configuration (flags with env fallbacks live in the CLI).
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub max_sessions: usize,
+    /// Require `authorization: Bearer <token>` when set.
+    pub token: Option<String>,
+    /// Tiers prepared before the server reports SERVING.
+    pub warm_tiers: Vec<Tier>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite] }
+    }
+}
+
+type PreparedCell = Arc<OnceCell<Arc<Prepared>>>;
+
+pub struct State {
+    pub subjects: Vec<Arc<Subject>>,
+    prepared: Mutex<HashMap<(String, Tier), PreparedCell>>,
+    sessions: AtomicUsize,
+    config: Config,
+}
+
+impl State {
+    pub fn new(subjects: Vec<Arc<Subject>>, config: Config) -> Arc<State> {
+        Arc::new(State { subjects, prepared: Mutex::new(HashMap::new()), sessions: AtomicUsize::new(0), config })
+    }
+
+    /// The subject prepared for a tier, built once (off the async threads) and shared.
+    pub async fn prepared(&self, subject: &str, tier: Tier) -> Result<Arc<Prepared>, Status> {
+        let s = self
+            .subjects
+            .iter()
+            .find(|s| s.name == subject)
+            .cloned()
+            .ok_or_else(|| Status::not_found(format!("subject {subject:?}")))?;
+        let cell = self.prepared.lock().expect("lock").entry((subject.to_string(), tier)).or_default().clone();
+        cell.get_or_try_init(|| async move {
+            tokio::task::spawn_blocking(move || Arc::new(Prepared::new(s, tier)))
+                .await
+                .map_err(|e| Status::internal(e.to_string()))
+        })
+        .await
+        .cloned()
+    }
+
+    fn acquire(self: &Arc<Self>) -> Result<SessionPermit, Status> {
+        let n = self.sessions.fetch_add(1, Ordering::SeqCst);
+        if n >= self.config.max_sessions {
+            self.sessions.fetch_sub(1, Ordering::SeqCst);
+            metrics::counter!("relit_sessions_refused_total", "reason" => "max_sessions").increment(1);
+            return Err(Status::resource_exhausted(format!(
+                "{} sessions are open, the maximum is {}",
+                n, self.config.max_sessions
+            )));
+        }
+        metrics::gauge!("relit_sessions_active").set((n + 1) as f64);
+        Ok(SessionPermit(self.clone()))
+    }
+}
+
+/// Counts an open session; dropping it closes the session.
+struct SessionPermit(Arc<State>);
+
+impl Drop for SessionPermit {
+    fn drop(&mut self) {
+        let n = self.0.sessions.fetch_sub(1, Ordering::SeqCst) - 1;
+        metrics::gauge!("relit_sessions_active").set(n as f64);
+    }
+}
+
+pub struct Service {
+    pub state: Arc<State>,
+}
+
+type ReplyStream = Pin<Box<dyn Stream<Item = Result<proto::StreamReply, Status>> + Send>>;
+
+#[tonic::async_trait]
+impl Relit for Service {
+    type StreamStream = ReplyStream;
+
+    async fn stream(&self, req: Request<Streaming<proto::StreamRequest>>) -> Result<Response<ReplyStream>, Status> {
+        let mut inbound = req.into_inner();
+        let first =
+            inbound.message().await?.ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
+        let Some(Msg::Open(open)) = first.msg else {
+            return Err(Status::invalid_argument("the first message must be `open`"));
+        };
+        let valid = validate::open(&open, &self.state.subjects)?;
+        let permit = self.state.acquire()?;
+        let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
+        let subject = prepared.subject.clone();
+        let (tx, rx) = mpsc::channel::<Result<proto::StreamReply, Status>>(4);
+        // Newest pending frame wins.
+        let latest: Arc<Mutex<Option<(validate::ValidFrame, Instant)>>> = Arc::new(Mutex::new(None));
+        let notify = Arc::new(Notify::new());
+        let skipped = Arc::new(AtomicU64::new(0));
+        let closed = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        {
+            let (latest, notify, skipped, closed, tx) =
+                (latest.clone(), notify.clone(), skipped.clone(), closed.clone(), tx.clone());
+            let open = valid.clone();
+            tokio::spawn(async move {
+                loop {
+                    let msg = match inbound.message().await {
+                        Ok(Some(m)) => m,
+                        Ok(None) | Err(_) => break,
+                    };
+                    let res = match msg.msg {
+                        Some(Msg::Frame(f)) => validate::frame(&f, &open, &subject).map_err(Status::from),
+                        Some(Msg::Open(_)) => Err(Status::invalid_argument("`open` may only be the first message")),
+                        None => Err(Status::invalid_argument("empty message")),
+                    };
+                    match res {
+                        Ok((vf, clamped)) => {
+                            if !clamped.is_empty() {
+                                tracing::debug!(seq = vf.seq, "clamped: {}", clamped.join("; "));
+                            }
+                            if latest.lock().expect("lock").replace((vf, Instant::now())).is_some() {
+                                skipped.fetch_add(1, Ordering::Relaxed);
+                                metrics::counter!("relit_frames_dropped_total", "reason" => "superseded").increment(1);
+                            }
+                            notify.notify_one();
+                        }
+                        Err(status) => {
+                            metrics::counter!("relit_requests_invalid_total").increment(1);
+                            let _ = tx.send(Err(status)).await;
+                            break;
+                        }
+                    }
+                }
+                closed.store(true, Ordering::SeqCst);
+                notify.notify_one();
+            });
+        }
+        tokio::spawn(async move {
+            let _permit = permit;
+            let mut session = Some(session::Session::new(prepared, valid));
+            loop {
+                let item = latest.lock().expect("lock").take();
+                let Some((frame, arrived)) = item else {
+                    if closed.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    notify.notified().await;
+                    continue;
+                };
+                let queued = arrived.elapsed().as_secs_f64();
+                metrics::histogram!("relit_queue_wait_seconds").record(queued);
+                let mut s = session.take().expect("session");
+                let t0 = Instant::now();
+                let (s, reply) = match tokio::task::spawn_blocking(move || {
+                    let r = s.render(frame, queued);
+                    (s, r)
+                })
+                .await
+                {
+                    Ok(x) => x,
+                    Err(e) => {
+                        let _ = tx.send(Err(Status::internal(e.to_string()))).await;
+                        break;
+                    }
+                };
+                metrics::histogram!("relit_frame_seconds").record(t0.elapsed().as_secs_f64());
+                session = Some(s);
+                let reply = reply.map(|mut r| {
+                    r.skipped = skipped.load(Ordering::Relaxed);
+                    r
+                });
+                let failed = reply.is_err();
+                if tx.send(reply.map_err(Status::from)).await.is_err() || failed {
+                    break; // the client left, or its frame was invalid
+                }
+                metrics::counter!("relit_frames_total").increment(1);
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
+    }
+
+    async fn render(&self, req: Request<proto::RenderRequest>) -> Result<Response<proto::StreamReply>, Status> {
+        let r = req.into_inner();
+        let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
+        let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+        let valid = validate::open(&open, &self.state.subjects)?;
+        let _permit = self.state.acquire()?;
+        let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
+        let (vf, _) = validate::frame(&frame, &valid, &prepared.subject)?;
+        let reply = tokio::task::spawn_blocking(move || session::Session::new(prepared, valid).render(vf, 0.0))
+            .await
+            .map_err(|e| Status::internal(e.to_string()))??;
+        Ok(Response::new(reply))
+    }
+
+    async fn list_subjects(
+        &self,
+        _: Request<proto::ListSubjectsRequest>,
+    ) -> Result<Response<proto::ListSubjectsReply>, Status> {
+        let subjects = self
+            .state
+            .subjects
+            .iter()
+            .map(|s| proto::SubjectInfo {
+                name: s.name.clone(),
+                hands: s
+                    .hands
+                    .iter()
+                    .map(|h| match h.side() {
+                        crate::math::Side::Right => proto::Side::Right as i32,
+                        crate::math::Side::Left => proto::Side::Left as i32,
+                    })
+                    .collect(),
+                tiers: Tier::ALL.iter().map(|t| t.name().to_string()).collect(),
+                sha256: s.content_hash(),
+            })
+            .collect();
+        Ok(Response::new(proto::ListSubjectsReply { subjects }))
+    }
+}
+
+/// Install the Prometheus recorder once per process (buckets in seconds) and return it.
+pub fn metrics_handle() -> metrics_exporter_prometheus::PrometheusHandle {
+    static H: OnceLock<metrics_exporter_prometheus::PrometheusHandle> = OnceLock::new();
+    H.get_or_init(|| {
+        let buckets = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.033, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0];
+        let recorder = metrics_exporter_prometheus::PrometheusBuilder::new()
+            .set_buckets(&buckets)
+            .expect("buckets")
+            .build_recorder();
+        let handle = recorder.handle();
+        let _ = metrics::set_global_recorder(recorder);
+        handle
+    })
+    .clone()
+}
+
+/// Serve Prometheus text on `listener` (any path; HTTP/1.0-style single response).
+pub async fn serve_metrics(listener: tokio::net::TcpListener) {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let handle = metrics_handle();
+    loop {
+        let Ok((mut sock, _)) = listener.accept().await else { continue };
+        let handle = handle.clone();
+        tokio::spawn(async move {
+            let mut buf = [0u8; 2048];
+            let _ = tokio::time::timeout(std::time::Duration::from_secs(2), sock.read(&mut buf)).await;
+            let body = handle.render();
+            let head = format!("HTTP/1.1 200 OK\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+            let _ = sock.write_all(head.as_bytes()).await;
+            let _ = sock.write_all(body.as_bytes()).await;
+        });
+    }
+}
+
+/// Run the service on `listener` until `shutdown` resolves: prepares the warm tiers, then
+/// reports SERVING on the standard health service.
+pub async fn serve_on(
+    listener: tokio::net::TcpListener,
+    subjects: Vec<Arc<Subject>>,
+    config: Config,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let _ = metrics_handle();
+    let (reporter, health) = tonic_health::server::health_reporter();
+    reporter.set_not_serving::<RelitServer<Service>>().await;
+    let state = State::new(subjects, config.clone());
+    let reflection = tonic_reflection::server::Builder::configure()
+        .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
+        .build_v1()?;
+    let token = config.token.clone();
+    let svc = RelitServer::with_interceptor(Service { state: state.clone() }, move |req: Request<()>| {
+        if let Some(t) = &token {
+            let ok = req
+                .metadata()
+                .get("authorization")
+                .and_then(|v| v.to_str().ok())
+                .is_some_and(|v| v == format!("Bearer {t}"));
+            if !ok {
+                return Err(Status::unauthenticated("missing or wrong `authorization: Bearer` token"));
+            }
+        }
+        Ok(req)
+    });
+    {
+        let state = state.clone();
+        let tiers = config.warm_tiers.clone();
+        tokio::spawn(async move {
+            for s in state.subjects.clone() {
+                for &t in &tiers {
+                    if state.prepared(&s.name, t).await.is_err() {
+                        return;
+                    }
+                }
+            }
+            reporter.set_serving::<RelitServer<Service>>().await;
+            tracing::info!("subjects loaded: serving");
+        });
+    }
+    let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
+    tonic::transport::Server::builder()
+        .add_service(health)
+        .add_service(reflection)
+        .add_service(svc)
+        .serve_with_incoming_shutdown(incoming, shutdown)
+        .await?;
+    Ok(())
+}
+
+/// Bind and serve (the `relit serve` entry point).
+pub async fn serve(
+    addr: SocketAddr,
+    metrics_addr: Option<SocketAddr>,
+    subjects: Vec<Arc<Subject>>,
+    config: Config,
+) -> anyhow::Result<()> {
+    let listener = tokio::net::TcpListener::bind(addr).await?;
+    println!("relit serving on {} (gRPC; health, reflection)", listener.local_addr()?);
+    if let Some(m) = metrics_addr {
+        let ml = tokio::net::TcpListener::bind(m).await?;
+        println!("metrics on http://{}/metrics", ml.local_addr()?);
+        tokio::spawn(serve_metrics(ml));
+    }
+    let shutdown = async {
+        let _ = tokio::signal::ctrl_c().await;
+        println!("shutting down");
+    };
+    serve_on(listener, subjects, config, shutdown).await.map_err(|e| anyhow::anyhow!(e))
+}

@@ -1,0 +1,337 @@
+//! Validation at the door (STYLE.md 4): requests become `Valid*` values before anything is
+//! queued; every error names the field, the bound and the value given.
+
+use super::proto;
+use crate::camera::{Camera, Fov};
+use crate::envmap::Envmap;
+use crate::math::{quat_is_valid, Side};
+use crate::render::{Knobs, SceneHand, VisMode};
+use crate::subject::pose::{Pose, Root, XrJointPose};
+use crate::subject::skeleton::JOINT_COUNT;
+use crate::subject::{Subject, Tier};
+use glam::{Quat, Vec3};
+use tonic::Status;
+
+pub const MIN_SIZE: u32 = 16;
+pub const MAX_SIZE: u32 = 4096;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Invalid {
+    pub field: String,
+    pub msg: String,
+}
+
+impl Invalid {
+    pub fn new(field: impl Into<String>, msg: impl Into<String>) -> Invalid {
+        Invalid { field: field.into(), msg: msg.into() }
+    }
+}
+
+impl From<Invalid> for Status {
+    fn from(e: Invalid) -> Status {
+        Status::invalid_argument(format!("`{}` {}", e.field, e.msg))
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct ValidView {
+    pub fov: Fov,
+    pub width: u32,
+    pub height: u32,
+    pub pose: (Vec3, Quat),
+}
+
+impl ValidView {
+    pub fn camera(&self) -> Camera {
+        Camera::from_openxr(self.pose.0, self.pose.1, self.fov, self.width, self.height).expect("validated view")
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ValidEnv {
+    Preset { spec: String, yaw_deg: f32 },
+    Grid { env: Envmap, yaw_deg: f32 },
+}
+
+impl ValidEnv {
+    /// The lat-long map and yaw.
+    pub fn resolve(&self) -> Result<(Envmap, f32), Invalid> {
+        match self {
+            ValidEnv::Preset { spec, yaw_deg } => crate::envmap::procedural::from_name(spec)
+                .map(|e| (e, *yaw_deg))
+                .map_err(|e| Invalid::new("envmap.preset", e.to_string())),
+            ValidEnv::Grid { env, yaw_deg } => Ok((env.clone(), *yaw_deg)),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct ValidOpen {
+    pub subject: String,
+    pub sides: Vec<Side>,
+    pub tier: Tier,
+    pub knobs: Knobs,
+    pub views: Vec<ValidView>,
+    pub encoding: proto::Encoding,
+    pub depth: bool,
+    pub envmap: ValidEnv,
+    pub exposure: f32,
+}
+
+#[derive(Clone, Debug)]
+pub struct ValidFrame {
+    pub seq: u64,
+    pub client_time_us: i64,
+    pub hands: Vec<SceneHand>,
+    pub view_poses: Option<Vec<(Vec3, Quat)>>,
+    pub envmap: Option<ValidEnv>,
+}
+
+fn finite(field: &str, v: f32) -> Result<f32, Invalid> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Invalid::new(field, format!("must be finite, got {v}")))
+    }
+}
+
+fn vec3(field: &str, v: &Option<proto::Vec3>) -> Result<Vec3, Invalid> {
+    let v = v.as_ref().ok_or_else(|| Invalid::new(field, "is required"))?;
+    let p = Vec3::new(v.x, v.y, v.z);
+    if !p.is_finite() {
+        return Err(Invalid::new(field, format!("must be finite, got {p:?}")));
+    }
+    if p.abs().max_element() > 1e4 {
+        return Err(Invalid::new(field, format!("must be within ±10 km, got {p:?}")));
+    }
+    Ok(p)
+}
+
+fn quat(field: &str, q: &Option<proto::Quat>) -> Result<Quat, Invalid> {
+    let q = q.as_ref().ok_or_else(|| Invalid::new(field, "is required"))?;
+    let v = Quat::from_xyzw(q.x, q.y, q.z, q.w);
+    if !quat_is_valid(v) {
+        return Err(Invalid::new(
+            field,
+            format!("must be a finite, non-zero quaternion, got [{}, {}, {}, {}]", q.x, q.y, q.z, q.w),
+        ));
+    }
+    Ok(v.normalize())
+}
+
+fn pose(field: &str, p: &Option<proto::Pose>) -> Result<(Vec3, Quat), Invalid> {
+    let p = p.as_ref().ok_or_else(|| Invalid::new(field, "is required"))?;
+    Ok((vec3(&format!("{field}.position"), &p.position)?, quat(&format!("{field}.orientation"), &p.orientation)?))
+}
+
+fn side(field: &str, s: i32) -> Result<Side, Invalid> {
+    match proto::Side::try_from(s) {
+        Ok(proto::Side::Right) => Ok(Side::Right),
+        Ok(proto::Side::Left) => Ok(Side::Left),
+        _ => Err(Invalid::new(field, format!("must be SIDE_RIGHT or SIDE_LEFT, got {s}"))),
+    }
+}
+
+fn envmap(field: &str, e: &proto::Envmap) -> Result<ValidEnv, Invalid> {
+    let yaw_deg = finite(&format!("{field}.yaw_deg"), e.yaw_deg)?;
+    if yaw_deg.abs() > 3600.0 {
+        return Err(Invalid::new(format!("{field}.yaw_deg"), format!("must be within ±3600, got {yaw_deg}")));
+    }
+    match &e.source {
+        None => Ok(ValidEnv::Preset { spec: "sky".into(), yaw_deg }),
+        Some(proto::envmap::Source::Preset(s)) => {
+            if s.len() > 256 {
+                return Err(Invalid::new(
+                    format!("{field}.preset"),
+                    format!("must be at most 256 bytes, got {}", s.len()),
+                ));
+            }
+            let v = ValidEnv::Preset { spec: s.clone(), yaw_deg };
+            v.resolve().map_err(|e| Invalid::new(format!("{field}.preset"), e.msg))?;
+            Ok(v)
+        }
+        Some(proto::envmap::Source::Grid(g)) => {
+            if !(2..=64).contains(&g.rows) || g.cols != 2 * g.rows {
+                return Err(Invalid::new(
+                    format!("{field}.grid"),
+                    format!("rows must be in 2..=64 and cols = 2 × rows, got {}×{}", g.rows, g.cols),
+                ));
+            }
+            let n = (g.rows * g.cols * 3) as usize;
+            if g.rgb.len() != n {
+                return Err(Invalid::new(
+                    format!("{field}.grid.rgb"),
+                    format!("must hold rows × cols × 3 = {n} values, got {}", g.rgb.len()),
+                ));
+            }
+            if let Some((i, v)) = g.rgb.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0 || **v > 1e9) {
+                return Err(Invalid::new(
+                    format!("{field}.grid.rgb[{i}]"),
+                    format!("must be finite in 0..=1e9, got {v}"),
+                ));
+            }
+            let data = g.rgb.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+            Ok(ValidEnv::Grid { env: Envmap { width: g.cols as usize, height: g.rows as usize, data }, yaw_deg })
+        }
+    }
+}
+
+fn knobs(k: &Option<proto::Knobs>) -> Result<Knobs, Invalid> {
+    let d = Knobs::default();
+    let Some(k) = k else { return Ok(d) };
+    let out = Knobs {
+        visibility: if k.visibility.is_empty() {
+            d.visibility
+        } else {
+            VisMode::parse(&k.visibility).map_err(|m| Invalid::new("knobs.visibility", m))?
+        },
+        vis_every: if k.vis_every == 0 { d.vis_every } else { k.vis_every },
+        spec_sub: if k.spec_sub == 0 { d.spec_sub } else { k.spec_sub as usize },
+        step: if k.step == 0.0 { d.step } else { k.step },
+        t_min: d.t_min,
+    };
+    out.validate().map_err(|e| match e {
+        crate::render::RenderError::Knob { field, bound, value } => {
+            Invalid::new(format!("knobs.{field}"), format!("must be {bound}, got {value}"))
+        }
+        e => Invalid::new("knobs", e.to_string()),
+    })?;
+    Ok(out)
+}
+
+/// Validate `open` against the loaded subjects; an unknown subject is NOT_FOUND.
+pub fn open(o: &proto::OpenSession, subjects: &[std::sync::Arc<Subject>]) -> Result<ValidOpen, Status> {
+    let name = if o.subject.is_empty() { "default".to_string() } else { o.subject.clone() };
+    let Some(subject) = subjects.iter().find(|s| s.name == name) else {
+        return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
+    };
+    let tier =
+        if o.tier.is_empty() { Tier::Lite } else { Tier::parse(&o.tier).map_err(Status::invalid_argument)? };
+    if o.hands.is_empty() || o.hands.len() > 2 {
+        return Err(Invalid::new("hands", format!("must name 1 or 2 hands, got {}", o.hands.len())).into());
+    }
+    let mut sides = Vec::new();
+    for (i, s) in o.hands.iter().enumerate() {
+        let s = side(&format!("hands[{i}]"), *s)?;
+        if sides.contains(&s) {
+            return Err(Invalid::new(format!("hands[{i}]"), format!("names the {} hand twice", s.name())).into());
+        }
+        if subject.hand(s).is_none() {
+            return Err(Status::not_found(format!("`hands[{i}]`: subject {name:?} has no {} hand", s.name())));
+        }
+        sides.push(s);
+    }
+    if o.views.is_empty() || o.views.len() > 2 {
+        return Err(Invalid::new("views", format!("must hold 1 or 2 views, got {}", o.views.len())).into());
+    }
+    let mut views = Vec::new();
+    for (i, v) in o.views.iter().enumerate() {
+        for (f, x) in [("width", v.width), ("height", v.height)] {
+            if !(MIN_SIZE..=MAX_SIZE).contains(&x) {
+                return Err(Invalid::new(
+                    format!("views[{i}].{f}"),
+                    format!("must be in {MIN_SIZE}..={MAX_SIZE}, got {x}"),
+                )
+                .into());
+            }
+        }
+        let fov = v.fov.as_ref().ok_or_else(|| Invalid::new(format!("views[{i}].fov"), "is required"))?;
+        let fov = Fov { left: fov.angle_left, right: fov.angle_right, up: fov.angle_up, down: fov.angle_down };
+        let p = pose(&format!("views[{i}].pose"), &v.pose)?;
+        Camera::from_openxr(p.0, p.1, fov, v.width, v.height)
+            .map_err(|e| Invalid::new(format!("views[{i}]"), e.to_string()))?;
+        views.push(ValidView { fov, width: v.width, height: v.height, pose: p });
+    }
+    let encoding = proto::Encoding::try_from(o.encoding)
+        .map_err(|_| Invalid::new("encoding", format!("unknown value {}", o.encoding)))?;
+    let env = match &o.envmap {
+        Some(e) => envmap("envmap", e)?,
+        None => ValidEnv::Preset { spec: "sky".into(), yaw_deg: 0.0 },
+    };
+    let exposure = finite("exposure", o.exposure)?;
+    if exposure.abs() > 20.0 {
+        return Err(Invalid::new("exposure", format!("must be within ±20 stops, got {exposure}")).into());
+    }
+    Ok(ValidOpen {
+        subject: name,
+        sides,
+        tier,
+        knobs: knobs(&o.knobs)?,
+        views,
+        encoding,
+        depth: o.depth,
+        envmap: env,
+        exposure,
+    })
+}
+
+/// Validate a frame against its session: every hand named at open exactly once, 26 joints.
+pub fn frame(f: &proto::Frame, open: &ValidOpen, subject: &Subject) -> Result<(ValidFrame, Vec<String>), Invalid> {
+    if f.hands.len() != open.sides.len() {
+        return Err(Invalid::new(
+            "frame.hands",
+            format!("must hold {} hand poses (as opened), got {}", open.sides.len(), f.hands.len()),
+        ));
+    }
+    let mut hands = Vec::new();
+    let mut clamped = Vec::new();
+    for (i, h) in f.hands.iter().enumerate() {
+        let field = format!("frame.hands[{i}]");
+        let s = side(&format!("{field}.side"), h.side)?;
+        if !open.sides.contains(&s) || hands.iter().any(|x: &SceneHand| x.side == s) {
+            return Err(Invalid::new(
+                format!("{field}.side"),
+                format!("the {} hand was not opened or appears twice", s.name()),
+            ));
+        }
+        let sk = &subject.hand(s).expect("validated at open").skeleton;
+        let mut p = match (h.local.len(), h.openxr.len()) {
+            (JOINT_COUNT, 0) => {
+                let mut p = Pose::rest();
+                for (j, q) in h.local.iter().enumerate() {
+                    p.local[j] = quat(&format!("{field}.local[{j}]"), &Some(*q))?;
+                }
+                let (t, r) = pose(&format!("{field}.root"), &h.root)?;
+                p.root = Root { rotation: r, translation: t };
+                p
+            }
+            (0, JOINT_COUNT) => {
+                let mut joints = Vec::with_capacity(JOINT_COUNT);
+                for (j, x) in h.openxr.iter().enumerate() {
+                    let (t, r) = pose(&format!("{field}.openxr[{j}]"), &Some(*x))?;
+                    joints.push(XrJointPose { position: t, orientation: r, radius: 0.0 });
+                }
+                Pose::from_openxr(&joints, sk).map_err(|e| Invalid::new(format!("{field}.openxr"), e.to_string()))?
+            }
+            (l, x) => {
+                return Err(Invalid::new(
+                    field,
+                    format!("must carry exactly 26 `local` rotations or 26 `openxr` poses, got {l} and {x}"),
+                ));
+            }
+        };
+        for c in p.clamp_to_limits(sk) {
+            clamped.push(format!("{} {c}", s.name()));
+        }
+        hands.push(SceneHand { side: s, pose: p });
+    }
+    let view_poses = if f.view_poses.is_empty() {
+        None
+    } else {
+        if f.view_poses.len() != open.views.len() {
+            return Err(Invalid::new(
+                "frame.view_poses",
+                format!("must hold {} poses (as opened) or none, got {}", open.views.len(), f.view_poses.len()),
+            ));
+        }
+        Some(
+            f.view_poses
+                .iter()
+                .enumerate()
+                .map(|(i, p)| pose(&format!("frame.view_poses[{i}]"), &Some(*p)))
+                .collect::<Result<_, _>>()?,
+        )
+    };
+    let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e)).transpose()?;
+    Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, view_poses, envmap }, clamped))
+}

@@ -1,0 +1,211 @@
+//! The gRPC service in-process on 127.0.0.1:0: streaming, health, bad input, overload, auth.
+
+use relit::server::client::{default_open, moving_frame};
+use relit::server::proto::{self, relit_client::RelitClient, stream_request::Msg, StreamRequest};
+use relit::server::{serve_on, Config};
+use relit::subject::{Subject, Tier};
+use std::sync::Arc;
+use tokio_stream::wrappers::ReceiverStream;
+use tonic::Code;
+
+struct Server {
+    addr: String,
+    _stop: tokio::sync::oneshot::Sender<()>,
+}
+
+async fn start(config: Config) -> Server {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = format!("http://{}", listener.local_addr().unwrap());
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let subjects = vec![Arc::new(Subject::default_subject())];
+    tokio::spawn(async move {
+        serve_on(listener, subjects, config, async {
+            let _ = rx.await;
+        })
+        .await
+        .unwrap();
+    });
+    // Wait for SERVING on the standard health service.
+    let mut health = loop {
+        if let Ok(ch) = tonic::transport::Channel::from_shared(addr.clone()).unwrap().connect().await {
+            break tonic_health::pb::health_client::HealthClient::new(ch);
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    };
+    for _ in 0..500 {
+        let r = health.check(tonic_health::pb::HealthCheckRequest { service: "relit.v1.Relit".into() }).await.unwrap();
+        if r.into_inner().status == tonic_health::pb::health_check_response::ServingStatus::Serving as i32 {
+            return Server { addr, _stop: stop };
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+    panic!("server never reported SERVING");
+}
+
+fn config() -> Config {
+    Config { warm_tiers: vec![Tier::Tiny], ..Config::default() }
+}
+
+fn open() -> proto::OpenSession {
+    let mut o = default_open(32);
+    o.tier = "tiny".into();
+    o
+}
+
+/// Open a stream, send `frames`, return the replies (or the first error).
+async fn session(
+    addr: &str,
+    open: proto::OpenSession,
+    frames: Vec<proto::Frame>,
+    token: Option<&str>,
+) -> Result<Vec<proto::StreamReply>, tonic::Status> {
+    let mut client = RelitClient::connect(addr.to_string()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(16);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open)) }).await.unwrap();
+    let last = frames.last().map(|f| f.seq);
+    for f in frames {
+        tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.unwrap();
+    }
+    let mut req = tonic::Request::new(ReceiverStream::new(rx));
+    if let Some(t) = token {
+        req.metadata_mut().insert("authorization", format!("Bearer {t}").parse().unwrap());
+    }
+    let mut stream = client.stream(req).await?.into_inner();
+    let mut out = Vec::new();
+    while let Some(r) = stream.message().await? {
+        let done = Some(r.seq) == last;
+        out.push(r);
+        if done {
+            break;
+        }
+    }
+    drop(tx);
+    Ok(out)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn streams_frames_and_newest_wins() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let frames: Vec<_> = (0..6).map(|k| moving_frame(&subj, k)).collect();
+    let replies = session(&s.addr, open(), frames, None).await.unwrap();
+    assert!(!replies.is_empty());
+    let last = replies.last().unwrap();
+    assert_eq!(last.seq, 5, "the newest frame is always rendered");
+    // Every frame was either rendered or counted as skipped.
+    assert_eq!(replies.len() as u64 + last.skipped, 6);
+    assert_eq!(last.model, "physics");
+    let v = &last.views[0];
+    let img = image::load_from_memory(&v.image).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (32, 32));
+    assert!(img.pixels().any(|p| p[3] > 128), "no hand in the frame");
+    assert!(last.timings.as_ref().unwrap().march_s > 0.0);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn encodings_and_depth() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    for enc in [proto::Encoding::Qoi, proto::Encoding::Raw, proto::Encoding::Jpeg] {
+        let mut o = open();
+        o.encoding = enc as i32;
+        o.depth = true;
+        let r = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap();
+        let v = &r[0].views[0];
+        assert_eq!(v.depth_mm.len(), 32 * 32 * 2);
+        assert!(v.depth_mm.chunks(2).any(|d| u16::from_le_bytes([d[0], d[1]]) > 0));
+        match enc {
+            proto::Encoding::Raw => assert_eq!(v.image.len(), 32 * 32 * 4),
+            proto::Encoding::Qoi => assert_eq!(qoi::decode_to_vec(&v.image).unwrap().0.width, 32),
+            _ => assert_eq!(image::load_from_memory(&v.image).unwrap().width(), 32),
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_input_is_refused_naming_the_field() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let mut f = moving_frame(&subj, 0);
+    f.hands[0].local[3].w = f32::NAN;
+    let e = session(&s.addr, open(), vec![f], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("frame.hands[0].local[3]"), "{}", e.message());
+    let mut o = open();
+    o.views[0].width = 100_000;
+    let e = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(
+        e.message().contains("views[0].width") && e.message().contains("16..=4096") && e.message().contains("100000"),
+        "{}",
+        e.message()
+    );
+    let mut f = moving_frame(&subj, 0);
+    f.hands[0].local.truncate(20);
+    let e = session(&s.addr, open(), vec![f], None).await.unwrap_err();
+    assert!(e.message().contains("26"), "{}", e.message());
+    let mut o = open();
+    o.subject = "nobody".into();
+    let e = session(&s.addr, o, vec![], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::NotFound);
+    let mut o = open();
+    o.knobs = Some(proto::Knobs { visibility: "sometimes".into(), ..Default::default() });
+    let e = session(&s.addr, o, vec![], None).await.unwrap_err();
+    assert!(e.message().contains("visibility"), "{}", e.message());
+    let mut o = open();
+    o.envmap = Some(proto::Envmap {
+        source: Some(proto::envmap::Source::Grid(proto::EnvGrid { rows: 4, cols: 8, rgb: vec![1.0; 10] })),
+        yaw_deg: 0.0,
+    });
+    let e = session(&s.addr, o, vec![], None).await.unwrap_err();
+    assert!(e.message().contains("envmap.grid.rgb"), "{}", e.message());
+    // A frame as the first message.
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(2);
+    tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, 0))) }).await.unwrap();
+    drop(tx);
+    let e = client.stream(ReceiverStream::new(rx)).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    // The server is still healthy for the next client.
+    let ok = session(&s.addr, open(), vec![moving_frame(&subj, 1)], None).await.unwrap();
+    assert_eq!(ok.len(), 1);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn overload_and_auth() {
+    let s = start(Config { max_sessions: 1, token: Some("s3cret".into()), ..config() }).await;
+    let subj = Subject::default_subject();
+    let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::Unauthenticated);
+    let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], Some("wrong")).await.unwrap_err();
+    assert_eq!(e.code(), Code::Unauthenticated);
+    // Hold one session open, then a second is refused.
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    let mut req = tonic::Request::new(ReceiverStream::new(rx));
+    req.metadata_mut().insert("authorization", "Bearer s3cret".parse().unwrap());
+    let _held = client.stream(req).await.unwrap();
+    let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], Some("s3cret")).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    drop(tx);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unary_render_and_subject_list() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let r = client
+        .render(proto::RenderRequest { open: Some(open()), frame: Some(moving_frame(&subj, 3)) })
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(r.seq, 3);
+    assert_eq!(r.views.len(), 1);
+    let l = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap().into_inner();
+    assert_eq!(l.subjects.len(), 1);
+    assert_eq!(l.subjects[0].name, "default");
+    assert_eq!(l.subjects[0].hands.len(), 2);
+    assert_eq!(l.subjects[0].sha256, subj.content_hash());
+}
