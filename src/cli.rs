@@ -138,6 +138,19 @@ pub struct CaptureArgs {
     /// Hide the progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Render only this worker's share: `i/n` renders frames f with f % n == i.
+    #[arg(long)]
+    pub shard: Option<String>,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || anyhow::anyhow!("`shard` must be i/n with 0 <= i < n, got {s:?}");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
 }
 
 impl CaptureArgs {
@@ -174,9 +187,15 @@ impl CaptureArgs {
     }
 }
 
-fn run_synth(out: &Path, manifest: &crate::capture::format::Manifest, subject: &Subject, quiet: bool) -> Result<()> {
+fn run_synth(
+    out: &Path,
+    manifest: &crate::capture::format::Manifest,
+    subject: &Subject,
+    spec: &CaptureArgs,
+) -> Result<()> {
     use crate::capture::synth::{synth, SynthOptions};
-    let rep = synth(out, manifest, subject, SynthOptions { progress: !quiet, max_images: None })?;
+    let shard = spec.shard.as_deref().map(parse_shard).transpose()?;
+    let rep = synth(out, manifest, subject, SynthOptions { progress: !spec.quiet, max_images: None, shard })?;
     println!(
         "{}: rendered {} images, skipped {} already done, {:.1} s ({:.2} Msamples/s)",
         out.display(),
@@ -473,7 +492,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Capture(CaptureCmd::Synth { out, spec }) => {
             let subject = load_subject(spec.subject.as_deref())?;
             let m = crate::capture::synth::olat_manifest(&subject, &spec.spec()?);
-            run_synth(&out, &m, &subject, spec.quiet)
+            run_synth(&out, &m, &subject, &spec)
         }
         Command::Capture(CaptureCmd::Envgt { out, spec, poses, envmaps, envmap_file }) => {
             let subject = load_subject(spec.subject.as_deref())?;
@@ -482,7 +501,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 test.push(crate::envmap::sets::EnvEntry { name: format!("file{i:02}"), spec: f.clone() });
             }
             let m = crate::capture::synth::envgt_manifest(&subject, &spec.spec()?, poses, test);
-            run_synth(&out, &m, &subject, spec.quiet)
+            run_synth(&out, &m, &subject, &spec)
         }
         Command::Capture(CaptureCmd::Info { dir }) => capture_info(&dir),
         Command::Serve(a) => {

@@ -80,7 +80,7 @@ fn resuming_an_interrupted_capture_gives_identical_bytes() {
     let whole = tmp("whole");
     synth(&whole, &m, &s, SynthOptions::default()).unwrap();
     let part = tmp("part");
-    let r = synth(&part, &m, &s, SynthOptions { progress: false, max_images: Some(3) }).unwrap();
+    let r = synth(&part, &m, &s, SynthOptions { max_images: Some(3), ..SynthOptions::default() }).unwrap();
     assert_eq!(r.rendered, 3);
     // A kill mid-write leaves a temporary file (and maybe a mask without its image).
     std::fs::write(part.join("images/.00003_00.exr.tmp-999"), b"half an exr").unwrap();
@@ -91,6 +91,12 @@ fn resuming_an_interrupted_capture_gives_identical_bytes() {
     assert_eq!(r.rendered, 7);
     std::fs::remove_file(part.join("images/.00003_00.exr.tmp-999")).unwrap();
     assert_eq!(tree(&part), tree(&whole), "resumed capture differs from an uninterrupted one");
+    // Shards of a bulk job together write the same capture.
+    let sharded = tmp("sharded");
+    for i in 0..3 {
+        synth(&sharded, &m, &s, SynthOptions { shard: Some((i, 3)), ..SynthOptions::default() }).unwrap();
+    }
+    assert_eq!(tree(&sharded), tree(&whole));
 }
 
 #[test]

@@ -135,6 +135,8 @@ pub struct SynthOptions {
     pub progress: bool,
     /// Stop after rendering this many images (to test resumption).
     pub max_images: Option<usize>,
+    /// Render only frames f with f % n == i (a bulk job split over n workers).
+    pub shard: Option<(usize, usize)>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -229,6 +231,12 @@ pub fn synth(
     let mut envs = Vec::new();
     let mut img = Image::default();
     for f in &manifest.frames {
+        if let Some((i, n)) = opts.shard {
+            if f.index % n != i {
+                pb.inc(cams.len() as u64);
+                continue;
+            }
+        }
         let todo: Vec<usize> = (0..cams.len())
             .filter(|&c| !(dir.join(image_name(f.index, c)).is_file() && dir.join(mask_name(f.index, c)).is_file()))
             .collect();

@@ -1,0 +1,155 @@
+//! N sessions streaming a moving hand at a set rate (default 72 Hz) against a relit server;
+//! end-to-end latency percentiles (send → reply, hdrhistogram), frames skipped by the
+//! server's newest-frame-wins policy, errors and throughput, as a JSON report. Request
+//! loops are bounded in count and time and stop by themselves.
+
+use relit::server::client::{default_open, moving_frame};
+use relit::server::proto::{relit_client::RelitClient, stream_request::Msg, StreamRequest};
+use relit::subject::Subject;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub server: String,
+    pub sessions: usize,
+    pub rate_hz: f64,
+    pub seconds: f64,
+    pub size: u32,
+    pub tier: String,
+    pub visibility: String,
+    pub token: Option<String>,
+}
+
+#[derive(Debug, Default, Serialize)]
+pub struct Report {
+    pub sessions: usize,
+    pub rate_hz: f64,
+    pub seconds: f64,
+    pub sent: u64,
+    pub received: u64,
+    pub skipped_by_server: u64,
+    pub errors: u64,
+    pub sessions_with_frames: usize,
+    pub throughput_fps: f64,
+    pub latency_ms_p50: f64,
+    pub latency_ms_p90: f64,
+    pub latency_ms_p99: f64,
+    pub latency_ms_max: f64,
+}
+
+struct SessionResult {
+    sent: u64,
+    received: u64,
+    skipped: u64,
+    error: bool,
+    latencies_us: Vec<u64>,
+}
+
+async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
+    let mut res = SessionResult { sent: 0, received: 0, skipped: 0, error: false, latencies_us: Vec::new() };
+    let Ok(mut client) = RelitClient::connect(cfg.server.clone()).await else {
+        res.error = true;
+        return res;
+    };
+    let mut open = default_open(cfg.size);
+    open.tier = cfg.tier.clone();
+    if !cfg.visibility.is_empty() {
+        open.knobs = Some(relit::server::proto::Knobs { visibility: cfg.visibility.clone(), ..Default::default() });
+    }
+    let (tx, rx) = tokio::sync::mpsc::channel(16);
+    if tx.send(StreamRequest { msg: Some(Msg::Open(open)) }).await.is_err() {
+        res.error = true;
+        return res;
+    }
+    let sent_at: Arc<Mutex<HashMap<u64, Instant>>> = Arc::default();
+    let period = Duration::from_secs_f64(1.0 / cfg.rate_hz.max(0.1));
+    let frames = (cfg.seconds * cfg.rate_hz).ceil().max(1.0) as u64;
+    let sender = {
+        let sent_at = sent_at.clone();
+        tokio::spawn(async move {
+            let t0 = tokio::time::Instant::now();
+            let mut n = 0;
+            for k in 0..frames {
+                // Each session moves with its own phase.
+                let f = moving_frame(&subject, k + 7 * id as u64);
+                let f = relit::server::proto::Frame { seq: k, ..f };
+                sent_at.lock().unwrap().insert(k, Instant::now());
+                if tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.is_err() {
+                    break;
+                }
+                n += 1;
+                tokio::time::sleep_until(t0 + period * (k as u32 + 1)).await;
+            }
+            n
+        })
+    };
+    let mut req = tonic::Request::new(tokio_stream::wrappers::ReceiverStream::new(rx));
+    if let Some(t) = &cfg.token {
+        req.metadata_mut().insert("authorization", format!("Bearer {t}").parse().expect("token"));
+    }
+    let deadline = Instant::now() + Duration::from_secs_f64(cfg.seconds + 10.0);
+    match client.stream(req).await {
+        Ok(resp) => {
+            let mut stream = resp.into_inner();
+            loop {
+                let left = deadline.saturating_duration_since(Instant::now());
+                match tokio::time::timeout(left, stream.message()).await {
+                    Ok(Ok(Some(r))) => {
+                        res.received += 1;
+                        res.skipped = r.skipped;
+                        if let Some(t) = sent_at.lock().unwrap().get(&r.seq) {
+                            res.latencies_us.push(t.elapsed().as_micros() as u64);
+                        }
+                        if r.seq + 1 >= frames {
+                            break;
+                        }
+                    }
+                    Ok(Ok(None)) => break,
+                    Ok(Err(_)) | Err(_) => {
+                        res.error = true;
+                        break;
+                    }
+                }
+            }
+        }
+        Err(_) => res.error = true,
+    }
+    res.sent = sender.await.unwrap_or(0);
+    res
+}
+
+pub async fn run(cfg: &Config) -> Report {
+    let subject = Arc::new(Subject::default_subject());
+    let t0 = Instant::now();
+    let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), subject.clone(), i))).collect();
+    let mut hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
+    let mut rep = Report { sessions: cfg.sessions, rate_hz: cfg.rate_hz, ..Report::default() };
+    for t in tasks {
+        let r = t.await.unwrap_or(SessionResult {
+            sent: 0,
+            received: 0,
+            skipped: 0,
+            error: true,
+            latencies_us: Vec::new(),
+        });
+        rep.sent += r.sent;
+        rep.received += r.received;
+        rep.skipped_by_server += r.skipped;
+        rep.errors += r.error as u64;
+        rep.sessions_with_frames += (r.received > 0) as usize;
+        for l in r.latencies_us {
+            let _ = hist.record(l.max(1));
+        }
+    }
+    rep.seconds = t0.elapsed().as_secs_f64();
+    rep.throughput_fps = rep.received as f64 / rep.seconds;
+    let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
+    rep.latency_ms_p50 = ms(0.5);
+    rep.latency_ms_p90 = ms(0.9);
+    rep.latency_ms_p99 = ms(0.99);
+    rep.latency_ms_max = hist.max() as f64 / 1000.0;
+    rep
+}

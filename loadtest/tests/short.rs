@@ -1,0 +1,34 @@
+//! A short load run against an in-process server: nothing errors and every session gets
+//! frames. Not a latency gate (CI never gates on time).
+
+use relit::server::{serve_on, Config};
+use relit::subject::{Subject, Tier};
+use std::sync::Arc;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn short_load_run() {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = format!("http://{}", listener.local_addr().unwrap());
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let cfg = Config { warm_tiers: vec![Tier::Tiny], ..Config::default() };
+    tokio::spawn(serve_on(listener, vec![Arc::new(Subject::default_subject())], cfg, async {
+        let _ = rx.await;
+    }));
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    let rep = relit_loadtest::run(&relit_loadtest::Config {
+        server: addr,
+        sessions: 3,
+        rate_hz: 30.0,
+        seconds: 1.5,
+        size: 32,
+        tier: "tiny".into(),
+        visibility: String::new(),
+        token: None,
+    })
+    .await;
+    assert_eq!(rep.errors, 0, "{rep:?}");
+    assert_eq!(rep.sessions_with_frames, 3, "{rep:?}");
+    assert!(rep.received > 0 && rep.received + rep.skipped_by_server <= rep.sent, "{rep:?}");
+    assert!(rep.latency_ms_p50 > 0.0 && rep.latency_ms_p50 <= rep.latency_ms_max);
+    drop(stop);
+}

@@ -1,0 +1,46 @@
+//! The deployment manifests parse as YAML and hold what operators rely on.
+
+use std::path::Path;
+
+fn docs(file: &str) -> Vec<serde_yaml::Value> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy").join(file);
+    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_yaml::Deserializer::from_str(&text)
+        .map(|d| serde::Deserialize::deserialize(d).unwrap_or_else(|e| panic!("{file}: {e}")))
+        .collect()
+}
+
+#[test]
+fn manifests_are_valid_and_consistent() {
+    let k = &docs("kustomization.yaml")[0];
+    let resources: Vec<String> =
+        k["resources"].as_sequence().unwrap().iter().map(|r| r.as_str().unwrap().to_string()).collect();
+    for r in &resources {
+        for d in docs(r) {
+            assert!(
+                d["apiVersion"].is_string() && d["kind"].is_string() && d["metadata"]["name"].is_string(),
+                "{r}: {d:?}"
+            );
+        }
+    }
+    let dep = &docs("deployment.yaml")[0];
+    assert_eq!(dep["kind"], "Deployment");
+    let c = &dep["spec"]["template"]["spec"]["containers"][0];
+    assert_eq!(c["resources"]["limits"]["nvidia.com/gpu"].as_u64(), Some(1));
+    for probe in ["startupProbe", "readinessProbe", "livenessProbe"] {
+        assert_eq!(c[probe]["grpc"]["port"].as_u64(), Some(50051), "{probe}");
+    }
+    assert_eq!(c["readinessProbe"]["grpc"]["service"], "relit.v1.Relit");
+    let ports: Vec<u64> =
+        c["ports"].as_sequence().unwrap().iter().map(|p| p["containerPort"].as_u64().unwrap()).collect();
+    assert_eq!(ports, vec![50051, 9464]);
+    let hpa = &docs("hpa.yaml")[0];
+    assert_eq!(hpa["spec"]["metrics"][0]["pods"]["metric"]["name"], "relit_sessions_active");
+    let job = &docs("reference-job.yaml")[0];
+    assert_eq!(job["spec"]["completionMode"], "Indexed");
+    let n = job["spec"]["completions"].as_u64().unwrap();
+    let args = job["spec"]["template"]["spec"]["containers"][0]["args"][0].as_str().unwrap();
+    assert!(args.contains(&format!("--shard $JOB_COMPLETION_INDEX/{n}")), "{args}");
+    let pm = &docs("podmonitor.yaml")[0];
+    assert_eq!(pm["spec"]["podMetricsEndpoints"][0]["port"], "metrics");
+}
