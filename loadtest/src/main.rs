@@ -28,10 +28,9 @@ struct Args {
 #[tokio::main]
 async fn main() -> anyhow::Result<()> {
     let a = Args::parse();
-    if !(1..=1000).contains(&a.sessions)
-        || !(a.seconds > 0.0 && a.seconds <= 3600.0)
-        || !(a.rate > 0.0 && a.rate <= 1000.0)
-    {
+    let ok =
+        (1..=1000).contains(&a.sessions) && a.seconds > 0.0 && a.seconds <= 3600.0 && a.rate > 0.0 && a.rate <= 1000.0;
+    if !ok {
         anyhow::bail!("`sessions` must be in 1..=1000, `seconds` in (0, 3600], `rate` in (0, 1000]");
     }
     let cfg = relit_loadtest::Config {
