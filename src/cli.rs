@@ -61,6 +61,9 @@ pub struct ServeArgs {
     /// Require `authorization: Bearer TOKEN`.
     #[arg(long, env = "RELIT_TOKEN")]
     pub token: Option<String>,
+    /// Where render jobs and results persist (default: <temp dir>/relit-jobs).
+    #[arg(long, env = "RELIT_JOB_DIR")]
+    pub job_dir: Option<PathBuf>,
 }
 
 #[derive(Args, Debug, Clone)]

@@ -209,3 +209,83 @@ async fn unary_render_and_subject_list() {
     assert_eq!(l.subjects[0].hands.len(), 2);
     assert_eq!(l.subjects[0].sha256, subj.content_hash());
 }
+
+fn job_request(subj: &Subject, spp: u32) -> proto::SubmitJobRequest {
+    proto::SubmitJobRequest { open: Some(open()), frame: Some(moving_frame(subj, 2)), spp, bounces: Some(1) }
+}
+
+async fn wait_done(addr: &str, id: &str) -> proto::Job {
+    let mut c = proto::jobs_client::JobsClient::connect(addr.to_string()).await.unwrap();
+    let mut w = c.watch(proto::JobRef { id: id.into() }).await.unwrap().into_inner();
+    let mut last = None;
+    let mut progress = -1.0f32;
+    while let Some(j) = w.message().await.unwrap() {
+        assert!(j.progress >= progress, "progress went backwards");
+        progress = j.progress;
+        last = Some(j);
+    }
+    last.unwrap()
+}
+
+async fn fetch(addr: &str, id: &str) -> Vec<u8> {
+    let mut c = proto::jobs_client::JobsClient::connect(addr.to_string()).await.unwrap();
+    let mut s = c.fetch(proto::JobRef { id: id.into() }).await.unwrap().into_inner();
+    let mut out = Vec::new();
+    while let Some(ch) = s.message().await.unwrap() {
+        assert_eq!(ch.offset as usize, out.len());
+        out.extend(ch.data);
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn render_jobs_persist_across_restarts() {
+    let dir = std::env::temp_dir().join(format!("relit-jobs-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let subj = Subject::default_subject();
+    let cfg = || Config { job_dir: Some(dir.clone()), ..config() };
+    let s = start(cfg()).await;
+    let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
+    let e = c.submit(job_request(&subj, 99_999)).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("`spp`"), "{}", e.message());
+    let job = c.submit(job_request(&subj, 4)).await.unwrap().into_inner();
+    let done = wait_done(&s.addr, &job.id).await;
+    assert_eq!(done.state, proto::JobState::Done as i32, "{done:?}");
+    assert_eq!(done.model, "reference");
+    let exr = fetch(&s.addr, &job.id).await;
+    assert_eq!(exr.len() as u64, done.result_bytes);
+    assert_eq!(&exr[..4], &[0x76, 0x2f, 0x31, 0x01], "an OpenEXR file");
+    // Cancel: a big job submitted behind another is cancelled before it runs or while running.
+    let a = c.submit(job_request(&subj, 2048)).await.unwrap().into_inner();
+    let b = c.submit(job_request(&subj, 2048)).await.unwrap().into_inner();
+    c.cancel(proto::JobRef { id: b.id.clone() }).await.unwrap();
+    c.cancel(proto::JobRef { id: a.id.clone() }).await.unwrap();
+    assert_eq!(wait_done(&s.addr, &a.id).await.state, proto::JobState::Cancelled as i32);
+    assert_eq!(wait_done(&s.addr, &b.id).await.state, proto::JobState::Cancelled as i32);
+    let e = c.fetch(proto::JobRef { id: b.id.clone() }).await.unwrap_err();
+    assert_eq!(e.code(), Code::FailedPrecondition);
+    assert_eq!(c.get(proto::JobRef { id: "nope".into() }).await.unwrap_err().code(), Code::NotFound);
+    drop(c);
+    drop(s);
+    // A job that was running when the server was killed (state left as running on disk).
+    let killed = dir.join("job-killed-0");
+    std::fs::create_dir_all(&killed).unwrap();
+    std::fs::write(killed.join("request.pb"), prost::Message::encode_to_vec(&job_request(&subj, 2))).unwrap();
+    std::fs::write(
+        killed.join("job.json"),
+        r#"{"id":"job-killed-0","state":"running","progress":0.5,"error":"","created_ms":1,"result_bytes":0}"#,
+    )
+    .unwrap();
+    // Restart on the same directory: the finished job is still served, the killed one resumes.
+    let s2 = start(cfg()).await;
+    let mut c2 = proto::jobs_client::JobsClient::connect(s2.addr.clone()).await.unwrap();
+    let again = c2.get(proto::JobRef { id: job.id.clone() }).await.unwrap().into_inner();
+    assert_eq!(again.state, proto::JobState::Done as i32);
+    assert_eq!(fetch(&s2.addr, &job.id).await, exr);
+    assert_eq!(wait_done(&s2.addr, "job-killed-0").await.state, proto::JobState::Done as i32);
+    assert_eq!(
+        c2.get(proto::JobRef { id: a.id.clone() }).await.unwrap().into_inner().state,
+        proto::JobState::Cancelled as i32
+    );
+}

@@ -432,28 +432,38 @@ impl Renderer<'_> {
 
     /// Render `cam` into `out`: premultiplied RGBA and view depth.
     pub fn render(&self, cam: &Camera, out: &mut Image) {
-        let (w, h) = (cam.width as usize, cam.height as usize);
-        out.resize(w, h);
+        out.resize(cam.width as usize, cam.height as usize);
+        self.render_rows(cam, out, 0..cam.height as usize);
+    }
+
+    /// Render only rows `rows` of `out` (already sized for `cam`): lets long renders report
+    /// progress and stop between bands. Each pixel's result does not depend on the banding.
+    pub fn render_rows(&self, cam: &Camera, out: &mut Image, rows: std::ops::Range<usize>) {
+        let w = cam.width as usize;
         let spp = self.settings.spp.max(1);
         let seed = self.settings.seed;
-        out.rgba.par_chunks_mut(w).zip(out.depth.par_chunks_mut(w)).enumerate().for_each(|(y, (row, drow))| {
-            for x in 0..w {
-                let mut rng = Rng::new(seed ^ ((y * w + x) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-                let mut acc = [0.0f32; 4];
-                for _ in 0..spp {
-                    let (jx, jy) = (rng.f32(), rng.f32());
-                    if let Some(l) = self.path(cam, x as f32 + jx, y as f32 + jy, &mut rng) {
-                        for c in 0..3 {
-                            acc[c] += l[c];
+        let (r0, r1) = (rows.start * w, rows.end * w);
+        out.rgba[r0..r1].par_chunks_mut(w).zip(out.depth[r0..r1].par_chunks_mut(w)).enumerate().for_each(
+            |(k, (row, drow))| {
+                let y = rows.start + k;
+                for x in 0..w {
+                    let mut rng = Rng::new(seed ^ ((y * w + x) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                    let mut acc = [0.0f32; 4];
+                    for _ in 0..spp {
+                        let (jx, jy) = (rng.f32(), rng.f32());
+                        if let Some(l) = self.path(cam, x as f32 + jx, y as f32 + jy, &mut rng) {
+                            for c in 0..3 {
+                                acc[c] += l[c];
+                            }
+                            acc[3] += 1.0;
                         }
-                        acc[3] += 1.0;
                     }
+                    row[x] = acc.map(|a| a / spp as f32);
+                    let (o, d) = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                    drow[x] =
+                        self.scene.intersect(o, d, f32::INFINITY).map(|hh| cam.view_depth(o + d * hh.t)).unwrap_or(0.0);
                 }
-                row[x] = acc.map(|a| a / spp as f32);
-                let (o, d) = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
-                drow[x] =
-                    self.scene.intersect(o, d, f32::INFINITY).map(|hh| cam.view_depth(o + d * hh.t)).unwrap_or(0.0);
-            }
-        });
+            },
+        );
     }
 }

@@ -6,6 +6,7 @@
 //! pool with cross-session batching, teacher jobs and the load test are still to come.
 
 pub mod client;
+pub mod jobs;
 pub mod session;
 pub mod validate;
 
@@ -37,11 +38,13 @@ pub struct Config {
     pub token: Option<String>,
     /// Tiers prepared before the server reports SERVING.
     pub warm_tiers: Vec<Tier>,
+    /// Where render jobs and their results persist; None disables the job service.
+    pub job_dir: Option<std::path::PathBuf>,
 }
 
 impl Default for Config {
     fn default() -> Self {
-        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite] }
+        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite], job_dir: None }
     }
 }
 
@@ -300,7 +303,7 @@ pub async fn serve_on(
         .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
         .build_v1()?;
     let token = config.token.clone();
-    let svc = RelitServer::with_interceptor(Service { state: state.clone() }, move |req: Request<()>| {
+    let auth = move |req: Request<()>| {
         if let Some(t) = &token {
             let ok = req
                 .metadata()
@@ -312,7 +315,15 @@ pub async fn serve_on(
             }
         }
         Ok(req)
-    });
+    };
+    let svc = RelitServer::with_interceptor(Service { state: state.clone() }, auth.clone());
+    let job_svc = match &config.job_dir {
+        Some(d) => Some(proto::jobs_server::JobsServer::with_interceptor(
+            jobs::JobService { jobs: jobs::Jobs::open(d, state.subjects.clone())? },
+            auth,
+        )),
+        None => None,
+    };
     {
         let state = state.clone();
         let tiers = config.warm_tiers.clone();
@@ -333,6 +344,7 @@ pub async fn serve_on(
         .add_service(health)
         .add_service(reflection)
         .add_service(svc)
+        .add_optional_service(job_svc)
         .serve_with_incoming_shutdown(incoming, shutdown)
         .await?;
     Ok(())

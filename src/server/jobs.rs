@@ -1,0 +1,351 @@
+//! Offline render jobs: queued, run one at a time on a dedicated low-priority worker (its own
+//! one-thread pool, so real-time sessions keep the other cores), with progress, cancellation
+//! and persistence. Each job lives in `<job dir>/<id>/`: `request.pb` (the submitted request),
+//! `job.json` (state, progress) and, when done, `result.exr`; every file is written
+//! atomically. On start, finished jobs are served again and queued or running ones resume.
+//!
+//! Until the teacher network exists the renderer is the light stage's path tracer (model
+//! "reference"), an offline high-quality render of the same scene.
+
+use super::proto;
+use super::validate;
+use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
+use crate::mvp::march::Image;
+use crate::subject::Subject;
+use prost::Message;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use tokio::sync::watch;
+use tonic::{Request, Response, Status};
+
+pub const MODEL: &str = "reference";
+const BAND_ROWS: usize = 8;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum State {
+    Queued,
+    Running,
+    Done,
+    Failed,
+    Cancelled,
+}
+
+impl State {
+    fn proto(self) -> proto::JobState {
+        match self {
+            State::Queued => proto::JobState::Queued,
+            State::Running => proto::JobState::Running,
+            State::Done => proto::JobState::Done,
+            State::Failed => proto::JobState::Failed,
+            State::Cancelled => proto::JobState::Cancelled,
+        }
+    }
+    fn terminal(self) -> bool {
+        matches!(self, State::Done | State::Failed | State::Cancelled)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Record {
+    pub id: String,
+    pub state: State,
+    pub progress: f32,
+    pub error: String,
+    pub created_ms: u64,
+    pub result_bytes: u64,
+}
+
+impl Record {
+    fn proto(&self) -> proto::Job {
+        proto::Job {
+            id: self.id.clone(),
+            state: self.state.proto() as i32,
+            progress: self.progress,
+            error: self.error.clone(),
+            model: MODEL.into(),
+            result_bytes: self.result_bytes,
+        }
+    }
+}
+
+struct Entry {
+    tx: watch::Sender<Record>,
+    cancel: Arc<AtomicBool>,
+}
+
+/// The job store and its worker.
+pub struct Jobs {
+    dir: PathBuf,
+    subjects: Vec<Arc<Subject>>,
+    entries: Mutex<HashMap<String, Arc<Entry>>>,
+    queue: std::sync::mpsc::Sender<String>,
+    counter: AtomicU64,
+}
+
+fn now_ms() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis() as u64).unwrap_or(0)
+}
+
+impl Jobs {
+    /// Open (or create) the job directory, reload every job and start the worker.
+    pub fn open(dir: &Path, subjects: Vec<Arc<Subject>>) -> std::io::Result<Arc<Jobs>> {
+        std::fs::create_dir_all(dir)?;
+        let (tx, rx) = std::sync::mpsc::channel::<String>();
+        let jobs = Arc::new(Jobs {
+            dir: dir.to_path_buf(),
+            subjects,
+            entries: Mutex::new(HashMap::new()),
+            queue: tx,
+            counter: AtomicU64::new(0),
+        });
+        let mut pending: Vec<Record> = Vec::new();
+        for e in std::fs::read_dir(dir)? {
+            let p = e?.path();
+            let Ok(bytes) = std::fs::read(p.join("job.json")) else { continue };
+            let Ok(mut rec) = serde_json::from_slice::<Record>(&bytes) else { continue };
+            if rec.state == State::Done && !p.join("result.exr").is_file() {
+                rec.state = State::Queued; // the result was lost: render again
+            }
+            if rec.state == State::Running {
+                rec.state = State::Queued; // killed mid-render: start over
+                rec.progress = 0.0;
+            }
+            if rec.state == State::Queued {
+                pending.push(rec.clone());
+            }
+            jobs.insert(rec);
+        }
+        pending.sort_by_key(|r| r.created_ms);
+        for r in pending {
+            let _ = jobs.queue.send(r.id);
+        }
+        let worker = jobs.clone();
+        std::thread::Builder::new().name("relit-jobs".into()).spawn(move || worker.work(rx))?;
+        Ok(jobs)
+    }
+
+    fn insert(&self, rec: Record) -> Arc<Entry> {
+        let e = Arc::new(Entry { tx: watch::channel(rec.clone()).0, cancel: Arc::new(AtomicBool::new(false)) });
+        self.entries.lock().expect("lock").insert(rec.id.clone(), e.clone());
+        e
+    }
+
+    fn entry(&self, id: &str) -> Result<Arc<Entry>, Status> {
+        self.entries.lock().expect("lock").get(id).cloned().ok_or_else(|| Status::not_found(format!("job {id:?}")))
+    }
+
+    fn job_dir(&self, id: &str) -> PathBuf {
+        self.dir.join(id)
+    }
+
+    /// Persist and publish a record.
+    fn update(&self, e: &Entry, f: impl FnOnce(&mut Record)) {
+        let mut rec = e.tx.borrow().clone();
+        f(&mut rec);
+        let path = self.job_dir(&rec.id).join("job.json");
+        if let Err(err) = crate::encode::write_atomic(&path, &serde_json::to_vec_pretty(&rec).expect("record")) {
+            tracing::error!("persisting {}: {err}", path.display());
+        }
+        metrics::counter!("relit_teacher_jobs_total", "state" => format!("{:?}", rec.state).to_lowercase())
+            .increment(1);
+        e.tx.send_replace(rec);
+    }
+
+    /// Validate and queue a request; returns the new job.
+    pub fn submit(&self, req: proto::SubmitJobRequest) -> Result<proto::Job, Status> {
+        validate_job(&req, &self.subjects)?;
+        let n = self.counter.fetch_add(1, Ordering::Relaxed);
+        let id = format!("job-{}-{n}", now_ms());
+        let dir = self.job_dir(&id);
+        std::fs::create_dir_all(&dir).map_err(|e| Status::internal(e.to_string()))?;
+        crate::encode::write_atomic(&dir.join("request.pb"), &req.encode_to_vec())
+            .map_err(|e| Status::internal(e.to_string()))?;
+        let rec = Record {
+            id: id.clone(),
+            state: State::Queued,
+            progress: 0.0,
+            error: String::new(),
+            created_ms: now_ms(),
+            result_bytes: 0,
+        };
+        let e = self.insert(rec.clone());
+        self.update(&e, |_| {});
+        self.queue.send(id).map_err(|_| Status::unavailable("the job worker stopped"))?;
+        Ok(rec.proto())
+    }
+
+    pub fn get(&self, id: &str) -> Result<proto::Job, Status> {
+        Ok(self.entry(id)?.tx.borrow().proto())
+    }
+
+    pub fn cancel(&self, id: &str) -> Result<proto::Job, Status> {
+        let e = self.entry(id)?;
+        e.cancel.store(true, Ordering::SeqCst);
+        if e.tx.borrow().state == State::Queued {
+            self.update(&e, |r| r.state = State::Cancelled);
+        }
+        let job = e.tx.borrow().proto();
+        Ok(job)
+    }
+
+    pub fn watch(&self, id: &str) -> Result<watch::Receiver<Record>, Status> {
+        Ok(self.entry(id)?.tx.subscribe())
+    }
+
+    pub fn result_path(&self, id: &str) -> Result<PathBuf, Status> {
+        let e = self.entry(id)?;
+        let rec = e.tx.borrow().clone();
+        if rec.state != State::Done {
+            return Err(Status::failed_precondition(format!("job {id:?} is {:?}, not done", rec.state).to_lowercase()));
+        }
+        Ok(self.job_dir(id).join("result.exr"))
+    }
+
+    fn work(self: Arc<Self>, rx: std::sync::mpsc::Receiver<String>) {
+        // Low priority: one thread of our own, apart from the pool the sessions use.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .thread_name(|_| "relit-job-render".into())
+            .build()
+            .expect("pool");
+        while let Ok(id) = rx.recv() {
+            let Ok(e) = self.entry(&id) else { continue };
+            if e.tx.borrow().state != State::Queued || e.cancel.load(Ordering::SeqCst) {
+                continue;
+            }
+            self.update(&e, |r| r.state = State::Running);
+            let t0 = std::time::Instant::now();
+            let res = pool.install(|| self.run(&id, &e));
+            metrics::histogram!("relit_teacher_job_seconds").record(t0.elapsed().as_secs_f64());
+            match res {
+                Ok(Some(bytes)) => self.update(&e, |r| {
+                    r.state = State::Done;
+                    r.progress = 1.0;
+                    r.result_bytes = bytes;
+                }),
+                Ok(None) => self.update(&e, |r| r.state = State::Cancelled),
+                Err(msg) => self.update(&e, |r| {
+                    r.state = State::Failed;
+                    r.error = msg;
+                }),
+            }
+        }
+    }
+
+    /// Render job `id`; None when cancelled.
+    fn run(&self, id: &str, e: &Entry) -> Result<Option<u64>, String> {
+        let dir = self.job_dir(id);
+        let bytes = std::fs::read(dir.join("request.pb")).map_err(|e| e.to_string())?;
+        let req = proto::SubmitJobRequest::decode(bytes.as_slice()).map_err(|e| e.to_string())?;
+        let (open, frame) = validate_job(&req, &self.subjects).map_err(|s| s.message().to_string())?;
+        let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
+        let hands: Vec<_> = frame
+            .hands
+            .iter()
+            .map(|h| (Arc::new(subject.hand(h.side).expect("validated").clone()), h.pose.clone()))
+            .collect();
+        let scene = RefScene::new(&hands);
+        let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
+        let env = if yaw != 0.0 { env.rotate_yaw(yaw) } else { env };
+        let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
+        let cam = open.views[0].camera();
+        let settings = Settings {
+            spp: if req.spp == 0 { 64 } else { req.spp },
+            bounces: req.bounces.unwrap_or(1),
+            ..Settings::default()
+        };
+        let tracer = PathTracer { scene: &scene, lights: &lights, settings };
+        let mut img = Image::default();
+        img.resize(cam.width as usize, cam.height as usize);
+        let h = cam.height as usize;
+        let mut y = 0;
+        while y < h {
+            if e.cancel.load(Ordering::SeqCst) {
+                return Ok(None);
+            }
+            let y1 = (y + BAND_ROWS).min(h);
+            tracer.render_rows(&cam, &mut img, y..y1);
+            y = y1;
+            self.update(e, |r| r.progress = y as f32 / h as f32);
+        }
+        let path = dir.join("result.exr");
+        crate::encode::write_exr(&path, &img)?;
+        Ok(Some(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)))
+    }
+}
+
+fn validate_job(
+    req: &proto::SubmitJobRequest,
+    subjects: &[Arc<Subject>],
+) -> Result<(validate::ValidOpen, validate::ValidFrame), Status> {
+    let open = req.open.as_ref().ok_or_else(|| Status::invalid_argument("`open` is required"))?;
+    let frame = req.frame.as_ref().ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+    if req.spp > 4096 {
+        return Err(Status::invalid_argument(format!("`spp` must be in 1..=4096, got {}", req.spp)));
+    }
+    if let Some(b) = req.bounces.filter(|b| *b > 8) {
+        return Err(Status::invalid_argument(format!("`bounces` must be in 0..=8, got {b}")));
+    }
+    let v = validate::open(open, subjects)?;
+    let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
+    let (f, _) = validate::frame(frame, &v, subject)?;
+    Ok((v, f))
+}
+
+/// The gRPC face of the job store.
+pub struct JobService {
+    pub jobs: Arc<Jobs>,
+}
+
+type JobStream = std::pin::Pin<Box<dyn tokio_stream::Stream<Item = Result<proto::Job, Status>> + Send>>;
+type ChunkStream = std::pin::Pin<Box<dyn tokio_stream::Stream<Item = Result<proto::ResultChunk, Status>> + Send>>;
+
+#[tonic::async_trait]
+impl proto::jobs_server::Jobs for JobService {
+    type WatchStream = JobStream;
+    type FetchStream = ChunkStream;
+
+    async fn submit(&self, req: Request<proto::SubmitJobRequest>) -> Result<Response<proto::Job>, Status> {
+        Ok(Response::new(self.jobs.submit(req.into_inner())?))
+    }
+    async fn get(&self, req: Request<proto::JobRef>) -> Result<Response<proto::Job>, Status> {
+        Ok(Response::new(self.jobs.get(&req.into_inner().id)?))
+    }
+    async fn cancel(&self, req: Request<proto::JobRef>) -> Result<Response<proto::Job>, Status> {
+        Ok(Response::new(self.jobs.cancel(&req.into_inner().id)?))
+    }
+    async fn watch(&self, req: Request<proto::JobRef>) -> Result<Response<JobStream>, Status> {
+        let mut rx = self.jobs.watch(&req.into_inner().id)?;
+        let (tx, out) = tokio::sync::mpsc::channel(8);
+        tokio::spawn(async move {
+            loop {
+                let rec = rx.borrow_and_update().clone();
+                if tx.send(Ok(rec.proto())).await.is_err() || rec.state.terminal() {
+                    break;
+                }
+                if rx.changed().await.is_err() {
+                    break;
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(out))))
+    }
+    async fn fetch(&self, req: Request<proto::JobRef>) -> Result<Response<ChunkStream>, Status> {
+        let path = self.jobs.result_path(&req.into_inner().id)?;
+        let p = path.clone();
+        let data = tokio::task::spawn_blocking(move || std::fs::read(p))
+            .await
+            .map_err(|e| Status::internal(e.to_string()))?
+            .map_err(|e| Status::internal(format!("{}: {e}", path.display())))?;
+        let total = data.len() as u64;
+        let chunks: Vec<Result<proto::ResultChunk, Status>> = data
+            .chunks(64 * 1024)
+            .enumerate()
+            .map(|(i, c)| Ok(proto::ResultChunk { offset: (i * 64 * 1024) as u64, total, data: c.to_vec() }))
+            .collect();
+        Ok(Response::new(Box::pin(tokio_stream::iter(chunks))))
+    }
+}
