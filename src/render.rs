@@ -240,6 +240,15 @@ impl Timings {
     }
 }
 
+/// Cache counters of one renderer (a session).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheStats {
+    pub pose_hits: u64,
+    pub pose_misses: u64,
+    pub feature_hits: u64,
+    pub feature_misses: u64,
+}
+
 /// Per-hand buffers reused frame to frame.
 #[derive(Default)]
 struct HandScratch {
@@ -267,6 +276,11 @@ pub struct Renderer {
     /// Rays traced in the last frame.
     pub rays: u64,
     dirs: Vec<(DirsKey, Arc<VisDirections>)>,
+    last_pose: Option<u64>,
+    vis_pose: Option<u64>,
+    last_features: Option<u64>,
+    /// Hits and misses of the per-renderer caches.
+    pub cache: CacheStats,
     poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
     sizes: Vec<f32>,
 }
@@ -285,6 +299,10 @@ impl Renderer {
             vis_key: None,
             rays: 0,
             dirs: Vec::new(),
+            last_pose: None,
+            vis_pose: None,
+            last_features: None,
+            cache: CacheStats::default(),
             poses: Vec::new(),
             sizes: Vec::new(),
         }
@@ -321,19 +339,36 @@ impl Renderer {
         let idx = self.hand_indices(scene)?;
         let prepared = self.prepared.clone();
         let subject = &prepared.subject;
-        let s0 = Instant::now();
+        // Per-session caches keyed by content: the posed meshes and visibility are reused
+        // while the pose is unchanged; the features while pose, light and eye are.
+        let mut pose_key = 0xcbf2_9ce4_8422_2325u64;
         for (h, &i) in scene.iter().zip(&idx) {
-            let hand = &subject.hands[i];
-            let m = h.pose.skinning_matrices(&hand.skeleton);
-            skin(&hand.coarse, &m, &mut self.scratch[i].posed);
+            pose_key = (pose_key ^ h.pose.hash64() ^ (i as u64) << 56).wrapping_mul(0x100_0000_01b3);
         }
+        let same_pose = self.last_pose == Some(pose_key);
+        if same_pose {
+            self.cache.pose_hits += 1;
+        } else {
+            self.cache.pose_misses += 1;
+        }
+        let s0 = Instant::now();
+        if !same_pose {
+            for (h, &i) in scene.iter().zip(&idx) {
+                let hand = &subject.hands[i];
+                let m = h.pose.skinning_matrices(&hand.skeleton);
+                skin(&hand.coarse, &m, &mut self.scratch[i].posed);
+            }
+        }
+        self.last_pose = Some(pose_key);
         t.lbs = s0.elapsed().as_secs_f64();
-        // Visibility: traced when due, reused otherwise (update-rate knob).
+        // Visibility: traced when the pose moved and the update rate says so, or when the
+        // light grid's orientation or the mode changed; reused otherwise.
         let mut rays = 0;
         let mode = self.knobs.visibility;
         if let Some(f) = mode.factor() {
             let key = (idx.clone(), mode, grid.yaw.to_bits());
-            let due = self.frame % self.knobs.vis_every as u64 == 0 || self.vis_key.as_ref() != Some(&key);
+            let stale = self.vis_key.as_ref() != Some(&key);
+            let due = stale || (!same_pose && self.frame % self.knobs.vis_every as u64 == 0) || self.vis_pose.is_none();
             if due {
                 let s1 = Instant::now();
                 let meshes: Vec<_> = idx.iter().map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed)).collect();
@@ -361,9 +396,27 @@ impl Renderer {
                 }
                 t.visibility = s2.elapsed().as_secs_f64();
                 self.vis_key = Some(key);
+                self.vis_pose = Some(pose_key);
             }
         }
         self.rays = rays;
+        // Features depend on pose, visibility, light and eye.
+        let mut fkey = (pose_key ^ self.vis_pose.unwrap_or(0).rotate_left(7)).wrapping_mul(0x100_0000_01b3);
+        for v in eye.to_array().iter().chain(&[grid.yaw]) {
+            fkey = (fkey ^ v.to_bits() as u64).wrapping_mul(0x100_0000_01b3);
+        }
+        for w in &sgrid.weight {
+            for c in w {
+                fkey = (fkey ^ c.to_bits() as u64).wrapping_mul(0x100_0000_01b3);
+            }
+        }
+        fkey ^= (sgrid.ns as u64) << 40 ^ (mode.shading_factor().unwrap_or(0) as u64) << 48;
+        if self.last_features == Some(fkey) {
+            self.cache.feature_hits += 1;
+            return Ok(idx);
+        }
+        self.cache.feature_misses += 1;
+        self.last_features = Some(fkey);
         let s3 = Instant::now();
         let dirs = mode.shading_factor().map(|f| self.vis_dirs(grid, f));
         for &i in &idx {

@@ -214,3 +214,29 @@ fn render_errors_name_the_problem() {
     let e = Renderer::new(p1, Knobs::default()).render(&left, &g, &sg, &cam).unwrap_err();
     assert_eq!(e, relit::render::RenderError::MissingHand("left"));
 }
+
+#[test]
+fn caches_reuse_work_only_while_the_scene_is_unchanged() {
+    let s = subject();
+    let scene = default_scene("relaxed");
+    let cam = camera_preset("front", &s, &scene, 24, 24).unwrap();
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let mut r = Renderer::new(prepared(Tier::Tiny), Knobs::default());
+    r.render(&scene, &g, &sg, &cam).unwrap();
+    let first = r.image.clone();
+    let t = r.render(&scene, &g, &sg, &cam).unwrap();
+    assert_eq!(r.cache, relit::render::CacheStats { pose_hits: 1, pose_misses: 1, feature_hits: 1, feature_misses: 1 });
+    assert_eq!(t.visibility, 0.0, "a static pose traces no rays");
+    assert_eq!(r.image, first);
+    // A new light invalidates the features but not the pose.
+    let (g2, sg2) = grid(&procedural::from_name("studio").unwrap(), 0.0, 1);
+    r.render(&scene, &g2, &sg2, &cam).unwrap();
+    assert_eq!((r.cache.pose_hits, r.cache.feature_misses), (2, 2));
+    // A moved hand invalidates both, and the result matches a fresh renderer.
+    let moved = default_scene("fist");
+    r.render(&moved, &g2, &sg2, &cam).unwrap();
+    assert_eq!((r.cache.pose_misses, r.cache.feature_misses), (2, 3));
+    let mut fresh = Renderer::new(prepared(Tier::Tiny), Knobs::default());
+    fresh.render(&moved, &g2, &sg2, &cam).unwrap();
+    assert_eq!(r.image, fresh.image);
+}

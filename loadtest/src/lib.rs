@@ -21,6 +21,8 @@ pub struct Config {
     pub tier: String,
     pub visibility: String,
     pub token: Option<String>,
+    /// Send the same pose every frame (measures the per-session caches).
+    pub static_pose: bool,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -67,6 +69,7 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
     let sent_at: Arc<Mutex<HashMap<u64, Instant>>> = Arc::default();
     let period = Duration::from_secs_f64(1.0 / cfg.rate_hz.max(0.1));
     let frames = (cfg.seconds * cfg.rate_hz).ceil().max(1.0) as u64;
+    let static_pose = cfg.static_pose;
     let sender = {
         let sent_at = sent_at.clone();
         tokio::spawn(async move {
@@ -74,7 +77,8 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
             let mut n = 0;
             for k in 0..frames {
                 // Each session moves with its own phase.
-                let f = moving_frame(&subject, k + 7 * id as u64);
+                let phase = if static_pose { 0 } else { k };
+                let f = moving_frame(&subject, phase + 7 * id as u64);
                 let f = relit::server::proto::Frame { seq: k, ..f };
                 sent_at.lock().unwrap().insert(k, Instant::now());
                 if tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.is_err() {

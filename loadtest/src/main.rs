@@ -20,6 +20,9 @@ struct Args {
     visibility: String,
     #[arg(long, env = "RELIT_TOKEN")]
     token: Option<String>,
+    /// Send the same pose every frame (the per-session caches then hit).
+    #[arg(long)]
+    static_pose: bool,
     /// Write the JSON report here as well as to stdout.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
@@ -42,6 +45,7 @@ async fn main() -> anyhow::Result<()> {
         tier: a.tier,
         visibility: a.visibility,
         token: a.token,
+        static_pose: a.static_pose,
     };
     let rep = relit_loadtest::run(&cfg).await;
     let json = serde_json::to_string_pretty(&rep)?;

@@ -24,6 +24,7 @@ async fn short_load_run() {
         tier: "tiny".into(),
         visibility: String::new(),
         token: None,
+        static_pose: false,
     })
     .await;
     assert_eq!(rep.errors, 0, "{rep:?}");

@@ -15,6 +15,7 @@ pub struct Session {
     env: ValidEnv,
     grid: Option<(u64, LightGrid, ShadingGrid)>,
     pixels: Vec<u8>,
+    cache_seen: crate::render::CacheStats,
 }
 
 /// Which model produced the colour (reported in every reply).
@@ -23,7 +24,14 @@ pub const MODEL: &str = "physics";
 impl Session {
     pub fn new(prepared: Arc<Prepared>, open: ValidOpen) -> Session {
         let env = open.envmap.clone();
-        Session { renderer: Renderer::new(prepared, open.knobs), env, grid: None, open, pixels: Vec::new() }
+        Session {
+            renderer: Renderer::new(prepared, open.knobs),
+            env,
+            grid: None,
+            open,
+            pixels: Vec::new(),
+            cache_seen: Default::default(),
+        }
     }
 
     /// Render and encode one frame; `queued` is how long it waited.
@@ -76,6 +84,16 @@ impl Session {
         }
         self.grid = Some((key, grid, sgrid));
         metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(encode_s);
+        let (c, p) = (self.renderer.cache, self.cache_seen);
+        for (cache, result, n) in [
+            ("pose", "hit", c.pose_hits - p.pose_hits),
+            ("pose", "miss", c.pose_misses - p.pose_misses),
+            ("features", "hit", c.feature_hits - p.feature_hits),
+            ("features", "miss", c.feature_misses - p.feature_misses),
+        ] {
+            metrics::counter!("relit_cache_lookups_total", "cache" => cache, "result" => result).increment(n);
+        }
+        self.cache_seen = c;
         Ok(proto::StreamReply {
             seq: f.seq,
             client_time_us: f.client_time_us,
