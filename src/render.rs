@@ -471,8 +471,22 @@ impl Renderer {
         sgrid: &ShadingGrid,
         camera: &Camera,
     ) -> Result<Timings, RenderError> {
+        self.render_with_eye(scene, grid, sgrid, camera, camera.position())
+    }
+
+    /// Render with the view-dependent features computed for `eye` instead of the camera's
+    /// position: stereo views share one feature computation at the centre eye (the second
+    /// view then hits the feature cache and only marches).
+    pub fn render_with_eye(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        camera: &Camera,
+        eye: glam::Vec3A,
+    ) -> Result<Timings, RenderError> {
         let mut t = Timings::default();
-        let idx = self.features(scene, grid, sgrid, camera.position(), &mut t)?;
+        let idx = self.features(scene, grid, sgrid, eye, &mut t)?;
         let prepared = self.prepared.clone();
         let subject = &prepared.subject;
         let s5 = Instant::now();

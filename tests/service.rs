@@ -289,3 +289,39 @@ async fn render_jobs_persist_across_restarts() {
         proto::JobState::Cancelled as i32
     );
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn shutdown_ends_open_streams_with_unavailable() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, 0))) }).await.unwrap();
+    let mut stream = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    assert!(stream.message().await.unwrap().is_some());
+    drop(s); // stop the server while the stream is open
+    let end = tokio::time::timeout(std::time::Duration::from_secs(10), stream.message()).await.expect("stream ended");
+    let e = end.unwrap_err();
+    assert_eq!(e.code(), Code::Unavailable, "{e}");
+    drop(tx);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stereo_views_share_features_when_asked() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    for shared in [false, true] {
+        let mut o = open();
+        let mut right = o.views[0].clone();
+        right.pose.as_mut().unwrap().position.as_mut().unwrap().x += 0.032;
+        o.views.push(right);
+        o.knobs = Some(proto::Knobs { stereo_shared: shared, ..Default::default() });
+        let r = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap();
+        assert_eq!(r[0].views.len(), 2);
+        for v in &r[0].views {
+            assert!(image::load_from_memory(&v.image).unwrap().to_rgba8().pixels().any(|p| p[3] > 128));
+        }
+        assert_ne!(r[0].views[0].image, r[0].views[1].image, "the eyes see different images");
+    }
+}

@@ -55,11 +55,23 @@ pub struct State {
     prepared: Mutex<HashMap<(String, Tier), PreparedCell>>,
     sessions: AtomicUsize,
     config: Config,
+    /// Becomes true when the server starts shutting down.
+    stopping: tokio::sync::watch::Receiver<bool>,
 }
 
 impl State {
-    pub fn new(subjects: Vec<Arc<Subject>>, config: Config) -> Arc<State> {
-        Arc::new(State { subjects, prepared: Mutex::new(HashMap::new()), sessions: AtomicUsize::new(0), config })
+    pub fn new(
+        subjects: Vec<Arc<Subject>>,
+        config: Config,
+        stopping: tokio::sync::watch::Receiver<bool>,
+    ) -> Arc<State> {
+        Arc::new(State {
+            subjects,
+            prepared: Mutex::new(HashMap::new()),
+            sessions: AtomicUsize::new(0),
+            config,
+            stopping,
+        })
     }
 
     /// The subject prepared for a tier, built once (off the async threads) and shared.
@@ -169,16 +181,24 @@ impl Relit for Service {
                 notify.notify_one();
             });
         }
+        let mut stopping = self.state.stopping.clone();
         tokio::spawn(async move {
             let _permit = permit;
             let mut session = Some(session::Session::new(prepared, valid));
             loop {
+                if *stopping.borrow() {
+                    let _ = tx.send(Err(Status::unavailable("the server is shutting down; reconnect"))).await;
+                    break;
+                }
                 let item = latest.lock().expect("lock").take();
                 let Some((frame, arrived)) = item else {
                     if closed.load(Ordering::SeqCst) {
                         break;
                     }
-                    notify.notified().await;
+                    tokio::select! {
+                        _ = notify.notified() => {}
+                        _ = stopping.changed() => {}
+                    }
                     continue;
                 };
                 let queued = arrived.elapsed().as_secs_f64();
@@ -298,7 +318,13 @@ pub async fn serve_on(
     let _ = metrics_handle();
     let (reporter, health) = tonic_health::server::health_reporter();
     reporter.set_not_serving::<RelitServer<Service>>().await;
-    let state = State::new(subjects, config.clone());
+    // One shutdown signal for tonic and for the sessions (which end with UNAVAILABLE).
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    tokio::spawn(async move {
+        shutdown.await;
+        let _ = stop_tx.send(true);
+    });
+    let state = State::new(subjects, config.clone(), stop_rx.clone());
     let reflection = tonic_reflection::server::Builder::configure()
         .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
         .build_v1()?;
@@ -345,9 +371,31 @@ pub async fn serve_on(
         .add_service(reflection)
         .add_service(svc)
         .add_optional_service(job_svc)
-        .serve_with_incoming_shutdown(incoming, shutdown)
+        .serve_with_incoming_shutdown(incoming, async move {
+            let mut rx = stop_rx;
+            let _ = rx.wait_for(|s| *s).await;
+        })
         .await?;
     Ok(())
+}
+
+/// Resolves on SIGINT (Ctrl-C) or SIGTERM (what Kubernetes sends).
+async fn terminate() {
+    #[cfg(unix)]
+    {
+        let mut term = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(t) => t,
+            Err(_) => return std::future::pending().await,
+        };
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {}
+            _ = term.recv() => {}
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
 }
 
 /// Bind and serve (the `relit serve` entry point).
@@ -364,9 +412,24 @@ pub async fn serve(
         println!("metrics on http://{}/metrics", ml.local_addr()?);
         tokio::spawn(serve_metrics(ml));
     }
-    let shutdown = async {
-        let _ = tokio::signal::ctrl_c().await;
-        println!("shutting down");
-    };
-    serve_on(listener, subjects, config, shutdown).await.map_err(|e| anyhow::anyhow!(e))
+    // Graceful shutdown within a bound: on SIGINT or SIGTERM stop accepting, let open streams
+    // finish for `grace`, then close them.
+    let grace = std::time::Duration::from_secs(5);
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let mut server = tokio::spawn(serve_on(listener, subjects, config, async {
+        let _ = stopped.await;
+    }));
+    tokio::select! {
+        r = &mut server => return r.map_err(|e| anyhow::anyhow!(e))?.map_err(|e| anyhow::anyhow!(e)),
+        _ = terminate() => {}
+    }
+    println!("shutting down: open streams have {} s to finish", grace.as_secs());
+    let _ = stop.send(());
+    match tokio::time::timeout(grace, server).await {
+        Ok(r) => r.map_err(|e| anyhow::anyhow!(e))?.map_err(|e| anyhow::anyhow!(e)),
+        Err(_) => {
+            println!("grace period over: closing the remaining streams");
+            Ok(())
+        }
+    }
 }

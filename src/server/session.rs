@@ -59,9 +59,11 @@ impl Session {
         let mut total = Timings::default();
         let mut views = Vec::new();
         let mut encode_s = 0.0;
+        let centre = self.open.views.iter().map(|v| v.pose.0).sum::<glam::Vec3>() / self.open.views.len() as f32;
         for v in self.open.views.clone() {
             let cam = v.camera();
-            let t = match self.renderer.render(&f.hands, &grid, &sgrid, &cam) {
+            let eye = if self.open.stereo_shared { centre.into() } else { cam.position() };
+            let t = match self.renderer.render_with_eye(&f.hands, &grid, &sgrid, &cam, eye) {
                 Ok(t) => t,
                 Err(e) => {
                     self.grid = Some((key, grid, sgrid));

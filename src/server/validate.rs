@@ -76,6 +76,7 @@ pub struct ValidOpen {
     pub depth: bool,
     pub envmap: ValidEnv,
     pub exposure: f32,
+    pub stereo_shared: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -261,6 +262,7 @@ pub fn open(o: &proto::OpenSession, subjects: &[std::sync::Arc<Subject>]) -> Res
         depth: o.depth,
         envmap: env,
         exposure,
+        stereo_shared: o.knobs.as_ref().is_some_and(|k| k.stereo_shared),
     })
 }
 
