@@ -313,7 +313,7 @@ async fn stereo_views_share_features_when_asked() {
     let subj = Subject::default_subject();
     for shared in [false, true] {
         let mut o = open();
-        let mut right = o.views[0].clone();
+        let mut right = o.views[0];
         right.pose.as_mut().unwrap().position.as_mut().unwrap().x += 0.032;
         o.views.push(right);
         o.knobs = Some(proto::Knobs { stereo_shared: shared, ..Default::default() });
