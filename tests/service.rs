@@ -325,3 +325,38 @@ async fn stereo_views_share_features_when_asked() {
         assert_ne!(r[0].views[0].image, r[0].views[1].image, "the eyes see different images");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn uploaded_envmaps_are_content_addressed() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let dir = std::env::temp_dir().join(format!("relit-upload-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("e.exr");
+    let mut env = relit::envmap::procedural::from_name("studio").unwrap();
+    env.data[5] = [-0.5, 0.1, 0.1];
+    env.write_exr(&p).unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let chunks: Vec<proto::EnvmapChunk> =
+        bytes.chunks(10_000).map(|c| proto::EnvmapChunk { format: "exr".into(), data: c.to_vec() }).collect();
+    let r = client.upload_envmap(tokio_stream::iter(chunks.clone())).await.unwrap().into_inner();
+    assert_eq!((r.width, r.height), (256, 128));
+    assert_eq!(r.clamped_negative, 1);
+    let again = client.upload_envmap(tokio_stream::iter(chunks)).await.unwrap().into_inner();
+    assert_eq!(again.sha256, r.sha256, "same bytes, same address");
+    let mut o = open();
+    o.envmap =
+        Some(proto::Envmap { source: Some(proto::envmap::Source::UploadedSha256(r.sha256.clone())), yaw_deg: 30.0 });
+    let replies = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap();
+    assert_eq!(replies.len(), 1);
+    let mut o = open();
+    o.envmap =
+        Some(proto::Envmap { source: Some(proto::envmap::Source::UploadedSha256("0".repeat(64))), yaw_deg: 0.0 });
+    let e = session(&s.addr, o, vec![], None).await.unwrap_err();
+    assert!(e.message().contains("uploaded_sha256"), "{}", e.message());
+    let bad = vec![proto::EnvmapChunk { format: "exr".into(), data: b"not an exr".to_vec() }];
+    assert_eq!(client.upload_envmap(tokio_stream::iter(bad)).await.unwrap_err().code(), Code::InvalidArgument);
+    let bad = vec![proto::EnvmapChunk { format: "tiff".into(), data: bytes[..100].to_vec() }];
+    assert_eq!(client.upload_envmap(tokio_stream::iter(bad)).await.unwrap_err().code(), Code::InvalidArgument);
+}

@@ -289,9 +289,12 @@ fn validate_job(
     if let Some(b) = req.bounces.filter(|b| *b > 8) {
         return Err(Status::invalid_argument(format!("`bounces` must be in 0..=8, got {b}")));
     }
-    let v = validate::open(open, subjects)?;
+    // Jobs outlive the in-memory upload store (they resume after restarts), so they take
+    // preset or grid envmaps only.
+    let none = validate::Uploads::default();
+    let v = validate::open(open, subjects, &none)?;
     let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
-    let (f, _) = validate::frame(frame, &v, subject)?;
+    let (f, _) = validate::frame(frame, &v, subject, &none)?;
     Ok((v, f))
 }
 

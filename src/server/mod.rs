@@ -57,6 +57,7 @@ pub struct State {
     config: Config,
     /// Becomes true when the server starts shutting down.
     stopping: tokio::sync::watch::Receiver<bool>,
+    pub uploads: validate::Uploads,
 }
 
 impl State {
@@ -71,6 +72,7 @@ impl State {
             sessions: AtomicUsize::new(0),
             config,
             stopping,
+            uploads: Default::default(),
         })
     }
 
@@ -134,7 +136,7 @@ impl Relit for Service {
         let Some(Msg::Open(open)) = first.msg else {
             return Err(Status::invalid_argument("the first message must be `open`"));
         };
-        let valid = validate::open(&open, &self.state.subjects)?;
+        let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
         let permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let subject = prepared.subject.clone();
@@ -148,6 +150,7 @@ impl Relit for Service {
             let (latest, notify, skipped, closed, tx) =
                 (latest.clone(), notify.clone(), skipped.clone(), closed.clone(), tx.clone());
             let open = valid.clone();
+            let state = self.state.clone();
             tokio::spawn(async move {
                 loop {
                     let msg = match inbound.message().await {
@@ -155,7 +158,9 @@ impl Relit for Service {
                         Ok(None) | Err(_) => break,
                     };
                     let res = match msg.msg {
-                        Some(Msg::Frame(f)) => validate::frame(&f, &open, &subject).map_err(Status::from),
+                        Some(Msg::Frame(f)) => {
+                            validate::frame(&f, &open, &subject, &state.uploads).map_err(Status::from)
+                        }
                         Some(Msg::Open(_)) => Err(Status::invalid_argument("`open` may only be the first message")),
                         None => Err(Status::invalid_argument("empty message")),
                     };
@@ -237,13 +242,61 @@ impl Relit for Service {
         let r = req.into_inner();
         let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
         let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
-        let valid = validate::open(&open, &self.state.subjects)?;
+        let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
         let _permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
-        let (vf, _) = validate::frame(&frame, &valid, &prepared.subject)?;
+        let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
         let reply = tokio::task::spawn_blocking(move || session::Session::new(prepared, valid).render(vf, 0.0))
             .await
             .map_err(|e| Status::internal(e.to_string()))??;
+        Ok(Response::new(reply))
+    }
+
+    async fn upload_envmap(
+        &self,
+        req: Request<Streaming<proto::EnvmapChunk>>,
+    ) -> Result<Response<proto::EnvmapRef>, Status> {
+        const MAX: usize = 64 << 20;
+        let mut inbound = req.into_inner();
+        let mut bytes = Vec::new();
+        let mut format = String::new();
+        while let Some(c) = inbound.message().await? {
+            if format.is_empty() {
+                format = c.format.to_ascii_lowercase();
+            }
+            if bytes.len() + c.data.len() > MAX {
+                return Err(Status::invalid_argument(format!(
+                    "the envmap must be at most {MAX} bytes, got more than {}",
+                    bytes.len() + c.data.len()
+                )));
+            }
+            bytes.extend_from_slice(&c.data);
+        }
+        let name = std::path::PathBuf::from(format!("upload.{format}"));
+        let decoded = tokio::task::spawn_blocking(move || {
+            let r = match format.as_str() {
+                "exr" => crate::envmap::Envmap::from_exr_bytes(&bytes, &name),
+                "hdr" | "png" | "jpg" | "jpeg" => crate::envmap::Envmap::from_image_bytes(&bytes, &name),
+                f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
+            };
+            let (env, rep) = r.map_err(|e| Status::invalid_argument(e.to_string()))?;
+            let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            Ok((env, rep, sha))
+        })
+        .await
+        .map_err(|e| Status::internal(e.to_string()))??;
+        let (env, rep, sha) = decoded;
+        let reply = proto::EnvmapRef {
+            sha256: sha.clone(),
+            width: env.width as u32,
+            height: env.height as u32,
+            clamped_negative: rep.clamped_negative as u64,
+            non_finite: rep.non_finite as u64,
+        };
+        self.state.uploads.insert(sha, env);
         Ok(Response::new(reply))
     }
 

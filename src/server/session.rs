@@ -44,13 +44,13 @@ impl Session {
                 v.pose = *p;
             }
         }
-        // Light grid: rebuilt only when the envmap content or yaw changes.
-        let (env, yaw) = self.env.resolve()?;
-        let key = env.hash64() ^ (yaw.to_bits() as u64).rotate_left(17);
+        // Light grid: rebuilt (and the envmap resolved) only when its content key changes.
+        let key = self.env.key();
         let spec = self.renderer.prepared.spec;
         let hit = self.grid.as_ref().is_some_and(|(k, ..)| *k == key);
         metrics::counter!("relit_cache_lookups_total", "cache" => "envmap", "result" => if hit { "hit" } else { "miss" }).increment(1);
         if !hit {
+            let (env, yaw) = self.env.resolve()?;
             let g = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], yaw, self.open.knobs.spec_sub);
             let s = ShadingGrid::new(&g);
             self.grid = Some((key, g, s));

@@ -49,11 +49,51 @@ impl ValidView {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ValidEnv {
-    Preset { spec: String, yaw_deg: f32 },
-    Grid { env: Envmap, yaw_deg: f32 },
+    Preset {
+        spec: String,
+        yaw_deg: f32,
+    },
+    Grid {
+        env: Envmap,
+        yaw_deg: f32,
+    },
+    /// An uploaded HDR, by its SHA-256.
+    Uploaded {
+        sha256: String,
+        env: std::sync::Arc<Envmap>,
+        yaw_deg: f32,
+    },
 }
 
 impl ValidEnv {
+    /// A cheap content key (the light-grid cache key).
+    pub fn key(&self) -> u64 {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |b: &[u8]| {
+            for x in b {
+                h = (h ^ *x as u64).wrapping_mul(0x100_0000_01b3);
+            }
+        };
+        match self {
+            ValidEnv::Preset { spec, yaw_deg } => {
+                eat(b"preset");
+                eat(spec.as_bytes());
+                eat(&yaw_deg.to_le_bytes());
+            }
+            ValidEnv::Grid { env, yaw_deg } => {
+                eat(b"grid");
+                eat(&env.hash64().to_le_bytes());
+                eat(&yaw_deg.to_le_bytes());
+            }
+            ValidEnv::Uploaded { sha256, yaw_deg, .. } => {
+                eat(b"upload");
+                eat(sha256.as_bytes());
+                eat(&yaw_deg.to_le_bytes());
+            }
+        }
+        h
+    }
+
     /// The lat-long map and yaw.
     pub fn resolve(&self) -> Result<(Envmap, f32), Invalid> {
         match self {
@@ -61,6 +101,7 @@ impl ValidEnv {
                 .map(|e| (e, *yaw_deg))
                 .map_err(|e| Invalid::new("envmap.preset", e.to_string())),
             ValidEnv::Grid { env, yaw_deg } => Ok((env.clone(), *yaw_deg)),
+            ValidEnv::Uploaded { env, yaw_deg, .. } => Ok(((**env).clone(), *yaw_deg)),
         }
     }
 }
@@ -133,7 +174,34 @@ fn side(field: &str, s: i32) -> Result<Side, Invalid> {
     }
 }
 
-fn envmap(field: &str, e: &proto::Envmap) -> Result<ValidEnv, Invalid> {
+/// Uploaded envmaps by SHA-256 (the most recent `CAPACITY`).
+#[derive(Default)]
+pub struct Uploads {
+    inner: std::sync::Mutex<(
+        std::collections::HashMap<String, std::sync::Arc<Envmap>>,
+        std::collections::VecDeque<String>,
+    )>,
+}
+
+impl Uploads {
+    pub const CAPACITY: usize = 64;
+    pub fn insert(&self, sha256: String, env: Envmap) {
+        let mut g = self.inner.lock().expect("lock");
+        if g.0.insert(sha256.clone(), std::sync::Arc::new(env)).is_none() {
+            g.1.push_back(sha256);
+            while g.1.len() > Self::CAPACITY {
+                if let Some(old) = g.1.pop_front() {
+                    g.0.remove(&old);
+                }
+            }
+        }
+    }
+    pub fn get(&self, sha256: &str) -> Option<std::sync::Arc<Envmap>> {
+        self.inner.lock().expect("lock").0.get(sha256).cloned()
+    }
+}
+
+fn envmap(field: &str, e: &proto::Envmap, uploads: &Uploads) -> Result<ValidEnv, Invalid> {
     let yaw_deg = finite(&format!("{field}.yaw_deg"), e.yaw_deg)?;
     if yaw_deg.abs() > 3600.0 {
         return Err(Invalid::new(format!("{field}.yaw_deg"), format!("must be within ±3600, got {yaw_deg}")));
@@ -151,6 +219,13 @@ fn envmap(field: &str, e: &proto::Envmap) -> Result<ValidEnv, Invalid> {
             v.resolve().map_err(|e| Invalid::new(format!("{field}.preset"), e.msg))?;
             Ok(v)
         }
+        Some(proto::envmap::Source::UploadedSha256(h)) => match uploads.get(h) {
+            Some(env) => Ok(ValidEnv::Uploaded { sha256: h.clone(), env, yaw_deg }),
+            None => Err(Invalid::new(
+                format!("{field}.uploaded_sha256"),
+                format!("{h:?} was not uploaded (or was evicted); send it with UploadEnvmap"),
+            )),
+        },
         Some(proto::envmap::Source::Grid(g)) => {
             if !(2..=64).contains(&g.rows) || g.cols != 2 * g.rows {
                 return Err(Invalid::new(
@@ -201,7 +276,11 @@ fn knobs(k: &Option<proto::Knobs>) -> Result<Knobs, Invalid> {
 }
 
 /// Validate `open` against the loaded subjects; an unknown subject is NOT_FOUND.
-pub fn open(o: &proto::OpenSession, subjects: &[std::sync::Arc<Subject>]) -> Result<ValidOpen, Status> {
+pub fn open(
+    o: &proto::OpenSession,
+    subjects: &[std::sync::Arc<Subject>],
+    uploads: &Uploads,
+) -> Result<ValidOpen, Status> {
     let name = if o.subject.is_empty() { "default".to_string() } else { o.subject.clone() };
     let Some(subject) = subjects.iter().find(|s| s.name == name) else {
         return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
@@ -245,7 +324,7 @@ pub fn open(o: &proto::OpenSession, subjects: &[std::sync::Arc<Subject>]) -> Res
     let encoding = proto::Encoding::try_from(o.encoding)
         .map_err(|_| Invalid::new("encoding", format!("unknown value {}", o.encoding)))?;
     let env = match &o.envmap {
-        Some(e) => envmap("envmap", e)?,
+        Some(e) => envmap("envmap", e, uploads)?,
         None => ValidEnv::Preset { spec: "sky".into(), yaw_deg: 0.0 },
     };
     let exposure = finite("exposure", o.exposure)?;
@@ -267,7 +346,12 @@ pub fn open(o: &proto::OpenSession, subjects: &[std::sync::Arc<Subject>]) -> Res
 }
 
 /// Validate a frame against its session: every hand named at open exactly once, 26 joints.
-pub fn frame(f: &proto::Frame, open: &ValidOpen, subject: &Subject) -> Result<(ValidFrame, Vec<String>), Invalid> {
+pub fn frame(
+    f: &proto::Frame,
+    open: &ValidOpen,
+    subject: &Subject,
+    uploads: &Uploads,
+) -> Result<(ValidFrame, Vec<String>), Invalid> {
     if f.hands.len() != open.sides.len() {
         return Err(Invalid::new(
             "frame.hands",
@@ -333,6 +417,6 @@ pub fn frame(f: &proto::Frame, open: &ValidOpen, subject: &Subject) -> Result<(V
                 .collect::<Result<_, _>>()?,
         )
     };
-    let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e)).transpose()?;
+    let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e, uploads)).transpose()?;
     Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, view_poses, envmap }, clamped))
 }
