@@ -175,12 +175,12 @@ fn side(field: &str, s: i32) -> Result<Side, Invalid> {
 }
 
 /// Uploaded envmaps by SHA-256 (the most recent `CAPACITY`).
+/// Envmaps by SHA-256, and their arrival order for eviction.
+type UploadMap = (std::collections::HashMap<String, std::sync::Arc<Envmap>>, std::collections::VecDeque<String>);
+
 #[derive(Default)]
 pub struct Uploads {
-    inner: std::sync::Mutex<(
-        std::collections::HashMap<String, std::sync::Arc<Envmap>>,
-        std::collections::VecDeque<String>,
-    )>,
+    inner: std::sync::Mutex<UploadMap>,
 }
 
 impl Uploads {
