@@ -56,8 +56,11 @@ pub struct ServeArgs {
     #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
     pub max_sessions: usize,
     /// Subject bundles to serve besides the embedded default (directories).
-    #[arg(long, env = "RELIT_SUBJECTS")]
+    #[arg(long)]
     pub subject: Vec<PathBuf>,
+    /// A directory whose every sub-directory is a subject bundle to serve.
+    #[arg(long, env = "RELIT_SUBJECTS_DIR")]
+    pub subjects_dir: Option<PathBuf>,
     /// Require `authorization: Bearer TOKEN`.
     #[arg(long, env = "RELIT_TOKEN")]
     pub token: Option<String>,
@@ -508,9 +511,26 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Capture(CaptureCmd::Info { dir }) => capture_info(&dir),
         Command::Serve(a) => {
+            // Logs (tracing) on stderr, filtered by RELIT_LOG (default: info).
+            let filter = tracing_subscriber::EnvFilter::try_from_env("RELIT_LOG").unwrap_or_else(|_| "info".into());
+            let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+            let mut dirs = a.subject.clone();
+            if let Some(root) = &a.subjects_dir {
+                let mut found: Vec<PathBuf> = std::fs::read_dir(root)
+                    .with_context(|| format!("`subjects-dir` {}", root.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| p.join("subject.json").is_file())
+                    .collect();
+                found.sort();
+                dirs.extend(found);
+            }
             let mut subjects = vec![Arc::new(Subject::default_subject())];
-            for d in &a.subject {
-                subjects.push(Arc::new(load_subject(Some(d))?));
+            for d in &dirs {
+                let s = load_subject(Some(d))?;
+                if subjects.iter().any(|x| x.name == s.name) {
+                    bail!("subject {} ({}) has the same name as one already loaded", s.name, d.display());
+                }
+                subjects.push(Arc::new(s));
             }
             let metrics = if a.metrics_listen == "off" {
                 None
@@ -534,7 +554,11 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Subject(SubjectCmd::Import { file, out, side }) => {
             let side = side.as_deref().map(parse_side).transpose()?;
-            let subject = crate::subject::gltf::import(&file, side)?;
+            let mut subject = crate::subject::gltf::import(&file, side)?;
+            // The bundle's directory names the subject (what clients ask for).
+            if let Some(n) = out.file_name().and_then(|n| n.to_str()) {
+                subject.name = n.to_string();
+            }
             crate::subject::bundle::write(&subject, &out)?;
             let h = &subject.hands[0];
             println!(

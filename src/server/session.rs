@@ -36,6 +36,8 @@ impl Session {
 
     /// Render and encode one frame; `queued` is how long it waited.
     pub fn render(&mut self, f: ValidFrame, queued: f64) -> Result<proto::StreamReply, Invalid> {
+        let _span =
+            tracing::debug_span!("frame", seq = f.seq, hands = f.hands.len(), views = self.open.views.len()).entered();
         if let Some(e) = f.envmap {
             self.env = e;
         }

@@ -204,6 +204,7 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
     let r = Mat3::from_cols(x, z.cross(x), z);
     let to_subject = |p: Vec3| r.transpose() * (p - w);
     let mut m = Mesh::default();
+    let mut seen: Vec<(Vec<Option<usize>>, u32)> = Vec::new();
     for (pi, prim) in mesh.primitives().enumerate() {
         if prim.mode() != gltf::mesh::Mode::Triangles {
             return Err(GltfError::Invalid(format!(
@@ -228,8 +229,17 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
                 )));
             }
         }
-        let base = m.positions.len() as u32;
-        for i in 0..nv {
+        // Primitives that share their vertex accessors (one per part, say) share vertices.
+        let acc_key: Vec<Option<usize>> = ["POSITION", "NORMAL", "TEXCOORD_0", "JOINTS_0", "WEIGHTS_0"]
+            .iter()
+            .map(|a| prim.attributes().find(|(s, _)| s.to_string() == *a).map(|(_, acc)| acc.index()))
+            .collect();
+        let shared = seen.iter().find(|(k, _)| *k == acc_key).map(|(_, b)| *b);
+        let base = shared.unwrap_or(m.positions.len() as u32);
+        if shared.is_none() {
+            seen.push((acc_key, base));
+        }
+        for i in (0..nv).filter(|_| shared.is_none()) {
             if !p[i].is_finite() || !n[i].is_finite() {
                 return Err(GltfError::Invalid(format!("mesh primitive {pi}: vertex {i} is not finite")));
             }
@@ -321,7 +331,18 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let v_uv = push(bytemuck::cast_slice(&m.uvs), Some(34962));
     let v_j = push(bytemuck::cast_slice(&m.joints), Some(34962));
     let v_w = push(bytemuck::cast_slice(&m.weights), Some(34962));
-    let v_i = push(bytemuck::cast_slice(&m.triangles), Some(34963));
+    // One primitive per part, so that an import keeps the parts apart (their solids overlap).
+    let mut parts: Vec<u8> = m.tri_part.clone();
+    parts.sort_unstable();
+    parts.dedup();
+    let part_views: Vec<(usize, usize)> = parts
+        .iter()
+        .map(|&p| {
+            let tris: Vec<[u32; 3]> =
+                m.triangles.iter().zip(&m.tri_part).filter(|(_, q)| **q == p).map(|(t, _)| *t).collect();
+            (push(bytemuck::cast_slice(&tris), Some(34963)), tris.len() * 3)
+        })
+        .collect();
     let ibm: Vec<[f32; 16]> = (0..JOINT_COUNT)
         .map(|j| Mat4::from_rotation_translation(sk.rest_rotation[j], sk.rest_position[j]).inverse().to_cols_array())
         .collect();
@@ -329,15 +350,23 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let (lo, hi) =
         m.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), p| (a.min(*p), b.max(*p)));
     let nv = m.positions.len();
-    let accessors = serde_json::json!([
+    let mut accessors = serde_json::json!([
         {"bufferView": v_pos, "componentType": 5126, "count": nv, "type": "VEC3", "min": lo.to_array(), "max": hi.to_array()},
         {"bufferView": v_nrm, "componentType": 5126, "count": nv, "type": "VEC3"},
         {"bufferView": v_uv, "componentType": 5126, "count": nv, "type": "VEC2"},
         {"bufferView": v_j, "componentType": 5123, "count": nv, "type": "VEC4"},
         {"bufferView": v_w, "componentType": 5126, "count": nv, "type": "VEC4"},
-        {"bufferView": v_i, "componentType": 5125, "count": m.triangles.len() * 3, "type": "SCALAR"},
         {"bufferView": v_ibm, "componentType": 5126, "count": JOINT_COUNT, "type": "MAT4"},
     ]);
+    let mut primitives = Vec::new();
+    for (view, count) in part_views {
+        let acc = accessors.as_array().map(|a| a.len()).unwrap_or(0);
+        accessors
+            .as_array_mut()
+            .expect("array")
+            .push(serde_json::json!({"bufferView": view, "componentType": 5125, "count": count, "type": "SCALAR"}));
+        primitives.push(serde_json::json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "JOINTS_0": 3, "WEIGHTS_0": 4}, "indices": acc}));
+    }
     let mut nodes = vec![serde_json::json!({"name": format!("{}_hand", sk.side.name()), "mesh": 0, "skin": 0})];
     for j in 0..JOINT_COUNT {
         let (q, t): (Quat, Vec3) = sk.rest_local(j);
@@ -360,8 +389,8 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
         "scene": 0,
         "scenes": [{"nodes": [0, WRIST + 1]}],
         "nodes": nodes,
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "JOINTS_0": 3, "WEIGHTS_0": 4}, "indices": 5}]}],
-        "skins": [{"joints": (1..=JOINT_COUNT).collect::<Vec<_>>(), "inverseBindMatrices": 6, "skeleton": WRIST + 1}],
+        "meshes": [{"primitives": primitives}],
+        "skins": [{"joints": (1..=JOINT_COUNT).collect::<Vec<_>>(), "inverseBindMatrices": 5, "skeleton": WRIST + 1}],
         "accessors": accessors,
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len()}],
