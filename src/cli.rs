@@ -67,6 +67,12 @@ pub struct ServeArgs {
     /// Where render jobs and results persist (default: <temp dir>/relit-jobs).
     #[arg(long, env = "RELIT_JOB_DIR")]
     pub job_dir: Option<PathBuf>,
+    /// TLS certificate chain (PEM); with --tls-key the server speaks TLS.
+    #[arg(long, env = "RELIT_TLS_CERT", requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// TLS private key (PEM).
+    #[arg(long, env = "RELIT_TLS_KEY", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
 }
 
 #[derive(Args, Debug, Clone)]

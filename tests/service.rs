@@ -360,3 +360,38 @@ async fn uploaded_envmaps_are_content_addressed() {
     let bad = vec![proto::EnvmapChunk { format: "tiff".into(), data: bytes[..100].to_vec() }];
     assert_eq!(client.upload_envmap(tokio_stream::iter(bad)).await.unwrap_err().code(), Code::InvalidArgument);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn tls_serves_clients_that_trust_the_certificate() {
+    let cert = rcgen::generate_simple_self_signed(vec!["localhost".to_string()]).unwrap();
+    let (cert_pem, key_pem) = (cert.cert.pem(), cert.signing_key.serialize_pem());
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let cfg = Config { tls: Some((cert_pem.clone().into_bytes(), key_pem.into_bytes())), ..config() };
+    tokio::spawn(serve_on(listener, vec![Arc::new(Subject::default_subject())], cfg, async {
+        let _ = rx.await;
+    }));
+    let tls = tonic::transport::ClientTlsConfig::new()
+        .ca_certificate(tonic::transport::Certificate::from_pem(cert_pem))
+        .domain_name("localhost");
+    let endpoint =
+        tonic::transport::Channel::from_shared(format!("https://127.0.0.1:{port}")).unwrap().tls_config(tls).unwrap();
+    let mut channel = None;
+    for _ in 0..100 {
+        if let Ok(c) = endpoint.connect().await {
+            channel = Some(c);
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+    let mut client = RelitClient::new(channel.expect("TLS connection"));
+    let l = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap().into_inner();
+    assert_eq!(l.subjects[0].name, "default");
+    // A plaintext client is refused.
+    let plain = tonic::transport::Channel::from_shared(format!("http://127.0.0.1:{port}")).unwrap().connect().await;
+    if let Ok(ch) = plain {
+        assert!(RelitClient::new(ch).list_subjects(proto::ListSubjectsRequest {}).await.is_err());
+    }
+    drop(stop);
+}

@@ -40,11 +40,13 @@ pub struct Config {
     pub warm_tiers: Vec<Tier>,
     /// Where render jobs and their results persist; None disables the job service.
     pub job_dir: Option<std::path::PathBuf>,
+    /// TLS: PEM certificate chain and private key; None serves plaintext (h2c).
+    pub tls: Option<(Vec<u8>, Vec<u8>)>,
 }
 
 impl Default for Config {
     fn default() -> Self {
-        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite], job_dir: None }
+        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite], job_dir: None, tls: None }
     }
 }
 
@@ -419,7 +421,12 @@ pub async fn serve_on(
         });
     }
     let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
-    tonic::transport::Server::builder()
+    let mut builder = tonic::transport::Server::builder();
+    if let Some((cert, key)) = &config.tls {
+        let identity = tonic::transport::Identity::from_pem(cert, key);
+        builder = builder.tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))?;
+    }
+    builder
         .add_service(health)
         .add_service(reflection)
         .add_service(svc)
