@@ -118,3 +118,35 @@ pub fn write_exr(path: &Path, img: &Image) -> Result<(), String> {
     })
     .map_err(|e| format!("{}: {e}", path.display()))
 }
+
+/// Size of the first layer of an EXR held in memory, read from its header alone (nothing is
+/// allocated for pixels), refusing deep data.
+pub fn exr_size(bytes: &[u8]) -> Result<(usize, usize), String> {
+    let meta =
+        exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
+    let h = meta.headers.first().ok_or("no image layer")?;
+    if h.deep {
+        return Err("deep data is not supported".into());
+    }
+    Ok((h.layer_size.width(), h.layer_size.height()))
+}
+
+/// Decode the first RGBA layer of an EXR (alpha 1 where the file has none): (width, pixels).
+/// Check `exr_size` first: this allocates the whole image.
+pub fn decode_exr_rgba(bytes: &[u8]) -> Result<(usize, Vec<[f32; 4]>), String> {
+    use exr::prelude::*;
+    let img = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |res, _| (res.width(), vec![[0.0f32; 4]; res.width() * res.height()]),
+            |px: &mut (usize, Vec<[f32; 4]>), pos, (r, g, b, a): (f32, f32, f32, f32)| {
+                px.1[pos.y() * px.0 + pos.x()] = [r, g, b, a];
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
+    Ok(img.layer_data.channel_data.pixels)
+}

@@ -283,38 +283,15 @@ impl Capture {
 
     /// Read the image of (frame, camera): premultiplied RGBA, checked against the camera size.
     pub fn read_image(&self, frame: usize, camera: usize) -> Result<Image, CaptureError> {
-        use exr::prelude::*;
         let path = self.dir.join(image_name(frame, camera));
         let cam = &self.manifest.cameras[camera];
         let err = |msg: String| CaptureError::Image { path: path.clone(), msg };
         let bytes = std::fs::read(&path).map_err(|source| CaptureError::Io { path: path.clone(), source })?;
-        let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(&bytes), false)
-            .map_err(|e| err(e.to_string()))?;
-        let size = meta.headers.first().map(|h| h.layer_size).ok_or_else(|| err("no layer".into()))?;
-        if (size.width(), size.height()) != (cam.width as usize, cam.height as usize) {
-            return Err(err(format!(
-                "is {}×{}, camera {} is {}×{}",
-                size.width(),
-                size.height(),
-                cam.name,
-                cam.width,
-                cam.height
-            )));
+        let (width, height) = crate::encode::exr_size(&bytes).map_err(err)?;
+        if (width, height) != (cam.width as usize, cam.height as usize) {
+            return Err(err(format!("is {width}×{height}, camera {} is {}×{}", cam.name, cam.width, cam.height)));
         }
-        let img = read()
-            .no_deep_data()
-            .largest_resolution_level()
-            .rgba_channels(
-                |res, _| (res.width(), vec![[0.0f32; 4]; res.width() * res.height()]),
-                |px: &mut (usize, Vec<[f32; 4]>), pos, (r, g, b, a): (f32, f32, f32, f32)| {
-                    px.1[pos.y() * px.0 + pos.x()] = [r, g, b, a];
-                },
-            )
-            .first_valid_layer()
-            .all_attributes()
-            .from_buffered(std::io::Cursor::new(&bytes))
-            .map_err(|e| err(e.to_string()))?;
-        let (w, rgba) = img.layer_data.channel_data.pixels;
+        let (w, rgba) = crate::encode::decode_exr_rgba(&bytes).map_err(err)?;
         if rgba.iter().flatten().any(|x| !x.is_finite()) {
             return Err(err("holds non-finite values".into()));
         }

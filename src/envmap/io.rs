@@ -93,32 +93,11 @@ impl Envmap {
 
     /// Decode an EXR held in memory (`path` only names it in errors).
     pub fn from_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
-        use exr::prelude::*;
-        let dec = |e: exr::error::Error| EnvmapError::Decode { path: path.into(), msg: e.to_string() };
-        let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(dec)?;
-        let header = meta
-            .headers
-            .first()
-            .ok_or_else(|| EnvmapError::Decode { path: path.into(), msg: "no image layer".into() })?;
-        let size = header.layer_size;
-        check_size(path, size.width(), size.height())?;
-        if header.deep {
-            return Err(EnvmapError::Decode { path: path.into(), msg: "deep data is not supported".into() });
-        }
-        let img = read()
-            .no_deep_data()
-            .largest_resolution_level()
-            .rgba_channels(
-                |res, _| (res.width(), vec![[0.0f32; 3]; res.width() * res.height()]),
-                |px: &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-                    px.1[pos.y() * px.0 + pos.x()] = [r, g, b];
-                },
-            )
-            .first_valid_layer()
-            .all_attributes()
-            .from_buffered(std::io::Cursor::new(bytes))
-            .map_err(dec)?;
-        let (w, mut data) = img.layer_data.channel_data.pixels;
+        let dec = |msg: String| EnvmapError::Decode { path: path.into(), msg };
+        let (w, h) = crate::encode::exr_size(bytes).map_err(dec)?;
+        check_size(path, w, h)?;
+        let (w, px) = crate::encode::decode_exr_rgba(bytes).map_err(dec)?;
+        let mut data: Vec<[f32; 3]> = px.iter().map(|p| [p[0], p[1], p[2]]).collect();
         let h = data.len() / w.max(1);
         check_size(path, w, h)?;
         let rep = sanitize(&mut data);

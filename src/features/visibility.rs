@@ -138,32 +138,11 @@ pub fn compute(bvh: &SceneBvh, posed: &Posed, dup_of: &[u32], dirs: &VisDirectio
             if dup_of[v] != v as u32 {
                 return 0;
             }
-            let p = posed.positions[v];
             let nrm = posed.normals[v];
-            let o = p + nrm * eps;
-            let mut count = 0u64;
-            w.fill(0);
-            for (m, d) in dirs.dirs.iter().enumerate() {
-                let visible = if nrm.dot(*d) <= 0.0 {
-                    true
-                } else {
-                    count += 1;
-                    bvh.escapes(o, *d)
-                };
-                if visible {
-                    w[m / 64] |= 1 << (m % 64);
-                }
-            }
-            count
+            trace_into(bvh, posed.positions[v] + nrm * eps, nrm, &dirs.dirs, w, None)
         })
         .sum();
-    // Copy bits to seam duplicates.
-    for v in 0..n {
-        let r = dup_of[v] as usize;
-        if r != v {
-            out.bits.copy_within(r * words..(r + 1) * words, v * words);
-        }
-    }
+    copy_to_duplicates(out, dup_of);
     out.rays = rays;
 }
 
@@ -197,21 +176,10 @@ pub fn compute_adaptive(
             let p = posed.positions[v];
             let nrm = posed.normals[v];
             let o = p + nrm * eps;
-            let mut count = 0u64;
             let mut cb = [0u64; 8];
             let mut traced = [0u64; 8];
-            for (c, d) in coarse.dirs.iter().enumerate() {
-                let visible = if nrm.dot(*d) <= 0.0 {
-                    true
-                } else {
-                    count += 1;
-                    traced[c / 64] |= 1 << (c % 64);
-                    bvh.escapes(o, *d)
-                };
-                if visible {
-                    cb[c / 64] |= 1 << (c % 64);
-                }
-            }
+            let cw = coarse.words();
+            let mut count = trace_into(bvh, o, nrm, &coarse.dirs, &mut cb[..cw], Some(&mut traced[..cw]));
             let bit = |c: u16| (cb[c as usize / 64] >> (c % 64)) & 1 == 1;
             // Coarse directions below the horizon were not traced: they do not vote.
             let was_traced = |c: u16| (traced[c as usize / 64] >> (c % 64)) & 1 == 1;
@@ -237,13 +205,51 @@ pub fn compute_adaptive(
             count
         })
         .sum();
-    for v in 0..n {
-        let r = dup_of[v] as usize;
+    copy_to_duplicates(out, dup_of);
+    out.rays = rays;
+}
+
+/// Trace `dirs` from origin `o` (normal `nrm`) into `bits`; directions below the horizon are
+/// not traced and count as visible (their bit in `traced` stays clear). Returns rays traced.
+fn trace_into(
+    bvh: &SceneBvh,
+    o: Vec3A,
+    nrm: Vec3A,
+    dirs: &[Vec3A],
+    bits: &mut [u64],
+    mut traced: Option<&mut [u64]>,
+) -> u64 {
+    let mut count = 0;
+    bits.fill(0);
+    if let Some(t) = traced.as_deref_mut() {
+        t.fill(0);
+    }
+    for (m, d) in dirs.iter().enumerate() {
+        let visible = if nrm.dot(*d) <= 0.0 {
+            true
+        } else {
+            count += 1;
+            if let Some(t) = traced.as_deref_mut() {
+                t[m / 64] |= 1 << (m % 64);
+            }
+            bvh.escapes(o, *d)
+        };
+        if visible {
+            bits[m / 64] |= 1 << (m % 64);
+        }
+    }
+    count
+}
+
+/// Seam duplicates take the bits of the first vertex at their position.
+fn copy_to_duplicates(out: &mut Visibility, dup_of: &[u32]) {
+    let words = out.words;
+    for (v, &r) in dup_of.iter().enumerate() {
+        let r = r as usize;
         if r != v {
             out.bits.copy_within(r * words..(r + 1) * words, v * words);
         }
     }
-    out.rays = rays;
 }
 
 /// Vertices that share a position (UV seams, cap poles) share visibility: trace the first.
