@@ -113,6 +113,11 @@ fn time_frames(
     let mut rays = 0;
     for f in 0..frames + 2 {
         let scene = &scenes[f % scenes.len()];
+        // Every frame cold (the per-session caches would skip most stages of a static scene),
+        // except in update-rate runs, whose point is reuse across a moving sequence.
+        if scenes.len() == 1 {
+            r.clear_caches();
+        }
         let t = r.render(scene, &st.grid, &st.sgrid, cam).expect("render");
         if f >= 2 {
             all.push(t);
@@ -266,6 +271,25 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         let tone = median(&mut tm);
         row.median_ms.insert("tonemap".into(), tone * 1e3);
         row.total_ms += tone * 1e3;
+        report.stages.push(row);
+    }
+    // The same scene with the per-session caches on: a static hand re-marches only.
+    {
+        let mut r = Renderer::new(prepared.clone(), Knobs::default());
+        let mut totals: Vec<f64> = (0..frames + 1)
+            .map(|_| {
+                let t0 = Instant::now();
+                r.render(&one, &st.grid, &st.sgrid, &cam1).expect("render");
+                t0.elapsed().as_secs_f64()
+            })
+            .skip(1)
+            .collect();
+        let mut row =
+            StageRow { scene: "one, cached".into(), total_ms: median(&mut totals) * 1e3, ..Default::default() };
+        for s in Timings::STAGES {
+            row.median_ms.insert(s.into(), f64::NAN);
+        }
+        row.median_ms.insert("tonemap".into(), f64::NAN);
         report.stages.push(row);
     }
     let (raw, raw_rays) = raw_obvhs(&prepared, &one, &st.grid);
@@ -435,7 +459,12 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     for r in &report.stages {
         print!("{:<10}", r.scene);
         for s in Timings::STAGES.iter().chain(&["tonemap"]) {
-            print!("{:>11.2}", r.median_ms[*s]);
+            let v = r.median_ms[*s];
+            if v.is_nan() {
+                print!("{:>11}", "-");
+            } else {
+                print!("{v:>11.2}");
+            }
         }
         println!("{:>9.2}{:>12}", r.total_ms, r.rays_per_frame);
     }

@@ -434,6 +434,15 @@ impl Renderer {
         Ok(idx)
     }
 
+    /// Forget the cached pose, visibility and features: the next frame computes everything
+    /// (benchmarks measure that cold cost).
+    pub fn clear_caches(&mut self) {
+        self.last_pose = None;
+        self.vis_pose = None;
+        self.last_features = None;
+        self.vis_key = None;
+    }
+
     /// Visibility directions for this grid and factor, built once per (grid, yaw, factor).
     fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> Arc<VisDirections> {
         let key = (grid.rows, grid.cols, grid.yaw.to_bits(), f);
