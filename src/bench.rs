@@ -199,10 +199,9 @@ fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64
         }
     }
     let mut best = f64::INFINITY;
-    let mut escaped = 0;
     for _ in 0..5 {
         let t = Instant::now();
-        escaped = rays
+        let escaped: u64 = rays
             .par_chunks(512)
             .map(|c| {
                 c.iter()
@@ -214,9 +213,10 @@ fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64
                     .count() as u64
             })
             .sum::<u64>();
+        // Keep the traversal from being optimised away.
+        std::hint::black_box(escaped);
         best = best.min(t.elapsed().as_secs_f64());
     }
-    let _ = escaped;
     (rays.len() as f64 / best / 1e6, rays.len() as u64)
 }
 

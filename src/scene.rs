@@ -51,7 +51,7 @@ pub fn arrange(subject: &Subject, hands: &[(Side, Pose)], yaw_deg: f32) -> Vec<S
         .iter()
         .map(|(side, pose)| {
             let mut p = pose.clone();
-            p.root = Root { rotation: upright_palm_forward(*side), translation: Vec3::ZERO };
+            p.root = Root { rotation: upright_palm_forward(), translation: Vec3::ZERO };
             SceneHand { side: *side, pose: p }
         })
         .collect();

@@ -159,7 +159,6 @@ fn error_falls_as_one_over_sqrt_spp_and_seeds_reproduce() {
     let a = render(&sc, &lights, &cam, Settings { spp: 4, seed: 5, ..Settings::default() });
     let b = render(&sc, &lights, &cam, Settings { spp: 4, seed: 5, ..Settings::default() });
     assert_eq!(a, b, "same seed, same image");
-    let _ = Quat::IDENTITY;
 }
 
 #[test]

@@ -38,8 +38,8 @@ fn key_pose(rng: &mut Rng, subject: &Subject, side: Side, k: usize) -> Pose {
     p
 }
 
-fn key_root(rng: &mut Rng, side: Side) -> Root {
-    let base = upright_palm_forward(side);
+fn key_root(rng: &mut Rng) -> Root {
+    let base = upright_palm_forward();
     let turn = Quat::from_euler(glam::EulerRot::YXZ, rng.range(-2.6, 2.6), rng.range(-0.6, 0.6), rng.range(-0.4, 0.4));
     Root {
         rotation: turn * base,
@@ -60,7 +60,7 @@ pub fn generate(
     let mut out = Vec::new();
     // Key poses and roots at segment boundaries.
     let keys: Vec<Vec<(Pose, Root)>> = (0..=segments)
-        .map(|k| sides.iter().map(|&s| (key_pose(&mut rng, subject, s, k), key_root(&mut rng, s))).collect())
+        .map(|k| sides.iter().map(|&s| (key_pose(&mut rng, subject, s, k), key_root(&mut rng))).collect())
         .collect();
     for seg in 0..segments {
         let split = if seg % TEST_EVERY == TEST_EVERY - 1 { Split::Test } else { Split::Train };

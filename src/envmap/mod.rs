@@ -154,6 +154,5 @@ mod tests {
         // +90° about +Y takes −Z to −X.
         let (r2, c2) = rot.texel_of(Vec3::NEG_X);
         assert!(rot.data[r2 * 64 + c2][0] > 0.99);
-        let _ = c2;
     }
 }

@@ -280,7 +280,6 @@ mod tests {
         let s = slab_scene(10.0, 0.1);
         let (c, t) = march_ray(&s, Vec3A::new(3.0, 0.0, 5.0), Vec3A::NEG_Z, &MarchParams { step: 0.01, t_min: 1e-3 });
         assert_eq!((c, t), ([0.0; 4], 0.0));
-        let _ = Vec3::ZERO;
     }
 
     #[test]

@@ -8,7 +8,7 @@
 
 use super::skeleton::{Skeleton, FINGERS, JOINT_COUNT, JOINT_NAMES, PARENTS, THUMB, WRIST};
 use crate::math::{quat_is_valid, Rng, Side};
-use glam::{Affine3A, EulerRot, Mat3, Quat, Vec3};
+use glam::{Affine3A, EulerRot, Quat, Vec3};
 use std::collections::BTreeMap;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -447,16 +447,10 @@ impl PoseFile {
 
 /// Rotation taking subject space (fingers -Z, back of hand +Y) to a hand held up in front of
 /// a viewer on +Z: fingers up (+Y), palm facing +Z.
-pub fn upright_palm_forward(side: Side) -> Quat {
+pub fn upright_palm_forward() -> Quat {
     // Fingers -Z → +Y is a +90° turn about X; that leaves the back of the hand facing +Z, so
-    // turn 180° about Y to show the palm.
-    let _ = side;
+    // turn 180° about Y to show the palm. The same turn serves both hands (mirror images).
     Quat::from_rotation_y(std::f32::consts::PI) * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)
-}
-
-pub fn mat3_angle(a: Mat3, b: Mat3) -> f32 {
-    let q = Quat::from_mat3(&(a.transpose() * b));
-    2.0 * q.w.abs().min(1.0).acos()
 }
 
 #[cfg(test)]

@@ -25,7 +25,6 @@ pub const PART_NAMES: [&str; 7] = ["palm", "thumb", "index", "middle", "ring", "
 #[derive(Clone, Copy, Debug)]
 struct Node {
     p: Vec3,
-    x: Vec3,
     y: Vec3,
     rx: f32,
     ry: f32,
@@ -90,7 +89,6 @@ impl Tube {
         let y = a.y.lerp(b.y, t);
         let y = (y - dir * dir.dot(y)).normalize();
         let x = y.cross(dir);
-        let _ = (a.x, b.x);
         (p, x, y, a.rx + (b.rx - a.rx) * t, a.ry + (b.ry - a.ry) * t, dir)
     }
     /// Map v ∈ [0,1] to (body s, cap radial scale, axial offset beyond the body ends).
@@ -175,7 +173,7 @@ impl Tube {
 
 fn node(p: Vec3, y_hint: Vec3, dir: Vec3, rx: f32, ry: f32, joint: usize) -> Node {
     let y = (y_hint - dir * dir.dot(y_hint)).normalize();
-    Node { p, x: y.cross(dir), y, rx, ry, joint: joint as u16 }
+    Node { p, y, rx, ry, joint: joint as u16 }
 }
 
 fn tubes(sk: &Skeleton, res_scale: usize) -> Vec<Tube> {
