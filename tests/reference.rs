@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use glam::{Quat, Vec3};
+use glam::Vec3;
 use relit::camera::Camera;
 use relit::capture::reference::{EnvSampler, Light, RefScene, Renderer, Settings};
 use relit::envmap::{Envmap, LightGrid};

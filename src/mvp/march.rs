@@ -245,7 +245,7 @@ pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{Mat3, Vec3};
+    use glam::Mat3;
 
     fn slab_scene(sigma: f32, half_z: f32) -> MarchScene {
         let mut s = MarchScene::new([4, 4, 4]);
