@@ -91,6 +91,12 @@ pub struct ClientArgs {
     pub out: Option<PathBuf>,
     #[arg(long, env = "RELIT_TOKEN")]
     pub token: Option<String>,
+    /// Speak TLS, trusting this CA certificate (PEM); use an https:// server address.
+    #[arg(long, env = "RELIT_CA_CERT")]
+    pub ca_cert: Option<PathBuf>,
+    /// Server name to verify the certificate against (default: the address's host).
+    #[arg(long)]
+    pub tls_domain: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]

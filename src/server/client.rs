@@ -72,7 +72,18 @@ pub fn moving_frame(subject: &Subject, k: u64) -> proto::Frame {
 }
 
 pub async fn run(a: &crate::cli::ClientArgs) -> anyhow::Result<()> {
-    let mut client = RelitClient::connect(a.server.clone()).await?;
+    let mut endpoint = tonic::transport::Channel::from_shared(a.server.clone())?;
+    if let Some(ca) = &a.ca_cert {
+        // TLS against a server certificate signed by (or equal to) this CA certificate.
+        let pem = std::fs::read(ca).map_err(|e| anyhow::anyhow!("`ca-cert` {}: {e}", ca.display()))?;
+        let mut tls =
+            tonic::transport::ClientTlsConfig::new().ca_certificate(tonic::transport::Certificate::from_pem(pem));
+        if let Some(d) = &a.tls_domain {
+            tls = tls.domain_name(d.clone());
+        }
+        endpoint = endpoint.tls_config(tls)?;
+    }
+    let mut client = RelitClient::new(endpoint.connect().await?);
     let subject = Subject::default_subject();
     let (tx, rx) = tokio::sync::mpsc::channel(8);
     tx.send(proto::StreamRequest { msg: Some(proto::stream_request::Msg::Open(default_open(a.size))) }).await?;
