@@ -65,6 +65,102 @@ struct Report {
     ours_over_raw: f64,
     knobs: Vec<KnobRow>,
     reference: Vec<RefRow>,
+    networks: NetBench,
+}
+
+#[derive(Serialize, Default)]
+struct NetBench {
+    matmul_gflops: f64,
+    student_gflop_per_hand: f64,
+    /// (batch, median ms, GFLOP/s, share of the matmul rate)
+    student_decode: Vec<(usize, f64, f64, f64)>,
+    teacher_gflop_per_light: f64,
+    /// (budget share, lights, seconds per frame: one hand, one view, relative L2 error of
+    /// the texel colours against all lights; the shipped teacher where it applies)
+    teacher_frame: Vec<(f32, usize, f64, f64)>,
+    student_over_teacher: f64,
+}
+
+/// Network timings: a 1024² matmul on the same backend for scale, the student decoder at
+/// batch 1 and 8, the teacher per frame at full and budgeted light counts. Weights do not
+/// change the time, so freshly initialised nets of the shipped architectures are timed.
+fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow::Result<NetBench> {
+    use crate::nn::{
+        frame::{FrameGeom, Geoms},
+        net::Net,
+        student::{Inputs, Student, Variant},
+        teacher,
+    };
+    use burn::tensor::{Distribution, Tensor};
+    let dev = burn::tensor::Device::default();
+    let mut nb = NetBench::default();
+    let n = 1024;
+    let a = Tensor::<2>::random([n, n], Distribution::Normal(0.0, 1.0), &dev);
+    let _ = a.clone().matmul(a.clone()).into_data();
+    let mut mm: Vec<f64> = (0..5)
+        .map(|_| {
+            let t0 = Instant::now();
+            let _ = a.clone().matmul(a.clone()).into_data();
+            t0.elapsed().as_secs_f64()
+        })
+        .collect();
+    nb.matmul_gflops = 2.0 * (n * n * n) as f64 / median(&mut mm) / 1e9;
+    let res = prepared.spec.uv_res;
+    let [rows, cols] = prepared.spec.env;
+    let spec = Variant::Ours.spec(res, rows * cols);
+    nb.student_gflop_per_hand = spec.flops() / 1e9;
+    let st = Student { variant: Variant::Ours, net: Net::new(&spec, &dev), spec: spec.clone(), dev: dev.clone() };
+    let plane = res * res;
+    let inp = Inputs {
+        x: vec![0.1; spec.in_ch * plane],
+        joint: vec![0.05; crate::nn::inputs::JOINT_IN * plane],
+        env: Vec::new(),
+        s: 1.0,
+    };
+    for b in [1usize, 8] {
+        let batch: Vec<&Inputs> = (0..b).map(|_| &inp).collect();
+        let mut out = vec![Vec::new(); b];
+        st.colour_batch(&batch, &mut out);
+        let mut ts: Vec<f64> = (0..frames.max(3))
+            .map(|_| {
+                let t0 = Instant::now();
+                st.colour_batch(&batch, &mut out);
+                t0.elapsed().as_secs_f64()
+            })
+            .collect();
+        let t = median(&mut ts);
+        let gf = spec.flops() * b as f64 / t / 1e9;
+        nb.student_decode.push((b, t * 1e3, gf, gf / nb.matmul_gflops));
+    }
+    let tspec = teacher::spec(res);
+    nb.teacher_gflop_per_light = tspec.flops() / 1e9;
+    let t = crate::nn::shipped::teacher(prepared)
+        .unwrap_or_else(|| teacher::Teacher::new(tspec.clone(), Net::new(&tspec, &dev), dev.clone()));
+    let geoms = Geoms::new(prepared);
+    let fg = FrameGeom::new(prepared, &geoms, scene).map_err(anyhow::Error::msg)?;
+    let env = procedural::from_name("sky")?;
+    let grid = LightGrid::from_envmap(&env, rows, cols, 0.0, 1);
+    let eye = glam::Vec3A::new(0.0, 0.0, 0.6);
+    let mut full: Vec<Vec<[f32; 3]>> = Vec::new();
+    for share in [1.0f32, 0.99, 0.95, 0.9, 0.8] {
+        let mut out = vec![Vec::new(); fg.hands.len()];
+        let t0 = Instant::now();
+        let (_, lights) = t.colour_env(&fg, &grid, share, eye, &mut out);
+        let secs = t0.elapsed().as_secs_f64();
+        if full.is_empty() {
+            full = out.clone();
+        }
+        let (mut num, mut den) = (0.0f64, 0.0f64);
+        for (a, b) in out.iter().flatten().zip(full.iter().flatten()) {
+            for c in 0..3 {
+                num += ((a[c] - b[c]) as f64).powi(2);
+                den += (b[c] as f64).powi(2);
+            }
+        }
+        nb.teacher_frame.push((share, lights, secs, (num / den.max(1e-30)).sqrt()));
+    }
+    nb.student_over_teacher = nb.teacher_frame[0].2 / (nb.student_decode[0].1 / 1e3);
+    Ok(nb)
 }
 
 #[derive(Serialize)]
@@ -245,6 +341,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         ours_over_raw: 0.0,
         knobs: Vec::new(),
         reference: Vec::new(),
+        networks: NetBench::default(),
     };
     let mut vis_time = 0.0;
     let mut vis_rays = 0;
@@ -442,6 +539,8 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         }
     }
 
+    report.networks = net_bench(&prepared, &one, frames)?;
+
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -485,6 +584,24 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             k.knob, k.setting, k.latency_ms, k.stages, k.feature_rel_l2, k.image_psnr_db
         );
     }
+    let nb = &report.networks;
+    println!("\nnetworks (burn flex on the CPU; matmul 1024² in the same run: {:.1} GFLOP/s):", nb.matmul_gflops);
+    for (b, ms, gf, share) in &nb.student_decode {
+        println!(
+            "  student decode, batch {b}: {ms:.2} ms ({:.2} GFLOP per hand, {gf:.1} GFLOP/s = {:.0}% of matmul)",
+            nb.student_gflop_per_hand,
+            share * 100.0
+        );
+    }
+    for (share, lights, secs, err) in &nb.teacher_frame {
+        println!(
+            "  teacher, one hand, sky, budget {:>3.0}% of envmap energy: {lights:>3} lights, {secs:.2} s per frame, colour error {:.2}% ({:.3} GFLOP per light)",
+            share * 100.0,
+            err * 100.0,
+            nb.teacher_gflop_per_light
+        );
+    }
+    println!("  student/teacher speed ratio (batch 1 vs all 512 lights): {:.0}×", nb.student_over_teacher);
     println!("\nreference renderer (light stage, fine mesh, path traced):");
     for r in &report.reference {
         println!(

@@ -36,6 +36,14 @@ pub enum Command {
     Serve(ServeArgs),
     /// Stream a moving hand to a server and save the frames it sends back.
     Client(ClientArgs),
+    /// Train the networks: the OLAT teacher from a capture, the students from teacher renders.
+    #[command(subcommand)]
+    Train(TrainCmd),
+    /// Table 2 and Figure 7: every method against the teacher and the ground truth.
+    Eval(EvalArgs),
+    /// The OLAT teacher: offline high-quality renders under an envmap (sum over its lights).
+    #[command(subcommand)]
+    Teacher(TeacherCmd),
     /// Write a procedural envmap as EXR.
     Envmap {
         /// Preset (sky, studio, random, uniform, black, with `:key=value,...`).
@@ -45,6 +53,315 @@ pub enum Command {
         out: PathBuf,
     },
 }
+
+#[derive(Subcommand, Debug)]
+pub enum TrainCmd {
+    /// The OLAT teacher, from the grouped-light frames of a light-stage capture.
+    Teacher(TrainArgs),
+    /// The student and its baselines, from teacher renders under training envmaps.
+    Student {
+        #[command(flatten)]
+        common: TrainArgs,
+        /// Which variants: all, or a comma list of student, no_spec, no_vis, dram.
+        #[arg(long, default_value = "all")]
+        variant: String,
+        /// Teacher renders in the training set (one pose, envmap and eye each).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Training envmaps (the fixed split's train half).
+        #[arg(long, default_value_t = 24)]
+        envmaps: usize,
+        /// Teacher light budget: share of each envmap's energy kept.
+        #[arg(long, default_value_t = 0.9)]
+        share: f32,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum TeacherCmd {
+    /// Render with the teacher (the render flags; `--weights` names teacher weights).
+    Render {
+        #[command(flatten)]
+        render: Box<RenderArgs>,
+        /// Light budget: keep the brightest grid cells up to this share of the envmap's energy.
+        #[arg(long, default_value_t = 1.0)]
+        share: f32,
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
+    use crate::nn::{
+        frame::{FrameGeom, Geoms},
+        teacher,
+    };
+    if !(share > 0.0 && share <= 1.0) {
+        bail!("`share` must be in (0, 1], got {share}");
+    }
+    let subject = Arc::new(load_subject(a.subject.as_deref())?);
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    let hands = Hands::parse(&a.hands).map_err(anyhow::Error::msg)?;
+    let mut posed = Vec::new();
+    for side in hands.sides() {
+        posed.push((side, load_pose(&a.pose, &subject, side)?));
+    }
+    let env = load_envmap(&a.envmap)?;
+    let scene = arrange(&subject, &posed, 0.0);
+    let camera = camera_preset(&a.camera, &subject, &scene, a.width, a.height)?;
+    let prepared = Arc::new(Prepared::new(subject.clone(), tier));
+    let t = match &a.weights {
+        Some(p) => {
+            let dev = burn::tensor::Device::default();
+            let (spec, net) = crate::nn::weights::load(p, &dev)?;
+            if spec.kind != crate::nn::net::NetKind::Teacher {
+                bail!("{}: not teacher weights ({:?})", p.display(), spec.kind);
+            }
+            teacher::Teacher::new(spec, net, dev)
+        }
+        None => crate::nn::shipped::teacher(&prepared)
+            .context("no shipped teacher for this subject and tier: pass --weights FILE (relit train teacher)")?,
+    };
+    let spec = prepared.spec;
+    let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, 1);
+    let (cells, kept) = teacher::budget_cells(&grid, share);
+    let lights = teacher::grid_lights(&grid, &cells);
+    let geoms = Geoms::new(&prepared);
+    let fg = FrameGeom::new(&prepared, &geoms, &scene).map_err(anyhow::Error::msg)?;
+    let pb = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new((lights.len() * fg.hands.len()) as u64)
+    };
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("teacher [{bar:30}] {pos}/{len} lights, {elapsed} elapsed, eta {eta}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let t0 = std::time::Instant::now();
+    let eye = camera.position();
+    let mut colours = vec![Vec::new(); fg.hands.len()];
+    for (k, c) in colours.iter_mut().enumerate() {
+        t.colour_progress(&fg, k, &lights, eye, c, &mut |n| pb.inc(n as u64));
+    }
+    pb.finish_and_clear();
+    let posed_refs: Vec<&crate::subject::mesh::Posed> = fg.posed.iter().collect();
+    let cols: Vec<Option<&[[f32; 3]]>> = colours.iter().map(|c| Some(&c[..])).collect();
+    let mut buf = crate::render::MarchBuffers::default();
+    let voxel = crate::render::fill_march_scene(&prepared, &fg.hands, &posed_refs, &cols, &mut buf);
+    let mut image = crate::mvp::march::Image::default();
+    let params = crate::mvp::march::MarchParams { step: a.step * voxel, t_min: 1e-3 };
+    crate::mvp::march::march(&buf.scene, &camera, &params, &mut image);
+    println!(
+        "teacher: {} lights of {} ({:.1}% of the envmap's energy), {} hand(s), {:.2} s",
+        lights.len(),
+        grid.dirs.len(),
+        kept * 100.0,
+        fg.hands.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    write_outputs(a, &image)
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct EvalArgs {
+    /// Ground-truth captures (`relit capture envgt`) as NAME=DIR, e.g. right=gt-r,left=gt-l,both=gt-b.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub captures: Vec<String>,
+    /// Directory with teacher.safetensors and the students' weights.
+    #[arg(long, default_value = "models/default/lite")]
+    pub models: PathBuf,
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    #[arg(long, default_value = "lite")]
+    pub tier: String,
+    /// Cameras per (pose, envmap).
+    #[arg(long, default_value_t = 4)]
+    pub cameras: usize,
+    /// Teacher light budget (share of envmap energy kept).
+    #[arg(long, default_value_t = 1.0)]
+    pub share: f32,
+    #[arg(long, env = "RELIT_SUBJECT")]
+    pub subject: Option<PathBuf>,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn run_eval(a: &EvalArgs) -> Result<()> {
+    use crate::nn::student::{Student, Variant};
+    let subject = Arc::new(load_subject(a.subject.as_deref())?);
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    if a.cameras == 0 || !(a.share > 0.0 && a.share <= 1.0) {
+        bail!("`cameras` must be > 0 and `share` in (0, 1], got {} and {}", a.cameras, a.share);
+    }
+    let mut caps = Vec::new();
+    for c in &a.captures {
+        let Some((name, dir)) = c.split_once('=') else { bail!("`captures` entries are NAME=DIR, got {c:?}") };
+        caps.push((name.to_string(), crate::capture::format::Capture::open(Path::new(dir))?));
+    }
+    let prepared = Arc::new(Prepared::new(subject, tier));
+    let dev = burn::tensor::Device::default();
+    let (tspec, tnet) = crate::nn::weights::load(&a.models.join("teacher.safetensors"), &dev)?;
+    let teacher = crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone());
+    let mut students = Vec::new();
+    for v in Variant::ALL {
+        let p = a.models.join(format!("{}.safetensors", v.name()));
+        if p.exists() {
+            let (spec, net) = crate::nn::weights::load(&p, &dev)?;
+            students.push(Student { variant: v, spec, net, dev: dev.clone() });
+        } else {
+            eprintln!("skipping {}: {} not found", v.label(), p.display());
+        }
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+    let opts = crate::nn::eval::EvalOptions { cameras: a.cameras, share: a.share, progress: !a.quiet };
+    let t0 = std::time::Instant::now();
+    let table =
+        crate::nn::eval::evaluate(&prepared, &caps, &teacher, &students, &opts, &a.out).map_err(anyhow::Error::msg)?;
+    let md = format!(
+        "# Table 2 (relit, {} tier)\n\n{} images: held-out poses × held-out envmaps × {} cameras; teacher with {:.0} lights per envmap on average (budget {}).\n{}",
+        a.tier,
+        table.images,
+        a.cameras,
+        table.teacher_lights.0 as f64 / table.teacher_lights.1.max(1) as f64,
+        a.share,
+        table.markdown()
+    );
+    crate::encode::write_atomic(&a.out.join("table2.md"), md.as_bytes())?;
+    crate::encode::write_atomic(&a.out.join("table2.csv"), table.csv().as_bytes())?;
+    println!("{md}");
+    eprintln!(
+        "eval: {:.1} s; wrote {}/table2.md, table2.csv, figure7_*.png",
+        t0.elapsed().as_secs_f64(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct TrainArgs {
+    /// Light-stage capture directory (`relit capture synth`).
+    #[arg(long, env = "RELIT_CAPTURE")]
+    pub capture: PathBuf,
+    /// Where weights, checkpoints and loss curves go.
+    #[arg(long, default_value = "models/default/lite")]
+    pub out: PathBuf,
+    #[arg(long, default_value = "lite")]
+    pub tier: String,
+    /// `quick` (a smoke run) or `default` (the shipped weights' recipe).
+    #[arg(long, default_value = "default")]
+    pub preset: String,
+    /// Override the preset's step count.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    #[arg(long)]
+    pub lr: Option<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, env = "RELIT_SUBJECT")]
+    pub subject: Option<PathBuf>,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl TrainArgs {
+    /// (steps, learning rate) of the preset, with overrides.
+    pub fn schedule(&self, default_steps: usize) -> Result<(usize, f64)> {
+        let (steps, lr) = match self.preset.as_str() {
+            "quick" => (20, 1e-3),
+            "default" => (default_steps, 1e-3),
+            p => bail!("`preset` must be quick or default, got {p:?}"),
+        };
+        let steps = self.steps.unwrap_or(steps);
+        if steps == 0 || steps > 1_000_000 {
+            bail!("`steps` must be in 1..=1000000, got {steps}");
+        }
+        let lr = self.lr.unwrap_or(lr);
+        if !(lr > 0.0 && lr < 1.0) {
+            bail!("`lr` must be in (0, 1), got {lr}");
+        }
+        Ok((steps, lr))
+    }
+}
+
+fn run_train_teacher(a: &TrainArgs) -> Result<()> {
+    let subject = Arc::new(load_subject(a.subject.as_deref())?);
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    let (steps, lr) = a.schedule(TEACHER_STEPS)?;
+    let cap = crate::capture::format::Capture::open(&a.capture)?;
+    if cap.manifest.subject.sha256 != subject.content_hash() {
+        bail!(
+            "capture {} was rendered from subject {} ({}), not this one",
+            a.capture.display(),
+            cap.manifest.subject.name,
+            cap.manifest.subject.sha256
+        );
+    }
+    let prepared = Prepared::new(subject, tier);
+    let spec = crate::nn::teacher::spec(prepared.spec.uv_res);
+    let opts = crate::nn::train::TrainOptions {
+        steps,
+        lr,
+        seed: a.seed,
+        out: a.out.clone(),
+        name: "teacher".into(),
+        checkpoint_every: 50,
+        progress: !a.quiet,
+    };
+    let dev = burn::tensor::Device::default();
+    crate::nn::train::train_teacher(&prepared, &cap, spec, &opts, &dev).map_err(anyhow::Error::msg)?;
+    println!("wrote {}", opts.path(".safetensors").display());
+    Ok(())
+}
+
+fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envmaps: usize, share: f32) -> Result<()> {
+    use crate::nn::student::Variant;
+    let subject = Arc::new(load_subject(a.subject.as_deref())?);
+    let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
+    let (steps, lr) = a.schedule(STUDENT_STEPS)?;
+    let samples = samples.unwrap_or(if a.preset == "quick" { 4 } else { STUDENT_SAMPLES });
+    if samples == 0 || envmaps == 0 || !(share > 0.0 && share <= 1.0) {
+        bail!("`samples` and `envmaps` must be > 0 and `share` in (0, 1], got {samples}, {envmaps}, {share}");
+    }
+    let variants: Vec<Variant> = if variant == "all" {
+        Variant::ALL.to_vec()
+    } else {
+        variant.split(',').map(Variant::parse).collect::<Result<_, _>>().map_err(anyhow::Error::msg)?
+    };
+    let cap = crate::capture::format::Capture::open(&a.capture)?;
+    let prepared = Prepared::new(subject, tier);
+    let dev = burn::tensor::Device::default();
+    let tpath = a.out.join("teacher.safetensors");
+    let (tspec, tnet) =
+        crate::nn::weights::load(&tpath, &dev).with_context(|| "train the teacher first (relit train teacher)")?;
+    let teacher = crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone());
+    let t0 = std::time::Instant::now();
+    let dopts = crate::nn::train::DataOptions { samples, envmaps, share, seed: a.seed, progress: !a.quiet };
+    let data = crate::nn::train::student_data(&prepared, &cap, &teacher, &dopts).map_err(anyhow::Error::msg)?;
+    eprintln!("teacher renders: {} samples in {:.1} s", data.samples.len(), t0.elapsed().as_secs_f64());
+    for v in variants {
+        let opts = crate::nn::train::TrainOptions {
+            steps,
+            lr,
+            seed: a.seed,
+            out: a.out.clone(),
+            name: v.name().into(),
+            checkpoint_every: 50,
+            progress: !a.quiet,
+        };
+        crate::nn::train::train_student(&prepared, &data, v, &opts, &dev).map_err(anyhow::Error::msg)?;
+        println!("wrote {}", opts.path(".safetensors").display());
+    }
+    Ok(())
+}
+
+/// Steps and teacher renders of the shipped students' recipe.
+pub const STUDENT_STEPS: usize = 600;
+pub const STUDENT_SAMPLES: usize = 160;
+
+/// Steps of the shipped teacher's recipe.
+pub const TEACHER_STEPS: usize = 2000;
 
 #[derive(Args, Debug, Clone)]
 pub struct ServeArgs {
@@ -303,6 +620,12 @@ pub enum SubjectCmd {
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
+    /// Colour stage: auto (the shipped student where it applies, else physics), physics, student.
+    #[arg(long, env = "RELIT_MODEL", default_value = "auto")]
+    pub model: String,
+    /// Student weights (safetensors from `relit train student`) instead of the shipped ones.
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
     /// right, left or both.
     #[arg(long, env = "RELIT_HANDS", default_value = "right")]
     pub hands: String,
@@ -407,6 +730,36 @@ pub fn print_timings(label: &str, t: &Timings) {
     println!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
 }
 
+/// The colour stage a render asks for: `auto` (the shipped student where it applies, else
+/// physics), `physics`, or `student` (the shipped one, or `--weights FILE`).
+pub fn colour_model(
+    model: &str,
+    weights: Option<&Path>,
+    prepared: &Prepared,
+) -> Result<Option<Arc<dyn crate::render::ColourModel>>> {
+    let from_file = |p: &Path| -> Result<Arc<dyn crate::render::ColourModel>> {
+        let dev = burn::tensor::Device::default();
+        let (spec, net) = crate::nn::weights::load(p, &dev)?;
+        let v = match spec.kind {
+            crate::nn::net::NetKind::Student if spec.in_ch == 3 => crate::nn::student::Variant::NoSpec,
+            crate::nn::net::NetKind::Student => crate::nn::student::Variant::Ours,
+            k => bail!("{}: a {k:?} network cannot colour frames; give student weights", p.display()),
+        };
+        let s = crate::nn::student::Student { variant: v, spec, net, dev };
+        Ok(Arc::new(crate::nn::student::StudentModel::new(s, prepared).map_err(anyhow::Error::msg)?))
+    };
+    match (model, weights) {
+        ("physics", _) => Ok(None),
+        (_, Some(p)) => Ok(Some(from_file(p)?)),
+        ("auto", None) => Ok(crate::nn::shipped::student(prepared).map(|m| m as Arc<dyn crate::render::ColourModel>)),
+        ("student", None) => match crate::nn::shipped::student(prepared) {
+            Some(m) => Ok(Some(m)),
+            None => bail!("no shipped student for this subject and tier: pass --weights FILE (relit train student)"),
+        },
+        (m, _) => bail!("`model` must be auto, physics or student, got {m:?}"),
+    }
+}
+
 pub fn run_render(a: &RenderArgs) -> Result<()> {
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
@@ -437,7 +790,9 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         ..Knobs::default()
     };
     let mut r = Renderer::new(prepared.clone(), knobs);
+    r.model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
     let t = r.render(&scene, &grid, &sgrid, &camera)?;
+    println!("colour: {}", r.model_name());
     println!(
         "subject {} ({} tier: {}×{} primitives, {:.1}% active, prepared in {:.0} ms)",
         subject.name,
@@ -506,6 +861,12 @@ fn parse_side(s: &str) -> Result<Side> {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(a) => run_render(&a),
+        Command::Train(TrainCmd::Teacher(a)) => run_train_teacher(&a),
+        Command::Eval(a) => run_eval(&a),
+        Command::Teacher(TeacherCmd::Render { render, share, quiet }) => run_teacher_render(&render, share, quiet),
+        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share }) => {
+            run_train_student(&common, &variant, samples, envmaps, share)
+        }
         Command::Bench(b) => crate::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {
             let subject = load_subject(spec.subject.as_deref())?;

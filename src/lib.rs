@@ -16,6 +16,7 @@ pub mod envmap;
 pub mod features;
 pub mod math;
 pub mod mvp;
+pub mod nn;
 pub mod render;
 pub mod scene;
 pub mod server;

@@ -202,6 +202,25 @@ impl Prepared {
     }
 }
 
+/// One hand's input to a learned colour model: its UV feature planes (12 × res², unnormalised),
+/// its pose and the envmap energy s.
+pub struct ColourIn<'a> {
+    pub hand: usize,
+    pub side: crate::math::Side,
+    pub uv: &'a [f32],
+    pub pose: &'a Pose,
+    pub energy: f32,
+}
+
+/// A learned colour stage (the student decoder): every hand of the frame in one batch.
+/// Implemented in `nn`; the renderer only sees this trait (module dependencies run one way).
+pub trait ColourModel: Send + Sync {
+    /// Which model produced the colours (reported with every frame).
+    fn name(&self) -> &'static str;
+    /// Texel colours (res² RGB) for each input into `out[i]`.
+    fn colour(&self, inputs: &[ColourIn], out: &mut [Vec<[f32; 3]>]);
+}
+
 /// One hand in a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneHand {
@@ -257,7 +276,6 @@ struct HandScratch {
     features: Vec<[f32; CHANNELS]>,
     uv: Vec<f32>,
     colour: Vec<[f32; 3]>,
-    prims: Vec<PrimitivePose>,
 }
 
 /// (grid rows, grid cols, yaw bits, factor) a direction table was built for.
@@ -267,8 +285,11 @@ type DirsKey = (usize, usize, u32, usize);
 pub struct Renderer {
     pub prepared: Arc<Prepared>,
     pub knobs: Knobs,
+    /// The learned colour stage; physics-only colour when `None`.
+    pub model: Option<Arc<dyn ColourModel>>,
     scratch: Vec<HandScratch>,
-    march_scene: MarchScene,
+    march: MarchBuffers,
+    colour_buf: Vec<Vec<[f32; 3]>>,
     pub image: Image,
     frame: u64,
     /// (hand indices, factor, yaw) the cached visibility was traced for.
@@ -281,19 +302,18 @@ pub struct Renderer {
     last_features: Option<u64>,
     /// Hits and misses of the per-renderer caches.
     pub cache: CacheStats,
-    poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
-    sizes: Vec<f32>,
 }
 
 impl Renderer {
     pub fn new(prepared: Arc<Prepared>, knobs: Knobs) -> Renderer {
         let n = prepared.hands.len();
-        let voxels = prepared.spec.voxels;
         Renderer {
             prepared,
             knobs,
+            model: None,
             scratch: (0..n).map(|_| HandScratch::default()).collect(),
-            march_scene: MarchScene::new(voxels),
+            march: MarchBuffers::default(),
+            colour_buf: (0..n).map(|_| Vec::new()).collect(),
             image: Image::default(),
             frame: 0,
             vis_key: None,
@@ -303,8 +323,6 @@ impl Renderer {
             vis_pose: None,
             last_features: None,
             cache: CacheStats::default(),
-            poses: Vec::new(),
-            sizes: Vec::new(),
         }
     }
 
@@ -472,7 +490,12 @@ impl Renderer {
         &self.scratch[i].posed
     }
 
-    /// Render one frame with physics-only colour.
+    /// Name of the model that colours frames: the learned model's, or "physics".
+    pub fn model_name(&self) -> &'static str {
+        self.model.as_ref().map_or("physics", |m| m.name())
+    }
+
+    /// Render one frame (colour from `model`, physics-only without one).
     pub fn render(
         &mut self,
         scene: &[SceneHand],
@@ -497,71 +520,126 @@ impl Renderer {
         let mut t = Timings::default();
         let idx = self.features(scene, grid, sgrid, eye, &mut t)?;
         let prepared = self.prepared.clone();
-        let subject = &prepared.subject;
         let s5 = Instant::now();
         let res = prepared.spec.uv_res;
         let plane = res * res;
-        let per = prepared.hands[0].volumes.per_prim();
-        let mut total = 0;
-        for &i in &idx {
-            total += prepared.hands[i].layout.slots.len() * per;
-        }
-        self.march_scene.data.resize(total, [0.0; 4]);
-        let mut offset = 0usize;
-        for &i in &idx {
-            let ht = &prepared.hands[i];
-            let sc = &mut self.scratch[i];
-            sc.colour.resize(plane, [0.0; 3]);
-            let uv = &sc.uv;
-            for (k, c) in sc.colour.iter_mut().enumerate() {
-                let a = ht.albedo[k];
-                let w = ht.spec_weight[k];
-                for ch in 0..3 {
-                    let d = uv[ch * plane + k];
-                    let s = w[0] * uv[(3 + ch) * plane + k]
-                        + w[1] * uv[(6 + ch) * plane + k]
-                        + w[2] * uv[(9 + ch) * plane + k];
-                    c[ch] = a[ch] * d * std::f32::consts::FRAC_1_PI + s;
+        match &self.model {
+            Some(m) => {
+                let energy = grid.energy();
+                let ins: Vec<ColourIn> = idx
+                    .iter()
+                    .zip(scene)
+                    .map(|(&i, h)| ColourIn { hand: i, side: h.side, uv: &self.scratch[i].uv, pose: &h.pose, energy })
+                    .collect();
+                let mut outs: Vec<Vec<[f32; 3]>> =
+                    idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect();
+                m.colour(&ins, &mut outs);
+                for (&i, o) in idx.iter().zip(outs) {
+                    self.colour_buf[i] = o;
+                }
+                for &i in &idx {
+                    std::mem::swap(&mut self.scratch[i].colour, &mut self.colour_buf[i]);
                 }
             }
-            let n = ht.layout.slots.len() * per;
-            let dst = &mut self.march_scene.data[offset..offset + n];
-            let colour = &sc.colour;
-            dst.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
-                for (k, d) in chunk.iter_mut().enumerate() {
-                    let v = ci * 4096 + k;
-                    let c = colour[ht.volumes.surface_texel[v] as usize];
-                    *d = [c[0], c[1], c[2], ht.volumes.density[v]];
+            None => {
+                for &i in &idx {
+                    let ht = &prepared.hands[i];
+                    let sc = &mut self.scratch[i];
+                    sc.colour.resize(plane, [0.0; 3]);
+                    physics_colour(ht, &sc.uv, &mut sc.colour);
                 }
-            });
-            ht.layout.pose(&subject.hands[i].coarse, &sc.posed, &mut sc.prims);
-            offset += n;
+            }
         }
         t.colour = s5.elapsed().as_secs_f64();
         let s6 = Instant::now();
-        let (sizes, poses) = (&mut self.sizes, &mut self.poses);
-        sizes.clear();
-        poses.clear();
-        let mut off = 0u32;
-        for &i in &idx {
-            let sc = &self.scratch[i];
-            for (k, p) in sc.prims.iter().enumerate() {
-                poses.push((*p, off, prepared.hands[i].volumes.occupied[k]));
-                off += per as u32;
-                sizes.push(
-                    (0..3).map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32).fold(f32::INFINITY, f32::min),
-                );
-            }
-        }
-        // The step follows the median voxel: boxes at cap poles are far smaller than the rest
-        // and would otherwise force a tiny step on every ray.
-        let mid = sizes.len() / 2;
-        let voxel_size = if sizes.is_empty() { 1.0 } else { *sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
-        self.march_scene.set_prims(poses.iter().copied());
+        let posed: Vec<&Posed> = idx.iter().map(|&i| &self.scratch[i].posed).collect();
+        let colour: Vec<Option<&[[f32; 3]]>> = idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
+        let voxel_size = fill_march_scene(&prepared, &idx, &posed, &colour, &mut self.march);
         let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
-        march(&self.march_scene, camera, &params, &mut self.image);
+        march(&self.march.scene, camera, &params, &mut self.image);
         t.march = s6.elapsed().as_secs_f64();
         self.frame += 1;
         Ok(t)
     }
+}
+
+/// Physics-only colour of one hand's texels from its UV feature planes: albedo · d / π plus
+/// the roughness-blended specular lobes.
+pub fn physics_colour(ht: &HandTier, uv: &[f32], out: &mut [[f32; 3]]) {
+    let plane = out.len();
+    for (k, c) in out.iter_mut().enumerate() {
+        let a = ht.albedo[k];
+        let w = ht.spec_weight[k];
+        for ch in 0..3 {
+            let d = uv[ch * plane + k];
+            let s = w[0] * uv[(3 + ch) * plane + k] + w[1] * uv[(6 + ch) * plane + k] + w[2] * uv[(9 + ch) * plane + k];
+            c[ch] = a[ch] * d * std::f32::consts::FRAC_1_PI + s;
+        }
+    }
+}
+
+/// Buffers of one frame's march scene, reused frame to frame.
+#[derive(Default)]
+pub struct MarchBuffers {
+    pub scene: MarchScene,
+    /// Primitive poses per hand of the last fill (in the order of `hands`).
+    pub prims: Vec<Vec<PrimitivePose>>,
+    /// Voxel offset of each hand's first primitive.
+    pub offsets: Vec<usize>,
+    poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
+    sizes: Vec<f32>,
+}
+
+/// Place the hands' primitives (from their posed meshes) and fill every voxel with
+/// (colour of its surface texel, density); `colour[k] = None` leaves colour 0 (opacity-only
+/// scenes, e.g. for shadow rays). Returns the median voxel size (metres), the march step unit:
+/// boxes at cap poles are far smaller than the rest and would otherwise force a tiny step.
+pub fn fill_march_scene(
+    prepared: &Prepared,
+    hands: &[usize],
+    posed: &[&Posed],
+    colour: &[Option<&[[f32; 3]]>],
+    buf: &mut MarchBuffers,
+) -> f32 {
+    let subject = &prepared.subject;
+    let per = prepared.hands[0].volumes.per_prim();
+    let total: usize = hands.iter().map(|&i| prepared.hands[i].layout.slots.len() * per).sum();
+    if buf.scene.voxels != prepared.spec.voxels {
+        buf.scene = MarchScene::new(prepared.spec.voxels);
+    }
+    buf.scene.data.resize(total, [0.0; 4]);
+    buf.prims.resize_with(hands.len(), Vec::new);
+    buf.offsets.clear();
+    let mut offset = 0usize;
+    for (k, &i) in hands.iter().enumerate() {
+        let ht = &prepared.hands[i];
+        let n = ht.layout.slots.len() * per;
+        let dst = &mut buf.scene.data[offset..offset + n];
+        let col = colour[k];
+        dst.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
+            for (j, d) in chunk.iter_mut().enumerate() {
+                let v = ci * 4096 + j;
+                let c = col.map_or([0.0; 3], |c| c[ht.volumes.surface_texel[v] as usize]);
+                *d = [c[0], c[1], c[2], ht.volumes.density[v]];
+            }
+        });
+        ht.layout.pose(&subject.hands[i].coarse, posed[k], &mut buf.prims[k]);
+        buf.offsets.push(offset);
+        offset += n;
+    }
+    buf.sizes.clear();
+    buf.poses.clear();
+    let mut off = 0u32;
+    for (k, &i) in hands.iter().enumerate() {
+        for (j, p) in buf.prims[k].iter().enumerate() {
+            buf.poses.push((*p, off, prepared.hands[i].volumes.occupied[j]));
+            off += per as u32;
+            buf.sizes
+                .push((0..3).map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32).fold(f32::INFINITY, f32::min));
+        }
+    }
+    let mid = buf.sizes.len() / 2;
+    let voxel_size = if buf.sizes.is_empty() { 1.0 } else { *buf.sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
+    buf.scene.set_prims(buf.poses.iter().copied());
+    voxel_size
 }

@@ -38,6 +38,7 @@ pub struct MarchPrim {
 }
 
 /// Everything the marcher reads for one frame.
+#[derive(Default)]
 pub struct MarchScene {
     pub voxels: [usize; 3],
     pub prims: Vec<MarchPrim>,
@@ -76,9 +77,10 @@ impl MarchScene {
         };
     }
 
-    /// Trilinear sample of primitive `p` at local coordinates l ∈ [−1, 1]³.
+    /// Trilinear corners of primitive `p` at local coordinates l ∈ [−1, 1]³: voxel indices
+    /// and weights (summing to 1).
     #[inline(always)]
-    fn sample(&self, p: &MarchPrim, l: Vec3A) -> [f32; 4] {
+    fn corners(&self, p: &MarchPrim, l: Vec3A) -> ([u32; 8], [f32; 8]) {
         let [sx, sy, sz] = self.voxels;
         let g = (l * 0.5 + 0.5) * Vec3A::new(sx as f32, sy as f32, sz as f32) - 0.5;
         let g = g.clamp(Vec3A::ZERO, Vec3A::new(sx as f32 - 1.0, sy as f32 - 1.0, sz as f32 - 1.0));
@@ -86,13 +88,93 @@ impl MarchScene {
         let (x1, y1, z1) = ((x0 + 1).min(sx - 1), (y0 + 1).min(sy - 1), (z0 + 1).min(sz - 1));
         let f = g - Vec3A::new(x0 as f32, y0 as f32, z0 as f32);
         let base = p.offset as usize;
-        let at = |x: usize, y: usize, z: usize| self.data[base + (z * sy + y) * sx + x];
-        let lerp = |a: [f32; 4], b: [f32; 4], t: f32| std::array::from_fn::<f32, 4, _>(|k| a[k] + (b[k] - a[k]) * t);
-        let c00 = lerp(at(x0, y0, z0), at(x1, y0, z0), f.x);
-        let c10 = lerp(at(x0, y1, z0), at(x1, y1, z0), f.x);
-        let c01 = lerp(at(x0, y0, z1), at(x1, y0, z1), f.x);
-        let c11 = lerp(at(x0, y1, z1), at(x1, y1, z1), f.x);
-        lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
+        let at = |x: usize, y: usize, z: usize| (base + (z * sy + y) * sx + x) as u32;
+        let (gx, gy, gz) = (1.0 - f.x, 1.0 - f.y, 1.0 - f.z);
+        (
+            [
+                at(x0, y0, z0),
+                at(x1, y0, z0),
+                at(x0, y1, z0),
+                at(x1, y1, z0),
+                at(x0, y0, z1),
+                at(x1, y0, z1),
+                at(x0, y1, z1),
+                at(x1, y1, z1),
+            ],
+            [
+                gx * gy * gz,
+                f.x * gy * gz,
+                gx * f.y * gz,
+                f.x * f.y * gz,
+                gx * gy * f.z,
+                f.x * gy * f.z,
+                gx * f.y * f.z,
+                f.x * f.y * f.z,
+            ],
+        )
+    }
+}
+
+/// What one ray accumulates: the marcher finds the samples and their compositing weights;
+/// a `Shader` turns a primitive's sample into density plus something to accumulate.
+pub trait Shader {
+    type Sample: Copy + Default;
+    /// Density (1/m) and the per-primitive payload at local coordinates `l` of `p`.
+    fn sample(&self, scene: &MarchScene, p: &MarchPrim, l: Vec3A) -> (f32, Self::Sample);
+    /// Add `w · payload`, where `w` = transmittance · alpha · σ_p / Σσ (density-weighted mean
+    /// of the overlapping boxes' colours, composited front to back).
+    fn accumulate(&mut self, w: f32, s: &Self::Sample);
+}
+
+/// Trilinear RGB: the ordinary colour march.
+struct Rgb([f32; 3]);
+
+impl Shader for Rgb {
+    type Sample = [f32; 3];
+    #[inline(always)]
+    fn sample(&self, scene: &MarchScene, p: &MarchPrim, l: Vec3A) -> (f32, [f32; 3]) {
+        let (idx, w) = scene.corners(p, l);
+        let mut acc = [0.0f32; 4];
+        for k in 0..8 {
+            let v = scene.data[idx[k] as usize];
+            for c in 0..4 {
+                acc[c] += w[k] * v[c];
+            }
+        }
+        (acc[3], [acc[0], acc[1], acc[2]])
+    }
+    #[inline(always)]
+    fn accumulate(&mut self, w: f32, s: &[f32; 3]) {
+        for c in 0..3 {
+            self.0[c] += w * s[c];
+        }
+    }
+}
+
+/// Linear colour weights: rgb = Σ w_v · colour[v] over voxels v (geometry fixed, so a march
+/// is a linear map from colour volumes to pixels; training uses it and its transpose).
+pub struct Weights<'a> {
+    pub out: &'a mut Vec<(u32, f32)>,
+}
+
+impl Shader for Weights<'_> {
+    type Sample = ([u32; 8], [f32; 8]);
+    #[inline(always)]
+    fn sample(&self, scene: &MarchScene, p: &MarchPrim, l: Vec3A) -> (f32, Self::Sample) {
+        let (idx, w) = scene.corners(p, l);
+        let mut sig = 0.0;
+        for k in 0..8 {
+            sig += w[k] * scene.data[idx[k] as usize][3];
+        }
+        (sig, (idx, w))
+    }
+    #[inline(always)]
+    fn accumulate(&mut self, w: f32, s: &Self::Sample) {
+        for k in 0..8 {
+            if s.1[k] > 0.0 {
+                self.out.push((s.0[k], w * s.1[k]));
+            }
+        }
     }
 }
 
@@ -124,8 +206,22 @@ struct Interval {
 /// March one ray; returns (premultiplied rgba, distance along the ray where opacity
 /// reached ½ or 0).
 pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchParams) -> ([f32; 4], f32) {
+    let mut rgb = Rgb([0.0; 3]);
+    let (alpha, depth) = march_with(scene, origin, dir, params, &mut rgb);
+    ([rgb.0[0], rgb.0[1], rgb.0[2], alpha], depth)
+}
+
+/// The marcher proper: finds the samples along the ray and hands each, with its compositing
+/// weight, to `shader`; returns (alpha, distance where opacity reached ½ or 0).
+pub fn march_with<S: Shader>(
+    scene: &MarchScene,
+    origin: Vec3A,
+    dir: Vec3A,
+    params: &MarchParams,
+    shader: &mut S,
+) -> (f32, f32) {
     let Some(bvh) = &scene.bvh else {
-        return ([0.0; 4], 0.0);
+        return (0.0, 0.0);
     };
     let mut iv = [Interval { t0: 0.0, t1: 0.0, prim: 0 }; MAX_INTERVALS];
     let mut n = 0usize;
@@ -147,15 +243,15 @@ pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchPa
         }
     });
     if n == 0 {
-        return ([0.0; 4], 0.0);
+        return (0.0, 0.0);
     }
     let iv = &mut iv[..n];
     iv.sort_unstable_by(|a, b| a.t0.total_cmp(&b.t0));
     let mut t = iv[0].t0;
     let mut trans = 1.0f32;
-    let mut col = [0.0f32; 3];
     let mut depth = 0.0f32;
     let mut first = 0usize; // intervals before this have ended
+    let mut samples = [(0.0f32, S::Sample::default()); MAX_INTERVALS];
     loop {
         while first < n && iv[first].t1 <= t {
             first += 1;
@@ -190,7 +286,7 @@ pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchPa
         let tm = t + 0.5 * dt;
         let pos = origin + dir * tm;
         let mut sig = 0.0f32;
-        let mut sc = [0.0f32; 3];
+        let mut ns = 0usize;
         for it in &iv[first..] {
             if it.t0 > tm {
                 break;
@@ -199,19 +295,18 @@ pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchPa
                 continue;
             }
             let p = &scene.prims[it.prim as usize];
-            let s = scene.sample(p, p.inv * (pos - p.center));
-            if s[3] > 0.0 {
-                sig += s[3];
-                for c in 0..3 {
-                    sc[c] += s[3] * s[c];
-                }
+            let (sp, payload) = shader.sample(scene, p, p.inv * (pos - p.center));
+            if sp > 0.0 {
+                sig += sp;
+                samples[ns] = (sp, payload);
+                ns += 1;
             }
         }
         if sig > 0.0 {
             let alpha = 1.0 - (-sig * dt).exp();
             let w = trans * alpha / sig;
-            for c in 0..3 {
-                col[c] += w * sc[c];
+            for (sp, payload) in &samples[..ns] {
+                shader.accumulate(w * sp, payload);
             }
             let before = trans;
             trans *= 1.0 - alpha;
@@ -224,7 +319,7 @@ pub fn march_ray(scene: &MarchScene, origin: Vec3A, dir: Vec3A, params: &MarchPa
         }
         t = next;
     }
-    ([col[0], col[1], col[2], 1.0 - trans], depth)
+    (1.0 - trans, depth)
 }
 
 /// March every pixel of `camera` into `out` (rows in parallel).

@@ -18,20 +18,13 @@ pub struct Session {
     cache_seen: crate::render::CacheStats,
 }
 
-/// Which model produced the colour (reported in every reply).
-pub const MODEL: &str = "physics";
-
 impl Session {
     pub fn new(prepared: Arc<Prepared>, open: ValidOpen) -> Session {
         let env = open.envmap.clone();
-        Session {
-            renderer: Renderer::new(prepared, open.knobs),
-            env,
-            grid: None,
-            open,
-            pixels: Vec::new(),
-            cache_seen: Default::default(),
-        }
+        let mut renderer = Renderer::new(prepared.clone(), open.knobs);
+        // The shipped student colours the default subject at lite; physics colours the rest.
+        renderer.model = crate::nn::shipped::student(&prepared).map(|m| m as Arc<dyn crate::render::ColourModel>);
+        Session { renderer, env, grid: None, open, pixels: Vec::new(), cache_seen: Default::default() }
     }
 
     /// Render and encode one frame; `queued` is how long it waited.
@@ -113,7 +106,7 @@ impl Session {
                 encode_s,
                 queue_s: queued,
             }),
-            model: MODEL.into(),
+            model: self.renderer.model_name().into(),
             skipped: 0,
         })
     }

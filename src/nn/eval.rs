@@ -1,0 +1,298 @@
+//! `relit eval`: Table 2 of the paper on held-out poses × held-out envmaps, for right, left
+//! and both hands, each method against the teacher (the paper's protocol) and against the
+//! reference renderer's ground truth (which the paper never had); plus Figure-7-style grids.
+//!
+//! Metrics are on hand pixels (the reference's alpha > ½), on premultiplied linear RGB scaled
+//! so the reference's 99th-percentile hand pixel is 1 (envmaps differ by orders of magnitude
+//! in brightness; this keeps every image's error on one scale). MSE is reported ×10³, PSNR
+//! against a peak of 1, SSIM on luminance with 7×7 box windows centred on hand pixels.
+
+use super::frame::{FrameGeom, Geoms, LinearView};
+use super::student::{inputs, Student, Variant};
+use super::teacher::Teacher;
+use crate::capture::format::{Capture, Lit};
+use crate::envmap::LightGrid;
+use crate::features::shading::ShadingGrid;
+use crate::render::{physics_colour, Knobs, Prepared, Renderer, Timings, VisMode};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metrics {
+    pub mse: f64,
+    pub psnr: f64,
+    pub ssim: f64,
+}
+
+/// Compare `img` with `reference` (premultiplied RGB, alpha of the reference) on hand pixels.
+pub fn metrics(img: &[[f32; 3]], reference: &[[f32; 3]], ref_alpha: &[f32], w: usize, h: usize) -> Option<Metrics> {
+    let mask: Vec<bool> = ref_alpha.iter().map(|&a| a > 0.5).collect();
+    let mut vals: Vec<f32> = (0..w * h).filter(|&p| mask[p]).flat_map(|p| reference[p]).collect();
+    if vals.is_empty() {
+        return None;
+    }
+    let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
+    let peak = *vals.select_nth_unstable_by(k, f32::total_cmp).1;
+    let scale = if peak > 0.0 { 1.0 / peak } else { 1.0 };
+    let (mut se, mut cnt) = (0.0f64, 0usize);
+    for p in 0..w * h {
+        if mask[p] {
+            for c in 0..3 {
+                let d = ((img[p][c] - reference[p][c]) * scale) as f64;
+                se += d * d;
+            }
+            cnt += 3;
+        }
+    }
+    let mse = se / cnt as f64;
+    let lum = |v: &[f32; 3]| (0.2126 * v[0] + 0.7152 * v[1] + 0.0722 * v[2]) * scale;
+    let a: Vec<f32> = img.iter().map(lum).collect();
+    let b: Vec<f32> = reference.iter().map(lum).collect();
+    let (c1, c2) = (0.01f64 * 0.01, 0.03f64 * 0.03);
+    let (mut ssim, mut nw) = (0.0f64, 0usize);
+    for y in 3..h.saturating_sub(3) {
+        for x in 3..w.saturating_sub(3) {
+            if !mask[y * w + x] {
+                continue;
+            }
+            let (mut sa, mut sb, mut saa, mut sbb, mut sab) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
+            for dy in 0..7 {
+                for dx in 0..7 {
+                    let q = (y + dy - 3) * w + x + dx - 3;
+                    let (u, v) = (a[q] as f64, b[q] as f64);
+                    sa += u;
+                    sb += v;
+                    saa += u * u;
+                    sbb += v * v;
+                    sab += u * v;
+                }
+            }
+            let n = 49.0;
+            let (ma, mb) = (sa / n, sb / n);
+            let (va, vb, cov) = (saa / n - ma * ma, sbb / n - mb * mb, sab / n - ma * mb);
+            ssim += ((2.0 * ma * mb + c1) * (2.0 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2));
+            nw += 1;
+        }
+    }
+    Some(Metrics { mse, psnr: -10.0 * mse.max(1e-12).log10(), ssim: if nw > 0 { ssim / nw as f64 } else { 1.0 } })
+}
+
+#[derive(Clone, Debug)]
+pub struct EvalOptions {
+    /// Cameras per (pose, envmap), evenly spread over the rig.
+    pub cameras: usize,
+    /// Teacher light budget for its renders (share of envmap energy).
+    pub share: f32,
+    pub progress: bool,
+}
+
+/// Mean metrics per (config, method, reference).
+#[derive(Default, Debug)]
+pub struct Table {
+    /// (config, method, "teacher" | "gt") → (sum, count)
+    pub cells: BTreeMap<(String, String, String), (Metrics, usize)>,
+    pub configs: Vec<String>,
+    pub methods: Vec<String>,
+    pub images: usize,
+    pub teacher_lights: (usize, usize),
+}
+
+impl Table {
+    fn add(&mut self, config: &str, method: &str, against: &str, m: Metrics) {
+        let e = self.cells.entry((config.into(), method.into(), against.into())).or_default();
+        e.0.mse += m.mse;
+        e.0.psnr += m.psnr;
+        e.0.ssim += m.ssim;
+        e.1 += 1;
+        if !self.methods.iter().any(|x| x == method) {
+            self.methods.push(method.into());
+        }
+    }
+    pub fn mean(&self, config: &str, method: &str, against: &str) -> Option<Metrics> {
+        self.cells.get(&(config.into(), method.into(), against.into())).map(|(s, n)| {
+            let n = *n as f64;
+            Metrics { mse: s.mse / n, psnr: s.psnr / n, ssim: s.ssim / n }
+        })
+    }
+
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        for (against, title) in
+            [("teacher", "against the teacher (the paper's protocol)"), ("gt", "against the reference ground truth")]
+        {
+            s.push_str(&format!("\n**{title}** — MSE ×10³ ↓ / PSNR dB ↑ / SSIM ↑\n\n| method |"));
+            for c in &self.configs {
+                s.push_str(&format!(" {c} MSE | {c} PSNR | {c} SSIM |"));
+            }
+            s.push_str("\n|---|");
+            for _ in &self.configs {
+                s.push_str("---|---|---|");
+            }
+            s.push('\n');
+            for m in &self.methods {
+                if against == "teacher" && m == "teacher" {
+                    continue;
+                }
+                s.push_str(&format!("| {m} |"));
+                for c in &self.configs {
+                    match self.mean(c, m, against) {
+                        Some(v) => s.push_str(&format!(" {:.3} | {:.2} | {:.4} |", v.mse * 1e3, v.psnr, v.ssim)),
+                        None => s.push_str(" – | – | – |"),
+                    }
+                }
+                s.push('\n');
+            }
+        }
+        s
+    }
+
+    pub fn csv(&self) -> String {
+        let mut s = String::from("config,method,against,mse,psnr,ssim,images\n");
+        for ((c, m, a), (_, n)) in &self.cells {
+            let v = self.mean(c, m, a).expect("present");
+            s.push_str(&format!("{c},{m},{a},{:.6e},{:.4},{:.5},{n}\n", v.mse, v.psnr, v.ssim));
+        }
+        s
+    }
+}
+
+/// Tone-mapped tile (sRGB, scaled by `scale`) into a grid image at column `col`, row `row`.
+fn put_tile(grid: &mut image::RgbImage, img: &[[f32; 3]], w: usize, h: usize, scale: f32, col: usize, row: usize) {
+    for y in 0..h {
+        for x in 0..w {
+            let p = img[y * w + x];
+            let px =
+                image::Rgb(p.map(|v| (crate::math::linear_to_srgb((v * scale).clamp(0.0, 1.0)) * 255.0 + 0.5) as u8));
+            grid.put_pixel((col * w + x) as u32, (row * h + y) as u32, px);
+        }
+    }
+}
+
+/// Evaluate every method on each (name, envgt capture).
+pub fn evaluate(
+    prepared: &Arc<Prepared>,
+    captures: &[(String, Capture)],
+    teacher: &Teacher,
+    students: &[Student],
+    opts: &EvalOptions,
+    out_dir: &Path,
+) -> Result<Table, String> {
+    let geoms = Geoms::new(prepared);
+    let mut vis = Renderer::new(prepared.clone(), Knobs::default());
+    let mut novis = Renderer::new(prepared.clone(), Knobs { visibility: VisMode::Off, ..Knobs::default() });
+    let [rows, cols] = prepared.spec.env;
+    let mut table = Table::default();
+    let total: usize =
+        captures.iter().map(|(_, c)| c.manifest.frames.len() * opts.cameras.min(c.manifest.cameras.len())).sum();
+    let pb = if opts.progress { indicatif::ProgressBar::new(total as u64) } else { indicatif::ProgressBar::hidden() };
+    for (name, cap) in captures {
+        table.configs.push(name.clone());
+        let ncam = cap.manifest.cameras.len();
+        let cams: Vec<usize> = (0..opts.cameras.min(ncam)).map(|i| i * ncam / opts.cameras.min(ncam)).collect();
+        let mut envs: BTreeMap<usize, LightGrid> = BTreeMap::new();
+        let mut fig: Vec<(String, Vec<[f32; 3]>)> = Vec::new();
+        let mut fig_size = (0, 0);
+        for f in 0..cap.manifest.frames.len() {
+            let Lit::Env { envmap } = cap.manifest.frames[f].lit else {
+                return Err(format!("{name}: frame {f} is not an envmap frame (use an envgt capture)"));
+            };
+            let e = envmap as usize;
+            if let std::collections::btree_map::Entry::Vacant(v) = envs.entry(e) {
+                let (env, _) =
+                    crate::envmap::sets::from_spec(&cap.manifest.envmaps[e].spec).map_err(|x| x.to_string())?;
+                v.insert(LightGrid::from_envmap(&env, rows, cols, 0.0, 2));
+            }
+            let grid = &envs[&e];
+            let sgrid = ShadingGrid::new(grid);
+            let hands = cap.frame_hands(f);
+            let fg = FrameGeom::new(prepared, &geoms, &hands)?;
+            for &c in &cams {
+                let camera = cap.manifest.cameras[c].camera().map_err(|x| x.to_string())?;
+                let eye = camera.position();
+                let gt = cap.read_image(f, c).map_err(|x| x.to_string())?;
+                let lv = LinearView::build(&fg, prepared, &camera, 0.5);
+                let mut t = Timings::default();
+                let iv = vis.features(&hands, grid, &sgrid, eye, &mut t).map_err(|x| x.to_string())?;
+                let inv = novis.features(&hands, grid, &sgrid, eye, &mut t).map_err(|x| x.to_string())?;
+                let n = prepared.spec.uv_res * prepared.spec.uv_res;
+                let nh = fg.hands.len();
+                let mut method_colour: Vec<(String, Vec<[f32; 3]>)> = Vec::new();
+                // Teacher.
+                let mut tc = vec![Vec::new(); nh];
+                let (_, nl) = teacher.colour_env(&fg, grid, opts.share, eye, &mut tc);
+                table.teacher_lights = (table.teacher_lights.0 + nl, table.teacher_lights.1 + 1);
+                method_colour.push(("teacher".into(), tc.concat()));
+                for s in students {
+                    let mut all = vec![[0.0f32; 3]; nh * n];
+                    for k in 0..nh {
+                        let uv =
+                            if s.variant.visibility() { vis.uv_features(iv[k]) } else { novis.uv_features(inv[k]) };
+                        let inp = inputs(s.variant, uv, &fg, k, hands[k].side, &hands[k].pose, grid, eye);
+                        let mut o = vec![Vec::new()];
+                        s.colour_batch(&[&inp], &mut o);
+                        all[k * n..(k + 1) * n].copy_from_slice(&o[0]);
+                    }
+                    let label =
+                        if s.variant == Variant::Ours { "ours".to_string() } else { s.variant.label().to_string() };
+                    method_colour.push((label, all));
+                }
+                let mut phys = vec![[0.0f32; 3]; nh * n];
+                for k in 0..nh {
+                    physics_colour(&prepared.hands[fg.hands[k]], vis.uv_features(iv[k]), &mut phys[k * n..(k + 1) * n]);
+                }
+                method_colour.push(("physics only".into(), phys));
+                // Images through the same linear march.
+                let mut images = Vec::new();
+                for (m, col) in &method_colour {
+                    let mut img = Vec::new();
+                    lv.apply(col, &mut img);
+                    images.push((m.clone(), img));
+                }
+                let gt_rgb: Vec<[f32; 3]> = gt.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect();
+                let gt_a: Vec<f32> = gt.rgba.iter().map(|p| p[3]).collect();
+                let teacher_img = images[0].1.clone();
+                for (m, img) in &images {
+                    if let Some(v) = metrics(img, &gt_rgb, &gt_a, lv.width, lv.height) {
+                        table.add(name, m, "gt", v);
+                    }
+                    if m != "teacher" {
+                        if let Some(v) = metrics(img, &teacher_img, &lv.alpha, lv.width, lv.height) {
+                            table.add(name, m, "teacher", v);
+                        }
+                    }
+                }
+                table.images += 1;
+                if fig.is_empty() {
+                    fig.push(("ground truth".into(), gt_rgb));
+                    fig.extend(images);
+                    fig_size = (lv.width, lv.height);
+                }
+                pb.inc(1);
+            }
+        }
+        // Figure 7: one row per config, columns GT | teacher | methods.
+        if !fig.is_empty() {
+            let (w, h) = fig_size;
+            let mut g = image::RgbImage::from_pixel((w * fig.len()) as u32, h as u32, image::Rgb([24, 24, 24]));
+            let mut vals: Vec<f32> = fig[0].1.iter().flatten().copied().filter(|v| *v > 0.0).collect();
+            let scale = if vals.is_empty() {
+                1.0
+            } else {
+                let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
+                1.0 / vals.select_nth_unstable_by(k, f32::total_cmp).1.max(1e-9)
+            };
+            for (i, (_, img)) in fig.iter().enumerate() {
+                put_tile(&mut g, img, w, h, scale, i, 0);
+            }
+            let mut bytes = Vec::new();
+            image::DynamicImage::ImageRgb8(g)
+                .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+                .map_err(|e| e.to_string())?;
+            crate::encode::write_atomic(&out_dir.join(format!("figure7_{name}.png")), &bytes)
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    pb.finish_and_clear();
+    Ok(table)
+}

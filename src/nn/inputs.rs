@@ -1,0 +1,323 @@
+//! Per-texel network inputs, channels-first at the tier's UV resolution.
+//!
+//! * **Joint input** (9 ch): each texel's skinning-weighted anatomical angles (flex, abduction,
+//!   twist; radians) of its joints, of their parents and of their first children. Angles are
+//!   defined per side (`Angles::from_quat`), so a left hand in the mirror of a right pose gets
+//!   the same numbers. The learned part is the net's `JointEncoder`.
+//! * **Local frames**: a texel's directions are expressed in the frame of the primitive whose
+//!   UV cell holds it (box axes: tangent u, n × u, normal). Left hands are mirrored right hands,
+//!   and n × u flips under a mirror, so their local y is negated: mirrored scenes give equal
+//!   inputs and one set of weights serves both hands.
+//! * **Teacher, per light** (7 ch): local light direction, local view direction, and the
+//!   transmittance to the light through the primitives' opacity (a deep-shadow march from
+//!   the texel's surface point). The colour the teacher predicts is per unit irradiance at the
+//!   texel; `irradiance` gives that irradiance for each light.
+//! * **View** (3 ch): local view direction (the DRAM baseline's only view input).
+
+use crate::math::Side;
+use crate::mvp::march::{march_ray, MarchParams, MarchScene};
+use crate::render::HandTier;
+use crate::subject::atlas::NO_TRIANGLE;
+use crate::subject::mesh::{Mesh, Posed};
+use crate::subject::pose::Pose;
+use crate::subject::primitives::PrimitivePose;
+use crate::subject::skeleton::{JOINT_COUNT, PARENTS};
+use glam::{Mat3A, Vec3A};
+use rayon::prelude::*;
+
+pub const JOINT_IN: usize = 9;
+pub const TEACHER_IN: usize = 7;
+pub const VIEW_IN: usize = 3;
+
+/// Texel-level data derived once per hand and tier.
+pub struct TexelGeom {
+    pub res: usize,
+    pub side: Side,
+    /// The primitive (layout slot) whose UV cell holds each texel, or `u32::MAX`.
+    pub slot: Vec<u32>,
+    /// Up to 4 (joint, weight) skinning influences per texel (weights sum to 1, or 0 off-chart).
+    pub skin: Vec<[(u16, f32); 4]>,
+    /// Texels with a triangle (chart plus dilation ring).
+    pub valid: Vec<bool>,
+}
+
+impl TexelGeom {
+    pub fn new(ht: &HandTier, mesh: &Mesh) -> TexelGeom {
+        let res = ht.table.res;
+        let w = ht.layout.w;
+        let s = res / w;
+        let mut cell_slot = vec![u32::MAX; w * w];
+        for (k, sl) in ht.layout.slots.iter().enumerate() {
+            cell_slot[sl.cell as usize] = k as u32;
+        }
+        let mut slot = vec![u32::MAX; res * res];
+        let mut skin = vec![[(0u16, 0.0f32); 4]; res * res];
+        let mut valid = vec![false; res * res];
+        for y in 0..res {
+            for x in 0..res {
+                let i = y * res + x;
+                let t = ht.table.tri[i];
+                if t == NO_TRIANGLE {
+                    continue;
+                }
+                valid[i] = true;
+                slot[i] = cell_slot[(y / s) * w + x / s];
+                let tri = mesh.triangles[t as usize];
+                let b = ht.table.bary[i];
+                let mut acc: Vec<(u16, f32)> = Vec::with_capacity(12);
+                for (c, &v) in tri.iter().enumerate() {
+                    for k in 0..4 {
+                        let (j, wt) = (mesh.joints[v as usize][k], mesh.weights[v as usize][k] * b[c]);
+                        if wt <= 0.0 {
+                            continue;
+                        }
+                        match acc.iter_mut().find(|e| e.0 == j) {
+                            Some(e) => e.1 += wt,
+                            None => acc.push((j, wt)),
+                        }
+                    }
+                }
+                acc.sort_by(|a, b| b.1.total_cmp(&a.1));
+                acc.truncate(4);
+                let sum: f32 = acc.iter().map(|e| e.1).sum();
+                for (k, e) in acc.iter().enumerate() {
+                    skin[i][k] = (e.0, e.1 / sum.max(1e-12));
+                }
+            }
+        }
+        TexelGeom { res, side: ht.side, slot, skin, valid }
+    }
+}
+
+/// First child of each joint (none for tips).
+fn first_child() -> [Option<usize>; JOINT_COUNT] {
+    let mut c = [None; JOINT_COUNT];
+    for j in (0..JOINT_COUNT).rev() {
+        if let Some(p) = PARENTS[j] {
+            c[p] = Some(j);
+        }
+    }
+    c
+}
+
+/// The 9-channel joint input of one pose into `out` ([9][res][res]).
+pub fn joint_input(geom: &TexelGeom, pose: &Pose, out: &mut [f32]) {
+    let n = geom.res * geom.res;
+    assert_eq!(out.len(), JOINT_IN * n);
+    let angles = pose.angles(geom.side);
+    let child = first_child();
+    let enc = |j: Option<usize>| j.map_or([0.0; 3], |j| [angles[j].flex, angles[j].abd, angles[j].twist]);
+    let per_joint: Vec<[f32; 9]> = (0..JOINT_COUNT)
+        .map(|j| {
+            let (a, p, c) = (enc(Some(j)), enc(PARENTS[j]), enc(child[j]));
+            [a[0], a[1], a[2], p[0], p[1], p[2], c[0], c[1], c[2]]
+        })
+        .collect();
+    for i in 0..n {
+        let mut v = [0.0f32; 9];
+        for &(j, w) in &geom.skin[i] {
+            if w > 0.0 {
+                for c in 0..9 {
+                    v[c] += w * per_joint[j as usize][c];
+                }
+            }
+        }
+        for c in 0..9 {
+            out[c * n + i] = v[c];
+        }
+    }
+}
+
+/// World position, normal and world→local rotation of every texel for one pose.
+#[derive(Default, Clone)]
+pub struct TexelFrames {
+    pub pos: Vec<Vec3A>,
+    pub nrm: Vec<Vec3A>,
+    pub to_local: Vec<Mat3A>,
+    pub ok: Vec<bool>,
+}
+
+pub fn texel_frames(
+    geom: &TexelGeom,
+    ht: &HandTier,
+    mesh: &Mesh,
+    posed: &Posed,
+    prims: &[PrimitivePose],
+    out: &mut TexelFrames,
+) {
+    let n = geom.res * geom.res;
+    out.pos.resize(n, Vec3A::ZERO);
+    out.nrm.resize(n, Vec3A::Z);
+    out.to_local.resize(n, Mat3A::IDENTITY);
+    out.ok.resize(n, false);
+    let flip =
+        if geom.side == Side::Left { Mat3A::from_diagonal(glam::Vec3::new(1.0, -1.0, 1.0)) } else { Mat3A::IDENTITY };
+    for i in 0..n {
+        let t = ht.table.tri[i];
+        let sl = geom.slot[i];
+        if t == NO_TRIANGLE || sl == u32::MAX {
+            out.ok[i] = false;
+            continue;
+        }
+        let tri = mesh.triangles[t as usize];
+        let b = ht.table.bary[i];
+        out.pos[i] = tri.iter().zip(b).map(|(&v, w)| posed.positions[v as usize] * w).sum();
+        out.nrm[i] =
+            tri.iter().zip(b).map(|(&v, w)| posed.normals[v as usize] * w).sum::<Vec3A>().normalize_or(Vec3A::Z);
+        out.to_local[i] = flip * Mat3A::from(prims[sl as usize].rotation).transpose();
+        out.ok[i] = true;
+    }
+}
+
+/// Local view directions toward `eye` into `out` ([3][res][res]).
+pub fn view_input(fr: &TexelFrames, eye: Vec3A, out: &mut [f32]) {
+    let n = fr.pos.len();
+    for i in 0..n {
+        let v = if fr.ok[i] { fr.to_local[i] * (eye - fr.pos[i]).normalize_or_zero() } else { Vec3A::ZERO };
+        for c in 0..3 {
+            out[c * n + i] = v[c];
+        }
+    }
+}
+
+/// One light of the teacher: a point light (radiant intensity, W/sr per channel) or a
+/// directional light (irradiance on a surface facing it: E_m ω_m for an envmap cell).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    Point { position: Vec3A, intensity: [f32; 3] },
+    Directional { direction: Vec3A, irradiance: [f32; 3] },
+}
+
+impl Light {
+    /// Unit direction from `p` toward the light and the irradiance it delivers at `p` on a
+    /// surface facing it (unshadowed).
+    #[inline]
+    pub fn at(&self, p: Vec3A) -> (Vec3A, [f32; 3]) {
+        match *self {
+            Light::Point { position, intensity } => {
+                let d = position - p;
+                let r2 = d.length_squared().max(1e-8);
+                (d / r2.sqrt(), intensity.map(|i| i / r2))
+            }
+            Light::Directional { direction, irradiance } => (direction, irradiance),
+        }
+    }
+}
+
+/// How far shadow rays start from the surface, in voxels (the opacity around the surface is
+/// the hand's own; starting inside it would shadow every texel).
+pub const SHADOW_OFFSET_VOXELS: f32 = 1.5;
+
+/// Teacher inputs for one light into `x` ([7][r²]) and the per-texel irradiance into `irr`
+/// ([r²] RGB), at every `stride`-th texel of the full-resolution frames (the teacher runs at
+/// a coarser UV grid than the tier's maps; r = res / stride). `scene` holds the opacity of
+/// every hand in the scene (cross-hand shadows); `voxel` is its voxel size (metres).
+#[allow(clippy::too_many_arguments)]
+pub fn light_input(
+    fr: &TexelFrames,
+    res: usize,
+    stride: usize,
+    light: &Light,
+    eye: Vec3A,
+    scene: &MarchScene,
+    voxel: f32,
+    x: &mut [f32],
+    irr: &mut [[f32; 3]],
+) {
+    let r = res / stride;
+    let n = r * r;
+    let full = |i: usize| (i / r) * stride * res + (i % r) * stride;
+    let params = MarchParams { step: 0.5 * voxel, t_min: 1e-3 };
+    let (xs, rest) = x.split_at_mut(6 * n);
+    let trans = &mut rest[..n];
+    // Per texel: shadow transmittance (the costly part) in parallel.
+    trans.par_chunks_mut(64).zip(irr.par_chunks_mut(64)).enumerate().for_each(|(c, (tr, ir))| {
+        for k in 0..tr.len() {
+            let i = full(c * 64 + k);
+            if !fr.ok[i] {
+                tr[k] = 0.0;
+                ir[k] = [0.0; 3];
+                continue;
+            }
+            let (l, e) = light.at(fr.pos[i]);
+            ir[k] = e;
+            let o = fr.pos[i] + (fr.nrm[i] * 0.5 + l * SHADOW_OFFSET_VOXELS) * voxel;
+            let (c4, _) = march_ray(scene, o, l, &params);
+            tr[k] = 1.0 - c4[3];
+        }
+    });
+    for j in 0..n {
+        let i = full(j);
+        let (l, v) = if fr.ok[i] {
+            let (l, _) = light.at(fr.pos[i]);
+            (fr.to_local[i] * l, fr.to_local[i] * (eye - fr.pos[i]).normalize_or_zero())
+        } else {
+            (Vec3A::ZERO, Vec3A::ZERO)
+        };
+        for c in 0..3 {
+            xs[c * n + j] = l[c];
+            xs[(3 + c) * n + j] = v[c];
+        }
+    }
+}
+
+/// Every `stride`-th texel of channels-first planes ([C][res²] → [C][(res/stride)²]).
+pub fn subsample(planes: &[f32], res: usize, stride: usize) -> Vec<f32> {
+    let r = res / stride;
+    let c = planes.len() / (res * res);
+    let mut out = Vec::with_capacity(c * r * r);
+    for ch in 0..c {
+        for y in 0..r {
+            for x in 0..r {
+                out.push(planes[ch * res * res + y * stride * res + x * stride]);
+            }
+        }
+    }
+    out
+}
+
+/// Bilinear ×`stride` upsampling taps of full-resolution texel i from an r×r map whose texel
+/// j sits at full-resolution texel (j·stride): (low texel, weight) × 4.
+#[inline]
+pub fn upsample_taps(i: usize, res: usize, stride: usize) -> [(usize, f32); 4] {
+    let r = res / stride;
+    let (x, y) = (i % res, i / res);
+    let tap = |p: usize| {
+        let u = p as f32 / stride as f32;
+        let p0 = (u.floor() as usize).min(r - 1);
+        let p1 = (p0 + 1).min(r - 1);
+        (p0, p1, u - p0 as f32)
+    };
+    let (x0, x1, fx) = tap(x);
+    let (y0, y1, fy) = tap(y);
+    [
+        (y0 * r + x0, (1.0 - fx) * (1.0 - fy)),
+        (y0 * r + x1, fx * (1.0 - fy)),
+        (y1 * r + x0, (1.0 - fx) * fy),
+        (y1 * r + x1, fx * fy),
+    ]
+}
+
+/// Upsample an r×r RGB map to res×res (see [`upsample_taps`]).
+pub fn upsample(low: &[[f32; 3]], res: usize, stride: usize, out: &mut [[f32; 3]]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut acc = [0.0f32; 3];
+        for (j, w) in upsample_taps(i, res, stride) {
+            for c in 0..3 {
+                acc[c] += w * low[j][c];
+            }
+        }
+        *o = acc;
+    }
+}
+
+/// The transpose of [`upsample`]: full-resolution gradients back onto the r×r map.
+pub fn upsample_adjoint(full: &[[f32; 3]], res: usize, stride: usize, low: &mut [[f32; 3]]) {
+    for (i, g) in full.iter().enumerate() {
+        for (j, w) in upsample_taps(i, res, stride) {
+            for c in 0..3 {
+                low[j][c] += w * g[c];
+            }
+        }
+    }
+}

@@ -1,0 +1,243 @@
+//! The student (Eq. 7-9) and its baselines. All share the decoder family of [`super::net`]:
+//!
+//! | variant | per-texel input | bottleneck |
+//! |---|---|---|
+//! | `ours` | diffuse + 3 specular features (12 ch, visibility-aware) / s, joint features | — |
+//! | `no_vis` | the same features traced without visibility | — |
+//! | `no_spec` | the diffuse features only (3 ch) | — |
+//! | `dram` | local view direction (3 ch), joint features | MLP(light grid / s, root rotation) |
+//!
+//! s is the envmap energy (mean grey radiance): inputs are divided by it and the predicted
+//! colour multiplied by it, so render(k·E) = k·render(E) by construction. Left hands are
+//! mirrored right hands: the features are mirror-invariant scalars, the joint angles are
+//! defined per side, and DRAM sees the light grid and root rotation mirrored too, so one set
+//! of weights serves both hands.
+
+use super::frame::FrameGeom;
+use super::inputs::{view_input, JOINT_IN, VIEW_IN};
+use super::net::{Net, NetKind, NetSpec};
+use super::teacher::{tensor4, to_vec};
+use crate::envmap::LightGrid;
+use crate::math::Side;
+use crate::subject::pose::Pose;
+use burn::tensor::{Device, Tensor, TensorData};
+use glam::{Mat3, Vec3A};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variant {
+    Ours,
+    NoVis,
+    NoSpec,
+    Dram,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 4] = [Variant::Ours, Variant::NoSpec, Variant::NoVis, Variant::Dram];
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Ours => "student",
+            Variant::NoVis => "no_vis",
+            Variant::NoSpec => "no_spec",
+            Variant::Dram => "dram",
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            Variant::Ours => "ours",
+            Variant::NoVis => "w/o visibility",
+            Variant::NoSpec => "w/o specular",
+            Variant::Dram => "DRAM (bottleneck)",
+        }
+    }
+    pub fn parse(s: &str) -> Result<Variant, String> {
+        Variant::ALL
+            .into_iter()
+            .find(|v| v.name() == s || (s == "ours" && *v == Variant::Ours))
+            .ok_or_else(|| format!("`variant` must be one of student, no_spec, no_vis, dram, got {s:?}"))
+    }
+    /// Whether its features are traced with visibility.
+    pub fn visibility(self) -> bool {
+        self != Variant::NoVis
+    }
+
+    pub fn in_ch(self) -> usize {
+        match self {
+            Variant::Ours | Variant::NoVis => crate::features::CHANNELS,
+            Variant::NoSpec => 3,
+            Variant::Dram => VIEW_IN,
+        }
+    }
+
+    pub fn spec(self, res: usize, grid_cells: usize) -> NetSpec {
+        let dram = self == Variant::Dram;
+        NetSpec {
+            kind: if dram { NetKind::Dram } else { NetKind::Student },
+            res,
+            in_ch: self.in_ch(),
+            widths: vec![16, 32, 48, 64],
+            joint_in: JOINT_IN,
+            joint_ch: 16,
+            env_in: if dram { grid_cells * 3 + 9 } else { 0 },
+            env_hidden: if dram { 256 } else { 0 },
+            env_code: if dram { 64 } else { 0 },
+        }
+    }
+}
+
+/// Inputs of one hand for one frame, already divided by the energy s.
+#[derive(Clone, Debug, Default)]
+pub struct Inputs {
+    /// [in_ch][res²]
+    pub x: Vec<f32>,
+    /// [9][res²]
+    pub joint: Vec<f32>,
+    /// DRAM only: light grid / s (mirrored for left hands) and the root rotation.
+    pub env: Vec<f32>,
+    pub s: f32,
+}
+
+/// Mirror x for left hands: M R M with M = diag(−1, 1, 1).
+fn mirrored_root(r: Mat3, side: Side) -> Mat3 {
+    if side == Side::Left {
+        let m = Mat3::from_diagonal(glam::Vec3::new(-1.0, 1.0, 1.0));
+        m * r * m
+    } else {
+        r
+    }
+}
+
+/// The light grid as DRAM sees it: radiance / s, columns reversed for left hands (the
+/// column of direction φ holds −φ: x is mirrored), then the root rotation (9 values).
+pub fn env_vector(grid: &LightGrid, s: f32, side: Side, pose: &Pose) -> Vec<f32> {
+    let mut v = Vec::with_capacity(grid.rows * grid.cols * 3 + 9);
+    let inv = if s > 0.0 { 1.0 / s } else { 0.0 };
+    for r in 0..grid.rows {
+        for c in 0..grid.cols {
+            let cc = if side == Side::Left { grid.cols - 1 - c } else { c };
+            let e = grid.radiance[r * grid.cols + cc];
+            v.extend(e.map(|x| x * inv));
+        }
+    }
+    let m = mirrored_root(Mat3::from_quat(pose.root.rotation), side);
+    v.extend(m.to_cols_array());
+    v
+}
+
+/// Build one hand's inputs. `uv` are the renderer's 12 UV feature planes for this hand
+/// (traced with or without visibility as the variant wants).
+#[allow(clippy::too_many_arguments)]
+pub fn inputs(
+    variant: Variant,
+    uv: &[f32],
+    fg: &FrameGeom,
+    k: usize,
+    side: Side,
+    pose: &Pose,
+    grid: &LightGrid,
+    eye: Vec3A,
+) -> Inputs {
+    let s = grid.energy();
+    let inv = if s > 0.0 { 1.0 / s } else { 0.0 };
+    let n = fg.frames[k].pos.len();
+    let x = match variant {
+        Variant::Ours | Variant::NoVis => uv.iter().map(|v| v * inv).collect(),
+        Variant::NoSpec => uv[..3 * n].iter().map(|v| v * inv).collect(),
+        Variant::Dram => {
+            let mut x = vec![0.0; VIEW_IN * n];
+            view_input(&fg.frames[k], eye, &mut x);
+            x
+        }
+    };
+    let env = if variant == Variant::Dram { env_vector(grid, s, side, pose) } else { Vec::new() };
+    Inputs { x, joint: fg.joint[k].clone(), env, s }
+}
+
+pub struct Student {
+    pub variant: Variant,
+    pub spec: NetSpec,
+    pub net: Net,
+    pub dev: Device,
+}
+
+impl Student {
+    /// Stack a batch into tensors.
+    pub fn batch_tensors(&self, batch: &[&Inputs]) -> (Tensor<4>, Tensor<4>, Option<Tensor<2>>) {
+        let r = self.spec.res;
+        let b = batch.len();
+        let x: Vec<f32> = batch.iter().flat_map(|i| i.x.iter().copied()).collect();
+        let j: Vec<f32> = batch.iter().flat_map(|i| i.joint.iter().copied()).collect();
+        let xt = tensor4(x, [b, self.spec.in_ch, r, r], &self.dev);
+        let jt = tensor4(j, [b, JOINT_IN, r, r], &self.dev);
+        let et = (self.spec.kind == NetKind::Dram).then(|| {
+            let e: Vec<f32> = batch.iter().flat_map(|i| i.env.iter().copied()).collect();
+            Tensor::<2>::from_data(TensorData::new(e, [b, self.spec.env_in]), &self.dev)
+        });
+        (xt, jt, et)
+    }
+
+    /// Decode a batch (one pass for every hand of every session in it): texel colours,
+    /// max(out, 0) · s, into `out[i]`.
+    pub fn colour_batch(&self, batch: &[&Inputs], out: &mut [Vec<[f32; 3]>]) {
+        let n = self.spec.res * self.spec.res;
+        let (x, j, e) = self.batch_tensors(batch);
+        let v = to_vec(self.net.forward(&self.spec, x, j, e));
+        for (b, inp) in batch.iter().enumerate() {
+            let o = &mut out[b];
+            o.resize(n, [0.0; 3]);
+            let base = b * 3 * n;
+            for t in 0..n {
+                for c in 0..3 {
+                    o[t][c] = v[base + c * n + t].max(0.0) * inp.s;
+                }
+            }
+        }
+    }
+}
+
+/// The student as the renderer's colour stage (`render::ColourModel`): joint inputs from the
+/// subject's texel geometry, every hand of a frame decoded in one batch.
+pub struct StudentModel {
+    pub student: Student,
+    pub geoms: super::frame::Geoms,
+}
+
+impl StudentModel {
+    pub fn new(student: Student, prepared: &crate::render::Prepared) -> Result<StudentModel, String> {
+        if student.variant != Variant::Ours && student.variant != Variant::NoVis && student.variant != Variant::NoSpec {
+            return Err(format!(
+                "{} cannot run as the renderer's colour stage (it needs the light grid)",
+                student.variant.label()
+            ));
+        }
+        if student.spec.res != prepared.spec.uv_res {
+            return Err(format!(
+                "student weights are for UV maps of {}², the {} tier uses {}²",
+                student.spec.res,
+                prepared.spec.tier.name(),
+                prepared.spec.uv_res
+            ));
+        }
+        Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
+    }
+}
+
+impl crate::render::ColourModel for StudentModel {
+    fn name(&self) -> &'static str {
+        self.student.variant.name()
+    }
+    fn colour(&self, ins: &[crate::render::ColourIn], out: &mut [Vec<[f32; 3]>]) {
+        let n = self.student.spec.res * self.student.spec.res;
+        let inputs: Vec<Inputs> = ins
+            .iter()
+            .map(|c| {
+                let inv = if c.energy > 0.0 { 1.0 / c.energy } else { 0.0 };
+                let ch = self.student.spec.in_ch;
+                let mut joint = vec![0.0; JOINT_IN * n];
+                super::inputs::joint_input(&self.geoms.hands[c.hand], c.pose, &mut joint);
+                Inputs { x: c.uv[..ch * n].iter().map(|v| v * inv).collect(), joint, env: Vec::new(), s: c.energy }
+            })
+            .collect();
+        let refs: Vec<&Inputs> = inputs.iter().collect();
+        self.student.colour_batch(&refs, out);
+    }
+}

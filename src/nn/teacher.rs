@@ -1,0 +1,177 @@
+//! The OLAT teacher (Eq. 1-4): per light, per texel, colour per unit irradiance from the
+//! local light and view directions, the shadow transmittance and the joint features; a scene
+//! under many lights is the irradiance-weighted sum over its lights (Eq. 2), and an envmap is
+//! its M grid cells as directional lights, optionally cut to a light budget.
+
+use super::frame::FrameGeom;
+use super::inputs::{light_input, subsample, upsample, Light, JOINT_IN, TEACHER_IN};
+use super::net::{Net, NetKind, NetSpec};
+use crate::envmap::LightGrid;
+use burn::tensor::{Device, Tensor, TensorData};
+use glam::Vec3A;
+
+pub fn tensor4(data: Vec<f32>, shape: [usize; 4], dev: &Device) -> Tensor<4> {
+    Tensor::from_data(TensorData::new(data, shape), dev)
+}
+
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 tensor")
+}
+
+/// The teacher's architecture for a tier with UV maps of `uv_res`: it runs at half that
+/// resolution (camera images of the light stage resolve far less than a texel of the tier's
+/// maps, and every light costs one pass) and its colour maps are upsampled bilinearly.
+pub fn spec(uv_res: usize) -> NetSpec {
+    NetSpec {
+        kind: NetKind::Teacher,
+        res: uv_res / 2,
+        in_ch: TEACHER_IN,
+        widths: vec![16, 32, 32, 48],
+        joint_in: JOINT_IN,
+        joint_ch: 8,
+        env_in: 0,
+        env_hidden: 0,
+        env_code: 0,
+    }
+}
+
+pub struct Teacher {
+    pub spec: NetSpec,
+    pub net: Net,
+    pub dev: Device,
+    /// Lights per forward pass.
+    pub batch: usize,
+}
+
+/// Which grid cells a budget keeps: the brightest cells (by grey E_m ω_m) until they carry
+/// `share` of the total; returns their indices and the share actually kept.
+pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
+    let e: Vec<f32> =
+        grid.radiance.iter().zip(&grid.solid_angle).map(|(r, w)| (r[0] + r[1] + r[2]) / 3.0 * w).collect();
+    let total: f32 = e.iter().sum();
+    let mut order: Vec<usize> = (0..e.len()).filter(|&m| e[m] > 0.0).collect();
+    order.sort_by(|&a, &b| e[b].total_cmp(&e[a]));
+    if total <= 0.0 {
+        return (Vec::new(), 1.0);
+    }
+    let mut kept = 0.0;
+    let mut out = Vec::new();
+    for m in order {
+        if kept >= share * total && share < 1.0 {
+            break;
+        }
+        kept += e[m];
+        out.push(m);
+    }
+    (out, kept / total)
+}
+
+/// Directional lights of the kept grid cells.
+pub fn grid_lights(grid: &LightGrid, cells: &[usize]) -> Vec<Light> {
+    cells
+        .iter()
+        .map(|&m| Light::Directional {
+            direction: grid.dirs[m],
+            irradiance: grid.radiance[m].map(|r| r * grid.solid_angle[m]),
+        })
+        .collect()
+}
+
+impl Teacher {
+    pub fn new(spec: NetSpec, net: Net, dev: Device) -> Teacher {
+        Teacher { spec, net, dev, batch: 8 }
+    }
+
+    /// Raw network outputs for `lights` on scene hand `k` ([L][3][res²], before the ReLU)
+    /// and the irradiance of each light at each texel ([L][res²]).
+    pub fn forward_lights(
+        &self,
+        fg: &FrameGeom,
+        k: usize,
+        lights: &[Light],
+        eye: Vec3A,
+    ) -> (Tensor<4>, Vec<Vec<[f32; 3]>>) {
+        let r = self.spec.res;
+        let n = r * r;
+        let (full, stride) = self.full_res(fg);
+        let mut x = vec![0.0f32; lights.len() * TEACHER_IN * n];
+        let mut irr = vec![vec![[0.0f32; 3]; n]; lights.len()];
+        for (l, light) in lights.iter().enumerate() {
+            light_input(
+                &fg.frames[k],
+                full,
+                stride,
+                light,
+                eye,
+                &fg.march.scene,
+                fg.voxel,
+                &mut x[l * TEACHER_IN * n..(l + 1) * TEACHER_IN * n],
+                &mut irr[l],
+            );
+        }
+        let xt = tensor4(x, [lights.len(), TEACHER_IN, r, r], &self.dev);
+        let jt = tensor4(subsample(&fg.joint[k], full, stride), [1, JOINT_IN, r, r], &self.dev);
+        (self.net.forward(&self.spec, xt, jt, None), irr)
+    }
+
+    /// (full UV resolution, stride of the teacher's grid) for a frame.
+    pub fn full_res(&self, fg: &FrameGeom) -> (usize, usize) {
+        let full = (fg.frames[0].pos.len() as f64).sqrt() as usize;
+        (full, full / self.spec.res)
+    }
+
+    /// Texel colours of scene hand `k` under `lights` at the tier's resolution:
+    /// upsample(Σ_l max(out_l, 0) · E_l) (Eq. 2).
+    pub fn colour(&self, fg: &FrameGeom, k: usize, lights: &[Light], eye: Vec3A, out: &mut Vec<[f32; 3]>) {
+        self.colour_progress(fg, k, lights, eye, out, &mut |_| {});
+    }
+
+    /// [`Teacher::colour`], calling `done(lights)` after each batch of lights.
+    pub fn colour_progress(
+        &self,
+        fg: &FrameGeom,
+        k: usize,
+        lights: &[Light],
+        eye: Vec3A,
+        out: &mut Vec<[f32; 3]>,
+        done: &mut dyn FnMut(usize),
+    ) {
+        let n = self.spec.res * self.spec.res;
+        let (full, stride) = self.full_res(fg);
+        let mut low = vec![[0.0f32; 3]; n];
+        for chunk in lights.chunks(self.batch.max(1)) {
+            let (o, irr) = self.forward_lights(fg, k, chunk, eye);
+            let v = to_vec(o);
+            for (l, e) in irr.iter().enumerate() {
+                let base = l * 3 * n;
+                for t in 0..n {
+                    for c in 0..3 {
+                        low[t][c] += v[base + c * n + t].max(0.0) * e[t][c];
+                    }
+                }
+            }
+            done(chunk.len());
+        }
+        out.clear();
+        out.resize(full * full, [0.0; 3]);
+        upsample(&low, full, stride, out);
+    }
+
+    /// Texel colours of every scene hand under an envmap's light grid, keeping the cells that
+    /// carry `share` of its energy (1 = all M cells). Returns the share kept and light count.
+    pub fn colour_env(
+        &self,
+        fg: &FrameGeom,
+        grid: &LightGrid,
+        share: f32,
+        eye: Vec3A,
+        out: &mut [Vec<[f32; 3]>],
+    ) -> (f32, usize) {
+        let (cells, kept) = budget_cells(grid, share);
+        let lights = grid_lights(grid, &cells);
+        for k in 0..fg.hands.len() {
+            self.colour(fg, k, &lights, eye, &mut out[k]);
+        }
+        (kept, lights.len())
+    }
+}

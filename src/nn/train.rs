@@ -1,0 +1,528 @@
+//! Training: the teacher from a light-stage capture through the linear march, the students
+//! from teacher renders under training envmaps. Seeded (each step draws from `seed ^ step`),
+//! resumable (a checkpoint holds the weights and the step; Adam's moments restart on
+//! resume), with a progress bar, a loss CSV and a loss PNG beside the weights.
+
+use super::frame::{FrameGeom, Geoms, LinearView};
+use super::inputs::{upsample, upsample_adjoint, Light};
+use super::net::{Net, NetSpec};
+use super::teacher::{tensor4, to_vec, Teacher};
+use super::weights;
+use crate::capture::format::{Capture, Lit};
+use crate::math::Rng;
+use crate::render::Prepared;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::activation::relu;
+use burn::tensor::Device;
+use glam::Vec3A;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What a run is asked to do.
+#[derive(Clone, Debug)]
+pub struct TrainOptions {
+    pub steps: usize,
+    pub lr: f64,
+    pub seed: u64,
+    /// Output directory: `<name>.safetensors`, `<name>.ckpt.safetensors`, `<name>.loss.csv`,
+    /// `<name>.loss.png`.
+    pub out: PathBuf,
+    pub name: String,
+    pub checkpoint_every: usize,
+    pub progress: bool,
+}
+
+impl TrainOptions {
+    pub fn path(&self, suffix: &str) -> PathBuf {
+        self.out.join(format!("{}{suffix}", self.name))
+    }
+}
+
+/// Checkpoint = weights with the step in the file name's sidecar; resumes if present.
+/// (step, loss) points of a run.
+type Curve = Vec<(f64, f64)>;
+
+fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curve), String> {
+    let ck = opts.path(".ckpt.safetensors");
+    let step_file = opts.path(".ckpt.step");
+    let csv = opts.path(".loss.csv");
+    if ck.exists() && step_file.exists() {
+        let (s, net) = weights::load(&ck, dev).map_err(|e| e.to_string())?;
+        if &s != spec {
+            return Err(format!(
+                "{}: checkpoint was trained with a different architecture; remove it to start over",
+                ck.display()
+            ));
+        }
+        let step: usize = std::fs::read_to_string(&step_file)
+            .map_err(|e| format!("{}: {e}", step_file.display()))?
+            .trim()
+            .parse()
+            .map_err(|e| format!("{}: {e}", step_file.display()))?;
+        let mut curve = Vec::new();
+        if let Ok(text) = std::fs::read_to_string(&csv) {
+            for l in text.lines().skip(1) {
+                let mut it = l.split(',');
+                if let (Some(a), Some(b)) = (it.next(), it.next()) {
+                    if let (Ok(a), Ok(b)) = (a.parse::<f64>(), b.parse::<f64>()) {
+                        if (a as usize) < step {
+                            curve.push((a, b));
+                        }
+                    }
+                }
+            }
+        }
+        Ok((net, step, curve))
+    } else {
+        dev.seed(opts.seed);
+        Ok((Net::new(spec, dev), 0, Vec::new()))
+    }
+}
+
+fn checkpoint(opts: &TrainOptions, spec: &NetSpec, net: &Net, step: usize, curve: &[(f64, f64)]) -> Result<(), String> {
+    std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    weights::save(&opts.path(".ckpt.safetensors"), spec, net).map_err(|e| e.to_string())?;
+    crate::encode::write_atomic(&opts.path(".ckpt.step"), step.to_string().as_bytes()).map_err(|e| e.to_string())?;
+    let mut csv = String::from("step,loss\n");
+    for (s, l) in curve {
+        csv.push_str(&format!("{s},{l}\n"));
+    }
+    crate::encode::write_atomic(&opts.path(".loss.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
+    let smooth = smooth(curve, 25);
+    super::plot::loss_png(
+        &opts.path(".loss.png"),
+        &[("loss", [200, 200, 255], curve), ("mean of 25", [20, 40, 200], &smooth)],
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn smooth(c: &[(f64, f64)], k: usize) -> Vec<(f64, f64)> {
+    c.chunks(k.max(1)).map(|w| (w[w.len() / 2].0, w.iter().map(|p| p.1).sum::<f64>() / w.len() as f64)).collect()
+}
+
+fn bar(opts: &TrainOptions, total: usize, start: usize) -> indicatif::ProgressBar {
+    let pb = if opts.progress { indicatif::ProgressBar::new(total as u64) } else { indicatif::ProgressBar::hidden() };
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} steps, {elapsed} elapsed, eta {eta}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    pb.set_position(start as u64);
+    pb.set_message(opts.name.clone());
+    pb
+}
+
+/// Weight of the negative-colour penalty (Eq. 6) at `step` of `total`: strong early, while
+/// the outputs settle, then down to a tenth.
+pub fn neg_weight(step: usize, total: usize) -> f64 {
+    let t = step as f64 / total.max(1) as f64;
+    1.0 - 0.9 * t.min(1.0)
+}
+
+/// Weight of the image-gradient term that stands in for the paper's VGG loss (no pretrained
+/// weights can be fetched here): squared differences of horizontal and vertical pixel
+/// differences, which keeps edges and shadow boundaries sharp.
+pub const GRAD_WEIGHT: f32 = 0.5;
+
+/// Pixel gradient of the image loss: (1/N) Σ |r|² + λ (1/N) Σ |D r|², r = pred − target,
+/// over pixels `mask`ed in; returns (loss, gradient per pixel).
+pub fn image_loss(pred: &[[f32; 3]], target: &[[f32; 4]], w: usize, h: usize, grad: &mut Vec<[f32; 3]>) -> f64 {
+    let n = w * h;
+    grad.clear();
+    grad.resize(n, [0.0; 3]);
+    let r: Vec<[f32; 3]> = (0..n).map(|p| std::array::from_fn(|c| pred[p][c] - target[p][c])).collect();
+    let count = n as f32;
+    let mut loss = 0.0f64;
+    for p in 0..n {
+        for c in 0..3 {
+            loss += (r[p][c] * r[p][c]) as f64;
+            grad[p][c] += 2.0 * r[p][c] / count;
+        }
+    }
+    let lam = GRAD_WEIGHT;
+    for y in 0..h {
+        for x in 0..w {
+            let p = y * w + x;
+            for (q, ok) in [(p + 1, x + 1 < w), (p + w, y + 1 < h)] {
+                if !ok {
+                    continue;
+                }
+                for c in 0..3 {
+                    let d = r[q][c] - r[p][c];
+                    loss += (lam * d * d) as f64;
+                    let g = 2.0 * lam * d / count;
+                    grad[q][c] += g;
+                    grad[p][c] -= g;
+                }
+            }
+        }
+    }
+    loss / count as f64
+}
+
+/// The light-stage frames a teacher learns from: grouped-light frames of the train split.
+pub fn teacher_frames(cap: &Capture) -> Vec<usize> {
+    cap.manifest
+        .frames
+        .iter()
+        .filter(|f| f.split == crate::capture::sequence::Split::Train && matches!(f.lit, Lit::Group { .. }))
+        .map(|f| f.index)
+        .collect()
+}
+
+pub fn frame_lights(cap: &Capture, frame: usize) -> Vec<Light> {
+    let m = &cap.manifest;
+    let idx: Vec<u32> = match &m.frames[frame].lit {
+        Lit::Group { group, .. } => m.groups[*group as usize].clone(),
+        Lit::Full { .. } => (0..m.lights.len() as u32).collect(),
+        Lit::Env { .. } => Vec::new(),
+    };
+    let scale = match &m.frames[frame].lit {
+        Lit::Full { scale } => *scale,
+        _ => 1.0,
+    };
+    idx.iter()
+        .map(|&i| {
+            let l = &m.lights[i as usize];
+            Light::Point {
+                position: Vec3A::from(glam::Vec3::from(l.position)),
+                intensity: l.intensity.map(|v| v * scale),
+            }
+        })
+        .collect()
+}
+
+/// Caches of posed frames and linear views, built on first use.
+pub struct FrameCache<'a> {
+    pub prepared: &'a Prepared,
+    pub geoms: &'a Geoms,
+    pub cap: &'a Capture,
+    frames: HashMap<usize, FrameGeom>,
+    views: HashMap<(usize, usize), LinearView>,
+    pub step: f32,
+}
+
+impl<'a> FrameCache<'a> {
+    pub fn new(prepared: &'a Prepared, geoms: &'a Geoms, cap: &'a Capture) -> Self {
+        FrameCache { prepared, geoms, cap, frames: HashMap::new(), views: HashMap::new(), step: 0.5 }
+    }
+    pub fn frame(&mut self, f: usize) -> Result<&FrameGeom, String> {
+        if !self.frames.contains_key(&f) {
+            let fg = FrameGeom::new(self.prepared, self.geoms, &self.cap.frame_hands(f))?;
+            self.frames.insert(f, fg);
+        }
+        Ok(&self.frames[&f])
+    }
+    pub fn view(&mut self, f: usize, c: usize) -> Result<(&FrameGeom, &LinearView), String> {
+        self.frame(f)?;
+        if !self.views.contains_key(&(f, c)) {
+            let cam = self.cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?;
+            let lv = LinearView::build(&self.frames[&f], self.prepared, &cam, self.step);
+            self.views.insert((f, c), lv);
+        }
+        Ok((&self.frames[&f], &self.views[&(f, c)]))
+    }
+}
+
+/// Train the OLAT teacher on `cap` (grouped-light frames of the train split, all cameras).
+pub fn train_teacher(
+    prepared: &Prepared,
+    cap: &Capture,
+    spec: NetSpec,
+    opts: &TrainOptions,
+    dev: &Device,
+) -> Result<Teacher, String> {
+    let geoms = Geoms::new(prepared);
+    let frames = teacher_frames(cap);
+    if frames.is_empty() {
+        return Err("capture: no grouped-light frames in the train split".into());
+    }
+    let ncam = cap.manifest.cameras.len();
+    let (mut net, start, mut curve) = resume(opts, &spec, &dev.clone().autodiff())?;
+    let mut optim = AdamConfig::new().init();
+    let mut cache = FrameCache::new(prepared, &geoms, cap);
+    let r = spec.res;
+    let n = r * r;
+    let pb = bar(opts, opts.steps, start);
+    let mut grad_px = Vec::new();
+    let mut pred = Vec::new();
+    let t0 = Instant::now();
+    for step in start..opts.steps {
+        let mut rng = Rng::new(opts.seed ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let f = frames[(rng.next_u64() % frames.len() as u64) as usize];
+        let c = (rng.next_u64() % ncam as u64) as usize;
+        let img = cap.read_image(f, c).map_err(|e| e.to_string())?;
+        let lights = frame_lights(cap, f);
+        let eye = cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let (fg, lv) = cache.view(f, c)?;
+        let teacher = Teacher::new(spec.clone(), net, dev.clone().autodiff());
+        let nh = fg.hands.len();
+        let (full, stride) = teacher.full_res(fg);
+        let nf = full * full;
+        // Forward every hand; their texel maps lie end to end in the linear view.
+        let mut outs = Vec::with_capacity(nh);
+        let mut irrs = Vec::with_capacity(nh);
+        let mut colour = vec![[0.0f32; 3]; nh * nf];
+        for k in 0..nh {
+            let (o, irr) = teacher.forward_lights(fg, k, &lights, eye);
+            let v = to_vec(o.clone());
+            let mut low = vec![[0.0f32; 3]; n];
+            for (l, e) in irr.iter().enumerate() {
+                for t in 0..n {
+                    for ch in 0..3 {
+                        low[t][ch] += v[l * 3 * n + ch * n + t] * e[t][ch];
+                    }
+                }
+            }
+            upsample(&low, full, stride, &mut colour[k * nf..(k + 1) * nf]);
+            outs.push(o);
+            irrs.push(irr);
+        }
+        lv.apply(&colour, &mut pred);
+        let loss = image_loss(&pred, &img.rgba, lv.width, lv.height, &mut grad_px);
+        let mut gt = vec![[0.0f32; 3]; nh * nf];
+        lv.adjoint(&grad_px, &mut gt);
+        let lam = neg_weight(step, opts.steps);
+        let mut surrogate = None;
+        for k in 0..nh {
+            let mut glow = vec![[0.0f32; 3]; n];
+            upsample_adjoint(&gt[k * nf..(k + 1) * nf], full, stride, &mut glow);
+            let nl = lights.len();
+            let mut g = vec![0.0f32; nl * 3 * n];
+            for l in 0..nl {
+                for t in 0..n {
+                    for ch in 0..3 {
+                        g[l * 3 * n + ch * n + t] = glow[t][ch] * irrs[k][l][t][ch];
+                    }
+                }
+            }
+            let gt4 = tensor4(g, [nl, 3, r, r], &teacher.dev);
+            let o = outs[k].clone();
+            let neg = relu(o.clone().neg());
+            let term = (o * gt4).sum() + (neg.clone() * neg).mean().mul_scalar(lam);
+            surrogate = Some(match surrogate {
+                None => term,
+                Some(s) => s + term,
+            });
+        }
+        let grads = surrogate.expect("one hand").backward();
+        let grads = GradientsParams::from_grads(grads, &teacher.net);
+        net = optim.step(lr_at(opts.lr, step, opts.steps), teacher.net, grads);
+        curve.push((step as f64, loss));
+        pb.inc(1);
+        if step % 10 == 0 {
+            pb.set_message(format!(
+                "{} loss {:.3e}",
+                opts.name,
+                smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
+            ));
+        }
+        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == opts.steps {
+            checkpoint(opts, &spec, &net, step + 1, &curve)?;
+        }
+    }
+    pb.finish_and_clear();
+    if start < opts.steps {
+        eprintln!("{}: {} steps in {:.1} s", opts.name, opts.steps - start, t0.elapsed().as_secs_f64());
+    }
+    weights::save(&opts.path(".safetensors"), &spec, &net).map_err(|e| e.to_string())?;
+    let (spec, net) = weights::load(&opts.path(".safetensors"), dev).map_err(|e| e.to_string())?;
+    Ok(Teacher::new(spec, net, dev.clone()))
+}
+
+/// Cosine decay to a tenth of `lr`.
+pub fn lr_at(lr: f64, step: usize, total: usize) -> f64 {
+    let t = (step as f64 / total.max(1) as f64).min(1.0);
+    lr * (0.1 + 0.9 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos()))
+}
+
+/// The default output directory of trained weights for a subject tier.
+pub fn weights_dir(root: &Path, tier: &str) -> PathBuf {
+    root.join(tier)
+}
+
+/// One student training sample (one hand of one frame under one envmap from one eye), with
+/// the inputs of every variant and the teacher's texel colours as the target.
+pub struct StudentSample {
+    pub side: crate::math::Side,
+    /// 12 UV feature planes traced with and without visibility (unnormalised).
+    pub uv_vis: Vec<f32>,
+    pub uv_novis: Vec<f32>,
+    pub frame: usize,
+    pub k: usize,
+    pub eye: Vec3A,
+    pub grid: crate::envmap::LightGrid,
+    /// Teacher texel colours.
+    pub target: Vec<[f32; 3]>,
+}
+
+/// Everything a student run draws on: posed frames, the samples.
+pub struct StudentData {
+    pub frames: HashMap<usize, (FrameGeom, Vec<crate::render::SceneHand>)>,
+    pub samples: Vec<StudentSample>,
+}
+
+/// Options of the teacher renders that make the students' training set.
+#[derive(Clone, Debug)]
+pub struct DataOptions {
+    pub samples: usize,
+    pub envmaps: usize,
+    /// Teacher light budget (share of envmap energy kept).
+    pub share: f32,
+    pub seed: u64,
+    pub progress: bool,
+}
+
+/// Render the students' training set with the teacher: train-split poses of `cap`, training
+/// envmaps (the fixed split's train half) at random yaw, eyes at the capture's cameras.
+pub fn student_data(
+    prepared: &Prepared,
+    cap: &Capture,
+    teacher: &Teacher,
+    opts: &DataOptions,
+) -> Result<StudentData, String> {
+    use crate::envmap::{sets, LightGrid};
+    use crate::features::shading::ShadingGrid;
+    use crate::render::{Knobs, Renderer, Timings, VisMode};
+    let geoms = Geoms::new(prepared);
+    let (train_envs, _) = sets::train_test(cap.manifest.render.seed, opts.envmaps, 0);
+    let envs: Vec<crate::envmap::Envmap> = train_envs
+        .iter()
+        .map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(|x| x.to_string()))
+        .collect::<Result<_, _>>()?;
+    let poses: Vec<usize> = cap
+        .manifest
+        .frames
+        .iter()
+        .filter(|f| f.split == crate::capture::sequence::Split::Train)
+        .map(|f| f.index)
+        .collect();
+    let shared = std::sync::Arc::new(Prepared::new(prepared.subject.clone(), prepared.spec.tier));
+    let mut vis = Renderer::new(shared.clone(), Knobs::default());
+    let mut novis = Renderer::new(shared, Knobs { visibility: VisMode::Off, ..Knobs::default() });
+    let [rows, cols] = prepared.spec.env;
+    let pb =
+        if opts.progress { indicatif::ProgressBar::new(opts.samples as u64) } else { indicatif::ProgressBar::hidden() };
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("teacher renders [{bar:30}] {pos}/{len}, {elapsed} elapsed, eta {eta}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new() };
+    let mut colour = Vec::new();
+    for i in 0..opts.samples {
+        let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let f = poses[(rng.next_u64() % poses.len() as u64) as usize];
+        let c = (rng.next_u64() % cap.manifest.cameras.len() as u64) as usize;
+        let env = &envs[(rng.next_u64() % envs.len() as u64) as usize];
+        let yaw = rng.range(0.0, 360.0);
+        let grid = LightGrid::from_envmap(env, rows, cols, yaw, 2);
+        let sgrid = ShadingGrid::new(&grid);
+        let eye = cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let hands = cap.frame_hands(f);
+        if let std::collections::hash_map::Entry::Vacant(v) = data.frames.entry(f) {
+            v.insert((FrameGeom::new(prepared, &geoms, &hands)?, hands.clone()));
+        }
+        let fg = &data.frames[&f].0;
+        let mut t = Timings::default();
+        let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
+        let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
+        let mut out = vec![Vec::new(); fg.hands.len()];
+        teacher.colour_env(fg, &grid, opts.share, eye, &mut out);
+        for k in 0..fg.hands.len() {
+            colour.clone_from(&out[k]);
+            data.samples.push(StudentSample {
+                side: hands[k].side,
+                uv_vis: vis.uv_features(idx_v[k]).to_vec(),
+                uv_novis: novis.uv_features(idx_n[k]).to_vec(),
+                frame: f,
+                k,
+                eye,
+                grid: grid.clone(),
+                target: colour.clone(),
+            });
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(data)
+}
+
+/// Train one student variant on teacher renders: texel-space MSE of colour / s over the
+/// texels on a chart (the teacher's targets are texel colours, so no march is needed).
+pub fn train_student(
+    prepared: &Prepared,
+    data: &StudentData,
+    variant: super::student::Variant,
+    opts: &TrainOptions,
+    dev: &Device,
+) -> Result<super::student::Student, String> {
+    use super::student::{inputs, Student};
+    let [rows, cols] = prepared.spec.env;
+    let spec = variant.spec(prepared.spec.uv_res, rows * cols);
+    let ad = dev.clone().autodiff();
+    let (mut net, start, mut curve) = resume(opts, &spec, &ad)?;
+    let mut optim = AdamConfig::new().init();
+    let r = spec.res;
+    let n = r * r;
+    let geoms = Geoms::new(prepared);
+    let pb = bar(opts, opts.steps, start);
+    let t0 = Instant::now();
+    const BATCH: usize = 4;
+    for step in start..opts.steps {
+        let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let mut batch = Vec::with_capacity(BATCH);
+        let mut target = Vec::with_capacity(BATCH * 3 * n);
+        let mut mask = Vec::with_capacity(BATCH * 3 * n);
+        for _ in 0..BATCH {
+            let smp = &data.samples[(rng.next_u64() % data.samples.len() as u64) as usize];
+            let (fg, hands) = &data.frames[&smp.frame];
+            let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
+            let inp = inputs(variant, uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
+            let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
+            let hand = fg.hands[smp.k];
+            for c in 0..3 {
+                for t in 0..n {
+                    target.push(smp.target[t][c] * inv);
+                    let ok = prepared.hands[hand].table.covered[t] && geoms.hands[hand].slot[t] != u32::MAX;
+                    mask.push(if ok { 1.0 } else { 0.0 });
+                }
+            }
+            batch.push(inp);
+        }
+        let student = Student { variant, spec: spec.clone(), net, dev: ad.clone() };
+        let refs: Vec<&super::student::Inputs> = batch.iter().collect();
+        let (x, j, e) = student.batch_tensors(&refs);
+        let out = student.net.forward(&spec, x, j, e);
+        let tt = tensor4(target, [BATCH, 3, r, r], &ad);
+        let mt = tensor4(mask, [BATCH, 3, r, r], &ad);
+        let count = mt.clone().sum();
+        let d = (out.clone() - tt) * mt;
+        let neg = relu(out.neg());
+        let lam = neg_weight(step, opts.steps);
+        let loss = (d.clone() * d).sum() / count + (neg.clone() * neg).mean().mul_scalar(lam);
+        let lv = to_vec(loss.clone())[0] as f64;
+        let grads = GradientsParams::from_grads(loss.backward(), &student.net);
+        net = optim.step(lr_at(opts.lr, step, opts.steps), student.net, grads);
+        curve.push((step as f64, lv));
+        pb.inc(1);
+        if step % 10 == 0 {
+            pb.set_message(format!(
+                "{} loss {:.3e}",
+                opts.name,
+                smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
+            ));
+        }
+        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == opts.steps {
+            checkpoint(opts, &spec, &net, step + 1, &curve)?;
+        }
+    }
+    pb.finish_and_clear();
+    if start < opts.steps {
+        eprintln!("{}: {} steps in {:.1} s", opts.name, opts.steps - start, t0.elapsed().as_secs_f64());
+    }
+    weights::save(&opts.path(".safetensors"), &spec, &net).map_err(|e| e.to_string())?;
+    let (spec, net) = weights::load(&opts.path(".safetensors"), dev).map_err(|e| e.to_string())?;
+    Ok(Student { variant, spec, net, dev: dev.clone() })
+}

@@ -1,0 +1,371 @@
+//! The networks: the linear march and its transpose, weights files, scale equivariance,
+//! mirror invariance, light budgets, and a short teacher/student training run that learns.
+
+mod common;
+use common::*;
+use glam::{Quat, Vec3, Vec3A};
+use relit::capture::format::{Capture, RenderParams};
+use relit::capture::rig::RigSpec;
+use relit::capture::synth::{olat_manifest, synth, OlatSpec, SynthOptions};
+use relit::envmap::{procedural, LightGrid};
+use relit::math::{Rng, Side};
+use relit::mvp::march::{march, MarchParams};
+use relit::nn::frame::{FrameGeom, Geoms, LinearView};
+use relit::nn::inputs::{joint_input, upsample, upsample_adjoint, Light, JOINT_IN};
+use relit::nn::net::Net;
+use relit::nn::student::{inputs, Student, Variant};
+use relit::nn::teacher::budget_cells;
+use relit::nn::{teacher, weights};
+use relit::render::{fill_march_scene, MarchBuffers, SceneHand};
+use relit::subject::mesh::Posed;
+use relit::subject::pose::{Pose, Root};
+use relit::subject::Tier;
+
+fn dev() -> burn::tensor::Device {
+    burn::tensor::Device::default()
+}
+
+fn two_hands() -> Vec<SceneHand> {
+    relit::scene::arrange(
+        &subject(),
+        &[
+            (Side::Right, Pose::preset("relaxed", Side::Right).unwrap()),
+            (Side::Left, Pose::preset("point", Side::Left).unwrap()),
+        ],
+        0.0,
+    )
+}
+
+fn random_colours(n: usize, seed: u64) -> Vec<[f32; 3]> {
+    let mut rng = Rng::new(seed);
+    (0..n).map(|_| [rng.f32(), rng.f32(), rng.f32()]).collect()
+}
+
+#[test]
+fn linear_view_is_the_march_and_its_adjoint_is_its_transpose() {
+    let p = prepared(Tier::Lite);
+    let geoms = Geoms::new(&p);
+    let scene = two_hands();
+    let fg = FrameGeom::new(&p, &geoms, &scene).unwrap();
+    let cam = relit::scene::camera_preset("front", &subject(), &scene, 48, 48).unwrap();
+    let lv = LinearView::build(&fg, &p, &cam, 0.5);
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let colour = random_colours(2 * n, 7);
+    let mut img = Vec::new();
+    lv.apply(&colour, &mut img);
+    // The ordinary march with the same colours.
+    let mut buf = MarchBuffers::default();
+    let posed: Vec<&Posed> = fg.posed.iter().collect();
+    let cols: Vec<Option<&[[f32; 3]]>> = vec![Some(&colour[..n]), Some(&colour[n..])];
+    let voxel = fill_march_scene(&p, &fg.hands, &posed, &cols, &mut buf);
+    let mut out = relit::mvp::march::Image::default();
+    march(&buf.scene, &cam, &MarchParams { step: 0.5 * voxel, t_min: 1e-3 }, &mut out);
+    let mut covered = 0;
+    for (k, px) in out.rgba.iter().enumerate() {
+        for c in 0..3 {
+            assert!(
+                (img[k][c] - px[c]).abs() <= 1e-4 * (1.0 + px[c].abs()),
+                "pixel {k} ch {c}: {} vs {}",
+                img[k][c],
+                px[c]
+            );
+        }
+        assert!((lv.alpha[k] - px[3]).abs() < 1e-5);
+        covered += (px[3] > 0.5) as usize;
+    }
+    assert!(covered > 100, "the hands cover {covered} pixels");
+    // <W c, g> = <c, Wᵀ g> for random g.
+    let g = random_colours(48 * 48, 9);
+    let mut wt = vec![[0.0f32; 3]; 2 * n];
+    lv.adjoint(&g, &mut wt);
+    let lhs: f64 = img.iter().zip(&g).map(|(a, b)| (0..3).map(|c| (a[c] * b[c]) as f64).sum::<f64>()).sum();
+    let rhs: f64 = colour.iter().zip(&wt).map(|(a, b)| (0..3).map(|c| (a[c] * b[c]) as f64).sum::<f64>()).sum();
+    assert!((lhs - rhs).abs() < 1e-4 * lhs.abs(), "{lhs} vs {rhs}");
+}
+
+#[test]
+fn upsampling_adjoint_is_its_transpose() {
+    let (res, stride) = (32, 2);
+    let low = random_colours(16 * 16, 1);
+    let mut full = vec![[0.0; 3]; res * res];
+    upsample(&low, res, stride, &mut full);
+    // Constant maps stay constant.
+    let mut ones = vec![[0.0; 3]; res * res];
+    upsample(&vec![[1.0; 3]; 256], res, stride, &mut ones);
+    assert!(ones.iter().flatten().all(|v| (v - 1.0).abs() < 1e-6));
+    let g = random_colours(res * res, 2);
+    let mut back = vec![[0.0; 3]; 256];
+    upsample_adjoint(&g, res, stride, &mut back);
+    let dot = |a: &[[f32; 3]], b: &[[f32; 3]]| {
+        a.iter().zip(b).map(|(x, y)| (0..3).map(|c| (x[c] * y[c]) as f64).sum::<f64>()).sum::<f64>()
+    };
+    assert!((dot(&full, &g) - dot(&low, &back)).abs() < 1e-3);
+}
+
+#[test]
+fn weights_round_trip_and_refuse_mismatches_by_name() {
+    let spec = teacher::spec(32);
+    let net = Net::new(&spec, &dev());
+    let bytes = weights::to_bytes(&spec, &net);
+    let (back_spec, back) = weights::from_bytes(&bytes, "t.safetensors", &dev()).unwrap();
+    assert_eq!(back_spec, spec);
+    let a = weights::named_params(&net);
+    let b = weights::named_params(&back);
+    assert_eq!(a.len(), b.len());
+    assert!(
+        a.iter().any(|(n, _, _)| n == "unet.enc.0.a.weight"),
+        "names mirror the module tree: {:?}",
+        a.iter().map(|x| &x.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((&x.0, &x.1, &x.2), (&y.0, &y.1, &y.2));
+    }
+    // A file for another architecture: the first mismatching tensor is named with both shapes.
+    let mut other = spec.clone();
+    other.widths[0] = 8;
+    let wrong = weights::to_bytes(&other, &Net::new(&other, &dev()));
+    let tampered = {
+        // Same tensors, but the metadata claims the original spec.
+        let st = safetensors::SafeTensors::deserialize(&wrong).unwrap();
+        let views: Vec<(String, safetensors::tensor::TensorView)> = st.tensors();
+        let mut meta = std::collections::HashMap::new();
+        meta.insert("spec".to_string(), serde_json::to_string(&spec).unwrap());
+        safetensors::serialize(views, Some(meta)).unwrap()
+    };
+    let e = weights::from_bytes(&tampered, "bad.safetensors", &dev()).unwrap_err().to_string();
+    assert!(e.contains("bad.safetensors") && e.contains("has shape") && e.contains("unet.enc.0"), "{e}");
+    // Missing tensor.
+    let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let views: Vec<_> = st.tensors().into_iter().filter(|(n, _)| n != "unet.head.weight").collect();
+    let mut meta = std::collections::HashMap::new();
+    meta.insert("spec".to_string(), serde_json::to_string(&spec).unwrap());
+    let missing = safetensors::serialize(views, Some(meta)).unwrap();
+    let e = weights::from_bytes(&missing, "m.safetensors", &dev()).unwrap_err().to_string();
+    assert!(e.contains("unet.head.weight") && e.contains("missing"), "{e}");
+    // No spec, or garbage.
+    let e = weights::from_bytes(b"not a file", "g.safetensors", &dev()).unwrap_err().to_string();
+    assert!(e.contains("g.safetensors"), "{e}");
+}
+
+#[test]
+fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
+    let p = prepared(Tier::Lite);
+    let geoms = Geoms::new(&p);
+    let pose_r = Pose::preset("pinch", Side::Right).unwrap();
+    let angles = pose_r.angles(Side::Right);
+    let mut pose_l = Pose::from_angles(Side::Left, &angles);
+    let rot = Quat::from_rotation_y(0.4) * Quat::from_rotation_x(-0.2);
+    let m = glam::Mat3::from_diagonal(Vec3::new(-1.0, 1.0, 1.0));
+    let mut pr = pose_r.clone();
+    pr.root = Root { rotation: rot, translation: Vec3::new(0.05, 0.0, 0.0) };
+    // The mirror image (x → −x) of the right hand's root transform.
+    let mr = Quat::from_mat3(&(m * glam::Mat3::from_quat(rot) * m));
+    pose_l.root = Root { rotation: mr, translation: Vec3::new(-0.05, 0.0, 0.0) };
+    let fr = FrameGeom::new(&p, &geoms, &[SceneHand { side: Side::Right, pose: pr }]).unwrap();
+    let fl = FrameGeom::new(&p, &geoms, &[SceneHand { side: Side::Left, pose: pose_l }]).unwrap();
+    let n = p.spec.uv_res * p.spec.uv_res;
+    for i in 0..JOINT_IN * n {
+        assert!((fr.joint[0][i] - fl.joint[0][i]).abs() < 1e-4, "joint input {i}");
+    }
+    // Local directions of mirrored lights and eyes agree.
+    let light_r = Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3] };
+    let light_l = Light::Directional { direction: Vec3A::new(-0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3] };
+    let (r, stride) = (p.spec.uv_res / 2, 2);
+    let mut xr = vec![0.0; 7 * r * r];
+    let mut xl = vec![0.0; 7 * r * r];
+    let mut irr = vec![[0.0; 3]; r * r];
+    let eye_r = Vec3A::new(0.2, 0.1, 0.6);
+    let eye_l = Vec3A::new(-0.2, 0.1, 0.6);
+    relit::nn::inputs::light_input(
+        &fr.frames[0],
+        p.spec.uv_res,
+        stride,
+        &light_r,
+        eye_r,
+        &fr.march.scene,
+        fr.voxel,
+        &mut xr,
+        &mut irr,
+    );
+    relit::nn::inputs::light_input(
+        &fl.frames[0],
+        p.spec.uv_res,
+        stride,
+        &light_l,
+        eye_l,
+        &fl.march.scene,
+        fl.voxel,
+        &mut xl,
+        &mut irr,
+    );
+    let mut worst = 0.0f32;
+    for i in 0..6 * r * r {
+        worst = worst.max((xr[i] - xl[i]).abs());
+    }
+    assert!(worst < 1e-3, "direction inputs differ by {worst}");
+    let differing = (6 * r * r..7 * r * r).filter(|&i| (xr[i] - xl[i]).abs() > 0.05).count();
+    assert!(differing * 100 < r * r, "{differing} shadow texels differ");
+}
+
+#[test]
+fn light_budget_keeps_the_brightest_cells() {
+    let env = procedural::from_name("sky").unwrap();
+    let g = LightGrid::from_envmap(&env, 16, 32, 0.0, 1);
+    let (all, kept) = budget_cells(&g, 1.0);
+    assert_eq!(all.len(), 512);
+    assert!((kept - 1.0).abs() < 1e-5);
+    let mut last = 0;
+    for share in [0.5, 0.8, 0.9, 0.95, 0.99] {
+        let (cells, kept) = budget_cells(&g, share);
+        assert!(kept >= share - 1e-4 && cells.len() >= last, "share {share}: kept {kept}, {} cells", cells.len());
+        last = cells.len();
+    }
+    assert!(budget_cells(&g, 0.5).0.len() < 64, "the sun carries most of the sky's energy");
+}
+
+/// A tiny capture: 20 grouped/full frames from 3 cameras at 24².
+fn tiny_capture() -> (std::path::PathBuf, Capture) {
+    let dir = std::env::temp_dir().join(format!("relit-nn-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let spec = OlatSpec {
+        rig: RigSpec { lights: 60, cameras: 3, width: 24, height: 24, ..RigSpec::default() },
+        sides: vec![Side::Right],
+        segments: 5,
+        frames_per_segment: 3,
+        group_size: 5,
+        render: RenderParams { spp: 4, bounces: 1, seed: 5, light_samples: 4 },
+        seed: 3,
+    };
+    let s = subject();
+    let m = olat_manifest(&s, &spec);
+    synth(&dir, &m, &s, SynthOptions::default()).unwrap();
+    let cap = Capture::open(&dir).unwrap();
+    (dir, cap)
+}
+
+#[test]
+fn teacher_and_student_learn_and_are_scale_equivariant() {
+    let p = prepared(Tier::Tiny);
+    let (dir, cap) = tiny_capture();
+    let opts = relit::nn::train::TrainOptions {
+        steps: 60,
+        lr: 3e-3,
+        seed: 1,
+        out: dir.join("models"),
+        name: "teacher".into(),
+        checkpoint_every: 30,
+        progress: false,
+    };
+    let t = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
+    let text = std::fs::read_to_string(opts.path(".loss.csv")).unwrap();
+    let loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert_eq!(loss.len(), 60);
+    let early: f64 = loss[..10].iter().sum::<f64>() / 10.0;
+    let late: f64 = loss[50..].iter().sum::<f64>() / 10.0;
+    assert!(late < 0.7 * early, "teacher loss {early:.3e} → {late:.3e}");
+    assert!(opts.path(".loss.png").exists() && opts.path(".safetensors").exists());
+    // Resuming a finished run does nothing and gives the same weights.
+    let again = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
+    assert_eq!(weights::named_params(&again.net)[0].2, weights::named_params(&t.net)[0].2);
+    // Teacher: linear in light intensity (Eq. 2).
+    let geoms = Geoms::new(&p);
+    let fg = FrameGeom::new(&p, &geoms, &cap.frame_hands(0)).unwrap();
+    let eye = Vec3A::new(0.0, 0.1, 0.6);
+    let light = |k: f32| Light::Directional {
+        direction: Vec3A::new(0.2, 0.9, 0.3).normalize(),
+        irradiance: [k, 0.5 * k, 0.25 * k],
+    };
+    let mut base = Vec::new();
+    t.colour(&fg, 0, &[light(1.0)], eye, &mut base);
+    assert!(base.iter().flatten().any(|v| *v > 0.0));
+    for k in [1e-4f32, 1e5] {
+        let mut c = Vec::new();
+        t.colour(&fg, 0, &[light(k)], eye, &mut c);
+        for (a, b) in c.iter().flatten().zip(base.iter().flatten()) {
+            assert!((a - k * b).abs() <= 1e-5 * (k * b).abs() + 1e-30, "k={k}: {a} vs {}", k * b);
+        }
+    }
+    // Students: a short run on teacher renders, then scale equivariance from 1e-4 to 1e5.
+    let data = relit::nn::train::student_data(
+        &p,
+        &cap,
+        &t,
+        &relit::nn::train::DataOptions { samples: 3, envmaps: 2, share: 0.9, seed: 1, progress: false },
+    )
+    .unwrap();
+    assert_eq!(data.samples.len(), 3);
+    for v in [Variant::Ours, Variant::Dram] {
+        let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
+        let s: Student = relit::nn::train::train_student(&p, &data, v, &o, &dev()).unwrap();
+        let smp = &data.samples[0];
+        let (fg, hands) = &data.frames[&smp.frame];
+        let run = |k: f32| {
+            let mut g = smp.grid.clone();
+            for r in &mut g.radiance {
+                *r = r.map(|x| x * k);
+            }
+            let uv: Vec<f32> = smp.uv_vis.iter().map(|x| x * k).collect();
+            let inp = inputs(v, &uv, fg, smp.k, smp.side, &hands[smp.k].pose, &g, smp.eye);
+            let mut out = vec![Vec::new()];
+            s.colour_batch(&[&inp], &mut out);
+            out.pop().unwrap()
+        };
+        // Relative to the image's largest value: ours to 1e-5; DRAM's MLP sums 1.5k normalised
+        // radiances, whose rounding (~1e-7 each) it amplifies, so the baseline gets 5e-5.
+        let tol = if v == Variant::Ours { 1e-5 } else { 5e-5 };
+        let one = run(1.0);
+        assert!(one.iter().flatten().all(|x| x.is_finite()));
+        let peak = one.iter().flatten().fold(0.0f32, |m, x| m.max(x.abs()));
+        assert!(peak > 0.0);
+        for k in [1e-4f32, 1e-2, 10.0, 1e5] {
+            let c = run(k);
+            let worst = c.iter().flatten().zip(one.iter().flatten()).fold(0.0f32, |m, (a, b)| m.max((a - k * b).abs()));
+            assert!(worst <= tol * k * peak, "{}: k={k}: error {worst} against peak {}", v.name(), k * peak);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn joint_input_follows_the_pose() {
+    let p = prepared(Tier::Tiny);
+    let geoms = Geoms::new(&p);
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let mut a = vec![0.0; JOINT_IN * n];
+    let mut b = vec![0.0; JOINT_IN * n];
+    joint_input(&geoms.hands[0], &Pose::rest(), &mut a);
+    assert!(a.iter().all(|v| v.abs() < 1e-6), "the rest pose encodes as zeros");
+    joint_input(&geoms.hands[0], &Pose::preset("fist", Side::Right).unwrap(), &mut b);
+    assert!(b.iter().any(|v| v.abs() > 0.3), "a fist flexes");
+    assert!(b.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn shipped_networks_colour_the_default_subject() {
+    let p = prepared(Tier::Lite);
+    assert!(relit::nn::shipped::teacher(&prepared(Tier::Tiny)).is_none(), "the shipped weights are for the lite tier");
+    let t = relit::nn::shipped::teacher(&p).expect("shipped teacher");
+    assert_eq!(t.spec, teacher::spec(p.spec.uv_res));
+    let model = relit::nn::shipped::student(&p).expect("shipped student");
+    let scene = relit::scene::arrange(&subject(), &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::scene::camera_preset("front", &subject(), &scene, 64, 64).unwrap();
+    let env = procedural::from_name("sky").unwrap();
+    let (g, sg) = grid(&env, 0.0, 2);
+    let mut phys = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
+    let mut stud = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
+    stud.model = Some(model);
+    assert_eq!((phys.model_name(), stud.model_name()), ("physics", "student"));
+    phys.render(&scene, &g, &sg, &cam).unwrap();
+    stud.render(&scene, &g, &sg, &cam).unwrap();
+    let (mut sp, mut ss, mut diff) = (0.0f64, 0.0f64, 0.0f64);
+    for (a, b) in phys.image.rgba.iter().zip(&stud.image.rgba) {
+        assert!(b.iter().all(|v| v.is_finite() && *v >= 0.0));
+        assert!((a[3] - b[3]).abs() < 1e-6, "the student changes colour, not coverage");
+        sp += a[0] as f64 + a[1] as f64 + a[2] as f64;
+        ss += b[0] as f64 + b[1] as f64 + b[2] as f64;
+        diff += (0..3).map(|c| (a[c] - b[c]).abs() as f64).sum::<f64>();
+    }
+    // Same light, same hand: brightness within a factor of 2 of physics, but not its copy.
+    assert!(ss > 0.5 * sp && ss < 2.0 * sp, "student {ss:.2} vs physics {sp:.2}");
+    assert!(diff > 1e-3 * sp, "the student's colours are its own");
+}
