@@ -1,11 +1,13 @@
 # Multi-stage build of the relit service. The runtime image carries the Vulkan loader and
 # Mesa's software Vulkan (llvmpipe) as a fallback for nodes without a GPU driver; on GPU
 # nodes the NVIDIA container toolkit mounts the vendor ICD.
-FROM rust:1.85-bookworm AS build
+FROM rust:1.95-bookworm AS build
 WORKDIR /src
 COPY Cargo.toml Cargo.lock build.rs rustfmt.toml ./
 COPY proto proto
 COPY src src
+# The shipped networks are built into the binary (include_bytes!).
+COPY models models
 COPY loadtest loadtest
 COPY tests tests
 RUN cargo build --release --bin relit

@@ -357,7 +357,7 @@ fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envma
 }
 
 /// Steps and teacher renders of the shipped students' recipe.
-pub const STUDENT_STEPS: usize = 600;
+pub const STUDENT_STEPS: usize = 500;
 pub const STUDENT_SAMPLES: usize = 160;
 
 /// Steps of the shipped teacher's recipe.

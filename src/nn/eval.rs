@@ -2,7 +2,10 @@
 //! and both hands, each method against the teacher (the paper's protocol) and against the
 //! reference renderer's ground truth (which the paper never had); plus Figure-7-style grids.
 //!
-//! Metrics are on hand pixels (the reference's alpha > ½), on premultiplied linear RGB scaled
+//! Metrics are on hand pixels (against the teacher: the march's alpha > ½; against the ground
+//! truth: pixels both the ground truth and the march cover by more than ½, so silhouette
+//! differences of the MVP geometry, shared by every method, are reported apart as the
+//! silhouette IoU), on premultiplied linear RGB scaled
 //! so the reference's 99th-percentile hand pixel is 1 (envmaps differ by orders of magnitude
 //! in brightness; this keeps every image's error on one scale). MSE is reported ×10³, PSNR
 //! against a peak of 1, SSIM on luminance with 7×7 box windows centred on hand pixels.
@@ -25,9 +28,8 @@ pub struct Metrics {
     pub ssim: f64,
 }
 
-/// Compare `img` with `reference` (premultiplied RGB, alpha of the reference) on hand pixels.
-pub fn metrics(img: &[[f32; 3]], reference: &[[f32; 3]], ref_alpha: &[f32], w: usize, h: usize) -> Option<Metrics> {
-    let mask: Vec<bool> = ref_alpha.iter().map(|&a| a > 0.5).collect();
+/// Compare `img` with `reference` (premultiplied RGB) on the pixels of `mask`.
+pub fn metrics(img: &[[f32; 3]], reference: &[[f32; 3]], mask: &[bool], w: usize, h: usize) -> Option<Metrics> {
     let mut vals: Vec<f32> = (0..w * h).filter(|&p| mask[p]).flat_map(|p| reference[p]).collect();
     if vals.is_empty() {
         return None;
@@ -96,6 +98,8 @@ pub struct Table {
     pub methods: Vec<String>,
     pub images: usize,
     pub teacher_lights: (usize, usize),
+    /// Per config: (Σ silhouette IoU of the march against the ground truth, images).
+    pub iou: BTreeMap<String, (f64, usize)>,
 }
 
 impl Table {
@@ -117,7 +121,15 @@ impl Table {
     }
 
     pub fn markdown(&self) -> String {
-        let mut s = String::new();
+        let mut s = String::from(
+            "\nSilhouette IoU of the MVP march against the ground truth (geometry, shared by every method):",
+        );
+        for c in &self.configs {
+            if let Some((sum, n)) = self.iou.get(c) {
+                s.push_str(&format!(" {c} {:.3};", sum / *n as f64));
+            }
+        }
+        s.push('\n');
         for (against, title) in
             [("teacher", "against the teacher (the paper's protocol)"), ("gt", "against the reference ground truth")]
         {
@@ -250,14 +262,20 @@ pub fn evaluate(
                     images.push((m.clone(), img));
                 }
                 let gt_rgb: Vec<[f32; 3]> = gt.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect();
-                let gt_a: Vec<f32> = gt.rgba.iter().map(|p| p[3]).collect();
+                let march_mask: Vec<bool> = lv.alpha.iter().map(|&a| a > 0.5).collect();
+                let gt_mask: Vec<bool> = gt.rgba.iter().map(|p| p[3] > 0.5).collect();
+                let both: Vec<bool> = gt_mask.iter().zip(&march_mask).map(|(a, b)| *a && *b).collect();
+                let union = gt_mask.iter().zip(&march_mask).filter(|(a, b)| **a || **b).count();
+                let e = table.iou.entry(name.clone()).or_default();
+                e.0 += both.iter().filter(|b| **b).count() as f64 / union.max(1) as f64;
+                e.1 += 1;
                 let teacher_img = images[0].1.clone();
                 for (m, img) in &images {
-                    if let Some(v) = metrics(img, &gt_rgb, &gt_a, lv.width, lv.height) {
+                    if let Some(v) = metrics(img, &gt_rgb, &both, lv.width, lv.height) {
                         table.add(name, m, "gt", v);
                     }
                     if m != "teacher" {
-                        if let Some(v) = metrics(img, &teacher_img, &lv.alpha, lv.width, lv.height) {
+                        if let Some(v) = metrics(img, &teacher_img, &march_mask, lv.width, lv.height) {
                             table.add(name, m, "teacher", v);
                         }
                     }

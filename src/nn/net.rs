@@ -17,7 +17,7 @@
 //! broadcast over the bottleneck. Weight names follow the module tree (`unet.enc.0.a.weight`),
 //! so a WGSL executor can build the same network from the spec and the safetensors alone.
 
-use burn::module::Module;
+use burn::module::{Module, Param};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Linear, LinearConfig, PaddingConfig2d};
 use burn::tensor::activation::leaky_relu;
@@ -53,6 +53,11 @@ pub struct NetSpec {
     /// Per-texel pose encoding channels and the joint encoder's output channels.
     pub joint_in: usize,
     pub joint_ch: usize,
+    /// Learned per-texel channels (a neural texture, the paper's untied biases in spirit)
+    /// concatenated to the input: convolutions are translation-invariant, so without them a
+    /// net cannot know which texel is nail, crease or palm.
+    #[serde(default)]
+    pub tex_ch: usize,
     /// DRAM: light grid cells × 3 in, hidden width, code width (0 otherwise).
     pub env_in: usize,
     pub env_hidden: usize,
@@ -67,7 +72,7 @@ impl NetSpec {
         let r = self.res;
         f += conv(r, self.joint_in, self.joint_ch, 1) + conv(r, self.joint_ch, self.joint_ch, 3);
         let joint_at_input = self.kind != NetKind::Teacher;
-        let mut cin = self.in_ch + if joint_at_input { self.joint_ch } else { 0 };
+        let mut cin = self.in_ch + self.tex_ch + if joint_at_input { self.joint_ch } else { 0 };
         for (i, &w) in self.widths.iter().enumerate() {
             let hw = r >> i;
             f += conv(hw, cin, w, 3) + conv(hw, w, w, 3);
@@ -197,6 +202,8 @@ pub struct EnvEncoder {
 /// One network of the family.
 #[derive(Module, Debug)]
 pub struct Net {
+    /// [1, tex_ch, res, res] learned per-texel inputs (absent when tex_ch = 0).
+    pub tex: Option<Param<Tensor<4>>>,
     pub joint: JointEncoder,
     pub env: Option<EnvEncoder>,
     pub unet: UNet,
@@ -212,15 +219,26 @@ impl Net {
             a: LinearConfig::new(spec.env_in, spec.env_hidden).init(dev),
             b: LinearConfig::new(spec.env_hidden, spec.env_code).init(dev),
         });
-        let cin = spec.in_ch + if spec.kind == NetKind::Teacher { 0 } else { spec.joint_ch };
+        let cin = spec.in_ch + spec.tex_ch + if spec.kind == NetKind::Teacher { 0 } else { spec.joint_ch };
         let unet = UNet::new(cin, &spec.widths, spec.bottleneck_extra(), dev);
-        Net { joint, env, unet }
+        let tex = (spec.tex_ch > 0).then(|| {
+            Param::from_tensor(Tensor::<4>::random(
+                [1, spec.tex_ch, spec.res, spec.res],
+                burn::tensor::Distribution::Normal(0.0, 0.1),
+                dev,
+            ))
+        });
+        Net { tex, joint, env, unet }
     }
 
     /// Forward pass. `x`: [B, in_ch, r, r]; `joint_in`: [1 or B, joint_in, r, r] (one pose
     /// shared by the batch is broadcast); `env`: [B, env_in] (DRAM only). Output [B, 3, r, r].
     pub fn forward(&self, spec: &NetSpec, x: Tensor<4>, joint_in: Tensor<4>, env: Option<Tensor<2>>) -> Tensor<4> {
         let [b, _, r, _] = x.dims();
+        let x = match &self.tex {
+            Some(t) => Tensor::cat(vec![x, t.val().repeat_dim(0, b)], 1),
+            None => x,
+        };
         let mut j = self.joint.forward(joint_in);
         if j.dims()[0] != b {
             j = j.repeat_dim(0, b);

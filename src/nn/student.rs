@@ -77,6 +77,7 @@ impl Variant {
             widths: vec![16, 32, 48, 64],
             joint_in: JOINT_IN,
             joint_ch: 16,
+            tex_ch: 8,
             env_in: if dram { grid_cells * 3 + 9 } else { 0 },
             env_hidden: if dram { 256 } else { 0 },
             env_code: if dram { 64 } else { 0 },

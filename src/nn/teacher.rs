@@ -29,6 +29,7 @@ pub fn spec(uv_res: usize) -> NetSpec {
         widths: vec![16, 32, 32, 48],
         joint_in: JOINT_IN,
         joint_ch: 8,
+        tex_ch: 8,
         env_in: 0,
         env_hidden: 0,
         env_code: 0,
