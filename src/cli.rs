@@ -92,10 +92,7 @@ pub enum TeacherCmd {
 }
 
 fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
-    use crate::nn::{
-        frame::{FrameGeom, Geoms},
-        teacher,
-    };
+    use crate::nn::teacher;
     if !(share > 0.0 && share <= 1.0) {
         bail!("`share` must be in (0, 1], got {share}");
     }
@@ -124,40 +121,28 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
     };
     let spec = prepared.spec;
     let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, 1);
-    let (cells, kept) = teacher::budget_cells(&grid, share);
-    let lights = teacher::grid_lights(&grid, &cells);
-    let geoms = Geoms::new(&prepared);
-    let fg = FrameGeom::new(&prepared, &geoms, &scene).map_err(anyhow::Error::msg)?;
-    let pb = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new((lights.len() * fg.hands.len()) as u64)
-    };
+    let pb = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(0) };
     pb.set_style(
         indicatif::ProgressStyle::with_template("teacher [{bar:30}] {pos}/{len} lights, {elapsed} elapsed, eta {eta}")
             .expect("template")
             .progress_chars("=> "),
     );
     let t0 = std::time::Instant::now();
-    let eye = camera.position();
-    let mut colours = vec![Vec::new(); fg.hands.len()];
-    for (k, c) in colours.iter_mut().enumerate() {
-        t.colour_progress(&fg, k, &lights, eye, c, &mut |n| pb.inc(n as u64));
-    }
-    pb.finish_and_clear();
-    let posed_refs: Vec<&crate::subject::mesh::Posed> = fg.posed.iter().collect();
-    let cols: Vec<Option<&[[f32; 3]]>> = colours.iter().map(|c| Some(&c[..])).collect();
-    let mut buf = crate::render::MarchBuffers::default();
-    let voxel = crate::render::fill_march_scene(&prepared, &fg.hands, &posed_refs, &cols, &mut buf);
     let mut image = crate::mvp::march::Image::default();
-    let params = crate::mvp::march::MarchParams { step: a.step * voxel, t_min: 1e-3 };
-    crate::mvp::march::march(&buf.scene, &camera, &params, &mut image);
+    let r = teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, a.step, &mut image, &mut |d, n| {
+        pb.set_length(n as u64);
+        pb.set_position(d as u64);
+        true
+    })
+    .map_err(anyhow::Error::msg)?
+    .expect("never cancelled");
+    pb.finish_and_clear();
     println!(
         "teacher: {} lights of {} ({:.1}% of the envmap's energy), {} hand(s), {:.2} s",
-        lights.len(),
-        grid.dirs.len(),
-        kept * 100.0,
-        fg.hands.len(),
+        r.lights,
+        r.cells,
+        r.kept * 100.0,
+        scene.len(),
         t0.elapsed().as_secs_f64()
     );
     write_outputs(a, &image)
@@ -390,6 +375,21 @@ pub struct ServeArgs {
     /// TLS private key (PEM).
     #[arg(long, env = "RELIT_TLS_KEY", requires = "tls_cert")]
     pub tls_key: Option<PathBuf>,
+    /// Worker threads, each with its own share of the cores (a GPU each, later).
+    #[arg(long, env = "RELIT_WORKERS", default_value_t = 1)]
+    pub workers: usize,
+    /// CPU threads per worker (0: the cores shared evenly).
+    #[arg(long, env = "RELIT_THREADS_PER_WORKER", default_value_t = 0)]
+    pub threads_per_worker: usize,
+    /// Most frames batched through the decoder together (1: no batching).
+    #[arg(long, env = "RELIT_MAX_BATCH", default_value_t = 8)]
+    pub max_batch: usize,
+    /// Longest a frame waits for others to join its batch, milliseconds.
+    #[arg(long, env = "RELIT_MAX_QUEUE_DELAY_MS", default_value_t = 2.0)]
+    pub max_queue_delay_ms: f64,
+    /// Most frames queued in the pool; unary renders past it get RESOURCE_EXHAUSTED.
+    #[arg(long, env = "RELIT_MAX_QUEUE", default_value_t = 64)]
+    pub max_queue: usize,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -910,8 +910,32 @@ pub fn run(cli: Cli) -> Result<()> {
             } else {
                 Some(a.metrics_listen.parse().context("`metrics-listen`")?)
             };
-            let config =
-                crate::server::Config { max_sessions: a.max_sessions, token: a.token.clone(), ..Default::default() };
+            if !(0.0..=1000.0).contains(&a.max_queue_delay_ms) {
+                bail!("`max-queue-delay-ms` must be in 0..=1000, got {}", a.max_queue_delay_ms);
+            }
+            let tls = match (&a.tls_cert, &a.tls_key) {
+                (Some(c), Some(k)) => Some((
+                    std::fs::read(c).with_context(|| format!("`tls-cert` {}", c.display()))?,
+                    std::fs::read(k).with_context(|| format!("`tls-key` {}", k.display()))?,
+                )),
+                _ => None,
+            };
+            let job_dir = a.job_dir.clone().unwrap_or_else(|| std::env::temp_dir().join("relit-jobs"));
+            let config = crate::server::Config {
+                max_sessions: a.max_sessions,
+                token: a.token.clone(),
+                job_dir: Some(job_dir),
+                tls,
+                pool: crate::server::pool::PoolConfig {
+                    workers: a.workers,
+                    threads_per_worker: a.threads_per_worker,
+                    max_batch: a.max_batch,
+                    max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
+                    max_queue: a.max_queue,
+                },
+                ..Default::default()
+            };
+            config.pool.validate().map_err(anyhow::Error::msg)?;
             let rt = tokio::runtime::Runtime::new()?;
             rt.block_on(crate::server::serve(a.listen, metrics, subjects, config))
         }

@@ -266,6 +266,9 @@ pub struct CacheStats {
     pub pose_misses: u64,
     pub feature_hits: u64,
     pub feature_misses: u64,
+    /// The texel colours reused (same features, energy and model: no decode).
+    pub colour_hits: u64,
+    pub colour_misses: u64,
 }
 
 /// Per-hand buffers reused frame to frame.
@@ -300,6 +303,8 @@ pub struct Renderer {
     last_pose: Option<u64>,
     vis_pose: Option<u64>,
     last_features: Option<u64>,
+    /// Key of the colours now in the scratch buffers.
+    colour_key: Option<u64>,
     /// Hits and misses of the per-renderer caches.
     pub cache: CacheStats,
 }
@@ -322,6 +327,7 @@ impl Renderer {
             last_pose: None,
             vis_pose: None,
             last_features: None,
+            colour_key: None,
             cache: CacheStats::default(),
         }
     }
@@ -458,6 +464,7 @@ impl Renderer {
         self.last_pose = None;
         self.vis_pose = None;
         self.last_features = None;
+        self.colour_key = None;
         self.vis_key = None;
     }
 
@@ -517,49 +524,122 @@ impl Renderer {
         camera: &Camera,
         eye: glam::Vec3A,
     ) -> Result<Timings, RenderError> {
+        let mut st = self.stage_features(scene, grid, sgrid, eye)?;
+        if st.needs_decode() {
+            let s5 = Instant::now();
+            let model = self.model.clone().expect("needs_decode implies a model");
+            let mut outs = self.take_colour_buffers(&st);
+            model.colour(&self.colour_inputs(&st, scene), &mut outs);
+            self.put_colours(&mut st, outs, s5.elapsed().as_secs_f64());
+        }
+        Ok(self.stage_march(st, camera))
+    }
+
+    /// First half of a frame: the features, and the colour too when it needs no decoder
+    /// (physics-only, or the colour cache holds this frame's colours). The worker pool batches
+    /// the decode of many sessions' staged frames between this and [`Renderer::stage_march`].
+    pub fn stage_features(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        eye: glam::Vec3A,
+    ) -> Result<Staged, RenderError> {
         let mut t = Timings::default();
         let idx = self.features(scene, grid, sgrid, eye, &mut t)?;
-        let prepared = self.prepared.clone();
-        let s5 = Instant::now();
-        let res = prepared.spec.uv_res;
-        let plane = res * res;
-        match &self.model {
-            Some(m) => {
-                let energy = grid.energy();
-                let ins: Vec<ColourIn> = idx
-                    .iter()
-                    .zip(scene)
-                    .map(|(&i, h)| ColourIn { hand: i, side: h.side, uv: &self.scratch[i].uv, pose: &h.pose, energy })
-                    .collect();
-                let mut outs: Vec<Vec<[f32; 3]>> =
-                    idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect();
-                m.colour(&ins, &mut outs);
-                for (&i, o) in idx.iter().zip(outs) {
-                    self.colour_buf[i] = o;
-                }
-                for &i in &idx {
-                    std::mem::swap(&mut self.scratch[i].colour, &mut self.colour_buf[i]);
-                }
-            }
-            None => {
-                for &i in &idx {
-                    let ht = &prepared.hands[i];
-                    let sc = &mut self.scratch[i];
-                    sc.colour.resize(plane, [0.0; 3]);
-                    physics_colour(ht, &sc.uv, &mut sc.colour);
-                }
-            }
+        let energy = grid.energy();
+        // Colour depends on the features (pose, light, eye), the energy and the model.
+        let model_id = self.model.as_ref().map_or(0, |m| Arc::as_ptr(m) as *const () as u64);
+        let key = (self.last_features.unwrap_or(0) ^ (energy.to_bits() as u64) << 20 ^ model_id.rotate_left(32))
+            .wrapping_mul(0x100_0000_01b3);
+        let mut st = Staged { idx, t, energy, decode: false };
+        if self.colour_key == Some(key) {
+            self.cache.colour_hits += 1;
+            return Ok(st);
         }
-        t.colour = s5.elapsed().as_secs_f64();
+        self.cache.colour_misses += 1;
+        self.colour_key = Some(key);
+        if self.model.is_some() {
+            st.decode = true;
+        } else {
+            let s5 = Instant::now();
+            let plane = self.prepared.spec.uv_res * self.prepared.spec.uv_res;
+            for &i in &st.idx {
+                let sc = &mut self.scratch[i];
+                sc.colour.resize(plane, [0.0; 3]);
+                physics_colour(&self.prepared.hands[i], &sc.uv, &mut sc.colour);
+            }
+            st.t.colour = s5.elapsed().as_secs_f64();
+        }
+        Ok(st)
+    }
+
+    /// The decoder's inputs for a staged frame, one per hand (`scene` as given to
+    /// [`Renderer::stage_features`]).
+    pub fn colour_inputs<'a>(&'a self, st: &Staged, scene: &'a [SceneHand]) -> Vec<ColourIn<'a>> {
+        st.idx
+            .iter()
+            .zip(scene)
+            .map(|(&i, h)| ColourIn {
+                hand: i,
+                side: h.side,
+                uv: &self.scratch[i].uv,
+                pose: &h.pose,
+                energy: st.energy,
+            })
+            .collect()
+    }
+
+    /// The reusable output buffers for a staged frame's decode, one per hand.
+    pub fn take_colour_buffers(&mut self, st: &Staged) -> Vec<Vec<[f32; 3]>> {
+        st.idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect()
+    }
+
+    /// Hand the decoded colours (from [`Renderer::take_colour_buffers`]) back; `seconds` is the
+    /// decode's wall time charged to this frame.
+    pub fn put_colours(&mut self, st: &mut Staged, outs: Vec<Vec<[f32; 3]>>, seconds: f64) {
+        for (&i, o) in st.idx.iter().zip(outs) {
+            self.colour_buf[i] = o;
+            std::mem::swap(&mut self.scratch[i].colour, &mut self.colour_buf[i]);
+        }
+        st.decode = false;
+        st.t.colour = seconds;
+    }
+
+    /// Second half of a frame: march the coloured primitives into `image`.
+    pub fn stage_march(&mut self, st: Staged, camera: &Camera) -> Timings {
+        assert!(!st.decode, "stage_march before the staged frame's colours were decoded");
+        let mut t = st.t;
+        let prepared = self.prepared.clone();
         let s6 = Instant::now();
-        let posed: Vec<&Posed> = idx.iter().map(|&i| &self.scratch[i].posed).collect();
-        let colour: Vec<Option<&[[f32; 3]]>> = idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
-        let voxel_size = fill_march_scene(&prepared, &idx, &posed, &colour, &mut self.march);
+        let posed: Vec<&Posed> = st.idx.iter().map(|&i| &self.scratch[i].posed).collect();
+        let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
+        let voxel_size = fill_march_scene(&prepared, &st.idx, &posed, &colour, &mut self.march);
         let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
         march(&self.march.scene, camera, &params, &mut self.image);
         t.march = s6.elapsed().as_secs_f64();
         self.frame += 1;
-        Ok(t)
+        t
+    }
+}
+
+/// A frame between [`Renderer::stage_features`] and [`Renderer::stage_march`].
+#[derive(Debug)]
+pub struct Staged {
+    idx: Vec<usize>,
+    t: Timings,
+    energy: f32,
+    decode: bool,
+}
+
+impl Staged {
+    /// Whether the colours still need the decoder (no colour-cache hit, a model present).
+    pub fn needs_decode(&self) -> bool {
+        self.decode
+    }
+    /// Hands in this frame (the decoder's batch grows by this many).
+    pub fn hands(&self) -> usize {
+        self.idx.len()
     }
 }
 

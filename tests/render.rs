@@ -225,7 +225,17 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     r.render(&scene, &g, &sg, &cam).unwrap();
     let first = r.image.clone();
     let t = r.render(&scene, &g, &sg, &cam).unwrap();
-    assert_eq!(r.cache, relit::render::CacheStats { pose_hits: 1, pose_misses: 1, feature_hits: 1, feature_misses: 1 });
+    assert_eq!(
+        r.cache,
+        relit::render::CacheStats {
+            pose_hits: 1,
+            pose_misses: 1,
+            feature_hits: 1,
+            feature_misses: 1,
+            colour_hits: 1,
+            colour_misses: 1
+        }
+    );
     assert_eq!(t.visibility, 0.0, "a static pose traces no rays");
     assert_eq!(r.image, first);
     // A new light invalidates the features but not the pose.

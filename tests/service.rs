@@ -211,7 +211,13 @@ async fn unary_render_and_subject_list() {
 }
 
 fn job_request(subj: &Subject, spp: u32) -> proto::SubmitJobRequest {
-    proto::SubmitJobRequest { open: Some(open()), frame: Some(moving_frame(subj, 2)), spp, bounces: Some(1) }
+    proto::SubmitJobRequest {
+        open: Some(open()),
+        frame: Some(moving_frame(subj, 2)),
+        spp,
+        bounces: Some(1),
+        ..Default::default()
+    }
 }
 
 async fn wait_done(addr: &str, id: &str) -> proto::Job {
@@ -394,4 +400,136 @@ async fn tls_serves_clients_that_trust_the_certificate() {
         assert!(RelitClient::new(ch).list_subjects(proto::ListSubjectsRequest {}).await.is_err());
     }
     drop(stop);
+}
+
+/// A session of the default subject at the lite tier (the shipped student decodes it).
+fn lite_session(
+    subj: &Arc<Subject>,
+    prepared: &Arc<relit::render::Prepared>,
+    envmap: &str,
+    size: u32,
+) -> (relit::server::session::Session, relit::server::validate::ValidOpen) {
+    let mut o = default_open(size);
+    o.encoding = proto::Encoding::Raw as i32;
+    o.knobs = Some(proto::Knobs { visibility: "grid/4".into(), ..Default::default() });
+    o.envmap = Some(proto::Envmap { source: Some(proto::envmap::Source::Preset(envmap.into())), yaw_deg: 0.0 });
+    let uploads = relit::server::validate::Uploads::default();
+    let v = relit::server::validate::open(&o, std::slice::from_ref(subj), &uploads).unwrap();
+    (relit::server::session::Session::new(prepared.clone(), v.clone()), v)
+}
+
+#[test]
+fn batched_frames_equal_unbatched_ones() {
+    use relit::server::pool::{Pool, PoolConfig};
+    let subj = Arc::new(Subject::default_subject());
+    let prepared = Arc::new(relit::render::Prepared::new(subj.clone(), Tier::Lite));
+    let uploads = relit::server::validate::Uploads::default();
+    // Three sessions with different poses and lights, batched on one worker (a long queue
+    // delay so all three join one batch), against each frame rendered alone.
+    let pool = Pool::new(PoolConfig {
+        max_batch: 4,
+        max_queue_delay: std::time::Duration::from_millis(1000),
+        ..PoolConfig::default()
+    })
+    .unwrap();
+    let cases = [("sky", 3u64), ("studio", 17), ("random:seed=5", 30)];
+    let seats: Vec<_> = cases.iter().map(|_| pool.seat()).collect();
+    let mut expected = Vec::new();
+    let mut rxs = Vec::new();
+    for ((env, k), seat) in cases.iter().zip(&seats) {
+        let (mut alone, v) = lite_session(&subj, &prepared, env, 48);
+        let (f, _) = relit::server::validate::frame(&moving_frame(&subj, *k), &v, &subj, &uploads).unwrap();
+        let want = alone.render(f.clone(), 0.0).unwrap();
+        assert_eq!(want.model, "student", "the shipped student must colour these frames");
+        expected.push(want);
+        let (batched, _) = lite_session(&subj, &prepared, env, 48);
+        rxs.push(pool.submit(seat, Box::new(batched), f, std::time::Instant::now()).map_err(|e| e.2).unwrap());
+    }
+    for (rx, want) in rxs.into_iter().zip(expected) {
+        let got = rx.blocking_recv().unwrap().reply.unwrap();
+        assert_eq!(got.batch, 3, "all three frames shared one batch");
+        assert_eq!(want.batch, 1);
+        assert_eq!(got.model, want.model);
+        let (a, b) = (&got.views[0].image, &want.views[0].image);
+        assert_eq!(a.len(), b.len());
+        assert!(b.chunks(4).any(|p| p[3] > 128), "no hand in the frame");
+        // The decoder's batch dimension may change the order of f32 sums inside its
+        // convolutions; after tone mapping to 8 bits a pixel may differ by one step at most.
+        let worst = a.iter().zip(b.iter()).map(|(x, y)| x.abs_diff(*y)).max().unwrap();
+        assert!(worst <= 1, "batched differs from unbatched by {worst} / 255");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_queue_refuses_unary_renders() {
+    let mut cfg = config();
+    cfg.pool.max_queue = 1;
+    cfg.pool.max_queue_delay = std::time::Duration::ZERO;
+    let s = start(cfg).await;
+    let subj = Subject::default_subject();
+    // Large frames keep the worker busy while the others arrive.
+    let mut o = open();
+    for v in &mut o.views {
+        v.width = 1024;
+        v.height = 1024;
+    }
+    let mut calls = Vec::new();
+    for k in 0..6 {
+        let addr = s.addr.clone();
+        let req = proto::RenderRequest { open: Some(o.clone()), frame: Some(moving_frame(&subj, k)) };
+        calls.push(tokio::spawn(async move { RelitClient::connect(addr).await.unwrap().render(req).await }));
+    }
+    let (mut ok, mut refused) = (0, 0);
+    for c in calls {
+        match c.await.unwrap() {
+            Ok(_) => ok += 1,
+            Err(e) => {
+                assert_eq!(e.code(), Code::ResourceExhausted, "{e}");
+                assert!(e.message().contains("`max_queue`"), "{}", e.message());
+                refused += 1;
+            }
+        }
+    }
+    assert!(ok >= 1 && refused >= 1, "{ok} rendered, {refused} refused");
+    // The pool drained: the next render goes through.
+    let mut c = RelitClient::connect(s.addr.clone()).await.unwrap();
+    c.render(proto::RenderRequest { open: Some(open()), frame: Some(moving_frame(&subj, 9)) }).await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn teacher_jobs_render_with_the_shipped_teacher() {
+    let dir = std::env::temp_dir().join(format!("relit-teacher-jobs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = start(Config { job_dir: Some(dir.clone()), ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
+    // No teacher weights for the tiny tier: refused, naming the field.
+    let mut req = job_request(&subj, 0);
+    req.model = "teacher".into();
+    let e = c.submit(req.clone()).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("`model`"), "{}", e.message());
+    let mut lite = default_open(24);
+    lite.envmap = Some(proto::Envmap { source: Some(proto::envmap::Source::Preset("sky".into())), yaw_deg: 0.0 });
+    req.open = Some(lite);
+    req.share = 1.5;
+    assert!(c.submit(req.clone()).await.unwrap_err().message().contains("`share`"));
+    // The default subject at lite, half the sky's energy.
+    req.share = 0.5;
+    let job = c.submit(req).await.unwrap().into_inner();
+    assert_eq!(job.model, "teacher");
+    let done = wait_done(&s.addr, &job.id).await;
+    assert_eq!(done.state, proto::JobState::Done as i32, "{done:?}");
+    let exr = fetch(&s.addr, &job.id).await;
+    let p = dir.join("fetched.exr");
+    std::fs::write(&p, &exr).unwrap();
+    let img = exr::prelude::read_first_rgba_layer_from_file(
+        &p,
+        |res, _| vec![[0.0f32; 4]; res.width() * res.height()],
+        |px: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| px[pos.y() * 24 + pos.x()] = [r, g, b, a],
+    )
+    .unwrap();
+    let px = &img.layer_data.channel_data.pixels;
+    assert!(px.iter().all(|p| p.iter().all(|v| v.is_finite())));
+    assert!(px.iter().any(|p| p[3] > 0.5 && p[0] > 0.0), "the teacher lit the hand");
 }

@@ -14,9 +14,13 @@ pub const STUDENT: &[u8] = include_bytes!("../../models/default/lite/student.saf
 
 /// Whether `prepared` is the default subject at the lite tier (what the weights were trained for).
 pub fn applies(prepared: &Prepared) -> bool {
+    applies_to(&prepared.subject, prepared.spec.tier)
+}
+
+/// [`applies`] before preparing: the default subject's content at the lite tier.
+pub fn applies_to(subject: &Subject, tier: Tier) -> bool {
     static DEFAULT: OnceLock<String> = OnceLock::new();
-    prepared.spec.tier == Tier::Lite
-        && prepared.subject.content_hash() == *DEFAULT.get_or_init(|| Subject::default_subject().content_hash())
+    tier == Tier::Lite && subject.content_hash() == *DEFAULT.get_or_init(|| Subject::default_subject().content_hash())
 }
 
 /// The shipped teacher, for the default subject at the lite tier.

@@ -124,10 +124,11 @@ impl Teacher {
     /// Texel colours of scene hand `k` under `lights` at the tier's resolution:
     /// upsample(Σ_l max(out_l, 0) · E_l) (Eq. 2).
     pub fn colour(&self, fg: &FrameGeom, k: usize, lights: &[Light], eye: Vec3A, out: &mut Vec<[f32; 3]>) {
-        self.colour_progress(fg, k, lights, eye, out, &mut |_| {});
+        self.colour_progress(fg, k, lights, eye, out, &mut |_| true);
     }
 
-    /// [`Teacher::colour`], calling `done(lights)` after each batch of lights.
+    /// [`Teacher::colour`], calling `done(lights)` after each batch of lights; stops early
+    /// (returning false, `out` then unfinished) when `done` returns false.
     pub fn colour_progress(
         &self,
         fg: &FrameGeom,
@@ -135,8 +136,8 @@ impl Teacher {
         lights: &[Light],
         eye: Vec3A,
         out: &mut Vec<[f32; 3]>,
-        done: &mut dyn FnMut(usize),
-    ) {
+        done: &mut dyn FnMut(usize) -> bool,
+    ) -> bool {
         let n = self.spec.res * self.spec.res;
         let (full, stride) = self.full_res(fg);
         let mut low = vec![[0.0f32; 3]; n];
@@ -151,11 +152,14 @@ impl Teacher {
                     }
                 }
             }
-            done(chunk.len());
+            if !done(chunk.len()) {
+                return false;
+            }
         }
         out.clear();
         out.resize(full * full, [0.0; 3]);
         upsample(&low, full, stride, out);
+        true
     }
 
     /// Texel colours of every scene hand under an envmap's light grid, keeping the cells that
@@ -175,4 +179,58 @@ impl Teacher {
         }
         (kept, lights.len())
     }
+}
+
+/// What [`render_image`] did.
+#[derive(Clone, Copy, Debug)]
+pub struct TeacherRender {
+    /// Share of the envmap's energy the kept lights carry.
+    pub kept: f32,
+    /// Lights kept, of `cells` grid cells.
+    pub lights: usize,
+    pub cells: usize,
+}
+
+/// A teacher render of a scene into `image`: the grid lights carrying `share` of the energy,
+/// every hand, then the march at `step` voxels. `progress(done, total)` is called after each
+/// batch of lights (light × hand passes); returning false cancels (Ok(None)).
+#[allow(clippy::too_many_arguments)]
+pub fn render_image(
+    teacher: &Teacher,
+    prepared: &crate::render::Prepared,
+    scene: &[crate::render::SceneHand],
+    grid: &LightGrid,
+    share: f32,
+    camera: &crate::camera::Camera,
+    step: f32,
+    image: &mut crate::mvp::march::Image,
+    progress: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Option<TeacherRender>, String> {
+    if !(share > 0.0 && share <= 1.0) {
+        return Err(format!("`share` must be in (0, 1], got {share}"));
+    }
+    let (cells, kept) = budget_cells(grid, share);
+    let lights = grid_lights(grid, &cells);
+    let geoms = super::frame::Geoms::new(prepared);
+    let fg = FrameGeom::new(prepared, &geoms, scene)?;
+    let total = lights.len() * fg.hands.len();
+    let mut done = 0;
+    let eye = camera.position();
+    let mut colours = vec![Vec::new(); fg.hands.len()];
+    for (k, c) in colours.iter_mut().enumerate() {
+        let go = teacher.colour_progress(&fg, k, &lights, eye, c, &mut |n| {
+            done += n;
+            progress(done, total)
+        });
+        if !go {
+            return Ok(None);
+        }
+    }
+    let posed: Vec<&crate::subject::mesh::Posed> = fg.posed.iter().collect();
+    let cols: Vec<Option<&[[f32; 3]]>> = colours.iter().map(|c| Some(&c[..])).collect();
+    let mut buf = crate::render::MarchBuffers::default();
+    let voxel = crate::render::fill_march_scene(prepared, &fg.hands, &posed, &cols, &mut buf);
+    let params = crate::mvp::march::MarchParams { step: step * voxel, t_min: 1e-3 };
+    crate::mvp::march::march(&buf.scene, camera, &params, image);
+    Ok(Some(TeacherRender { kept, lights: lights.len(), cells: grid.dirs.len() }))
 }

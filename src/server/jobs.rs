@@ -1,11 +1,15 @@
-//! Offline render jobs: queued, run one at a time on a dedicated low-priority worker (its own
-//! one-thread pool, so real-time sessions keep the other cores), with progress, cancellation
-//! and persistence. Each job lives in `<job dir>/<id>/`: `request.pb` (the submitted request),
-//! `job.json` (state, progress) and, when done, `result.exr`; every file is written
-//! atomically. On start, finished jobs are served again and queued or running ones resume.
+//! Offline render jobs (the teacher endpoint): queued, run one at a time at low priority, with
+//! progress, cancellation and persistence. The renderer is the OLAT teacher summed over the
+//! envmap's grid lights (model "teacher", where shipped weights apply) or the light stage's
+//! path tracer (model "reference", any subject).
 //!
-//! Until the teacher network exists the renderer is the light stage's path tracer (model
-//! "reference"), an offline high-quality render of the same scene.
+//! Low priority: the job thread is niced, renders with one core of its own, and before each
+//! slice of work (a batch of lights, a band of rows) waits while the worker pool has real-time
+//! frames queued or running ([`super::pool::Pool::wait_idle`], at most [`YIELD_MOST`]).
+//!
+//! Each job lives in `<job dir>/<id>/`: `request.pb` (the submitted request), `job.json`
+//! (state, progress) and, when done, `result.exr`; every file is written atomically. On start,
+//! finished jobs are served again and queued or running ones resume.
 
 use super::proto;
 use super::validate;
@@ -20,8 +24,29 @@ use std::sync::{Arc, Mutex};
 use tokio::sync::watch;
 use tonic::{Request, Response, Status};
 
-pub const MODEL: &str = "reference";
 const BAND_ROWS: usize = 8;
+/// Longest a job slice waits for the real-time frames to drain.
+pub const YIELD_MOST: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// Which renderer a job runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    Teacher,
+    Reference,
+}
+
+impl Model {
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Teacher => "teacher",
+            Model::Reference => "reference",
+        }
+    }
+}
+
+fn default_model() -> String {
+    Model::Reference.name().into()
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -56,6 +81,9 @@ pub struct Record {
     pub error: String,
     pub created_ms: u64,
     pub result_bytes: u64,
+    /// "teacher" or "reference" (records from before the teacher existed are "reference").
+    #[serde(default = "default_model")]
+    pub model: String,
 }
 
 impl Record {
@@ -65,7 +93,7 @@ impl Record {
             state: self.state.proto() as i32,
             progress: self.progress,
             error: self.error.clone(),
-            model: MODEL.into(),
+            model: self.model.clone(),
             result_bytes: self.result_bytes,
         }
     }
@@ -83,6 +111,8 @@ pub struct Jobs {
     entries: Mutex<HashMap<String, Arc<Entry>>>,
     queue: std::sync::mpsc::Sender<String>,
     counter: AtomicU64,
+    /// The real-time pool jobs yield to (None: jobs run whenever they like).
+    pool: Option<Arc<super::pool::Pool>>,
 }
 
 fn now_ms() -> u64 {
@@ -91,7 +121,11 @@ fn now_ms() -> u64 {
 
 impl Jobs {
     /// Open (or create) the job directory, reload every job and start the worker.
-    pub fn open(dir: &Path, subjects: Vec<Arc<Subject>>) -> std::io::Result<Arc<Jobs>> {
+    pub fn open(
+        dir: &Path,
+        subjects: Vec<Arc<Subject>>,
+        pool: Option<Arc<super::pool::Pool>>,
+    ) -> std::io::Result<Arc<Jobs>> {
         std::fs::create_dir_all(dir)?;
         let (tx, rx) = std::sync::mpsc::channel::<String>();
         let jobs = Arc::new(Jobs {
@@ -100,6 +134,7 @@ impl Jobs {
             entries: Mutex::new(HashMap::new()),
             queue: tx,
             counter: AtomicU64::new(0),
+            pool,
         });
         let mut pending: Vec<Record> = Vec::new();
         for e in std::fs::read_dir(dir)? {
@@ -156,7 +191,7 @@ impl Jobs {
 
     /// Validate and queue a request; returns the new job.
     pub fn submit(&self, req: proto::SubmitJobRequest) -> Result<proto::Job, Status> {
-        validate_job(&req, &self.subjects)?;
+        let (_, _, model) = validate_job(&req, &self.subjects)?;
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let id = format!("job-{}-{n}", now_ms());
         let dir = self.job_dir(&id);
@@ -170,6 +205,7 @@ impl Jobs {
             error: String::new(),
             created_ms: now_ms(),
             result_bytes: 0,
+            model: model.name().into(),
         };
         let e = self.insert(rec.clone());
         self.update(&e, |_| {});
@@ -205,12 +241,14 @@ impl Jobs {
     }
 
     fn work(self: Arc<Self>, rx: std::sync::mpsc::Receiver<String>) {
-        // Low priority: one thread of our own, apart from the pool the sessions use.
+        // Low priority: one niced thread of our own, apart from the pool the sessions use.
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .thread_name(|_| "relit-job-render".into())
+            .start_handler(|_| nice())
             .build()
             .expect("pool");
+        nice();
         while let Ok(id) = rx.recv() {
             let Ok(e) = self.entry(&id) else { continue };
             if e.tx.borrow().state != State::Queued || e.cancel.load(Ordering::SeqCst) {
@@ -235,13 +273,55 @@ impl Jobs {
         }
     }
 
+    /// Before each slice: wait for the real-time frames; false when the job was cancelled.
+    fn slice(&self, e: &Entry) -> bool {
+        if let Some(p) = &self.pool {
+            p.wait_idle(YIELD_MOST);
+        }
+        !e.cancel.load(Ordering::SeqCst)
+    }
+
     /// Render job `id`; None when cancelled.
     fn run(&self, id: &str, e: &Entry) -> Result<Option<u64>, String> {
         let dir = self.job_dir(id);
         let bytes = std::fs::read(dir.join("request.pb")).map_err(|e| e.to_string())?;
         let req = proto::SubmitJobRequest::decode(bytes.as_slice()).map_err(|e| e.to_string())?;
-        let (open, frame) = validate_job(&req, &self.subjects).map_err(|s| s.message().to_string())?;
+        let (open, frame, model) = validate_job(&req, &self.subjects).map_err(|s| s.message().to_string())?;
         let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
+        let cam = open.views[0].camera();
+        let mut img = Image::default();
+        if model == Model::Teacher {
+            let prepared = crate::render::Prepared::new(subject.clone(), open.tier);
+            let teacher = crate::nn::shipped::teacher(&prepared).ok_or("no teacher weights for this subject")?;
+            let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
+            let spec = prepared.spec;
+            let grid = crate::envmap::LightGrid::from_envmap(&env, spec.env[0], spec.env[1], yaw, 1);
+            let share = if req.share == 0.0 { 1.0 } else { req.share };
+            let mut last = std::time::Instant::now();
+            let r = crate::nn::teacher::render_image(
+                &teacher,
+                &prepared,
+                &frame.hands,
+                &grid,
+                share,
+                &cam,
+                open.knobs.step,
+                &mut img,
+                &mut |d, n| {
+                    if last.elapsed().as_secs_f64() > 0.2 || d == n {
+                        self.update(e, |r| r.progress = d as f32 / n.max(1) as f32 * 0.99);
+                        last = std::time::Instant::now();
+                    }
+                    self.slice(e)
+                },
+            )?;
+            if r.is_none() {
+                return Ok(None);
+            }
+            let path = dir.join("result.exr");
+            crate::encode::write_exr(&path, &img)?;
+            return Ok(Some(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)));
+        }
         let hands: Vec<_> = frame
             .hands
             .iter()
@@ -251,19 +331,17 @@ impl Jobs {
         let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
         let env = if yaw != 0.0 { env.rotate_yaw(yaw) } else { env };
         let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
-        let cam = open.views[0].camera();
         let settings = Settings {
             spp: if req.spp == 0 { 64 } else { req.spp },
             bounces: req.bounces.unwrap_or(1),
             ..Settings::default()
         };
         let tracer = PathTracer { scene: &scene, lights: &lights, settings };
-        let mut img = Image::default();
         img.resize(cam.width as usize, cam.height as usize);
         let h = cam.height as usize;
         let mut y = 0;
         while y < h {
-            if e.cancel.load(Ordering::SeqCst) {
+            if !self.slice(e) {
                 return Ok(None);
             }
             let y1 = (y + BAND_ROWS).min(h);
@@ -277,10 +355,19 @@ impl Jobs {
     }
 }
 
+/// Lower the calling thread's scheduling priority (Linux nice is per thread).
+fn nice() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority with `who` = 0 changes only the calling thread; no memory involved.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+    }
+}
+
 fn validate_job(
     req: &proto::SubmitJobRequest,
     subjects: &[Arc<Subject>],
-) -> Result<(validate::ValidOpen, validate::ValidFrame), Status> {
+) -> Result<(validate::ValidOpen, validate::ValidFrame, Model), Status> {
     let open = req.open.as_ref().ok_or_else(|| Status::invalid_argument("`open` is required"))?;
     let frame = req.frame.as_ref().ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
     if req.spp > 4096 {
@@ -295,7 +382,24 @@ fn validate_job(
     let v = validate::open(open, subjects, &none)?;
     let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
     let (f, _) = validate::frame(frame, &v, subject, &none)?;
-    Ok((v, f))
+    let teacher_ok = crate::nn::shipped::applies_to(subject, v.tier);
+    let model = match req.model.as_str() {
+        "" if teacher_ok => Model::Teacher,
+        "" | "reference" => Model::Reference,
+        "teacher" if teacher_ok => Model::Teacher,
+        "teacher" => {
+            return Err(Status::invalid_argument(format!(
+                "`model` \"teacher\" has weights for the default subject at the lite tier only, not {:?} at {}; use \"reference\"",
+                v.subject,
+                v.tier.name()
+            )))
+        }
+        m => return Err(Status::invalid_argument(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
+    };
+    if !(req.share == 0.0 || (req.share > 0.0 && req.share <= 1.0)) {
+        return Err(Status::invalid_argument(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
+    }
+    Ok((v, f, model))
 }
 
 /// The gRPC face of the job store.

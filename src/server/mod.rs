@@ -2,11 +2,12 @@
 //! listing, standard health (NOT_SERVING until subjects are loaded) and reflection, and
 //! Prometheus metrics on their own port.
 //!
-//! This first slice renders each session on the CPU with the physics-only colour; the worker
-//! pool with cross-session batching, teacher jobs and the load test are still to come.
+//! Frames run on the worker pool (`pool`), which batches the decoder across sessions;
+//! offline jobs (`jobs`) run the teacher or the path tracer at low priority.
 
 pub mod client;
 pub mod jobs;
+pub mod pool;
 pub mod session;
 pub mod validate;
 
@@ -42,11 +43,20 @@ pub struct Config {
     pub job_dir: Option<std::path::PathBuf>,
     /// TLS: PEM certificate chain and private key; None serves plaintext (h2c).
     pub tls: Option<(Vec<u8>, Vec<u8>)>,
+    /// Workers, batching and queue depth.
+    pub pool: pool::PoolConfig,
 }
 
 impl Default for Config {
     fn default() -> Self {
-        Config { max_sessions: 16, token: None, warm_tiers: vec![Tier::Lite], job_dir: None, tls: None }
+        Config {
+            max_sessions: 16,
+            token: None,
+            warm_tiers: vec![Tier::Lite],
+            job_dir: None,
+            tls: None,
+            pool: pool::PoolConfig::default(),
+        }
     }
 }
 
@@ -60,6 +70,7 @@ pub struct State {
     /// Becomes true when the server starts shutting down.
     stopping: tokio::sync::watch::Receiver<bool>,
     pub uploads: validate::Uploads,
+    pub pool: Arc<pool::Pool>,
 }
 
 impl State {
@@ -67,15 +78,17 @@ impl State {
         subjects: Vec<Arc<Subject>>,
         config: Config,
         stopping: tokio::sync::watch::Receiver<bool>,
-    ) -> Arc<State> {
-        Arc::new(State {
+    ) -> Result<Arc<State>, String> {
+        let pool = Arc::new(pool::Pool::new(config.pool.clone())?);
+        Ok(Arc::new(State {
             subjects,
             prepared: Mutex::new(HashMap::new()),
             sessions: AtomicUsize::new(0),
             config,
             stopping,
             uploads: Default::default(),
-        })
+            pool,
+        }))
     }
 
     /// The subject prepared for a tier, built once (off the async threads) and shared.
@@ -189,9 +202,11 @@ impl Relit for Service {
             });
         }
         let mut stopping = self.state.stopping.clone();
+        let state = self.state.clone();
         tokio::spawn(async move {
             let _permit = permit;
-            let mut session = Some(session::Session::new(prepared, valid));
+            let seat = state.pool.seat();
+            let mut session = Some(Box::new(session::Session::new(prepared, valid)));
             loop {
                 if *stopping.borrow() {
                     let _ = tx.send(Err(Status::unavailable("the server is shutting down; reconnect"))).await;
@@ -208,23 +223,33 @@ impl Relit for Service {
                     }
                     continue;
                 };
-                let queued = arrived.elapsed().as_secs_f64();
-                metrics::histogram!("relit_queue_wait_seconds").record(queued);
-                let mut s = session.take().expect("session");
-                let t0 = Instant::now();
-                let (s, reply) = match tokio::task::spawn_blocking(move || {
-                    let r = s.render(frame, queued);
-                    (s, r)
-                })
-                .await
-                {
-                    Ok(x) => x,
+                let s = session.take().expect("session");
+                let done = match state.pool.submit(&seat, s, frame, arrived) {
+                    Ok(rx) => rx.await,
+                    Err((s, frame, status)) => {
+                        // The pool's queue is full: wait, then try again with the newest frame.
+                        session = Some(s);
+                        tracing::debug!("{}", status.message());
+                        {
+                            let mut l = latest.lock().expect("lock");
+                            if l.is_none() {
+                                *l = Some((frame, arrived));
+                            } else {
+                                skipped.fetch_add(1, Ordering::Relaxed);
+                            }
+                        }
+                        tokio::time::sleep(std::time::Duration::from_millis(2)).await;
+                        continue;
+                    }
+                };
+                let (s, reply) = match done {
+                    Ok(d) => (d.session, d.reply),
                     Err(e) => {
-                        let _ = tx.send(Err(Status::internal(e.to_string()))).await;
+                        let _ = tx.send(Err(Status::internal(format!("the worker dropped the frame: {e}")))).await;
                         break;
                     }
                 };
-                metrics::histogram!("relit_frame_seconds").record(t0.elapsed().as_secs_f64());
+                metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
                 session = Some(s);
                 let reply = reply.map(|mut r| {
                     r.skipped = skipped.load(Ordering::Relaxed);
@@ -248,10 +273,13 @@ impl Relit for Service {
         let _permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
-        let reply = tokio::task::spawn_blocking(move || session::Session::new(prepared, valid).render(vf, 0.0))
-            .await
-            .map_err(|e| Status::internal(e.to_string()))??;
-        Ok(Response::new(reply))
+        let seat = self.state.pool.seat();
+        let session = Box::new(session::Session::new(prepared, valid));
+        let arrived = Instant::now();
+        let rx = self.state.pool.submit(&seat, session, vf, arrived).map_err(|(_, _, status)| status)?;
+        let done = rx.await.map_err(|e| Status::internal(format!("the worker dropped the frame: {e}")))?;
+        metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
+        Ok(Response::new(done.reply?))
     }
 
     async fn upload_envmap(
@@ -379,7 +407,7 @@ pub async fn serve_on(
         shutdown.await;
         let _ = stop_tx.send(true);
     });
-    let state = State::new(subjects, config.clone(), stop_rx.clone());
+    let state = State::new(subjects, config.clone(), stop_rx.clone())?;
     let reflection = tonic_reflection::server::Builder::configure()
         .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
         .build_v1()?;
@@ -400,7 +428,7 @@ pub async fn serve_on(
     let svc = RelitServer::with_interceptor(Service { state: state.clone() }, auth.clone());
     let job_svc = match &config.job_dir {
         Some(d) => Some(proto::jobs_server::JobsServer::with_interceptor(
-            jobs::JobService { jobs: jobs::Jobs::open(d, state.subjects.clone())? },
+            jobs::JobService { jobs: jobs::Jobs::open(d, state.subjects.clone(), Some(state.pool.clone()))? },
             auth,
         )),
         None => None,

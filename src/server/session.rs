@@ -5,7 +5,7 @@ use super::proto;
 use super::validate::{Invalid, ValidEnv, ValidFrame, ValidOpen};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::render::{Prepared, Renderer, Timings};
+use crate::render::{Prepared, Renderer, Staged, Timings};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -27,19 +27,46 @@ impl Session {
         Session { renderer, env, grid: None, open, pixels: Vec::new(), cache_seen: Default::default() }
     }
 
-    /// Render and encode one frame; `queued` is how long it waited.
+    /// Render and encode one frame on the calling thread (unbatched); `queued` is how long
+    /// it waited.
     pub fn render(&mut self, f: ValidFrame, queued: f64) -> Result<proto::StreamReply, Invalid> {
-        let _span =
-            tracing::debug_span!("frame", seq = f.seq, hands = f.hands.len(), views = self.open.views.len()).entered();
-        if let Some(e) = f.envmap {
-            self.env = e;
+        let mut fl = self.start(f, queued, 1)?;
+        for v in 0..self.view_count() {
+            self.stage(&mut fl, v)?;
+            if fl.needs_decode() {
+                let t0 = Instant::now();
+                let model = self.model().expect("needs_decode implies a model");
+                let mut outs = self.take_colour_buffers(&fl);
+                model.colour(&self.colour_inputs(&fl), &mut outs);
+                self.put_colours(&mut fl, outs, t0.elapsed().as_secs_f64(), 1);
+            }
+            self.finish_view(&mut fl, v);
+        }
+        Ok(self.finish(fl))
+    }
+
+    pub fn view_count(&self) -> usize {
+        self.open.views.len()
+    }
+
+    /// The learned colour stage, if this session has one.
+    pub fn model(&self) -> Option<Arc<dyn crate::render::ColourModel>> {
+        self.renderer.model.clone()
+    }
+
+    /// Begin a frame: apply its envmap and view updates, rebuild the light grid only when the
+    /// envmap's content changed. `batch` is how many frames share its decode pass.
+    pub fn start(&mut self, f: ValidFrame, queued: f64, batch: usize) -> Result<InFlight, Invalid> {
+        let span = tracing::debug_span!("frame", seq = f.seq, hands = f.hands.len(), views = self.open.views.len());
+        let _e = span.enter();
+        if let Some(e) = &f.envmap {
+            self.env = e.clone();
         }
         if let Some(poses) = &f.view_poses {
             for (v, p) in self.open.views.iter_mut().zip(poses) {
                 v.pose = *p;
             }
         }
-        // Light grid: rebuilt (and the envmap resolved) only when its content key changes.
         let key = self.env.key();
         let spec = self.renderer.prepared.spec;
         let hit = self.grid.as_ref().is_some_and(|(k, ..)| *k == key);
@@ -50,51 +77,92 @@ impl Session {
             let s = ShadingGrid::new(&g);
             self.grid = Some((key, g, s));
         }
-        let (key, grid, sgrid) = self.grid.take().expect("set");
-        let mut total = Timings::default();
-        let mut views = Vec::new();
-        let mut encode_s = 0.0;
         let centre = self.open.views.iter().map(|v| v.pose.0).sum::<glam::Vec3>() / self.open.views.len() as f32;
-        for v in self.open.views.clone() {
-            let cam = v.camera();
-            let eye = if self.open.stereo_shared { centre.into() } else { cam.position() };
-            let t = match self.renderer.render_with_eye(&f.hands, &grid, &sgrid, &cam, eye) {
-                Ok(t) => t,
-                Err(e) => {
-                    self.grid = Some((key, grid, sgrid));
-                    return Err(Invalid::new("frame", e.to_string()));
-                }
-            };
-            for s in Timings::STAGES {
-                metrics::histogram!("relit_stage_seconds", "stage" => s).record(t.get(s));
-            }
-            total.lbs += t.lbs;
-            total.bvh += t.bvh;
-            total.visibility += t.visibility;
-            total.shading += t.shading;
-            total.projection += t.projection;
-            total.colour += t.colour;
-            total.march += t.march;
-            let e0 = Instant::now();
-            views.push(self.encode(v.width, v.height));
-            encode_s += e0.elapsed().as_secs_f64();
+        Ok(InFlight {
+            span: span.clone(),
+            frame: f,
+            queued,
+            batch,
+            total: Timings::default(),
+            views: Vec::with_capacity(self.open.views.len()),
+            encode_s: 0.0,
+            staged: None,
+            centre,
+        })
+    }
+
+    /// Features of view `v` (and its colour unless that needs the decoder).
+    pub fn stage(&mut self, fl: &mut InFlight, v: usize) -> Result<(), Invalid> {
+        let _e = fl.span.enter();
+        let view = &self.open.views[v];
+        let cam = view.camera();
+        let eye = if self.open.stereo_shared { fl.centre.into() } else { cam.position() };
+        let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
+        let st = self
+            .renderer
+            .stage_features(&fl.frame.hands, grid, sgrid, eye)
+            .map_err(|e| Invalid::new("frame", e.to_string()))?;
+        fl.staged = Some(st);
+        Ok(())
+    }
+
+    pub fn take_colour_buffers(&mut self, fl: &InFlight) -> Vec<Vec<[f32; 3]>> {
+        self.renderer.take_colour_buffers(fl.staged.as_ref().expect("staged"))
+    }
+
+    pub fn colour_inputs<'a>(&'a self, fl: &'a InFlight) -> Vec<crate::render::ColourIn<'a>> {
+        self.renderer.colour_inputs(fl.staged.as_ref().expect("staged"), &fl.frame.hands)
+    }
+
+    /// Take the decoded colours; `secs` is the decode pass's wall time, `frames` how many
+    /// frames it served.
+    pub fn put_colours(&mut self, fl: &mut InFlight, outs: Vec<Vec<[f32; 3]>>, secs: f64, frames: usize) {
+        self.renderer.put_colours(fl.staged.as_mut().expect("staged"), outs, secs);
+        fl.batch = fl.batch.max(frames);
+    }
+
+    /// March view `v` and encode it.
+    pub fn finish_view(&mut self, fl: &mut InFlight, v: usize) {
+        let _e = fl.span.enter();
+        let view = self.open.views[v].clone();
+        let st = fl.staged.take().expect("staged");
+        let t = self.renderer.stage_march(st, &view.camera());
+        for s in Timings::STAGES {
+            metrics::histogram!("relit_stage_seconds", "stage" => s).record(t.get(s));
         }
-        self.grid = Some((key, grid, sgrid));
-        metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(encode_s);
+        let total = &mut fl.total;
+        total.lbs += t.lbs;
+        total.bvh += t.bvh;
+        total.visibility += t.visibility;
+        total.shading += t.shading;
+        total.projection += t.projection;
+        total.colour += t.colour;
+        total.march += t.march;
+        let e0 = Instant::now();
+        fl.views.push(self.encode(view.width, view.height));
+        fl.encode_s += e0.elapsed().as_secs_f64();
+    }
+
+    /// The reply for a finished frame.
+    pub fn finish(&mut self, fl: InFlight) -> proto::StreamReply {
+        metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(fl.encode_s);
         let (c, p) = (self.renderer.cache, self.cache_seen);
         for (cache, result, n) in [
             ("pose", "hit", c.pose_hits - p.pose_hits),
             ("pose", "miss", c.pose_misses - p.pose_misses),
             ("features", "hit", c.feature_hits - p.feature_hits),
             ("features", "miss", c.feature_misses - p.feature_misses),
+            ("colour", "hit", c.colour_hits - p.colour_hits),
+            ("colour", "miss", c.colour_misses - p.colour_misses),
         ] {
             metrics::counter!("relit_cache_lookups_total", "cache" => cache, "result" => result).increment(n);
         }
         self.cache_seen = c;
-        Ok(proto::StreamReply {
-            seq: f.seq,
-            client_time_us: f.client_time_us,
-            views,
+        let total = fl.total;
+        proto::StreamReply {
+            seq: fl.frame.seq,
+            client_time_us: fl.frame.client_time_us,
+            views: fl.views,
             timings: Some(proto::StageTimings {
                 lbs_s: total.lbs,
                 bvh_s: total.bvh,
@@ -103,12 +171,13 @@ impl Session {
                 projection_s: total.projection,
                 colour_s: total.colour,
                 march_s: total.march,
-                encode_s,
-                queue_s: queued,
+                encode_s: fl.encode_s,
+                queue_s: fl.queued,
             }),
             model: self.renderer.model_name().into(),
             skipped: 0,
-        })
+            batch: fl.batch as u32,
+        }
     }
 
     fn encode(&mut self, w: u32, h: u32) -> proto::EncodedView {
@@ -150,5 +219,25 @@ impl Session {
         };
         let encoding = if enc == proto::Encoding::Unspecified { proto::Encoding::Png } else { enc };
         proto::EncodedView { encoding: encoding as i32, width: w, height: h, image, depth_mm }
+    }
+}
+
+/// A frame between its stages (see [`super::pool`]).
+pub struct InFlight {
+    span: tracing::Span,
+    frame: ValidFrame,
+    queued: f64,
+    batch: usize,
+    total: Timings,
+    views: Vec<proto::EncodedView>,
+    encode_s: f64,
+    staged: Option<Staged>,
+    centre: glam::Vec3,
+}
+
+impl InFlight {
+    /// Whether the staged view still needs the decoder.
+    pub fn needs_decode(&self) -> bool {
+        self.staged.as_ref().is_some_and(|s| s.needs_decode())
     }
 }

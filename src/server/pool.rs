@@ -1,0 +1,347 @@
+//! The worker pool (STYLE.md 5: actors that own their state and talk by messages).
+//!
+//! Each worker is one OS thread that owns a device (today: its own rayon pool with its share
+//! of the CPU cores) and runs whole frames. A session is seated at the least-loaded worker
+//! when it opens and sends its frames there. The worker takes the first waiting frame, then
+//! gathers more until it holds `max_batch` frames or `max_queue_delay` has passed (it does
+//! not wait when every session seated with it is already in the batch). It then runs the
+//! batch stage by stage: the features of every frame in parallel, one decoder pass for every
+//! hand of every frame that shares a model (the batch dimension of the student), then the
+//! march and encoding in parallel. Batched frames equal unbatched ones (`tests/service.rs`).
+//!
+//! Offline jobs run at low priority: [`Pool::wait_idle`] holds a job's next slice while real-
+//! time frames are queued or running, up to a bound so jobs are never starved outright.
+
+use super::proto;
+use super::session::{InFlight, Session};
+use super::validate::{Invalid, ValidFrame};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+use tonic::Status;
+
+/// Pool sizing and batching.
+#[derive(Clone, Debug)]
+pub struct PoolConfig {
+    /// Worker threads (each a device with its own cores).
+    pub workers: usize,
+    /// CPU threads per worker; 0 shares the machine's cores evenly.
+    pub threads_per_worker: usize,
+    /// Most frames decoded together (1 turns batching off).
+    pub max_batch: usize,
+    /// Longest a frame waits for others to join its batch.
+    pub max_queue_delay: Duration,
+    /// Most frames queued across the pool before new ones are refused (RESOURCE_EXHAUSTED).
+    pub max_queue: usize,
+}
+
+impl Default for PoolConfig {
+    fn default() -> Self {
+        PoolConfig {
+            workers: 1,
+            threads_per_worker: 0,
+            max_batch: 8,
+            max_queue_delay: Duration::from_millis(2),
+            max_queue: 64,
+        }
+    }
+}
+
+impl PoolConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        let bounds = [
+            ("workers", self.workers, 1, 256),
+            ("threads_per_worker", self.threads_per_worker, 0, 1024),
+            ("max_batch", self.max_batch, 1, 256),
+            ("max_queue", self.max_queue, 1, 1 << 20),
+        ];
+        for (name, v, lo, hi) in bounds {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!("`{name}` must be in {lo}..={hi}, got {v}"));
+            }
+        }
+        if self.max_queue_delay > Duration::from_secs(1) {
+            return Err(format!("`max_queue_delay` must be at most 1 s, got {:?}", self.max_queue_delay));
+        }
+        Ok(())
+    }
+}
+
+/// What a worker hands back: the session (its state travels with its frames) and the reply.
+pub struct Done {
+    pub session: Box<Session>,
+    pub reply: Result<proto::StreamReply, Invalid>,
+}
+
+struct Task {
+    session: Box<Session>,
+    frame: ValidFrame,
+    arrived: Instant,
+    reply: tokio::sync::oneshot::Sender<Done>,
+}
+
+struct Worker {
+    tx: mpsc::Sender<Task>,
+    /// Sessions seated here (streams and in-flight unary renders).
+    seated: Arc<AtomicUsize>,
+}
+
+/// Frames queued or running, with a condition variable for low-priority work to wait on.
+#[derive(Default)]
+struct Busy {
+    n: Mutex<usize>,
+    cv: Condvar,
+}
+
+impl Busy {
+    fn add(&self, d: isize) {
+        let mut n = self.n.lock().expect("lock");
+        *n = n.saturating_add_signed(d);
+        if *n == 0 {
+            self.cv.notify_all();
+        }
+    }
+}
+
+pub struct Pool {
+    workers: Vec<Worker>,
+    config: PoolConfig,
+    queued: Arc<AtomicUsize>,
+    busy: Arc<Busy>,
+}
+
+/// A session's place at one worker; dropping it frees the seat.
+pub struct Seat {
+    worker: usize,
+    seated: Arc<AtomicUsize>,
+}
+
+impl Drop for Seat {
+    fn drop(&mut self) {
+        self.seated.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+impl Pool {
+    pub fn new(config: PoolConfig) -> Result<Pool, String> {
+        config.validate()?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads =
+            if config.threads_per_worker > 0 { config.threads_per_worker } else { (cores / config.workers).max(1) };
+        let queued = Arc::new(AtomicUsize::new(0));
+        let busy = Arc::new(Busy::default());
+        let mut workers = Vec::new();
+        for w in 0..config.workers {
+            let (tx, rx) = mpsc::channel::<Task>();
+            let seated = Arc::new(AtomicUsize::new(0));
+            let rayon = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .thread_name(move |i| format!("relit-w{w}-{i}"))
+                .build()
+                .map_err(|e| format!("worker {w}: {e}"))?;
+            let ctx = WorkerCtx {
+                rx,
+                rayon,
+                seated: seated.clone(),
+                queued: queued.clone(),
+                busy: busy.clone(),
+                config: config.clone(),
+            };
+            std::thread::Builder::new()
+                .name(format!("relit-worker-{w}"))
+                .spawn(move || ctx.run())
+                .map_err(|e| format!("worker {w}: {e}"))?;
+            workers.push(Worker { tx, seated });
+        }
+        tracing::info!(workers = config.workers, threads, max_batch = config.max_batch, "worker pool started");
+        Ok(Pool { workers, config, queued, busy })
+    }
+
+    pub fn config(&self) -> &PoolConfig {
+        &self.config
+    }
+
+    /// Seat a session at the worker with the fewest sessions.
+    pub fn seat(&self) -> Seat {
+        let (worker, w) =
+            self.workers.iter().enumerate().min_by_key(|(_, w)| w.seated.load(Ordering::SeqCst)).expect("workers");
+        w.seated.fetch_add(1, Ordering::SeqCst);
+        Seat { worker, seated: w.seated.clone() }
+    }
+
+    /// Queue a frame at the session's worker; RESOURCE_EXHAUSTED when the pool's queue is full.
+    pub fn submit(
+        &self,
+        seat: &Seat,
+        session: Box<Session>,
+        frame: ValidFrame,
+        arrived: Instant,
+    ) -> Result<tokio::sync::oneshot::Receiver<Done>, (Box<Session>, ValidFrame, Status)> {
+        let q = self.queued.fetch_add(1, Ordering::SeqCst);
+        if q >= self.config.max_queue {
+            self.queued.fetch_sub(1, Ordering::SeqCst);
+            metrics::counter!("relit_frames_dropped_total", "reason" => "queue_full").increment(1);
+            let msg = format!("{q} frames are queued, the maximum (`max_queue`) is {}", self.config.max_queue);
+            return Err((session, frame, Status::resource_exhausted(msg)));
+        }
+        metrics::gauge!("relit_queue_depth").set((q + 1) as f64);
+        self.busy.add(1);
+        let (reply, rx) = tokio::sync::oneshot::channel();
+        let task = Task { session, frame, arrived, reply };
+        if let Err(mpsc::SendError(t)) = self.workers[seat.worker].tx.send(task) {
+            self.queued.fetch_sub(1, Ordering::SeqCst);
+            self.busy.add(-1);
+            return Err((t.session, t.frame, Status::unavailable("the worker stopped")));
+        }
+        Ok(rx)
+    }
+
+    /// Block (a low-priority job's thread) until no real-time frame is queued or running, or
+    /// `most` has passed. Returns whether the pool was idle.
+    pub fn wait_idle(&self, most: Duration) -> bool {
+        let n = self.busy.n.lock().expect("lock");
+        let (n, _) = self.busy.cv.wait_timeout_while(n, most, |n| *n > 0).expect("lock");
+        *n == 0
+    }
+}
+
+struct WorkerCtx {
+    rx: mpsc::Receiver<Task>,
+    rayon: rayon::ThreadPool,
+    seated: Arc<AtomicUsize>,
+    queued: Arc<AtomicUsize>,
+    busy: Arc<Busy>,
+    config: PoolConfig,
+}
+
+impl WorkerCtx {
+    fn run(self) {
+        let mut batch: Vec<Task> = Vec::with_capacity(self.config.max_batch);
+        while let Ok(first) = self.rx.recv() {
+            batch.push(first);
+            let deadline = Instant::now() + self.config.max_queue_delay;
+            while batch.len() < self.config.max_batch {
+                // Everyone seated here is in the batch already: nobody else can join it.
+                if batch.len() >= self.seated.load(Ordering::SeqCst) {
+                    match self.rx.try_recv() {
+                        Ok(t) => {
+                            batch.push(t);
+                            continue;
+                        }
+                        Err(_) => break,
+                    }
+                }
+                let left = deadline.saturating_duration_since(Instant::now());
+                match self.rx.recv_timeout(left) {
+                    Ok(t) => batch.push(t),
+                    Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => break,
+                }
+            }
+            let n = batch.len();
+            self.queued.fetch_sub(n, Ordering::SeqCst);
+            metrics::gauge!("relit_queue_depth").set(self.queued.load(Ordering::SeqCst) as f64);
+            metrics::histogram!("relit_batch_size").record(n as f64);
+            let start = Instant::now();
+            for t in &batch {
+                metrics::histogram!("relit_queue_wait_seconds").record((start - t.arrived).as_secs_f64());
+            }
+            let tasks = std::mem::take(&mut batch);
+            let done = self.rayon.install(|| run_batch(tasks, start));
+            for (reply, d) in done {
+                let _ = reply.send(d); // a session that left drops its receiver
+            }
+            self.busy.add(-(n as isize));
+        }
+    }
+}
+
+/// One batch, stage by stage; frames of different models, tiers or view counts are fine
+/// together (each decoder pass takes only the frames that share its model).
+fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
+    let n = tasks.len();
+    let mut items: Vec<(Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>)> = tasks
+        .into_iter()
+        .map(|t| {
+            let queued = (start - t.arrived).as_secs_f64();
+            let mut s = t.session;
+            let fl = s.start(t.frame, queued, n);
+            (s, fl, t.reply)
+        })
+        .collect();
+    let rounds = items.iter().map(|(s, ..)| s.view_count()).max().unwrap_or(0);
+    for v in 0..rounds {
+        // Features (and physics or cached colour) of every frame in parallel.
+        items.par_iter_mut().for_each(|(s, fl, _)| {
+            if let Ok(f) = fl {
+                if v < s.view_count() {
+                    if let Err(e) = s.stage(f, v) {
+                        *fl = Err(e);
+                    }
+                }
+            }
+        });
+        decode_shared(&mut items);
+        items.par_iter_mut().for_each(|(s, fl, _)| {
+            if let Ok(f) = fl {
+                if v < s.view_count() {
+                    s.finish_view(f, v);
+                }
+            }
+        });
+    }
+    items
+        .into_iter()
+        .map(|(mut s, fl, reply)| {
+            let r = fl.map(|f| s.finish(f));
+            (reply, Done { session: s, reply: r })
+        })
+        .collect()
+}
+
+/// One decoder pass per distinct model over every staged frame that needs it.
+fn decode_shared(items: &mut [(Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>)]) {
+    loop {
+        let Some(model) = items.iter().find_map(|(s, fl, _)| match fl {
+            Ok(f) if f.needs_decode() => s.model(),
+            _ => None,
+        }) else {
+            return;
+        };
+        let members: Vec<usize> = items
+            .iter()
+            .enumerate()
+            .filter(|(_, (s, fl, _))| {
+                matches!(fl, Ok(f) if f.needs_decode()) && s.model().is_some_and(|m| Arc::ptr_eq(&m, &model))
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let t0 = Instant::now();
+        let mut outs: Vec<Vec<[f32; 3]>> = Vec::new();
+        let mut counts = Vec::with_capacity(members.len());
+        for &i in &members {
+            let (s, Ok(f), _) = &mut items[i] else { unreachable!("filtered") };
+            let o = s.take_colour_buffers(f);
+            counts.push(o.len());
+            outs.extend(o);
+        }
+        {
+            let ins: Vec<crate::render::ColourIn> = members
+                .iter()
+                .flat_map(|&i| {
+                    let (s, Ok(f), _) = &items[i] else { unreachable!("filtered") };
+                    s.colour_inputs(f)
+                })
+                .collect();
+            model.colour(&ins, &mut outs);
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        metrics::histogram!("relit_decode_batch_hands").record(outs.len() as f64);
+        let mut rest = outs.into_iter();
+        for (&i, c) in members.iter().zip(counts) {
+            let (s, Ok(f), _) = &mut items[i] else { unreachable!("filtered") };
+            s.put_colours(f, rest.by_ref().take(c).collect(), secs, members.len());
+        }
+    }
+}
