@@ -392,7 +392,9 @@ impl Renderer {
         if let Some(f) = mode.factor() {
             let key = (idx.clone(), mode, grid.yaw.to_bits());
             let stale = self.vis_key.as_ref() != Some(&key);
-            let due = stale || (!same_pose && self.frame % self.knobs.vis_every as u64 == 0) || self.vis_pose.is_none();
+            let due = stale
+                || (!same_pose && self.frame.is_multiple_of(self.knobs.vis_every as u64))
+                || self.vis_pose.is_none();
             if due {
                 let s1 = Instant::now();
                 let meshes: Vec<_> = idx.iter().map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed)).collect();

@@ -170,7 +170,7 @@ fn split_glb(b: &[u8]) -> (serde_json::Value, Vec<u8>) {
 
 fn join_glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     let mut js = serde_json::to_vec(json).unwrap();
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();

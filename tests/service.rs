@@ -443,7 +443,7 @@ fn batched_frames_equal_unbatched_ones() {
         assert_eq!(want.model, "student", "the shipped student must colour these frames");
         expected.push(want);
         let (batched, _) = lite_session(&subj, &prepared, env, 48);
-        rxs.push(pool.submit(seat, Box::new(batched), f, std::time::Instant::now()).map_err(|e| e.2).unwrap());
+        rxs.push(pool.submit(seat, Box::new(batched), f, std::time::Instant::now()).map_err(|e| e.status).unwrap());
     }
     for (rx, want) in rxs.into_iter().zip(expected) {
         let got = rx.blocking_recv().unwrap().reply.unwrap();

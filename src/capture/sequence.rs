@@ -29,7 +29,7 @@ pub const TEST_EVERY: usize = 5;
 
 fn key_pose(rng: &mut Rng, subject: &Subject, side: Side, k: usize) -> Pose {
     let sk = &subject.hand(side).expect("hand").skeleton;
-    let mut p = if k % 2 == 0 {
+    let mut p = if k.is_multiple_of(2) {
         Pose::preset(PRESETS[(rng.next_u64() % PRESETS.len() as u64) as usize], side).expect("preset")
     } else {
         Pose::sample(rng, sk)

@@ -99,7 +99,7 @@ impl NetSpec {
         if self.widths.is_empty() || self.widths.len() > 6 {
             return Err(format!("widths: 1 to 6 levels, got {}", self.widths.len()));
         }
-        if self.res % (1 << (self.widths.len() - 1)) != 0 {
+        if !self.res.is_multiple_of(1 << (self.widths.len() - 1)) {
             return Err(format!("res {} is not divisible by 2^{}", self.res, self.widths.len() - 1));
         }
         if self.kind == NetKind::Dram && (self.env_in == 0 || self.env_code == 0) {

@@ -226,8 +226,9 @@ impl Relit for Service {
                 let s = session.take().expect("session");
                 let done = match state.pool.submit(&seat, s, frame, arrived) {
                     Ok(rx) => rx.await,
-                    Err((s, frame, status)) => {
+                    Err(refused) => {
                         // The pool's queue is full: wait, then try again with the newest frame.
+                        let pool::Refused { session: s, frame, status } = *refused;
                         session = Some(s);
                         tracing::debug!("{}", status.message());
                         {
@@ -276,7 +277,7 @@ impl Relit for Service {
         let seat = self.state.pool.seat();
         let session = Box::new(session::Session::new(prepared, valid));
         let arrived = Instant::now();
-        let rx = self.state.pool.submit(&seat, session, vf, arrived).map_err(|(_, _, status)| status)?;
+        let rx = self.state.pool.submit(&seat, session, vf, arrived).map_err(|r| r.status)?;
         let done = rx.await.map_err(|e| Status::internal(format!("the worker dropped the frame: {e}")))?;
         metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
         Ok(Response::new(done.reply?))

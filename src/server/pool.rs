@@ -75,6 +75,16 @@ pub struct Done {
     pub reply: Result<proto::StreamReply, Invalid>,
 }
 
+/// A frame the pool would not queue, with the session and frame handed back.
+pub struct Refused {
+    pub session: Box<Session>,
+    pub frame: ValidFrame,
+    pub status: Status,
+}
+
+/// A frame in a batch: its session, its progress (or its error) and where the reply goes.
+type Item = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>);
+
 struct Task {
     session: Box<Session>,
     frame: ValidFrame,
@@ -178,13 +188,13 @@ impl Pool {
         session: Box<Session>,
         frame: ValidFrame,
         arrived: Instant,
-    ) -> Result<tokio::sync::oneshot::Receiver<Done>, (Box<Session>, ValidFrame, Status)> {
+    ) -> Result<tokio::sync::oneshot::Receiver<Done>, Box<Refused>> {
         let q = self.queued.fetch_add(1, Ordering::SeqCst);
         if q >= self.config.max_queue {
             self.queued.fetch_sub(1, Ordering::SeqCst);
             metrics::counter!("relit_frames_dropped_total", "reason" => "queue_full").increment(1);
             let msg = format!("{q} frames are queued, the maximum (`max_queue`) is {}", self.config.max_queue);
-            return Err((session, frame, Status::resource_exhausted(msg)));
+            return Err(Box::new(Refused { session, frame, status: Status::resource_exhausted(msg) }));
         }
         metrics::gauge!("relit_queue_depth").set((q + 1) as f64);
         self.busy.add(1);
@@ -193,7 +203,11 @@ impl Pool {
         if let Err(mpsc::SendError(t)) = self.workers[seat.worker].tx.send(task) {
             self.queued.fetch_sub(1, Ordering::SeqCst);
             self.busy.add(-1);
-            return Err((t.session, t.frame, Status::unavailable("the worker stopped")));
+            return Err(Box::new(Refused {
+                session: t.session,
+                frame: t.frame,
+                status: Status::unavailable("the worker stopped"),
+            }));
         }
         Ok(rx)
     }
@@ -261,7 +275,7 @@ impl WorkerCtx {
 /// together (each decoder pass takes only the frames that share its model).
 fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
     let n = tasks.len();
-    let mut items: Vec<(Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>)> = tasks
+    let mut items: Vec<Item> = tasks
         .into_iter()
         .map(|t| {
             let queued = (start - t.arrived).as_secs_f64();
@@ -301,7 +315,7 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
 }
 
 /// One decoder pass per distinct model over every staged frame that needs it.
-fn decode_shared(items: &mut [(Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>)]) {
+fn decode_shared(items: &mut [Item]) {
     loop {
         let Some(model) = items.iter().find_map(|(s, fl, _)| match fl {
             Ok(f) if f.needs_decode() => s.model(),

@@ -279,7 +279,7 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
             Some(it) => it.into_u32().collect(),
             None => (0..nv as u32).collect(),
         };
-        if idx.len() % 3 != 0 {
+        if !idx.len().is_multiple_of(3) {
             return Err(GltfError::Invalid(format!("mesh primitive {pi}: {} indices, not a multiple of 3", idx.len())));
         }
         for t in idx.chunks(3) {
@@ -314,7 +314,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let mut bin: Vec<u8> = Vec::new();
     let mut views = Vec::new();
     let mut push = |bytes: &[u8], target: Option<u32>| {
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let off = bin.len();
@@ -381,7 +381,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
         }
         nodes.push(n);
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let json = serde_json::json!({
@@ -396,7 +396,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
         "buffers": [{"byteLength": bin.len()}],
     });
     let mut js = serde_json::to_vec(&json).expect("json");
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();
