@@ -22,9 +22,21 @@ spec:
           env:
             - {name: RELIT_LISTEN, value: "0.0.0.0:50051"}
             - {name: RELIT_METRICS_LISTEN, value: "0.0.0.0:9464"}
+            # Worker pool: one worker per GPU (CPU threads today), decoder batches of up to
+            # 8 frames that wait at most 2 ms for each other; unary renders past 64 queued
+            # frames get RESOURCE_EXHAUSTED.
+            - {name: RELIT_WORKERS, value: "1"}
+            - {name: RELIT_MAX_BATCH, value: "8"}
+            - {name: RELIT_MAX_QUEUE_DELAY_MS, value: "2"}
+            - {name: RELIT_MAX_QUEUE, value: "64"}
+            # Teacher jobs persist here; the emptyDir outlives container restarts (kill -9,
+            # OOM) but not the pod: bind a PersistentVolumeClaim to keep jobs across pods.
+            - {name: RELIT_JOB_DIR, value: /var/lib/relit/jobs}
             - name: RELIT_TOKEN
               valueFrom:
                 secretKeyRef: {name: relit-auth, key: token, optional: true}
+          volumeMounts:
+            - {name: jobs, mountPath: /var/lib/relit/jobs}
           ports:
             - {name: grpc, containerPort: 50051}
             - {name: metrics, containerPort: 9464}
@@ -41,3 +53,6 @@ spec:
           livenessProbe:
             grpc: {port: 50051}
             periodSeconds: 10
+      volumes:
+        - name: jobs
+          emptyDir: {}

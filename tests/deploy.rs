@@ -41,6 +41,21 @@ fn manifests_are_valid_and_consistent() {
     let n = job["spec"]["completions"].as_u64().unwrap();
     let args = job["spec"]["template"]["spec"]["containers"][0]["args"][0].as_str().unwrap();
     assert!(args.contains(&format!("--shard $JOB_COMPLETION_INDEX/{n}")), "{args}");
+    // Every environment variable the Deployment sets is one `relit serve` reads.
+    use clap::CommandFactory;
+    let cli = relit::cli::Cli::command();
+    let serve = cli.find_subcommand("serve").expect("serve");
+    let known: Vec<String> =
+        serve.get_arguments().filter_map(|a| a.get_env().map(|e| e.to_string_lossy().into_owned())).collect();
+    let env = c["env"].as_sequence().unwrap();
+    assert!(env.len() >= 8, "{env:?}");
+    for e in env {
+        let name = e["name"].as_str().unwrap();
+        assert!(known.iter().any(|k| k == name), "deployment sets {name}, which `relit serve` does not read: {known:?}");
+    }
+    let mounts = c["volumeMounts"].as_sequence().unwrap();
+    let job_dir = env.iter().find(|e| e["name"] == "RELIT_JOB_DIR").unwrap()["value"].as_str().unwrap();
+    assert!(mounts.iter().any(|m| m["mountPath"] == job_dir), "the job dir is a mounted volume");
     let pm = &docs("podmonitor.yaml")[0];
     assert_eq!(pm["spec"]["podMetricsEndpoints"][0]["port"], "metrics");
 }

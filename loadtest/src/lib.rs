@@ -40,6 +40,10 @@ pub struct Report {
     pub latency_ms_p90: f64,
     pub latency_ms_p99: f64,
     pub latency_ms_max: f64,
+    /// Mean frames per decoder batch on the server (its replies' `batch`).
+    pub mean_batch: f64,
+    /// Which models coloured the frames.
+    pub models: Vec<String>,
 }
 
 struct SessionResult {
@@ -48,10 +52,20 @@ struct SessionResult {
     skipped: u64,
     error: bool,
     latencies_us: Vec<u64>,
+    batch_sum: u64,
+    models: Vec<String>,
 }
 
 async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
-    let mut res = SessionResult { sent: 0, received: 0, skipped: 0, error: false, latencies_us: Vec::new() };
+    let mut res = SessionResult {
+        sent: 0,
+        received: 0,
+        skipped: 0,
+        error: false,
+        latencies_us: Vec::new(),
+        batch_sum: 0,
+        models: Vec::new(),
+    };
     let Ok(mut client) = RelitClient::connect(cfg.server.clone()).await else {
         res.error = true;
         return res;
@@ -104,6 +118,10 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
                     Ok(Ok(Some(r))) => {
                         res.received += 1;
                         res.skipped = r.skipped;
+                        res.batch_sum += r.batch as u64;
+                        if !res.models.contains(&r.model) {
+                            res.models.push(r.model.clone());
+                        }
                         if let Some(t) = sent_at.lock().unwrap().get(&r.seq) {
                             res.latencies_us.push(t.elapsed().as_micros() as u64);
                         }
@@ -131,6 +149,7 @@ pub async fn run(cfg: &Config) -> Report {
     let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), subject.clone(), i))).collect();
     let mut hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
     let mut rep = Report { sessions: cfg.sessions, rate_hz: cfg.rate_hz, ..Report::default() };
+    let mut batch_sum = 0u64;
     for t in tasks {
         let r = t.await.unwrap_or(SessionResult {
             sent: 0,
@@ -138,7 +157,15 @@ pub async fn run(cfg: &Config) -> Report {
             skipped: 0,
             error: true,
             latencies_us: Vec::new(),
+            batch_sum: 0,
+            models: Vec::new(),
         });
+        batch_sum += r.batch_sum;
+        for m in r.models {
+            if !rep.models.contains(&m) {
+                rep.models.push(m);
+            }
+        }
         rep.sent += r.sent;
         rep.received += r.received;
         rep.skipped_by_server += r.skipped;
@@ -150,10 +177,53 @@ pub async fn run(cfg: &Config) -> Report {
     }
     rep.seconds = t0.elapsed().as_secs_f64();
     rep.throughput_fps = rep.received as f64 / rep.seconds;
+    rep.mean_batch = batch_sum as f64 / rep.received.max(1) as f64;
     let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
     rep.latency_ms_p50 = ms(0.5);
     rep.latency_ms_p90 = ms(0.9);
     rep.latency_ms_p99 = ms(0.99);
     rep.latency_ms_max = hist.max() as f64 / 1000.0;
     rep
+}
+
+/// Wait until the server at `addr` reports SERVING on the standard health service.
+pub async fn wait_serving(addr: &str, most: Duration) -> Result<(), String> {
+    let t0 = Instant::now();
+    while t0.elapsed() < most {
+        if let Ok(ch) = tonic::transport::Channel::from_shared(addr.to_string()).map_err(|e| e.to_string())?.connect().await
+        {
+            let mut h = tonic_health::pb::health_client::HealthClient::new(ch);
+            let req = tonic_health::pb::HealthCheckRequest { service: "relit.v1.Relit".into() };
+            if let Ok(r) = h.check(req).await {
+                if r.into_inner().status == tonic_health::pb::health_check_response::ServingStatus::Serving as i32 {
+                    return Ok(());
+                }
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    Err(format!("{addr} did not report SERVING within {most:?}"))
+}
+
+/// Run the load against a fresh in-process server with the given pool (batching on and off
+/// compared on the same machine in the same run).
+pub async fn run_in_process(cfg: &Config, pool: relit::server::pool::PoolConfig) -> Result<Report, String> {
+    let tier = relit::subject::Tier::parse(&cfg.tier)?;
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.map_err(|e| e.to_string())?;
+    let addr = format!("http://{}", listener.local_addr().map_err(|e| e.to_string())?);
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let server_cfg = relit::server::Config { warm_tiers: vec![tier], pool, ..Default::default() };
+    let server = tokio::spawn(relit::server::serve_on(
+        listener,
+        vec![Arc::new(Subject::default_subject())],
+        server_cfg,
+        async {
+            let _ = rx.await;
+        },
+    ));
+    wait_serving(&addr, Duration::from_secs(120)).await?;
+    let rep = run(&Config { server: addr, ..cfg.clone() }).await;
+    let _ = stop.send(());
+    let _ = server.await;
+    Ok(rep)
 }

@@ -26,6 +26,19 @@ struct Args {
     /// Write the JSON report here as well as to stdout.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
+    /// Start the server in this process (ignores --server), once per --max-batch value.
+    #[arg(long)]
+    in_process: bool,
+    /// In-process server: most frames per decoder batch, one run per value (e.g. 1,8
+    /// compares batching off and on).
+    #[arg(long, value_delimiter = ',', default_value = "8")]
+    max_batch: Vec<usize>,
+    /// In-process server: worker threads.
+    #[arg(long, default_value_t = 1)]
+    workers: usize,
+    /// In-process server: longest a frame waits for its batch, milliseconds.
+    #[arg(long, default_value_t = 2.0)]
+    max_queue_delay_ms: f64,
 }
 
 #[tokio::main]
@@ -47,8 +60,35 @@ async fn main() -> anyhow::Result<()> {
         token: a.token,
         static_pose: a.static_pose,
     };
-    let rep = relit_loadtest::run(&cfg).await;
-    let json = serde_json::to_string_pretty(&rep)?;
+    let json = if a.in_process {
+        if !(0.0..=1000.0).contains(&a.max_queue_delay_ms) {
+            anyhow::bail!("`max-queue-delay-ms` must be in 0..=1000, got {}", a.max_queue_delay_ms);
+        }
+        let mut runs = Vec::new();
+        for &mb in &a.max_batch {
+            let pool = relit::server::pool::PoolConfig {
+                workers: a.workers,
+                max_batch: mb,
+                max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
+                ..Default::default()
+            };
+            pool.validate().map_err(anyhow::Error::msg)?;
+            let rep = relit_loadtest::run_in_process(&cfg, pool).await.map_err(anyhow::Error::msg)?;
+            eprintln!(
+                "max_batch {mb}: {:.2} frames/s, mean batch {:.2}, p50 {:.1} ms, p99 {:.1} ms",
+                rep.throughput_fps, rep.mean_batch, rep.latency_ms_p50, rep.latency_ms_p99
+            );
+            runs.push(serde_json::json!({ "max_batch": mb, "workers": a.workers, "report": rep }));
+        }
+        if runs.len() > 1 {
+            let fps = |i: usize| runs[i]["report"]["throughput_fps"].as_f64().unwrap_or(0.0);
+            let ratio = fps(runs.len() - 1) / fps(0).max(1e-9);
+            eprintln!("throughput ratio, last against first: {ratio:.2}×");
+        }
+        serde_json::to_string_pretty(&runs)?
+    } else {
+        serde_json::to_string_pretty(&relit_loadtest::run(&cfg).await)?
+    };
     println!("{json}");
     if let Some(p) = a.json {
         std::fs::write(p, &json)?;

@@ -14,7 +14,7 @@ async fn short_load_run() {
     tokio::spawn(serve_on(listener, vec![Arc::new(Subject::default_subject())], cfg, async {
         let _ = rx.await;
     }));
-    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    relit_loadtest::wait_serving(&addr, std::time::Duration::from_secs(60)).await.unwrap();
     let rep = relit_loadtest::run(&relit_loadtest::Config {
         server: addr,
         sessions: 3,
@@ -31,5 +31,7 @@ async fn short_load_run() {
     assert_eq!(rep.sessions_with_frames, 3, "{rep:?}");
     assert!(rep.received > 0 && rep.received + rep.skipped_by_server <= rep.sent, "{rep:?}");
     assert!(rep.latency_ms_p50 > 0.0 && rep.latency_ms_p50 <= rep.latency_ms_max);
+    assert!(rep.mean_batch >= 1.0, "every reply names its batch: {rep:?}");
+    assert_eq!(rep.models, ["physics"], "the tiny tier has no shipped student");
     drop(stop);
 }
