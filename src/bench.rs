@@ -74,6 +74,8 @@ struct NetBench {
     student_gflop_per_hand: f64,
     /// (batch, median ms, GFLOP/s, share of the matmul rate)
     student_decode: Vec<(usize, f64, f64, f64)>,
+    /// The same for the direct-convolution inference decoder (`nn::infer`) the renderer runs.
+    student_fast_decode: Vec<(usize, f64, f64, f64)>,
     teacher_gflop_per_light: f64,
     /// (budget share, lights, seconds per frame: one hand, one view, relative L2 error of
     /// the texel colours against all lights; the shipped teacher where it applies)
@@ -132,6 +134,26 @@ fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow:
         let gf = spec.flops() * b as f64 / t / 1e9;
         nb.student_decode.push((b, t * 1e3, gf, gf / nb.matmul_gflops));
     }
+    let fast = crate::nn::infer::FastStudent::new(&spec, &st.net).map_err(anyhow::Error::msg)?;
+    let mut outs = vec![Vec::new(); 8];
+    for b in [1usize, 8] {
+        let run = |outs: &mut [Vec<[f32; 3]>]| {
+            for o in outs.iter_mut().take(b) {
+                fast.decode(&inp.x, 1.0, &inp.joint, 1.0, o);
+            }
+        };
+        run(&mut outs);
+        let mut ts: Vec<f64> = (0..frames.max(3))
+            .map(|_| {
+                let t0 = Instant::now();
+                run(&mut outs);
+                t0.elapsed().as_secs_f64()
+            })
+            .collect();
+        let t = median(&mut ts);
+        let gf = fast.flops() * b as f64 / t / 1e9;
+        nb.student_fast_decode.push((b, t * 1e3, gf, gf / nb.matmul_gflops));
+    }
     let tspec = teacher::spec(res);
     nb.teacher_gflop_per_light = tspec.flops() / 1e9;
     let t = crate::nn::shipped::teacher(prepared)
@@ -159,7 +181,7 @@ fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow:
         }
         nb.teacher_frame.push((share, lights, secs, (num / den.max(1e-30)).sqrt()));
     }
-    nb.student_over_teacher = nb.teacher_frame[0].2 / (nb.student_decode[0].1 / 1e3);
+    nb.student_over_teacher = nb.teacher_frame[0].2 / (nb.student_fast_decode[0].1 / 1e3);
     Ok(nb)
 }
 
@@ -593,6 +615,12 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             share * 100.0
         );
     }
+    for (b, ms, gf, share) in &nb.student_fast_decode {
+        println!(
+            "  student decode, direct conv (the renderer's), batch {b}: {ms:.2} ms ({gf:.1} GFLOP/s = {:.0}% of matmul)",
+            share * 100.0
+        );
+    }
     for (share, lights, secs, err) in &nb.teacher_frame {
         println!(
             "  teacher, one hand, sky, budget {:>3.0}% of envmap energy: {lights:>3} lights, {secs:.2} s per frame, colour error {:.2}% ({:.3} GFLOP per light)",
@@ -601,7 +629,10 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             nb.teacher_gflop_per_light
         );
     }
-    println!("  student/teacher speed ratio (batch 1 vs all 512 lights): {:.0}×", nb.student_over_teacher);
+    println!(
+        "  student/teacher speed ratio (direct-conv decode at batch 1 vs the teacher with all 512 lights): {:.0}×",
+        nb.student_over_teacher
+    );
     println!("\nreference renderer (light stage, fine mesh, path traced):");
     for r in &report.reference {
         println!(

@@ -746,7 +746,7 @@ pub fn colour_model(
             k => bail!("{}: a {k:?} network cannot colour frames; give student weights", p.display()),
         };
         let s = crate::nn::student::Student { variant: v, spec, net, dev };
-        Ok(Arc::new(crate::nn::student::StudentModel::new(s, prepared).map_err(anyhow::Error::msg)?))
+        Ok(Arc::new(crate::nn::infer::FastStudentModel::new(&s, prepared).map_err(anyhow::Error::msg)?))
     };
     match (model, weights) {
         ("physics", _) => Ok(None),

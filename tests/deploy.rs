@@ -51,7 +51,10 @@ fn manifests_are_valid_and_consistent() {
     assert!(env.len() >= 8, "{env:?}");
     for e in env {
         let name = e["name"].as_str().unwrap();
-        assert!(known.iter().any(|k| k == name), "deployment sets {name}, which `relit serve` does not read: {known:?}");
+        assert!(
+            known.iter().any(|k| k == name),
+            "deployment sets {name}, which `relit serve` does not read: {known:?}"
+        );
     }
     let mounts = c["volumeMounts"].as_sequence().unwrap();
     let job_dir = env.iter().find(|e| e["name"] == "RELIT_JOB_DIR").unwrap()["value"].as_str().unwrap();

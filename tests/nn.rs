@@ -369,3 +369,54 @@ fn shipped_networks_colour_the_default_subject() {
     assert!(ss > 0.5 * sp && ss < 2.0 * sp, "student {ss:.2} vs physics {sp:.2}");
     assert!(diff > 1e-3 * sp, "the student's colours are its own");
 }
+
+#[test]
+fn fast_decoder_matches_burn() {
+    use relit::render::ColourModel;
+    let p = prepared(Tier::Lite);
+    let net = relit::nn::shipped::student_net(&p).expect("shipped student");
+    let fast = relit::nn::infer::FastStudentModel::new(&net, &p).unwrap();
+    let burn_model = relit::nn::student::StudentModel::new(net, &p).unwrap();
+    // Real inputs: both hands' features under a sky, one pose each.
+    let scene = relit::scene::arrange(
+        &subject(),
+        &[
+            (Side::Right, Pose::preset("relaxed", Side::Right).unwrap()),
+            (Side::Left, Pose::preset("fist", Side::Left).unwrap()),
+        ],
+        0.0,
+    );
+    let env = procedural::from_name("sky:elev=30,azim=60").unwrap();
+    let (g, sg) = grid(&env, 0.0, 2);
+    let mut r = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
+    let mut t = relit::render::Timings::default();
+    let eye = glam::Vec3A::new(0.1, 0.3, 0.6);
+    let idx = r.features(&scene, &g, &sg, eye, &mut t).unwrap();
+    let ins: Vec<relit::render::ColourIn> = idx
+        .iter()
+        .zip(&scene)
+        .map(|(&i, h)| relit::render::ColourIn {
+            hand: i,
+            side: h.side,
+            uv: r.uv_features(i),
+            pose: &h.pose,
+            energy: g.energy(),
+        })
+        .collect();
+    let mut want = vec![Vec::new(); ins.len()];
+    let mut got = vec![vec![[f32::NAN; 3]; 7]; ins.len()]; // poisoned, wrong size: must be rewritten
+    burn_model.colour(&ins, &mut want);
+    fast.colour(&ins, &mut got);
+    for (w, g) in want.iter().zip(&got) {
+        assert_eq!(w.len(), g.len());
+        let peak = w.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
+        assert!(peak > 0.0);
+        let worst = w.iter().flatten().zip(g.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        // f32 sums in a different order (and fused multiply-adds) through 15 layers.
+        assert!(worst <= 1e-4 * peak, "fast decoder off by {worst} (peak {peak})");
+    }
+    // Run twice on reused scratch: the same answer.
+    let mut again = vec![Vec::new(); ins.len()];
+    fast.colour(&ins, &mut again);
+    assert_eq!(again, got);
+}

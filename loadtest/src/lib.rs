@@ -190,7 +190,8 @@ pub async fn run(cfg: &Config) -> Report {
 pub async fn wait_serving(addr: &str, most: Duration) -> Result<(), String> {
     let t0 = Instant::now();
     while t0.elapsed() < most {
-        if let Ok(ch) = tonic::transport::Channel::from_shared(addr.to_string()).map_err(|e| e.to_string())?.connect().await
+        if let Ok(ch) =
+            tonic::transport::Channel::from_shared(addr.to_string()).map_err(|e| e.to_string())?.connect().await
         {
             let mut h = tonic_health::pb::health_client::HealthClient::new(ch);
             let req = tonic_health::pb::HealthCheckRequest { service: "relit.v1.Relit".into() };

@@ -3,6 +3,7 @@
 
 pub mod eval;
 pub mod frame;
+pub mod infer;
 pub mod inputs;
 pub mod net;
 pub mod plot;

@@ -2,7 +2,8 @@
 //! that everything runs with no files. `relit train teacher` and `relit train student` on
 //! the default capture reproduce them (README, "Networks").
 
-use super::student::{Student, StudentModel, Variant};
+use super::infer::FastStudentModel;
+use super::student::{Student, Variant};
 use super::teacher::Teacher;
 use super::weights;
 use crate::render::Prepared;
@@ -33,21 +34,27 @@ pub fn teacher(prepared: &Prepared) -> Option<Teacher> {
     Some(Teacher::new(spec, net, dev))
 }
 
-/// The shipped student as the renderer's colour stage, for the default subject at lite
-/// (loaded once per process and shared by every renderer and session).
-pub fn student(prepared: &Prepared) -> Option<Arc<StudentModel>> {
-    static MODEL: OnceLock<Arc<StudentModel>> = OnceLock::new();
+/// The shipped student's burn network (training, evaluation and the reference the fast
+/// decoder is tested against), for the default subject at lite.
+pub fn student_net(prepared: &Prepared) -> Option<Student> {
     if !applies(prepared) {
         return None;
     }
+    let dev = burn::tensor::Device::default();
+    let (spec, net) = weights::from_bytes(STUDENT, "shipped student", &dev).expect("the shipped student loads");
+    Some(Student { variant: Variant::Ours, spec, net, dev })
+}
+
+/// The shipped student as the renderer's colour stage (the direct-convolution decoder of
+/// `infer`), for the default subject at lite (built once per process and shared by every
+/// renderer and session).
+pub fn student(prepared: &Prepared) -> Option<Arc<FastStudentModel>> {
+    static MODEL: OnceLock<Arc<FastStudentModel>> = OnceLock::new();
+    let s = student_net(prepared)?;
     Some(
         MODEL
             .get_or_init(|| {
-                let dev = burn::tensor::Device::default();
-                let (spec, net) =
-                    weights::from_bytes(STUDENT, "shipped student", &dev).expect("the shipped student loads");
-                let s = Student { variant: Variant::Ours, spec, net, dev };
-                Arc::new(StudentModel::new(s, prepared).expect("the shipped student fits the lite tier"))
+                Arc::new(FastStudentModel::new(&s, prepared).expect("the shipped student fits the lite tier"))
             })
             .clone(),
     )

@@ -204,6 +204,13 @@ pub struct StudentModel {
 
 impl StudentModel {
     pub fn new(student: Student, prepared: &crate::render::Prepared) -> Result<StudentModel, String> {
+        Self::check(&student, prepared)?;
+        Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
+    }
+
+    /// Whether `student` can colour `prepared`'s frames: a variant that needs only the
+    /// features, trained for the tier's UV resolution.
+    pub fn check(student: &Student, prepared: &crate::render::Prepared) -> Result<(), String> {
         if student.variant != Variant::Ours && student.variant != Variant::NoVis && student.variant != Variant::NoSpec {
             return Err(format!(
                 "{} cannot run as the renderer's colour stage (it needs the light grid)",
@@ -218,7 +225,7 @@ impl StudentModel {
                 prepared.spec.uv_res
             ));
         }
-        Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
+        Ok(())
     }
 }
 

@@ -1,0 +1,526 @@
+//! The student decoder for inference, in plain Rust: the same architecture and weights as
+//! the burn [`Net`], run as direct convolutions on channels-last (NHWC) activations with a
+//! one-pixel zero border, so a 3×3 tap never branches on the image edge. Concatenations cost
+//! nothing: each layer writes its output straight into the channel range of the buffer the
+//! next layers read (the encoder's skip sits beside the upsampled decoder input). Buffers are
+//! allocated once per scratch set and reused frame to frame.
+//!
+//! The kernels keep a tile of output pixels × output channels in registers and stream the
+//! weights ([ky][kx][cin][cout], cout contiguous) once per tile. Each tile shape is compiled
+//! three times — AVX-512, AVX2 and baseline — and picked at run time; none uses fused
+//! multiply-adds, so all three give the same bits. The tile widths (pixels per tile) were
+//! measured here: LLVM vectorises some shapes badly (32 channels × 2 pixels ran 5× slower
+//! than × 1), see `kernels!`. burn stays the training path and the reference this is tested
+//! against (`tests/nn.rs`).
+
+use super::inputs::{joint_input, JOINT_IN};
+use super::net::{Net, NetKind, NetSpec, SLOPE};
+use super::teacher::to_vec;
+use burn::nn::conv::Conv2d;
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+/// One convolution: `k`×`k` (1 or 3, padding k/2), stride 1 or 2.
+#[derive(Clone, Debug)]
+pub struct Conv {
+    pub cin: usize,
+    pub cout: usize,
+    pub k: usize,
+    pub stride: usize,
+    /// [ky][kx][cin][cout].
+    w: Vec<f32>,
+    b: Vec<f32>,
+}
+
+impl Conv {
+    fn from_burn(c: &Conv2d) -> Conv {
+        let [cout, cin, k, k2] = c.weight.val().dims();
+        assert_eq!(k, k2, "square kernels");
+        let src = to_vec(c.weight.val());
+        let mut w = vec![0.0; src.len()];
+        for o in 0..cout {
+            for i in 0..cin {
+                for ky in 0..k {
+                    for kx in 0..k {
+                        w[((ky * k + kx) * cin + i) * cout + o] = src[((o * cin + i) * k + ky) * k + kx];
+                    }
+                }
+            }
+        }
+        let b = c.bias.as_ref().map_or_else(|| vec![0.0; cout], |b| to_vec(b.val()));
+        Conv { cin, cout, k, stride: c.stride[0], w, b }
+    }
+
+    fn flops(&self, out_hw: usize) -> f64 {
+        2.0 * (out_hw * self.cin * self.cout * self.k * self.k) as f64
+    }
+}
+
+/// A channels-last activation of `h`×`w` pixels and `c` channels with a zero border.
+#[derive(Clone, Debug, Default)]
+pub struct Act {
+    pub h: usize,
+    pub w: usize,
+    pub c: usize,
+    data: Vec<f32>,
+}
+
+impl Act {
+    fn new(h: usize, w: usize, c: usize) -> Act {
+        Act { h, w, c, data: vec![0.0; (h + 2) * (w + 2) * c] }
+    }
+    /// Index of channel 0 of interior pixel (y, x).
+    #[inline]
+    fn at(&self, y: usize, x: usize) -> usize {
+        ((y + 1) * (self.w + 2) + x + 1) * self.c
+    }
+}
+
+/// Where a layer reads or writes: channels `off..off + n` of an activation.
+#[derive(Clone, Copy)]
+struct Slot {
+    act: usize,
+    off: usize,
+}
+
+/// Instruction sets the kernels are compiled for.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Isa {
+    Avx512,
+    Avx2,
+    Base,
+}
+
+fn isa() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma") {
+            return Isa::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            return Isa::Avx2;
+        }
+    }
+    Isa::Base
+}
+
+/// What one output row of a convolution needs.
+struct RowJob<'a> {
+    l: &'a Conv,
+    inp: &'a Act,
+    in_off: usize,
+    ow: usize,
+    oc: usize,
+    out_off: usize,
+    leaky: bool,
+}
+
+/// Run `l` from `inp` (channels `in_off..in_off + l.cin`) into `out` (channels
+/// `out_off..out_off + l.cout`), with leaky ReLU when `leaky`. Rows run in parallel.
+fn conv(l: &Conv, inp: &Act, in_off: usize, out: &mut Act, out_off: usize, leaky: bool) {
+    assert!(in_off + l.cin <= inp.c && out_off + l.cout <= out.c, "conv channel ranges");
+    assert_eq!((inp.h / l.stride, inp.w / l.stride), (out.h, out.w), "conv sizes");
+    let isa = isa();
+    let job = RowJob { l, inp, in_off, ow: out.w, oc: out.c, out_off, leaky };
+    let h = out.h;
+    let kernel = kernel(isa, l.cout);
+    out.data.par_chunks_mut((out.w + 2) * out.c).enumerate().skip(1).take(h).for_each(|(yp, row)| {
+        // SAFETY: `kernel` returned a copy compiled for features `isa` found on this CPU.
+        unsafe { kernel(&job, yp - 1, row) }
+    });
+}
+
+type Kernel = unsafe fn(&RowJob, usize, &mut [f32]);
+
+/// One function per (instruction set, output channels, pixels per tile): each is a small
+/// `#[target_feature]` wrapper that `conv_row` is inlined into, so every instance is really
+/// compiled for its instruction set.
+macro_rules! kernels {
+    ($($co:literal, $p:literal => $k512:ident, $k2:ident, $kb:ident);* $(;)?) => {
+        $(
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx2,fma")]
+            unsafe fn $k512(j: &RowJob, y: usize, row: &mut [f32]) {
+                conv_row::<$co, $p>(j, y, row)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn $k2(j: &RowJob, y: usize, row: &mut [f32]) {
+                conv_row::<$co, $p>(j, y, row)
+            }
+            unsafe fn $kb(j: &RowJob, y: usize, row: &mut [f32]) {
+                conv_row::<$co, $p>(j, y, row)
+            }
+        )*
+        fn kernel(isa: Isa, cout: usize) -> Kernel {
+            match cout {
+                $(
+                    $co => match isa {
+                        #[cfg(target_arch = "x86_64")]
+                        Isa::Avx512 => $k512,
+                        #[cfg(target_arch = "x86_64")]
+                        Isa::Avx2 => $k2,
+                        _ => $kb,
+                    },
+                )*
+                _ => generic_kernel,
+            }
+        }
+    };
+}
+
+// Output channels, pixels per tile. Measured on this 2-core AVX-512 Xeon (lite student,
+// AVX-512 copies): 16 × 2 and 32 × 1 ran at 62-69 GFLOP/s, while 16 × 4 or 8 and 32 × 2, 4
+// or 8 fell to 10-15; 48 × 4 and 64 × 2 ran at 100-165.
+kernels! {
+    3, 4 => k3_512, k3_2, k3_b;
+    8, 4 => k8_512, k8_2, k8_b;
+    16, 2 => k16_512, k16_2, k16_b;
+    32, 1 => k32_512, k32_2, k32_b;
+    48, 4 => k48_512, k48_2, k48_b;
+    64, 2 => k64_512, k64_2, k64_b;
+}
+
+unsafe fn generic_kernel(j: &RowJob, y: usize, row: &mut [f32]) {
+    conv_row_generic(j, y, row)
+}
+
+#[inline(always)]
+fn conv_row<const CO: usize, const P: usize>(j: &RowJob, y: usize, row: &mut [f32]) {
+    let (l, inp) = (j.l, j.inp);
+    let (w, s, k, cin) = (j.ow, l.stride, l.k, l.cin);
+    if !w.is_multiple_of(P) {
+        return conv_row_generic(j, y, row);
+    }
+    // A 1×1 kernel reads the interior pixel; a 3×3 starts one pixel up and left of it.
+    let shift = if k == 1 { 1 } else { 0 };
+    let (ic, iw2) = (inp.c, inp.w + 2);
+    let bias: [f32; CO] = l.b[..CO].try_into().expect("bias");
+    let slope = SLOPE as f32;
+    for x0 in (0..w).step_by(P) {
+        let mut acc = [bias; P];
+        for ky in 0..k {
+            for kx in 0..k {
+                let wk = &l.w[(ky * k + kx) * cin * CO..][..cin * CO];
+                let mut base = [0usize; P];
+                for (p, b) in base.iter_mut().enumerate() {
+                    *b = ((y * s + ky + shift) * iw2 + (x0 + p) * s + kx + shift) * ic + j.in_off;
+                    assert!(*b + cin <= inp.data.len(), "conv input tile in bounds");
+                }
+                for (ci, wrow) in wk.chunks_exact(CO).enumerate() {
+                    let wrow: &[f32; CO] = wrow.try_into().expect("row");
+                    let mut a = [0.0f32; P];
+                    for p in 0..P {
+                        // SAFETY: base[p] + ci < base[p] + cin <= len, asserted above.
+                        a[p] = unsafe { *inp.data.get_unchecked(base[p] + ci) };
+                    }
+                    for p in 0..P {
+                        for o in 0..CO {
+                            acc[p][o] += a[p] * wrow[o];
+                        }
+                    }
+                }
+            }
+        }
+        for (p, a) in acc.iter().enumerate() {
+            let dst = &mut row[(x0 + p + 1) * j.oc + j.out_off..][..CO];
+            for o in 0..CO {
+                let v = a[o];
+                dst[o] = if j.leaky && v < 0.0 { v * slope } else { v };
+            }
+        }
+    }
+}
+
+/// Most output channels of the generic kernel.
+const GENERIC_MAX: usize = 256;
+
+/// Any channel count up to [`GENERIC_MAX`], one pixel at a time (layers no tuned instance
+/// covers).
+fn conv_row_generic(j: &RowJob, y: usize, row: &mut [f32]) {
+    let (l, inp) = (j.l, j.inp);
+    let (s, k, cin, co) = (l.stride, l.k, l.cin, l.cout);
+    assert!(co <= GENERIC_MAX, "at most {GENERIC_MAX} output channels, got {co}");
+    let shift = if k == 1 { 1 } else { 0 };
+    let (ic, iw2) = (inp.c, inp.w + 2);
+    let slope = SLOPE as f32;
+    let mut buf = [0.0f32; GENERIC_MAX];
+    let acc = &mut buf[..co];
+    for x in 0..j.ow {
+        acc.copy_from_slice(&l.b);
+        for ky in 0..k {
+            for kx in 0..k {
+                let base = ((y * s + ky + shift) * iw2 + x * s + kx + shift) * ic + j.in_off;
+                let px = &inp.data[base..base + cin];
+                let wk = &l.w[(ky * k + kx) * cin * co..][..cin * co];
+                for (ci, wrow) in wk.chunks_exact(co).enumerate() {
+                    for o in 0..co {
+                        acc[o] += px[ci] * wrow[o];
+                    }
+                }
+            }
+        }
+        let dst = &mut row[(x + 1) * j.oc + j.out_off..][..co];
+        for o in 0..co {
+            dst[o] = if j.leaky && acc[o] < 0.0 { acc[o] * slope } else { acc[o] };
+        }
+    }
+}
+
+/// Bilinear ×2 upsampling (align_corners = false, edges clamped) of channels
+/// `in_off..in_off + c` into channels `out_off..` of an activation twice the size.
+fn upsample2(inp: &Act, in_off: usize, c: usize, out: &mut Act, out_off: usize) {
+    assert_eq!((inp.h * 2, inp.w * 2), (out.h, out.w), "upsample sizes");
+    let (ih, iw, oc) = (inp.h, inp.w, out.c);
+    let src = |o: usize, n: usize| {
+        let s = ((o as f32 + 0.5) * 0.5 - 0.5).max(0.0);
+        let i0 = (s as usize).min(n - 1);
+        let i1 = (i0 + 1).min(n - 1);
+        (i0, i1, s - i0 as f32)
+    };
+    out.data.par_chunks_mut((out.w + 2) * oc).enumerate().skip(1).take(out.h).for_each(|(yp, row)| {
+        let (y0, y1, fy) = src(yp - 1, ih);
+        for x in 0..out.w {
+            let (x0, x1, fx) = src(x, iw);
+            let (a, b) = (inp.at(y0, x0) + in_off, inp.at(y0, x1) + in_off);
+            let (cc, d) = (inp.at(y1, x0) + in_off, inp.at(y1, x1) + in_off);
+            let dst = &mut row[(x + 1) * oc + out_off..][..c];
+            for (ch, v) in dst.iter_mut().enumerate() {
+                let top = inp.data[a + ch] * (1.0 - fx) + inp.data[b + ch] * fx;
+                let bot = inp.data[cc + ch] * (1.0 - fx) + inp.data[d + ch] * fx;
+                *v = top * (1.0 - fy) + bot * fy;
+            }
+        }
+    });
+}
+
+/// One step of the decoder's program.
+#[derive(Clone, Copy)]
+enum Op {
+    Conv { layer: usize, from: Slot, to: Slot, leaky: bool },
+    Up { from: Slot, c: usize, to: Slot },
+}
+
+/// The student decoder compiled for inference (ours, without visibility, without specular;
+/// not the teacher or DRAM, which condition at the bottleneck).
+pub struct FastStudent {
+    pub spec: NetSpec,
+    layers: Vec<Conv>,
+    /// (h, c) of each activation in the program (square maps).
+    shapes: Vec<(usize, usize)>,
+    program: Vec<Op>,
+    /// Neural texture, [texel][tex_ch].
+    tex: Vec<f32>,
+    scratch: Mutex<Vec<Scratch>>,
+    flops: f64,
+}
+
+/// Activations and input planes of one decode (reused).
+struct Scratch {
+    acts: Vec<Act>,
+    joint: Vec<f32>,
+}
+
+/// Activation indices of the fixed buffers.
+const INPUT: usize = 0;
+const JOINT: usize = 1;
+const JOINT_MID: usize = 2;
+const OUTPUT: usize = 3;
+
+impl FastStudent {
+    pub fn new(spec: &NetSpec, net: &Net) -> Result<FastStudent, String> {
+        if spec.kind != NetKind::Student {
+            return Err(format!("the fast decoder runs student networks, not {:?}", spec.kind));
+        }
+        spec.validate()?;
+        let r = spec.res;
+        let l = spec.widths.len() - 1;
+        let w = &spec.widths;
+        let mut layers = Vec::new();
+        let mut shapes = vec![(r, spec.in_ch + spec.tex_ch + spec.joint_ch), (r, JOINT_IN), (r, spec.joint_ch), (r, 3)];
+        let mut program = Vec::new();
+        let add = |shapes: &mut Vec<(usize, usize)>, h: usize, c: usize| {
+            shapes.push((h, c));
+            shapes.len() - 1
+        };
+        let conv_op = |layers: &mut Vec<Conv>, c: &Conv2d, from: Slot, to: Slot, leaky: bool| {
+            layers.push(Conv::from_burn(c));
+            Op::Conv { layer: layers.len() - 1, from, to, leaky }
+        };
+        // Joint encoder: 1×1 then 3×3, into the input's last channels.
+        let s = |act, off| Slot { act, off };
+        program.push(conv_op(&mut layers, &net.joint.a, s(JOINT, 0), s(JOINT_MID, 0), true));
+        program.push(conv_op(&mut layers, &net.joint.b, s(JOINT_MID, 0), s(INPUT, spec.in_ch + spec.tex_ch), true));
+        // Encoder: level i's output is the skip in decoder buffer D_i (after the upsampled
+        // channels of level i + 1); the bottleneck's goes to B.
+        let mut dec_bufs = Vec::new();
+        for i in 0..l {
+            dec_bufs.push(add(&mut shapes, r >> i, w[i + 1] + w[i]));
+        }
+        let mut from = s(INPUT, 0);
+        for (i, blk) in net.unet.enc.iter().enumerate() {
+            let mid = add(&mut shapes, r >> i, w[i]);
+            program.push(conv_op(&mut layers, &blk.a, from, s(mid, 0), true));
+            let to = if i < l { s(dec_bufs[i], w[i + 1]) } else { s(add(&mut shapes, r >> l, w[l]), 0) };
+            program.push(conv_op(&mut layers, &blk.b, s(mid, 0), to, true));
+            from = to;
+        }
+        let fused = add(&mut shapes, r >> l, w[l]);
+        program.push(conv_op(&mut layers, &net.unet.fuse, from, s(fused, 0), true));
+        let mut h = s(fused, 0);
+        for i in (0..l).rev() {
+            program.push(Op::Up { from: h, c: w[i + 1], to: s(dec_bufs[i], 0) });
+            let o = add(&mut shapes, r >> i, w[i]);
+            program.push(conv_op(&mut layers, &net.unet.dec[i], s(dec_bufs[i], 0), s(o, 0), true));
+            h = s(o, 0);
+        }
+        program.push(conv_op(&mut layers, &net.unet.head, h, s(OUTPUT, 0), false));
+        let n = r * r;
+        let tex = match &net.tex {
+            Some(t) => {
+                let v = to_vec(t.val());
+                let mut out = vec![0.0; n * spec.tex_ch];
+                for c in 0..spec.tex_ch {
+                    for t in 0..n {
+                        out[t * spec.tex_ch + c] = v[c * n + t];
+                    }
+                }
+                out
+            }
+            None => Vec::new(),
+        };
+        let mut flops = 0.0;
+        for op in &program {
+            if let Op::Conv { layer, to, .. } = op {
+                let hh = shapes[to.act].0;
+                flops += layers[*layer].flops(hh * hh);
+            }
+        }
+        Ok(FastStudent { spec: spec.clone(), layers, shapes, program, tex, scratch: Mutex::new(Vec::new()), flops })
+    }
+
+    /// Multiply-adds ×2 per decode of one hand.
+    pub fn flops(&self) -> f64 {
+        self.flops
+    }
+
+    fn scratch(&self) -> Scratch {
+        self.scratch.lock().expect("lock").pop().unwrap_or_else(|| Scratch {
+            acts: self.shapes.iter().map(|&(h, c)| Act::new(h, h, c)).collect(),
+            joint: vec![0.0; JOINT_IN * self.spec.res * self.spec.res],
+        })
+    }
+
+    /// Decode one hand: `x` the student's input planes (channels-first, already divided by
+    /// the energy), `joint` the joint-input planes (channels-first); texel colours
+    /// max(out, 0) · `energy` into `out`.
+    pub fn decode(&self, x: &[f32], x_scale: f32, joint: &[f32], energy: f32, out: &mut Vec<[f32; 3]>) {
+        let mut sc = self.scratch();
+        self.decode_with(&mut sc, x, x_scale, joint, energy, out);
+        self.scratch.lock().expect("lock").push(sc);
+    }
+
+    fn decode_with(
+        &self,
+        sc: &mut Scratch,
+        x: &[f32],
+        x_scale: f32,
+        joint: &[f32],
+        energy: f32,
+        out: &mut Vec<[f32; 3]>,
+    ) {
+        let r = self.spec.res;
+        let n = r * r;
+        let (ci, ct) = (self.spec.in_ch, self.spec.tex_ch);
+        assert!(x.len() >= ci * n && joint.len() >= JOINT_IN * n, "decoder input sizes");
+        {
+            let inp = &mut sc.acts[INPUT];
+            for t in 0..n {
+                let at = inp.at(t / r, t % r);
+                let px = &mut inp.data[at..at + ci + ct];
+                for c in 0..ci {
+                    px[c] = x[c * n + t] * x_scale;
+                }
+                px[ci..].copy_from_slice(&self.tex[t * ct..(t + 1) * ct]);
+            }
+            let j = &mut sc.acts[JOINT];
+            for t in 0..n {
+                let at = j.at(t / r, t % r);
+                for c in 0..JOINT_IN {
+                    j.data[at + c] = joint[c * n + t];
+                }
+            }
+        }
+        for op in &self.program {
+            match *op {
+                Op::Conv { layer, from, to, leaky } => {
+                    let (src, dst) = two(&mut sc.acts, from.act, to.act);
+                    conv(&self.layers[layer], src, from.off, dst, to.off, leaky);
+                }
+                Op::Up { from, c, to } => {
+                    let (src, dst) = two(&mut sc.acts, from.act, to.act);
+                    upsample2(src, from.off, c, dst, to.off);
+                }
+            }
+        }
+        let o = &sc.acts[OUTPUT];
+        out.resize(n, [0.0; 3]);
+        for (t, px) in out.iter_mut().enumerate() {
+            let at = o.at(t / r, t % r);
+            for c in 0..3 {
+                px[c] = o.data[at + c].max(0.0) * energy;
+            }
+        }
+    }
+}
+
+/// Borrow two different activations, one shared and one mutable.
+fn two(acts: &mut [Act], a: usize, b: usize) -> (&Act, &mut Act) {
+    assert_ne!(a, b, "a layer cannot read and write one buffer");
+    if a < b {
+        let (lo, hi) = acts.split_at_mut(b);
+        (&lo[a], &mut hi[0])
+    } else {
+        let (lo, hi) = acts.split_at_mut(a);
+        (&hi[0], &mut lo[b])
+    }
+}
+
+/// The fast decoder as the renderer's colour stage.
+pub struct FastStudentModel {
+    pub fast: FastStudent,
+    pub name: &'static str,
+    geoms: super::frame::Geoms,
+}
+
+impl FastStudentModel {
+    pub fn new(
+        student: &super::student::Student,
+        prepared: &crate::render::Prepared,
+    ) -> Result<FastStudentModel, String> {
+        // The same checks as the burn model (variant, resolution).
+        super::student::StudentModel::check(student, prepared)?;
+        Ok(FastStudentModel {
+            fast: FastStudent::new(&student.spec, &student.net)?,
+            name: student.variant.name(),
+            geoms: super::frame::Geoms::new(prepared),
+        })
+    }
+}
+
+impl crate::render::ColourModel for FastStudentModel {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn colour(&self, ins: &[crate::render::ColourIn], out: &mut [Vec<[f32; 3]>]) {
+        let mut sc = self.fast.scratch();
+        for (c, o) in ins.iter().zip(out.iter_mut()) {
+            let inv = if c.energy > 0.0 { 1.0 / c.energy } else { 0.0 };
+            joint_input(&self.geoms.hands[c.hand], c.pose, &mut sc.joint);
+            let joint = std::mem::take(&mut sc.joint);
+            self.fast.decode_with(&mut sc, c.uv, inv, &joint, c.energy, o);
+            sc.joint = joint;
+        }
+        self.fast.scratch.lock().expect("lock").push(sc);
+    }
+}
