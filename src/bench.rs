@@ -118,6 +118,7 @@ fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow:
         joint: vec![0.05; crate::nn::inputs::JOINT_IN * plane],
         env: Vec::new(),
         s: 1.0,
+        base: vec![[0.05; 3]; plane],
     };
     for b in [1usize, 8] {
         let batch: Vec<&Inputs> = (0..b).map(|_| &inp).collect();
@@ -135,11 +136,13 @@ fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow:
         nb.student_decode.push((b, t * 1e3, gf, gf / nb.matmul_gflops));
     }
     let fast = crate::nn::infer::FastStudent::new(&spec, &st.net).map_err(anyhow::Error::msg)?;
+    let base_planes = vec![[0.05f32; 3]; plane];
+    let base = spec.physics_base.then_some(&base_planes[..]);
     let mut outs = vec![Vec::new(); 8];
     for b in [1usize, 8] {
         let run = |outs: &mut [Vec<[f32; 3]>]| {
             for o in outs.iter_mut().take(b) {
-                fast.decode(&inp.x, 1.0, &inp.joint, 1.0, o);
+                fast.decode(&inp.x, 1.0, &inp.joint, base, 1.0, o);
             }
         };
         run(&mut outs);

@@ -305,7 +305,8 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
                 *r = r.map(|x| x * k);
             }
             let uv: Vec<f32> = smp.uv_vis.iter().map(|x| x * k).collect();
-            let inp = inputs(v, &uv, fg, smp.k, smp.side, &hands[smp.k].pose, &g, smp.eye);
+            let inp =
+                inputs(v, &geoms.hands[fg.hands[smp.k]], &uv, fg, smp.k, smp.side, &hands[smp.k].pose, &g, smp.eye);
             let mut out = vec![Vec::new()];
             s.colour_batch(&[&inp], &mut out);
             out.pop().unwrap()
@@ -374,9 +375,6 @@ fn shipped_networks_colour_the_default_subject() {
 fn fast_decoder_matches_burn() {
     use relit::render::ColourModel;
     let p = prepared(Tier::Lite);
-    let net = relit::nn::shipped::student_net(&p).expect("shipped student");
-    let fast = relit::nn::infer::FastStudentModel::new(&net, &p).unwrap();
-    let burn_model = relit::nn::student::StudentModel::new(net, &p).unwrap();
     // Real inputs: both hands' features under a sky, one pose each.
     let scene = relit::scene::arrange(
         &subject(),
@@ -403,20 +401,28 @@ fn fast_decoder_matches_burn() {
             energy: g.energy(),
         })
         .collect();
-    let mut want = vec![Vec::new(); ins.len()];
-    let mut got = vec![vec![[f32::NAN; 3]; 7]; ins.len()]; // poisoned, wrong size: must be rewritten
-    burn_model.colour(&ins, &mut want);
-    fast.colour(&ins, &mut got);
-    for (w, g) in want.iter().zip(&got) {
-        assert_eq!(w.len(), g.len());
-        let peak = w.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
-        assert!(peak > 0.0);
-        let worst = w.iter().flatten().zip(g.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-        // f32 sums in a different order (and fused multiply-adds) through 15 layers.
-        assert!(worst <= 1e-4 * peak, "fast decoder off by {worst} (peak {peak})");
+    // The shipped net, and the same weights as a physics-based student (output added to
+    // the physics colour of its inputs).
+    for physics_base in [false, true] {
+        let mut net = relit::nn::shipped::student_net(&p).expect("shipped student");
+        net.spec.physics_base = physics_base;
+        let fast = relit::nn::infer::FastStudentModel::new(&net, &p).unwrap();
+        let burn_model = relit::nn::student::StudentModel::new(net, &p).unwrap();
+        let mut want = vec![Vec::new(); ins.len()];
+        let mut got = vec![vec![[f32::NAN; 3]; 7]; ins.len()]; // poisoned, wrong size: must be rewritten
+        burn_model.colour(&ins, &mut want);
+        fast.colour(&ins, &mut got);
+        for (w, g) in want.iter().zip(&got) {
+            assert_eq!(w.len(), g.len());
+            let peak = w.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
+            assert!(peak > 0.0);
+            let worst = w.iter().flatten().zip(g.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            // f32 sums in a different order through 15 layers.
+            assert!(worst <= 1e-4 * peak, "fast decoder off by {worst} (peak {peak}, base {physics_base})");
+        }
+        // Run twice on reused scratch: the same answer.
+        let mut again = vec![Vec::new(); ins.len()];
+        fast.colour(&ins, &mut again);
+        assert_eq!(again, got);
     }
-    // Run twice on reused scratch: the same answer.
-    let mut again = vec![Vec::new(); ins.len()];
-    fast.colour(&ins, &mut again);
-    assert_eq!(again, got);
 }

@@ -240,7 +240,17 @@ pub fn evaluate(
                     for k in 0..nh {
                         let uv =
                             if s.variant.visibility() { vis.uv_features(iv[k]) } else { novis.uv_features(inv[k]) };
-                        let inp = inputs(s.variant, uv, &fg, k, hands[k].side, &hands[k].pose, grid, eye);
+                        let inp = inputs(
+                            s.variant,
+                            &geoms.hands[fg.hands[k]],
+                            uv,
+                            &fg,
+                            k,
+                            hands[k].side,
+                            &hands[k].pose,
+                            grid,
+                            eye,
+                        );
                         let mut o = vec![Vec::new()];
                         s.colour_batch(&[&inp], &mut o);
                         all[k * n..(k + 1) * n].copy_from_slice(&o[0]);

@@ -319,6 +319,7 @@ pub struct FastStudent {
 struct Scratch {
     acts: Vec<Act>,
     joint: Vec<f32>,
+    base: Vec<[f32; 3]>,
 }
 
 /// Activation indices of the fixed buffers.
@@ -408,27 +409,40 @@ impl FastStudent {
         self.scratch.lock().expect("lock").pop().unwrap_or_else(|| Scratch {
             acts: self.shapes.iter().map(|&(h, c)| Act::new(h, h, c)).collect(),
             joint: vec![0.0; JOINT_IN * self.spec.res * self.spec.res],
+            base: Vec::new(),
         })
     }
 
-    /// Decode one hand: `x` the student's input planes (channels-first, already divided by
-    /// the energy), `joint` the joint-input planes (channels-first); texel colours
-    /// max(out, 0) · `energy` into `out`.
-    pub fn decode(&self, x: &[f32], x_scale: f32, joint: &[f32], energy: f32, out: &mut Vec<[f32; 3]>) {
+    /// Decode one hand: `x` the student's input planes (channels-first; × `x_scale` gives
+    /// them per unit energy), `joint` the joint-input planes (channels-first), `base` the
+    /// physics colour per unit energy for nets with `physics_base`; texel colours
+    /// max(out + base, 0) · `energy` into `out`.
+    pub fn decode(
+        &self,
+        x: &[f32],
+        x_scale: f32,
+        joint: &[f32],
+        base: Option<&[[f32; 3]]>,
+        energy: f32,
+        out: &mut Vec<[f32; 3]>,
+    ) {
         let mut sc = self.scratch();
-        self.decode_with(&mut sc, x, x_scale, joint, energy, out);
+        self.decode_with(&mut sc, x, x_scale, joint, base, energy, out);
         self.scratch.lock().expect("lock").push(sc);
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn decode_with(
         &self,
         sc: &mut Scratch,
         x: &[f32],
         x_scale: f32,
         joint: &[f32],
+        base: Option<&[[f32; 3]]>,
         energy: f32,
         out: &mut Vec<[f32; 3]>,
     ) {
+        assert_eq!(base.is_some(), self.spec.physics_base, "the physics base goes with nets trained on it");
         let r = self.spec.res;
         let n = r * r;
         let (ci, ct) = (self.spec.in_ch, self.spec.tex_ch);
@@ -467,8 +481,9 @@ impl FastStudent {
         out.resize(n, [0.0; 3]);
         for (t, px) in out.iter_mut().enumerate() {
             let at = o.at(t / r, t % r);
+            let b = base.map_or([0.0; 3], |b| b[t]);
             for c in 0..3 {
-                px[c] = o.data[at + c].max(0.0) * energy;
+                px[c] = (o.data[at + c] + b[c]).max(0.0) * energy;
             }
         }
     }
@@ -516,10 +531,17 @@ impl crate::render::ColourModel for FastStudentModel {
         let mut sc = self.fast.scratch();
         for (c, o) in ins.iter().zip(out.iter_mut()) {
             let inv = if c.energy > 0.0 { 1.0 / c.energy } else { 0.0 };
-            joint_input(&self.geoms.hands[c.hand], c.pose, &mut sc.joint);
+            let geom = &self.geoms.hands[c.hand];
+            joint_input(geom, c.pose, &mut sc.joint);
             let joint = std::mem::take(&mut sc.joint);
-            self.fast.decode_with(&mut sc, c.uv, inv, &joint, c.energy, o);
+            let mut base = std::mem::take(&mut sc.base);
+            let with_base = self.fast.spec.physics_base;
+            if with_base {
+                geom.physics(c.uv, self.fast.spec.in_ch, inv, &mut base);
+            }
+            self.fast.decode_with(&mut sc, c.uv, inv, &joint, with_base.then_some(&base[..]), c.energy, o);
             sc.joint = joint;
+            sc.base = base;
         }
         self.fast.scratch.lock().expect("lock").push(sc);
     }

@@ -39,6 +39,32 @@ pub struct TexelGeom {
     pub skin: Vec<[(u16, f32); 4]>,
     /// Texels with a triangle (chart plus dilation ring).
     pub valid: Vec<bool>,
+    /// Per texel: the material's linear albedo and specular lobe weights (the physics prior).
+    pub albedo: Vec<[f32; 3]>,
+    pub spec_weight: Vec<[f32; 3]>,
+}
+
+impl TexelGeom {
+    /// The physics-only colour per unit energy of input planes `x` (channels-first, `in_ch`
+    /// of them: 12 = diffuse + 3 specular lobes, 3 = diffuse only): albedo · d / π plus the
+    /// weighted lobes, into `out` [texel][rgb]. The students add their output to this.
+    pub fn physics(&self, x: &[f32], in_ch: usize, x_scale: f32, out: &mut Vec<[f32; 3]>) {
+        let n = self.res * self.res;
+        out.resize(n, [0.0; 3]);
+        for (k, c) in out.iter_mut().enumerate() {
+            let a = self.albedo[k];
+            let w = self.spec_weight[k];
+            for ch in 0..3 {
+                let d = x[ch * n + k];
+                let s = if in_ch >= 12 {
+                    w[0] * x[(3 + ch) * n + k] + w[1] * x[(6 + ch) * n + k] + w[2] * x[(9 + ch) * n + k]
+                } else {
+                    0.0
+                };
+                c[ch] = (a[ch] * d * std::f32::consts::FRAC_1_PI + s) * x_scale;
+            }
+        }
+    }
 }
 
 impl TexelGeom {
@@ -85,7 +111,15 @@ impl TexelGeom {
                 }
             }
         }
-        TexelGeom { res, side: ht.side, slot, skin, valid }
+        TexelGeom {
+            res,
+            side: ht.side,
+            slot,
+            skin,
+            valid,
+            albedo: ht.albedo.clone(),
+            spec_weight: ht.spec_weight.clone(),
+        }
     }
 }
 

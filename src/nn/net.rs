@@ -62,6 +62,11 @@ pub struct NetSpec {
     pub env_in: usize,
     pub env_hidden: usize,
     pub env_code: usize,
+    /// Students: the output is a correction added to the physics-only colour of the inputs
+    /// (per unit energy), so training starts from physics instead of from nothing. Weights
+    /// written before this field existed have none.
+    #[serde(default)]
+    pub physics_base: bool,
 }
 
 impl NetSpec {

@@ -81,6 +81,7 @@ impl Variant {
             env_in: if dram { grid_cells * 3 + 9 } else { 0 },
             env_hidden: if dram { 256 } else { 0 },
             env_code: if dram { 64 } else { 0 },
+            physics_base: !dram,
         }
     }
 }
@@ -95,6 +96,9 @@ pub struct Inputs {
     /// DRAM only: light grid / s (mirrored for left hands) and the root rotation.
     pub env: Vec<f32>,
     pub s: f32,
+    /// Physics-only colour of `x` per unit energy, [texel][rgb] (empty for DRAM, which has
+    /// no features); added to the output of nets with `physics_base`.
+    pub base: Vec<[f32; 3]>,
 }
 
 /// Mirror x for left hands: M R M with M = diag(−1, 1, 1).
@@ -129,6 +133,7 @@ pub fn env_vector(grid: &LightGrid, s: f32, side: Side, pose: &Pose) -> Vec<f32>
 #[allow(clippy::too_many_arguments)]
 pub fn inputs(
     variant: Variant,
+    geom: &super::inputs::TexelGeom,
     uv: &[f32],
     fg: &FrameGeom,
     k: usize,
@@ -150,7 +155,11 @@ pub fn inputs(
         }
     };
     let env = if variant == Variant::Dram { env_vector(grid, s, side, pose) } else { Vec::new() };
-    Inputs { x, joint: fg.joint[k].clone(), env, s }
+    let mut base = Vec::new();
+    if variant != Variant::Dram {
+        geom.physics(&x, variant.in_ch(), 1.0, &mut base);
+    }
+    Inputs { x, joint: fg.joint[k].clone(), env, s, base }
 }
 
 pub struct Student {
@@ -162,6 +171,25 @@ pub struct Student {
 
 impl Student {
     /// Stack a batch into tensors.
+    /// The physics base of a batch as [B, 3, r, r] (None when the net has none).
+    pub fn base_tensor(&self, batch: &[&Inputs]) -> Option<Tensor<4>> {
+        if !self.spec.physics_base {
+            return None;
+        }
+        let r = self.spec.res;
+        let n = r * r;
+        let mut v = vec![0.0f32; batch.len() * 3 * n];
+        for (b, inp) in batch.iter().enumerate() {
+            assert_eq!(inp.base.len(), n, "inputs without the physics base");
+            for (t, c) in inp.base.iter().enumerate() {
+                for ch in 0..3 {
+                    v[(b * 3 + ch) * n + t] = c[ch];
+                }
+            }
+        }
+        Some(tensor4(v, [batch.len(), 3, r, r], &self.dev))
+    }
+
     pub fn batch_tensors(&self, batch: &[&Inputs]) -> (Tensor<4>, Tensor<4>, Option<Tensor<2>>) {
         let r = self.spec.res;
         let b = batch.len();
@@ -181,7 +209,11 @@ impl Student {
     pub fn colour_batch(&self, batch: &[&Inputs], out: &mut [Vec<[f32; 3]>]) {
         let n = self.spec.res * self.spec.res;
         let (x, j, e) = self.batch_tensors(batch);
-        let v = to_vec(self.net.forward(&self.spec, x, j, e));
+        let mut o = self.net.forward(&self.spec, x, j, e);
+        if let Some(b) = self.base_tensor(batch) {
+            o = o + b;
+        }
+        let v = to_vec(o);
         for (b, inp) in batch.iter().enumerate() {
             let o = &mut out[b];
             o.resize(n, [0.0; 3]);
@@ -241,8 +273,12 @@ impl crate::render::ColourModel for StudentModel {
                 let inv = if c.energy > 0.0 { 1.0 / c.energy } else { 0.0 };
                 let ch = self.student.spec.in_ch;
                 let mut joint = vec![0.0; JOINT_IN * n];
-                super::inputs::joint_input(&self.geoms.hands[c.hand], c.pose, &mut joint);
-                Inputs { x: c.uv[..ch * n].iter().map(|v| v * inv).collect(), joint, env: Vec::new(), s: c.energy }
+                let geom = &self.geoms.hands[c.hand];
+                super::inputs::joint_input(geom, c.pose, &mut joint);
+                let x: Vec<f32> = c.uv[..ch * n].iter().map(|v| v * inv).collect();
+                let mut base = Vec::new();
+                geom.physics(&x, ch, 1.0, &mut base);
+                Inputs { x, joint, env: Vec::new(), s: c.energy, base }
             })
             .collect();
         let refs: Vec<&Inputs> = inputs.iter().collect();

@@ -33,6 +33,7 @@ pub fn spec(uv_res: usize) -> NetSpec {
         env_in: 0,
         env_hidden: 0,
         env_code: 0,
+        physics_base: false,
     }
 }
 

@@ -479,9 +479,10 @@ pub fn train_student(
             let smp = &data.samples[(rng.next_u64() % data.samples.len() as u64) as usize];
             let (fg, hands) = &data.frames[&smp.frame];
             let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
-            let inp = inputs(variant, uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
-            let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
             let hand = fg.hands[smp.k];
+            let inp =
+                inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
+            let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
             for c in 0..3 {
                 for t in 0..n {
                     target.push(smp.target[t][c] * inv);
@@ -494,7 +495,10 @@ pub fn train_student(
         let student = Student { variant, spec: spec.clone(), net, dev: ad.clone() };
         let refs: Vec<&super::student::Inputs> = batch.iter().collect();
         let (x, j, e) = student.batch_tensors(&refs);
-        let out = student.net.forward(&spec, x, j, e);
+        let mut out = student.net.forward(&spec, x, j, e);
+        if let Some(b) = student.base_tensor(&refs) {
+            out = out + b;
+        }
         let tt = tensor4(target, [BATCH, 3, r, r], &ad);
         let mt = tensor4(mask, [BATCH, 3, r, r], &ad);
         let count = mt.clone().sum();
