@@ -83,10 +83,10 @@ fn scene(c: &Case) -> Vec<SceneHand> {
     let pose = |side: Side| {
         let sk = &s.hand(side).unwrap().skeleton;
         let mut a = [Angles::default(); JOINT_COUNT];
-        for j in 0..JOINT_COUNT {
+        for (j, aj) in a.iter_mut().enumerate() {
             let l = sk.limits[j];
             let lerp = |r: [f32; 2], u: f32| r[0] + u * (r[1] - r[0]);
-            a[j] = Angles::new(
+            *aj = Angles::new(
                 lerp(l.flex, c.angles[3 * j]),
                 lerp(l.abd, c.angles[3 * j + 1]),
                 lerp(l.twist, c.angles[3 * j + 2]),
