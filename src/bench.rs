@@ -20,6 +20,9 @@ use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
+    /// `trade`: the speed/accuracy sweep (`relit bench trade --help`).
+    #[command(subcommand)]
+    pub sub: Option<BenchCmd>,
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
@@ -341,7 +344,17 @@ fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64
     (rays.len() as f64 / best / 1e6, rays.len() as u64)
 }
 
+#[derive(clap::Subcommand, Debug)]
+pub enum BenchCmd {
+    /// Every speed/accuracy knob: latency against error vs the teacher and ground truth,
+    /// as CSV, JSON and a Pareto plot.
+    Trade(crate::trade::TradeArgs),
+}
+
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
+    if let Some(BenchCmd::Trade(t)) = &a.sub {
+        return crate::trade::run(t);
+    }
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
     let subject = Arc::new(Subject::default_subject());
     let prepared = Arc::new(Prepared::new(subject.clone(), tier));

@@ -4,7 +4,7 @@
 use crate::envmap::{procedural, Envmap, LightGrid};
 use crate::features::shading::ShadingGrid;
 use crate::math::Side;
-use crate::render::{Knobs, Prepared, Renderer, Timings};
+use crate::render::{Prepared, Renderer, Timings};
 use crate::scene::{arrange, camera_preset, Hands};
 use crate::subject::pose::{Pose, PoseFile};
 use crate::subject::{Subject, Tier};
@@ -129,7 +129,8 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
     );
     let t0 = std::time::Instant::now();
     let mut image = crate::mvp::march::Image::default();
-    let r = teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, a.step, &mut image, &mut |d, n| {
+    let step = render_knobs(a)?.step;
+    let r = teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, step, &mut image, &mut |d, n| {
         pb.set_length(n as u64);
         pb.set_position(d as u64);
         true
@@ -663,16 +664,20 @@ pub struct RenderArgs {
     /// Exposure in stops.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Speed/accuracy preset: fast, balanced or quality (README, "Speed against accuracy");
+    /// the knobs below override its values. Default: full visibility, 2×2 specular, 0.5 step.
+    #[arg(long, env = "RELIT_PRESET")]
+    pub preset: Option<String>,
     /// Visibility: full, off, grid/F (traced F× coarser per axis) or adaptive/F (coarse, then
     /// refined at shadow boundaries).
-    #[arg(long, env = "RELIT_VISIBILITY", default_value = "full")]
-    pub visibility: String,
+    #[arg(long, env = "RELIT_VISIBILITY")]
+    pub visibility: Option<String>,
     /// Specular sub-samples per cell axis.
-    #[arg(long, default_value_t = 2)]
-    pub spec_sub: usize,
+    #[arg(long)]
+    pub spec_sub: Option<usize>,
     /// Ray-march step in voxels.
-    #[arg(long, default_value_t = 0.5)]
-    pub step: f32,
+    #[arg(long)]
+    pub step: Option<f32>,
     /// Render with the light stage's path-traced reference renderer (fine mesh) instead.
     #[arg(long)]
     pub reference: bool,
@@ -760,6 +765,25 @@ pub fn colour_model(
     }
 }
 
+/// The knobs of a render: the preset's (or the defaults), then the explicit flags.
+fn render_knobs(a: &RenderArgs) -> Result<crate::render::Knobs> {
+    let mut k = match &a.preset {
+        Some(p) => crate::trade::preset(p).map_err(anyhow::Error::msg)?.knobs,
+        None => crate::render::Knobs::default(),
+    };
+    if let Some(v) = &a.visibility {
+        k.visibility = crate::render::VisMode::parse(v).map_err(anyhow::Error::msg)?;
+    }
+    if let Some(n) = a.spec_sub {
+        k.spec_sub = n;
+    }
+    if let Some(st) = a.step {
+        k.step = st;
+    }
+    k.validate()?;
+    Ok(k)
+}
+
 pub fn run_render(a: &RenderArgs) -> Result<()> {
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
@@ -781,14 +805,9 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let prepared = Arc::new(Prepared::new(subject.clone(), tier));
     let prep = t0.elapsed();
     let spec = prepared.spec;
-    let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, a.spec_sub);
+    let knobs = render_knobs(a)?;
+    let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, knobs.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
-    let knobs = Knobs {
-        visibility: crate::render::VisMode::parse(&a.visibility).map_err(anyhow::Error::msg)?,
-        spec_sub: a.spec_sub,
-        step: a.step,
-        ..Knobs::default()
-    };
     let mut r = Renderer::new(prepared.clone(), knobs);
     r.model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
     let t = r.render(&scene, &grid, &sgrid, &camera)?;

@@ -21,3 +21,4 @@ pub mod render;
 pub mod scene;
 pub mod server;
 pub mod subject;
+pub mod trade;

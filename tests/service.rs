@@ -533,3 +533,25 @@ async fn teacher_jobs_render_with_the_shipped_teacher() {
     assert!(px.iter().all(|p| p.iter().all(|v| v.is_finite())));
     assert!(px.iter().any(|p| p[3] > 0.5 && p[0] > 0.0), "the teacher lit the hand");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn presets_are_named_in_replies_and_bad_ones_refused() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    for (knobs, want) in [
+        (None, "default"),
+        (Some(proto::Knobs { preset: "fast".into(), ..Default::default() }), "fast"),
+        (Some(proto::Knobs { preset: "quality".into(), ..Default::default() }), "quality"),
+        (Some(proto::Knobs { preset: "fast".into(), visibility: "full".into(), ..Default::default() }), "custom"),
+    ] {
+        let mut o = open();
+        o.knobs = knobs;
+        let r = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap();
+        assert_eq!(r[0].preset, want);
+    }
+    let mut o = open();
+    o.knobs = Some(proto::Knobs { preset: "ludicrous".into(), ..Default::default() });
+    let e = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("knobs.preset"), "{}", e.message());
+}

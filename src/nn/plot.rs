@@ -60,3 +60,116 @@ pub fn loss_png(path: &Path, series: &[Series]) -> std::io::Result<()> {
         .map_err(std::io::Error::other)?;
     crate::encode::write_atomic(path, &bytes)
 }
+
+/// Where `trade_plot` looks for a TrueType font (plotters' ab_glyph text needs one); the
+/// `RELIT_FONT` environment variable overrides.
+const FONTS: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+];
+
+fn register_font() -> Result<(), String> {
+    use std::sync::OnceLock;
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        let candidates: Vec<String> = std::env::var("RELIT_FONT").into_iter().chain(FONTS.map(String::from)).collect();
+        let path = candidates
+            .iter()
+            .find(|p| Path::new(p).is_file())
+            .ok_or_else(|| format!("no TrueType font at {candidates:?} (set RELIT_FONT)"))?;
+        let bytes: &'static [u8] =
+            Box::leak(std::fs::read(path).map_err(|e| format!("{path}: {e}"))?.into_boxed_slice());
+        plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
+            .map_err(|_| format!("{path}: not a usable font"))
+    })
+    .clone()
+}
+
+/// The speed/accuracy trade: latency (log axis) against MSE vs ground truth, one series per
+/// knob, the Pareto front as a line; `trade.svg` and `trade.png` in `dir` (atomic writes).
+pub fn trade_plot(points: &[crate::trade::Point], dir: &Path) -> Result<(), String> {
+    register_font()?;
+    let mut svg = String::new();
+    draw_trade(plotters::backend::SVGBackend::with_string(&mut svg, (900, 560)), points)?;
+    crate::encode::write_atomic(&dir.join("trade.svg"), svg.as_bytes()).map_err(|e| e.to_string())?;
+    let (w, h) = (1200u32, 750u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    draw_trade(plotters::backend::BitMapBackend::with_buffer(&mut buf, (w, h)), points)?;
+    let img = RgbImage::from_raw(w, h, buf).ok_or("plot buffer size")?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    crate::encode::write_atomic(&dir.join("trade.png"), &png).map_err(|e| e.to_string())
+}
+
+fn draw_trade<DB: plotters::prelude::DrawingBackend>(backend: DB, points: &[crate::trade::Point]) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let pts: Vec<&crate::trade::Point> =
+        points.iter().filter(|p| p.latency_ms_median > 0.0 && p.mse_gt.is_finite() && p.mse_gt > 0.0).collect();
+    if pts.is_empty() {
+        return Err("no finite points".into());
+    }
+    let (lo_x, hi_x) =
+        pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.latency_ms_median), b.max(p.latency_ms_median)));
+    let hi_y = pts.iter().fold(0.0f64, |a, p| a.max(p.mse_gt * 1e3));
+    let mut chart = ChartBuilder::on(&root)
+        .caption("relit: latency against error (lower left is better)", ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d((lo_x * 0.7..hi_x * 1.4).log_scale(), 0.0..hi_y * 1.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("frame latency, median ms (log)")
+        .y_desc("MSE × 10³ against ground truth")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    let mut knobs: Vec<&str> = pts.iter().map(|p| p.knob.as_str()).collect();
+    knobs.dedup();
+    knobs.sort();
+    knobs.dedup();
+    for (i, k) in knobs.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        let series: Vec<(f64, f64)> =
+            pts.iter().filter(|p| p.knob == *k).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
+        chart
+            .draw_series(series.iter().map(|&(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .map_err(err)?
+            .label(*k)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+    }
+    let mut front: Vec<(f64, f64)> =
+        pts.iter().filter(|p| p.pareto).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(front, BLACK.stroke_width(2)))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], BLACK.stroke_width(2)));
+    for p in pts.iter().filter(|p| p.pareto || p.knob == "preset") {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                p.setting.clone(),
+                (p.latency_ms_median * 1.04, p.mse_gt * 1e3),
+                ("sans-serif", 12),
+            )))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -177,6 +177,7 @@ impl Session {
             model: self.renderer.model_name().into(),
             skipped: 0,
             batch: fl.batch as u32,
+            preset: self.open.preset.clone(),
         }
     }
 

@@ -112,6 +112,8 @@ pub struct ValidOpen {
     pub sides: Vec<Side>,
     pub tier: Tier,
     pub knobs: Knobs,
+    /// The preset the knobs are ("default", "fast", "balanced", "quality" or "custom").
+    pub preset: String,
     pub views: Vec<ValidView>,
     pub encoding: proto::Encoding,
     pub depth: bool,
@@ -252,9 +254,15 @@ fn envmap(field: &str, e: &proto::Envmap, uploads: &Uploads) -> Result<ValidEnv,
     }
 }
 
-fn knobs(k: &Option<proto::Knobs>) -> Result<Knobs, Invalid> {
-    let d = Knobs::default();
-    let Some(k) = k else { return Ok(d) };
+/// The knobs and the name of the preset they are ("custom" when overridden).
+fn knobs(k: &Option<proto::Knobs>) -> Result<(Knobs, String), Invalid> {
+    let Some(k) = k else { return Ok((Knobs::default(), "default".into())) };
+    let (d, name) = if k.preset.is_empty() {
+        (Knobs::default(), "default")
+    } else {
+        let p = crate::trade::preset(&k.preset).map_err(|m| Invalid::new("knobs.preset", m))?;
+        (p.knobs, p.name)
+    };
     let out = Knobs {
         visibility: if k.visibility.is_empty() {
             d.visibility
@@ -272,7 +280,7 @@ fn knobs(k: &Option<proto::Knobs>) -> Result<Knobs, Invalid> {
         }
         e => Invalid::new("knobs", e.to_string()),
     })?;
-    Ok(out)
+    Ok((out, if out == d { name.into() } else { "custom".into() }))
 }
 
 /// Validate `open` against the loaded subjects; an unknown subject is NOT_FOUND.
@@ -331,11 +339,13 @@ pub fn open(
     if exposure.abs() > 20.0 {
         return Err(Invalid::new("exposure", format!("must be within ±20 stops, got {exposure}")).into());
     }
+    let (kn, preset) = knobs(&o.knobs)?;
     Ok(ValidOpen {
         subject: name,
         sides,
         tier,
-        knobs: knobs(&o.knobs)?,
+        knobs: kn,
+        preset,
         views,
         encoding,
         depth: o.depth,

@@ -1,0 +1,402 @@
+//! `relit bench trade`: every speed/accuracy knob, one at a time from the default and along
+//! the presets, measured in one run. Each point gets frame latency (median and p90 over
+//! cold frames of held-out poses) and error against the teacher and against the light
+//! stage's path-traced ground truth (MSE, PSNR, SSIM on hand pixels; `nn::eval::metrics`),
+//! on an evaluation set the command builds itself: held-out poses (the pose sampler, seeds
+//! apart from training) × held-out envmaps (the test half of the fixed split), cameras
+//! around the hand. Writes CSV and JSON and draws the Pareto front (latency against MSE
+//! against ground truth, one series per knob) as SVG and PNG.
+
+use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
+use crate::envmap::LightGrid;
+use crate::features::shading::ShadingGrid;
+use crate::math::{Rng, Side};
+use crate::mvp::march::Image;
+use crate::nn::eval::{metrics, Metrics};
+use crate::render::{ColourModel, Knobs, Prepared, Renderer, SceneHand, VisMode};
+use crate::subject::pose::Pose;
+use crate::subject::{Subject, Tier};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct TradeArgs {
+    /// Directory for trade.csv, trade.json, trade.svg and trade.png.
+    #[arg(long, default_value = "results/trade")]
+    pub out: PathBuf,
+    /// Held-out (pose, envmap, camera) cases.
+    #[arg(long, default_value_t = 6)]
+    pub cases: usize,
+    /// Evaluation image size (every point is compared at this size).
+    #[arg(long, default_value_t = 128)]
+    pub size: u32,
+    /// Ground-truth samples per pixel.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Timed passes over the cases per point (latency is the median and p90 of them all).
+    #[arg(long, default_value_t = 3)]
+    pub repeats: usize,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// A named operating point: what `--preset` and the wire's `Knobs.preset` select.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Preset {
+    pub name: &'static str,
+    pub knobs: Knobs,
+}
+
+/// The presets, picked from the trade table (README, "Speed against accuracy").
+pub const PRESETS: [Preset; 3] = [
+    Preset {
+        name: "fast",
+        knobs: Knobs { visibility: VisMode::Grid(4), vis_every: 1, spec_sub: 1, step: 1.0, t_min: 1e-3 },
+    },
+    Preset {
+        name: "balanced",
+        knobs: Knobs { visibility: VisMode::Grid(2), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 },
+    },
+    Preset {
+        name: "quality",
+        knobs: Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 3, step: 0.25, t_min: 1e-3 },
+    },
+];
+
+/// The preset called `name`.
+pub fn preset(name: &str) -> Result<Preset, String> {
+    PRESETS
+        .iter()
+        .find(|p| p.name == name)
+        .copied()
+        .ok_or_else(|| format!("`preset` must be fast, balanced or quality, got {name:?}"))
+}
+
+/// One measured point.
+#[derive(Serialize, Clone, Debug)]
+pub struct Point {
+    pub knob: String,
+    pub setting: String,
+    pub latency_ms_median: f64,
+    pub latency_ms_p90: f64,
+    pub mse_teacher: f64,
+    pub psnr_teacher: f64,
+    pub ssim_teacher: f64,
+    pub mse_gt: f64,
+    pub psnr_gt: f64,
+    pub ssim_gt: f64,
+    /// No other point is both faster and closer to the ground truth.
+    pub pareto: bool,
+}
+
+/// A renderer configuration to measure.
+struct Config {
+    knob: &'static str,
+    setting: String,
+    tier: Tier,
+    knobs: Knobs,
+    student: bool,
+    size: u32,
+    env: [usize; 2],
+}
+
+struct Case {
+    scene: Vec<SceneHand>,
+    env: crate::envmap::Envmap,
+    /// The camera at the evaluation size, by name (rebuilt at each point's size).
+    camera: &'static str,
+    gt: Image,
+    teacher: Image,
+}
+
+const CAMERAS: [&str; 3] = ["front", "three-quarter", "side"];
+
+pub fn run(a: &TradeArgs) -> Result<()> {
+    if a.cases == 0 || a.repeats == 0 || a.spp == 0 || !(32..=1024).contains(&a.size) {
+        anyhow::bail!(
+            "`cases`, `repeats` and `spp` must be > 0 and `size` in 32..=1024, got {}, {}, {}, {}",
+            a.cases,
+            a.repeats,
+            a.spp,
+            a.size
+        );
+    }
+    let subject = Arc::new(Subject::default_subject());
+    let lite = Arc::new(Prepared::new(subject.clone(), Tier::Lite));
+    let tiny = Arc::new(Prepared::new(subject.clone(), Tier::Tiny));
+    let teacher = crate::nn::shipped::teacher(&lite).context("the shipped teacher")?;
+    let student = crate::nn::shipped::student(&lite).context("the shipped student")?;
+    let pb = if a.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(a.cases as u64) };
+    pb.set_message("ground truth and teacher");
+    // The evaluation set: held-out envmaps, poses from seeds far from training's.
+    let (_, test) = crate::envmap::sets::train_test(1, 0, a.cases);
+    let sk = &subject.hand(Side::Right).context("right hand")?.skeleton;
+    let mut cases = Vec::new();
+    let s = a.size as usize;
+    for (i, e) in test.iter().enumerate() {
+        let (env, _) = crate::envmap::sets::from_spec(&e.spec)?;
+        let pose = Pose::sample(&mut Rng::new(0x7a4d_e000 + i as u64), sk);
+        let scene = crate::scene::arrange(&subject, &[(Side::Right, pose.clone())], 0.0);
+        let camera = CAMERAS[i % CAMERAS.len()];
+        let cam = crate::scene::camera_preset(camera, &subject, &scene, a.size, a.size)?;
+        let hands = [(Arc::new(subject.hand(Side::Right).expect("right").clone()), scene[0].pose.clone())];
+        let rs = RefScene::new(&hands);
+        let lights = [Light::Env(Arc::new(EnvSampler::new(env.clone())))];
+        let settings = Settings { spp: a.spp, bounces: 1, seed: 0x6e7 + i as u64, ..Settings::default() };
+        let mut gt = Image::default();
+        gt.resize(s, s);
+        PathTracer { scene: &rs, lights: &lights, settings }.render_rows(&cam, &mut gt, 0..s);
+        let grid = LightGrid::from_envmap(&env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
+        let mut timg = Image::default();
+        crate::nn::teacher::render_image(&teacher, &lite, &scene, &grid, 1.0, &cam, 0.5, &mut timg, &mut |_, _| true)
+            .map_err(anyhow::Error::msg)?;
+        cases.push(Case { scene, env, camera, gt, teacher: timg });
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+
+    let d = Knobs::default();
+    let lite_env = lite.spec.env;
+    let base = |knob: &'static str, setting: &str| Config {
+        knob,
+        setting: setting.into(),
+        tier: Tier::Lite,
+        knobs: d,
+        student: true,
+        size: a.size,
+        env: lite_env,
+    };
+    let mut configs = vec![base("default", "lite, student, full visibility")];
+    for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
+        let mut c = base("visibility", v);
+        c.knobs.visibility = VisMode::parse(v).map_err(anyhow::Error::msg)?;
+        configs.push(c);
+    }
+    for ns in [1usize, 3] {
+        let mut c = base("spec_sub", &format!("{ns}×{ns}"));
+        c.knobs.spec_sub = ns;
+        configs.push(c);
+    }
+    for st in [0.25f32, 1.0, 2.0] {
+        let mut c = base("march_step", &format!("{st} voxel"));
+        c.knobs.step = st;
+        configs.push(c);
+    }
+    for sz in [a.size / 2, a.size * 2] {
+        let mut c = base("resolution", &format!("{sz}²"));
+        c.size = sz;
+        configs.push(c);
+    }
+    {
+        let mut c = base("env_grid", "8×16");
+        c.env = [8, 16];
+        configs.push(c);
+    }
+    {
+        let mut c = base("colour", "physics");
+        c.student = false;
+        configs.push(c);
+    }
+    {
+        let mut c = base("tier", "tiny, physics");
+        c.tier = Tier::Tiny;
+        c.student = false;
+        c.env = tiny.spec.env;
+        configs.push(c);
+    }
+    for p in PRESETS {
+        let mut c = base("preset", p.name);
+        c.knobs = p.knobs;
+        configs.push(c);
+    }
+
+    let pb = if a.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(configs.len() as u64) };
+    let mut points = Vec::new();
+    for c in &configs {
+        pb.set_message(format!("{} {}", c.knob, c.setting));
+        let prepared = if c.tier == Tier::Tiny { tiny.clone() } else { lite.clone() };
+        let mut r = Renderer::new(prepared, c.knobs);
+        if c.student {
+            r.model = Some(student.clone() as Arc<dyn ColourModel>);
+        }
+        let mut lat = Vec::new();
+        let (mut mt, mut mg) = (Vec::new(), Vec::new());
+        for rep in 0..a.repeats + 1 {
+            for case in &cases {
+                let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?;
+                let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
+                let sgrid = ShadingGrid::new(&grid);
+                r.clear_caches();
+                let t0 = Instant::now();
+                r.render(&case.scene, &grid, &sgrid, &cam)?;
+                let ms = t0.elapsed().as_secs_f64() * 1e3;
+                if rep == 0 {
+                    // The first pass warms up and measures the error.
+                    let img = resample(&r.image, s);
+                    mt.push(compare(&img, &case.teacher, s, false));
+                    mg.push(compare(&img, &case.gt, s, true));
+                } else {
+                    lat.push(ms);
+                }
+            }
+        }
+        points.push(point(c.knob, &c.setting, &mut lat, &mt, &mg));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    // The teacher's light budget: seconds per frame, error against the full teacher and GT.
+    for share in [0.95f32, 0.8] {
+        let mut lat = Vec::new();
+        let (mut mt, mut mg) = (Vec::new(), Vec::new());
+        for case in &cases {
+            let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
+            let grid = LightGrid::from_envmap(&case.env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
+            let mut img = Image::default();
+            let t0 = Instant::now();
+            crate::nn::teacher::render_image(
+                &teacher,
+                &lite,
+                &case.scene,
+                &grid,
+                share,
+                &cam,
+                0.5,
+                &mut img,
+                &mut |_, _| true,
+            )
+            .map_err(anyhow::Error::msg)?;
+            lat.push(t0.elapsed().as_secs_f64() * 1e3);
+            mt.push(compare(&img, &case.teacher, s, false));
+            mg.push(compare(&img, &case.gt, s, true));
+        }
+        points.push(point("teacher_budget", &format!("{:.0}% energy", share * 100.0), &mut lat, &mt, &mg));
+    }
+    mark_pareto(&mut points);
+    std::fs::create_dir_all(&a.out).with_context(|| format!("`out` {}", a.out.display()))?;
+    let mut csv = String::from(
+        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto\n",
+    );
+    for p in &points {
+        csv += &format!(
+            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{}\n",
+            p.knob,
+            p.setting,
+            p.latency_ms_median,
+            p.latency_ms_p90,
+            p.mse_teacher,
+            p.psnr_teacher,
+            p.ssim_teacher,
+            p.mse_gt,
+            p.psnr_gt,
+            p.ssim_gt,
+            p.pareto
+        );
+    }
+    crate::encode::write_atomic(&a.out.join("trade.csv"), csv.as_bytes())?;
+    let json = serde_json::json!({
+        "cases": a.cases, "size": a.size, "spp": a.spp, "repeats": a.repeats,
+        "threads": rayon::current_num_threads(), "points": points,
+    });
+    crate::encode::write_atomic(&a.out.join("trade.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    let plotted = crate::nn::plot::trade_plot(&points, &a.out);
+    println!(
+        "relit bench trade: {} cases at {}², {} timed passes, {} threads",
+        a.cases,
+        a.size,
+        a.repeats,
+        rayon::current_num_threads()
+    );
+    println!(
+        "{:<15}{:<32}{:>10}{:>10}{:>13}{:>10}{:>13}{:>10}  front",
+        "knob", "setting", "p50 ms", "p90 ms", "MSE×10³ T", "PSNR T", "MSE×10³ GT", "PSNR GT"
+    );
+    for p in &points {
+        println!(
+            "{:<15}{:<32}{:>10.1}{:>10.1}{:>13.2}{:>10.2}{:>13.2}{:>10.2}  {}",
+            p.knob,
+            p.setting,
+            p.latency_ms_median,
+            p.latency_ms_p90,
+            p.mse_teacher * 1e3,
+            p.psnr_teacher,
+            p.mse_gt * 1e3,
+            p.psnr_gt,
+            if p.pareto { "*" } else { "" }
+        );
+    }
+    match plotted {
+        Ok(()) => println!("wrote {}/trade.{{csv,json,svg,png}}", a.out.display()),
+        Err(e) => println!("wrote {}/trade.{{csv,json}}; no plot: {e}", a.out.display()),
+    }
+    Ok(())
+}
+
+fn compare(img: &Image, reference: &Image, s: usize, both: bool) -> Option<Metrics> {
+    let mask: Vec<bool> = (0..s * s)
+        .map(|p| reference.rgba[p][3] > 0.5 && (!both || img.rgba[p][3] > 0.5) && (both || img.rgba[p][3] > 0.0))
+        .collect();
+    let rgb = |i: &Image| i.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>();
+    metrics(&rgb(img), &rgb(reference), &mask, s, s)
+}
+
+fn point(knob: &str, setting: &str, lat: &mut [f64], mt: &[Option<Metrics>], mg: &[Option<Metrics>]) -> Point {
+    lat.sort_by(f64::total_cmp);
+    let q = |f: f64| lat[((lat.len() - 1) as f64 * f).round() as usize];
+    let mean = |m: &[Option<Metrics>], g: fn(&Metrics) -> f64| {
+        let v: Vec<f64> = m.iter().flatten().map(g).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    Point {
+        knob: knob.into(),
+        setting: setting.into(),
+        latency_ms_median: q(0.5),
+        latency_ms_p90: q(0.9),
+        mse_teacher: mean(mt, |m| m.mse),
+        psnr_teacher: mean(mt, |m| m.psnr),
+        ssim_teacher: mean(mt, |m| m.ssim),
+        mse_gt: mean(mg, |m| m.mse),
+        psnr_gt: mean(mg, |m| m.psnr),
+        ssim_gt: mean(mg, |m| m.ssim),
+        pareto: false,
+    }
+}
+
+fn mark_pareto(points: &mut [Point]) {
+    let snapshot: Vec<(f64, f64)> = points.iter().map(|p| (p.latency_ms_median, p.mse_gt)).collect();
+    for (i, p) in points.iter_mut().enumerate() {
+        let (l, e) = snapshot[i];
+        p.pareto =
+            !snapshot.iter().enumerate().any(|(j, &(l2, e2))| j != i && l2 <= l && e2 <= e && (l2 < l || e2 < e));
+    }
+}
+
+/// Bilinear resampling of a premultiplied image to `s`×`s` (the identity at the same size).
+fn resample(img: &Image, s: usize) -> Image {
+    if img.width == s && img.height == s {
+        return img.clone();
+    }
+    let mut out = Image::default();
+    out.resize(s, s);
+    let (w, h) = (img.width, img.height);
+    for y in 0..s {
+        for x in 0..s {
+            let fx = ((x as f32 + 0.5) * w as f32 / s as f32 - 0.5).clamp(0.0, (w - 1) as f32);
+            let fy = ((y as f32 + 0.5) * h as f32 / s as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+            let (x0, y0) = (fx as usize, fy as usize);
+            let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+            let (ax, ay) = (fx - x0 as f32, fy - y0 as f32);
+            let px = |xx: usize, yy: usize| img.rgba[yy * w + xx];
+            let mut v = [0.0f32; 4];
+            for (c, vc) in v.iter_mut().enumerate() {
+                let top = px(x0, y0)[c] * (1.0 - ax) + px(x1, y0)[c] * ax;
+                let bot = px(x0, y1)[c] * (1.0 - ax) + px(x1, y1)[c] * ax;
+                *vc = top * (1.0 - ay) + bot * ay;
+            }
+            out.rgba[y * s + x] = v;
+        }
+    }
+    out
+}
