@@ -205,3 +205,46 @@ fn non_finite_and_negative_envmap_texels_are_clamped_and_counted() {
     r.render(&hands, &g, &sg, &cam).unwrap();
     assert!(r.image.rgba.iter().flatten().all(|v| v.is_finite()));
 }
+
+/// render(k·E) = k·render(E) for whole frames, relative to the image's peak, k from 1e-4 to
+/// 1e5: the shipped student through the renderer's decoder, and the shipped teacher.
+#[test]
+fn shipped_networks_are_scale_equivariant_in_whole_frames() {
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let hands = relit::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::scene::camera_preset("three-quarter", &s, &hands, 32, 32).unwrap();
+    let env = procedural::from_name("sky:elev=25,azim=200").unwrap();
+    let teacher = relit::nn::shipped::teacher(&p).unwrap();
+    let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::render::VisMode::Grid(2), ..Knobs::default() });
+    r.model = Some(relit::nn::shipped::student(&p).unwrap() as std::sync::Arc<dyn relit::render::ColourModel>);
+    let frame = |k: f32, r: &mut Renderer| {
+        let g = LightGrid::from_envmap(&env.scaled(k), p.spec.env[0], p.spec.env[1], 0.0, 2);
+        let sg = ShadingGrid::new(&g);
+        r.render(&hands, &g, &sg, &cam).unwrap();
+        let student = r.image.clone();
+        let g1 = LightGrid::from_envmap(&env.scaled(k), p.spec.env[0], p.spec.env[1], 0.0, 1);
+        let mut t = relit::mvp::march::Image::default();
+        relit::nn::teacher::render_image(&teacher, &p, &hands, &g1, 0.5, &cam, 0.5, &mut t, &mut |_, _| true)
+            .unwrap()
+            .unwrap();
+        (student, t)
+    };
+    let (s1, t1) = frame(1.0, &mut r);
+    for (name, img) in [("student", &s1), ("teacher", &t1)] {
+        assert!(img.rgba.iter().any(|p| p[3] > 0.5 && p[0] > 0.0), "{name}: no lit hand");
+    }
+    for k in [1e-4f32, 1e-2, 10.0, 1e5] {
+        let (sk, tk) = frame(k, &mut r);
+        for (name, base, img) in [("student", &s1, &sk), ("teacher", &t1, &tk)] {
+            let peak = base.rgba.iter().flat_map(|p| &p[..3]).fold(0.0f32, |m, v| m.max(*v));
+            for (a, b) in base.rgba.iter().zip(&img.rgba) {
+                assert!((a[3] - b[3]).abs() < 1e-6, "{name}: alpha must not depend on light");
+                for c in 0..3 {
+                    let err = (b[c] - a[c] * k).abs();
+                    assert!(err <= 1e-5 * peak * k, "{name}, k = {k}: {} vs {} (peak {peak})", b[c], a[c] * k);
+                }
+            }
+        }
+    }
+}
