@@ -101,6 +101,8 @@ struct Config {
     student: bool,
     size: u32,
     env: [usize; 2],
+    /// Two views: Some(shared) (`shared`: features once at the centre eye), None: mono.
+    stereo: Option<bool>,
 }
 
 struct Case {
@@ -108,8 +110,16 @@ struct Case {
     env: crate::envmap::Envmap,
     /// The camera at the evaluation size, by name (rebuilt at each point's size).
     camera: &'static str,
-    gt: Image,
-    teacher: Image,
+    /// Ground truth and teacher for the camera, then for its right eye (64 mm to its right).
+    gt: [Image; 2],
+    teacher: [Image; 2],
+}
+
+/// The right eye of a stereo pair whose left eye is `cam` (interpupillary 64 mm).
+fn right_eye(cam: &crate::camera::Camera) -> crate::camera::Camera {
+    let mut c = cam.clone();
+    c.world_from_cam.translation += c.world_from_cam.matrix3.x_axis * 0.064;
+    c
 }
 
 const CAMERAS: [&str; 3] = ["front", "three-quarter", "side"];
@@ -145,15 +155,28 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let hands = [(Arc::new(subject.hand(Side::Right).expect("right").clone()), scene[0].pose.clone())];
         let rs = RefScene::new(&hands);
         let lights = [Light::Env(Arc::new(EnvSampler::new(env.clone())))];
-        let settings = Settings { spp: a.spp, bounces: 1, seed: 0x6e7 + i as u64, ..Settings::default() };
-        let mut gt = Image::default();
-        gt.resize(s, s);
-        PathTracer { scene: &rs, lights: &lights, settings }.render_rows(&cam, &mut gt, 0..s);
         let grid = LightGrid::from_envmap(&env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
-        let mut timg = Image::default();
-        crate::nn::teacher::render_image(&teacher, &lite, &scene, &grid, 1.0, &cam, 0.5, &mut timg, &mut |_, _| true)
+        let mut gt: [Image; 2] = Default::default();
+        let mut teach: [Image; 2] = Default::default();
+        for (eye, c) in [cam.clone(), right_eye(&cam)].iter().enumerate() {
+            let settings =
+                Settings { spp: a.spp, bounces: 1, seed: 0x6e7 + 2 * i as u64 + eye as u64, ..Settings::default() };
+            gt[eye].resize(s, s);
+            PathTracer { scene: &rs, lights: &lights, settings }.render_rows(c, &mut gt[eye], 0..s);
+            crate::nn::teacher::render_image(
+                &teacher,
+                &lite,
+                &scene,
+                &grid,
+                1.0,
+                c,
+                0.5,
+                &mut teach[eye],
+                &mut |_, _| true,
+            )
             .map_err(anyhow::Error::msg)?;
-        cases.push(Case { scene, env, camera, gt, teacher: timg });
+        }
+        cases.push(Case { scene, env, camera, gt, teacher: teach });
         pb.inc(1);
     }
     pb.finish_and_clear();
@@ -168,6 +191,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         student: true,
         size: a.size,
         env: lite_env,
+        stereo: None,
     };
     let mut configs = vec![base("default", "lite, student, full visibility")];
     for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
@@ -207,6 +231,11 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.env = tiny.spec.env;
         configs.push(c);
     }
+    for (shared, name) in [(false, "two eyes"), (true, "two eyes, shared features")] {
+        let mut c = base("stereo", name);
+        c.stereo = Some(shared);
+        configs.push(c);
+    }
     for p in PRESETS {
         let mut c = base("preset", p.name);
         c.knobs = p.knobs;
@@ -230,15 +259,28 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
                 let sgrid = ShadingGrid::new(&grid);
                 r.clear_caches();
-                let t0 = Instant::now();
-                r.render(&case.scene, &grid, &sgrid, &cam)?;
-                let ms = t0.elapsed().as_secs_f64() * 1e3;
-                if rep == 0 {
-                    // The first pass warms up and measures the error.
-                    let img = resample(&r.image, s);
-                    mt.push(compare(&img, &case.teacher, s, false));
-                    mg.push(compare(&img, &case.gt, s, true));
-                } else {
+                let views = match c.stereo {
+                    None => vec![(cam.clone(), cam.position())],
+                    Some(shared) => {
+                        let right = right_eye(&cam);
+                        let centre = (cam.position() + right.position()) * 0.5;
+                        let eye = |v: &crate::camera::Camera| if shared { centre } else { v.position() };
+                        vec![(cam.clone(), eye(&cam)), (right.clone(), eye(&right))]
+                    }
+                };
+                let mut ms = 0.0;
+                for (v, (view, eye)) in views.iter().enumerate() {
+                    let t0 = Instant::now();
+                    r.render_with_eye(&case.scene, &grid, &sgrid, view, *eye)?;
+                    ms += t0.elapsed().as_secs_f64() * 1e3;
+                    if rep == 0 {
+                        // The first pass warms up and measures the error.
+                        let img = resample(&r.image, s);
+                        mt.push(compare(&img, &case.teacher[v], s, false));
+                        mg.push(compare(&img, &case.gt[v], s, true));
+                    }
+                }
+                if rep > 0 {
                     lat.push(ms);
                 }
             }
@@ -269,8 +311,8 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             )
             .map_err(anyhow::Error::msg)?;
             lat.push(t0.elapsed().as_secs_f64() * 1e3);
-            mt.push(compare(&img, &case.teacher, s, false));
-            mg.push(compare(&img, &case.gt, s, true));
+            mt.push(compare(&img, &case.teacher[0], s, false));
+            mg.push(compare(&img, &case.gt[0], s, true));
         }
         points.push(point("teacher_budget", &format!("{:.0}% energy", share * 100.0), &mut lat, &mt, &mg));
     }
