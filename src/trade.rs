@@ -117,7 +117,7 @@ struct Case {
 
 /// The right eye of a stereo pair whose left eye is `cam` (interpupillary 64 mm).
 fn right_eye(cam: &crate::camera::Camera) -> crate::camera::Camera {
-    let mut c = cam.clone();
+    let mut c = *cam;
     c.world_from_cam.translation += c.world_from_cam.matrix3.x_axis * 0.064;
     c
 }
@@ -158,7 +158,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let grid = LightGrid::from_envmap(&env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
         let mut gt: [Image; 2] = Default::default();
         let mut teach: [Image; 2] = Default::default();
-        for (eye, c) in [cam.clone(), right_eye(&cam)].iter().enumerate() {
+        for (eye, c) in [cam, right_eye(&cam)].iter().enumerate() {
             let settings =
                 Settings { spp: a.spp, bounces: 1, seed: 0x6e7 + 2 * i as u64 + eye as u64, ..Settings::default() };
             gt[eye].resize(s, s);
@@ -260,12 +260,12 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let sgrid = ShadingGrid::new(&grid);
                 r.clear_caches();
                 let views = match c.stereo {
-                    None => vec![(cam.clone(), cam.position())],
+                    None => vec![(cam, cam.position())],
                     Some(shared) => {
                         let right = right_eye(&cam);
                         let centre = (cam.position() + right.position()) * 0.5;
                         let eye = |v: &crate::camera::Camera| if shared { centre } else { v.position() };
-                        vec![(cam.clone(), eye(&cam)), (right.clone(), eye(&right))]
+                        vec![(cam, eye(&cam)), (right, eye(&right))]
                     }
                 };
                 let mut ms = 0.0;
