@@ -506,15 +506,18 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             arrange(&subject, &[(Side::Right, p)], 0.0)
         })
         .collect();
-    for (every, vis) in [
-        (1u32, VisMode::Grid(1)),
-        (2, VisMode::Grid(1)),
-        (4, VisMode::Grid(1)),
-        (2, VisMode::Adaptive(2)),
-        (4, VisMode::Adaptive(2)),
-        (4, VisMode::Grid(2)),
+    for (every, vis, tol_mm) in [
+        (1u32, VisMode::Grid(1), 0.0f32),
+        (2, VisMode::Grid(1), 0.0),
+        (4, VisMode::Grid(1), 0.0),
+        (2, VisMode::Adaptive(2), 0.0),
+        (4, VisMode::Adaptive(2), 0.0),
+        (4, VisMode::Grid(2), 0.0),
+        (1, VisMode::Grid(1), 2.0),
+        (1, VisMode::Grid(1), 5.0),
+        (1, VisMode::Grid(1), 10.0),
     ] {
-        let knobs = Knobs { vis_every: every, visibility: vis, ..Knobs::default() };
+        let knobs = Knobs { vis_every: every, visibility: vis, vis_tolerance: tol_mm / 1000.0, ..Knobs::default() };
         let (_, _, _, mean) = time_frames(&prepared, knobs, &seq, &cam1, &st, 8);
         // Error averaged over the sequence, against fresh full visibility on every frame.
         let mut fresh = Renderer::new(prepared.clone(), Knobs::default());
@@ -527,8 +530,12 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             ps += psnr(&fresh.image, &test.image).min(99.0) / seq.len() as f64;
         }
         knob_rows.push(KnobRow {
-            knob: "vis_every".into(),
-            setting: format!("{}, every {every}", vis.name()),
+            knob: if tol_mm > 0.0 { "vis_tol".into() } else { "vis_every".into() },
+            setting: if tol_mm > 0.0 {
+                format!("{}, {tol_mm} mm", vis.name())
+            } else {
+                format!("{}, every {every}", vis.name())
+            },
             latency_ms: mean * 1e3,
             stages: "bvh+visibility+shading, mean (moving)".into(),
             feature_rel_l2: fe,

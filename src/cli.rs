@@ -678,6 +678,9 @@ pub struct RenderArgs {
     /// Ray-march step in voxels.
     #[arg(long)]
     pub step: Option<f32>,
+    /// Reuse visibility while no vertex moved more than this, millimetres (0: exact).
+    #[arg(long)]
+    pub vis_tolerance_mm: Option<f32>,
     /// Render with the light stage's path-traced reference renderer (fine mesh) instead.
     #[arg(long)]
     pub reference: bool,
@@ -779,6 +782,9 @@ fn render_knobs(a: &RenderArgs) -> Result<crate::render::Knobs> {
     }
     if let Some(st) = a.step {
         k.step = st;
+    }
+    if let Some(t) = a.vis_tolerance_mm {
+        k.vis_tolerance = t / 1000.0;
     }
     k.validate()?;
     Ok(k)

@@ -86,11 +86,14 @@ pub struct Knobs {
     pub step: f32,
     /// Early-termination transmittance.
     pub t_min: f32,
+    /// Reuse the traced visibility while no vertex of any hand has moved more than this many
+    /// metres since it was traced (0 = retrace whenever the pose changes).
+    pub vis_tolerance: f32,
 }
 
 impl Default for Knobs {
     fn default() -> Self {
-        Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 }
+        Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3, vis_tolerance: 0.0 }
     }
 }
 
@@ -123,6 +126,13 @@ impl Knobs {
         }
         if !(self.step.is_finite() && (0.05..=4.0).contains(&self.step)) {
             return Err(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: self.step.to_string() });
+        }
+        if !(self.vis_tolerance.is_finite() && (0.0..=0.05).contains(&self.vis_tolerance)) {
+            return Err(RenderError::Knob {
+                field: "vis_tolerance",
+                bound: "in 0..=0.05 m",
+                value: self.vis_tolerance.to_string(),
+            });
         }
         if !(self.t_min.is_finite() && (0.0..0.5).contains(&self.t_min)) {
             return Err(RenderError::Knob { field: "t_min", bound: "in 0..0.5", value: self.t_min.to_string() });
@@ -275,6 +285,8 @@ pub struct CacheStats {
 #[derive(Default)]
 struct HandScratch {
     posed: Posed,
+    /// Vertex positions when the visibility was last traced (the tolerance knob).
+    vis_positions: Vec<glam::Vec3A>,
     vis: Visibility,
     features: Vec<[f32; CHANNELS]>,
     uv: Vec<f32>,
@@ -392,9 +404,21 @@ impl Renderer {
         if let Some(f) = mode.factor() {
             let key = (idx.clone(), mode, grid.yaw.to_bits());
             let stale = self.vis_key.as_ref() != Some(&key);
-            let due = stale
-                || (!same_pose && self.frame.is_multiple_of(self.knobs.vis_every as u64))
-                || self.vis_pose.is_none();
+            let tol = self.knobs.vis_tolerance;
+            let moved = !same_pose
+                && (tol == 0.0
+                    || idx.iter().any(|&i| {
+                        let sc = &self.scratch[i];
+                        sc.vis_positions.len() != sc.posed.positions.len()
+                            || sc
+                                .posed
+                                .positions
+                                .iter()
+                                .zip(&sc.vis_positions)
+                                .any(|(a, b)| a.distance_squared(*b) > tol * tol)
+                    }));
+            let due =
+                stale || (moved && self.frame.is_multiple_of(self.knobs.vis_every as u64)) || self.vis_pose.is_none();
             if due {
                 let s1 = Instant::now();
                 let meshes: Vec<_> = idx.iter().map(|&i| (&subject.hands[i].coarse, &self.scratch[i].posed)).collect();
@@ -419,6 +443,8 @@ impl Renderer {
                         _ => visibility::compute(&bvh, &sc.posed, &ht.dedup.dup_of, &dirs, ht.eps, &mut sc.vis),
                     }
                     rays += sc.vis.rays;
+                    sc.vis_positions.clear();
+                    sc.vis_positions.extend_from_slice(&sc.posed.positions);
                 }
                 t.visibility = s2.elapsed().as_secs_f64();
                 self.vis_key = Some(key);

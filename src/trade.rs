@@ -54,15 +54,36 @@ pub struct Preset {
 pub const PRESETS: [Preset; 3] = [
     Preset {
         name: "fast",
-        knobs: Knobs { visibility: VisMode::Grid(4), vis_every: 1, spec_sub: 1, step: 1.0, t_min: 1e-3 },
+        knobs: Knobs {
+            visibility: VisMode::Grid(4),
+            vis_every: 1,
+            spec_sub: 1,
+            step: 1.0,
+            t_min: 1e-3,
+            vis_tolerance: 0.0,
+        },
     },
     Preset {
         name: "balanced",
-        knobs: Knobs { visibility: VisMode::Grid(2), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3 },
+        knobs: Knobs {
+            visibility: VisMode::Grid(2),
+            vis_every: 1,
+            spec_sub: 2,
+            step: 0.5,
+            t_min: 1e-3,
+            vis_tolerance: 0.0,
+        },
     },
     Preset {
         name: "quality",
-        knobs: Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 3, step: 0.25, t_min: 1e-3 },
+        knobs: Knobs {
+            visibility: VisMode::Grid(1),
+            vis_every: 1,
+            spec_sub: 3,
+            step: 0.25,
+            t_min: 1e-3,
+            vis_tolerance: 0.0,
+        },
     },
 ];
 

@@ -250,3 +250,33 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     fresh.render(&moved, &g2, &sg2, &cam).unwrap();
     assert_eq!(r.image, fresh.image);
 }
+
+#[test]
+fn visibility_is_reused_within_the_movement_tolerance() {
+    let s = subject();
+    let cam = camera_preset("front", &s, &default_scene("relaxed"), 24, 24).unwrap();
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let knobs = Knobs { vis_tolerance: 0.005, ..Knobs::default() };
+    let mut r = Renderer::new(prepared(Tier::Tiny), knobs);
+    let at = |dx: f32| vec![hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::new(dx, 0.0, 0.0))];
+    let t = r.render(&at(0.0), &g, &sg, &cam).unwrap();
+    assert!(t.visibility > 0.0 && r.rays > 0, "the first frame traces");
+    // 1 mm: within 5 mm, the visibility is reused (but the features follow the new pose).
+    let t = r.render(&at(0.001), &g, &sg, &cam).unwrap();
+    assert_eq!((t.visibility, r.rays), (0.0, 0), "reused within the tolerance");
+    assert!(t.shading > 0.0, "features follow the pose");
+    // Another 3 mm is 4 mm from the traced pose: still reused. Then 8 mm: traced again.
+    r.render(&at(0.004), &g, &sg, &cam).unwrap();
+    assert_eq!(r.rays, 0);
+    r.render(&at(0.008), &g, &sg, &cam).unwrap();
+    assert!(r.rays > 0, "moved beyond the tolerance");
+    // Without a tolerance every move traces.
+    let mut exact = Renderer::new(prepared(Tier::Tiny), Knobs::default());
+    exact.render(&at(0.0), &g, &sg, &cam).unwrap();
+    exact.render(&at(0.001), &g, &sg, &cam).unwrap();
+    assert!(exact.rays > 0);
+    let e = Renderer::new(prepared(Tier::Tiny), Knobs { vis_tolerance: -1.0, ..Knobs::default() })
+        .render(&at(0.0), &g, &sg, &cam)
+        .unwrap_err();
+    assert!(e.to_string().contains("`knobs.vis_tolerance` must be"), "{e}");
+}

@@ -273,6 +273,7 @@ fn knobs(k: &Option<proto::Knobs>) -> Result<(Knobs, String), Invalid> {
         spec_sub: if k.spec_sub == 0 { d.spec_sub } else { k.spec_sub as usize },
         step: if k.step == 0.0 { d.step } else { k.step },
         t_min: d.t_min,
+        vis_tolerance: if k.vis_tolerance_mm == 0.0 { d.vis_tolerance } else { k.vis_tolerance_mm / 1000.0 },
     };
     out.validate().map_err(|e| match e {
         crate::render::RenderError::Knob { field, bound, value } => {
