@@ -343,10 +343,11 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto\n",
     );
     for p in &points {
+        let q = |f: &str| format!("\"{}\"", f.replace('"', "\"\""));
         csv += &format!(
             "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{}\n",
-            p.knob,
-            p.setting,
+            q(&p.knob),
+            q(&p.setting),
             p.latency_ms_median,
             p.latency_ms_p90,
             p.mse_teacher,
@@ -462,4 +463,44 @@ fn resample(img: &Image, s: usize) -> Image {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(l: f64, e: f64) -> Point {
+        Point {
+            knob: "k".into(),
+            setting: "s".into(),
+            latency_ms_median: l,
+            latency_ms_p90: l,
+            mse_teacher: e,
+            psnr_teacher: 0.0,
+            ssim_teacher: 0.0,
+            mse_gt: e,
+            psnr_gt: 0.0,
+            ssim_gt: 0.0,
+            pareto: false,
+        }
+    }
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_points() {
+        let mut p = vec![pt(10.0, 5.0), pt(20.0, 3.0), pt(30.0, 4.0), pt(5.0, 9.0), pt(20.0, 3.0)];
+        mark_pareto(&mut p);
+        let front: Vec<bool> = p.iter().map(|x| x.pareto).collect();
+        // (30, 4) is dominated by (20, 3); equal points do not dominate each other.
+        assert_eq!(front, [true, true, false, true, true]);
+    }
+
+    #[test]
+    fn presets_resolve_and_unknown_ones_are_refused() {
+        for p in PRESETS {
+            assert_eq!(preset(p.name).unwrap(), p);
+            p.knobs.validate().unwrap();
+        }
+        let e = preset("ludicrous").unwrap_err();
+        assert!(e.contains("`preset`") && e.contains("ludicrous"), "{e}");
+    }
 }
