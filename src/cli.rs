@@ -323,7 +323,25 @@ fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envma
         crate::nn::weights::load(&tpath, &dev).with_context(|| "train the teacher first (relit train teacher)")?;
     let teacher = crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone());
     let t0 = std::time::Instant::now();
-    let dopts = crate::nn::train::DataOptions { samples, envmaps, share, seed: a.seed, progress: !a.quiet };
+    // The teacher's renders are cached beside the weights, keyed by everything they depend on.
+    let teacher_bytes = std::fs::read(&tpath)?;
+    let manifest = std::fs::read(a.capture.join("capture.json")).unwrap_or_default();
+    let key: String = {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        h.update(&teacher_bytes);
+        h.update(&manifest);
+        h.update(format!("{samples}/{envmaps}/{share}/{}/{}", a.seed, tier.name()).as_bytes());
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    };
+    let dopts = crate::nn::train::DataOptions {
+        samples,
+        envmaps,
+        share,
+        seed: a.seed,
+        progress: !a.quiet,
+        cache: Some((a.out.join("student_data.bin"), key)),
+    };
     let data = crate::nn::train::student_data(&prepared, &cap, &teacher, &dopts).map_err(anyhow::Error::msg)?;
     eprintln!("teacher renders: {} samples in {:.1} s", data.samples.len(), t0.elapsed().as_secs_f64());
     for v in variants {

@@ -290,10 +290,35 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         &p,
         &cap,
         &t,
-        &relit::nn::train::DataOptions { samples: 3, envmaps: 2, share: 0.9, seed: 1, progress: false },
+        &relit::nn::train::DataOptions { samples: 3, envmaps: 2, share: 0.9, seed: 1, progress: false, cache: None },
     )
     .unwrap();
     assert_eq!(data.samples.len(), 3);
+    // The teacher's renders cache to disk under a key: a second run reads the same targets,
+    // a different key or a damaged file renders again.
+    let cache = std::env::temp_dir().join(format!("relit-student-data-{}.bin", std::process::id()));
+    let _ = std::fs::remove_file(&cache);
+    let with = |key: &str| relit::nn::train::DataOptions {
+        samples: 3,
+        envmaps: 2,
+        share: 0.9,
+        seed: 1,
+        progress: false,
+        cache: Some((cache.clone(), key.into())),
+    };
+    let first = relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    let bytes = std::fs::read(&cache).unwrap();
+    let again = relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    for (x, y) in first.samples.iter().zip(&again.samples).chain(first.samples.iter().zip(&data.samples)) {
+        assert_eq!(x.target, y.target);
+    }
+    assert_eq!(std::fs::read(&cache).unwrap(), bytes, "a hit does not rewrite the cache");
+    std::fs::write(&cache, &bytes[..bytes.len() - 5]).unwrap(); // truncated: ignored, rewritten
+    relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    assert_eq!(std::fs::read(&cache).unwrap(), bytes);
+    relit::nn::train::student_data(&p, &cap, &t, &with("b")).unwrap();
+    assert_ne!(std::fs::read(&cache).unwrap(), bytes, "another key renders and rewrites");
+    let _ = std::fs::remove_file(&cache);
     for v in [Variant::Ours, Variant::Dram] {
         let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
         let s: Student = relit::nn::train::train_student(&p, &data, v, &o, &dev()).unwrap();

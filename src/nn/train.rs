@@ -372,6 +372,45 @@ pub struct DataOptions {
     pub share: f32,
     pub seed: u64,
     pub progress: bool,
+    /// Keep the teacher's renders in this file and reuse them when it matches (the teacher
+    /// is ~95 % of the time): `key` names everything they depend on.
+    pub cache: Option<(std::path::PathBuf, String)>,
+}
+
+/// The cached teacher colours of a student data set: a JSON header line (key, texel count
+/// per sample, sample count) then little-endian f32 RGB per texel per sample.
+fn read_cache(path: &std::path::Path, key: &str) -> Option<Vec<Vec<[f32; 3]>>> {
+    let bytes = std::fs::read(path).ok()?;
+    let nl = bytes.iter().position(|&b| b == b'\n')?;
+    let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+    if head["key"].as_str()? != key {
+        return None;
+    }
+    let (n, count) = (head["texels"].as_u64()? as usize, head["samples"].as_u64()? as usize);
+    let body = &bytes[nl + 1..];
+    if body.len() != n * count * 12 {
+        return None; // truncated or padded: not a file this code wrote whole
+    }
+    let f: Vec<f32> = body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    if !f.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(f.chunks_exact(3 * n).map(|s| s.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()).collect())
+}
+
+fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 3]]]) -> std::io::Result<()> {
+    let n = targets.first().map_or(0, |t| t.len());
+    let head = serde_json::json!({ "key": key, "texels": n, "samples": targets.len() });
+    let mut bytes = serde_json::to_vec(&head).expect("header");
+    bytes.push(b'\n');
+    for t in targets {
+        for c in t.iter() {
+            for v in c {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    crate::encode::write_atomic(path, &bytes)
 }
 
 /// Render the students' training set with the teacher: train-split poses of `cap`, training
@@ -411,6 +450,11 @@ pub fn student_data(
     );
     let mut data = StudentData { frames: HashMap::new(), samples: Vec::new() };
     let mut colour = Vec::new();
+    let cached = opts.cache.as_ref().and_then(|(p, key)| read_cache(p, key));
+    if cached.is_some() {
+        pb.set_message("teacher renders from the cache");
+    }
+    let mut next_cached = 0;
     for i in 0..opts.samples {
         let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let f = poses[(rng.next_u64() % poses.len() as u64) as usize];
@@ -429,7 +473,17 @@ pub fn student_data(
         let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
         let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
         let mut out = vec![Vec::new(); fg.hands.len()];
-        teacher.colour_env(fg, &grid, opts.share, eye, &mut out);
+        match &cached {
+            Some(c) if next_cached + fg.hands.len() <= c.len() => {
+                for o in out.iter_mut() {
+                    o.clone_from(&c[next_cached]);
+                    next_cached += 1;
+                }
+            }
+            _ => {
+                teacher.colour_env(fg, &grid, opts.share, eye, &mut out);
+            }
+        }
         for k in 0..fg.hands.len() {
             colour.clone_from(&out[k]);
             data.samples.push(StudentSample {
@@ -446,6 +500,12 @@ pub fn student_data(
         pb.inc(1);
     }
     pb.finish_and_clear();
+    if let Some((p, key)) = &opts.cache {
+        if cached.as_ref().map(|c| c.len()) != Some(data.samples.len()) {
+            let t: Vec<&[[f32; 3]]> = data.samples.iter().map(|s| &s.target[..]).collect();
+            write_cache(p, key, &t).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+    }
     Ok(data)
 }
 
