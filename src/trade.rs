@@ -124,6 +124,26 @@ struct Config {
     env: [usize; 2],
     /// Two views: Some(shared) (`shared`: features once at the centre eye), None: mono.
     stereo: Option<bool>,
+    /// Frames of a moving hand rendered before the measured one (the update-rate and
+    /// tolerance knobs reuse visibility across them); 0: every frame cold.
+    approach: usize,
+    /// Count the light grid's construction in the frame (no per-envmap cache).
+    grid_per_frame: bool,
+}
+
+/// The hand `j` frames before `scene` on an approach: 5 mm a frame along +x and a little
+/// closer to a fist (a hand moving at ~0.36 m/s at 72 Hz).
+fn approach_scene(scene: &[SceneHand], j: usize) -> Vec<SceneHand> {
+    scene
+        .iter()
+        .map(|h| {
+            let mut fist = Pose::preset("fist", h.side).expect("preset");
+            fist.root = h.pose.root;
+            let mut pose = h.pose.lerp(&fist, j as f32 / 24.0);
+            pose.root.translation.x += 0.005 * j as f32;
+            SceneHand { side: h.side, pose }
+        })
+        .collect()
 }
 
 struct Case {
@@ -213,6 +233,8 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         size: a.size,
         env: lite_env,
         stereo: None,
+        approach: 0,
+        grid_per_frame: false,
     };
     let mut configs = vec![base("default", "lite, student, full visibility")];
     for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
@@ -257,6 +279,25 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.stereo = Some(shared);
         configs.push(c);
     }
+    {
+        let mut c = base("envmap_cache", "light grid rebuilt every frame");
+        c.grid_per_frame = true;
+        configs.push(c);
+    }
+    // A moving hand: 3 approach frames, then the measured one.
+    for (every, tol_mm, knob, setting) in [
+        (1u32, 0.0f32, "update_rate", "every frame (moving)"),
+        (2, 0.0, "update_rate", "every 2nd frame"),
+        (4, 0.0, "update_rate", "every 4th frame"),
+        (1, 5.0, "vis_tolerance", "5 mm"),
+        (1, 10.0, "vis_tolerance", "10 mm"),
+    ] {
+        let mut c = base(knob, setting);
+        c.knobs.vis_every = every;
+        c.knobs.vis_tolerance = tol_mm / 1000.0;
+        c.approach = 3;
+        configs.push(c);
+    }
     for p in PRESETS {
         let mut c = base("preset", p.name);
         c.knobs = p.knobs;
@@ -277,9 +318,23 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         for rep in 0..a.repeats + 1 {
             for case in &cases {
                 let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?;
+                let tg = Instant::now();
                 let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
                 let sgrid = ShadingGrid::new(&grid);
+                let grid_ms = tg.elapsed().as_secs_f64() * 1e3;
+                let mut ms = if c.grid_per_frame { grid_ms } else { 0.0 };
                 r.clear_caches();
+                if c.approach > 0 {
+                    // A fresh renderer per case, so the update rate's phase is the same.
+                    let model = r.model.take();
+                    r = Renderer::new(r.prepared.clone(), c.knobs);
+                    r.model = model;
+                    for j in (1..=c.approach).rev() {
+                        let t0 = Instant::now();
+                        r.render(&approach_scene(&case.scene, j), &grid, &sgrid, &cam)?;
+                        ms += t0.elapsed().as_secs_f64() * 1e3;
+                    }
+                }
                 let views = match c.stereo {
                     None => vec![(cam, cam.position())],
                     Some(shared) => {
@@ -289,7 +344,6 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                         vec![(cam, eye(&cam)), (right, eye(&right))]
                     }
                 };
-                let mut ms = 0.0;
                 for (v, (view, eye)) in views.iter().enumerate() {
                     let t0 = Instant::now();
                     r.render_with_eye(&case.scene, &grid, &sgrid, view, *eye)?;
@@ -302,7 +356,8 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                     }
                 }
                 if rep > 0 {
-                    lat.push(ms);
+                    // Per frame: the approach frames and the measured one share the cost.
+                    lat.push(ms / (c.approach + 1) as f64);
                 }
             }
         }
