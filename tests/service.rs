@@ -203,6 +203,10 @@ async fn unary_render_and_subject_list() {
         .into_inner();
     assert_eq!(r.seq, 3);
     assert_eq!(r.views.len(), 1);
+    // Prometheus text: batch sizes in count buckets, frame latency in seconds.
+    let text = relit::server::metrics_handle().render();
+    assert!(text.contains("relit_batch_size_bucket{le=\"8\"}"), "batch size buckets are counts");
+    assert!(text.contains("relit_frame_seconds_bucket{le=\"0.05\"}"));
     let l = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap().into_inner();
     assert_eq!(l.subjects.len(), 1);
     assert_eq!(l.subjects[0].name, "default");

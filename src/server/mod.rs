@@ -362,8 +362,15 @@ pub fn metrics_handle() -> metrics_exporter_prometheus::PrometheusHandle {
     static H: OnceLock<metrics_exporter_prometheus::PrometheusHandle> = OnceLock::new();
     H.get_or_init(|| {
         let buckets = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.033, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0];
+        // Counts (frames per batch, hands per decoder pass) get count buckets, not seconds.
+        let counts = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
+        let count_metric = |name: &str| metrics_exporter_prometheus::Matcher::Full(name.to_string());
         let recorder = metrics_exporter_prometheus::PrometheusBuilder::new()
             .set_buckets(&buckets)
+            .expect("buckets")
+            .set_buckets_for_metric(count_metric("relit_batch_size"), &counts)
+            .expect("buckets")
+            .set_buckets_for_metric(count_metric("relit_decode_batch_hands"), &counts)
             .expect("buckets")
             .build_recorder();
         let handle = recorder.handle();
