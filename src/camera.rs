@@ -190,6 +190,34 @@ impl Camera {
         (p - self.world_from_cam.translation).dot(fwd)
     }
 
+    /// Whether any part of the world box [lo, hi] may be seen: false only when all eight
+    /// corners lie beyond one plane of the view frustum (the image's four edges, widened by a
+    /// pixel, and the camera's own plane). Conservative: a box that is seen is never refused.
+    pub fn sees_box(&self, lo: Vec3A, hi: Vec3A) -> bool {
+        let inv = self.world_from_cam.inverse();
+        let (w, h) = (self.width as f32 + 1.0, self.height as f32 + 1.0);
+        let (cx, cy) = (self.cx + 1.0, self.cy + 1.0);
+        // Each plane as a·(x, y, z') ≥ 0 inside, with z' = −z the depth in front.
+        let planes = [
+            Vec3A::new(self.fx, 0.0, cx),
+            Vec3A::new(-self.fx, 0.0, w - cx + 1.0),
+            Vec3A::new(0.0, -self.fy, cy),
+            Vec3A::new(0.0, self.fy, h - cy + 1.0),
+            Vec3A::new(0.0, 0.0, 1.0),
+        ];
+        let mut corners = [Vec3A::ZERO; 8];
+        for (k, c) in corners.iter_mut().enumerate() {
+            let p = Vec3A::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            let q = inv.transform_point3a(p);
+            *c = Vec3A::new(q.x, q.y, -q.z);
+        }
+        planes.iter().all(|a| corners.iter().any(|c| a.dot(*c) >= 0.0))
+    }
+
     /// Pixel coordinates and view depth of a world point, if in front of the camera.
     pub fn project(&self, p: Vec3A) -> Option<(f32, f32, f32)> {
         let c = self.world_from_cam.inverse().transform_point3a(p);

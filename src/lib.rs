@@ -1,7 +1,8 @@
 //! relit: neural relighting of articulated hand models (after RelightableHands, CVPR 2023).
 //!
 //! Module dependencies run one way (STYLE.md 1):
-//! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `render` → `encode` → `cli`.
+//! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `render` → `encode` → `cli`;
+//! `gpu` mirrors the stages (it reads their data types) and nothing below depends on it.
 
 // Numeric kernels index several parallel arrays by the same loop variable; iterator chains
 // would hide that, so this lint is off crate-wide.
@@ -14,6 +15,7 @@ pub mod cli;
 pub mod encode;
 pub mod envmap;
 pub mod features;
+pub mod gpu;
 pub mod math;
 pub mod mvp;
 pub mod nn;

@@ -89,11 +89,22 @@ pub struct Knobs {
     /// Reuse the traced visibility while no vertex of any hand has moved more than this many
     /// metres since it was traced (0 = retrace whenever the pose changes).
     pub vis_tolerance: f32,
+    /// Leave out primitives outside the view frustum (the image is the same either way; off
+    /// only to measure the saving).
+    pub cull: bool,
 }
 
 impl Default for Knobs {
     fn default() -> Self {
-        Knobs { visibility: VisMode::Grid(1), vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3, vis_tolerance: 0.0 }
+        Knobs {
+            visibility: VisMode::Grid(1),
+            vis_every: 1,
+            spec_sub: 2,
+            step: 0.5,
+            t_min: 1e-3,
+            vis_tolerance: 0.0,
+            cull: true,
+        }
     }
 }
 
@@ -526,6 +537,11 @@ impl Renderer {
     }
 
     /// Name of the model that colours frames: the learned model's, or "physics".
+    /// Primitives the last frame's frustum culling left out.
+    pub fn culled(&self) -> usize {
+        self.march.culled
+    }
+
     pub fn model_name(&self) -> &'static str {
         self.model.as_ref().map_or("physics", |m| m.name())
     }
@@ -642,7 +658,8 @@ impl Renderer {
         let s6 = Instant::now();
         let posed: Vec<&Posed> = st.idx.iter().map(|&i| &self.scratch[i].posed).collect();
         let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
-        let voxel_size = fill_march_scene(&prepared, &st.idx, &posed, &colour, &mut self.march);
+        let views: &[Camera] = if self.knobs.cull { std::slice::from_ref(camera) } else { &[] };
+        let voxel_size = fill_march_scene(&prepared, &st.idx, &posed, &colour, views, &mut self.march);
         let params = MarchParams { step: self.knobs.step * voxel_size, t_min: self.knobs.t_min };
         march(&self.march.scene, camera, &params, &mut self.image);
         t.march = s6.elapsed().as_secs_f64();
@@ -690,64 +707,88 @@ pub fn physics_colour(ht: &HandTier, uv: &[f32], out: &mut [[f32; 3]]) {
 #[derive(Default)]
 pub struct MarchBuffers {
     pub scene: MarchScene,
-    /// Primitive poses per hand of the last fill (in the order of `hands`).
+    /// Primitive poses per hand of the last fill (in the order of `hands`), culled ones too.
     pub prims: Vec<Vec<PrimitivePose>>,
-    /// Voxel offset of each hand's first primitive.
+    /// Voxel offset of each hand's first primitive (meaningful when nothing was culled).
     pub offsets: Vec<usize>,
+    /// Primitives of the last fill outside every view: neither filled nor marched.
+    pub culled: usize,
     poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
+    /// (hand k, primitive j) of each kept primitive, in voxel order.
+    kept: Vec<(u32, u32)>,
     sizes: Vec<f32>,
+}
+
+/// World bounds of the occupied local box [lo, hi] ⊂ [−1, 1]³ of a posed primitive.
+pub fn occupied_world_bounds(p: &PrimitivePose, lo: glam::Vec3A, hi: glam::Vec3A) -> (glam::Vec3A, glam::Vec3A) {
+    let r = glam::Mat3A::from(p.rotation);
+    let cl = (lo + hi) * 0.5 * p.half;
+    let hl = (hi - lo) * 0.5 * p.half;
+    let c = p.center + r * cl;
+    let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
+    (c - e, c + e)
 }
 
 /// Place the hands' primitives (from their posed meshes) and fill every voxel with
 /// (colour of its surface texel, density); `colour[k] = None` leaves colour 0 (opacity-only
-/// scenes, e.g. for shadow rays). Returns the median voxel size (metres), the march step unit:
-/// boxes at cap poles are far smaller than the rest and would otherwise force a tiny step.
+/// scenes, e.g. for shadow rays). With `views` given, primitives outside every one of those
+/// cameras' frusta are left out (not filled, not in the BVH; `buf.culled` counts them); an
+/// empty `views` keeps all (shadow rays start anywhere). Returns the median voxel size
+/// (metres) over all primitives, culled or not, the march step unit: boxes at cap poles are
+/// far smaller than the rest and would otherwise force a tiny step.
 pub fn fill_march_scene(
     prepared: &Prepared,
     hands: &[usize],
     posed: &[&Posed],
     colour: &[Option<&[[f32; 3]]>],
+    views: &[Camera],
     buf: &mut MarchBuffers,
 ) -> f32 {
     let subject = &prepared.subject;
     let per = prepared.hands[0].volumes.per_prim();
-    let total: usize = hands.iter().map(|&i| prepared.hands[i].layout.slots.len() * per).sum();
     if buf.scene.voxels != prepared.spec.voxels {
         buf.scene = MarchScene::new(prepared.spec.voxels);
     }
-    buf.scene.data.resize(total, [0.0; 4]);
     buf.prims.resize_with(hands.len(), Vec::new);
     buf.offsets.clear();
-    let mut offset = 0usize;
+    buf.kept.clear();
+    buf.sizes.clear();
     for (k, &i) in hands.iter().enumerate() {
         let ht = &prepared.hands[i];
-        let n = ht.layout.slots.len() * per;
-        let dst = &mut buf.scene.data[offset..offset + n];
-        let col = colour[k];
-        dst.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
-            for (j, d) in chunk.iter_mut().enumerate() {
-                let v = ci * 4096 + j;
-                let c = col.map_or([0.0; 3], |c| c[ht.volumes.surface_texel[v] as usize]);
-                *d = [c[0], c[1], c[2], ht.volumes.density[v]];
-            }
-        });
         ht.layout.pose(&subject.hands[i].coarse, posed[k], &mut buf.prims[k]);
-        buf.offsets.push(offset);
-        offset += n;
-    }
-    buf.sizes.clear();
-    buf.poses.clear();
-    let mut off = 0u32;
-    for (k, &i) in hands.iter().enumerate() {
+        buf.offsets.push(buf.kept.len() * per);
         for (j, p) in buf.prims[k].iter().enumerate() {
-            buf.poses.push((*p, off, prepared.hands[i].volumes.occupied[j]));
-            off += per as u32;
             buf.sizes
                 .push((0..3).map(|a| 2.0 * p.half[a] / prepared.spec.voxels[a] as f32).fold(f32::INFINITY, f32::min));
+            let [lo, hi] = ht.volumes.occupied[j];
+            let (wlo, whi) = occupied_world_bounds(p, lo, hi);
+            if views.is_empty() || views.iter().any(|c| c.sees_box(wlo, whi)) {
+                buf.kept.push((k as u32, j as u32));
+            }
         }
     }
-    let mid = buf.sizes.len() / 2;
-    let voxel_size = if buf.sizes.is_empty() { 1.0 } else { *buf.sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
+    let total_prims = buf.sizes.len();
+    buf.culled = total_prims - buf.kept.len();
+    buf.scene.data.resize(buf.kept.len() * per, [0.0; 4]);
+    let kept = &buf.kept;
+    buf.scene.data.par_chunks_mut(per).zip(kept.par_iter()).for_each(|(dst, &(k, j))| {
+        let ht = &prepared.hands[hands[k as usize]];
+        let col = colour[k as usize];
+        let v0 = j as usize * per;
+        let texel = &ht.volumes.surface_texel[v0..v0 + per];
+        let density = &ht.volumes.density[v0..v0 + per];
+        for ((d, &t), &s) in dst.iter_mut().zip(texel).zip(density) {
+            let c = col.map_or([0.0; 3], |c| c[t as usize]);
+            *d = [c[0], c[1], c[2], s];
+        }
+    });
+    buf.poses.clear();
+    for (n, &(k, j)) in buf.kept.iter().enumerate() {
+        let ht = &prepared.hands[hands[k as usize]];
+        buf.poses.push((buf.prims[k as usize][j as usize], (n * per) as u32, ht.volumes.occupied[j as usize]));
+    }
+    let mid = total_prims / 2;
+    let voxel_size = if total_prims == 0 { 1.0 } else { *buf.sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
     buf.scene.set_prims(buf.poses.iter().copied());
     voxel_size
 }

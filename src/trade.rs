@@ -61,6 +61,7 @@ pub const PRESETS: [Preset; 3] = [
             step: 1.0,
             t_min: 1e-3,
             vis_tolerance: 0.0,
+            cull: true,
         },
     },
     Preset {
@@ -72,6 +73,7 @@ pub const PRESETS: [Preset; 3] = [
             step: 0.5,
             t_min: 1e-3,
             vis_tolerance: 0.0,
+            cull: true,
         },
     },
     Preset {
@@ -83,6 +85,7 @@ pub const PRESETS: [Preset; 3] = [
             step: 0.25,
             t_min: 1e-3,
             vis_tolerance: 0.0,
+            cull: true,
         },
     },
 ];
@@ -111,6 +114,10 @@ pub struct Point {
     pub ssim_gt: f64,
     /// No other point is both faster and closer to the ground truth.
     pub pareto: bool,
+    /// Primitives left out by frustum culling, mean per frame.
+    pub culled: f64,
+    /// The march stage alone (volume fill and ray march), median per view.
+    pub march_ms_median: f64,
 }
 
 /// A renderer configuration to measure.
@@ -129,6 +136,8 @@ struct Config {
     approach: usize,
     /// Count the light grid's construction in the frame (no per-envmap cache).
     grid_per_frame: bool,
+    /// Render the close-up view (part of the hand outside the frame) instead of the case's.
+    close: bool,
 }
 
 /// The hand `j` frames before `scene` on an approach: 5 mm a frame along +x and a little
@@ -154,6 +163,19 @@ struct Case {
     /// Ground truth and teacher for the camera, then for its right eye (64 mm to its right).
     gt: [Image; 2],
     teacher: [Image; 2],
+    /// The close-up view at the evaluation size, its ground truth and teacher.
+    close: (crate::camera::Camera, Image, Image),
+}
+
+/// A front view from half the framing distance: the fingertips and wrist leave the image,
+/// so frustum culling has primitives to leave out.
+fn close_up(subject: &Subject, scene: &[SceneHand], size: u32) -> Result<crate::camera::Camera> {
+    let mut cam = crate::scene::camera_preset("front", subject, scene, size, size)?;
+    let (lo, hi) = crate::scene::posed_bounds(subject, &scene[0]);
+    let centre = glam::Vec3A::from((lo + hi) * 0.5);
+    let fwd = -cam.world_from_cam.matrix3.z_axis;
+    cam.world_from_cam.translation += fwd * (0.5 * cam.view_depth(centre));
+    Ok(cam)
 }
 
 /// The right eye of a stereo pair whose left eye is `cam` (interpupillary 64 mm).
@@ -197,9 +219,10 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let rs = RefScene::new(&hands);
         let lights = [Light::Env(Arc::new(EnvSampler::new(env.clone())))];
         let grid = LightGrid::from_envmap(&env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
-        let mut gt: [Image; 2] = Default::default();
-        let mut teach: [Image; 2] = Default::default();
-        for (eye, c) in [cam, right_eye(&cam)].iter().enumerate() {
+        let close = close_up(&subject, &scene, a.size)?;
+        let mut gt: [Image; 3] = Default::default();
+        let mut teach: [Image; 3] = Default::default();
+        for (eye, c) in [cam, right_eye(&cam), close].iter().enumerate() {
             let settings =
                 Settings { spp: a.spp, bounces: 1, seed: 0x6e7 + 2 * i as u64 + eye as u64, ..Settings::default() };
             gt[eye].resize(s, s);
@@ -217,7 +240,9 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             )
             .map_err(anyhow::Error::msg)?;
         }
-        cases.push(Case { scene, env, camera, gt, teacher: teach });
+        let [g0, g1, g2] = gt;
+        let [t0, t1, t2] = teach;
+        cases.push(Case { scene, env, camera, gt: [g0, g1], teacher: [t0, t1], close: (close, g2, t2) });
         pb.inc(1);
     }
     pb.finish_and_clear();
@@ -235,6 +260,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         stereo: None,
         approach: 0,
         grid_per_frame: false,
+        close: false,
     };
     let mut configs = vec![base("default", "lite, student, full visibility")];
     for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
@@ -298,6 +324,22 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.approach = 3;
         configs.push(c);
     }
+    // The close-up view, with and without frustum culling (the image is the same).
+    // At the paper tier (4096 primitives of 2048 voxels, physics colour) the fill of culled
+    // primitives' voxels is what culling saves.
+    for (tier, cull, setting) in [
+        (Tier::Lite, true, "lite, close-up, culled"),
+        (Tier::Lite, false, "lite, close-up, not culled"),
+        (Tier::Paper, true, "paper, physics, close-up, culled"),
+        (Tier::Paper, false, "paper, physics, close-up, not culled"),
+    ] {
+        let mut c = base("frustum_cull", setting);
+        c.knobs.cull = cull;
+        c.close = true;
+        c.tier = tier;
+        c.student = tier == Tier::Lite;
+        configs.push(c);
+    }
     for p in PRESETS {
         let mut c = base("preset", p.name);
         c.knobs = p.knobs;
@@ -306,18 +348,29 @@ pub fn run(a: &TradeArgs) -> Result<()> {
 
     let pb = if a.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(configs.len() as u64) };
     let mut points = Vec::new();
+    let mut paper: Option<Arc<Prepared>> = None;
     for c in &configs {
         pb.set_message(format!("{} {}", c.knob, c.setting));
-        let prepared = if c.tier == Tier::Tiny { tiny.clone() } else { lite.clone() };
+        let prepared = match c.tier {
+            Tier::Tiny => tiny.clone(),
+            Tier::Lite => lite.clone(),
+            Tier::Paper => paper.get_or_insert_with(|| Arc::new(Prepared::new(subject.clone(), Tier::Paper))).clone(),
+        };
         let mut r = Renderer::new(prepared, c.knobs);
         if c.student {
             r.model = Some(student.clone() as Arc<dyn ColourModel>);
         }
         let mut lat = Vec::new();
         let (mut mt, mut mg) = (Vec::new(), Vec::new());
+        let mut culled = 0.0f64;
+        let mut march = Vec::new();
         for rep in 0..a.repeats + 1 {
             for case in &cases {
-                let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?;
+                let cam = if c.close {
+                    case.close.0
+                } else {
+                    crate::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?
+                };
                 let tg = Instant::now();
                 let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
                 let sgrid = ShadingGrid::new(&grid);
@@ -346,13 +399,19 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 };
                 for (v, (view, eye)) in views.iter().enumerate() {
                     let t0 = Instant::now();
-                    r.render_with_eye(&case.scene, &grid, &sgrid, view, *eye)?;
+                    let tm = r.render_with_eye(&case.scene, &grid, &sgrid, view, *eye)?;
                     ms += t0.elapsed().as_secs_f64() * 1e3;
+                    if rep > 0 {
+                        march.push(tm.march * 1e3);
+                    }
                     if rep == 0 {
                         // The first pass warms up and measures the error.
                         let img = resample(&r.image, s);
-                        mt.push(compare(&img, &case.teacher[v], s, false));
-                        mg.push(compare(&img, &case.gt[v], s, true));
+                        let (teacher, gt) =
+                            if c.close { (&case.close.2, &case.close.1) } else { (&case.teacher[v], &case.gt[v]) };
+                        mt.push(compare(&img, teacher, s, false));
+                        mg.push(compare(&img, gt, s, true));
+                        culled += r.culled() as f64 / (cases.len() * views.len()) as f64;
                     }
                 }
                 if rep > 0 {
@@ -361,7 +420,11 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 }
             }
         }
-        points.push(point(c.knob, &c.setting, &mut lat, &mt, &mg));
+        let mut pt = point(c.knob, &c.setting, &mut lat, &mt, &mg);
+        pt.culled = culled;
+        march.sort_by(f64::total_cmp);
+        pt.march_ms_median = march[march.len() / 2];
+        points.push(pt);
         pb.inc(1);
     }
     pb.finish_and_clear();
@@ -395,12 +458,12 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     mark_pareto(&mut points);
     std::fs::create_dir_all(&a.out).with_context(|| format!("`out` {}", a.out.display()))?;
     let mut csv = String::from(
-        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto\n",
+        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto,culled,march_ms_median\n",
     );
     for p in &points {
         let q = |f: &str| format!("\"{}\"", f.replace('"', "\"\""));
         csv += &format!(
-            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{}\n",
+            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{},{:.1},{:.3}\n",
             q(&p.knob),
             q(&p.setting),
             p.latency_ms_median,
@@ -411,7 +474,9 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             p.mse_gt,
             p.psnr_gt,
             p.ssim_gt,
-            p.pareto
+            p.pareto,
+            p.culled,
+            p.march_ms_median
         );
     }
     crate::encode::write_atomic(&a.out.join("trade.csv"), csv.as_bytes())?;
@@ -429,16 +494,17 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         rayon::current_num_threads()
     );
     println!(
-        "{:<15}{:<32}{:>10}{:>10}{:>13}{:>10}{:>13}{:>10}  front",
-        "knob", "setting", "p50 ms", "p90 ms", "MSE×10³ T", "PSNR T", "MSE×10³ GT", "PSNR GT"
+        "{:<15}{:<32}{:>10}{:>10}{:>10}{:>13}{:>10}{:>13}{:>10}  front",
+        "knob", "setting", "p50 ms", "p90 ms", "march ms", "MSE×10³ T", "PSNR T", "MSE×10³ GT", "PSNR GT"
     );
     for p in &points {
         println!(
-            "{:<15}{:<32}{:>10.1}{:>10.1}{:>13.2}{:>10.2}{:>13.2}{:>10.2}  {}",
+            "{:<15}{:<32}{:>10.1}{:>10.1}{:>10.1}{:>13.2}{:>10.2}{:>13.2}{:>10.2}  {}",
             p.knob,
             p.setting,
             p.latency_ms_median,
             p.latency_ms_p90,
+            p.march_ms_median,
             p.mse_teacher * 1e3,
             p.psnr_teacher,
             p.mse_gt * 1e3,
@@ -480,6 +546,8 @@ fn point(knob: &str, setting: &str, lat: &mut [f64], mt: &[Option<Metrics>], mg:
         psnr_gt: mean(mg, |m| m.psnr),
         ssim_gt: mean(mg, |m| m.ssim),
         pareto: false,
+        culled: 0.0,
+        march_ms_median: f64::NAN,
     }
 }
 
@@ -537,6 +605,8 @@ mod tests {
             psnr_gt: 0.0,
             ssim_gt: 0.0,
             pareto: false,
+            culled: 0.0,
+            march_ms_median: 0.0,
         }
     }
 

@@ -9,8 +9,15 @@ use relit::math::Side;
 use relit::render::{Knobs, VisMode};
 use std::f32::consts::PI;
 
-const NO_VIS: Knobs =
-    Knobs { visibility: VisMode::Off, vis_every: 1, spec_sub: 2, step: 0.5, t_min: 1e-3, vis_tolerance: 0.0 };
+const NO_VIS: Knobs = Knobs {
+    visibility: VisMode::Off,
+    vis_every: 1,
+    spec_sub: 2,
+    step: 0.5,
+    t_min: 1e-3,
+    vis_tolerance: 0.0,
+    cull: true,
+};
 
 fn normals(side: Side, preset: &str, rot: Quat, t: Vec3) -> Vec<Vec3A> {
     let s = subject();

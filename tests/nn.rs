@@ -57,7 +57,7 @@ fn linear_view_is_the_march_and_its_adjoint_is_its_transpose() {
     let mut buf = MarchBuffers::default();
     let posed: Vec<&Posed> = fg.posed.iter().collect();
     let cols: Vec<Option<&[[f32; 3]]>> = vec![Some(&colour[..n]), Some(&colour[n..])];
-    let voxel = fill_march_scene(&p, &fg.hands, &posed, &cols, &mut buf);
+    let voxel = fill_march_scene(&p, &fg.hands, &posed, &cols, &[], &mut buf);
     let mut out = relit::mvp::march::Image::default();
     march(&buf.scene, &cam, &MarchParams { step: 0.5 * voxel, t_min: 1e-3 }, &mut out);
     let mut covered = 0;

@@ -280,3 +280,38 @@ fn visibility_is_reused_within_the_movement_tolerance() {
         .unwrap_err();
     assert!(e.to_string().contains("`knobs.vis_tolerance` must be"), "{e}");
 }
+
+#[test]
+fn frustum_culling_leaves_out_unseen_primitives_and_changes_nothing_seen() {
+    let scene = default_scene("open");
+    let s = subject();
+    let mut cam = camera_preset("front", &s, &scene, 64, 64).unwrap();
+    // 70% of the way in: fingers and wrist leave the image.
+    let fwd = -cam.world_from_cam.matrix3.z_axis;
+    cam.world_from_cam.translation += fwd * (0.7 * cam.view_depth(Vec3A::ZERO));
+    let env = procedural::from_name("studio").unwrap();
+    let (g, sg) = grid(&env, 0.0, 2);
+    let mut on = Renderer::new(prepared(Tier::Tiny), Knobs::default());
+    on.render(&scene, &g, &sg, &cam).unwrap();
+    let mut off = Renderer::new(prepared(Tier::Tiny), Knobs { cull: false, ..Knobs::default() });
+    off.render(&scene, &g, &sg, &cam).unwrap();
+    assert_eq!(off.culled(), 0);
+    let total = prepared(Tier::Tiny).hands[0].layout.slots.len();
+    assert!(on.culled() > total / 10 && on.culled() < total, "culled {} of {total}", on.culled());
+    let covered = on.image.rgba.iter().filter(|p| p[3] > 0.5).count();
+    assert!(covered > 64 * 64 / 3, "the close-up must fill the view, covers {covered}");
+    for (i, (a, b)) in on.image.rgba.iter().zip(&off.image.rgba).enumerate() {
+        for c in 0..4 {
+            assert!((a[c] - b[c]).abs() <= 1e-5 * b[c].abs().max(1e-3), "pixel {i}: {a:?} vs {b:?}");
+        }
+    }
+    // The whole hand in view: nothing is culled.
+    let full = camera_preset("front", &s, &scene, 64, 64).unwrap();
+    on.render(&scene, &g, &sg, &full).unwrap();
+    assert_eq!(on.culled(), 0);
+    // Looking away: everything is culled and the frame is empty.
+    let away = Camera::look_at(Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.0, 0.0, 1.0), Vec3::Y, 30.0, 64, 64).unwrap();
+    on.render(&scene, &g, &sg, &away).unwrap();
+    assert_eq!(on.culled(), total);
+    assert!(on.image.rgba.iter().all(|p| p[3] == 0.0));
+}

@@ -64,7 +64,7 @@ impl FrameGeom {
         let mut march = MarchBuffers::default();
         let refs: Vec<&Posed> = posed.iter().collect();
         let none: Vec<Option<&[[f32; 3]]>> = vec![None; hands.len()];
-        let voxel = fill_march_scene(prepared, &hands, &refs, &none, &mut march);
+        let voxel = fill_march_scene(prepared, &hands, &refs, &none, &[], &mut march);
         let n = prepared.spec.uv_res * prepared.spec.uv_res;
         let mut frames = Vec::with_capacity(hands.len());
         let mut joint = Vec::with_capacity(hands.len());

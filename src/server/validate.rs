@@ -274,6 +274,7 @@ fn knobs(k: &Option<proto::Knobs>) -> Result<(Knobs, String), Invalid> {
         step: if k.step == 0.0 { d.step } else { k.step },
         t_min: d.t_min,
         vis_tolerance: if k.vis_tolerance_mm == 0.0 { d.vis_tolerance } else { k.vis_tolerance_mm / 1000.0 },
+        cull: d.cull,
     };
     out.validate().map_err(|e| match e {
         crate::render::RenderError::Knob { field, bound, value } => {

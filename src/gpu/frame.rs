@@ -1,0 +1,218 @@
+//! One hand's features on the device: skinning → shading → UV projection → physics colour,
+//! recorded into one command buffer and one submission per frame, every buffer resident
+//! between the passes (only the pose's joint transforms, the light grid and the visibility
+//! bits go up; nothing comes back unless asked for).
+//!
+//! Visibility is still traced on the CPU (`features::visibility`) and uploaded as bits; its
+//! WGSL traversal, the decoder and the marcher are the GPU path's next passes.
+
+use super::physics_colour::ColourPass;
+use super::projection::ProjectPass;
+use super::shading::{ShadeCell, ShadePass};
+use super::skin::SkinPass;
+use super::{Gpu, GpuError, Kernel, Timer};
+use crate::features::shading::ShadingGrid;
+use crate::features::visibility::{VisDirections, Visibility};
+use crate::features::CHANNELS;
+use crate::render::Prepared;
+use crate::subject::skeleton::JOINT_COUNT;
+use glam::{Affine3A, Vec3A};
+
+type RecordFn<'a> = dyn Fn(&mut wgpu::ComputePass<'_>) + 'a;
+type Vec4 = [f32; 4];
+
+/// Most light-grid cells (64×64) and specular sub-directions per cell (8×8) a frame may use.
+pub const MAX_CELLS: usize = 4096;
+pub const MAX_SUB_PER_CELL: usize = 64;
+
+/// Every pipeline of the GPU path, compiled once per device.
+pub struct Kernels {
+    pub skin: Kernel,
+    pub shading: Kernel,
+    pub projection: Kernel,
+    pub physics_colour: Kernel,
+    pub encode: Kernel,
+}
+
+impl Kernels {
+    pub fn new(gpu: &Gpu) -> Result<Kernels, GpuError> {
+        gpu.checked(|| Kernels {
+            skin: gpu.kernel("skin", super::skin::SOURCE),
+            shading: gpu.kernel("shading", super::shading::SOURCE),
+            projection: gpu.kernel("projection", super::projection::SOURCE),
+            physics_colour: gpu.kernel("physics_colour", super::physics_colour::SOURCE),
+            encode: gpu.kernel("encode", super::encode::SOURCE),
+        })
+    }
+}
+
+/// One hand of one tier, resident on the device.
+pub struct GpuHand {
+    pub hand: usize,
+    pub vertices: usize,
+    pub skin: SkinPass,
+    pub shade: ShadePass,
+    pub project: ProjectPass,
+    pub colour: ColourPass,
+    cells: wgpu::Buffer,
+    sub_dirs: wgpu::Buffer,
+    vis: wgpu::Buffer,
+    vis_words_cap: usize,
+    // Per-frame staging, reused.
+    cols: Vec<[[f32; 4]; 4]>,
+    cell_buf: Vec<ShadeCell>,
+    sub_buf: Vec<[f32; 4]>,
+    vis_buf: Vec<u32>,
+}
+
+impl GpuHand {
+    /// Upload hand `hand` of `prepared` (rest mesh, texel table, materials).
+    pub fn new(gpu: &Gpu, k: &Kernels, prepared: &Prepared, hand: usize) -> Result<GpuHand, GpuError> {
+        gpu.checked(|| {
+            let mesh = &prepared.subject.hands[hand].coarse;
+            let ht = &prepared.hands[hand];
+            let vertices = mesh.vertex_count();
+            let skin = SkinPass::new(gpu, &k.skin, mesh, JOINT_COUNT);
+            let cells = gpu.storage("light cells", (MAX_CELLS * 32) as u64);
+            let sub_dirs = gpu.storage("sub directions", (MAX_CELLS * MAX_SUB_PER_CELL * 16) as u64);
+            let vis_words_cap = MAX_CELLS.div_ceil(64) * 2;
+            let vis = gpu.storage("visibility bits", (vertices * vis_words_cap * 4) as u64);
+            let shade =
+                ShadePass::new(gpu, &k.shading, vertices, &skin.positions, &skin.normals, &cells, &sub_dirs, &vis);
+            let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
+            let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
+            GpuHand {
+                hand,
+                vertices,
+                skin,
+                shade,
+                project,
+                colour,
+                cells,
+                sub_dirs,
+                vis,
+                vis_words_cap,
+                cols: Vec::new(),
+                cell_buf: Vec::new(),
+                sub_buf: Vec::new(),
+                vis_buf: Vec::new(),
+            }
+        })
+    }
+
+    /// Queue this frame's inputs: joint transforms, light grid, visibility (None: off) and eye.
+    pub fn set_frame(
+        &mut self,
+        gpu: &Gpu,
+        matrices: &[Affine3A],
+        grid: &ShadingGrid,
+        vis: Option<(&Visibility, &VisDirections)>,
+        eye: Vec3A,
+    ) -> Result<(), GpuError> {
+        let cells = grid.dirs.len();
+        let ns2 = grid.ns * grid.ns;
+        if cells > MAX_CELLS || ns2 > MAX_SUB_PER_CELL {
+            return Err(GpuError::Validation(format!(
+                "light grid of {cells} cells × {ns2} sub-directions; the GPU path holds at most {MAX_CELLS} × {MAX_SUB_PER_CELL}"
+            )));
+        }
+        super::skin::matrix_columns(matrices, &mut self.cols);
+        self.skin.set_matrices(gpu, &self.cols);
+        super::shading::cells(grid, vis.map(|(_, d)| d), &mut self.cell_buf);
+        gpu.queue.write_buffer(&self.cells, 0, bytemuck::cast_slice(&self.cell_buf));
+        if ns2 > 1 {
+            self.sub_buf.clear();
+            self.sub_buf.extend(grid.sub_dirs.iter().map(|d| [d.x, d.y, d.z, 0.0]));
+            gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&self.sub_buf));
+        }
+        if let Some((v, _)) = vis {
+            if v.words * 2 > self.vis_words_cap || v.bits.len() != v.words * self.vertices {
+                return Err(GpuError::Validation(format!(
+                    "visibility of {} words for {} vertices; expected {} vertices and at most {} words",
+                    v.words,
+                    v.bits.len() / v.words.max(1),
+                    self.vertices,
+                    self.vis_words_cap / 2
+                )));
+            }
+            super::shading::vis_words(v, &mut self.vis_buf);
+            gpu.queue.write_buffer(&self.vis, 0, bytemuck::cast_slice(&self.vis_buf));
+        }
+        self.shade.set_params(gpu, &super::shading::params(grid, vis.map(|(v, _)| v), eye, self.vertices));
+        Ok(())
+    }
+
+    /// Record the four passes; with a timer, each in its own timed compute pass.
+    pub fn record(&self, k: &Kernels, enc: &mut wgpu::CommandEncoder, timer: Option<&mut Timer>) {
+        let stages: [(&'static str, &RecordFn); 4] = [
+            ("lbs", &|p| self.skin.record(&k.skin, p)),
+            ("shading", &|p| self.shade.record(&k.shading, p)),
+            ("projection", &|p| self.project.record(&k.projection, p)),
+            ("colour", &|p| self.colour.record(&k.physics_colour, p)),
+        ];
+        match timer {
+            Some(t) => {
+                for (name, f) in stages {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some(name),
+                        timestamp_writes: t.pass(name),
+                    });
+                    f(&mut pass);
+                }
+            }
+            None => {
+                // One pass: wgpu orders the dispatches by their buffer dependencies.
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("features"),
+                    timestamp_writes: None,
+                });
+                for (_, f) in stages {
+                    f(&mut pass);
+                }
+            }
+        }
+    }
+
+    /// One frame in one submission (see [`GpuHand::set_frame`] for the inputs).
+    pub fn run(
+        &mut self,
+        gpu: &Gpu,
+        k: &Kernels,
+        matrices: &[Affine3A],
+        grid: &ShadingGrid,
+        vis: Option<(&Visibility, &VisDirections)>,
+        eye: Vec3A,
+    ) -> Result<(), GpuError> {
+        self.set_frame(gpu, matrices, grid, vis, eye)?;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        self.record(k, &mut enc, None);
+        gpu.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    /// Posed positions and normals (xyz of each vec4).
+    pub fn read_posed(&self, gpu: &Gpu) -> Result<(Vec<Vec4>, Vec<Vec4>), GpuError> {
+        Ok((gpu.read(&self.skin.positions, self.vertices)?, gpu.read(&self.skin.normals, self.vertices)?))
+    }
+
+    pub fn read_features(&self, gpu: &Gpu) -> Result<Vec<[f32; CHANNELS]>, GpuError> {
+        gpu.read(&self.shade.features, self.vertices)
+    }
+
+    pub fn read_planes(&self, gpu: &Gpu) -> Result<Vec<f32>, GpuError> {
+        gpu.read(&self.project.planes, self.project.texels * CHANNELS)
+    }
+
+    pub fn read_colour(&self, gpu: &Gpu) -> Result<Vec<[f32; 4]>, GpuError> {
+        gpu.read(&self.colour.colour, self.colour.texels)
+    }
+
+    /// Poison every output buffer (tests: unwritten elements then fail).
+    pub fn poison(&self, gpu: &Gpu) {
+        for b in
+            [&self.skin.positions, &self.skin.normals, &self.shade.features, &self.project.planes, &self.colour.colour]
+        {
+            gpu.fill(b, super::POISON);
+        }
+    }
+}

@@ -1,0 +1,275 @@
+#![allow(clippy::needless_range_loop)]
+//! Differential tests of the GPU passes against their CPU stages, on whatever adapter the
+//! machine has (CI: llvmpipe through Vulkan). Inputs are random, never zeros; every output
+//! buffer is poisoned with a NaN pattern before the run, so an element a pass fails to write
+//! fails the comparison. A test skips, printing why, only when no adapter exists at all;
+//! with `RELIT_REQUIRE_GPU=1` (set by `.ci/run`) that is a failure instead.
+//!
+//! Tolerances, from f32 order of operations (the shaders keep the CPU's loop order, but the
+//! compiler may contract a·b + c into one fused multiply-add, which rounds once instead of
+//! twice, and `sqrt`, `pow` are not correctly rounded on every device):
+//! - skinning: 4 influences × 4 terms, values ≤ 0.3 m → |Δ| ≤ 1e-6 m, normals ≤ 1e-5;
+//! - shading: sums of up to 512 cells (× ns² sub-directions), each a few roundings → within
+//!   2e-5 of the channel's largest value over the hand (512 × 2⁻²⁴ ≈ 3e-5 relative in the
+//!   worst case, far less in practice); threshold tests (n·r > 0) flipping on a rounding
+//!   move a term that is itself ~0, so they stay inside this bound;
+//! - projection and physics colour: 3 products and 2 sums per value → 1e-6 relative;
+//! - tone mapping: pow differs by a few ulps, so a byte may land one step off where the value
+//!   sits on a rounding edge: ≤ 1 step everywhere, ≥ 99 % exact.
+
+mod common;
+use common::*;
+use glam::Vec3A;
+use relit::envmap::procedural;
+use relit::features::visibility::{VisDirections, Visibility};
+use relit::features::CHANNELS;
+use relit::gpu::frame::{GpuHand, Kernels};
+use relit::gpu::{Gpu, POISON};
+use relit::math::{Rng, Side};
+use relit::render::{physics_colour, Knobs, Renderer};
+use relit::subject::mesh::{skin, Posed};
+use relit::subject::pose::Pose;
+use relit::subject::Tier;
+use std::sync::{Arc, OnceLock};
+
+fn gpu() -> Option<(Arc<Gpu>, &'static Kernels)> {
+    let g = match Gpu::shared() {
+        Ok(g) => g,
+        Err(e) => {
+            if std::env::var("RELIT_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("RELIT_REQUIRE_GPU=1 but no GPU adapter opened: {e}");
+            }
+            eprintln!("skipping GPU test: {e}");
+            return None;
+        }
+    };
+    static K: OnceLock<Kernels> = OnceLock::new();
+    let k = K.get_or_init(|| Kernels::new(&g).expect("the WGSL passes compile"));
+    Some((g, k))
+}
+
+/// A random pose of the right hand (the sampler's range: inside, at and near joint limits).
+fn random_matrices(seed: u64) -> (Vec<glam::Affine3A>, Posed) {
+    let s = subject();
+    let hand = s.hand(Side::Right).unwrap();
+    let pose = Pose::sample(&mut Rng::new(seed), &hand.skeleton);
+    let m = pose.skinning_matrices(&hand.skeleton);
+    let mut posed = Posed::default();
+    skin(&hand.coarse, &m, &mut posed);
+    (m.to_vec(), posed)
+}
+
+fn random_vis(rng: &mut Rng, vertices: usize, dirs: &VisDirections) -> Visibility {
+    let words = dirs.words();
+    let mut v = Visibility { words, bits: Vec::new(), rays: 0 };
+    // About 70 % visible, varying per vertex and direction.
+    v.bits = (0..vertices * words).map(|_| rng.next_u64() | rng.next_u64()).collect();
+    v
+}
+
+fn assert_close(what: &str, got: &[f32], want: &[f32], tol: impl Fn(usize) -> f32) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let mut worst = (0.0f32, 0usize);
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(g.is_finite(), "{what}[{i}] = {g} (unwritten or invalid; CPU {w})");
+        let d = (g - w).abs();
+        assert!(d <= tol(i), "{what}[{i}]: GPU {g} vs CPU {w} (|Δ| {d} > {})", tol(i));
+        if d > worst.0 {
+            worst = (d, i);
+        }
+    }
+    eprintln!("{what}: {} values, largest |Δ| {:.3e} at {}", got.len(), worst.0, worst.1);
+}
+
+fn hand_on_gpu(g: &Gpu, k: &Kernels) -> GpuHand {
+    let p = prepared(Tier::Lite);
+    let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
+    GpuHand::new(g, k, &p, i).unwrap()
+}
+
+#[test]
+fn adapter_is_described() {
+    let Some((g, _)) = gpu() else { return };
+    let d = g.describe();
+    assert!(!g.info.name.is_empty() && d.contains(&g.info.name), "{d}");
+    eprintln!("GPU tests run on {d}; software: {}", g.is_software());
+}
+
+#[test]
+fn bad_adapter_choices_are_refused_by_name() {
+    let e = relit::gpu::AdapterChoice::parse("x").unwrap_err().to_string();
+    assert!(e.contains("`adapter`") && e.contains("\"x\""), "{e}");
+    let e = Gpu::new(&relit::gpu::AdapterChoice::Named("no-such-gpu-anywhere".into())).unwrap_err().to_string();
+    assert!(e.contains("no GPU adapter fits") && e.contains("no-such-gpu-anywhere"), "{e}");
+    assert_eq!(relit::gpu::AdapterChoice::parse("Discrete").unwrap(), relit::gpu::AdapterChoice::Discrete);
+}
+
+#[test]
+fn skinning_matches_cpu() {
+    let Some((g, k)) = gpu() else { return };
+    let mut h = hand_on_gpu(&g, k);
+    let (_, sg) = grid(&procedural::from_name("studio").unwrap(), 0.0, 1);
+    for seed in [1u64, 2, 3] {
+        let (m, cpu) = random_matrices(seed);
+        h.poison(&g);
+        h.run(&g, k, &m, &sg, None, Vec3A::new(0.0, 0.0, 0.5)).unwrap();
+        let (pos, nrm) = h.read_posed(&g).unwrap();
+        let flat = |v: &[[f32; 4]]| v.iter().flat_map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>();
+        let flat_cpu = |v: &[Vec3A]| v.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>();
+        assert_close("posed positions", &flat(&pos), &flat_cpu(&cpu.positions), |_| 1e-6);
+        assert_close("posed normals", &flat(&nrm), &flat_cpu(&cpu.normals), |_| 1e-5);
+    }
+}
+
+/// Shading, projection and colour of the same frame as the CPU renderer's stages, with
+/// random visibility bits and random envmaps, for spec_sub 1 and 2.
+#[test]
+fn shading_projection_and_colour_match_cpu() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
+    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    let s = subject();
+    let mesh = &s.hands[i].coarse;
+    let mut rng = Rng::new(0x6e0);
+    for (case, ns) in [(0u64, 1usize), (1, 2), (2, 2)] {
+        let (m, posed) = random_matrices(10 + case);
+        let env = procedural::random(0x5eed + case, 64);
+        let (lg, sg) = grid(&env, 30.0 * case as f32, ns);
+        let dirs = VisDirections::new(&lg, 1);
+        let vis = random_vis(&mut rng, posed.positions.len(), &dirs);
+        let eye = Vec3A::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(0.3, 0.6));
+        // CPU reference, stage by stage.
+        let mut feats = Vec::new();
+        relit::features::shading::shade(&posed, &sg, Some((&vis, &dirs)), eye, &mut feats);
+        let mut planes = Vec::new();
+        relit::features::projection::project(mesh, &p.hands[i].table, &feats, &mut planes);
+        let plane = p.spec.uv_res * p.spec.uv_res;
+        let mut colour = vec![[0.0f32; 3]; plane];
+        physics_colour(&p.hands[i], &planes, &mut colour);
+        // GPU, one submission.
+        h.poison(&g);
+        h.run(&g, k, &m, &sg, Some((&vis, &dirs)), eye).unwrap();
+        let gf: Vec<f32> = h.read_features(&g).unwrap().concat();
+        let cf: Vec<f32> = feats.concat();
+        let mut chan_max = [0.0f32; CHANNELS];
+        for f in &feats {
+            for c in 0..CHANNELS {
+                chan_max[c] = chan_max[c].max(f[c].abs());
+            }
+        }
+        assert!(chan_max.iter().all(|&m| m > 0.0), "every channel lit: {chan_max:?}");
+        assert_close(&format!("features ns={ns}"), &gf, &cf, |j| 2e-5 * chan_max[j % CHANNELS]);
+        // Projection and colour compared against the CPU applied to the GPU's own features,
+        // so their tolerance is theirs alone.
+        let gfeats: Vec<[f32; CHANNELS]> = h.read_features(&g).unwrap();
+        let mut planes_g = Vec::new();
+        relit::features::projection::project(mesh, &p.hands[i].table, &gfeats, &mut planes_g);
+        let gp = h.read_planes(&g).unwrap();
+        assert_close("uv planes", &gp, &planes_g, |j| 1e-6 * planes_g[j].abs() + 1e-30);
+        let mut colour_g = vec![[0.0f32; 3]; plane];
+        physics_colour(&p.hands[i], &gp, &mut colour_g);
+        let gc: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+        let cc: Vec<f32> = colour_g.concat();
+        assert_close("physics colour", &gc, &cc, |j| 1e-6 * cc[j].abs() + 1e-30);
+        // And the end of the chain against the all-CPU colour.
+        let c_all: Vec<f32> = colour.concat();
+        let cmax = c_all.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+        assert_close("colour vs all-CPU", &gc, &c_all, |_| 5e-5 * cmax);
+    }
+}
+
+/// The GPU chain inside a real frame: the renderer's own visibility and features for a
+/// sampled pose, and its physics colour, against the GPU's.
+#[test]
+fn gpu_features_match_the_renderer_frame() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let sk = &s.hand(Side::Right).unwrap().skeleton;
+    let pose = Pose::sample(&mut Rng::new(77), sk);
+    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], 20.0);
+    let env = procedural::from_name("sky").unwrap();
+    let (lg, sg) = grid(&env, 0.0, 2);
+    let eye = Vec3A::new(0.05, 0.1, 0.45);
+    let mut r = Renderer::new(p.clone(), Knobs::default());
+    let mut t = relit::render::Timings::default();
+    let idx = r.features(&scene, &lg, &sg, eye, &mut t).unwrap();
+    let i = idx[0];
+    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    let m = scene[0].pose.skinning_matrices(&s.hands[i].skeleton);
+    let dirs = VisDirections::new(&lg, 1);
+    h.poison(&g);
+    h.run(&g, k, &m, &sg, Some((r.visibility(i), &dirs)), eye).unwrap();
+    let plane = p.spec.uv_res * p.spec.uv_res;
+    let mut colour = vec![[0.0f32; 3]; plane];
+    physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
+    let gc: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+    let cc: Vec<f32> = colour.concat();
+    let cmax = cc.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+    assert!(cmax > 0.0);
+    assert_close("frame colour", &gc, &cc, |_| 5e-5 * cmax);
+}
+
+#[test]
+fn tone_mapping_matches_cpu_bytes() {
+    let Some((g, k)) = gpu() else { return };
+    let mut rng = Rng::new(0x70e);
+    let n = 4096 + 37;
+    let mut img = relit::mvp::march::Image::default();
+    img.resize(n, 1);
+    for (j, px) in img.rgba.iter_mut().enumerate() {
+        let a = match j % 11 {
+            0 => 0.0,
+            1 => 1.0,
+            2 => 1e-7,
+            _ => rng.f32(),
+        };
+        let mut c = [0.0f32; 3];
+        for v in &mut c {
+            *v = a * rng.range(0.0, 4.0) * if j % 13 == 0 { 1e4 } else { 1.0 };
+        }
+        *px = [c[0], c[1], c[2], a];
+    }
+    // The extremes: NaN, ±Inf, negative, alpha out of range.
+    let special = [
+        [f32::NAN, 0.5, 0.5, 0.5],
+        [f32::INFINITY, 0.1, 0.1, 1.0],
+        [-1.0, 0.2, 0.3, 0.5],
+        [0.5, 0.5, 0.5, f32::NAN],
+        [0.5, 0.5, 0.5, 2.0],
+        [0.5, 0.5, 0.5, -1.0],
+        [f32::NEG_INFINITY, 1.0, 0.0, 0.9],
+    ];
+    img.rgba[..special.len()].copy_from_slice(&special);
+    let input = g.upload("rgba", &img.rgba);
+    let pass = relit::gpu::encode::TonePass::new(&g, &k.encode, n, &input);
+    for tm in [
+        relit::encode::ToneMap { exposure: 0.0, filmic: true },
+        relit::encode::ToneMap { exposure: -2.5, filmic: false },
+        relit::encode::ToneMap { exposure: 1.3, filmic: true },
+    ] {
+        let mut want = Vec::new();
+        relit::encode::tonemap_rgba8(&img, tm, &mut want);
+        g.fill(&pass.rgba8, POISON);
+        pass.set(&g, tm);
+        let mut enc = g.device.create_command_encoder(&Default::default());
+        {
+            let mut cp = enc.begin_compute_pass(&Default::default());
+            pass.record(&k.encode, &mut cp);
+        }
+        g.queue.submit([enc.finish()]);
+        let words: Vec<u32> = g.read(&pass.rgba8, n).unwrap();
+        let got: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let mut exact = 0;
+        for (j, (a, b)) in got.iter().zip(&want).enumerate() {
+            let d = (*a as i32 - *b as i32).abs();
+            assert!(d <= 1, "{tm:?}: byte {j} (pixel {}) GPU {a} vs CPU {b}", j / 4);
+            if j < special.len() * 4 {
+                assert_eq!(a, b, "{tm:?}: extreme pixel {} byte {}: GPU {a} vs CPU {b}", j / 4, j % 4);
+            }
+            exact += (d == 0) as usize;
+        }
+        assert!(exact as f64 >= 0.99 * got.len() as f64, "{tm:?}: only {exact} of {} bytes exact", got.len());
+    }
+}
