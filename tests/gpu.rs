@@ -23,7 +23,7 @@ use glam::Vec3A;
 use relit::envmap::procedural;
 use relit::features::visibility::{VisDirections, Visibility};
 use relit::features::CHANNELS;
-use relit::gpu::frame::{GpuHand, Kernels};
+use relit::gpu::frame::{GpuHand, Kernels, Vis};
 use relit::gpu::{Gpu, POISON};
 use relit::math::{Rng, Side};
 use relit::render::{physics_colour, Knobs, Renderer};
@@ -112,7 +112,7 @@ fn skinning_matches_cpu() {
     for seed in [1u64, 2, 3] {
         let (m, cpu) = random_matrices(seed);
         h.poison(&g);
-        h.run(&g, k, &m, &sg, None, Vec3A::new(0.0, 0.0, 0.5)).unwrap();
+        h.run(&g, k, &m, &sg, Vis::Off, Vec3A::new(0.0, 0.0, 0.5)).unwrap();
         let (pos, nrm) = h.read_posed(&g).unwrap();
         let flat = |v: &[[f32; 4]]| v.iter().flat_map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>();
         let flat_cpu = |v: &[Vec3A]| v.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>();
@@ -149,7 +149,7 @@ fn shading_projection_and_colour_match_cpu() {
         physics_colour(&p.hands[i], &planes, &mut colour);
         // GPU, one submission.
         h.poison(&g);
-        h.run(&g, k, &m, &sg, Some((&vis, &dirs)), eye).unwrap();
+        h.run(&g, k, &m, &sg, Vis::Bits(&vis, &dirs), eye).unwrap();
         let gf: Vec<f32> = h.read_features(&g).unwrap().concat();
         let cf: Vec<f32> = feats.concat();
         let mut chan_max = [0.0f32; CHANNELS];
@@ -200,7 +200,7 @@ fn gpu_features_match_the_renderer_frame() {
     let m = scene[0].pose.skinning_matrices(&s.hands[i].skeleton);
     let dirs = VisDirections::new(&lg, 1);
     h.poison(&g);
-    h.run(&g, k, &m, &sg, Some((r.visibility(i), &dirs)), eye).unwrap();
+    h.run(&g, k, &m, &sg, Vis::Bits(r.visibility(i), &dirs), eye).unwrap();
     let plane = p.spec.uv_res * p.spec.uv_res;
     let mut colour = vec![[0.0f32; 3]; plane];
     physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
@@ -272,4 +272,136 @@ fn tone_mapping_matches_cpu_bytes() {
         }
         assert!(exact as f64 >= 0.99 * got.len() as f64, "{tm:?}: only {exact} of {} bytes exact", got.len());
     }
+}
+
+/// Visibility traced on the device against the CPU's obvhs traversal: the same triangle test,
+/// a different tree, so the bits agree except where a ray grazes an edge and the two box
+/// or triangle tests round differently: at most 0.1 % of bits, for one hand and for two
+/// hands shadowing each other (directions at factor 1 and 2).
+#[test]
+fn visibility_matches_cpu() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let sk = &s.hand(Side::Right).unwrap().skeleton;
+    let env = procedural::from_name("studio").unwrap();
+    let (lg, sg) = grid(&env, 15.0, 1);
+    for (case, sides) in [(0u64, vec![Side::Right]), (1, vec![Side::Right, Side::Left])] {
+        let hands: Vec<_> = sides
+            .iter()
+            .map(|&side| {
+                let sk = &s.hand(side).unwrap().skeleton;
+                (side, Pose::sample(&mut Rng::new(400 + case * 7 + side as u64), sk))
+            })
+            .collect();
+        let _ = sk;
+        let scene = relit::scene::arrange(&s, &hands, 0.0);
+        // Interpenetrating when two: pull them together.
+        let mut scene = scene;
+        if scene.len() == 2 {
+            for h in &mut scene {
+                h.pose.root.translation.x *= 0.3;
+            }
+        }
+        let idx: Vec<usize> = scene.iter().map(|h| p.hands.iter().position(|t| t.side == h.side).unwrap()).collect();
+        let posed: Vec<Posed> = scene
+            .iter()
+            .zip(&idx)
+            .map(|(h, &i)| {
+                let mut out = Posed::default();
+                skin(&s.hands[i].coarse, &h.pose.skinning_matrices(&s.hands[i].skeleton), &mut out);
+                out
+            })
+            .collect();
+        let meshes: Vec<_> = idx.iter().zip(&posed).map(|(&i, q)| (&s.hands[i].coarse, q)).collect();
+        let cpu_bvh = relit::features::visibility::SceneBvh::build(&meshes);
+        let gpu_bvh = relit::gpu::visibility::GpuBvh::build(&meshes);
+        for factor in [1usize, 2] {
+            let dirs = VisDirections::new(&lg, factor);
+            for (j, &i) in idx.iter().enumerate() {
+                let ht = &p.hands[i];
+                let mut cpu = Visibility::default();
+                relit::features::visibility::compute(&cpu_bvh, &posed[j], &ht.dedup.dup_of, &dirs, ht.eps, &mut cpu);
+                let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+                h.poison(&g);
+                let m = scene[j].pose.skinning_matrices(&s.hands[i].skeleton);
+                h.run(&g, k, &m, &sg, Vis::Trace { bvh: &gpu_bvh, dirs: &dirs, eps: ht.eps }, Vec3A::Z).unwrap();
+                let words = h.read_vis(&g).unwrap();
+                let mut want = Vec::new();
+                relit::gpu::shading::vis_words(&cpu, &mut want);
+                assert_eq!(words.len(), want.len());
+                let dirs_n = dirs.dirs.len();
+                let per = want.len() / posed[j].positions.len();
+                let (mut differ, mut total, mut shadowed) = (0u64, 0u64, 0u64);
+                for (wi, (a, b)) in words.iter().zip(&want).enumerate() {
+                    assert_ne!(*a, POISON, "word {wi} unwritten");
+                    // Only bits of real directions count (padding bits are 0 on both).
+                    let base = (wi % per) * 32;
+                    let valid = if base >= dirs_n {
+                        0
+                    } else if dirs_n - base >= 32 {
+                        u32::MAX
+                    } else {
+                        (1u32 << (dirs_n - base)) - 1
+                    };
+                    differ += ((a ^ b) & valid).count_ones() as u64;
+                    shadowed += (!b & valid).count_ones() as u64;
+                    total += valid.count_ones() as u64;
+                }
+                eprintln!(
+                    "visibility, {} hand(s), factor {factor}, hand {j}: {differ} of {total} bits differ, {shadowed} shadowed",
+                    scene.len()
+                );
+                assert!(shadowed > total / 50, "the pose must shadow itself: {shadowed} of {total}");
+                assert!(differ * 1000 <= total, "{differ} of {total} bits differ");
+            }
+        }
+    }
+}
+
+/// A whole frame's colour with everything from pose to colour on the device (visibility
+/// traced there too) against the CPU renderer's.
+#[test]
+fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let sk = &s.hand(Side::Right).unwrap().skeleton;
+    let pose = Pose::sample(&mut Rng::new(91), sk);
+    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], -30.0);
+    let env = procedural::random(0xf00d, 64);
+    let (lg, sg) = grid(&env, 0.0, 2);
+    let eye = Vec3A::new(-0.1, 0.05, 0.5);
+    let mut r = Renderer::new(p.clone(), Knobs::default());
+    let mut t = relit::render::Timings::default();
+    let i = r.features(&scene, &lg, &sg, eye, &mut t).unwrap()[0];
+    let plane = p.spec.uv_res * p.spec.uv_res;
+    let mut colour = vec![[0.0f32; 3]; plane];
+    physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
+    let meshes = [(&s.hands[i].coarse, r.posed(i))];
+    let bvh = relit::gpu::visibility::GpuBvh::build(&meshes);
+    let dirs = VisDirections::new(&lg, 1);
+    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    h.poison(&g);
+    let m = scene[0].pose.skinning_matrices(&s.hands[i].skeleton);
+    h.run(&g, k, &m, &sg, Vis::Trace { bvh: &bvh, dirs: &dirs, eps: p.hands[i].eps }, eye).unwrap();
+    let gc: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+    let cc: Vec<f32> = colour.concat();
+    let cmax = cc.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+    // A differing visibility bit moves one cell's light at one vertex: allow a few texels
+    // to differ by up to one cell's share, and the mean to agree closely.
+    let mut big = 0;
+    let mut sum = 0.0f64;
+    for (a, b) in gc.iter().zip(&cc) {
+        assert!(a.is_finite(), "unwritten colour");
+        let d = (a - b).abs();
+        sum += d as f64;
+        if d > 5e-5 * cmax {
+            big += 1;
+        }
+    }
+    let mean = sum / cc.len() as f64;
+    eprintln!("whole frame: {big} of {} values beyond 5e-5·max, mean |Δ| {mean:.3e} (max {cmax})", cc.len());
+    assert!(big * 200 <= cc.len(), "{big} of {} colour values differ", cc.len());
+    assert!(mean <= 1e-4 * cmax as f64, "mean |Δ| {mean}");
 }

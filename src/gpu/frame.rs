@@ -3,13 +3,15 @@
 //! between the passes (only the pose's joint transforms, the light grid and the visibility
 //! bits go up; nothing comes back unless asked for).
 //!
-//! Visibility is still traced on the CPU (`features::visibility`) and uploaded as bits; its
-//! WGSL traversal, the decoder and the marcher are the GPU path's next passes.
+//! Visibility is traced on the device (`visibility.wgsl`, the scene BVH built on the CPU and
+//! uploaded), or taken as bits the CPU traced, or off. The decoder and the marcher are the
+//! GPU path's next passes.
 
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
 use super::shading::{ShadeCell, ShadePass};
 use super::skin::SkinPass;
+use super::visibility::{GpuBvh, VisPass};
 use super::{Gpu, GpuError, Kernel, Timer};
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
@@ -32,6 +34,17 @@ pub struct Kernels {
     pub projection: Kernel,
     pub physics_colour: Kernel,
     pub encode: Kernel,
+    pub visibility: Kernel,
+}
+
+/// Where a frame's visibility comes from.
+pub enum Vis<'a> {
+    /// Every direction visible.
+    Off,
+    /// Bits traced on the CPU.
+    Bits(&'a Visibility, &'a VisDirections),
+    /// Traced on the device against `bvh` along `dirs`, rays offset `eps` along the normal.
+    Trace { bvh: &'a GpuBvh, dirs: &'a VisDirections, eps: f32 },
 }
 
 impl Kernels {
@@ -42,6 +55,7 @@ impl Kernels {
             projection: gpu.kernel("projection", super::projection::SOURCE),
             physics_colour: gpu.kernel("physics_colour", super::physics_colour::SOURCE),
             encode: gpu.kernel("encode", super::encode::SOURCE),
+            visibility: gpu.kernel("visibility", super::visibility::SOURCE),
         })
     }
 }
@@ -54,6 +68,9 @@ pub struct GpuHand {
     pub shade: ShadePass,
     pub project: ProjectPass,
     pub colour: ColourPass,
+    pub vis_pass: VisPass,
+    /// Whether this frame traces visibility on the device.
+    trace: bool,
     cells: wgpu::Buffer,
     sub_dirs: wgpu::Buffer,
     vis: wgpu::Buffer,
@@ -79,6 +96,18 @@ impl GpuHand {
             let vis = gpu.storage("visibility bits", (vertices * vis_words_cap * 4) as u64);
             let shade =
                 ShadePass::new(gpu, &k.shading, vertices, &skin.positions, &skin.normals, &cells, &sub_dirs, &vis);
+            // Room for both hands' triangles: the BVH is the scene's.
+            let max_tris = prepared.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
+            let vis_pass = VisPass::new(
+                gpu,
+                &k.visibility,
+                &skin.positions,
+                &skin.normals,
+                &ht.dedup.dup_of,
+                &vis,
+                max_tris,
+                MAX_CELLS,
+            );
             let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
             let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
             GpuHand {
@@ -88,6 +117,8 @@ impl GpuHand {
                 shade,
                 project,
                 colour,
+                vis_pass,
+                trace: false,
                 cells,
                 sub_dirs,
                 vis,
@@ -106,7 +137,7 @@ impl GpuHand {
         gpu: &Gpu,
         matrices: &[Affine3A],
         grid: &ShadingGrid,
-        vis: Option<(&Visibility, &VisDirections)>,
+        vis: Vis<'_>,
         eye: Vec3A,
     ) -> Result<(), GpuError> {
         let cells = grid.dirs.len();
@@ -118,14 +149,32 @@ impl GpuHand {
         }
         super::skin::matrix_columns(matrices, &mut self.cols);
         self.skin.set_matrices(gpu, &self.cols);
-        super::shading::cells(grid, vis.map(|(_, d)| d), &mut self.cell_buf);
+        let vdirs = match &vis {
+            Vis::Off => None,
+            Vis::Bits(_, d) | Vis::Trace { dirs: d, .. } => Some(*d),
+        };
+        super::shading::cells(grid, vdirs, &mut self.cell_buf);
         gpu.queue.write_buffer(&self.cells, 0, bytemuck::cast_slice(&self.cell_buf));
         if ns2 > 1 {
             self.sub_buf.clear();
             self.sub_buf.extend(grid.sub_dirs.iter().map(|d| [d.x, d.y, d.z, 0.0]));
             gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&self.sub_buf));
         }
-        if let Some((v, _)) = vis {
+        self.trace = false;
+        let mut words = 0;
+        if let Vis::Trace { bvh, dirs, eps } = &vis {
+            if dirs.dirs.len() > MAX_CELLS {
+                return Err(GpuError::Validation(format!(
+                    "{} visibility directions; the GPU path holds at most {MAX_CELLS}",
+                    dirs.dirs.len()
+                )));
+            }
+            self.vis_pass.set(gpu, bvh, &dirs.dirs, *eps)?;
+            self.trace = true;
+            words = self.vis_pass.stride;
+        }
+        if let Vis::Bits(v, _) = &vis {
+            words = 2 * v.words;
             if v.words * 2 > self.vis_words_cap || v.bits.len() != v.words * self.vertices {
                 return Err(GpuError::Validation(format!(
                     "visibility of {} words for {} vertices; expected {} vertices and at most {} words",
@@ -138,21 +187,23 @@ impl GpuHand {
             super::shading::vis_words(v, &mut self.vis_buf);
             gpu.queue.write_buffer(&self.vis, 0, bytemuck::cast_slice(&self.vis_buf));
         }
-        self.shade.set_params(gpu, &super::shading::params(grid, vis.map(|(v, _)| v), eye, self.vertices));
+        self.shade.set_params(gpu, &super::shading::params(grid, words, eye, self.vertices));
         Ok(())
     }
 
-    /// Record the four passes; with a timer, each in its own timed compute pass.
+    /// Record the passes; with a timer, each in its own timed compute pass.
     pub fn record(&self, k: &Kernels, enc: &mut wgpu::CommandEncoder, timer: Option<&mut Timer>) {
-        let stages: [(&'static str, &RecordFn); 4] = [
+        let all: [(&'static str, &RecordFn); 5] = [
             ("lbs", &|p| self.skin.record(&k.skin, p)),
+            ("visibility", &|p| self.vis_pass.record(&k.visibility, p)),
             ("shading", &|p| self.shade.record(&k.shading, p)),
             ("projection", &|p| self.project.record(&k.projection, p)),
             ("colour", &|p| self.colour.record(&k.physics_colour, p)),
         ];
+        let stages = all.iter().filter(|(n, _)| self.trace || *n != "visibility");
         match timer {
             Some(t) => {
-                for (name, f) in stages {
+                for &(name, f) in stages {
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                         label: Some(name),
                         timestamp_writes: t.pass(name),
@@ -180,7 +231,7 @@ impl GpuHand {
         k: &Kernels,
         matrices: &[Affine3A],
         grid: &ShadingGrid,
-        vis: Option<(&Visibility, &VisDirections)>,
+        vis: Vis<'_>,
         eye: Vec3A,
     ) -> Result<(), GpuError> {
         self.set_frame(gpu, matrices, grid, vis, eye)?;
@@ -207,8 +258,14 @@ impl GpuHand {
         gpu.read(&self.colour.colour, self.colour.texels)
     }
 
+    /// The visibility words (2 × the CPU's u64 words per vertex, low half first).
+    pub fn read_vis(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
+        gpu.read(&self.vis, self.vertices * self.vis_pass.stride)
+    }
+
     /// Poison every output buffer (tests: unwritten elements then fail).
     pub fn poison(&self, gpu: &Gpu) {
+        gpu.fill(&self.vis, super::POISON);
         for b in
             [&self.skin.positions, &self.skin.normals, &self.shade.features, &self.project.planes, &self.colour.colour]
         {

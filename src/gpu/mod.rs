@@ -14,6 +14,7 @@ pub mod physics_colour;
 pub mod projection;
 pub mod shading;
 pub mod skin;
+pub mod visibility;
 
 use std::sync::{Arc, OnceLock};
 use wgpu::util::DeviceExt;

@@ -51,7 +51,8 @@ pub fn vis_words(vis: &Visibility, out: &mut Vec<u32>) {
     out.extend(vis.bits.iter().flat_map(|w| [*w as u32, (*w >> 32) as u32]));
 }
 
-pub fn params(grid: &ShadingGrid, vis: Option<&Visibility>, eye: glam::Vec3A, count: usize) -> ShadeParams {
+/// `vis_words`: u32 visibility words per vertex (0: visibility off).
+pub fn params(grid: &ShadingGrid, vis_words: usize, eye: glam::Vec3A, count: usize) -> ShadeParams {
     let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);
     ShadeParams {
         eye: [eye.x, eye.y, eye.z, 0.0],
@@ -59,7 +60,7 @@ pub fn params(grid: &ShadingGrid, vis: Option<&Visibility>, eye: glam::Vec3A, co
         count: count as u32,
         cells: grid.dirs.len() as u32,
         ns: grid.ns as u32,
-        vis_words: vis.map_or(0, |v| 2 * v.words as u32),
+        vis_words: vis_words as u32,
         reach_cos: grid.reach_cos,
         pad: [0; 3],
     }
