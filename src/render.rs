@@ -713,20 +713,17 @@ pub struct MarchBuffers {
     pub offsets: Vec<usize>,
     /// Primitives of the last fill outside every view: neither filled nor marched.
     pub culled: usize,
-    poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
+    /// Kept primitives: pose, first voxel, occupied local box.
+    pub poses: Vec<(PrimitivePose, u32, [glam::Vec3A; 2])>,
     /// (hand k, primitive j) of each kept primitive, in voxel order.
-    kept: Vec<(u32, u32)>,
+    pub kept: Vec<(u32, u32)>,
     sizes: Vec<f32>,
 }
 
 /// World bounds of the occupied local box [lo, hi] ⊂ [−1, 1]³ of a posed primitive.
 pub fn occupied_world_bounds(p: &PrimitivePose, lo: glam::Vec3A, hi: glam::Vec3A) -> (glam::Vec3A, glam::Vec3A) {
-    let r = glam::Mat3A::from(p.rotation);
-    let cl = (lo + hi) * 0.5 * p.half;
-    let hl = (hi - lo) * 0.5 * p.half;
-    let c = p.center + r * cl;
-    let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
-    (c - e, c + e)
+    let (_, aabb) = crate::mvp::march::MarchPrim::from_pose(p, 0, lo, hi);
+    (aabb.min, aabb.max)
 }
 
 /// Place the hands' primitives (from their posed meshes) and fill every voxel with
@@ -744,11 +741,40 @@ pub fn fill_march_scene(
     views: &[Camera],
     buf: &mut MarchBuffers,
 ) -> f32 {
-    let subject = &prepared.subject;
+    let voxel_size = place_march_prims(prepared, hands, posed, views, buf);
     let per = prepared.hands[0].volumes.per_prim();
     if buf.scene.voxels != prepared.spec.voxels {
         buf.scene = MarchScene::new(prepared.spec.voxels);
     }
+    buf.scene.data.resize(buf.kept.len() * per, [0.0; 4]);
+    let kept = &buf.kept;
+    buf.scene.data.par_chunks_mut(per).zip(kept.par_iter()).for_each(|(dst, &(k, j))| {
+        let ht = &prepared.hands[hands[k as usize]];
+        let col = colour[k as usize];
+        let v0 = j as usize * per;
+        let texel = &ht.volumes.surface_texel[v0..v0 + per];
+        let density = &ht.volumes.density[v0..v0 + per];
+        for ((d, &t), &s) in dst.iter_mut().zip(texel).zip(density) {
+            let c = col.map_or([0.0; 3], |c| c[t as usize]);
+            *d = [c[0], c[1], c[2], s];
+        }
+    });
+    buf.scene.set_prims(buf.poses.iter().copied());
+    voxel_size
+}
+
+/// The placement half of [`fill_march_scene`]: pose every primitive, keep those inside some
+/// view (all when `views` is empty) in `buf.kept` and `buf.poses` (with their voxel offsets
+/// in kept order), and return the median voxel size over all primitives.
+pub fn place_march_prims(
+    prepared: &Prepared,
+    hands: &[usize],
+    posed: &[&Posed],
+    views: &[Camera],
+    buf: &mut MarchBuffers,
+) -> f32 {
+    let subject = &prepared.subject;
+    let per = prepared.hands[0].volumes.per_prim();
     buf.prims.resize_with(hands.len(), Vec::new);
     buf.offsets.clear();
     buf.kept.clear();
@@ -769,26 +795,15 @@ pub fn fill_march_scene(
     }
     let total_prims = buf.sizes.len();
     buf.culled = total_prims - buf.kept.len();
-    buf.scene.data.resize(buf.kept.len() * per, [0.0; 4]);
-    let kept = &buf.kept;
-    buf.scene.data.par_chunks_mut(per).zip(kept.par_iter()).for_each(|(dst, &(k, j))| {
-        let ht = &prepared.hands[hands[k as usize]];
-        let col = colour[k as usize];
-        let v0 = j as usize * per;
-        let texel = &ht.volumes.surface_texel[v0..v0 + per];
-        let density = &ht.volumes.density[v0..v0 + per];
-        for ((d, &t), &s) in dst.iter_mut().zip(texel).zip(density) {
-            let c = col.map_or([0.0; 3], |c| c[t as usize]);
-            *d = [c[0], c[1], c[2], s];
-        }
-    });
     buf.poses.clear();
     for (n, &(k, j)) in buf.kept.iter().enumerate() {
         let ht = &prepared.hands[hands[k as usize]];
         buf.poses.push((buf.prims[k as usize][j as usize], (n * per) as u32, ht.volumes.occupied[j as usize]));
     }
     let mid = total_prims / 2;
-    let voxel_size = if total_prims == 0 { 1.0 } else { *buf.sizes.select_nth_unstable_by(mid, f32::total_cmp).1 };
-    buf.scene.set_prims(buf.poses.iter().copied());
-    voxel_size
+    if total_prims == 0 {
+        1.0
+    } else {
+        *buf.sizes.select_nth_unstable_by(mid, f32::total_cmp).1
+    }
 }

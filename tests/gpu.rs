@@ -32,7 +32,7 @@ use relit::subject::pose::Pose;
 use relit::subject::Tier;
 use std::sync::{Arc, OnceLock};
 
-fn gpu() -> Option<(Arc<Gpu>, &'static Kernels)> {
+fn gpu() -> Option<(Arc<Gpu>, &'static Arc<Kernels>)> {
     let g = match Gpu::shared() {
         Ok(g) => g,
         Err(e) => {
@@ -43,8 +43,8 @@ fn gpu() -> Option<(Arc<Gpu>, &'static Kernels)> {
             return None;
         }
     };
-    static K: OnceLock<Kernels> = OnceLock::new();
-    let k = K.get_or_init(|| Kernels::new(&g).expect("the WGSL passes compile"));
+    static K: OnceLock<Arc<Kernels>> = OnceLock::new();
+    let k = K.get_or_init(|| Arc::new(Kernels::new(&g).expect("the WGSL passes compile")));
     Some((g, k))
 }
 
@@ -243,7 +243,7 @@ fn tone_mapping_matches_cpu_bytes() {
     ];
     img.rgba[..special.len()].copy_from_slice(&special);
     let input = g.upload("rgba", &img.rgba);
-    let pass = relit::gpu::encode::TonePass::new(&g, &k.encode, n, &input);
+    let mut pass = relit::gpu::encode::TonePass::new(&g, &k.encode, n, &input);
     for tm in [
         relit::encode::ToneMap { exposure: 0.0, filmic: true },
         relit::encode::ToneMap { exposure: -2.5, filmic: false },
@@ -252,7 +252,7 @@ fn tone_mapping_matches_cpu_bytes() {
         let mut want = Vec::new();
         relit::encode::tonemap_rgba8(&img, tm, &mut want);
         g.fill(&pass.rgba8, POISON);
-        pass.set(&g, tm);
+        pass.set(&g, tm, n);
         let mut enc = g.device.create_command_encoder(&Default::default());
         {
             let mut cp = enc.begin_compute_pass(&Default::default());
@@ -404,4 +404,76 @@ fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
     eprintln!("whole frame: {big} of {} values beyond 5e-5·max, mean |Δ| {mean:.3e} (max {cmax})", cc.len());
     assert!(big * 200 <= cc.len(), "{big} of {} colour values differ", cc.len());
     assert!(mean <= 1e-4 * cmax as f64, "mean |Δ| {mean}");
+}
+
+/// The whole frame, pose to RGBA8, on the device against the CPU renderer (physics colour):
+/// one and two hands, culling on and off, an image size that is not a multiple of the
+/// workgroup. Tolerance: the colours agree to ~1e-7 relative (tests above) and `exp` is not
+/// correctly rounded on every device, so premultiplied RGBA within 1e-4 of the image's
+/// largest value at nearly every pixel; a few pixels may take a different sample where a
+/// step lands on a box boundary within rounding, so ≤ 0.2 % of pixels beyond that, none
+/// beyond 0.05; alpha likewise; RGBA8 within one step at ≥ 99 % of bytes.
+#[test]
+fn whole_frame_on_the_device_matches_the_cpu_render() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let env = procedural::random(0xbeef, 64);
+    let (lg, sg) = grid(&env, 10.0, 2);
+    for (case, sides, cull, cam_name) in [
+        (0u64, vec![Side::Right], true, "three-quarter"),
+        (1, vec![Side::Right, Side::Left], true, "front"),
+        (2, vec![Side::Left], false, "side"),
+    ] {
+        let hands: Vec<_> = sides
+            .iter()
+            .map(|&side| {
+                (side, Pose::sample(&mut Rng::new(900 + case * 3 + side as u64), &s.hand(side).unwrap().skeleton))
+            })
+            .collect();
+        let scene = relit::scene::arrange(&s, &hands, 0.0);
+        let cam = relit::scene::camera_preset(cam_name, &s, &scene, 83, 61).unwrap();
+        let knobs = Knobs { cull, ..Knobs::default() };
+        let mut r = Renderer::new(p.clone(), knobs);
+        r.render(&scene, &lg, &sg, &cam).unwrap();
+        let want = r.image.clone();
+        let mut f = relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 128 * 128).unwrap();
+        f.poison();
+        let tm = relit::encode::ToneMap::default();
+        f.render(&scene, &lg, &sg, &cam, cam.position(), tm, None).unwrap();
+        let got = f.read_rgba().unwrap();
+        let depth = f.read_depth().unwrap();
+        assert_eq!(got.len(), want.rgba.len());
+        let vmax = want.rgba.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+        let covered = want.rgba.iter().filter(|p| p[3] > 0.5).count();
+        assert!(covered > 300, "case {case}: the hand covers {covered} pixels");
+        let (mut off, mut worst) = (0usize, 0.0f32);
+        for (i, (a, b)) in got.iter().zip(&want.rgba).enumerate() {
+            assert!(a.iter().all(|c| c.is_finite()), "case {case}: pixel {i} = {a:?} (unwritten?)");
+            assert!(depth[i].is_finite() && depth[i] >= 0.0, "case {case}: depth {i} = {}", depth[i]);
+            let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+            worst = worst.max(d);
+            if d > 1e-4 {
+                off += 1;
+            }
+            assert!(d <= 0.05, "case {case}: pixel {i}: GPU {a:?} vs CPU {b:?}");
+        }
+        eprintln!(
+            "whole frame case {case} ({} hands, cull {cull}, {} culled): {off} of {} pixels beyond 1e-4, worst {worst:.2e}",
+            scene.len(),
+            f.culled,
+            got.len()
+        );
+        assert!(off * 500 <= got.len(), "case {case}: {off} of {} pixels differ", got.len());
+        let mut want8 = Vec::new();
+        relit::encode::tonemap_rgba8(&want, tm, &mut want8);
+        let got8 = f.read_rgba8().unwrap();
+        assert_eq!(got8.len(), want8.len());
+        let near = got8.iter().zip(&want8).filter(|(a, b)| (**a as i32 - **b as i32).abs() <= 1).count();
+        assert!(
+            near as f64 >= 0.99 * want8.len() as f64,
+            "case {case}: {near} of {} bytes within one step",
+            want8.len()
+        );
+    }
 }

@@ -22,6 +22,7 @@ pub fn params(tm: ToneMap, pixels: usize) -> ToneParams {
 /// The tone-mapping pass over an image of `pixels` premultiplied RGBA f32 (vec4 each).
 pub struct TonePass {
     pub pixels: usize,
+    capacity: usize,
     pub params: wgpu::Buffer,
     pub rgba8: wgpu::Buffer,
     bind: wgpu::BindGroup,
@@ -32,10 +33,12 @@ impl TonePass {
         let params = gpu.storage_uniform("tone params", 16);
         let rgba8 = gpu.storage("rgba8", (pixels * 4) as u64);
         let bind = kernel.bind(gpu, &[&params, rgba, &rgba8]);
-        TonePass { pixels, params, rgba8, bind }
+        TonePass { pixels, capacity: pixels, params, rgba8, bind }
     }
 
-    pub fn set(&self, gpu: &Gpu, tm: ToneMap) {
+    /// Queue the tone map for an image of `pixels` (at most the pass's capacity).
+    pub fn set(&mut self, gpu: &Gpu, tm: ToneMap, pixels: usize) {
+        self.pixels = pixels.min(self.capacity);
         gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params(tm, self.pixels)));
     }
 

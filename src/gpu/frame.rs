@@ -7,18 +7,25 @@
 //! uploaded), or taken as bits the CPU traced, or off. The decoder and the marcher are the
 //! GPU path's next passes.
 
+use super::encode::TonePass;
+use super::march::{FillPass, GpuPrims, MarchPass};
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
 use super::shading::{ShadeCell, ShadePass};
 use super::skin::SkinPass;
 use super::visibility::{GpuBvh, VisPass};
 use super::{Gpu, GpuError, Kernel, Timer};
+use crate::camera::Camera;
+use crate::encode::ToneMap;
+use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::CHANNELS;
-use crate::render::Prepared;
+use crate::render::{place_march_prims, Knobs, MarchBuffers, Prepared, SceneHand, VisMode};
+use crate::subject::mesh::{skin, Posed};
 use crate::subject::skeleton::JOINT_COUNT;
 use glam::{Affine3A, Vec3A};
+use std::sync::Arc;
 
 type RecordFn<'a> = dyn Fn(&mut wgpu::ComputePass<'_>) + 'a;
 type Vec4 = [f32; 4];
@@ -35,6 +42,8 @@ pub struct Kernels {
     pub physics_colour: Kernel,
     pub encode: Kernel,
     pub visibility: Kernel,
+    pub fill: Kernel,
+    pub march: Kernel,
 }
 
 /// Where a frame's visibility comes from.
@@ -56,6 +65,8 @@ impl Kernels {
             physics_colour: gpu.kernel("physics_colour", super::physics_colour::SOURCE),
             encode: gpu.kernel("encode", super::encode::SOURCE),
             visibility: gpu.kernel("visibility", super::visibility::SOURCE),
+            fill: gpu.kernel("fill", super::march::FILL_SOURCE),
+            march: gpu.kernel("march", super::march::SOURCE),
         })
     }
 }
@@ -270,6 +281,184 @@ impl GpuHand {
             [&self.skin.positions, &self.skin.normals, &self.shade.features, &self.project.planes, &self.colour.colour]
         {
             gpu.fill(b, super::POISON);
+        }
+    }
+}
+
+/// A whole physics-colour frame on the device: per hand skinning → visibility → shading →
+/// projection → colour → voxel fill, then the march and the tone map, all in one command
+/// buffer and one submission. The CPU skins too (obvhs builds both BVHs from the posed
+/// meshes) and places the primitives; what goes up per frame is the joint transforms, the
+/// light grid, the two BVHs and the primitive boxes; what comes down is the RGBA8 image.
+///
+/// Adaptive visibility traces the full light grid here (the exact answer it approximates).
+pub struct GpuFrame {
+    pub gpu: Arc<Gpu>,
+    pub kernels: Arc<Kernels>,
+    pub prepared: Arc<Prepared>,
+    pub knobs: Knobs,
+    pub hands: Vec<GpuHand>,
+    fills: Vec<FillPass>,
+    pub march: MarchPass,
+    pub tone: TonePass,
+    posed: Vec<Posed>,
+    buf: MarchBuffers,
+    /// Primitives the last frame culled.
+    pub culled: usize,
+}
+
+impl GpuFrame {
+    /// Resident buffers for every hand of `prepared` and images up to `max_pixels`.
+    pub fn new(
+        gpu: Arc<Gpu>,
+        kernels: Arc<Kernels>,
+        prepared: Arc<Prepared>,
+        knobs: Knobs,
+        max_pixels: usize,
+    ) -> Result<GpuFrame, GpuError> {
+        knobs.validate().map_err(|e| GpuError::Validation(e.to_string()))?;
+        let mut hands = Vec::new();
+        for i in 0..prepared.hands.len() {
+            hands.push(GpuHand::new(&gpu, &kernels, &prepared, i)?);
+        }
+        let per = prepared.hands[0].volumes.per_prim();
+        let max_prims: usize = prepared.hands.iter().map(|h| h.layout.slots.len()).sum();
+        let (march, fills, tone) = gpu.checked(|| {
+            let march = MarchPass::new(&gpu, &kernels.march, max_prims, per, max_pixels);
+            let fills = prepared
+                .hands
+                .iter()
+                .zip(&hands)
+                .map(|(ht, h)| FillPass::new(&gpu, &kernels.fill, ht, &h.colour.colour, &march.voxels))
+                .collect();
+            let tone = TonePass::new(&gpu, &kernels.encode, max_pixels, &march.rgba);
+            (march, fills, tone)
+        })?;
+        Ok(GpuFrame {
+            gpu,
+            kernels,
+            prepared,
+            knobs,
+            hands,
+            fills,
+            march,
+            tone,
+            posed: Vec::new(),
+            buf: MarchBuffers::default(),
+            culled: 0,
+        })
+    }
+
+    /// Render `scene` seen by `camera` (specular for a viewer at `eye`) into the device's
+    /// RGBA and RGBA8 buffers; `timer` times each pass.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        camera: &Camera,
+        eye: Vec3A,
+        tm: ToneMap,
+        mut timer: Option<&mut Timer>,
+    ) -> Result<(), GpuError> {
+        let p = self.prepared.clone();
+        let gpu = self.gpu.clone();
+        let k = self.kernels.clone();
+        let mut idx = Vec::with_capacity(scene.len());
+        for h in scene {
+            let i = p.hands.iter().position(|t| t.side == h.side).ok_or_else(|| {
+                GpuError::Validation(crate::render::RenderError::MissingHand(h.side.name()).to_string())
+            })?;
+            if idx.contains(&i) {
+                return Err(GpuError::Validation(crate::render::RenderError::DuplicateHand(h.side.name()).to_string()));
+            }
+            idx.push(i);
+        }
+        self.posed.resize_with(idx.len(), Posed::default);
+        let mut mats = Vec::with_capacity(idx.len());
+        for (k2, (h, &i)) in scene.iter().zip(&idx).enumerate() {
+            let m = h.pose.skinning_matrices(&p.subject.hands[i].skeleton);
+            skin(&p.subject.hands[i].coarse, &m, &mut self.posed[k2]);
+            mats.push(m);
+        }
+        let meshes: Vec<_> = idx.iter().zip(&self.posed).map(|(&i, q)| (&p.subject.hands[i].coarse, q)).collect();
+        let factor = match self.knobs.visibility {
+            VisMode::Off => None,
+            VisMode::Grid(f) => Some(f),
+            VisMode::Adaptive(_) => Some(1),
+        };
+        let bvh = factor.map(|_| GpuBvh::build(&meshes));
+        let dirs = factor.map(|f| VisDirections::new(grid, f));
+        for (k2, &i) in idx.iter().enumerate() {
+            let vis = match (&bvh, &dirs) {
+                (Some(b), Some(d)) => Vis::Trace { bvh: b, dirs: d, eps: p.hands[i].eps },
+                _ => Vis::Off,
+            };
+            self.hands[i].set_frame(&gpu, &mats[k2], sgrid, vis, eye)?;
+        }
+        let posed_refs: Vec<&Posed> = self.posed.iter().collect();
+        let views: &[Camera] = if self.knobs.cull { std::slice::from_ref(camera) } else { &[] };
+        let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
+        self.culled = self.buf.culled;
+        let prims = GpuPrims::build(&self.buf, idx.len());
+        let per = p.hands[0].volumes.per_prim();
+        for (k2, &i) in idx.iter().enumerate() {
+            self.fills[i].set(&gpu, &prims.kept[k2], per, self.buf.offsets[k2]);
+        }
+        self.march.set(&gpu, &prims, camera, self.knobs.step * voxel_size, self.knobs.t_min, p.spec.voxels)?;
+        self.tone.set(&gpu, tm, camera.width as usize * camera.height as usize);
+        gpu.checked(|| {
+            let mut enc =
+                gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gpu frame") });
+            for &i in &idx {
+                self.hands[i].record(&k, &mut enc, timer.as_deref_mut());
+            }
+            let tail: [(&'static str, &RecordFn); 3] = [
+                ("fill", &|pass| {
+                    for &i in &idx {
+                        self.fills[i].record(&k.fill, pass);
+                    }
+                }),
+                ("march", &|pass| self.march.record(&k.march, pass)),
+                ("encode", &|pass| self.tone.record(&k.encode, pass)),
+            ];
+            for (name, f) in tail {
+                let writes = timer.as_deref_mut().and_then(|t| t.pass(name));
+                let mut pass = enc
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(name), timestamp_writes: writes });
+                f(&mut pass);
+            }
+            if let Some(t) = timer.as_deref() {
+                t.resolve(&mut enc);
+            }
+            gpu.queue.submit([enc.finish()]);
+        })
+    }
+
+    /// The last frame's premultiplied linear RGBA.
+    pub fn read_rgba(&self) -> Result<Vec<[f32; 4]>, GpuError> {
+        self.gpu.read(&self.march.rgba, (self.march.size.0 * self.march.size.1) as usize)
+    }
+
+    /// The last frame's view depth (0 where nothing was hit).
+    pub fn read_depth(&self) -> Result<Vec<f32>, GpuError> {
+        self.gpu.read(&self.march.depth, (self.march.size.0 * self.march.size.1) as usize)
+    }
+
+    /// The last frame, tone-mapped: straight-alpha sRGB RGBA8 (encode-ready).
+    pub fn read_rgba8(&self) -> Result<Vec<u8>, GpuError> {
+        let words: Vec<u32> = self.gpu.read(&self.tone.rgba8, self.tone.pixels)?;
+        Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
+    }
+
+    /// Poison every output of every pass (tests).
+    pub fn poison(&self) {
+        for h in &self.hands {
+            h.poison(&self.gpu);
+        }
+        for b in [&self.march.voxels, &self.march.rgba, &self.march.depth, &self.tone.rgba8] {
+            self.gpu.fill(b, super::POISON);
         }
     }
 }

@@ -37,6 +37,21 @@ pub struct MarchPrim {
     pub hi: Vec3A,
 }
 
+impl MarchPrim {
+    /// The marcher's view of a posed primitive whose voxels start at `offset` and whose
+    /// occupied part is the local box [lo, hi], with that part's world bounds.
+    pub fn from_pose(p: &PrimitivePose, offset: u32, lo: Vec3A, hi: Vec3A) -> (MarchPrim, Aabb) {
+        let r = Mat3A::from(p.rotation);
+        let inv = Mat3A::from_cols(r.x_axis / p.half.x, r.y_axis / p.half.y, r.z_axis / p.half.z).transpose();
+        // World bounds of the occupied part of the oriented box.
+        let cl = (lo + hi) * 0.5 * p.half;
+        let hl = (hi - lo) * 0.5 * p.half;
+        let c = p.center + r * cl;
+        let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
+        (MarchPrim { center: p.center, inv, offset, lo, hi }, Aabb::new(c - e, c + e))
+    }
+}
+
 /// Everything the marcher reads for one frame.
 #[derive(Default)]
 pub struct MarchScene {
@@ -59,15 +74,9 @@ impl MarchScene {
         self.prims.clear();
         self.aabbs.clear();
         for (p, offset, [lo, hi]) in poses {
-            let r = Mat3A::from(p.rotation);
-            let inv = Mat3A::from_cols(r.x_axis / p.half.x, r.y_axis / p.half.y, r.z_axis / p.half.z).transpose();
-            self.prims.push(MarchPrim { center: p.center, inv, offset, lo, hi });
-            // World bounds of the occupied part of the oriented box.
-            let cl = (lo + hi) * 0.5 * p.half;
-            let hl = (hi - lo) * 0.5 * p.half;
-            let c = p.center + r * cl;
-            let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
-            self.aabbs.push(Aabb::new(c - e, c + e));
+            let (m, aabb) = MarchPrim::from_pose(&p, offset, lo, hi);
+            self.prims.push(m);
+            self.aabbs.push(aabb);
         }
         self.bvh = if self.aabbs.is_empty() {
             None

@@ -1,0 +1,216 @@
+//! GPU voxel fill (`fill.wgsl`) and ray marching (`march.wgsl`), mirroring
+//! [`crate::render::fill_march_scene`] and [`crate::mvp::march::march`]. Primitive placement
+//! and the BVH over their boxes are built on the CPU (obvhs) and uploaded; the voxels never
+//! leave the device.
+
+use super::{groups, Gpu, GpuError, Kernel};
+use crate::camera::Camera;
+use crate::mvp::march::MarchPrim;
+use crate::render::{HandTier, MarchBuffers};
+use obvhs::bvh2::node::Bvh2Node;
+use obvhs::BvhBuildParams;
+use std::time::Duration;
+
+/// Keep in sync with `Prim` in march.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuPrim {
+    pub center: [f32; 4],
+    pub cols: [[f32; 4]; 3],
+    /// Occupied local box; `lo[3]` holds the first voxel's index as u32 bits.
+    pub lo: [f32; 4],
+    pub hi: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuPrim>() == 96);
+
+impl GpuPrim {
+    pub fn new(m: &MarchPrim) -> GpuPrim {
+        let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
+        let mut lo = v(m.lo);
+        lo[3] = f32::from_bits(m.offset);
+        GpuPrim { center: v(m.center), cols: [v(m.inv.x_axis), v(m.inv.y_axis), v(m.inv.z_axis)], lo, hi: v(m.hi) }
+    }
+}
+
+/// Keep in sync with `Camera` in march.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MarchCamera {
+    pub origin: [f32; 4],
+    pub axes: [[f32; 4]; 3],
+    pub fx: f32,
+    pub fy: f32,
+    pub cx: f32,
+    pub cy: f32,
+    pub width: u32,
+    pub height: u32,
+    pub step: f32,
+    pub t_min: f32,
+    pub voxels: [u32; 3],
+    pub has_prims: u32,
+}
+const _: () = assert!(std::mem::size_of::<MarchCamera>() == 112);
+
+/// Keep in sync with `Params` in fill.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FillParams {
+    pub count: u32,
+    pub per: u32,
+    pub dst: u32,
+    pub pad: u32,
+}
+const _: () = assert!(std::mem::size_of::<FillParams>() == 16);
+
+/// The frame's primitives for the device: kept primitives, the BVH over their boxes, and
+/// per hand the kept layout indices (in voxel order).
+#[derive(Default)]
+pub struct GpuPrims {
+    pub prims: Vec<GpuPrim>,
+    pub nodes: Vec<Bvh2Node>,
+    pub leaf_prims: Vec<u32>,
+    pub kept: Vec<Vec<u32>>,
+}
+
+impl GpuPrims {
+    /// From a placement ([`crate::render::place_march_prims`]) of `hands` hands.
+    pub fn build(buf: &MarchBuffers, hands: usize) -> GpuPrims {
+        let mut aabbs = Vec::with_capacity(buf.poses.len());
+        let mut prims = Vec::with_capacity(buf.poses.len());
+        for (p, offset, [lo, hi]) in &buf.poses {
+            let (m, aabb) = MarchPrim::from_pose(p, *offset, *lo, *hi);
+            prims.push(GpuPrim::new(&m));
+            aabbs.push(aabb);
+        }
+        let mut kept = vec![Vec::new(); hands];
+        for &(k, j) in &buf.kept {
+            kept[k as usize].push(j);
+        }
+        if aabbs.is_empty() {
+            return GpuPrims { prims, nodes: Vec::new(), leaf_prims: Vec::new(), kept };
+        }
+        let mut dt = Duration::ZERO;
+        let bvh = obvhs::bvh2::builder::build_bvh2(&aabbs, BvhBuildParams::very_fast_build(), &mut dt);
+        GpuPrims { prims, nodes: bvh.nodes, leaf_prims: bvh.primitive_indices, kept }
+    }
+}
+
+/// One hand's voxel fill into the frame's voxel buffer.
+pub struct FillPass {
+    pub params: wgpu::Buffer,
+    pub kept: wgpu::Buffer,
+    count: usize,
+    bind: wgpu::BindGroup,
+}
+
+impl FillPass {
+    pub fn new(gpu: &Gpu, kernel: &Kernel, ht: &HandTier, colour: &wgpu::Buffer, voxels: &wgpu::Buffer) -> FillPass {
+        let prims = ht.layout.slots.len();
+        let params = gpu.storage_uniform("fill params", 16);
+        let kept = gpu.storage("kept primitives", (prims * 4) as u64);
+        let texel = gpu.upload("surface texels", &ht.volumes.surface_texel);
+        let density = gpu.upload("densities", &ht.volumes.density);
+        let bind = kernel.bind(gpu, &[&params, &kept, &texel, &density, colour, voxels]);
+        FillPass { params, kept, count: 0, bind }
+    }
+
+    /// Queue this hand's kept primitives, written from voxel `dst` on.
+    pub fn set(&mut self, gpu: &Gpu, kept: &[u32], per: usize, dst: usize) {
+        self.count = kept.len() * per;
+        let p = FillParams { count: self.count as u32, per: per as u32, dst: dst as u32, pad: 0 };
+        gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+        if !kept.is_empty() {
+            gpu.queue.write_buffer(&self.kept, 0, bytemuck::cast_slice(kept));
+        }
+    }
+
+    pub fn record(&self, kernel: &Kernel, pass: &mut wgpu::ComputePass<'_>) {
+        if self.count > 0 {
+            kernel.dispatch(pass, &self.bind, groups(self.count, 64));
+        }
+    }
+}
+
+/// The march of one view into premultiplied RGBA (vec4) and depth.
+pub struct MarchPass {
+    pub camera: wgpu::Buffer,
+    pub prims: wgpu::Buffer,
+    pub nodes: wgpu::Buffer,
+    pub leaf_prims: wgpu::Buffer,
+    pub voxels: wgpu::Buffer,
+    pub rgba: wgpu::Buffer,
+    pub depth: wgpu::Buffer,
+    pub size: (u32, u32),
+    max_prims: usize,
+    max_pixels: usize,
+    bind: wgpu::BindGroup,
+}
+
+impl MarchPass {
+    /// Room for `max_prims` primitives of `per` voxels and images of `max_pixels`.
+    pub fn new(gpu: &Gpu, kernel: &Kernel, max_prims: usize, per: usize, max_pixels: usize) -> MarchPass {
+        let camera = gpu.storage_uniform("march camera", 112);
+        let prims = gpu.storage("march prims", (max_prims * 96) as u64);
+        let nodes = gpu.storage("march bvh", (2 * max_prims.max(1) * 48) as u64);
+        let leaf_prims = gpu.storage("march leaves", (max_prims * 4) as u64);
+        let voxels = gpu.storage("voxels", (max_prims * per * 16) as u64);
+        let rgba = gpu.storage("rgba", (max_pixels * 16) as u64);
+        let depth = gpu.storage("depth", (max_pixels * 4) as u64);
+        let bind = kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels, &rgba, &depth]);
+        MarchPass { camera, prims, nodes, leaf_prims, voxels, rgba, depth, size: (0, 0), max_prims, max_pixels, bind }
+    }
+
+    /// Queue the frame's primitives and the view.
+    pub fn set(
+        &mut self,
+        gpu: &Gpu,
+        prims: &GpuPrims,
+        camera: &Camera,
+        step: f32,
+        t_min: f32,
+        voxels: [usize; 3],
+    ) -> Result<(), GpuError> {
+        let pixels = camera.width as usize * camera.height as usize;
+        if prims.prims.len() > self.max_prims || pixels > self.max_pixels {
+            return Err(GpuError::Validation(format!(
+                "{} primitives and {pixels} pixels; the march pass holds {} and {}",
+                prims.prims.len(),
+                self.max_prims,
+                self.max_pixels
+            )));
+        }
+        let m = camera.world_from_cam.matrix3;
+        let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
+        let cam = MarchCamera {
+            origin: v(camera.world_from_cam.translation),
+            axes: [v(m.x_axis), v(m.y_axis), v(m.z_axis)],
+            fx: camera.fx,
+            fy: camera.fy,
+            cx: camera.cx,
+            cy: camera.cy,
+            width: camera.width,
+            height: camera.height,
+            step,
+            t_min,
+            voxels: voxels.map(|x| x as u32),
+            has_prims: !prims.nodes.is_empty() as u32,
+        };
+        gpu.queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
+        if !prims.nodes.is_empty() {
+            gpu.queue.write_buffer(&self.prims, 0, bytemuck::cast_slice(&prims.prims));
+            gpu.queue.write_buffer(&self.nodes, 0, bytemuck::cast_slice(&prims.nodes));
+            gpu.queue.write_buffer(&self.leaf_prims, 0, bytemuck::cast_slice(&prims.leaf_prims));
+        }
+        self.size = (camera.width, camera.height);
+        Ok(())
+    }
+
+    pub fn record(&self, kernel: &Kernel, pass: &mut wgpu::ComputePass<'_>) {
+        pass.set_pipeline(&kernel.pipeline);
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
+    }
+}
+
+pub const FILL_SOURCE: &str = include_str!("fill.wgsl");
+pub const SOURCE: &str = include_str!("march.wgsl");
