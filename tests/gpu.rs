@@ -477,3 +477,59 @@ fn whole_frame_on_the_device_matches_the_cpu_render() {
         );
     }
 }
+
+/// The student decoder on the device against the CPU decoder (`FastStudent`), on the UV
+/// planes of a real frame (random pose and envmap) and the shipped weights. Tolerance: each
+/// output sums ~10⁵ products through 13 layers in the CPU's order; without fused
+/// multiply-adds the bits agree, with them each layer rounds differently: within 1e-4 of
+/// the largest colour.
+#[test]
+fn decoder_matches_the_cpu_decoder() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let Some(student) = relit::nn::shipped::student(&p) else {
+        panic!("the shipped lite student must load");
+    };
+    let s = subject();
+    let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
+    let sk = &s.hands[i].skeleton;
+    let pose = Pose::sample(&mut Rng::new(5150), sk);
+    let env = procedural::random(0xdec0, 64);
+    let (lg, sg) = grid(&env, 0.0, 2);
+    let m = pose.skinning_matrices(sk);
+    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    h.poison(&g);
+    h.run(&g, k, &m, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
+    let planes = h.read_planes(&g).unwrap();
+    let geom = &student.geoms.hands[i];
+    let energy = lg.energy();
+    assert!(energy > 0.0);
+    let ik = relit::gpu::infer::InferKernels::new(&g);
+    let mut dec =
+        relit::gpu::infer::GpuDecoder::new(&g, &ik, &student.fast, geom, &h.project.planes, &h.colour.colour).unwrap();
+    g.fill(&h.colour.colour, POISON);
+    dec.set(&g, energy, &relit::nn::inputs::joint_features(Side::Right, &pose));
+    let mut enc = g.device.create_command_encoder(&Default::default());
+    {
+        let mut cp = enc.begin_compute_pass(&Default::default());
+        dec.record(&ik, &mut cp);
+    }
+    g.queue.submit([enc.finish()]);
+    let got: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+    // CPU.
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let mut joint = vec![0.0; relit::nn::inputs::JOINT_IN * n];
+    relit::nn::inputs::joint_input(geom, &pose, &mut joint);
+    let inv = 1.0 / energy;
+    let mut base = Vec::new();
+    let fast = &student.fast;
+    if fast.spec.physics_base {
+        geom.physics(&planes, fast.spec.in_ch, inv, &mut base);
+    }
+    let mut want = Vec::new();
+    fast.decode(&planes, inv, &joint, fast.spec.physics_base.then_some(&base[..]), energy, &mut want);
+    let want: Vec<f32> = want.concat();
+    let vmax = want.iter().fold(0.0f32, |a, b| a.max(*b));
+    assert!(vmax > 0.0, "the decoder lights the hand");
+    assert_close("decoded colour", &got, &want, |_| 1e-4 * vmax);
+}

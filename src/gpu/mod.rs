@@ -10,6 +10,7 @@
 
 pub mod encode;
 pub mod frame;
+pub mod infer;
 pub mod march;
 pub mod physics_colour;
 pub mod projection;

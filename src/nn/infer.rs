@@ -28,8 +28,8 @@ pub struct Conv {
     pub k: usize,
     pub stride: usize,
     /// [ky][kx][cin][cout].
-    w: Vec<f32>,
-    b: Vec<f32>,
+    pub(crate) w: Vec<f32>,
+    pub(crate) b: Vec<f32>,
 }
 
 impl Conv {
@@ -77,10 +77,10 @@ impl Act {
 }
 
 /// Where a layer reads or writes: channels `off..off + n` of an activation.
-#[derive(Clone, Copy)]
-struct Slot {
-    act: usize,
-    off: usize,
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Slot {
+    pub(crate) act: usize,
+    pub(crate) off: usize,
 }
 
 /// Instruction sets the kernels are compiled for.
@@ -295,8 +295,8 @@ fn upsample2(inp: &Act, in_off: usize, c: usize, out: &mut Act, out_off: usize) 
 }
 
 /// One step of the decoder's program.
-#[derive(Clone, Copy)]
-enum Op {
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Op {
     Conv { layer: usize, from: Slot, to: Slot, leaky: bool },
     Up { from: Slot, c: usize, to: Slot },
 }
@@ -305,12 +305,12 @@ enum Op {
 /// not the teacher or DRAM, which condition at the bottleneck).
 pub struct FastStudent {
     pub spec: NetSpec,
-    layers: Vec<Conv>,
+    pub(crate) layers: Vec<Conv>,
     /// (h, c) of each activation in the program (square maps).
-    shapes: Vec<(usize, usize)>,
-    program: Vec<Op>,
+    pub(crate) shapes: Vec<(usize, usize)>,
+    pub(crate) program: Vec<Op>,
     /// Neural texture, [texel][tex_ch].
-    tex: Vec<f32>,
+    pub(crate) tex: Vec<f32>,
     scratch: Mutex<Vec<Scratch>>,
     flops: f64,
 }
@@ -323,10 +323,10 @@ struct Scratch {
 }
 
 /// Activation indices of the fixed buffers.
-const INPUT: usize = 0;
-const JOINT: usize = 1;
-const JOINT_MID: usize = 2;
-const OUTPUT: usize = 3;
+pub(crate) const INPUT: usize = 0;
+pub(crate) const JOINT: usize = 1;
+pub(crate) const JOINT_MID: usize = 2;
+pub(crate) const OUTPUT: usize = 3;
 
 impl FastStudent {
     pub fn new(spec: &NetSpec, net: &Net) -> Result<FastStudent, String> {
@@ -505,7 +505,7 @@ fn two(acts: &mut [Act], a: usize, b: usize) -> (&Act, &mut Act) {
 pub struct FastStudentModel {
     pub fast: FastStudent,
     pub name: &'static str,
-    geoms: super::frame::Geoms,
+    pub geoms: super::frame::Geoms,
 }
 
 impl FastStudentModel {

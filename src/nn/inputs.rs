@@ -124,6 +124,20 @@ impl TexelGeom {
 }
 
 /// First child of each joint (none for tips).
+/// Per joint: its (flex, abd, twist), its parent's and its first child's (zeros where there
+/// is none); `joint_input` blends these by each texel's skinning weights.
+pub fn joint_features(side: Side, pose: &Pose) -> Vec<[f32; JOINT_IN]> {
+    let angles = pose.angles(side);
+    let child = first_child();
+    let enc = |j: Option<usize>| j.map_or([0.0; 3], |j| [angles[j].flex, angles[j].abd, angles[j].twist]);
+    (0..JOINT_COUNT)
+        .map(|j| {
+            let (a, p, c) = (enc(Some(j)), enc(PARENTS[j]), enc(child[j]));
+            [a[0], a[1], a[2], p[0], p[1], p[2], c[0], c[1], c[2]]
+        })
+        .collect()
+}
+
 fn first_child() -> [Option<usize>; JOINT_COUNT] {
     let mut c = [None; JOINT_COUNT];
     for j in (0..JOINT_COUNT).rev() {
@@ -138,15 +152,7 @@ fn first_child() -> [Option<usize>; JOINT_COUNT] {
 pub fn joint_input(geom: &TexelGeom, pose: &Pose, out: &mut [f32]) {
     let n = geom.res * geom.res;
     assert_eq!(out.len(), JOINT_IN * n);
-    let angles = pose.angles(geom.side);
-    let child = first_child();
-    let enc = |j: Option<usize>| j.map_or([0.0; 3], |j| [angles[j].flex, angles[j].abd, angles[j].twist]);
-    let per_joint: Vec<[f32; 9]> = (0..JOINT_COUNT)
-        .map(|j| {
-            let (a, p, c) = (enc(Some(j)), enc(PARENTS[j]), enc(child[j]));
-            [a[0], a[1], a[2], p[0], p[1], p[2], c[0], c[1], c[2]]
-        })
-        .collect();
+    let per_joint = joint_features(geom.side, pose);
     for i in 0..n {
         let mut v = [0.0f32; 9];
         for &(j, w) in &geom.skin[i] {

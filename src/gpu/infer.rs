@@ -1,0 +1,350 @@
+//! The student decoder on the device (`infer.wgsl`), mirroring [`crate::nn::infer::FastStudent`]:
+//! its program (layers, activation shapes, channel offsets) and weights are taken from the
+//! CPU decoder, so both read the same safetensors. One [`GpuDecoder`] per hand decodes that
+//! hand's UV planes into its texel-colour buffer, where the voxel fill reads it.
+
+use super::{groups, Gpu, GpuError};
+use crate::nn::infer::{FastStudent, Op, INPUT, JOINT, OUTPUT};
+use crate::nn::inputs::{TexelGeom, JOINT_IN};
+
+/// One op of the program. Keep in sync with `Op` in infer.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct InferOp {
+    pub k: u32,
+    pub stride: u32,
+    pub cin: u32,
+    pub cout: u32,
+    pub in_base: u32,
+    pub in_w: u32,
+    pub in_c: u32,
+    pub in_off: u32,
+    pub out_base: u32,
+    pub out_w: u32,
+    pub out_c: u32,
+    pub out_off: u32,
+    pub w_off: u32,
+    pub b_off: u32,
+    pub leaky: u32,
+    pub items: u32,
+}
+const _: () = assert!(std::mem::size_of::<InferOp>() == 64);
+
+/// Keep in sync with `Frame` in infer.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct InferFrame {
+    pub res: u32,
+    pub in_ch: u32,
+    pub tex_ch: u32,
+    pub physics_base: u32,
+    pub x_scale: f32,
+    pub energy: f32,
+    pub input_base: u32,
+    pub joint_base: u32,
+    pub output_base: u32,
+    pub input_c: u32,
+    pub pad: [u32; 2],
+}
+const _: () = assert!(std::mem::size_of::<InferFrame>() == 48);
+
+/// Per-texel skinning influences for the joint planes. Keep in sync with `Influence`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Influence {
+    pub joint: [u32; 4],
+    pub weight: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<Influence>() == 32);
+
+/// Stride of the ops in their uniform buffer (the dynamic-offset alignment).
+const OP_STRIDE: u64 = 256;
+
+/// The decoder's four pipelines and their shared layout, once per device.
+pub struct InferKernels {
+    pub input: wgpu::ComputePipeline,
+    pub conv: wgpu::ComputePipeline,
+    pub upsample: wgpu::ComputePipeline,
+    pub output: wgpu::ComputePipeline,
+    layout0: wgpu::BindGroupLayout,
+    layout1: wgpu::BindGroupLayout,
+}
+
+fn entry(binding: u32, ty: wgpu::BufferBindingType, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: dynamic, min_binding_size: None },
+        count: None,
+    }
+}
+
+impl InferKernels {
+    pub fn new(gpu: &Gpu) -> InferKernels {
+        let ro = wgpu::BufferBindingType::Storage { read_only: true };
+        let rw = wgpu::BufferBindingType::Storage { read_only: false };
+        let un = wgpu::BufferBindingType::Uniform;
+        let layout0 = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("infer 0"),
+            entries: &[
+                entry(0, un, true),
+                entry(1, un, false),
+                entry(2, ro, false),
+                entry(3, rw, false),
+                entry(4, ro, false),
+                entry(5, rw, false),
+                entry(6, ro, false),
+                entry(7, ro, false),
+            ],
+        });
+        let layout1 = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("infer 1"),
+            entries: &[entry(0, ro, false), entry(1, ro, false)],
+        });
+        let pl = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("infer"),
+            bind_group_layouts: &[Some(&layout0), Some(&layout1)],
+            immediate_size: 0,
+        });
+        let module = gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("infer"),
+            source: wgpu::ShaderSource::Wgsl(SOURCE.into()),
+        });
+        let make = |e: &str| {
+            gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(e),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(e),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        InferKernels {
+            input: make("input"),
+            conv: make("conv"),
+            upsample: make("upsample"),
+            output: make("output"),
+            layout0,
+            layout1,
+        }
+    }
+}
+
+/// One hand's decoder: weights, activations and program resident.
+pub struct GpuDecoder {
+    pub acts: wgpu::Buffer,
+    frame: wgpu::Buffer,
+    joint_feats: wgpu::Buffer,
+    bind0: wgpu::BindGroup,
+    bind1: wgpu::BindGroup,
+    /// (pipeline kind, work items) per op; 0 input, 1 conv, 2 upsample, 3 output.
+    steps: Vec<(u8, usize)>,
+    frame_data: InferFrame,
+    flops: f64,
+}
+
+impl GpuDecoder {
+    /// `planes`: the hand's UV feature planes; `colour`: its texel-colour buffer (vec4).
+    pub fn new(
+        gpu: &Gpu,
+        k: &InferKernels,
+        fast: &FastStudent,
+        geom: &TexelGeom,
+        planes: &wgpu::Buffer,
+        colour: &wgpu::Buffer,
+    ) -> Result<GpuDecoder, GpuError> {
+        let spec = &fast.spec;
+        let r = spec.res;
+        if geom.res != r {
+            return Err(GpuError::Validation(format!("decoder res {r} but the hand's UV res is {}", geom.res)));
+        }
+        // Activations back to back, each with its zero border.
+        let mut bases = Vec::new();
+        let mut total = 0usize;
+        for &(h, c) in &fast.shapes {
+            bases.push(total);
+            total += (h + 2) * (h + 2) * c;
+        }
+        let mut wts = Vec::new();
+        let mut offs = Vec::new();
+        for l in &fast.layers {
+            let w_off = wts.len();
+            wts.extend_from_slice(&l.w);
+            let b_off = wts.len();
+            wts.extend_from_slice(&l.b);
+            offs.push((w_off, b_off));
+        }
+        let mut ops = vec![InferOp::default()];
+        let mut steps = vec![(0u8, r * r)];
+        for op in &fast.program {
+            let (kind, o) = match *op {
+                Op::Conv { layer, from, to, leaky } => {
+                    let l = &fast.layers[layer];
+                    let (ih, ic) = fast.shapes[from.act];
+                    let (oh, oc) = fast.shapes[to.act];
+                    let items = oh * oh * l.cout;
+                    (
+                        1u8,
+                        InferOp {
+                            k: l.k as u32,
+                            stride: l.stride as u32,
+                            cin: l.cin as u32,
+                            cout: l.cout as u32,
+                            in_base: bases[from.act] as u32,
+                            in_w: ih as u32,
+                            in_c: ic as u32,
+                            in_off: from.off as u32,
+                            out_base: bases[to.act] as u32,
+                            out_w: oh as u32,
+                            out_c: oc as u32,
+                            out_off: to.off as u32,
+                            w_off: offs[layer].0 as u32,
+                            b_off: offs[layer].1 as u32,
+                            leaky: leaky as u32,
+                            items: items as u32,
+                        },
+                    )
+                }
+                Op::Up { from, c, to } => {
+                    let (ih, ic) = fast.shapes[from.act];
+                    let (oh, oc) = fast.shapes[to.act];
+                    (
+                        2u8,
+                        InferOp {
+                            cin: c as u32,
+                            in_base: bases[from.act] as u32,
+                            in_w: ih as u32,
+                            in_c: ic as u32,
+                            in_off: from.off as u32,
+                            out_base: bases[to.act] as u32,
+                            out_w: oh as u32,
+                            out_c: oc as u32,
+                            out_off: to.off as u32,
+                            items: (oh * oh * c) as u32,
+                            ..Default::default()
+                        },
+                    )
+                }
+            };
+            steps.push((kind, o.items as usize));
+            ops.push(o);
+        }
+        ops.push(InferOp::default());
+        steps.push((3, r * r));
+        let mut op_bytes = vec![0u8; ops.len() * OP_STRIDE as usize];
+        for (i, o) in ops.iter().enumerate() {
+            op_bytes[i * OP_STRIDE as usize..][..64].copy_from_slice(bytemuck::bytes_of(o));
+        }
+        let frame_data = InferFrame {
+            res: r as u32,
+            in_ch: spec.in_ch as u32,
+            tex_ch: spec.tex_ch as u32,
+            physics_base: spec.physics_base as u32,
+            x_scale: 1.0,
+            energy: 1.0,
+            input_base: bases[INPUT] as u32,
+            joint_base: bases[JOINT] as u32,
+            output_base: bases[OUTPUT] as u32,
+            input_c: fast.shapes[INPUT].1 as u32,
+            pad: [0; 2],
+        };
+        if fast.shapes[JOINT].1 != JOINT_IN || fast.shapes[OUTPUT].1 != 3 {
+            return Err(GpuError::Validation("decoder program: unexpected joint or output shape".into()));
+        }
+        gpu.checked(|| {
+            let opbuf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("infer ops"),
+                size: op_bytes.len() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            gpu.queue.write_buffer(&opbuf, 0, &op_bytes);
+            let frame = gpu.uniform("infer frame", &frame_data);
+            let weights = gpu.upload("decoder weights", &wts);
+            // Created zeroed: the borders stay zero (no pass writes them).
+            let acts = gpu.storage("activations", (total * 4) as u64);
+            gpu.queue.write_buffer(&acts, 0, bytemuck::cast_slice(&vec![0f32; total]));
+            let tex = gpu.upload("neural texture", &fast.tex);
+            let mats: Vec<super::physics_colour::TexelMaterial> = geom
+                .albedo
+                .iter()
+                .zip(&geom.spec_weight)
+                .map(|(a, w)| super::physics_colour::TexelMaterial {
+                    albedo: [a[0], a[1], a[2], 0.0],
+                    spec_weight: [w[0], w[1], w[2], 0.0],
+                })
+                .collect();
+            let texel = gpu.upload("decoder materials", &mats);
+            let inf: Vec<Influence> = geom
+                .skin
+                .iter()
+                .map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) })
+                .collect();
+            let influences = gpu.upload("texel influences", &inf);
+            let joint_feats =
+                gpu.storage("joint features", (crate::subject::skeleton::JOINT_COUNT * JOINT_IN * 4) as u64);
+            fn b(i: u32, buf: &wgpu::Buffer, size: Option<u64>) -> wgpu::BindGroupEntry<'_> {
+                wgpu::BindGroupEntry {
+                    binding: i,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: buf,
+                        offset: 0,
+                        size: size.and_then(wgpu::BufferSize::new),
+                    }),
+                }
+            }
+            let bind0 = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("infer 0"),
+                layout: &k.layout0,
+                entries: &[
+                    b(0, &opbuf, Some(64)),
+                    b(1, &frame, None),
+                    b(2, &weights, None),
+                    b(3, &acts, None),
+                    b(4, planes, None),
+                    b(5, colour, None),
+                    b(6, &tex, None),
+                    b(7, &texel, None),
+                ],
+            });
+            let bind1 = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("infer 1"),
+                layout: &k.layout1,
+                entries: &[b(0, &influences, None), b(1, &joint_feats, None)],
+            });
+            GpuDecoder { acts, frame, joint_feats, bind0, bind1, steps, frame_data, flops: fast.flops() }
+        })
+    }
+
+    /// Multiply-adds ×2 per decode.
+    pub fn flops(&self) -> f64 {
+        self.flops
+    }
+
+    /// Queue this frame's energy and pose (per-joint features).
+    pub fn set(&mut self, gpu: &Gpu, energy: f32, joint_feats: &[[f32; JOINT_IN]]) {
+        self.frame_data.energy = energy;
+        self.frame_data.x_scale = if energy > 0.0 { 1.0 / energy } else { 0.0 };
+        gpu.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&self.frame_data));
+        gpu.queue.write_buffer(&self.joint_feats, 0, bytemuck::cast_slice(joint_feats));
+    }
+
+    pub fn record(&self, k: &InferKernels, pass: &mut wgpu::ComputePass<'_>) {
+        pass.set_bind_group(1, &self.bind1, &[]);
+        for (i, &(kind, items)) in self.steps.iter().enumerate() {
+            let p = match kind {
+                0 => &k.input,
+                1 => &k.conv,
+                2 => &k.upsample,
+                _ => &k.output,
+            };
+            pass.set_pipeline(p);
+            pass.set_bind_group(0, &self.bind0, &[(i as u64 * OP_STRIDE) as u32]);
+            let g = groups(items, 64);
+            pass.dispatch_workgroups(g[0], g[1], g[2]);
+        }
+    }
+}
+
+pub const SOURCE: &str = include_str!("infer.wgsl");

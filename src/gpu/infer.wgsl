@@ -1,0 +1,209 @@
+// The student decoder; the GPU mirror of `nn::infer::FastStudent`: the same program of
+// convolutions (k×k, stride 1 or 2, padding k/2, leaky ReLU), bilinear ×2 upsampling and
+// concatenation by channel offset, over channels-last activations with a one-pixel zero
+// border, all in one buffer. Sums run in the CPU's order (bias, then ky, kx, cin).
+// Entry points: `input` (student planes × 1/energy, neural texture, joint planes),
+// `conv`, `upsample`, `output` (max(out + physics base, 0) · energy into the texel colour).
+
+// Keep in sync with `InferOp` in infer.rs.
+struct Op {
+    // conv: k, stride, cin, cout; upsample: -, -, channels, -.
+    k: u32,
+    stride: u32,
+    cin: u32,
+    cout: u32,
+    // Source activation: first float, interior size (square), channels, channel offset.
+    in_base: u32,
+    in_w: u32,
+    in_c: u32,
+    in_off: u32,
+    out_base: u32,
+    out_w: u32,
+    out_c: u32,
+    out_off: u32,
+    w_off: u32,
+    b_off: u32,
+    leaky: u32,
+    // Work items of this op (out pixels × channels).
+    items: u32,
+}
+
+// Keep in sync with `InferFrame` in infer.rs.
+struct Frame {
+    res: u32,
+    in_ch: u32,
+    tex_ch: u32,
+    physics_base: u32,
+    x_scale: f32,
+    energy: f32,
+    // First float of the input, joint and output activations.
+    input_base: u32,
+    joint_base: u32,
+    output_base: u32,
+    input_c: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+struct Material {
+    albedo: vec4<f32>,
+    spec_weight: vec4<f32>,
+}
+
+struct Influence {
+    joint: vec4<u32>,
+    weight: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> op: Op;
+@group(0) @binding(1) var<uniform> frame: Frame;
+@group(0) @binding(2) var<storage, read> weights: array<f32>;
+@group(0) @binding(3) var<storage, read_write> acts: array<f32>;
+// input: the UV feature planes; output: the texel colour.
+@group(0) @binding(4) var<storage, read> planes: array<f32>;
+@group(0) @binding(5) var<storage, read_write> colour: array<vec4<f32>>;
+// Neural texture [texel][tex_ch], then per-texel materials and skin influences, then the
+// frame's per-joint features (26 × 9), all in `aux` at the offsets below.
+@group(0) @binding(6) var<storage, read> tex: array<f32>;
+@group(0) @binding(7) var<storage, read> texel: array<Material>;
+@group(1) @binding(0) var<storage, read> influences: array<Influence>;
+@group(1) @binding(1) var<storage, read> joint_feats: array<f32>;
+
+const SLOPE: f32 = 0.2;
+
+fn item(id: vec3<u32>, nw: vec3<u32>) -> u32 {
+    return id.x + id.y * nw.x * 64u;
+}
+
+fn at(base: u32, w: u32, c: u32, y: u32, x: u32) -> u32 {
+    return base + ((y + 1u) * (w + 2u) + x + 1u) * c;
+}
+
+@compute @workgroup_size(64)
+fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let t = item(id, nw);
+    let r = frame.res;
+    let n = r * r;
+    if t >= n {
+        return;
+    }
+    let y = t / r;
+    let x = t % r;
+    let a = at(frame.input_base, r, frame.input_c, y, x);
+    for (var c = 0u; c < frame.in_ch; c++) {
+        acts[a + c] = planes[c * n + t] * frame.x_scale;
+    }
+    for (var c = 0u; c < frame.tex_ch; c++) {
+        acts[a + frame.in_ch + c] = tex[t * frame.tex_ch + c];
+    }
+    let inf = influences[t];
+    let j = at(frame.joint_base, r, 9u, y, x);
+    for (var c = 0u; c < 9u; c++) {
+        var v = 0.0;
+        for (var k = 0u; k < 4u; k++) {
+            let w = inf.weight[k];
+            if w > 0.0 {
+                v += w * joint_feats[inf.joint[k] * 9u + c];
+            }
+        }
+        acts[j + c] = v;
+    }
+}
+
+@compute @workgroup_size(64)
+fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let g = item(id, nw);
+    if g >= op.items {
+        return;
+    }
+    let o = g % op.cout;
+    let px = g / op.cout;
+    let y = px / op.out_w;
+    let x = px % op.out_w;
+    // A 1×1 kernel reads the interior pixel; a 3×3 starts one up and left of it.
+    var shift = 0u;
+    if op.k == 1u {
+        shift = 1u;
+    }
+    let iw2 = op.in_w + 2u;
+    var acc = weights[op.b_off + o];
+    for (var ky = 0u; ky < op.k; ky++) {
+        for (var kx = 0u; kx < op.k; kx++) {
+            let base = op.in_base + ((y * op.stride + ky + shift) * iw2 + x * op.stride + kx + shift) * op.in_c + op.in_off;
+            let wk = op.w_off + (ky * op.k + kx) * op.cin * op.cout + o;
+            for (var ci = 0u; ci < op.cin; ci++) {
+                acc += acts[base + ci] * weights[wk + ci * op.cout];
+            }
+        }
+    }
+    if op.leaky != 0u && acc < 0.0 {
+        acc = acc * SLOPE;
+    }
+    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + o] = acc;
+}
+
+fn src_index(o: u32, n: u32) -> vec2<f32> {
+    let s = max((f32(o) + 0.5) * 0.5 - 0.5, 0.0);
+    let i0 = min(u32(s), n - 1u);
+    return vec2<f32>(f32(i0), s - f32(i0));
+}
+
+@compute @workgroup_size(64)
+fn upsample(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let g = item(id, nw);
+    if g >= op.items {
+        return;
+    }
+    let c = op.cin;
+    let ch = g % c;
+    let px = g / c;
+    let y = px / op.out_w;
+    let x = px % op.out_w;
+    let n = op.in_w;
+    let sy = src_index(y, n);
+    let sx = src_index(x, n);
+    let y0 = u32(sy.x);
+    let x0 = u32(sx.x);
+    let y1 = min(y0 + 1u, n - 1u);
+    let x1 = min(x0 + 1u, n - 1u);
+    let fy = sy.y;
+    let fx = sx.y;
+    let a = acts[at(op.in_base, n, op.in_c, y0, x0) + op.in_off + ch];
+    let b = acts[at(op.in_base, n, op.in_c, y0, x1) + op.in_off + ch];
+    let cc = acts[at(op.in_base, n, op.in_c, y1, x0) + op.in_off + ch];
+    let d = acts[at(op.in_base, n, op.in_c, y1, x1) + op.in_off + ch];
+    let top = a * (1.0 - fx) + b * fx;
+    let bot = cc * (1.0 - fx) + d * fx;
+    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = top * (1.0 - fy) + bot * fy;
+}
+
+const FRAC_1_PI: f32 = 0.31830987;
+
+@compute @workgroup_size(64)
+fn output(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let t = item(id, nw);
+    let r = frame.res;
+    let n = r * r;
+    if t >= n {
+        return;
+    }
+    let o = at(frame.output_base, r, 3u, t / r, t % r);
+    var base = vec3<f32>(0.0);
+    if frame.physics_base != 0u {
+        let m = texel[t];
+        for (var ch = 0u; ch < 3u; ch++) {
+            let d = planes[ch * n + t];
+            var s = 0.0;
+            if frame.in_ch >= 12u {
+                s = m.spec_weight.x * planes[(3u + ch) * n + t] + m.spec_weight.y * planes[(6u + ch) * n + t]
+                    + m.spec_weight.z * planes[(9u + ch) * n + t];
+            }
+            base[ch] = (m.albedo[ch] * d * FRAC_1_PI + s) * frame.x_scale;
+        }
+    }
+    var c = vec3<f32>(0.0);
+    for (var ch = 0u; ch < 3u; ch++) {
+        c[ch] = max(acts[o + ch] + base[ch], 0.0) * frame.energy;
+    }
+    colour[t] = vec4<f32>(c, 0.0);
+}
