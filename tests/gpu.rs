@@ -533,3 +533,42 @@ fn decoder_matches_the_cpu_decoder() {
     assert!(vmax > 0.0, "the decoder lights the hand");
     assert_close("decoded colour", &got, &want, |_| 1e-4 * vmax);
 }
+
+/// The whole student frame on the device (decoder included) against the CPU renderer with
+/// the same shipped student, two hands; the tolerance of the physics frame above.
+#[test]
+fn whole_student_frame_on_the_device_matches_the_cpu_render() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let student = relit::nn::shipped::student(&p).expect("the shipped lite student");
+    let s = subject();
+    let env = procedural::random(0xcafe, 64);
+    let (lg, sg) = grid(&env, -20.0, 2);
+    let hands: Vec<_> = [Side::Right, Side::Left]
+        .iter()
+        .map(|&side| (side, Pose::sample(&mut Rng::new(1234 + side as u64), &s.hand(side).unwrap().skeleton)))
+        .collect();
+    let scene = relit::scene::arrange(&s, &hands, 15.0);
+    let cam = relit::scene::camera_preset("front", &s, &scene, 72, 72).unwrap();
+    let mut r = Renderer::new(p.clone(), Knobs::default());
+    r.model = Some(student.clone() as Arc<dyn relit::render::ColourModel>);
+    r.render(&scene, &lg, &sg, &cam).unwrap();
+    let mut f =
+        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 72 * 72).unwrap();
+    f.set_student(Some(&student)).unwrap();
+    f.poison();
+    f.render(&scene, &lg, &sg, &cam, cam.position(), relit::encode::ToneMap::default(), None).unwrap();
+    let got = f.read_rgba().unwrap();
+    let want = &r.image.rgba;
+    let vmax = want.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+    assert!(want.iter().filter(|p| p[3] > 0.5).count() > 300 && vmax > 0.0);
+    let mut off = 0;
+    for (i, (a, b)) in got.iter().zip(want).enumerate() {
+        assert!(a.iter().all(|c| c.is_finite()), "pixel {i} = {a:?}");
+        let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+        assert!(d <= 0.05, "pixel {i}: GPU {a:?} vs CPU {b:?}");
+        off += (d > 1e-4) as usize;
+    }
+    eprintln!("student frame: {off} of {} pixels beyond 1e-4", got.len());
+    assert!(off * 500 <= got.len(), "{off} of {} pixels differ", got.len());
+}

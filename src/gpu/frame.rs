@@ -8,6 +8,7 @@
 //! GPU path's next passes.
 
 use super::encode::TonePass;
+use super::infer::GpuDecoder;
 use super::march::{FillPass, GpuPrims, MarchPass};
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
@@ -21,6 +22,8 @@ use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::CHANNELS;
+use crate::nn::infer::FastStudentModel;
+use crate::nn::inputs::joint_features;
 use crate::render::{place_march_prims, Knobs, MarchBuffers, Prepared, SceneHand, VisMode};
 use crate::subject::mesh::{skin, Posed};
 use crate::subject::skeleton::JOINT_COUNT;
@@ -44,6 +47,7 @@ pub struct Kernels {
     pub visibility: Kernel,
     pub fill: Kernel,
     pub march: Kernel,
+    pub infer: super::infer::InferKernels,
 }
 
 /// Where a frame's visibility comes from.
@@ -67,6 +71,7 @@ impl Kernels {
             visibility: gpu.kernel("visibility", super::visibility::SOURCE),
             fill: gpu.kernel("fill", super::march::FILL_SOURCE),
             march: gpu.kernel("march", super::march::SOURCE),
+            infer: super::infer::InferKernels::new(gpu),
         })
     }
 }
@@ -82,6 +87,8 @@ pub struct GpuHand {
     pub vis_pass: VisPass,
     /// Whether this frame traces visibility on the device.
     trace: bool,
+    /// Whether the physics-colour pass runs (false when a decoder writes the colour).
+    pub physics: bool,
     cells: wgpu::Buffer,
     sub_dirs: wgpu::Buffer,
     vis: wgpu::Buffer,
@@ -130,6 +137,7 @@ impl GpuHand {
                 colour,
                 vis_pass,
                 trace: false,
+                physics: true,
                 cells,
                 sub_dirs,
                 vis,
@@ -211,7 +219,7 @@ impl GpuHand {
             ("projection", &|p| self.project.record(&k.projection, p)),
             ("colour", &|p| self.colour.record(&k.physics_colour, p)),
         ];
-        let stages = all.iter().filter(|(n, _)| self.trace || *n != "visibility");
+        let stages = all.iter().filter(|(n, _)| (self.trace || *n != "visibility") && (self.physics || *n != "colour"));
         match timer {
             Some(t) => {
                 for &(name, f) in stages {
@@ -298,6 +306,8 @@ pub struct GpuFrame {
     pub prepared: Arc<Prepared>,
     pub knobs: Knobs,
     pub hands: Vec<GpuHand>,
+    /// The student decoder per hand, when one is set (physics colour otherwise).
+    decoders: Vec<Option<GpuDecoder>>,
     fills: Vec<FillPass>,
     pub march: MarchPass,
     pub tone: TonePass,
@@ -322,14 +332,15 @@ impl GpuFrame {
             hands.push(GpuHand::new(&gpu, &kernels, &prepared, i)?);
         }
         let per = prepared.hands[0].volumes.per_prim();
-        let max_prims: usize = prepared.hands.iter().map(|h| h.layout.slots.len()).sum();
+        let hand_prims: Vec<usize> = prepared.hands.iter().map(|h| h.layout.slots.len()).collect();
         let (march, fills, tone) = gpu.checked(|| {
-            let march = MarchPass::new(&gpu, &kernels.march, max_prims, per, max_pixels);
+            let march = MarchPass::new(&gpu, &kernels.march, &hand_prims, per, max_pixels);
             let fills = prepared
                 .hands
                 .iter()
                 .zip(&hands)
-                .map(|(ht, h)| FillPass::new(&gpu, &kernels.fill, ht, &h.colour.colour, &march.voxels))
+                .enumerate()
+                .map(|(i, (ht, h))| FillPass::new(&gpu, &kernels.fill, ht, &h.colour.colour, &march.voxels[i]))
                 .collect();
             let tone = TonePass::new(&gpu, &kernels.encode, max_pixels, &march.rgba);
             (march, fills, tone)
@@ -339,6 +350,7 @@ impl GpuFrame {
             kernels,
             prepared,
             knobs,
+            decoders: (0..hands.len()).map(|_| None).collect(),
             hands,
             fills,
             march,
@@ -347,6 +359,26 @@ impl GpuFrame {
             buf: MarchBuffers::default(),
             culled: 0,
         })
+    }
+
+    /// Colour with the student `model` (its decoder on the device for every hand it has a
+    /// geometry for), or with physics colour when None.
+    pub fn set_student(&mut self, model: Option<&FastStudentModel>) -> Result<(), GpuError> {
+        for (i, h) in self.hands.iter_mut().enumerate() {
+            self.decoders[i] = match model {
+                Some(m) => Some(GpuDecoder::new(
+                    &self.gpu,
+                    &self.kernels.infer,
+                    &m.fast,
+                    &m.geoms.hands[i],
+                    &h.project.planes,
+                    &h.colour.colour,
+                )?),
+                None => None,
+            };
+            h.physics = self.decoders[i].is_none();
+        }
+        Ok(())
     }
 
     /// Render `scene` seen by `camera` (specular for a viewer at `eye`) into the device's
@@ -396,15 +428,18 @@ impl GpuFrame {
                 _ => Vis::Off,
             };
             self.hands[i].set_frame(&gpu, &mats[k2], sgrid, vis, eye)?;
+            if let Some(d) = &mut self.decoders[i] {
+                d.set(&gpu, grid.energy(), &joint_features(p.hands[i].side, &scene[k2].pose));
+            }
         }
         let posed_refs: Vec<&Posed> = self.posed.iter().collect();
         let views: &[Camera] = if self.knobs.cull { std::slice::from_ref(camera) } else { &[] };
         let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
         self.culled = self.buf.culled;
-        let prims = GpuPrims::build(&self.buf, idx.len());
+        let prims = GpuPrims::build(&self.buf, &idx);
         let per = p.hands[0].volumes.per_prim();
         for (k2, &i) in idx.iter().enumerate() {
-            self.fills[i].set(&gpu, &prims.kept[k2], per, self.buf.offsets[k2]);
+            self.fills[i].set(&gpu, &prims.kept[k2], per, 0);
         }
         self.march.set(&gpu, &prims, camera, self.knobs.step * voxel_size, self.knobs.t_min, p.spec.voxels)?;
         self.tone.set(&gpu, tm, camera.width as usize * camera.height as usize);
@@ -413,6 +448,14 @@ impl GpuFrame {
                 gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gpu frame") });
             for &i in &idx {
                 self.hands[i].record(&k, &mut enc, timer.as_deref_mut());
+                if let Some(d) = &self.decoders[i] {
+                    let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("decoder"),
+                        timestamp_writes: writes,
+                    });
+                    d.record(&k.infer, &mut pass);
+                }
             }
             let tail: [(&'static str, &RecordFn); 3] = [
                 ("fill", &|pass| {
@@ -457,7 +500,7 @@ impl GpuFrame {
         for h in &self.hands {
             h.poison(&self.gpu);
         }
-        for b in [&self.march.voxels, &self.march.rgba, &self.march.depth, &self.tone.rgba8] {
+        for b in [&self.march.voxels[0], &self.march.voxels[1], &self.march.rgba, &self.march.depth, &self.tone.rgba8] {
             self.gpu.fill(b, super::POISON);
         }
     }

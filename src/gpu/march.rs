@@ -17,18 +17,22 @@ use std::time::Duration;
 pub struct GpuPrim {
     pub center: [f32; 4],
     pub cols: [[f32; 4]; 3],
-    /// Occupied local box; `lo[3]` holds the first voxel's index as u32 bits.
+    /// Occupied local box; `lo[3]` holds the first voxel's index in its hand's voxel buffer
+    /// and `hi[3]` that buffer (0 or 1), as u32 bits.
     pub lo: [f32; 4],
     pub hi: [f32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GpuPrim>() == 96);
 
 impl GpuPrim {
-    pub fn new(m: &MarchPrim) -> GpuPrim {
+    /// `m.offset` already local to voxel buffer `hand`.
+    pub fn new(m: &MarchPrim, hand: u32) -> GpuPrim {
         let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
         let mut lo = v(m.lo);
         lo[3] = f32::from_bits(m.offset);
-        GpuPrim { center: v(m.center), cols: [v(m.inv.x_axis), v(m.inv.y_axis), v(m.inv.z_axis)], lo, hi: v(m.hi) }
+        let mut hi = v(m.hi);
+        hi[3] = f32::from_bits(hand);
+        GpuPrim { center: v(m.center), cols: [v(m.inv.x_axis), v(m.inv.y_axis), v(m.inv.z_axis)], lo, hi }
     }
 }
 
@@ -73,16 +77,18 @@ pub struct GpuPrims {
 }
 
 impl GpuPrims {
-    /// From a placement ([`crate::render::place_march_prims`]) of `hands` hands.
-    pub fn build(buf: &MarchBuffers, hands: usize) -> GpuPrims {
+    /// From a placement ([`crate::render::place_march_prims`]) of the prepared hands
+    /// `hands` (scene order); each hand's voxels go to buffer `hands[k]`.
+    pub fn build(buf: &MarchBuffers, hands: &[usize]) -> GpuPrims {
         let mut aabbs = Vec::with_capacity(buf.poses.len());
         let mut prims = Vec::with_capacity(buf.poses.len());
-        for (p, offset, [lo, hi]) in &buf.poses {
-            let (m, aabb) = MarchPrim::from_pose(p, *offset, *lo, *hi);
-            prims.push(GpuPrim::new(&m));
+        for ((p, offset, [lo, hi]), &(k, _)) in buf.poses.iter().zip(&buf.kept) {
+            let local = *offset - buf.offsets[k as usize] as u32;
+            let (m, aabb) = MarchPrim::from_pose(p, local, *lo, *hi);
+            prims.push(GpuPrim::new(&m, hands[k as usize] as u32));
             aabbs.push(aabb);
         }
-        let mut kept = vec![Vec::new(); hands];
+        let mut kept = vec![Vec::new(); hands.len()];
         for &(k, j) in &buf.kept {
             kept[k as usize].push(j);
         }
@@ -114,7 +120,7 @@ impl FillPass {
         FillPass { params, kept, count: 0, bind }
     }
 
-    /// Queue this hand's kept primitives, written from voxel `dst` on.
+    /// Queue this hand's kept primitives, written from voxel `dst` of its buffer on.
     pub fn set(&mut self, gpu: &Gpu, kept: &[u32], per: usize, dst: usize) {
         self.count = kept.len() * per;
         let p = FillParams { count: self.count as u32, per: per as u32, dst: dst as u32, pad: 0 };
@@ -137,7 +143,8 @@ pub struct MarchPass {
     pub prims: wgpu::Buffer,
     pub nodes: wgpu::Buffer,
     pub leaf_prims: wgpu::Buffer,
-    pub voxels: wgpu::Buffer,
+    /// One voxel buffer per prepared hand (two at most).
+    pub voxels: [wgpu::Buffer; 2],
     pub rgba: wgpu::Buffer,
     pub depth: wgpu::Buffer,
     pub size: (u32, u32),
@@ -147,16 +154,20 @@ pub struct MarchPass {
 }
 
 impl MarchPass {
-    /// Room for `max_prims` primitives of `per` voxels and images of `max_pixels`.
-    pub fn new(gpu: &Gpu, kernel: &Kernel, max_prims: usize, per: usize, max_pixels: usize) -> MarchPass {
+    /// Room for the primitives of each prepared hand (`hand_prims`, at most two hands) of
+    /// `per` voxels, and images of `max_pixels`.
+    pub fn new(gpu: &Gpu, kernel: &Kernel, hand_prims: &[usize], per: usize, max_pixels: usize) -> MarchPass {
+        assert!(hand_prims.len() <= 2, "the march reads at most two hands' voxels");
+        let max_prims: usize = hand_prims.iter().sum();
         let camera = gpu.storage_uniform("march camera", 112);
         let prims = gpu.storage("march prims", (max_prims * 96) as u64);
         let nodes = gpu.storage("march bvh", (2 * max_prims.max(1) * 48) as u64);
         let leaf_prims = gpu.storage("march leaves", (max_prims * 4) as u64);
-        let voxels = gpu.storage("voxels", (max_prims * per * 16) as u64);
+        let vox = |h: usize| gpu.storage("voxels", (hand_prims.get(h).copied().unwrap_or(0) * per * 16) as u64);
+        let voxels = [vox(0), vox(1)];
         let rgba = gpu.storage("rgba", (max_pixels * 16) as u64);
         let depth = gpu.storage("depth", (max_pixels * 4) as u64);
-        let bind = kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels, &rgba, &depth]);
+        let bind = kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels[0], &voxels[1], &rgba, &depth]);
         MarchPass { camera, prims, nodes, leaf_prims, voxels, rgba, depth, size: (0, 0), max_prims, max_pixels, bind }
     }
 

@@ -36,7 +36,8 @@ struct Prim {
     c0: vec4<f32>,
     c1: vec4<f32>,
     c2: vec4<f32>,
-    // Occupied local box; lo.w holds the first voxel's index (u32 bits).
+    // Occupied local box; lo.w holds the first voxel's index in its hand's voxels, hi.w
+    // that hand (0 or 1), both as u32 bits.
     lo: vec4<f32>,
     hi: vec4<f32>,
 }
@@ -55,10 +56,18 @@ struct Node {
 @group(0) @binding(2) var<storage, read> nodes: array<Node>;
 // BVH primitive order → primitive index.
 @group(0) @binding(3) var<storage, read> leaf_prims: array<u32>;
-// (r, g, b, σ) per voxel.
-@group(0) @binding(4) var<storage, read> voxels: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> rgba: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> depth: array<f32>;
+// (r, g, b, σ) per voxel, one buffer per hand (a paper-tier hand fills a 128 MiB binding).
+@group(0) @binding(4) var<storage, read> voxels0: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> voxels1: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> rgba: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> depth: array<f32>;
+
+fn voxel(hand: u32, i: u32) -> vec4<f32> {
+    if hand == 0u {
+        return voxels0[i];
+    }
+    return voxels1[i];
+}
 
 fn mul3(p: Prim, v: vec3<f32>) -> vec3<f32> {
     return p.c0.xyz * v.x + p.c1.xyz * v.y + p.c2.xyz * v.z;
@@ -87,20 +96,21 @@ fn sample(p: Prim, l: vec3<f32>) -> vec4<f32> {
     let z1 = min(z0 + 1u, cam.vz - 1u);
     let f = g - vec3<f32>(f32(x0), f32(y0), f32(z0));
     let base = bitcast<u32>(p.lo.w);
+    let hand = bitcast<u32>(p.hi.w);
     let sx = cam.vx;
     let sy = cam.vy;
     let gx = 1.0 - f.x;
     let gy = 1.0 - f.y;
     let gz = 1.0 - f.z;
     var acc = vec4<f32>(0.0);
-    acc += gx * gy * gz * voxels[base + (z0 * sy + y0) * sx + x0];
-    acc += f.x * gy * gz * voxels[base + (z0 * sy + y0) * sx + x1];
-    acc += gx * f.y * gz * voxels[base + (z0 * sy + y1) * sx + x0];
-    acc += f.x * f.y * gz * voxels[base + (z0 * sy + y1) * sx + x1];
-    acc += gx * gy * f.z * voxels[base + (z1 * sy + y0) * sx + x0];
-    acc += f.x * gy * f.z * voxels[base + (z1 * sy + y0) * sx + x1];
-    acc += gx * f.y * f.z * voxels[base + (z1 * sy + y1) * sx + x0];
-    acc += f.x * f.y * f.z * voxels[base + (z1 * sy + y1) * sx + x1];
+    acc += gx * gy * gz * voxel(hand, base + (z0 * sy + y0) * sx + x0);
+    acc += f.x * gy * gz * voxel(hand, base + (z0 * sy + y0) * sx + x1);
+    acc += gx * f.y * gz * voxel(hand, base + (z0 * sy + y1) * sx + x0);
+    acc += f.x * f.y * gz * voxel(hand, base + (z0 * sy + y1) * sx + x1);
+    acc += gx * gy * f.z * voxel(hand, base + (z1 * sy + y0) * sx + x0);
+    acc += f.x * gy * f.z * voxel(hand, base + (z1 * sy + y0) * sx + x1);
+    acc += gx * f.y * f.z * voxel(hand, base + (z1 * sy + y1) * sx + x0);
+    acc += f.x * f.y * f.z * voxel(hand, base + (z1 * sy + y1) * sx + x1);
     return acc;
 }
 

@@ -141,7 +141,13 @@ impl Gpu {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(OPTIONAL_FEATURES);
         let features = REQUIRED_FEATURES | if timestamps { OPTIONAL_FEATURES } else { wgpu::Features::empty() };
-        let limits = required_limits();
+        // The minimum is required; larger storage bindings are taken where the adapter has
+        // them (a paper-tier frame's voxels need 128 MiB in one binding), up to 1 GiB.
+        let al = adapter.limits();
+        let mut limits = required_limits();
+        limits.max_storage_buffer_binding_size =
+            al.max_storage_buffer_binding_size.clamp(limits.max_storage_buffer_binding_size, 1 << 30);
+        limits.max_buffer_size = al.max_buffer_size.clamp(limits.max_buffer_size, 1 << 30);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("relit"),
             required_features: features,
