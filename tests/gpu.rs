@@ -572,3 +572,56 @@ fn whole_student_frame_on_the_device_matches_the_cpu_render() {
     eprintln!("student frame: {off} of {} pixels beyond 1e-4", got.len());
     assert!(off * 500 <= got.len(), "{off} of {} pixels differ", got.len());
 }
+
+/// A stereo pair in one submission (features once, for the centre eye) and a batch of two
+/// frames in one command buffer, each against the CPU renderer.
+#[test]
+fn stereo_and_batched_frames_match_the_cpu() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let env = procedural::random(0x57e0, 64);
+    let (lg, sg) = grid(&env, 0.0, 2);
+    let pose = Pose::sample(&mut Rng::new(31), &s.hand(Side::Right).unwrap().skeleton);
+    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], 0.0);
+    let left = relit::scene::camera_preset("three-quarter", &s, &scene, 48, 40).unwrap();
+    let mut right = left;
+    right.world_from_cam.translation += right.world_from_cam.matrix3.x_axis * 0.064;
+    let eye = (left.position() + right.position()) * 0.5;
+    let tm = relit::encode::ToneMap::default();
+    let mut f =
+        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
+    f.poison();
+    f.prepare(&scene, &lg, &sg, &[left, right], eye, tm).unwrap();
+    // A second session's frame, physics colour of the left hand, batched with the first.
+    let pose2 = Pose::sample(&mut Rng::new(32), &s.hand(Side::Left).unwrap().skeleton);
+    let scene2 = relit::scene::arrange(&s, &[(Side::Left, pose2)], 0.0);
+    let cam2 = relit::scene::camera_preset("front", &s, &scene2, 40, 48).unwrap();
+    let mut f2 =
+        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
+    f2.poison();
+    f2.prepare(&scene2, &lg, &sg, &[cam2], cam2.position(), tm).unwrap();
+    let mut enc = g.device.create_command_encoder(&Default::default());
+    f.record(&mut enc, None).unwrap();
+    f2.record(&mut enc, None).unwrap();
+    g.queue.submit([enc.finish()]);
+    let check =
+        |got: Vec<[f32; 4]>, sc: &[relit::render::SceneHand], cam: &relit::camera::Camera, eye: Vec3A, what: &str| {
+            let mut r = Renderer::new(p.clone(), Knobs::default());
+            r.render_with_eye(sc, &lg, &sg, cam, eye).unwrap();
+            let want = &r.image.rgba;
+            let vmax = want.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+            assert!(vmax > 0.0 && want.iter().filter(|p| p[3] > 0.5).count() > 100, "{what}: the hand is in view");
+            let mut off = 0;
+            for (i, (a, b)) in got.iter().zip(want).enumerate() {
+                let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+                assert!(d.is_finite() && d <= 0.05, "{what}: pixel {i}: GPU {a:?} vs CPU {b:?}");
+                off += (d > 1e-4) as usize;
+            }
+            assert!(off * 500 <= got.len(), "{what}: {off} of {} pixels differ", got.len());
+        };
+    check(f.read_rgba_view(0).unwrap(), &scene, &left, eye, "left eye");
+    check(f.read_rgba_view(1).unwrap(), &scene, &right, eye, "right eye");
+    check(f2.read_rgba().unwrap(), &scene2, &cam2, cam2.position(), "batched second session");
+    assert_eq!(f.read_rgba8_view(1).unwrap().len(), 48 * 40 * 4);
+}

@@ -293,9 +293,10 @@ impl GpuHand {
     }
 }
 
-/// A whole physics-colour frame on the device: per hand skinning → visibility → shading →
-/// projection → colour → voxel fill, then the march and the tone map, all in one command
-/// buffer and one submission. The CPU skins too (obvhs builds both BVHs from the posed
+/// A whole frame on the device: per hand skinning → visibility → shading → projection →
+/// colour (physics, or the student decoder after [`GpuFrame::set_student`]) → voxel fill,
+/// then per view (one, or a stereo pair sharing the features) the march and the tone map,
+/// all in one command buffer. The CPU skins too (obvhs builds both BVHs from the posed
 /// meshes) and places the primitives; what goes up per frame is the joint transforms, the
 /// light grid, the two BVHs and the primitive boxes; what comes down is the RGBA8 image.
 ///
@@ -310,15 +311,18 @@ pub struct GpuFrame {
     decoders: Vec<Option<GpuDecoder>>,
     fills: Vec<FillPass>,
     pub march: MarchPass,
-    pub tone: TonePass,
+    /// Tone map per view.
+    pub tones: Vec<TonePass>,
     posed: Vec<Posed>,
     buf: MarchBuffers,
+    /// Prepared-hand indices of the frame being recorded.
+    idx: Vec<usize>,
     /// Primitives the last frame culled.
     pub culled: usize,
 }
 
 impl GpuFrame {
-    /// Resident buffers for every hand of `prepared` and images up to `max_pixels`.
+    /// Resident buffers for every hand of `prepared` and images up to `max_pixels` per view.
     pub fn new(
         gpu: Arc<Gpu>,
         kernels: Arc<Kernels>,
@@ -333,7 +337,7 @@ impl GpuFrame {
         }
         let per = prepared.hands[0].volumes.per_prim();
         let hand_prims: Vec<usize> = prepared.hands.iter().map(|h| h.layout.slots.len()).collect();
-        let (march, fills, tone) = gpu.checked(|| {
+        let (march, fills, tones) = gpu.checked(|| {
             let march = MarchPass::new(&gpu, &kernels.march, &hand_prims, per, max_pixels);
             let fills = prepared
                 .hands
@@ -342,8 +346,8 @@ impl GpuFrame {
                 .enumerate()
                 .map(|(i, (ht, h))| FillPass::new(&gpu, &kernels.fill, ht, &h.colour.colour, &march.voxels[i]))
                 .collect();
-            let tone = TonePass::new(&gpu, &kernels.encode, max_pixels, &march.rgba);
-            (march, fills, tone)
+            let tones = march.views.iter().map(|v| TonePass::new(&gpu, &kernels.encode, max_pixels, &v.rgba)).collect();
+            (march, fills, tones)
         })?;
         Ok(GpuFrame {
             gpu,
@@ -354,9 +358,10 @@ impl GpuFrame {
             hands,
             fills,
             march,
-            tone,
+            tones,
             posed: Vec::new(),
             buf: MarchBuffers::default(),
+            idx: Vec::new(),
             culled: 0,
         })
     }
@@ -382,7 +387,7 @@ impl GpuFrame {
     }
 
     /// Render `scene` seen by `camera` (specular for a viewer at `eye`) into the device's
-    /// RGBA and RGBA8 buffers; `timer` times each pass.
+    /// RGBA and RGBA8 buffers, in one submission; `timer` times each pass.
     #[allow(clippy::too_many_arguments)]
     pub fn render(
         &mut self,
@@ -394,9 +399,33 @@ impl GpuFrame {
         tm: ToneMap,
         mut timer: Option<&mut Timer>,
     ) -> Result<(), GpuError> {
+        self.prepare(scene, grid, sgrid, std::slice::from_ref(camera), eye, tm)?;
+        let gpu = self.gpu.clone();
+        gpu.checked(|| {
+            let mut enc =
+                gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gpu frame") });
+            self.record(&mut enc, timer.as_deref_mut())?;
+            if let Some(t) = timer {
+                t.resolve(&mut enc);
+            }
+            gpu.queue.submit([enc.finish()]);
+            Ok(())
+        })?
+    }
+
+    /// Queue a frame's inputs: the scene, the light, one view or a stereo pair (`cameras`,
+    /// features once for a viewer at `eye`) and the tone map. Then [`GpuFrame::record`].
+    pub fn prepare(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        cameras: &[Camera],
+        eye: Vec3A,
+        tm: ToneMap,
+    ) -> Result<(), GpuError> {
         let p = self.prepared.clone();
         let gpu = self.gpu.clone();
-        let k = self.kernels.clone();
         let mut idx = Vec::with_capacity(scene.len());
         for h in scene {
             let i = p.hands.iter().position(|t| t.side == h.side).ok_or_else(|| {
@@ -433,7 +462,7 @@ impl GpuFrame {
             }
         }
         let posed_refs: Vec<&Posed> = self.posed.iter().collect();
-        let views: &[Camera] = if self.knobs.cull { std::slice::from_ref(camera) } else { &[] };
+        let views: &[Camera] = if self.knobs.cull { cameras } else { &[] };
         let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
         self.culled = self.buf.culled;
         let prims = GpuPrims::build(&self.buf, &idx);
@@ -441,57 +470,77 @@ impl GpuFrame {
         for (k2, &i) in idx.iter().enumerate() {
             self.fills[i].set(&gpu, &prims.kept[k2], per, 0);
         }
-        self.march.set(&gpu, &prims, camera, self.knobs.step * voxel_size, self.knobs.t_min, p.spec.voxels)?;
-        self.tone.set(&gpu, tm, camera.width as usize * camera.height as usize);
-        gpu.checked(|| {
-            let mut enc =
-                gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("gpu frame") });
-            for &i in &idx {
-                self.hands[i].record(&k, &mut enc, timer.as_deref_mut());
-                if let Some(d) = &self.decoders[i] {
-                    let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("decoder"),
-                        timestamp_writes: writes,
-                    });
-                    d.record(&k.infer, &mut pass);
-                }
-            }
-            let tail: [(&'static str, &RecordFn); 3] = [
-                ("fill", &|pass| {
-                    for &i in &idx {
-                        self.fills[i].record(&k.fill, pass);
-                    }
-                }),
-                ("march", &|pass| self.march.record(&k.march, pass)),
-                ("encode", &|pass| self.tone.record(&k.encode, pass)),
-            ];
-            for (name, f) in tail {
-                let writes = timer.as_deref_mut().and_then(|t| t.pass(name));
-                let mut pass = enc
-                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(name), timestamp_writes: writes });
-                f(&mut pass);
-            }
-            if let Some(t) = timer.as_deref() {
-                t.resolve(&mut enc);
-            }
-            gpu.queue.submit([enc.finish()]);
-        })
+        self.march.set(&gpu, &prims, cameras, self.knobs.step * voxel_size, self.knobs.t_min, p.spec.voxels)?;
+        for (t, c) in self.tones.iter_mut().zip(cameras) {
+            t.set(&gpu, tm, c.width as usize * c.height as usize);
+        }
+        self.idx = idx;
+        Ok(())
     }
 
-    /// The last frame's premultiplied linear RGBA.
+    /// Record the prepared frame into `enc` (several frames may share one encoder: a batch
+    /// of sessions in one submission). The caller resolves `timer` after the last frame.
+    pub fn record(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>) -> Result<(), GpuError> {
+        let k = &self.kernels;
+        for &i in &self.idx {
+            self.hands[i].record(k, enc, timer.as_deref_mut());
+            if let Some(d) = &self.decoders[i] {
+                let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("decoder"),
+                    timestamp_writes: writes,
+                });
+                d.record(&k.infer, &mut pass);
+            }
+        }
+        {
+            let writes = timer.as_deref_mut().and_then(|t| t.pass("fill"));
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("fill"), timestamp_writes: writes });
+            for &i in &self.idx {
+                self.fills[i].record(&k.fill, &mut pass);
+            }
+        }
+        for v in 0..self.march.active {
+            let writes = timer.as_deref_mut().and_then(|t| t.pass("march"));
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("march"), timestamp_writes: writes });
+            self.march.record(&k.march, &mut pass, v);
+            drop(pass);
+            let writes = timer.as_deref_mut().and_then(|t| t.pass("encode"));
+            let mut pass = enc
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("encode"), timestamp_writes: writes });
+            self.tones[v].record(&k.encode, &mut pass);
+        }
+        Ok(())
+    }
+
+    fn pixels(&self, v: usize) -> usize {
+        let s = self.march.views[v].size;
+        (s.0 * s.1) as usize
+    }
+
+    /// The last frame's premultiplied linear RGBA (view 0).
     pub fn read_rgba(&self) -> Result<Vec<[f32; 4]>, GpuError> {
-        self.gpu.read(&self.march.rgba, (self.march.size.0 * self.march.size.1) as usize)
+        self.read_rgba_view(0)
     }
 
-    /// The last frame's view depth (0 where nothing was hit).
+    pub fn read_rgba_view(&self, v: usize) -> Result<Vec<[f32; 4]>, GpuError> {
+        self.gpu.read(&self.march.views[v].rgba, self.pixels(v))
+    }
+
+    /// The last frame's view depth (0 where nothing was hit; view 0).
     pub fn read_depth(&self) -> Result<Vec<f32>, GpuError> {
-        self.gpu.read(&self.march.depth, (self.march.size.0 * self.march.size.1) as usize)
+        self.gpu.read(&self.march.views[0].depth, self.pixels(0))
     }
 
-    /// The last frame, tone-mapped: straight-alpha sRGB RGBA8 (encode-ready).
+    /// The last frame, tone-mapped: straight-alpha sRGB RGBA8 (encode-ready; view 0).
     pub fn read_rgba8(&self) -> Result<Vec<u8>, GpuError> {
-        let words: Vec<u32> = self.gpu.read(&self.tone.rgba8, self.tone.pixels)?;
+        self.read_rgba8_view(0)
+    }
+
+    pub fn read_rgba8_view(&self, v: usize) -> Result<Vec<u8>, GpuError> {
+        let words: Vec<u32> = self.gpu.read(&self.tones[v].rgba8, self.tones[v].pixels)?;
         Ok(words.iter().flat_map(|w| w.to_le_bytes()).collect())
     }
 
@@ -500,8 +549,13 @@ impl GpuFrame {
         for h in &self.hands {
             h.poison(&self.gpu);
         }
-        for b in [&self.march.voxels[0], &self.march.voxels[1], &self.march.rgba, &self.march.depth, &self.tone.rgba8] {
+        for b in &self.march.voxels {
             self.gpu.fill(b, super::POISON);
+        }
+        for (v, t) in self.march.views.iter().zip(&self.tones) {
+            for b in [&v.rgba, &v.depth, &t.rgba8] {
+                self.gpu.fill(b, super::POISON);
+            }
         }
     }
 }

@@ -137,89 +137,116 @@ impl FillPass {
     }
 }
 
-/// The march of one view into premultiplied RGBA (vec4) and depth.
-pub struct MarchPass {
+/// Most views one frame marches (a stereo pair).
+pub const MAX_VIEWS: usize = 2;
+
+/// One view's camera and output.
+pub struct View {
     pub camera: wgpu::Buffer,
+    pub rgba: wgpu::Buffer,
+    pub depth: wgpu::Buffer,
+    pub size: (u32, u32),
+    bind: wgpu::BindGroup,
+}
+
+/// The march of up to [`MAX_VIEWS`] views of one frame's primitives into premultiplied RGBA
+/// (vec4) and depth per view.
+pub struct MarchPass {
     pub prims: wgpu::Buffer,
     pub nodes: wgpu::Buffer,
     pub leaf_prims: wgpu::Buffer,
     /// One voxel buffer per prepared hand (two at most).
     pub voxels: [wgpu::Buffer; 2],
-    pub rgba: wgpu::Buffer,
-    pub depth: wgpu::Buffer,
-    pub size: (u32, u32),
+    pub views: Vec<View>,
+    /// Views the last frame set.
+    pub active: usize,
     max_prims: usize,
     max_pixels: usize,
-    bind: wgpu::BindGroup,
 }
 
 impl MarchPass {
     /// Room for the primitives of each prepared hand (`hand_prims`, at most two hands) of
-    /// `per` voxels, and images of `max_pixels`.
+    /// `per` voxels, and images of `max_pixels` per view.
     pub fn new(gpu: &Gpu, kernel: &Kernel, hand_prims: &[usize], per: usize, max_pixels: usize) -> MarchPass {
         assert!(hand_prims.len() <= 2, "the march reads at most two hands' voxels");
         let max_prims: usize = hand_prims.iter().sum();
-        let camera = gpu.storage_uniform("march camera", 112);
         let prims = gpu.storage("march prims", (max_prims * 96) as u64);
         let nodes = gpu.storage("march bvh", (2 * max_prims.max(1) * 48) as u64);
         let leaf_prims = gpu.storage("march leaves", (max_prims * 4) as u64);
         let vox = |h: usize| gpu.storage("voxels", (hand_prims.get(h).copied().unwrap_or(0) * per * 16) as u64);
         let voxels = [vox(0), vox(1)];
-        let rgba = gpu.storage("rgba", (max_pixels * 16) as u64);
-        let depth = gpu.storage("depth", (max_pixels * 4) as u64);
-        let bind = kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels[0], &voxels[1], &rgba, &depth]);
-        MarchPass { camera, prims, nodes, leaf_prims, voxels, rgba, depth, size: (0, 0), max_prims, max_pixels, bind }
+        let views = (0..MAX_VIEWS)
+            .map(|_| {
+                let camera = gpu.storage_uniform("march camera", 112);
+                let rgba = gpu.storage("rgba", (max_pixels * 16) as u64);
+                let depth = gpu.storage("depth", (max_pixels * 4) as u64);
+                let bind =
+                    kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels[0], &voxels[1], &rgba, &depth]);
+                View { camera, rgba, depth, size: (0, 0), bind }
+            })
+            .collect();
+        MarchPass { prims, nodes, leaf_prims, voxels, views, active: 0, max_prims, max_pixels }
     }
 
-    /// Queue the frame's primitives and the view.
+    /// Queue the frame's primitives and its views.
     pub fn set(
         &mut self,
         gpu: &Gpu,
         prims: &GpuPrims,
-        camera: &Camera,
+        cameras: &[Camera],
         step: f32,
         t_min: f32,
         voxels: [usize; 3],
     ) -> Result<(), GpuError> {
-        let pixels = camera.width as usize * camera.height as usize;
-        if prims.prims.len() > self.max_prims || pixels > self.max_pixels {
-            return Err(GpuError::Validation(format!(
-                "{} primitives and {pixels} pixels; the march pass holds {} and {}",
-                prims.prims.len(),
-                self.max_prims,
-                self.max_pixels
-            )));
+        if cameras.is_empty() || cameras.len() > MAX_VIEWS {
+            return Err(GpuError::Validation(format!("`views` must be 1..={MAX_VIEWS}, got {}", cameras.len())));
         }
-        let m = camera.world_from_cam.matrix3;
-        let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
-        let cam = MarchCamera {
-            origin: v(camera.world_from_cam.translation),
-            axes: [v(m.x_axis), v(m.y_axis), v(m.z_axis)],
-            fx: camera.fx,
-            fy: camera.fy,
-            cx: camera.cx,
-            cy: camera.cy,
-            width: camera.width,
-            height: camera.height,
-            step,
-            t_min,
-            voxels: voxels.map(|x| x as u32),
-            has_prims: !prims.nodes.is_empty() as u32,
-        };
-        gpu.queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
+        for camera in cameras {
+            let pixels = camera.width as usize * camera.height as usize;
+            if prims.prims.len() > self.max_prims || pixels > self.max_pixels {
+                return Err(GpuError::Validation(format!(
+                    "{} primitives and {pixels} pixels; the march pass holds {} and {}",
+                    prims.prims.len(),
+                    self.max_prims,
+                    self.max_pixels
+                )));
+            }
+        }
+        for (view, camera) in self.views.iter_mut().zip(cameras) {
+            let m = camera.world_from_cam.matrix3;
+            let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
+            let cam = MarchCamera {
+                origin: v(camera.world_from_cam.translation),
+                axes: [v(m.x_axis), v(m.y_axis), v(m.z_axis)],
+                fx: camera.fx,
+                fy: camera.fy,
+                cx: camera.cx,
+                cy: camera.cy,
+                width: camera.width,
+                height: camera.height,
+                step,
+                t_min,
+                voxels: voxels.map(|x| x as u32),
+                has_prims: !prims.nodes.is_empty() as u32,
+            };
+            gpu.queue.write_buffer(&view.camera, 0, bytemuck::bytes_of(&cam));
+            view.size = (camera.width, camera.height);
+        }
+        self.active = cameras.len();
         if !prims.nodes.is_empty() {
             gpu.queue.write_buffer(&self.prims, 0, bytemuck::cast_slice(&prims.prims));
             gpu.queue.write_buffer(&self.nodes, 0, bytemuck::cast_slice(&prims.nodes));
             gpu.queue.write_buffer(&self.leaf_prims, 0, bytemuck::cast_slice(&prims.leaf_prims));
         }
-        self.size = (camera.width, camera.height);
         Ok(())
     }
 
-    pub fn record(&self, kernel: &Kernel, pass: &mut wgpu::ComputePass<'_>) {
+    /// Record the march of view `v`.
+    pub fn record(&self, kernel: &Kernel, pass: &mut wgpu::ComputePass<'_>, v: usize) {
+        let view = &self.views[v];
         pass.set_pipeline(&kernel.pipeline);
-        pass.set_bind_group(0, &self.bind, &[]);
-        pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
+        pass.set_bind_group(0, &view.bind, &[]);
+        pass.dispatch_workgroups(view.size.0.div_ceil(8), view.size.1.div_ceil(8), 1);
     }
 }
 
