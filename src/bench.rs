@@ -33,6 +33,13 @@ pub struct BenchArgs {
     pub tier: String,
     #[arg(long, default_value_t = 256)]
     pub size: u32,
+    /// `cpu`: the CPU stages and networks; `gpu`: the GPU path per stage (timestamp queries)
+    /// beside the CPU renderer in the same run.
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
+    /// With `--device gpu`: auto, discrete, integrated, software, or part of an adapter name.
+    #[arg(long, env = "RELIT_ADAPTER", default_value = "auto")]
+    pub adapter: String,
 }
 
 #[derive(Serialize, Default)]
@@ -354,6 +361,14 @@ pub enum BenchCmd {
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     if let Some(BenchCmd::Trade(t)) = &a.sub {
         return crate::trade::run(t);
+    }
+    match a.device.as_str() {
+        "cpu" => {}
+        "gpu" => {
+            let choice = crate::gpu::AdapterChoice::parse(&a.adapter)?;
+            return crate::gpu::bench::run(&choice, a.frames, a.size, a.json);
+        }
+        d => anyhow::bail!("`device` must be cpu or gpu, got {d:?}"),
     }
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
     let subject = Arc::new(Subject::default_subject());
