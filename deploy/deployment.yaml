@@ -22,13 +22,15 @@ spec:
           env:
             - {name: RELIT_LISTEN, value: "0.0.0.0:50051"}
             - {name: RELIT_METRICS_LISTEN, value: "0.0.0.0:9464"}
-            # Worker pool: one worker per GPU (CPU threads today), decoder batches of up to
+            # Worker pool: a GPU worker when the node has a GPU, else CPU workers; batches of up to
             # 8 frames that wait at most 2 ms for each other; unary renders past 64 queued
             # frames get RESOURCE_EXHAUSTED.
             - {name: RELIT_WORKERS, value: "1"}
             - {name: RELIT_MAX_BATCH, value: "8"}
             - {name: RELIT_MAX_QUEUE_DELAY_MS, value: "2"}
             - {name: RELIT_MAX_QUEUE, value: "64"}
+            # A GPU worker on the node's GPU (Vulkan/Metal/DX12 through wgpu), CPU workers if none.
+            - {name: RELIT_DEVICE, value: auto}
             # Teacher jobs persist here; the emptyDir outlives container restarts (kill -9,
             # OOM) but not the pod: bind a PersistentVolumeClaim to keep jobs across pods.
             - {name: RELIT_JOB_DIR, value: /var/lib/relit/jobs}

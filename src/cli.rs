@@ -409,6 +409,11 @@ pub struct ServeArgs {
     /// Most frames queued in the pool; unary renders past it get RESOURCE_EXHAUSTED.
     #[arg(long, env = "RELIT_MAX_QUEUE", default_value_t = 64)]
     pub max_queue: usize,
+    /// cpu, gpu (a GPU worker on the adapter `RELIT_ADAPTER` picks; fails if none opens)
+    /// or auto (a hardware GPU if one opens, CPU workers otherwise: a software adapter is
+    /// slower than the CPU path).
+    #[arg(long, env = "RELIT_DEVICE", default_value = "auto")]
+    pub device: String,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -975,6 +980,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     max_batch: a.max_batch,
                     max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
                     max_queue: a.max_queue,
+                    device: a.device.clone(),
                 },
                 ..Default::default()
             };

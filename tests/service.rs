@@ -559,3 +559,52 @@ async fn presets_are_named_in_replies_and_bad_ones_refused() {
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("knobs.preset"), "{}", e.message());
 }
+
+/// A GPU worker (`device` gpu, on whatever adapter the machine has: llvmpipe in CI) batches
+/// sessions into one submission; its frames equal the CPU's to one 8-bit step at nearly every
+/// pixel (the differential tests in `tests/gpu.rs` bound the floats), and replies name the
+/// device and the device time. Skips, saying why, only where no adapter exists at all.
+#[test]
+fn gpu_worker_frames_match_cpu_frames() {
+    use relit::server::pool::{Pool, PoolConfig};
+    if let Err(e) = relit::gpu::Gpu::shared() {
+        assert!(std::env::var("RELIT_REQUIRE_GPU").map_or(true, |v| v != "1"), "RELIT_REQUIRE_GPU=1: {e}");
+        eprintln!("skipping GPU worker test: {e}");
+        return;
+    }
+    let subj = Arc::new(Subject::default_subject());
+    let prepared = Arc::new(relit::render::Prepared::new(subj.clone(), Tier::Lite));
+    let uploads = relit::server::validate::Uploads::default();
+    let pool = Pool::new(PoolConfig {
+        max_batch: 4,
+        max_queue_delay: std::time::Duration::from_millis(1000),
+        device: "gpu".into(),
+        ..PoolConfig::default()
+    })
+    .unwrap();
+    assert!(pool.gpu.is_some(), "a GPU worker");
+    let cases = [("sky", 5u64), ("studio", 21)];
+    let seats: Vec<_> = cases.iter().map(|_| pool.seat()).collect();
+    let mut expected = Vec::new();
+    let mut rxs = Vec::new();
+    for ((env, k), seat) in cases.iter().zip(&seats) {
+        let (mut alone, v) = lite_session(&subj, &prepared, env, 40);
+        let (f, _) = relit::server::validate::frame(&moving_frame(&subj, *k), &v, &subj, &uploads).unwrap();
+        expected.push(alone.render(f.clone(), 0.0).unwrap());
+        let (s, _) = lite_session(&subj, &prepared, env, 40);
+        rxs.push(pool.submit(seat, Box::new(s), f, std::time::Instant::now()).map_err(|e| e.status).unwrap());
+    }
+    for (rx, want) in rxs.into_iter().zip(expected) {
+        let got = rx.blocking_recv().unwrap().reply.unwrap();
+        assert!(got.device.starts_with("gpu: "), "device {:?}", got.device);
+        assert_eq!(want.device, "cpu");
+        assert_eq!(got.batch, 2, "both frames shared one submission");
+        assert_eq!(got.model, "student");
+        assert!(got.timings.as_ref().unwrap().gpu_s > 0.0);
+        let (a, b) = (&got.views[0].image, &want.views[0].image);
+        assert_eq!(a.len(), b.len());
+        assert!(b.chunks(4).any(|p| p[3] > 128), "no hand in the frame");
+        let off = a.iter().zip(b.iter()).filter(|(x, y)| x.abs_diff(**y) > 1).count();
+        assert!(off * 100 <= a.len(), "{off} of {} bytes differ by more than one step", a.len());
+    }
+}

@@ -85,7 +85,8 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         let colour = if student.is_some() { "student" } else { "physics (no shipped student for this tier)" };
         let mut gf = Vec::new();
         for _ in 0..batch {
-            let mut f = GpuFrame::new(gpu.clone(), kernels.clone(), p.clone(), Knobs::default(), (size * size) as usize)?;
+            let mut f =
+                GpuFrame::new(gpu.clone(), kernels.clone(), p.clone(), Knobs::default(), (size * size) as usize)?;
             f.set_student(student.as_deref())?;
             gf.push(f);
         }
@@ -155,14 +156,8 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
             cpu_over_gpu: c / g,
         });
     }
-    let report = Report {
-        adapter: gpu.describe(),
-        software: gpu.is_software(),
-        timestamps: gpu.timestamps,
-        size,
-        frames,
-        rows,
-    };
+    let report =
+        Report { adapter: gpu.describe(), software: gpu.is_software(), timestamps: gpu.timestamps, size, frames, rows };
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());

@@ -531,7 +531,11 @@ impl GpuFrame {
 
     /// The last frame's view depth (0 where nothing was hit; view 0).
     pub fn read_depth(&self) -> Result<Vec<f32>, GpuError> {
-        self.gpu.read(&self.march.views[0].depth, self.pixels(0))
+        self.read_depth_view(0)
+    }
+
+    pub fn read_depth_view(&self, v: usize) -> Result<Vec<f32>, GpuError> {
+        self.gpu.read(&self.march.views[v].depth, self.pixels(v))
     }
 
     /// The last frame, tone-mapped: straight-alpha sRGB RGBA8 (encode-ready; view 0).

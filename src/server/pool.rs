@@ -35,6 +35,9 @@ pub struct PoolConfig {
     pub max_queue_delay: Duration,
     /// Most frames queued across the pool before new ones are refused (RESOURCE_EXHAUSTED).
     pub max_queue: usize,
+    /// `cpu`, `gpu` (a GPU worker per adapter, an error if none opens) or `auto` (a hardware
+    /// GPU where one opens, CPU workers otherwise). The adapter comes from `RELIT_ADAPTER`.
+    pub device: String,
 }
 
 impl Default for PoolConfig {
@@ -45,6 +48,7 @@ impl Default for PoolConfig {
             max_batch: 8,
             max_queue_delay: Duration::from_millis(2),
             max_queue: 64,
+            device: "cpu".into(),
         }
     }
 }
@@ -61,6 +65,9 @@ impl PoolConfig {
             if !(lo..=hi).contains(&v) {
                 return Err(format!("`{name}` must be in {lo}..={hi}, got {v}"));
             }
+        }
+        if !["cpu", "gpu", "auto"].contains(&self.device.as_str()) {
+            return Err(format!("`device` must be cpu, gpu or auto, got {:?}", self.device));
         }
         if self.max_queue_delay > Duration::from_secs(1) {
             return Err(format!("`max_queue_delay` must be at most 1 s, got {:?}", self.max_queue_delay));
@@ -115,8 +122,16 @@ impl Busy {
     }
 }
 
+/// A GPU worker's device: the context and every compiled pass.
+pub struct GpuDevice {
+    pub gpu: Arc<crate::gpu::Gpu>,
+    pub kernels: Arc<crate::gpu::frame::Kernels>,
+}
+
 pub struct Pool {
     workers: Vec<Worker>,
+    /// The adapter GPU workers run on, if any.
+    pub gpu: Option<String>,
     config: PoolConfig,
     queued: Arc<AtomicUsize>,
     busy: Arc<Busy>,
@@ -143,7 +158,30 @@ impl Pool {
         let queued = Arc::new(AtomicUsize::new(0));
         let busy = Arc::new(Busy::default());
         let mut workers = Vec::new();
-        for w in 0..config.workers {
+        let dev = match config.device.as_str() {
+            "cpu" => None,
+            d => {
+                let opened = crate::gpu::AdapterChoice::from_env()
+                    .and_then(|c| crate::gpu::Gpu::new(&c))
+                    .and_then(|g| crate::gpu::frame::Kernels::new(&g).map(|k| (g, k)));
+                match opened {
+                    Ok((g, _)) if d == "auto" && g.is_software() => {
+                        tracing::info!(adapter = %g.describe(), "only a software GPU adapter: CPU workers");
+                        None
+                    }
+                    Ok((g, k)) => Some(Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k) })),
+                    Err(e) if d == "gpu" => return Err(format!("`device` gpu: {e}")),
+                    Err(e) => {
+                        tracing::warn!(error = %e, "no GPU adapter opened: CPU workers");
+                        None
+                    }
+                }
+            }
+        };
+        let gpu_name = dev.as_ref().map(|d| d.gpu.describe());
+        // One worker per adapter found (one is opened), else the configured CPU workers.
+        let count = if dev.is_some() { 1 } else { config.workers };
+        for w in 0..count {
             let (tx, rx) = mpsc::channel::<Task>();
             let seated = Arc::new(AtomicUsize::new(0));
             let rayon = rayon::ThreadPoolBuilder::new()
@@ -158,6 +196,7 @@ impl Pool {
                 queued: queued.clone(),
                 busy: busy.clone(),
                 config: config.clone(),
+                dev: dev.clone(),
             };
             std::thread::Builder::new()
                 .name(format!("relit-worker-{w}"))
@@ -165,8 +204,14 @@ impl Pool {
                 .map_err(|e| format!("worker {w}: {e}"))?;
             workers.push(Worker { tx, seated });
         }
-        tracing::info!(workers = config.workers, threads, max_batch = config.max_batch, "worker pool started");
-        Ok(Pool { workers, config, queued, busy })
+        tracing::info!(
+            workers = count,
+            threads,
+            max_batch = config.max_batch,
+            device = gpu_name.as_deref().unwrap_or("cpu"),
+            "worker pool started"
+        );
+        Ok(Pool { workers, gpu: gpu_name, config, queued, busy })
     }
 
     pub fn config(&self) -> &PoolConfig {
@@ -228,6 +273,7 @@ struct WorkerCtx {
     queued: Arc<AtomicUsize>,
     busy: Arc<Busy>,
     config: PoolConfig,
+    dev: Option<Arc<GpuDevice>>,
 }
 
 impl WorkerCtx {
@@ -262,7 +308,10 @@ impl WorkerCtx {
                 metrics::histogram!("relit_queue_wait_seconds").record((start - t.arrived).as_secs_f64());
             }
             let tasks = std::mem::take(&mut batch);
-            let done = self.rayon.install(|| run_batch(tasks, start));
+            let done = self.rayon.install(|| match &self.dev {
+                Some(d) => run_batch_gpu(tasks, start, d),
+                None => run_batch(tasks, start),
+            });
             for (reply, d) in done {
                 let _ = reply.send(d); // a session that left drops its receiver
             }
@@ -309,6 +358,46 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
         .into_iter()
         .map(|(mut s, fl, reply)| {
             let r = fl.map(|f| s.finish(f));
+            (reply, Done { session: s, reply: r })
+        })
+        .collect()
+}
+
+/// One batch on a GPU worker: every frame's inputs queued, all recorded into one command
+/// buffer and one submission, then each read back and encoded. Frames the GPU path cannot
+/// take (see [`Session::gpu_prepare`]) render on the worker's CPU threads.
+fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
+    let n = tasks.len();
+    // (session, progress, reply, whether the device took it)
+    type GpuItem = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>, bool);
+    let mut items: Vec<GpuItem> = tasks
+        .into_iter()
+        .map(|t| {
+            let queued = (start - t.arrived).as_secs_f64();
+            let mut s = t.session;
+            let fl = s.start(t.frame, queued, n);
+            (s, fl, t.reply, false)
+        })
+        .collect();
+    let t0 = Instant::now();
+    let mut enc = dev.gpu.device.create_command_encoder(&Default::default());
+    for (s, fl, _, on_gpu) in &mut items {
+        if let Ok(f) = fl {
+            match s.gpu_prepare(f, dev).and_then(|ok| if ok { s.gpu_record(&mut enc).map(|_| true) } else { Ok(false) })
+            {
+                Ok(ok) => *on_gpu = ok,
+                Err(e) => *fl = Err(e),
+            }
+        }
+    }
+    dev.gpu.queue.submit([enc.finish()]);
+    let _ = dev.gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    let gpu_s = t0.elapsed().as_secs_f64();
+    let on = items.iter().filter(|i| i.3).count();
+    items
+        .into_iter()
+        .map(|(mut s, fl, reply, on_gpu)| {
+            let r = fl.and_then(|f| if on_gpu { s.gpu_finish(f, gpu_s, on) } else { s.render_in_flight(f) });
             (reply, Done { session: s, reply: r })
         })
         .collect()

@@ -12,6 +12,9 @@ use std::time::Instant;
 pub struct Session {
     pub open: ValidOpen,
     renderer: Renderer,
+    /// This session's frame on a GPU worker's device (created there on its first frame).
+    gpu: Option<crate::gpu::frame::GpuFrame>,
+    device: String,
     env: ValidEnv,
     grid: Option<(u64, LightGrid, ShadingGrid)>,
     pixels: Vec<u8>,
@@ -24,7 +27,16 @@ impl Session {
         let mut renderer = Renderer::new(prepared.clone(), open.knobs);
         // The shipped student colours the default subject at lite; physics colours the rest.
         renderer.model = crate::nn::shipped::student(&prepared).map(|m| m as Arc<dyn crate::render::ColourModel>);
-        Session { renderer, env, grid: None, open, pixels: Vec::new(), cache_seen: Default::default() }
+        Session {
+            renderer,
+            gpu: None,
+            device: "cpu".into(),
+            env,
+            grid: None,
+            open,
+            pixels: Vec::new(),
+            cache_seen: Default::default(),
+        }
     }
 
     /// Render and encode one frame on the calling thread (unbatched); `queued` is how long
@@ -88,6 +100,7 @@ impl Session {
             encode_s: 0.0,
             staged: None,
             centre,
+            gpu_s: 0.0,
         })
     }
 
@@ -143,6 +156,85 @@ impl Session {
         fl.encode_s += e0.elapsed().as_secs_f64();
     }
 
+    /// Finish the remaining views of a started frame on the CPU (the unbatched path).
+    pub fn render_in_flight(&mut self, mut fl: InFlight) -> Result<proto::StreamReply, Invalid> {
+        for v in 0..self.view_count() {
+            self.stage(&mut fl, v)?;
+            if fl.needs_decode() {
+                let t0 = Instant::now();
+                let model = self.model().expect("needs_decode implies a model");
+                let mut outs = self.take_colour_buffers(&fl);
+                model.colour(&self.colour_inputs(&fl), &mut outs);
+                self.put_colours(&mut fl, outs, t0.elapsed().as_secs_f64(), 1);
+            }
+            self.finish_view(&mut fl, v);
+        }
+        Ok(self.finish(fl))
+    }
+
+    /// On a GPU worker: queue this frame's inputs on the device (its buffers stay resident
+    /// with the session). False when the GPU path cannot take it (more views than a stereo
+    /// pair, or a pair shaded per eye): the worker then renders it on the CPU.
+    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &super::pool::GpuDevice) -> Result<bool, Invalid> {
+        let views: Vec<crate::camera::Camera> = self.open.views.iter().map(|v| v.camera()).collect();
+        if views.len() > crate::gpu::march::MAX_VIEWS || (views.len() == 2 && !self.open.stereo_shared) {
+            return Ok(false);
+        }
+        let gpu_err = |e: crate::gpu::GpuError| Invalid::new("device", e.to_string());
+        if self.gpu.is_none() {
+            let p = self.renderer.prepared.clone();
+            let max_pixels = views.iter().map(|c| (c.width * c.height) as usize).max().unwrap_or(1);
+            let mut f = crate::gpu::frame::GpuFrame::new(
+                dev.gpu.clone(),
+                dev.kernels.clone(),
+                p.clone(),
+                self.open.knobs,
+                max_pixels,
+            )
+            .map_err(gpu_err)?;
+            f.set_student(crate::nn::shipped::student(&p).as_deref()).map_err(gpu_err)?;
+            self.gpu = Some(f);
+            self.device = format!("gpu: {}", dev.gpu.info.name);
+        }
+        // A stereo pair shares its features (one feature pass for the centre eye); a pair
+        // shaded per eye is a CPU-path feature.
+        let eye: glam::Vec3A = match views.len() {
+            1 if !self.open.stereo_shared => views[0].position(),
+            _ => fl.centre.into(),
+        };
+        let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
+        let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
+        let f = self.gpu.as_mut().expect("made above");
+        f.prepare(&fl.frame.hands, grid, sgrid, &views, eye, tm).map_err(gpu_err)?;
+        Ok(true)
+    }
+
+    /// Record the prepared frame into the worker's batch.
+    pub fn gpu_record(&self, enc: &mut wgpu::CommandEncoder) -> Result<(), Invalid> {
+        let f = self.gpu.as_ref().expect("gpu_prepare first");
+        f.record(enc, None).map_err(|e| Invalid::new("device", e.to_string()))
+    }
+
+    /// After the batch's submission: read the images back, encode them, reply. `gpu_s` is
+    /// the batch's device time, `frames` its size.
+    pub fn gpu_finish(&mut self, mut fl: InFlight, gpu_s: f64, frames: usize) -> Result<proto::StreamReply, Invalid> {
+        let f = self.gpu.as_ref().expect("gpu_prepare first");
+        let gpu_err = |e: crate::gpu::GpuError| Invalid::new("device", e.to_string());
+        let e0 = Instant::now();
+        for (v, view) in self.open.views.clone().iter().enumerate() {
+            let f = self.gpu.as_ref().expect("gpu_prepare first");
+            self.pixels = f.read_rgba8_view(v).map_err(gpu_err)?;
+            let depth = if self.open.depth { Some(f.read_depth_view(v).map_err(gpu_err)?) } else { None };
+            fl.views.push(self.encode_pixels(view.width, view.height, depth.as_deref()));
+        }
+        let _ = f;
+        fl.encode_s += e0.elapsed().as_secs_f64();
+        fl.gpu_s = gpu_s;
+        fl.batch = fl.batch.max(frames);
+        metrics::histogram!("relit_stage_seconds", "stage" => "gpu").record(gpu_s);
+        Ok(self.finish(fl))
+    }
+
     /// The reply for a finished frame.
     pub fn finish(&mut self, fl: InFlight) -> proto::StreamReply {
         metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(fl.encode_s);
@@ -173,21 +265,30 @@ impl Session {
                 march_s: total.march,
                 encode_s: fl.encode_s,
                 queue_s: fl.queued,
+                gpu_s: fl.gpu_s,
             }),
             model: self.renderer.model_name().into(),
             skipped: 0,
             batch: fl.batch as u32,
             preset: self.open.preset.clone(),
+            device: self.device.clone(),
         }
     }
 
     fn encode(&mut self, w: u32, h: u32) -> proto::EncodedView {
-        let img = &self.renderer.image;
         crate::encode::tonemap_rgba8(
-            img,
+            &self.renderer.image,
             crate::encode::ToneMap { exposure: self.open.exposure, filmic: true },
             &mut self.pixels,
         );
+        let depth = std::mem::take(&mut self.renderer.image.depth);
+        let out = self.encode_pixels(w, h, self.open.depth.then_some(&depth[..]));
+        self.renderer.image.depth = depth;
+        out
+    }
+
+    /// Encode `self.pixels` (straight-alpha sRGB RGBA8) and the view depth if given.
+    fn encode_pixels(&self, w: u32, h: u32, depth: Option<&[f32]>) -> proto::EncodedView {
         let enc = self.open.encoding;
         let image = match enc {
             proto::Encoding::Raw => self.pixels.clone(),
@@ -207,8 +308,8 @@ impl Session {
                 crate::encode::encode_png_rgba8(w as usize, h as usize, &self.pixels).unwrap_or_default()
             }
         };
-        let depth_mm = if self.open.depth {
-            img.depth
+        let depth_mm = if let Some(depth) = depth {
+            depth
                 .iter()
                 .flat_map(|d| {
                     (if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 })
@@ -234,6 +335,7 @@ pub struct InFlight {
     encode_s: f64,
     staged: Option<Staged>,
     centre: glam::Vec3,
+    gpu_s: f64,
 }
 
 impl InFlight {
