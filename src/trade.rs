@@ -41,6 +41,11 @@ pub struct TradeArgs {
     pub repeats: usize,
     #[arg(long)]
     pub quiet: bool,
+    /// Also time each point on the GPU path (the adapter `RELIT_ADAPTER` picks; on a
+    /// software adapter a correctness run only). Points the GPU path does not take (moving
+    /// hands, the teacher) get no GPU figure.
+    #[arg(long)]
+    pub gpu: bool,
 }
 
 /// A named operating point: what `--preset` and the wire's `Knobs.preset` select.
@@ -118,6 +123,8 @@ pub struct Point {
     pub culled: f64,
     /// The march stage alone (volume fill and ray march), median per view.
     pub march_ms_median: f64,
+    /// The frame on the GPU path (inputs queued to RGBA8 back), median; NaN where not run.
+    pub gpu_ms_median: f64,
 }
 
 /// A renderer configuration to measure.
@@ -349,6 +356,20 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     let pb = if a.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(configs.len() as u64) };
     let mut points = Vec::new();
     let mut paper: Option<Arc<Prepared>> = None;
+    let gpu = if a.gpu {
+        let g = Arc::new(crate::gpu::Gpu::new(&crate::gpu::AdapterChoice::from_env()?)?);
+        let k = Arc::new(crate::gpu::frame::Kernels::new(&g)?);
+        if !a.quiet {
+            eprintln!(
+                "GPU column on {}{}",
+                g.describe(),
+                if g.is_software() { " (software: not a speed figure)" } else { "" }
+            );
+        }
+        Some((g, k))
+    } else {
+        None
+    };
     for c in &configs {
         pb.set_message(format!("{} {}", c.knob, c.setting));
         let prepared = match c.tier {
@@ -421,6 +442,11 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             }
         }
         let mut pt = point(c.knob, &c.setting, &mut lat, &mt, &mg);
+        if let Some((g, k)) = &gpu {
+            if c.approach == 0 {
+                pt.gpu_ms_median = gpu_latency(g, k, c, &r.prepared, Some(&student), &cases, &subject, a.repeats)?;
+            }
+        }
         pt.culled = culled;
         march.sort_by(f64::total_cmp);
         pt.march_ms_median = march[march.len() / 2];
@@ -458,12 +484,12 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     mark_pareto(&mut points);
     std::fs::create_dir_all(&a.out).with_context(|| format!("`out` {}", a.out.display()))?;
     let mut csv = String::from(
-        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto,culled,march_ms_median\n",
+        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto,culled,march_ms_median,gpu_ms_median\n",
     );
     for p in &points {
         let q = |f: &str| format!("\"{}\"", f.replace('"', "\"\""));
         csv += &format!(
-            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{},{:.1},{:.3}\n",
+            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{},{:.1},{:.3},{:.3}\n",
             q(&p.knob),
             q(&p.setting),
             p.latency_ms_median,
@@ -476,7 +502,8 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             p.ssim_gt,
             p.pareto,
             p.culled,
-            p.march_ms_median
+            p.march_ms_median,
+            p.gpu_ms_median
         );
     }
     crate::encode::write_atomic(&a.out.join("trade.csv"), csv.as_bytes())?;
@@ -494,12 +521,21 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         rayon::current_num_threads()
     );
     println!(
-        "{:<15}{:<32}{:>10}{:>10}{:>10}{:>13}{:>10}{:>13}{:>10}  front",
-        "knob", "setting", "p50 ms", "p90 ms", "march ms", "MSE×10³ T", "PSNR T", "MSE×10³ GT", "PSNR GT"
+        "{:<15}{:<32}{:>10}{:>10}{:>10}{:>13}{:>10}{:>13}{:>10}  front{}",
+        "knob",
+        "setting",
+        "p50 ms",
+        "p90 ms",
+        "march ms",
+        "MSE×10³ T",
+        "PSNR T",
+        "MSE×10³ GT",
+        "PSNR GT",
+        if a.gpu { "    GPU ms" } else { "" }
     );
     for p in &points {
         println!(
-            "{:<15}{:<32}{:>10.1}{:>10.1}{:>10.1}{:>13.2}{:>10.2}{:>13.2}{:>10.2}  {}",
+            "{:<15}{:<32}{:>10.1}{:>10.1}{:>10.1}{:>13.2}{:>10.2}{:>13.2}{:>10.2}  {:<5}{}",
             p.knob,
             p.setting,
             p.latency_ms_median,
@@ -509,7 +545,8 @@ pub fn run(a: &TradeArgs) -> Result<()> {
             p.psnr_teacher,
             p.mse_gt * 1e3,
             p.psnr_gt,
-            if p.pareto { "*" } else { "" }
+            if p.pareto { "*" } else { "" },
+            if a.gpu { format!("{:>10.1}", p.gpu_ms_median) } else { String::new() }
         );
     }
     match plotted {
@@ -548,7 +585,61 @@ fn point(knob: &str, setting: &str, lat: &mut [f64], mt: &[Option<Metrics>], mg:
         pareto: false,
         culled: 0.0,
         march_ms_median: f64::NAN,
+        gpu_ms_median: f64::NAN,
     }
+}
+
+/// Median frame time of configuration `c` on the GPU path over the cases (`repeats` passes
+/// after one warm-up).
+#[allow(clippy::too_many_arguments)]
+fn gpu_latency(
+    g: &Arc<crate::gpu::Gpu>,
+    k: &Arc<crate::gpu::frame::Kernels>,
+    c: &Config,
+    prepared: &Arc<Prepared>,
+    student: Option<&Arc<crate::nn::infer::FastStudentModel>>,
+    cases: &[Case],
+    subject: &Subject,
+    repeats: usize,
+) -> Result<f64> {
+    let px = (c.size * c.size) as usize;
+    let mut f = crate::gpu::frame::GpuFrame::new(g.clone(), k.clone(), prepared.clone(), c.knobs, px)?;
+    if c.student {
+        f.set_student(student.map(|s| &**s))?;
+    }
+    let mut lat = Vec::new();
+    for rep in 0..repeats + 1 {
+        for case in cases {
+            let cam = if c.close {
+                case.close.0
+            } else {
+                crate::scene::camera_preset(case.camera, subject, &case.scene, c.size, c.size)?
+            };
+            let t0 = Instant::now();
+            let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
+            let sgrid = ShadingGrid::new(&grid);
+            let views = match c.stereo {
+                Some(_) => {
+                    let right = right_eye(&cam);
+                    vec![cam, right]
+                }
+                None => vec![cam],
+            };
+            let eye = views.iter().map(|v| v.position()).sum::<glam::Vec3A>() / views.len() as f32;
+            f.prepare(&case.scene, &grid, &sgrid, &views, eye, crate::encode::ToneMap::default())?;
+            let mut enc = g.device.create_command_encoder(&Default::default());
+            f.record(&mut enc, None)?;
+            g.queue.submit([enc.finish()]);
+            for v in 0..views.len() {
+                f.read_rgba8_view(v)?;
+            }
+            if rep > 0 {
+                lat.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+    }
+    lat.sort_by(f64::total_cmp);
+    Ok(lat[lat.len() / 2])
 }
 
 fn mark_pareto(points: &mut [Point]) {
@@ -607,6 +698,7 @@ mod tests {
             pareto: false,
             culled: 0.0,
             march_ms_median: 0.0,
+            gpu_ms_median: f64::NAN,
         }
     }
 

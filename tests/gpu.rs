@@ -625,3 +625,68 @@ fn stereo_and_batched_frames_match_the_cpu() {
     check(f2.read_rgba().unwrap(), &scene2, &cam2, cam2.position(), "batched second session");
     assert_eq!(f.read_rgba8_view(1).unwrap().len(), 48 * 40 * 4);
 }
+
+/// The teacher on the device (per-light inputs with shadow transmittance, its network, the
+/// sum over lights, the upsampling, then the march) against the CPU teacher (burn) on the
+/// shipped weights, two hands shadowing each other. Tolerance: the CPU network is burn's
+/// (other summation order than the inference program, ~1e-5 relative) and the light sum
+/// adds that over the lights: texel colours within 1e-3 of the largest; the image within
+/// 1e-3 of its peak at ≥ 99.5 % of pixels.
+#[test]
+fn teacher_on_the_device_matches_the_cpu_teacher() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let teacher = relit::nn::shipped::teacher(&p).expect("the shipped teacher");
+    let s = subject();
+    let hands: Vec<_> = [Side::Right, Side::Left]
+        .iter()
+        .map(|&side| (side, Pose::sample(&mut Rng::new(77 + side as u64), &s.hand(side).unwrap().skeleton)))
+        .collect();
+    let mut scene = relit::scene::arrange(&s, &hands, 0.0);
+    for h in &mut scene {
+        h.pose.root.translation.x *= 0.5;
+    }
+    // A uniform sky: a budget of 12 % of it is enough lights for two chunks of the device's
+    // light loop.
+    let env = procedural::uniform([0.5, 0.55, 0.6], 64);
+    let lg = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, 1);
+    let cam = relit::scene::camera_preset("front", &s, &scene, 48, 48).unwrap();
+    let share = 0.12;
+    let mut gt = relit::gpu::teacher::GpuTeacher::new(g.clone(), (*k).clone(), p.clone(), &teacher, 48 * 48).unwrap();
+    gt.frame.poison();
+    let mut img = relit::mvp::march::Image::default();
+    let r = gt.render_image(&scene, &lg, share, &cam, 0.5, &mut img, &mut |_, _| true).unwrap().unwrap();
+    assert!(
+        r.lights > relit::gpu::teacher::CHUNK && r.lights < r.cells,
+        "a budgeted light set over more than one chunk: {} of {}",
+        r.lights,
+        r.cells
+    );
+    // CPU: texel colours and the image.
+    let geoms = relit::nn::frame::Geoms::new(&p);
+    let fg = relit::nn::frame::FrameGeom::new(&p, &geoms, &scene).unwrap();
+    let (cells, _) = relit::nn::teacher::budget_cells(&lg, share);
+    let lights = relit::nn::teacher::grid_lights(&lg, &cells);
+    for (kk, &i) in fg.hands.iter().enumerate() {
+        let mut want = Vec::new();
+        teacher.colour(&fg, kk, &lights, cam.position(), &mut want);
+        let got: Vec<f32> = gt.read_colour(i).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+        let want: Vec<f32> = want.concat();
+        let vmax = want.iter().fold(0.0f32, |a, b| a.max(*b));
+        assert!(vmax > 0.0);
+        assert_close(&format!("teacher colour, hand {kk}"), &got, &want, |_| 1e-3 * vmax);
+    }
+    let mut want = relit::mvp::march::Image::default();
+    relit::nn::teacher::render_image(&teacher, &p, &scene, &lg, share, &cam, 0.5, &mut want, &mut |_, _| true)
+        .unwrap()
+        .unwrap();
+    let vmax = want.rgba.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+    let off = img
+        .rgba
+        .iter()
+        .zip(&want.rgba)
+        .filter(|(a, b)| (0..4).any(|c| !((a[c] - b[c]).abs() <= 1e-3 * if c == 3 { 1.0 } else { vmax })))
+        .count();
+    eprintln!("teacher image: {off} of {} pixels beyond 1e-3, {} lights", img.rgba.len(), r.lights);
+    assert!(off * 200 <= img.rgba.len(), "{off} of {} pixels differ", img.rgba.len());
+}

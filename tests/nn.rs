@@ -451,3 +451,36 @@ fn fast_decoder_matches_burn() {
         assert_eq!(again, got);
     }
 }
+
+/// The teacher's network compiled for inference (joint features pooled into its bottleneck)
+/// against burn's forward pass of the shipped teacher, on random inputs.
+#[test]
+fn fast_teacher_matches_burn() {
+    use burn::tensor::Tensor;
+    let p = prepared(Tier::Lite);
+    let t = relit::nn::shipped::teacher(&p).expect("shipped teacher");
+    let fast = relit::nn::infer::FastStudent::new(&t.spec, &t.net).unwrap();
+    let r = t.spec.res;
+    let n = r * r;
+    let mut rng = relit::math::Rng::new(0x7eac);
+    let x: Vec<f32> = (0..t.spec.in_ch * n).map(|_| rng.range(-1.0, 1.0)).collect();
+    let joint: Vec<f32> = (0..relit::nn::inputs::JOINT_IN * n).map(|_| rng.range(-1.5, 1.5)).collect();
+    let dev = burn::tensor::Device::default();
+    let xt = relit::nn::teacher::tensor4(x.clone(), [1, t.spec.in_ch, r, r], &dev);
+    let jt = relit::nn::teacher::tensor4(joint.clone(), [1, relit::nn::inputs::JOINT_IN, r, r], &dev);
+    let out: Tensor<4> = t.net.forward(&t.spec, xt, jt, None);
+    let want = relit::nn::teacher::to_vec(out);
+    let mut got = Vec::new();
+    fast.decode(&x, 1.0, &joint, None, 1.0, &mut got);
+    assert_eq!(got.len(), n);
+    let scale = want.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+    assert!(scale > 0.0);
+    let mut worst = 0.0f32;
+    for tx in 0..n {
+        for c in 0..3 {
+            let w = want[c * n + tx].max(0.0);
+            worst = worst.max((got[tx][c] - w).abs());
+        }
+    }
+    assert!(worst <= 1e-4 * scale, "fast teacher vs burn: {worst} (scale {scale})");
+}

@@ -461,6 +461,16 @@ impl GpuFrame {
                 d.set(&gpu, grid.energy(), &joint_features(p.hands[i].side, &scene[k2].pose));
             }
         }
+        self.idx = idx;
+        self.prepare_march(cameras, tm)
+    }
+
+    /// Queue the march half of a frame whose hands are skinned (`self.posed`, `self.idx`)
+    /// and whose colour buffers will be written before the fill.
+    fn prepare_march(&mut self, cameras: &[Camera], tm: ToneMap) -> Result<(), GpuError> {
+        let p = self.prepared.clone();
+        let gpu = self.gpu.clone();
+        let idx = self.idx.clone();
         let posed_refs: Vec<&Posed> = self.posed.iter().collect();
         let views: &[Camera] = if self.knobs.cull { cameras } else { &[] };
         let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
@@ -474,8 +484,33 @@ impl GpuFrame {
         for (t, c) in self.tones.iter_mut().zip(cameras) {
             t.set(&gpu, tm, c.width as usize * c.height as usize);
         }
-        self.idx = idx;
         Ok(())
+    }
+
+    /// For colour computed elsewhere on the device (the teacher): skin `scene` on the CPU for
+    /// the primitives' placement and queue the fill, march and tone map; the hands' colour
+    /// buffers must be written before [`GpuFrame::record_tail`].
+    pub fn prepare_colour_given(
+        &mut self,
+        scene: &[SceneHand],
+        cameras: &[Camera],
+        tm: ToneMap,
+    ) -> Result<(), GpuError> {
+        let p = self.prepared.clone();
+        let mut idx = Vec::new();
+        for h in scene {
+            let i = p.hands.iter().position(|t| t.side == h.side).ok_or_else(|| {
+                GpuError::Validation(crate::render::RenderError::MissingHand(h.side.name()).to_string())
+            })?;
+            idx.push(i);
+        }
+        self.posed.resize_with(idx.len(), Posed::default);
+        for (k2, (h, &i)) in scene.iter().zip(&idx).enumerate() {
+            let m = h.pose.skinning_matrices(&p.subject.hands[i].skeleton);
+            skin(&p.subject.hands[i].coarse, &m, &mut self.posed[k2]);
+        }
+        self.idx = idx;
+        self.prepare_march(cameras, tm)
     }
 
     /// Record the prepared frame into `enc` (several frames may share one encoder: a batch
@@ -493,6 +528,12 @@ impl GpuFrame {
                 d.record(&k.infer, &mut pass);
             }
         }
+        self.record_tail(enc, timer)
+    }
+
+    /// Record the fill, march and tone map of the prepared frame.
+    pub fn record_tail(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>) -> Result<(), GpuError> {
+        let k = &self.kernels;
         {
             let writes = timer.as_deref_mut().and_then(|t| t.pass("fill"));
             let mut pass =

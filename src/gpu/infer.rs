@@ -66,6 +66,9 @@ pub struct InferKernels {
     pub conv: wgpu::ComputePipeline,
     pub upsample: wgpu::ComputePipeline,
     pub output: wgpu::ComputePipeline,
+    pub pool: wgpu::ComputePipeline,
+    pub accumulate: wgpu::ComputePipeline,
+    pub upsample_full: wgpu::ComputePipeline,
     layout0: wgpu::BindGroupLayout,
     layout1: wgpu::BindGroupLayout,
 }
@@ -125,6 +128,9 @@ impl InferKernels {
             conv: make("conv"),
             upsample: make("upsample"),
             output: make("output"),
+            pool: make("pool"),
+            accumulate: make("accumulate"),
+            upsample_full: make("upsample_full"),
             layout0,
             layout1,
         }
@@ -134,18 +140,27 @@ impl InferKernels {
 /// One hand's decoder: weights, activations and program resident.
 pub struct GpuDecoder {
     pub acts: wgpu::Buffer,
+    opbuf: wgpu::Buffer,
+    /// The network's ops (without input and output), for the teacher's per-light programs.
+    program: Vec<(u8, InferOp)>,
+    /// Float offset in `acts` of the teacher's r×r light sum (rgb per texel).
+    low_base: usize,
+    /// Most ops the op buffer holds.
+    op_cap: usize,
     frame: wgpu::Buffer,
     joint_feats: wgpu::Buffer,
     bind0: wgpu::BindGroup,
     bind1: wgpu::BindGroup,
-    /// (pipeline kind, work items) per op; 0 input, 1 conv, 2 upsample, 3 output.
+    /// (pipeline kind, work items) per op; 0 input, 1 conv, 2 upsample, 3 output, 4 pool,
+    /// 5 the teacher's accumulation, 6 its upsampling.
     steps: Vec<(u8, usize)>,
     frame_data: InferFrame,
     flops: f64,
 }
 
 impl GpuDecoder {
-    /// `planes`: the hand's UV feature planes; `colour`: its texel-colour buffer (vec4).
+    /// The student's decoder. `planes`: the hand's UV feature planes; `colour`: its
+    /// texel-colour buffer (vec4).
     pub fn new(
         gpu: &Gpu,
         k: &InferKernels,
@@ -154,11 +169,53 @@ impl GpuDecoder {
         planes: &wgpu::Buffer,
         colour: &wgpu::Buffer,
     ) -> Result<GpuDecoder, GpuError> {
+        if geom.res != fast.spec.res {
+            return Err(GpuError::Validation(format!(
+                "decoder res {} but the hand's UV res is {}",
+                fast.spec.res, geom.res
+            )));
+        }
+        let inf = geom.skin.clone();
+        Self::build(gpu, k, fast, geom, &inf, planes, colour, 0)
+    }
+
+    /// The teacher's network for one hand: its inputs are the per-light planes the shadow
+    /// pass writes into `planes` (10 planes of the teacher's r² texels per light: 7 inputs,
+    /// then the irradiance), at most `max_lights` per submission; its sum is upsampled into
+    /// `colour` (vec4 per texel of the tier).
+    pub fn new_teacher(
+        gpu: &Gpu,
+        k: &InferKernels,
+        fast: &FastStudent,
+        geom: &TexelGeom,
+        planes: &wgpu::Buffer,
+        colour: &wgpu::Buffer,
+        max_lights: usize,
+    ) -> Result<GpuDecoder, GpuError> {
+        let r = fast.spec.res;
+        if geom.res % r != 0 {
+            return Err(GpuError::Validation(format!("teacher res {r} does not divide the UV res {}", geom.res)));
+        }
+        let stride = geom.res / r;
+        // The teacher reads every stride-th texel's joint features (`nn::inputs::subsample`).
+        let inf: Vec<[(u16, f32); 4]> =
+            (0..r * r).map(|j| geom.skin[(j / r) * stride * geom.res + (j % r) * stride]).collect();
+        Self::build(gpu, k, fast, geom, &inf, planes, colour, max_lights)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        gpu: &Gpu,
+        k: &InferKernels,
+        fast: &FastStudent,
+        geom: &TexelGeom,
+        skin: &[[(u16, f32); 4]],
+        planes: &wgpu::Buffer,
+        colour: &wgpu::Buffer,
+        max_lights: usize,
+    ) -> Result<GpuDecoder, GpuError> {
         let spec = &fast.spec;
         let r = spec.res;
-        if geom.res != r {
-            return Err(GpuError::Validation(format!("decoder res {r} but the hand's UV res is {}", geom.res)));
-        }
         // Activations back to back, each with its zero border.
         let mut bases = Vec::new();
         let mut total = 0usize;
@@ -166,6 +223,8 @@ impl GpuDecoder {
             bases.push(total);
             total += (h + 2) * (h + 2) * c;
         }
+        let low_base = total;
+        total += 3 * r * r;
         let mut wts = Vec::new();
         let mut offs = Vec::new();
         for l in &fast.layers {
@@ -226,13 +285,37 @@ impl GpuDecoder {
                         },
                     )
                 }
+                Op::Pool { from, c, k, to } => {
+                    let (ih, ic) = fast.shapes[from.act];
+                    let (oh, oc) = fast.shapes[to.act];
+                    (
+                        4u8,
+                        InferOp {
+                            k: k as u32,
+                            cin: c as u32,
+                            in_base: bases[from.act] as u32,
+                            in_w: ih as u32,
+                            in_c: ic as u32,
+                            in_off: from.off as u32,
+                            out_base: bases[to.act] as u32,
+                            out_w: oh as u32,
+                            out_c: oc as u32,
+                            out_off: to.off as u32,
+                            items: (oh * oh * c) as u32,
+                            ..Default::default()
+                        },
+                    )
+                }
             };
             steps.push((kind, o.items as usize));
             ops.push(o);
         }
+        let program: Vec<(u8, InferOp)> = steps[1..].iter().map(|s| s.0).zip(ops[1..].iter().copied()).collect();
         ops.push(InferOp::default());
         steps.push((3, r * r));
-        let mut op_bytes = vec![0u8; ops.len() * OP_STRIDE as usize];
+        // The teacher: per light input, program, accumulate; then one upsampling.
+        let op_cap = ops.len().max(max_lights * (program.len() + 2) + 1);
+        let mut op_bytes = vec![0u8; op_cap * OP_STRIDE as usize];
         for (i, o) in ops.iter().enumerate() {
             op_bytes[i * OP_STRIDE as usize..][..64].copy_from_slice(bytemuck::bytes_of(o));
         }
@@ -276,11 +359,8 @@ impl GpuDecoder {
                 })
                 .collect();
             let texel = gpu.upload("decoder materials", &mats);
-            let inf: Vec<Influence> = geom
-                .skin
-                .iter()
-                .map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) })
-                .collect();
+            let inf: Vec<Influence> =
+                skin.iter().map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) }).collect();
             let influences = gpu.upload("texel influences", &inf);
             let joint_feats =
                 gpu.storage("joint features", (crate::subject::skeleton::JOINT_COUNT * JOINT_IN * 4) as u64);
@@ -313,7 +393,20 @@ impl GpuDecoder {
                 layout: &k.layout1,
                 entries: &[b(0, &influences, None), b(1, &joint_feats, None)],
             });
-            GpuDecoder { acts, frame, joint_feats, bind0, bind1, steps, frame_data, flops: fast.flops() }
+            GpuDecoder {
+                acts,
+                opbuf,
+                program,
+                low_base,
+                op_cap,
+                frame,
+                joint_feats,
+                bind0,
+                bind1,
+                steps,
+                frame_data,
+                flops: fast.flops(),
+            }
         })
     }
 
@@ -330,6 +423,58 @@ impl GpuDecoder {
         gpu.queue.write_buffer(&self.joint_feats, 0, bytemuck::cast_slice(joint_feats));
     }
 
+    /// The teacher's frame: its inputs are per unit irradiance (scale 1), its joint features
+    /// this pose's.
+    pub fn set_teacher_frame(&mut self, gpu: &Gpu, joint_feats: &[[f32; JOINT_IN]]) {
+        self.frame_data.energy = 1.0;
+        self.frame_data.x_scale = 1.0;
+        gpu.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&self.frame_data));
+        gpu.queue.write_buffer(&self.joint_feats, 0, bytemuck::cast_slice(joint_feats));
+    }
+
+    /// The teacher: queue the program for `lights` lights of a frame (their planes at light
+    /// slots 0.. of the shadow pass's output); `first` starts the sum, `last` upsamples it into
+    /// the colour buffer. `full`: the tier's UV side.
+    pub fn set_teacher_lights(&mut self, gpu: &Gpu, lights: usize, first: bool, last: bool, full: usize) {
+        let r = self.frame_data.res as usize;
+        let n = r * r;
+        let mut ops = Vec::new();
+        let mut steps = Vec::new();
+        for l in 0..lights {
+            ops.push(InferOp { in_base: (l * 10 * n) as u32, ..Default::default() });
+            steps.push((0u8, n));
+            for &(kind, o) in &self.program {
+                ops.push(o);
+                steps.push((kind, o.items as usize));
+            }
+            ops.push(InferOp {
+                in_base: (l * 10 * n + 7 * n) as u32,
+                out_base: self.low_base as u32,
+                k: (first && l == 0) as u32,
+                ..Default::default()
+            });
+            steps.push((5, n));
+        }
+        if last {
+            ops.push(InferOp {
+                in_base: self.low_base as u32,
+                in_w: r as u32,
+                out_w: full as u32,
+                stride: (full / r) as u32,
+                items: (full * full) as u32,
+                ..Default::default()
+            });
+            steps.push((6, full * full));
+        }
+        assert!(ops.len() <= self.op_cap, "{} ops, room for {}", ops.len(), self.op_cap);
+        let mut bytes = vec![0u8; ops.len() * OP_STRIDE as usize];
+        for (i, o) in ops.iter().enumerate() {
+            bytes[i * OP_STRIDE as usize..][..64].copy_from_slice(bytemuck::bytes_of(o));
+        }
+        gpu.queue.write_buffer(&self.opbuf, 0, &bytes);
+        self.steps = steps;
+    }
+
     pub fn record(&self, k: &InferKernels, pass: &mut wgpu::ComputePass<'_>) {
         pass.set_bind_group(1, &self.bind1, &[]);
         for (i, &(kind, items)) in self.steps.iter().enumerate() {
@@ -337,6 +482,9 @@ impl GpuDecoder {
                 0 => &k.input,
                 1 => &k.conv,
                 2 => &k.upsample,
+                4 => &k.pool,
+                5 => &k.accumulate,
+                6 => &k.upsample_full,
                 _ => &k.output,
             };
             pass.set_pipeline(p);

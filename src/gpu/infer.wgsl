@@ -3,7 +3,8 @@
 // concatenation by channel offset, over channels-last activations with a one-pixel zero
 // border, all in one buffer. Sums run in the CPU's order (bias, then ky, kx, cin).
 // Entry points: `input` (student planes × 1/energy, neural texture, joint planes),
-// `conv`, `upsample`, `output` (max(out + physics base, 0) · energy into the texel colour).
+// `conv`, `upsample`, `pool` (the teacher's joint features at its bottleneck), `output`
+// (max(out + physics base, 0) · energy into the texel colour).
 
 // Keep in sync with `InferOp` in infer.rs.
 struct Op {
@@ -91,7 +92,7 @@ fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     let x = t % r;
     let a = at(frame.input_base, r, frame.input_c, y, x);
     for (var c = 0u; c < frame.in_ch; c++) {
-        acts[a + c] = planes[c * n + t] * frame.x_scale;
+        acts[a + c] = planes[op.in_base + c * n + t] * frame.x_scale;
     }
     for (var c = 0u; c < frame.tex_ch; c++) {
         acts[a + frame.in_ch + c] = tex[t * frame.tex_ch + c];
@@ -175,6 +176,77 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroup
     let top = a * (1.0 - fx) + b * fx;
     let bot = cc * (1.0 - fx) + d * fx;
     acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = top * (1.0 - fy) + bot * fy;
+}
+
+@compute @workgroup_size(64)
+fn pool(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let g = item(id, nw);
+    if g >= op.items {
+        return;
+    }
+    let ch = g % op.cin;
+    let px = g / op.cin;
+    let y = px / op.out_w;
+    let x = px % op.out_w;
+    var acc = 0.0;
+    for (var ky = 0u; ky < op.k; ky++) {
+        for (var kx = 0u; kx < op.k; kx++) {
+            acc += acts[at(op.in_base, op.in_w, op.in_c, y * op.k + ky, x * op.k + kx) + op.in_off + ch];
+        }
+    }
+    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = acc * (1.0 / f32(op.k * op.k));
+}
+
+// The teacher (Eq. 2): low[t] (+)= max(out[t], 0) · E_l[t], the light's irradiance planes
+// at `op.in_base` of `planes`, the sum at `op.out_base` of `acts` (rgb per texel, no
+// border); `op.k` = 1 on a frame's first light (assign), 0 after (add).
+@compute @workgroup_size(64)
+fn accumulate(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let t = item(id, nw);
+    let r = frame.res;
+    let n = r * r;
+    if t >= n {
+        return;
+    }
+    let o = at(frame.output_base, r, 3u, t / r, t % r);
+    for (var c = 0u; c < 3u; c++) {
+        let v = max(acts[o + c], 0.0) * planes[op.in_base + c * n + t];
+        let dst = op.out_base + 3u * t + c;
+        if op.k == 1u {
+            acts[dst] = v;
+        } else {
+            acts[dst] = acts[dst] + v;
+        }
+    }
+}
+
+// Bilinear ×stride upsampling of the teacher's r×r sum to the tier's texels
+// (`nn::inputs::upsample`): `op.in_w` = r, `op.out_w` = full side, `op.stride`.
+@compute @workgroup_size(64)
+fn upsample_full(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
+    let i = item(id, nw);
+    if i >= op.items {
+        return;
+    }
+    let r = op.in_w;
+    let res = op.out_w;
+    let st = f32(op.stride);
+    let ux = f32(i % res) / st;
+    let uy = f32(i / res) / st;
+    let x0 = min(u32(floor(ux)), r - 1u);
+    let y0 = min(u32(floor(uy)), r - 1u);
+    let x1 = min(x0 + 1u, r - 1u);
+    let y1 = min(y0 + 1u, r - 1u);
+    let fx = ux - f32(x0);
+    let fy = uy - f32(y0);
+    var taps = array<u32, 4>(y0 * r + x0, y0 * r + x1, y1 * r + x0, y1 * r + x1);
+    var ws = array<f32, 4>((1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy);
+    var acc = vec3<f32>(0.0);
+    for (var k = 0u; k < 4u; k++) {
+        let b = op.in_base + 3u * taps[k];
+        acc += ws[k] * vec3<f32>(acts[b], acts[b + 1u], acts[b + 2u]);
+    }
+    colour[i] = vec4<f32>(acc, 0.0);
 }
 
 const FRAC_1_PI: f32 = 0.31830987;

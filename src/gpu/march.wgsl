@@ -114,24 +114,18 @@ fn sample(p: Prim, l: vec3<f32>) -> vec4<f32> {
     return acc;
 }
 
-@compute @workgroup_size(8, 8)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= cam.width || id.y >= cam.height {
-        return;
-    }
-    let pix = id.y * cam.width + id.x;
-    rgba[pix] = vec4<f32>(0.0);
-    depth[pix] = 0.0;
-    if cam.has_prims == 0u {
-        return;
-    }
-    // Camera ray through the pixel centre (Camera::ray).
-    let u = f32(id.x) + 0.5;
-    let v = f32(id.y) + 0.5;
-    let dc = vec3<f32>((u - cam.cx) / cam.fx, -(v - cam.cy) / cam.fy, -1.0);
-    let dw = cam.x_axis.xyz * dc.x + cam.y_axis.xyz * dc.y + cam.z_axis.xyz * dc.z;
-    let dir = dw * (1.0 / sqrt(dot(dw, dw)));
-    let origin = cam.origin.xyz;
+// What one ray gathers: premultiplied colour and alpha, and the distance where opacity
+// reached ½ (0 if it never did).
+struct MarchOut {
+    rgba: vec4<f32>,
+    t_half: f32,
+}
+
+// March one ray (`mvp::march::march_with`): boxes from the BVH, then the fixed-step walk.
+fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
+    var out: MarchOut;
+    out.rgba = vec4<f32>(0.0);
+    out.t_half = 0.0;
     // Gather the boxes this ray crosses.
     var t0s: array<f32, 48>;
     var t1s: array<f32, 48>;
@@ -188,7 +182,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     if n == 0u {
-        return;
+        return out;
     }
     var t = t0s[0];
     var trans = 1.0;
@@ -272,9 +266,32 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         t = next;
     }
-    rgba[pix] = vec4<f32>(rgb, 1.0 - trans);
+    out.rgba = vec4<f32>(rgb, 1.0 - trans);
+    out.t_half = dep;
+    return out;
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= cam.width || id.y >= cam.height {
+        return;
+    }
+    let pix = id.y * cam.width + id.x;
+    rgba[pix] = vec4<f32>(0.0);
+    depth[pix] = 0.0;
+    if cam.has_prims == 0u {
+        return;
+    }
+    // Camera ray through the pixel centre (Camera::ray).
+    let u = f32(id.x) + 0.5;
+    let v = f32(id.y) + 0.5;
+    let dc = vec3<f32>((u - cam.cx) / cam.fx, -(v - cam.cy) / cam.fy, -1.0);
+    let dw = cam.x_axis.xyz * dc.x + cam.y_axis.xyz * dc.y + cam.z_axis.xyz * dc.z;
+    let dir = dw * (1.0 / sqrt(dot(dw, dw)));
+    let m = march_ray(cam.origin.xyz, dir);
+    rgba[pix] = m.rgba;
     let fwd = -cam.z_axis.xyz;
-    if dep > 0.0 {
-        depth[pix] = dep * dot(dir, fwd);
+    if m.t_half > 0.0 {
+        depth[pix] = m.t_half * dot(dir, fwd);
     }
 }

@@ -17,6 +17,7 @@ pub mod physics_colour;
 pub mod projection;
 pub mod shading;
 pub mod skin;
+pub mod teacher;
 pub mod visibility;
 
 use std::sync::{Arc, OnceLock};
@@ -330,6 +331,11 @@ impl Kernel {
         pass.set_bind_group(0, bind, &[]);
         pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
     }
+}
+
+/// A bind-group entry for the whole of `buf` at `binding`.
+pub fn bind_entry(binding: u32, buf: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry { binding, resource: buf.as_entire_binding() }
 }
 
 /// Workgroups of `size` covering `n` items in x (more in y past the 65535 limit).

@@ -294,11 +294,52 @@ fn upsample2(inp: &Act, in_off: usize, c: usize, out: &mut Act, out_off: usize) 
     });
 }
 
+/// k×k average pooling, stride k, of channels `in_off..in_off + c` into channels `out_off..`
+/// of an activation k times smaller: the sum in (ky, kx) order times 1/k².
+fn avg_pool(inp: &Act, in_off: usize, c: usize, k: usize, out: &mut Act, out_off: usize) {
+    assert_eq!((inp.h / k, inp.w / k), (out.h, out.w), "pool sizes");
+    let inv = 1.0 / (k * k) as f32;
+    let oc = out.c;
+    let ow = out.w;
+    out.data.par_chunks_mut((ow + 2) * oc).enumerate().skip(1).take(out.h).for_each(|(yp, row)| {
+        let y = yp - 1;
+        for x in 0..ow {
+            let dst = &mut row[(x + 1) * oc + out_off..][..c];
+            for (ch, v) in dst.iter_mut().enumerate() {
+                let mut acc = 0.0f32;
+                for ky in 0..k {
+                    for kx in 0..k {
+                        acc += inp.data[inp.at(y * k + ky, x * k + kx) + in_off + ch];
+                    }
+                }
+                *v = acc * inv;
+            }
+        }
+    });
+}
+
 /// One step of the decoder's program.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Op {
-    Conv { layer: usize, from: Slot, to: Slot, leaky: bool },
-    Up { from: Slot, c: usize, to: Slot },
+    Conv {
+        layer: usize,
+        from: Slot,
+        to: Slot,
+        leaky: bool,
+    },
+    Up {
+        from: Slot,
+        c: usize,
+        to: Slot,
+    },
+    /// k×k average pooling (stride k) of `c` channels: the teacher's joint features at
+    /// its bottleneck.
+    Pool {
+        from: Slot,
+        c: usize,
+        k: usize,
+        to: Slot,
+    },
 }
 
 /// The student decoder compiled for inference (ours, without visibility, without specular;
@@ -330,15 +371,18 @@ pub(crate) const OUTPUT: usize = 3;
 
 impl FastStudent {
     pub fn new(spec: &NetSpec, net: &Net) -> Result<FastStudent, String> {
-        if spec.kind != NetKind::Student {
-            return Err(format!("the fast decoder runs student networks, not {:?}", spec.kind));
+        if !matches!(spec.kind, NetKind::Student | NetKind::Teacher) {
+            return Err(format!("the fast decoder runs student and teacher networks, not {:?}", spec.kind));
         }
         spec.validate()?;
+        let teacher = spec.kind == NetKind::Teacher;
         let r = spec.res;
         let l = spec.widths.len() - 1;
         let w = &spec.widths;
         let mut layers = Vec::new();
-        let mut shapes = vec![(r, spec.in_ch + spec.tex_ch + spec.joint_ch), (r, JOINT_IN), (r, spec.joint_ch), (r, 3)];
+        // The student's joint features join its input; the teacher's its bottleneck.
+        let in_c = spec.in_ch + spec.tex_ch + if teacher { 0 } else { spec.joint_ch };
+        let mut shapes = vec![(r, in_c), (r, JOINT_IN), (r, spec.joint_ch), (r, 3)];
         let mut program = Vec::new();
         let add = |shapes: &mut Vec<(usize, usize)>, h: usize, c: usize| {
             shapes.push((h, c));
@@ -351,7 +395,9 @@ impl FastStudent {
         // Joint encoder: 1×1 then 3×3, into the input's last channels.
         let s = |act, off| Slot { act, off };
         program.push(conv_op(&mut layers, &net.joint.a, s(JOINT, 0), s(JOINT_MID, 0), true));
-        program.push(conv_op(&mut layers, &net.joint.b, s(JOINT_MID, 0), s(INPUT, spec.in_ch + spec.tex_ch), true));
+        let joint_out =
+            if teacher { s(add(&mut shapes, r, spec.joint_ch), 0) } else { s(INPUT, spec.in_ch + spec.tex_ch) };
+        program.push(conv_op(&mut layers, &net.joint.b, s(JOINT_MID, 0), joint_out, true));
         // Encoder: level i's output is the skip in decoder buffer D_i (after the upsampled
         // channels of level i + 1); the bottleneck's goes to B.
         let mut dec_bufs = Vec::new();
@@ -362,9 +408,13 @@ impl FastStudent {
         for (i, blk) in net.unet.enc.iter().enumerate() {
             let mid = add(&mut shapes, r >> i, w[i]);
             program.push(conv_op(&mut layers, &blk.a, from, s(mid, 0), true));
-            let to = if i < l { s(dec_bufs[i], w[i + 1]) } else { s(add(&mut shapes, r >> l, w[l]), 0) };
+            let extra = if teacher { spec.joint_ch } else { 0 };
+            let to = if i < l { s(dec_bufs[i], w[i + 1]) } else { s(add(&mut shapes, r >> l, w[l] + extra), 0) };
             program.push(conv_op(&mut layers, &blk.b, s(mid, 0), to, true));
             from = to;
+        }
+        if teacher {
+            program.push(Op::Pool { from: joint_out, c: spec.joint_ch, k: 1 << l, to: s(from.act, w[l]) });
         }
         let fused = add(&mut shapes, r >> l, w[l]);
         program.push(conv_op(&mut layers, &net.unet.fuse, from, s(fused, 0), true));
@@ -474,6 +524,10 @@ impl FastStudent {
                 Op::Up { from, c, to } => {
                     let (src, dst) = two(&mut sc.acts, from.act, to.act);
                     upsample2(src, from.off, c, dst, to.off);
+                }
+                Op::Pool { from, c, k, to } => {
+                    let (src, dst) = two(&mut sc.acts, from.act, to.act);
+                    avg_pool(src, from.off, c, k, dst, to.off);
                 }
             }
         }

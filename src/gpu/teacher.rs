@@ -1,0 +1,347 @@
+//! The OLAT teacher on the device (`teacher.wgsl` for its per-light inputs and shadow
+//! transmittance, `infer.wgsl` for its network), mirroring [`crate::nn::teacher::render_image`]:
+//! per light and texel the light/view directions and transmittance, the network, the
+//! irradiance-weighted sum over the lights (Eq. 2), upsampled to the tier's texels, then the
+//! same fill, march and tone map as a student frame. The scene's opacity volumes and the
+//! texel frames are built on the CPU (`nn::frame::FrameGeom`) and uploaded once per render;
+//! lights go in chunks, one submission each, so a job can report progress and yield.
+
+use super::frame::{GpuFrame, Kernels};
+use super::infer::GpuDecoder;
+use super::march::{GpuPrim, MarchCamera};
+use super::{bind_entry as e, groups, Gpu, GpuError};
+use crate::camera::Camera;
+use crate::envmap::LightGrid;
+use crate::mvp::march::{Image, MarchPrim};
+use crate::nn::frame::{FrameGeom, Geoms};
+use crate::nn::infer::FastStudent;
+use crate::nn::inputs::{joint_features, Light, SHADOW_OFFSET_VOXELS};
+use crate::nn::teacher::{budget_cells, grid_lights, Teacher, TeacherRender};
+use crate::render::{Knobs, Prepared, SceneHand};
+use obvhs::BvhBuildParams;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Keep in sync with `ShadowParams` in teacher.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ShadowParams {
+    pub eye: [f32; 4],
+    pub low: u32,
+    pub r: u32,
+    pub stride: u32,
+    pub full: u32,
+    pub lights: u32,
+    pub voxel: f32,
+    pub offset_voxels: f32,
+    pub pad: u32,
+}
+const _: () = assert!(std::mem::size_of::<ShadowParams>() == 48);
+
+/// Keep in sync with `TexelFrame` in teacher.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuTexelFrame {
+    pub pos: [f32; 4],
+    pub nrm: [f32; 4],
+    pub cols: [[f32; 4]; 3],
+}
+const _: () = assert!(std::mem::size_of::<GpuTexelFrame>() == 80);
+
+/// Keep in sync with `Light` in teacher.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuLight {
+    pub a: [f32; 4],
+    pub b: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuLight>() == 32);
+
+impl GpuLight {
+    pub fn new(l: &Light) -> GpuLight {
+        match *l {
+            Light::Directional { direction: d, irradiance: e } => {
+                GpuLight { a: [d.x, d.y, d.z, 0.0], b: [e[0], e[1], e[2], 0.0] }
+            }
+            Light::Point { position: p, intensity: i } => {
+                GpuLight { a: [p.x, p.y, p.z, 1.0], b: [i[0], i[1], i[2], 0.0] }
+            }
+        }
+    }
+}
+
+/// Lights per submission.
+pub const CHUNK: usize = 32;
+
+/// The shipped teacher, resident on one device.
+pub struct GpuTeacher {
+    pub frame: GpuFrame,
+    gpu: Arc<Gpu>,
+    kernels: Arc<Kernels>,
+    geoms: Geoms,
+    shadow: wgpu::ComputePipeline,
+    decoders: Vec<GpuDecoder>,
+    camera: wgpu::Buffer,
+    prims: wgpu::Buffer,
+    nodes: wgpu::Buffer,
+    leaf_prims: wgpu::Buffer,
+    voxels: wgpu::Buffer,
+    params: wgpu::Buffer,
+    lights: wgpu::Buffer,
+    /// Per prepared hand: its texel frames and the shadow pass's bind group over them.
+    frames: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
+    res: usize,
+    full: usize,
+}
+
+impl GpuTeacher {
+    /// `teacher` for `prepared` (its network compiled for inference, weights uploaded),
+    /// images up to `max_pixels`.
+    pub fn new(
+        gpu: Arc<Gpu>,
+        kernels: Arc<Kernels>,
+        prepared: Arc<Prepared>,
+        teacher: &Teacher,
+        max_pixels: usize,
+    ) -> Result<GpuTeacher, GpuError> {
+        let fast = FastStudent::new(&teacher.spec, &teacher.net).map_err(GpuError::Validation)?;
+        let geoms = Geoms::new(&prepared);
+        let frame = GpuFrame::new(gpu.clone(), kernels.clone(), prepared.clone(), Knobs::default(), max_pixels)?;
+        let r = teacher.spec.res;
+        let full = prepared.spec.uv_res;
+        let n = r * r;
+        let per = prepared.hands[0].volumes.per_prim();
+        let max_prims: usize = prepared.hands.iter().map(|h| h.layout.slots.len()).sum();
+        gpu.checked(|| {
+            let src = format!("{}\n{}", super::march::SOURCE, SOURCE);
+            let module = gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("teacher shadow"),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+            let shadow = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("teacher shadow"),
+                layout: None,
+                module: &module,
+                entry_point: Some("shadow"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let camera = gpu.storage_uniform("shadow march", 112);
+            let prims = gpu.storage("shadow prims", (max_prims * 96) as u64);
+            let nodes = gpu.storage("shadow bvh", (2 * max_prims * 48) as u64);
+            let leaf_prims = gpu.storage("shadow leaves", (max_prims * 4) as u64);
+            let voxels = gpu.storage("opacity voxels", (max_prims * per * 16) as u64);
+            let dummy = gpu.storage("unused voxels", 16);
+            let params = gpu.storage_uniform("shadow params", 48);
+            let lights = gpu.storage("lights", (CHUNK * 32) as u64);
+            let planes = gpu.storage("light planes", (CHUNK * 10 * n * 4) as u64);
+            let layout = shadow.get_bind_group_layout(0);
+            let mut frames = Vec::new();
+            let mut decoders = Vec::new();
+            for (i, h) in frame.hands.iter().enumerate() {
+                let fb = gpu.storage("texel frames", (full * full * 80) as u64);
+                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("teacher shadow"),
+                    layout: &layout,
+                    entries: &[
+                        e(0, &camera),
+                        e(1, &prims),
+                        e(2, &nodes),
+                        e(3, &leaf_prims),
+                        e(4, &voxels),
+                        e(5, &dummy),
+                        e(8, &params),
+                        e(9, &fb),
+                        e(10, &lights),
+                        e(11, &planes),
+                    ],
+                });
+                frames.push((fb, bind));
+                decoders.push(GpuDecoder::new_teacher(
+                    &gpu,
+                    &kernels.infer,
+                    &fast,
+                    &geoms.hands[i],
+                    &planes,
+                    &h.colour.colour,
+                    CHUNK,
+                )?);
+            }
+            Ok(GpuTeacher {
+                frame,
+                gpu: gpu.clone(),
+                kernels: kernels.clone(),
+                geoms,
+                shadow,
+                decoders,
+                camera,
+                prims,
+                nodes,
+                leaf_prims,
+                voxels,
+                params,
+                lights,
+                frames,
+                res: r,
+                full,
+            })
+        })?
+    }
+
+    /// The texel colours of every scene hand under the lights carrying `share` of `grid`'s
+    /// energy, left in the frame's colour buffers; `progress(done, total)` after each chunk
+    /// (false cancels: Ok(None)).
+    pub fn colour(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        share: f32,
+        eye: glam::Vec3A,
+        progress: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> Result<Option<TeacherRender>, String> {
+        if !(share > 0.0 && share <= 1.0) {
+            return Err(format!("`share` must be in (0, 1], got {share}"));
+        }
+        let gerr = |e: GpuError| e.to_string();
+        let prepared = self.frame.prepared.clone();
+        let (cells, kept) = budget_cells(grid, share);
+        let lights = grid_lights(grid, &cells);
+        let fg = FrameGeom::new(&prepared, &self.geoms, scene)?;
+        let gpu = self.gpu.clone();
+        // The opacity scene (every primitive, one voxel buffer).
+        let mut aabbs = Vec::new();
+        let mut prims = Vec::new();
+        for (p, offset, [lo, hi]) in &fg.march.poses {
+            let (m, aabb) = MarchPrim::from_pose(p, *offset, *lo, *hi);
+            prims.push(GpuPrim::new(&m, 0));
+            aabbs.push(aabb);
+        }
+        if aabbs.is_empty() {
+            return Err("hands: the scene is empty".into());
+        }
+        let mut dt = Duration::ZERO;
+        let bvh = obvhs::bvh2::builder::build_bvh2(&aabbs, BvhBuildParams::very_fast_build(), &mut dt);
+        gpu.queue.write_buffer(&self.prims, 0, bytemuck::cast_slice(&prims));
+        gpu.queue.write_buffer(&self.nodes, 0, bytemuck::cast_slice(&bvh.nodes));
+        gpu.queue.write_buffer(&self.leaf_prims, 0, bytemuck::cast_slice(&bvh.primitive_indices));
+        gpu.queue.write_buffer(&self.voxels, 0, bytemuck::cast_slice(&fg.march.scene.data));
+        let cam = MarchCamera {
+            origin: [0.0; 4],
+            axes: [[0.0; 4]; 3],
+            fx: 1.0,
+            fy: 1.0,
+            cx: 0.0,
+            cy: 0.0,
+            width: 0,
+            height: 0,
+            step: 0.5 * fg.voxel,
+            t_min: 1e-3,
+            voxels: prepared.spec.voxels.map(|x| x as u32),
+            has_prims: 1,
+        };
+        gpu.queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
+        for (k, &i) in fg.hands.iter().enumerate() {
+            let fr = &fg.frames[k];
+            let v = |a: glam::Vec3A, w: f32| [a.x, a.y, a.z, w];
+            let data: Vec<GpuTexelFrame> = (0..fr.pos.len())
+                .map(|t| {
+                    let m = fr.to_local[t];
+                    GpuTexelFrame {
+                        pos: v(fr.pos[t], fr.ok[t] as u32 as f32),
+                        nrm: v(fr.nrm[t], 0.0),
+                        cols: [v(m.x_axis, 0.0), v(m.y_axis, 0.0), v(m.z_axis, 0.0)],
+                    }
+                })
+                .collect();
+            gpu.queue.write_buffer(&self.frames[i].0, 0, bytemuck::cast_slice(&data));
+            self.decoders[i].set_teacher_frame(&gpu, &joint_features(prepared.hands[i].side, &scene[k].pose));
+        }
+        let n = self.res * self.res;
+        let total = lights.len() * fg.hands.len();
+        let mut done = 0;
+        let chunks: Vec<&[Light]> = lights.chunks(CHUNK).collect();
+        for (c, chunk) in chunks.iter().enumerate() {
+            let gl: Vec<GpuLight> = chunk.iter().map(GpuLight::new).collect();
+            gpu.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&gl));
+            let p = ShadowParams {
+                eye: [eye.x, eye.y, eye.z, 0.0],
+                low: n as u32,
+                r: self.res as u32,
+                stride: (self.full / self.res) as u32,
+                full: self.full as u32,
+                lights: chunk.len() as u32,
+                voxel: fg.voxel,
+                offset_voxels: SHADOW_OFFSET_VOXELS,
+                pad: 0,
+            };
+            gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+            for &i in &fg.hands {
+                self.decoders[i].set_teacher_lights(&gpu, chunk.len(), c == 0, c + 1 == chunks.len(), self.full);
+            }
+            gpu.checked(|| {
+                let mut enc = gpu.device.create_command_encoder(&Default::default());
+                for &i in &fg.hands {
+                    // Hands run one after the other: they share the light planes.
+                    let mut pass = enc.begin_compute_pass(&Default::default());
+                    pass.set_pipeline(&self.shadow);
+                    pass.set_bind_group(0, &self.frames[i].1, &[]);
+                    let g = groups(chunk.len() * n, 64);
+                    pass.dispatch_workgroups(g[0], g[1], g[2]);
+                    drop(pass);
+                    let mut pass = enc.begin_compute_pass(&Default::default());
+                    self.decoders[i].record(&self.kernels.infer, &mut pass);
+                }
+                gpu.queue.submit([enc.finish()]);
+            })
+            .map_err(gerr)?;
+            gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| e.to_string())?;
+            done += chunk.len() * fg.hands.len();
+            if !progress(done, total) {
+                return Ok(None);
+            }
+        }
+        Ok(Some(TeacherRender { kept, lights: lights.len(), cells: grid.dirs.len() }))
+    }
+
+    /// A teacher render into `image` (as [`crate::nn::teacher::render_image`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_image(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        share: f32,
+        camera: &Camera,
+        step: f32,
+        image: &mut Image,
+        progress: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> Result<Option<TeacherRender>, String> {
+        let Some(r) = self.colour(scene, grid, share, camera.position(), progress)? else {
+            return Ok(None);
+        };
+        let gerr = |e: GpuError| e.to_string();
+        self.frame.knobs.step = step;
+        self.frame
+            .prepare_colour_given(scene, std::slice::from_ref(camera), crate::encode::ToneMap::default())
+            .map_err(gerr)?;
+        let gpu = self.gpu.clone();
+        gpu.checked(|| {
+            let mut enc = gpu.device.create_command_encoder(&Default::default());
+            self.frame.record_tail(&mut enc, None)?;
+            gpu.queue.submit([enc.finish()]);
+            Ok(())
+        })
+        .map_err(gerr)?
+        .map_err(gerr)?;
+        image.resize(camera.width as usize, camera.height as usize);
+        image.rgba = self.frame.read_rgba().map_err(gerr)?;
+        image.depth = self.frame.read_depth().map_err(gerr)?;
+        Ok(Some(r))
+    }
+
+    /// Texel colours of prepared hand `i` after [`GpuTeacher::colour`].
+    pub fn read_colour(&self, i: usize) -> Result<Vec<[f32; 4]>, GpuError> {
+        self.frame.hands[i].read_colour(&self.gpu)
+    }
+}
+
+pub const SOURCE: &str = include_str!("teacher.wgsl");
