@@ -685,7 +685,12 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
         .rgba
         .iter()
         .zip(&want.rgba)
-        .filter(|(a, b)| (0..4).any(|c| !((a[c] - b[c]).abs() <= 1e-3 * if c == 3 { 1.0 } else { vmax })))
+        .filter(|(a, b)| {
+            (0..4).any(|c| {
+                (a[c] - b[c]).abs().partial_cmp(&(1e-3 * if c == 3 { 1.0 } else { vmax }))
+                    != Some(std::cmp::Ordering::Less)
+            })
+        })
         .count();
     eprintln!("teacher image: {off} of {} pixels beyond 1e-3, {} lights", img.rgba.len(), r.lights);
     assert!(off * 200 <= img.rgba.len(), "{off} of {} pixels differ", img.rgba.len());

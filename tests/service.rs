@@ -608,3 +608,56 @@ fn gpu_worker_frames_match_cpu_frames() {
         assert!(off * 100 <= a.len(), "{off} of {} bytes differ by more than one step", a.len());
     }
 }
+
+/// A teacher job on a server with a GPU worker runs the teacher on the device; its EXR equals
+/// the CPU server's to 1e-3 of the peak at ≥ 99.5 % of pixels (`tests/gpu.rs` bounds the
+/// floats). Skips, saying why, only where no adapter exists at all.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn teacher_jobs_on_a_gpu_server_match_the_cpu_server() {
+    if let Err(e) = relit::gpu::Gpu::shared() {
+        assert!(std::env::var("RELIT_REQUIRE_GPU").map_or(true, |v| v != "1"), "RELIT_REQUIRE_GPU=1: {e}");
+        eprintln!("skipping GPU teacher job test: {e}");
+        return;
+    }
+    let subj = Subject::default_subject();
+    let mut out = Vec::new();
+    for device in ["cpu", "gpu"] {
+        let dir = std::env::temp_dir().join(format!("relit-teacher-{device}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut cfg = Config { job_dir: Some(dir.clone()), ..config() };
+        cfg.pool.device = device.into();
+        let s = start(cfg).await;
+        let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
+        let mut req = job_request(&subj, 0);
+        req.model = "teacher".into();
+        let mut lite = default_open(24);
+        lite.envmap =
+            Some(proto::Envmap { source: Some(proto::envmap::Source::Preset("studio".into())), yaw_deg: 0.0 });
+        req.open = Some(lite);
+        req.share = 0.5;
+        let job = c.submit(req).await.unwrap().into_inner();
+        let done = wait_done(&s.addr, &job.id).await;
+        assert_eq!(done.state, proto::JobState::Done as i32, "{device}: {done:?}");
+        let exr = fetch(&s.addr, &job.id).await;
+        let p = dir.join("fetched.exr");
+        std::fs::write(&p, &exr).unwrap();
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            &p,
+            |res, _| vec![[0.0f32; 4]; res.width() * res.height()],
+            |px: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| px[pos.y() * 24 + pos.x()] = [r, g, b, a],
+        )
+        .unwrap();
+        out.push(img.layer_data.channel_data.pixels);
+    }
+    let (cpu, gpu) = (&out[0], &out[1]);
+    let vmax = cpu.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+    assert!(vmax > 0.0 && cpu.iter().any(|p| p[3] > 0.5), "the teacher lit the hand");
+    let off = cpu
+        .iter()
+        .zip(gpu)
+        .filter(|(a, b)| {
+            (0..4).any(|c| (a[c] - b[c]).abs() > 1e-3 * if c == 3 { 1.0 } else { vmax } || !b[c].is_finite())
+        })
+        .count();
+    assert!(off * 200 <= cpu.len(), "{off} of {} pixels differ", cpu.len());
+}

@@ -193,7 +193,7 @@ impl GpuDecoder {
         max_lights: usize,
     ) -> Result<GpuDecoder, GpuError> {
         let r = fast.spec.res;
-        if geom.res % r != 0 {
+        if !geom.res.is_multiple_of(r) {
             return Err(GpuError::Validation(format!("teacher res {r} does not divide the UV res {}", geom.res)));
         }
         let stride = geom.res / r;

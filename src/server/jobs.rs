@@ -298,23 +298,39 @@ impl Jobs {
             let grid = crate::envmap::LightGrid::from_envmap(&env, spec.env[0], spec.env[1], yaw, 1);
             let share = if req.share == 0.0 { 1.0 } else { req.share };
             let mut last = std::time::Instant::now();
-            let r = crate::nn::teacher::render_image(
-                &teacher,
-                &prepared,
-                &frame.hands,
-                &grid,
-                share,
-                &cam,
-                open.knobs.step,
-                &mut img,
-                &mut |d, n| {
-                    if last.elapsed().as_secs_f64() > 0.2 || d == n {
-                        self.update(e, |r| r.progress = d as f32 / n.max(1) as f32 * 0.99);
-                        last = std::time::Instant::now();
-                    }
-                    self.slice(e)
-                },
-            )?;
+            let mut progress = |d: usize, n: usize| {
+                if last.elapsed().as_secs_f64() > 0.2 || d == n {
+                    self.update(e, |r| r.progress = d as f32 / n.max(1) as f32 * 0.99);
+                    last = std::time::Instant::now();
+                }
+                self.slice(e)
+            };
+            // With a GPU worker, the teacher's per-light network and shadows run there too.
+            let r = match self.pool.as_ref().and_then(|p| p.device()) {
+                Some(dev) => {
+                    let px = (cam.width * cam.height) as usize;
+                    let mut gt = crate::gpu::teacher::GpuTeacher::new(
+                        dev.gpu.clone(),
+                        dev.kernels.clone(),
+                        Arc::new(prepared),
+                        &teacher,
+                        px,
+                    )
+                    .map_err(|e| e.to_string())?;
+                    gt.render_image(&frame.hands, &grid, share, &cam, open.knobs.step, &mut img, &mut progress)?
+                }
+                None => crate::nn::teacher::render_image(
+                    &teacher,
+                    &prepared,
+                    &frame.hands,
+                    &grid,
+                    share,
+                    &cam,
+                    open.knobs.step,
+                    &mut img,
+                    &mut progress,
+                )?,
+            };
             if r.is_none() {
                 return Ok(None);
             }

@@ -132,6 +132,7 @@ pub struct Pool {
     workers: Vec<Worker>,
     /// The adapter GPU workers run on, if any.
     pub gpu: Option<String>,
+    dev: Option<Arc<GpuDevice>>,
     config: PoolConfig,
     queued: Arc<AtomicUsize>,
     busy: Arc<Busy>,
@@ -211,7 +212,12 @@ impl Pool {
             device = gpu_name.as_deref().unwrap_or("cpu"),
             "worker pool started"
         );
-        Ok(Pool { workers, gpu: gpu_name, config, queued, busy })
+        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy })
+    }
+
+    /// The GPU the workers run on (teacher jobs use it too), if any.
+    pub fn device(&self) -> Option<Arc<GpuDevice>> {
+        self.dev.clone()
     }
 
     pub fn config(&self) -> &PoolConfig {
