@@ -642,12 +642,20 @@ fn gpu_latency(
     Ok(lat[lat.len() / 2])
 }
 
+/// Knobs measured on another view (the close-up), whose errors are not comparable with the
+/// rest: never on the front, never dominating.
+const OTHER_VIEW: &[&str] = &["frustum_cull"];
+
 fn mark_pareto(points: &mut [Point]) {
-    let snapshot: Vec<(f64, f64)> = points.iter().map(|p| (p.latency_ms_median, p.mse_gt)).collect();
+    let snapshot: Vec<(f64, f64, bool)> =
+        points.iter().map(|p| (p.latency_ms_median, p.mse_gt, OTHER_VIEW.contains(&p.knob.as_str()))).collect();
     for (i, p) in points.iter_mut().enumerate() {
-        let (l, e) = snapshot[i];
-        p.pareto =
-            !snapshot.iter().enumerate().any(|(j, &(l2, e2))| j != i && l2 <= l && e2 <= e && (l2 < l || e2 < e));
+        let (l, e, other) = snapshot[i];
+        p.pareto = !other
+            && !snapshot
+                .iter()
+                .enumerate()
+                .any(|(j, &(l2, e2, o2))| j != i && !o2 && l2 <= l && e2 <= e && (l2 < l || e2 < e));
     }
 }
 
@@ -704,11 +712,13 @@ mod tests {
 
     #[test]
     fn pareto_front_keeps_only_undominated_points() {
-        let mut p = vec![pt(10.0, 5.0), pt(20.0, 3.0), pt(30.0, 4.0), pt(5.0, 9.0), pt(20.0, 3.0)];
+        let mut p = vec![pt(10.0, 5.0), pt(20.0, 3.0), pt(30.0, 4.0), pt(5.0, 9.0), pt(20.0, 3.0), pt(1.0, 1.0)];
+        p[5].knob = "frustum_cull".into();
         mark_pareto(&mut p);
         let front: Vec<bool> = p.iter().map(|x| x.pareto).collect();
-        // (30, 4) is dominated by (20, 3); equal points do not dominate each other.
-        assert_eq!(front, [true, true, false, true, true]);
+        // (30, 4) is dominated by (20, 3); equal points do not dominate each other; a point
+        // on another view neither joins the front nor dominates.
+        assert_eq!(front, [true, true, false, true, true, false]);
     }
 
     #[test]

@@ -661,3 +661,20 @@ async fn teacher_jobs_on_a_gpu_server_match_the_cpu_server() {
         .count();
     assert!(off * 200 <= cpu.len(), "{off} of {} pixels differ", cpu.len());
 }
+
+#[test]
+fn pool_config_is_validated_naming_the_field() {
+    use relit::server::pool::{Pool, PoolConfig};
+    for (cfg, field) in [
+        (PoolConfig { device: "tpu".into(), ..PoolConfig::default() }, "`device`"),
+        (PoolConfig { workers: 0, ..PoolConfig::default() }, "`workers`"),
+        (PoolConfig { max_batch: 0, ..PoolConfig::default() }, "`max_batch`"),
+        (
+            PoolConfig { max_queue_delay: std::time::Duration::from_secs(2), ..PoolConfig::default() },
+            "`max_queue_delay`",
+        ),
+    ] {
+        let e = Pool::new(cfg).err().expect("refused");
+        assert!(e.contains(field), "{e}");
+    }
+}
