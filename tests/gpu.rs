@@ -695,3 +695,63 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     eprintln!("teacher image: {off} of {} pixels beyond 1e-3, {} lights", img.rgba.len(), r.lights);
     assert!(off * 200 <= img.rgba.len(), "{off} of {} pixels differ", img.rgba.len());
 }
+
+/// Three hands (both sides, different poses and light) decoded in one dispatch per layer
+/// against the CPU decoder run on each alone.
+#[test]
+fn batched_decoder_matches_the_cpu_decoder_per_hand() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let student = relit::nn::shipped::student(&p).expect("the shipped lite student");
+    let s = subject();
+    let mut dec =
+        relit::gpu::infer::GpuDecoder::new_batch(&g, &k.infer, &student.fast, &student.geoms.hands, 4).unwrap();
+    let (planes_b, colour_b) = dec.batch_io.as_ref().map(|(a, b)| (a.clone(), b.clone())).unwrap();
+    g.fill(&colour_b, POISON);
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let plane_bytes = (relit::features::CHANNELS * n * 4) as u64;
+    let mut slots = Vec::new();
+    let mut want = Vec::new();
+    let mut hands_gpu = Vec::new();
+    for (slot, (side, seed, env_seed)) in
+        [(Side::Right, 1u64, 11u64), (Side::Left, 2, 12), (Side::Right, 3, 13)].into_iter().enumerate()
+    {
+        let i = p.hands.iter().position(|h| h.side == side).unwrap();
+        let sk = &s.hands[i].skeleton;
+        let pose = Pose::sample(&mut Rng::new(seed), sk);
+        let (lg, sg) = grid(&procedural::random(env_seed, 64), 0.0, 2);
+        let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+        h.run(&g, k, &pose.skinning_matrices(sk), &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
+        let planes = h.read_planes(&g).unwrap();
+        let mut enc = g.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(&h.project.planes, 0, &planes_b, slot as u64 * plane_bytes, plane_bytes);
+        g.queue.submit([enc.finish()]);
+        let energy = lg.energy();
+        slots.push(relit::gpu::infer::InferSlot::new(i, energy, &relit::nn::inputs::joint_features(side, &pose)));
+        let geom = &student.geoms.hands[i];
+        let mut joint = vec![0.0; relit::nn::inputs::JOINT_IN * n];
+        relit::nn::inputs::joint_input(geom, &pose, &mut joint);
+        let mut base = Vec::new();
+        geom.physics(&planes, student.fast.spec.in_ch, 1.0 / energy, &mut base);
+        let mut out = Vec::new();
+        let b = student.fast.spec.physics_base.then_some(&base[..]);
+        student.fast.decode(&planes, 1.0 / energy, &joint, b, energy, &mut out);
+        want.push(out);
+        hands_gpu.push(h);
+    }
+    dec.set_slots(&g, &slots);
+    let mut enc = g.device.create_command_encoder(&Default::default());
+    {
+        let mut cp = enc.begin_compute_pass(&Default::default());
+        dec.record(&k.infer, &mut cp);
+    }
+    g.queue.submit([enc.finish()]);
+    let got: Vec<[f32; 4]> = g.read(&colour_b, 3 * n).unwrap();
+    for (slot, w) in want.iter().enumerate() {
+        let gs: Vec<f32> = got[slot * n..(slot + 1) * n].iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+        let ws: Vec<f32> = w.concat();
+        let vmax = ws.iter().fold(0.0f32, |a, b| a.max(*b));
+        assert!(vmax > 0.0);
+        assert_close(&format!("batched decode, slot {slot}"), &gs, &ws, |_| 1e-4 * vmax);
+    }
+}

@@ -72,6 +72,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         (Tier::Paper, "paper, two hands", &two, 1, 1),
     ];
     let mut prepared: BTreeMap<&str, Arc<Prepared>> = BTreeMap::new();
+    let decoders = super::frame::BatchDecoders::default();
     for (tier, label, scene, views, batch) in configs {
         let p = prepared.entry(tier.name()).or_insert_with(|| Arc::new(Prepared::new(subject.clone(), tier))).clone();
         let grid = LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, Knobs::default().spec_sub);
@@ -100,8 +101,10 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
             let mut enc = gpu.device.create_command_encoder(&Default::default());
             for f in &mut gf {
                 f.prepare(scene, &grid, &sgrid, &cams, eye, ToneMap::default())?;
-                f.record(&mut enc, timer.as_mut())?;
             }
+            // As a GPU worker does: the batch's student decodes in one dispatch per layer.
+            let refs: Vec<&GpuFrame> = gf.iter().collect();
+            decoders.record(&gpu, &kernels, &refs, &mut enc, timer.as_mut())?;
             if let Some(t) = &timer {
                 t.resolve(&mut enc);
             }

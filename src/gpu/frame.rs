@@ -317,6 +317,9 @@ pub struct GpuFrame {
     buf: MarchBuffers,
     /// Prepared-hand indices of the frame being recorded.
     idx: Vec<usize>,
+    /// Per hand of the prepared frame: (prepared hand, light energy, per-joint features), the
+    /// decoder's inputs besides the UV planes (a batch decoder reads them from here).
+    decode_in: Vec<(usize, f32, Vec<[f32; crate::nn::inputs::JOINT_IN]>)>,
     /// Primitives the last frame culled.
     pub culled: usize,
 }
@@ -362,6 +365,7 @@ impl GpuFrame {
             posed: Vec::new(),
             buf: MarchBuffers::default(),
             idx: Vec::new(),
+            decode_in: Vec::new(),
             culled: 0,
         })
     }
@@ -450,6 +454,7 @@ impl GpuFrame {
             VisMode::Adaptive(_) => Some(1),
         };
         let bvh = factor.map(|_| GpuBvh::build(&meshes));
+        let mut decode_in = Vec::new();
         let dirs = factor.map(|f| VisDirections::new(grid, f));
         for (k2, &i) in idx.iter().enumerate() {
             let vis = match (&bvh, &dirs) {
@@ -458,11 +463,20 @@ impl GpuFrame {
             };
             self.hands[i].set_frame(&gpu, &mats[k2], sgrid, vis, eye)?;
             if let Some(d) = &mut self.decoders[i] {
-                d.set(&gpu, grid.energy(), &joint_features(p.hands[i].side, &scene[k2].pose));
+                let jf = joint_features(p.hands[i].side, &scene[k2].pose);
+                d.set(&gpu, grid.energy(), &jf);
+                decode_in.push((i, grid.energy(), jf));
             }
         }
         self.idx = idx;
+        self.decode_in = decode_in;
         self.prepare_march(cameras, tm)
+    }
+
+    /// The prepared frame's decoder inputs per hand: (prepared hand, energy, per-joint
+    /// features); empty with physics colour.
+    pub fn decode_inputs(&self) -> &[(usize, f32, Vec<[f32; crate::nn::inputs::JOINT_IN]>)] {
+        &self.decode_in
     }
 
     /// Queue the march half of a frame whose hands are skinned (`self.posed`, `self.idx`)
@@ -516,10 +530,17 @@ impl GpuFrame {
     /// Record the prepared frame into `enc` (several frames may share one encoder: a batch
     /// of sessions in one submission). The caller resolves `timer` after the last frame.
     pub fn record(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>) -> Result<(), GpuError> {
+        self.record_features(enc, timer.as_deref_mut(), true);
+        self.record_tail(enc, timer)
+    }
+
+    /// Record the hands' passes up to their colour; `decode`: run their own decoders too
+    /// (false when a batch decoder colours them, between this and [`GpuFrame::record_tail`]).
+    pub fn record_features(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>, decode: bool) {
         let k = &self.kernels;
         for &i in &self.idx {
             self.hands[i].record(k, enc, timer.as_deref_mut());
-            if let Some(d) = &self.decoders[i] {
+            if let (true, Some(d)) = (decode, &self.decoders[i]) {
                 let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("decoder"),
@@ -528,7 +549,6 @@ impl GpuFrame {
                 d.record(&k.infer, &mut pass);
             }
         }
-        self.record_tail(enc, timer)
     }
 
     /// Record the fill, march and tone map of the prepared frame.
@@ -602,5 +622,90 @@ impl GpuFrame {
                 self.gpu.fill(b, super::POISON);
             }
         }
+    }
+}
+
+/// Batch decoders of the shipped student, one per prepared subject and tier (keyed by its
+/// address): frames recorded together share one decoder dispatch per layer.
+#[derive(Default)]
+pub struct BatchDecoders(std::sync::Mutex<Vec<(usize, GpuDecoder)>>);
+
+impl BatchDecoders {
+    /// Record `frames` (each prepared) into `enc`: hands, then one batched decode of every
+    /// frame that shares the first decoding frame's subject and tier (their UV planes copied
+    /// into the batch's slots, the colours copied back; two hands at least, else each frame
+    /// decodes alone), then every frame's fill, march and tone map. Returns the hands decoded
+    /// in the batch (0 when none was).
+    pub fn record(
+        &self,
+        gpu: &Gpu,
+        kernels: &Kernels,
+        frames: &[&GpuFrame],
+        enc: &mut wgpu::CommandEncoder,
+        mut timer: Option<&mut Timer>,
+    ) -> Result<usize, GpuError> {
+        let key = |f: &GpuFrame| Arc::as_ptr(&f.prepared) as usize;
+        let decoding = |f: &&&GpuFrame| !f.decode_inputs().is_empty();
+        let group: Vec<&GpuFrame> = match frames.iter().find(decoding) {
+            Some(first) => frames.iter().filter(decoding).filter(|f| key(f) == key(first)).copied().collect(),
+            None => Vec::new(),
+        };
+        let hands: usize = group.iter().map(|f| f.decode_inputs().len()).sum();
+        let model = group.first().and_then(|f| crate::nn::shipped::student(&f.prepared));
+        let batched = hands >= 2 && model.is_some();
+        for f in frames {
+            let in_group = batched && group.iter().any(|g| std::ptr::eq(*g, *f));
+            f.record_features(enc, timer.as_deref_mut(), !in_group);
+        }
+        if let (true, Some(model)) = (batched, model) {
+            let p = group[0].prepared.clone();
+            let mut all = self.0.lock().expect("lock");
+            let pos = match all.iter().position(|(k, d)| *k == key(group[0]) && d.capacity >= hands) {
+                Some(i) => i,
+                None => {
+                    let d = GpuDecoder::new_batch(
+                        gpu,
+                        &kernels.infer,
+                        &model.fast,
+                        &model.geoms.hands,
+                        hands.next_power_of_two().max(8),
+                    )?;
+                    all.retain(|(k, _)| *k != key(group[0]));
+                    all.push((key(group[0]), d));
+                    all.len() - 1
+                }
+            };
+            let dec = &mut all[pos].1;
+            let (planes, colour) = dec.batch_io.as_ref().map(|(a, b)| (a.clone(), b.clone())).expect("a batch decoder");
+            let n = p.spec.uv_res * p.spec.uv_res;
+            let plane_bytes = (CHANNELS * n * 4) as u64;
+            let colour_bytes = (n * 16) as u64;
+            let mut slots = Vec::with_capacity(hands);
+            let mut placed = Vec::with_capacity(hands);
+            for f in &group {
+                for (i, energy, jf) in f.decode_inputs() {
+                    let slot = slots.len() as u64;
+                    enc.copy_buffer_to_buffer(&f.hands[*i].project.planes, 0, &planes, slot * plane_bytes, plane_bytes);
+                    slots.push(super::infer::InferSlot::new(*i, *energy, jf));
+                    placed.push((*f, *i, slot));
+                }
+            }
+            dec.set_slots(gpu, &slots);
+            {
+                let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("batch decoder"),
+                    timestamp_writes: writes,
+                });
+                dec.record(&kernels.infer, &mut pass);
+            }
+            for (f, i, slot) in placed {
+                enc.copy_buffer_to_buffer(&colour, slot * colour_bytes, &f.hands[i].colour.colour, 0, colour_bytes);
+            }
+        }
+        for f in frames {
+            f.record_tail(enc, timer.as_deref_mut())?;
+        }
+        Ok(if batched { hands } else { 0 })
     }
 }

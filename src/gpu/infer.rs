@@ -44,9 +44,44 @@ pub struct InferFrame {
     pub joint_base: u32,
     pub output_base: u32,
     pub input_c: u32,
+    pub slots: u32,
+    pub acts_stride: u32,
+    pub planes_stride: u32,
+    pub colour_stride: u32,
     pub pad: [u32; 2],
 }
-const _: () = assert!(std::mem::size_of::<InferFrame>() == 48);
+const _: () = assert!(std::mem::size_of::<InferFrame>() == 64);
+
+/// One hand of a decode batch. Keep in sync with `Slot` in infer.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct InferSlot {
+    pub x_scale: f32,
+    pub energy: f32,
+    /// Which prepared hand (its materials and influences).
+    pub hand: u32,
+    pub pad: u32,
+    /// Per-joint features, 26 × 9 (the rest zero).
+    pub joint: [f32; 236],
+}
+const _: () = assert!(std::mem::size_of::<InferSlot>() == 960);
+
+impl InferSlot {
+    /// A hand under light of total `energy` with per-joint features `joint`.
+    pub fn new(hand: usize, energy: f32, joint: &[[f32; JOINT_IN]]) -> InferSlot {
+        let mut j = [0.0f32; 236];
+        for (d, v) in j.iter_mut().zip(joint.iter().flatten()) {
+            *d = *v;
+        }
+        InferSlot {
+            x_scale: if energy > 0.0 { 1.0 / energy } else { 0.0 },
+            energy,
+            hand: hand as u32,
+            pad: 0,
+            joint: j,
+        }
+    }
+}
 
 /// Per-texel skinning influences for the joint planes. Keep in sync with `Influence`.
 #[repr(C)]
@@ -56,6 +91,10 @@ pub struct Influence {
     pub weight: [f32; 4],
 }
 const _: () = assert!(std::mem::size_of::<Influence>() == 32);
+
+/// A hand's geometry (its materials) and per-texel skin influences at the network's
+/// resolution.
+type HandInputs<'a> = (&'a TexelGeom, &'a [[(u16, f32); 4]]);
 
 /// Stride of the ops in their uniform buffer (the dynamic-offset alignment).
 const OP_STRIDE: u64 = 256;
@@ -148,7 +187,12 @@ pub struct GpuDecoder {
     /// Most ops the op buffer holds.
     op_cap: usize,
     frame: wgpu::Buffer,
-    joint_feats: wgpu::Buffer,
+    slot_buf: wgpu::Buffer,
+    /// Most slots (hands) one dispatch decodes.
+    pub capacity: usize,
+    /// A batch decoder's own input planes and output colour (slot-strided), which the caller
+    /// copies each hand's planes into and its colour out of.
+    pub batch_io: Option<(wgpu::Buffer, wgpu::Buffer)>,
     bind0: wgpu::BindGroup,
     bind1: wgpu::BindGroup,
     /// (pipeline kind, work items) per op; 0 input, 1 conv, 2 upsample, 3 output, 4 pool,
@@ -176,7 +220,24 @@ impl GpuDecoder {
             )));
         }
         let inf = geom.skin.clone();
-        Self::build(gpu, k, fast, geom, &inf, planes, colour, 0)
+        Self::build(gpu, k, fast, &[(geom, &inf)], Some((planes, colour)), 1, 0)
+    }
+
+    /// A decoder of up to `capacity` hands per dispatch (one per layer for the whole batch),
+    /// for every hand geometry of the model (`geoms[i]` is prepared hand i). Its own
+    /// slot-strided planes and colour are in `batch_io`.
+    pub fn new_batch(
+        gpu: &Gpu,
+        k: &InferKernels,
+        fast: &FastStudent,
+        geoms: &[TexelGeom],
+        capacity: usize,
+    ) -> Result<GpuDecoder, GpuError> {
+        if geoms.iter().any(|g| g.res != fast.spec.res) {
+            return Err(GpuError::Validation(format!("decoder res {} but a hand's UV res differs", fast.spec.res)));
+        }
+        let hands: Vec<HandInputs> = geoms.iter().map(|g| (g, &g.skin[..])).collect();
+        Self::build(gpu, k, fast, &hands, None, capacity.max(1), 0)
     }
 
     /// The teacher's network for one hand: its inputs are the per-light planes the shadow
@@ -200,22 +261,23 @@ impl GpuDecoder {
         // The teacher reads every stride-th texel's joint features (`nn::inputs::subsample`).
         let inf: Vec<[(u16, f32); 4]> =
             (0..r * r).map(|j| geom.skin[(j / r) * stride * geom.res + (j % r) * stride]).collect();
-        Self::build(gpu, k, fast, geom, &inf, planes, colour, max_lights)
+        Self::build(gpu, k, fast, &[(geom, &inf)], Some((planes, colour)), 1, max_lights)
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// `hands`: per hand its geometry (materials) and per-texel skin influences at the
+    /// network's resolution; `io`: the planes and colour to use, or None for the batch's own.
     fn build(
         gpu: &Gpu,
         k: &InferKernels,
         fast: &FastStudent,
-        geom: &TexelGeom,
-        skin: &[[(u16, f32); 4]],
-        planes: &wgpu::Buffer,
-        colour: &wgpu::Buffer,
+        hands: &[HandInputs],
+        io: Option<(&wgpu::Buffer, &wgpu::Buffer)>,
+        capacity: usize,
         max_lights: usize,
     ) -> Result<GpuDecoder, GpuError> {
         let spec = &fast.spec;
         let r = spec.res;
+        let full = hands[0].0.res;
         // Activations back to back, each with its zero border.
         let mut bases = Vec::new();
         let mut total = 0usize;
@@ -330,6 +392,11 @@ impl GpuDecoder {
             joint_base: bases[JOINT] as u32,
             output_base: bases[OUTPUT] as u32,
             input_c: fast.shapes[INPUT].1 as u32,
+            slots: 1,
+            acts_stride: total as u32,
+            // The student reads the 12 feature planes of the tier's UV map.
+            planes_stride: (crate::features::CHANNELS * full * full) as u32,
+            colour_stride: (full * full) as u32,
             pad: [0; 2],
         };
         if fast.shapes[JOINT].1 != JOINT_IN || fast.shapes[OUTPUT].1 != 3 {
@@ -346,24 +413,42 @@ impl GpuDecoder {
             let frame = gpu.uniform("infer frame", &frame_data);
             let weights = gpu.upload("decoder weights", &wts);
             // Created zeroed: the borders stay zero (no pass writes them).
-            let acts = gpu.storage("activations", (total * 4) as u64);
-            gpu.queue.write_buffer(&acts, 0, bytemuck::cast_slice(&vec![0f32; total]));
+            let acts = gpu.storage("activations", (capacity * total * 4) as u64);
+            gpu.queue.write_buffer(&acts, 0, bytemuck::cast_slice(&vec![0f32; capacity * total]));
             let tex = gpu.upload("neural texture", &fast.tex);
-            let mats: Vec<super::physics_colour::TexelMaterial> = geom
-                .albedo
+            // Materials and influences of every hand, back to back (slot `hand` picks).
+            let mats: Vec<super::physics_colour::TexelMaterial> = hands
                 .iter()
-                .zip(&geom.spec_weight)
-                .map(|(a, w)| super::physics_colour::TexelMaterial {
-                    albedo: [a[0], a[1], a[2], 0.0],
-                    spec_weight: [w[0], w[1], w[2], 0.0],
+                .flat_map(|(geom, _)| {
+                    geom.albedo.iter().zip(&geom.spec_weight).map(|(a, w)| super::physics_colour::TexelMaterial {
+                        albedo: [a[0], a[1], a[2], 0.0],
+                        spec_weight: [w[0], w[1], w[2], 0.0],
+                    })
                 })
                 .collect();
             let texel = gpu.upload("decoder materials", &mats);
-            let inf: Vec<Influence> =
-                skin.iter().map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) }).collect();
+            let inf: Vec<Influence> = hands
+                .iter()
+                .flat_map(|(_, skin)| {
+                    skin.iter().map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) })
+                })
+                .collect();
             let influences = gpu.upload("texel influences", &inf);
-            let joint_feats =
-                gpu.storage("joint features", (crate::subject::skeleton::JOINT_COUNT * JOINT_IN * 4) as u64);
+            let slot_buf = gpu.storage("decoder slots", (capacity * 960) as u64);
+            let own = if io.is_none() {
+                let n = full * full;
+                Some((
+                    gpu.storage("batch planes", (capacity * crate::features::CHANNELS * n * 4) as u64),
+                    gpu.storage("batch colour", (capacity * n * 16) as u64),
+                ))
+            } else {
+                None
+            };
+            let (planes, colour) = match (&io, &own) {
+                (Some((p, c)), _) => (*p, *c),
+                (None, Some((p, c))) => (p, c),
+                (None, None) => unreachable!("one of the two"),
+            };
             fn b(i: u32, buf: &wgpu::Buffer, size: Option<u64>) -> wgpu::BindGroupEntry<'_> {
                 wgpu::BindGroupEntry {
                     binding: i,
@@ -391,7 +476,7 @@ impl GpuDecoder {
             let bind1 = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("infer 1"),
                 layout: &k.layout1,
-                entries: &[b(0, &influences, None), b(1, &joint_feats, None)],
+                entries: &[b(0, &influences, None), b(1, &slot_buf, None)],
             });
             GpuDecoder {
                 acts,
@@ -400,7 +485,9 @@ impl GpuDecoder {
                 low_base,
                 op_cap,
                 frame,
-                joint_feats,
+                slot_buf,
+                capacity,
+                batch_io: own,
                 bind0,
                 bind1,
                 steps,
@@ -417,19 +504,24 @@ impl GpuDecoder {
 
     /// Queue this frame's energy and pose (per-joint features).
     pub fn set(&mut self, gpu: &Gpu, energy: f32, joint_feats: &[[f32; JOINT_IN]]) {
-        self.frame_data.energy = energy;
-        self.frame_data.x_scale = if energy > 0.0 { 1.0 / energy } else { 0.0 };
+        self.set_slots(gpu, &[InferSlot::new(0, energy, joint_feats)]);
+    }
+
+    /// Queue a batch: one slot per hand, in the order of the batch planes (at most
+    /// `capacity`).
+    pub fn set_slots(&mut self, gpu: &Gpu, slots: &[InferSlot]) {
+        assert!(!slots.is_empty() && slots.len() <= self.capacity, "{} slots, room for {}", slots.len(), self.capacity);
+        self.frame_data.slots = slots.len() as u32;
         gpu.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&self.frame_data));
-        gpu.queue.write_buffer(&self.joint_feats, 0, bytemuck::cast_slice(joint_feats));
+        gpu.queue.write_buffer(&self.slot_buf, 0, bytemuck::cast_slice(slots));
     }
 
     /// The teacher's frame: its inputs are per unit irradiance (scale 1), its joint features
     /// this pose's.
     pub fn set_teacher_frame(&mut self, gpu: &Gpu, joint_feats: &[[f32; JOINT_IN]]) {
-        self.frame_data.energy = 1.0;
-        self.frame_data.x_scale = 1.0;
-        gpu.queue.write_buffer(&self.frame, 0, bytemuck::bytes_of(&self.frame_data));
-        gpu.queue.write_buffer(&self.joint_feats, 0, bytemuck::cast_slice(joint_feats));
+        let mut s = InferSlot::new(0, 1.0, joint_feats);
+        s.x_scale = 1.0;
+        self.set_slots(gpu, &[s]);
     }
 
     /// The teacher: queue the program for `lights` lights of a frame (their planes at light
@@ -489,7 +581,9 @@ impl GpuDecoder {
             };
             pass.set_pipeline(p);
             pass.set_bind_group(0, &self.bind0, &[(i as u64 * OP_STRIDE) as u32]);
-            let g = groups(items, 64);
+            // Every slot of the batch in one dispatch (the teacher's sum: one slot).
+            let slots = if kind >= 5 { 1 } else { self.frame_data.slots as usize };
+            let g = groups(items * slots, 64);
             pass.dispatch_workgroups(g[0], g[1], g[2]);
         }
     }

@@ -42,8 +42,25 @@ struct Frame {
     joint_base: u32,
     output_base: u32,
     input_c: u32,
+    // Slots decoded by each dispatch (a batch of hands, each with its own activations,
+    // planes and colour at these strides, in floats / texels).
+    slots: u32,
+    acts_stride: u32,
+    planes_stride: u32,
+    colour_stride: u32,
     pad0: u32,
     pad1: u32,
+}
+
+// Keep in sync with `InferSlot` in infer.rs: one hand of a batch.
+struct Slot {
+    x_scale: f32,
+    energy: f32,
+    // Which hand's materials and skin influences (texel offset hand · res²).
+    hand: u32,
+    pad: u32,
+    // Its pose's per-joint features, 26 × 9.
+    joint: array<f32, 236>,
 }
 
 struct Material {
@@ -68,7 +85,7 @@ struct Influence {
 @group(0) @binding(6) var<storage, read> tex: array<f32>;
 @group(0) @binding(7) var<storage, read> texel: array<Material>;
 @group(1) @binding(0) var<storage, read> influences: array<Influence>;
-@group(1) @binding(1) var<storage, read> joint_feats: array<f32>;
+@group(1) @binding(1) var<storage, read> slots: array<Slot>;
 
 const SLOPE: f32 = 0.2;
 
@@ -80,31 +97,41 @@ fn at(base: u32, w: u32, c: u32, y: u32, x: u32) -> u32 {
     return base + ((y + 1u) * (w + 2u) + x + 1u) * c;
 }
 
+// The slot of work item g of an op with `per` items per slot, and the item within it.
+fn split(g: u32, per: u32) -> vec2<u32> {
+    return vec2<u32>(g / per, g % per);
+}
+
 @compute @workgroup_size(64)
 fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let t = item(id, nw);
     let r = frame.res;
     let n = r * r;
-    if t >= n {
+    let st = split(item(id, nw), n);
+    let t = st.y;
+    if st.x >= frame.slots {
         return;
     }
+    let sd = &slots[st.x];
+    let ab = st.x * frame.acts_stride;
+    let pb = st.x * frame.planes_stride + op.in_base;
     let y = t / r;
     let x = t % r;
-    let a = at(frame.input_base, r, frame.input_c, y, x);
+    let a = at(ab + frame.input_base, r, frame.input_c, y, x);
+    let xs = (*sd).x_scale;
     for (var c = 0u; c < frame.in_ch; c++) {
-        acts[a + c] = planes[op.in_base + c * n + t] * frame.x_scale;
+        acts[a + c] = planes[pb + c * n + t] * xs;
     }
     for (var c = 0u; c < frame.tex_ch; c++) {
         acts[a + frame.in_ch + c] = tex[t * frame.tex_ch + c];
     }
-    let inf = influences[t];
-    let j = at(frame.joint_base, r, 9u, y, x);
+    let inf = influences[(*sd).hand * n + t];
+    let j = at(ab + frame.joint_base, r, 9u, y, x);
     for (var c = 0u; c < 9u; c++) {
         var v = 0.0;
         for (var k = 0u; k < 4u; k++) {
             let w = inf.weight[k];
             if w > 0.0 {
-                v += w * joint_feats[inf.joint[k] * 9u + c];
+                v += w * (*sd).joint[inf.joint[k] * 9u + c];
             }
         }
         acts[j + c] = v;
@@ -113,10 +140,12 @@ fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
 
 @compute @workgroup_size(64)
 fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let g = item(id, nw);
-    if g >= op.items {
+    let st = split(item(id, nw), op.items);
+    let g = st.y;
+    if st.x >= frame.slots {
         return;
     }
+    let ab = st.x * frame.acts_stride;
     let o = g % op.cout;
     let px = g / op.cout;
     let y = px / op.out_w;
@@ -130,7 +159,7 @@ fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     var acc = weights[op.b_off + o];
     for (var ky = 0u; ky < op.k; ky++) {
         for (var kx = 0u; kx < op.k; kx++) {
-            let base = op.in_base + ((y * op.stride + ky + shift) * iw2 + x * op.stride + kx + shift) * op.in_c + op.in_off;
+            let base = ab + op.in_base + ((y * op.stride + ky + shift) * iw2 + x * op.stride + kx + shift) * op.in_c + op.in_off;
             let wk = op.w_off + (ky * op.k + kx) * op.cin * op.cout + o;
             for (var ci = 0u; ci < op.cin; ci++) {
                 acc += acts[base + ci] * weights[wk + ci * op.cout];
@@ -140,7 +169,7 @@ fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     if op.leaky != 0u && acc < 0.0 {
         acc = acc * SLOPE;
     }
-    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + o] = acc;
+    acts[at(ab + op.out_base, op.out_w, op.out_c, y, x) + op.out_off + o] = acc;
 }
 
 fn src_index(o: u32, n: u32) -> vec2<f32> {
@@ -151,10 +180,12 @@ fn src_index(o: u32, n: u32) -> vec2<f32> {
 
 @compute @workgroup_size(64)
 fn upsample(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let g = item(id, nw);
-    if g >= op.items {
+    let st = split(item(id, nw), op.items);
+    let g = st.y;
+    if st.x >= frame.slots {
         return;
     }
+    let ab = st.x * frame.acts_stride;
     let c = op.cin;
     let ch = g % c;
     let px = g / c;
@@ -169,21 +200,23 @@ fn upsample(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroup
     let x1 = min(x0 + 1u, n - 1u);
     let fy = sy.y;
     let fx = sx.y;
-    let a = acts[at(op.in_base, n, op.in_c, y0, x0) + op.in_off + ch];
-    let b = acts[at(op.in_base, n, op.in_c, y0, x1) + op.in_off + ch];
-    let cc = acts[at(op.in_base, n, op.in_c, y1, x0) + op.in_off + ch];
-    let d = acts[at(op.in_base, n, op.in_c, y1, x1) + op.in_off + ch];
+    let a = acts[at(ab + op.in_base, n, op.in_c, y0, x0) + op.in_off + ch];
+    let b = acts[at(ab + op.in_base, n, op.in_c, y0, x1) + op.in_off + ch];
+    let cc = acts[at(ab + op.in_base, n, op.in_c, y1, x0) + op.in_off + ch];
+    let d = acts[at(ab + op.in_base, n, op.in_c, y1, x1) + op.in_off + ch];
     let top = a * (1.0 - fx) + b * fx;
     let bot = cc * (1.0 - fx) + d * fx;
-    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = top * (1.0 - fy) + bot * fy;
+    acts[at(ab + op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = top * (1.0 - fy) + bot * fy;
 }
 
 @compute @workgroup_size(64)
 fn pool(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let g = item(id, nw);
-    if g >= op.items {
+    let st = split(item(id, nw), op.items);
+    let g = st.y;
+    if st.x >= frame.slots {
         return;
     }
+    let ab = st.x * frame.acts_stride;
     let ch = g % op.cin;
     let px = g / op.cin;
     let y = px / op.out_w;
@@ -191,10 +224,10 @@ fn pool(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     var acc = 0.0;
     for (var ky = 0u; ky < op.k; ky++) {
         for (var kx = 0u; kx < op.k; kx++) {
-            acc += acts[at(op.in_base, op.in_w, op.in_c, y * op.k + ky, x * op.k + kx) + op.in_off + ch];
+            acc += acts[at(ab + op.in_base, op.in_w, op.in_c, y * op.k + ky, x * op.k + kx) + op.in_off + ch];
         }
     }
-    acts[at(op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = acc * (1.0 / f32(op.k * op.k));
+    acts[at(ab + op.out_base, op.out_w, op.out_c, y, x) + op.out_off + ch] = acc * (1.0 / f32(op.k * op.k));
 }
 
 // The teacher (Eq. 2): low[t] (+)= max(out[t], 0) · E_l[t], the light's irradiance planes
@@ -253,29 +286,32 @@ const FRAC_1_PI: f32 = 0.31830987;
 
 @compute @workgroup_size(64)
 fn output(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let t = item(id, nw);
     let r = frame.res;
     let n = r * r;
-    if t >= n {
+    let st = split(item(id, nw), n);
+    let t = st.y;
+    if st.x >= frame.slots {
         return;
     }
-    let o = at(frame.output_base, r, 3u, t / r, t % r);
+    let sd = &slots[st.x];
+    let pb = st.x * frame.planes_stride;
+    let o = at(st.x * frame.acts_stride + frame.output_base, r, 3u, t / r, t % r);
     var base = vec3<f32>(0.0);
     if frame.physics_base != 0u {
-        let m = texel[t];
+        let m = texel[(*sd).hand * n + t];
         for (var ch = 0u; ch < 3u; ch++) {
-            let d = planes[ch * n + t];
+            let d = planes[pb + ch * n + t];
             var s = 0.0;
             if frame.in_ch >= 12u {
-                s = m.spec_weight.x * planes[(3u + ch) * n + t] + m.spec_weight.y * planes[(6u + ch) * n + t]
-                    + m.spec_weight.z * planes[(9u + ch) * n + t];
+                s = m.spec_weight.x * planes[pb + (3u + ch) * n + t] + m.spec_weight.y * planes[pb + (6u + ch) * n + t]
+                    + m.spec_weight.z * planes[pb + (9u + ch) * n + t];
             }
-            base[ch] = (m.albedo[ch] * d * FRAC_1_PI + s) * frame.x_scale;
+            base[ch] = (m.albedo[ch] * d * FRAC_1_PI + s) * (*sd).x_scale;
         }
     }
     var c = vec3<f32>(0.0);
     for (var ch = 0u; ch < 3u; ch++) {
-        c[ch] = max(acts[o + ch] + base[ch], 0.0) * frame.energy;
+        c[ch] = max(acts[o + ch] + base[ch], 0.0) * (*sd).energy;
     }
-    colour[t] = vec4<f32>(c, 0.0);
+    colour[st.x * frame.colour_stride + t] = vec4<f32>(c, 0.0);
 }

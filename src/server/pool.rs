@@ -126,6 +126,8 @@ impl Busy {
 pub struct GpuDevice {
     pub gpu: Arc<crate::gpu::Gpu>,
     pub kernels: Arc<crate::gpu::frame::Kernels>,
+    /// Batch decoders of the shipped student, built on the first batch that needs one.
+    batch: crate::gpu::frame::BatchDecoders,
 }
 
 pub struct Pool {
@@ -170,7 +172,9 @@ impl Pool {
                         tracing::info!(adapter = %g.describe(), "only a software GPU adapter: CPU workers");
                         None
                     }
-                    Ok((g, k)) => Some(Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k) })),
+                    Ok((g, k)) => {
+                        Some(Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k), batch: Default::default() }))
+                    }
                     Err(e) if d == "gpu" => return Err(format!("`device` gpu: {e}")),
                     Err(e) => {
                         tracing::warn!(error = %e, "no GPU adapter opened: CPU workers");
@@ -369,13 +373,14 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
         .collect()
 }
 
+/// A frame of a GPU batch: session, progress, reply, and whether the device took it.
+type GpuItem = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>, bool);
+
 /// One batch on a GPU worker: every frame's inputs queued, all recorded into one command
 /// buffer and one submission, then each read back and encoded. Frames the GPU path cannot
 /// take (see [`Session::gpu_prepare`]) render on the worker's CPU threads.
 fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
     let n = tasks.len();
-    // (session, progress, reply, whether the device took it)
-    type GpuItem = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>, bool);
     let mut items: Vec<GpuItem> = tasks
         .into_iter()
         .map(|t| {
@@ -386,13 +391,20 @@ fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(toki
         })
         .collect();
     let t0 = Instant::now();
-    let mut enc = dev.gpu.device.create_command_encoder(&Default::default());
     for (s, fl, _, on_gpu) in &mut items {
         if let Ok(f) = fl {
-            match s.gpu_prepare(f, dev).and_then(|ok| if ok { s.gpu_record(&mut enc).map(|_| true) } else { Ok(false) })
-            {
+            match s.gpu_prepare(f, dev) {
                 Ok(ok) => *on_gpu = ok,
                 Err(e) => *fl = Err(e),
+            }
+        }
+    }
+    let mut enc = dev.gpu.device.create_command_encoder(&Default::default());
+    if let Err(e) = record_gpu_batch(&items, dev, &mut enc) {
+        for it in &mut items {
+            if it.3 {
+                it.1 = Err(e.clone());
+                it.3 = false;
             }
         }
     }
@@ -407,6 +419,21 @@ fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(toki
             (reply, Done { session: s, reply: r })
         })
         .collect()
+}
+
+/// Record a GPU batch: every frame the device took, their student decodes sharing one
+/// dispatch per layer ([`crate::gpu::frame::BatchDecoders`]).
+fn record_gpu_batch(items: &[GpuItem], dev: &GpuDevice, enc: &mut wgpu::CommandEncoder) -> Result<(), Invalid> {
+    let frames: Vec<&crate::gpu::frame::GpuFrame> =
+        items.iter().filter(|i| i.3).filter_map(|i| i.0.gpu_frame()).collect();
+    let hands = dev
+        .batch
+        .record(&dev.gpu, &dev.kernels, &frames, enc, None)
+        .map_err(|e| Invalid::new("device", e.to_string()))?;
+    if hands > 0 {
+        metrics::histogram!("relit_decode_batch_hands").record(hands as f64);
+    }
+    Ok(())
 }
 
 /// One decoder pass per distinct model over every staged frame that needs it.

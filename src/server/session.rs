@@ -209,10 +209,9 @@ impl Session {
         Ok(true)
     }
 
-    /// Record the prepared frame into the worker's batch.
-    pub fn gpu_record(&self, enc: &mut wgpu::CommandEncoder) -> Result<(), Invalid> {
-        let f = self.gpu.as_ref().expect("gpu_prepare first");
-        f.record(enc, None).map_err(|e| Invalid::new("device", e.to_string()))
+    /// This session's device frame (after [`Session::gpu_prepare`]), and its subject/tier.
+    pub fn gpu_frame(&self) -> Option<&crate::gpu::frame::GpuFrame> {
+        self.gpu.as_ref()
     }
 
     /// After the batch's submission: read the images back, encode them, reply. `gpu_s` is
