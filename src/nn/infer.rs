@@ -6,12 +6,15 @@
 //! allocated once per scratch set and reused frame to frame.
 //!
 //! The kernels keep a tile of output pixels × output channels in registers and stream the
-//! weights ([ky][kx][cin][cout], cout contiguous) once per tile. Each tile shape is compiled
-//! three times — AVX-512, AVX2 and baseline — and picked at run time; none uses fused
-//! multiply-adds, so all three give the same bits. The tile widths (pixels per tile) were
-//! measured here: LLVM vectorises some shapes badly (32 channels × 2 pixels ran 5× slower
-//! than × 1), see `kernels!`. burn stays the training path and the reference this is tested
-//! against (`tests/nn.rs`).
+//! weights ([ky][kx][cin][cout], cout contiguous) once per tile. Layers of 16, 32, 48 or 64
+//! output channels run explicit fused multiply-add kernels (AVX-512: 8 or 4 pixels × 1-4
+//! zmm of channels; AVX2: 4 to 1 pixels × 2-8 ymm), each input value broadcast once per
+//! tile; the rest (the 3-channel head, other widths, CPUs without FMA) run scalar tiles that
+//! LLVM vectorises, compiled for AVX-512, AVX2 and baseline x86-64 and picked at run time.
+//! The AVX-512 and AVX2 FMA kernels sum in the same order, so they give the same bits; the
+//! baseline (no FMA) rounds differently, within the tolerance `tests/nn.rs` holds to burn.
+//! `kernels_match_a_direct_convolution` runs every kernel this CPU has against an f64
+//! reference. burn stays the training path and the reference this is tested against.
 
 use super::inputs::{joint_input, JOINT_IN};
 use super::net::{Net, NetKind, NetSpec, SLOPE};
@@ -118,12 +121,17 @@ struct RowJob<'a> {
 /// Run `l` from `inp` (channels `in_off..in_off + l.cin`) into `out` (channels
 /// `out_off..out_off + l.cout`), with leaky ReLU when `leaky`. Rows run in parallel.
 fn conv(l: &Conv, inp: &Act, in_off: usize, out: &mut Act, out_off: usize, leaky: bool) {
+    conv_on(isa(), true, l, inp, in_off, out, out_off, leaky)
+}
+
+/// [`conv`] with the kernels of `isa` (which the CPU must have), the FMA ones when `fma`.
+#[allow(clippy::too_many_arguments)]
+fn conv_on(isa: Isa, fma: bool, l: &Conv, inp: &Act, in_off: usize, out: &mut Act, out_off: usize, leaky: bool) {
     assert!(in_off + l.cin <= inp.c && out_off + l.cout <= out.c, "conv channel ranges");
     assert_eq!((inp.h / l.stride, inp.w / l.stride), (out.h, out.w), "conv sizes");
-    let isa = isa();
     let job = RowJob { l, inp, in_off, ow: out.w, oc: out.c, out_off, leaky };
     let h = out.h;
-    let kernel = kernel(isa, l.cout);
+    let kernel = fma_kernel(isa, l.cout).filter(|_| fma).unwrap_or_else(|| kernel(isa, l.cout));
     out.data.par_chunks_mut((out.w + 2) * out.c).enumerate().skip(1).take(h).for_each(|(yp, row)| {
         // SAFETY: `kernel` returned a copy compiled for features `isa` found on this CPU.
         unsafe { kernel(&job, yp - 1, row) }
@@ -179,6 +187,201 @@ kernels! {
     32, 1 => k32_512, k32_2, k32_b;
     48, 4 => k48_512, k48_2, k48_b;
     64, 2 => k64_512, k64_2, k64_b;
+}
+
+/// SIMD lanes the fused multiply-add kernels are written over.
+#[cfg(target_arch = "x86_64")]
+trait Lanes {
+    type V: Copy;
+    const N: usize;
+    unsafe fn zero() -> Self::V;
+    unsafe fn load(p: *const f32) -> Self::V;
+    unsafe fn splat(v: f32) -> Self::V;
+    /// a·b + c, one rounding.
+    unsafe fn fma(a: Self::V, b: Self::V, c: Self::V) -> Self::V;
+    /// x where x ≥ 0 or NaN, x·slope where x < 0 (as the scalar kernels).
+    unsafe fn leaky(x: Self::V, slope: Self::V) -> Self::V;
+    unsafe fn store(p: *mut f32, v: Self::V);
+}
+
+#[cfg(target_arch = "x86_64")]
+struct Zmm;
+#[cfg(target_arch = "x86_64")]
+struct Ymm;
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes for Zmm {
+    type V = std::arch::x86_64::__m512;
+    const N: usize = 16;
+    #[inline(always)]
+    unsafe fn zero() -> Self::V {
+        std::arch::x86_64::_mm512_setzero_ps()
+    }
+    #[inline(always)]
+    unsafe fn load(p: *const f32) -> Self::V {
+        unsafe { std::arch::x86_64::_mm512_loadu_ps(p) }
+    }
+    #[inline(always)]
+    unsafe fn splat(v: f32) -> Self::V {
+        std::arch::x86_64::_mm512_set1_ps(v)
+    }
+    #[inline(always)]
+    unsafe fn fma(a: Self::V, b: Self::V, c: Self::V) -> Self::V {
+        std::arch::x86_64::_mm512_fmadd_ps(a, b, c)
+    }
+    #[inline(always)]
+    unsafe fn leaky(x: Self::V, slope: Self::V) -> Self::V {
+        use std::arch::x86_64::*;
+        let neg = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(x, _mm512_setzero_ps());
+        _mm512_mask_mul_ps(x, neg, x, slope)
+    }
+    #[inline(always)]
+    unsafe fn store(p: *mut f32, v: Self::V) {
+        unsafe { std::arch::x86_64::_mm512_storeu_ps(p, v) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes for Ymm {
+    type V = std::arch::x86_64::__m256;
+    const N: usize = 8;
+    #[inline(always)]
+    unsafe fn zero() -> Self::V {
+        std::arch::x86_64::_mm256_setzero_ps()
+    }
+    #[inline(always)]
+    unsafe fn load(p: *const f32) -> Self::V {
+        unsafe { std::arch::x86_64::_mm256_loadu_ps(p) }
+    }
+    #[inline(always)]
+    unsafe fn splat(v: f32) -> Self::V {
+        std::arch::x86_64::_mm256_set1_ps(v)
+    }
+    #[inline(always)]
+    unsafe fn fma(a: Self::V, b: Self::V, c: Self::V) -> Self::V {
+        std::arch::x86_64::_mm256_fmadd_ps(a, b, c)
+    }
+    #[inline(always)]
+    unsafe fn leaky(x: Self::V, slope: Self::V) -> Self::V {
+        use std::arch::x86_64::*;
+        let neg = _mm256_cmp_ps::<_CMP_LT_OQ>(x, _mm256_setzero_ps());
+        _mm256_blendv_ps(x, _mm256_mul_ps(x, slope), neg)
+    }
+    #[inline(always)]
+    unsafe fn store(p: *mut f32, v: Self::V) {
+        unsafe { std::arch::x86_64::_mm256_storeu_ps(p, v) }
+    }
+}
+
+/// One output row with fused multiply-adds: `V` vectors of output channels (cout = V·N) ×
+/// `P` pixels held in registers, the input broadcast one channel at a time. Pixels past the
+/// last whole tile go to the scalar kernel.
+///
+/// # Safety
+/// The CPU must have the instructions of `L` (the caller is compiled for them).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn conv_row_fma<L: Lanes, const V: usize, const P: usize>(j: &RowJob, y: usize, row: &mut [f32]) {
+    let (l, inp) = (j.l, j.inp);
+    let (w, s, k, cin) = (j.ow, l.stride, l.k, l.cin);
+    let co = V * L::N;
+    assert!(l.cout == co && l.w.len() == k * k * cin * co && l.b.len() == co, "conv layer shape");
+    assert!(j.out_off + co <= j.oc && row.len() >= (w + 2) * j.oc, "conv output row");
+    let shift = if k == 1 { 1 } else { 0 };
+    let (ic, iw2) = (inp.c, inp.w + 2);
+    let tiles = w / P;
+    if tiles > 0 {
+        // The farthest element any tap of this row reads.
+        let last = ((y * s + k - 1 + shift) * iw2 + (tiles * P - 1) * s + k - 1 + shift) * ic + j.in_off + cin;
+        assert!(last <= inp.data.len(), "conv input row in bounds");
+    }
+    // SAFETY (whole block): every input index is at most `last`, every weight index below
+    // k·k·cin·co, every output index below (w + 1)·oc + out_off + co ≤ row.len(), all
+    // asserted above; the instructions are the caller's.
+    unsafe {
+        let (src, wp, dst) = (inp.data.as_ptr(), l.w.as_ptr(), row.as_mut_ptr());
+        let mut bias = [L::zero(); V];
+        for (v, b) in bias.iter_mut().enumerate() {
+            *b = L::load(l.b.as_ptr().add(v * L::N));
+        }
+        let slope = L::splat(SLOPE as f32);
+        for t in 0..tiles {
+            let x0 = t * P;
+            let mut acc = [bias; P];
+            for ky in 0..k {
+                for kx in 0..k {
+                    let wk = wp.add((ky * k + kx) * cin * co);
+                    let mut base = [src; P];
+                    for (p, b) in base.iter_mut().enumerate() {
+                        *b = src.add(((y * s + ky + shift) * iw2 + (x0 + p) * s + kx + shift) * ic + j.in_off);
+                    }
+                    for ci in 0..cin {
+                        let mut wv = [L::zero(); V];
+                        for (v, x) in wv.iter_mut().enumerate() {
+                            *x = L::load(wk.add(ci * co + v * L::N));
+                        }
+                        for p in 0..P {
+                            let a = L::splat(*base[p].add(ci));
+                            for v in 0..V {
+                                acc[p][v] = L::fma(a, wv[v], acc[p][v]);
+                            }
+                        }
+                    }
+                }
+            }
+            for (p, a) in acc.iter().enumerate() {
+                let d = dst.add((x0 + p + 1) * j.oc + j.out_off);
+                for (v, &x) in a.iter().enumerate() {
+                    L::store(d.add(v * L::N), if j.leaky { L::leaky(x, slope) } else { x });
+                }
+            }
+        }
+    }
+    if tiles * P < w {
+        conv_row_generic_from(j, y, row, tiles * P);
+    }
+}
+
+/// The fused multiply-add kernels: one per (lanes, output vectors, pixels per tile), each a
+/// `#[target_feature]` wrapper `conv_row_fma` is inlined into.
+macro_rules! fma_kernels {
+    ($($lanes:ident, $feat:literal, $co:literal, $v:literal, $p:literal => $name:ident);* $(;)?) => {
+        $(
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = $feat)]
+            unsafe fn $name(j: &RowJob, y: usize, row: &mut [f32]) {
+                // SAFETY: compiled for the features `fma_kernel` checked for.
+                unsafe { conv_row_fma::<$lanes, $v, $p>(j, y, row) }
+            }
+        )*
+        /// The FMA kernel for `cout` output channels on `isa`, if one is tuned for it.
+        fn fma_kernel(isa: Isa, cout: usize) -> Option<Kernel> {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let want = match isa { Isa::Avx512 => "avx512f,avx2,fma", Isa::Avx2 => "avx2,fma", Isa::Base => "" };
+                $(
+                    if $feat == want && cout == $co {
+                        return Some($name);
+                    }
+                )*
+            }
+            let _ = (isa, cout);
+            None
+        }
+    };
+}
+
+// Lanes, features, output channels, vectors, pixels per tile. Accumulators (vectors ×
+// pixels) fill about half the register file: 32 zmm on AVX-512, 16 ymm on AVX2.
+fma_kernels! {
+    Zmm, "avx512f,avx2,fma", 16, 1, 8 => f16_512;
+    Zmm, "avx512f,avx2,fma", 32, 2, 8 => f32_512;
+    Zmm, "avx512f,avx2,fma", 48, 3, 4 => f48_512;
+    Zmm, "avx512f,avx2,fma", 64, 4, 4 => f64_512;
+    Ymm, "avx2,fma", 16, 2, 4 => f16_2;
+    Ymm, "avx2,fma", 32, 4, 2 => f32_2;
+    Ymm, "avx2,fma", 48, 6, 2 => f48_2;
+    Ymm, "avx2,fma", 64, 8, 1 => f64_2;
 }
 
 unsafe fn generic_kernel(j: &RowJob, y: usize, row: &mut [f32]) {
@@ -238,6 +441,11 @@ const GENERIC_MAX: usize = 256;
 /// Any channel count up to [`GENERIC_MAX`], one pixel at a time (layers no tuned instance
 /// covers).
 fn conv_row_generic(j: &RowJob, y: usize, row: &mut [f32]) {
+    conv_row_generic_from(j, y, row, 0)
+}
+
+/// [`conv_row_generic`] for the pixels `x0..` of the row.
+fn conv_row_generic_from(j: &RowJob, y: usize, row: &mut [f32], x0: usize) {
     let (l, inp) = (j.l, j.inp);
     let (s, k, cin, co) = (l.stride, l.k, l.cin, l.cout);
     assert!(co <= GENERIC_MAX, "at most {GENERIC_MAX} output channels, got {co}");
@@ -246,7 +454,7 @@ fn conv_row_generic(j: &RowJob, y: usize, row: &mut [f32]) {
     let slope = SLOPE as f32;
     let mut buf = [0.0f32; GENERIC_MAX];
     let acc = &mut buf[..co];
-    for x in 0..j.ow {
+    for x in x0..j.ow {
         acc.copy_from_slice(&l.b);
         for ky in 0..k {
             for kx in 0..k {
@@ -285,10 +493,13 @@ fn upsample2(inp: &Act, in_off: usize, c: usize, out: &mut Act, out_off: usize) 
             let (a, b) = (inp.at(y0, x0) + in_off, inp.at(y0, x1) + in_off);
             let (cc, d) = (inp.at(y1, x0) + in_off, inp.at(y1, x1) + in_off);
             let dst = &mut row[(x + 1) * oc + out_off..][..c];
-            for (ch, v) in dst.iter_mut().enumerate() {
-                let top = inp.data[a + ch] * (1.0 - fx) + inp.data[b + ch] * fx;
-                let bot = inp.data[cc + ch] * (1.0 - fx) + inp.data[d + ch] * fx;
-                *v = top * (1.0 - fy) + bot * fy;
+            // Slices of length c first, so the channel loop has no bounds checks and vectorises.
+            let (pa, pb) = (&inp.data[a..a + c], &inp.data[b..b + c]);
+            let (pc, pd) = (&inp.data[cc..cc + c], &inp.data[d..d + c]);
+            for ch in 0..c {
+                let top = pa[ch] * (1.0 - fx) + pb[ch] * fx;
+                let bot = pc[ch] * (1.0 - fx) + pd[ch] * fx;
+                dst[ch] = top * (1.0 - fy) + bot * fy;
             }
         }
     });
@@ -598,5 +809,109 @@ impl crate::render::ColourModel for FastStudentModel {
             sc.base = base;
         }
         self.fast.scratch.lock().expect("lock").push(sc);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rng(seed: &mut u64) -> f32 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+    }
+
+    /// Every kernel this CPU can run (FMA tiles, scalar tiles, the generic one) against an
+    /// f64 direct convolution: each tuned channel count, 1×1 and 3×3, stride 1 and 2, rows
+    /// that are and are not a whole number of tiles, channel offsets on both sides.
+    #[test]
+    fn kernels_match_a_direct_convolution() {
+        let mut isas = vec![Isa::Base];
+        if isa() != Isa::Base {
+            isas.push(Isa::Avx2);
+        }
+        if isa() == Isa::Avx512 {
+            isas.push(Isa::Avx512);
+        }
+        let mut seed = 7u64;
+        let mut checked = 0;
+        for &cout in &[3usize, 8, 16, 32, 48, 64, 24] {
+            for &(k, stride) in &[(1usize, 1usize), (3, 1), (3, 2)] {
+                for &w in &[16usize, 10] {
+                    let cin = 13;
+                    let (in_off, out_off) = (2, 1);
+                    let mut inp = Act::new(w * stride, w * stride, cin + 3);
+                    for y in 0..inp.h {
+                        for x in 0..inp.w {
+                            let at = inp.at(y, x);
+                            for c in 0..inp.c {
+                                inp.data[at + c] = rng(&mut seed);
+                            }
+                        }
+                    }
+                    let l = Conv {
+                        cin,
+                        cout,
+                        k,
+                        stride,
+                        w: (0..k * k * cin * cout).map(|_| rng(&mut seed)).collect(),
+                        b: (0..cout).map(|_| rng(&mut seed)).collect(),
+                    };
+                    for leaky in [false, true] {
+                        let mut want = vec![0.0f64; w * w * cout];
+                        let pad = k / 2;
+                        for y in 0..w {
+                            for x in 0..w {
+                                for o in 0..cout {
+                                    let mut a = l.b[o] as f64;
+                                    for ky in 0..k {
+                                        for kx in 0..k {
+                                            let (iy, ix) = (
+                                                (y * stride + ky) as isize - pad as isize,
+                                                (x * stride + kx) as isize - pad as isize,
+                                            );
+                                            if iy < 0 || ix < 0 || iy >= inp.h as isize || ix >= inp.w as isize {
+                                                continue;
+                                            }
+                                            let at = inp.at(iy as usize, ix as usize) + in_off;
+                                            for i in 0..cin {
+                                                a += inp.data[at + i] as f64
+                                                    * l.w[((ky * k + kx) * cin + i) * cout + o] as f64;
+                                            }
+                                        }
+                                    }
+                                    want[(y * w + x) * cout + o] = if leaky && a < 0.0 { a * SLOPE } else { a };
+                                }
+                            }
+                        }
+                        for &i in &isas {
+                            for fma in [false, true] {
+                                let mut out = Act::new(w, w, cout + 2);
+                                out.data.fill(f32::NAN);
+                                conv_on(i, fma, &l, &inp, in_off, &mut out, out_off, leaky);
+                                for y in 0..w {
+                                    for x in 0..w {
+                                        let at = out.at(y, x);
+                                        for o in 0..cout {
+                                            let (g, e) =
+                                                (out.data[at + out_off + o] as f64, want[(y * w + x) * cout + o]);
+                                            // 117 products of values in [-1, 1] summed in f32.
+                                            assert!(
+                                                (g - e).abs() <= 1e-5 * (1.0 + e.abs()) * 10.0,
+                                                "{i:?} fma {fma}: cout {cout} k {k} stride {stride} w {w} leaky {leaky}: ({y}, {x}, {o}) {g} vs {e}"
+                                            );
+                                        }
+                                        // Channels outside the output range are left alone.
+                                        assert!(out.data[at].is_nan() && out.data[at + out_off + cout].is_nan());
+                                    }
+                                }
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked >= 7 * 3 * 2 * 2 * 2);
     }
 }

@@ -41,8 +41,11 @@ pub struct Teacher {
     pub spec: NetSpec,
     pub net: Net,
     pub dev: Device,
-    /// Lights per forward pass.
+    /// Lights per forward pass (burn) and between progress calls.
     pub batch: usize,
+    /// The same net as the CPU inference program (`super::infer`), which renders; burn stays
+    /// the training path ([`Teacher::forward_lights`]). None only for nets it cannot compile.
+    pub fast: Option<super::infer::FastStudent>,
 }
 
 /// Which grid cells a budget keeps: the brightest cells (by grey E_m ω_m) until they carry
@@ -81,7 +84,8 @@ pub fn grid_lights(grid: &LightGrid, cells: &[usize]) -> Vec<Light> {
 
 impl Teacher {
     pub fn new(spec: NetSpec, net: Net, dev: Device) -> Teacher {
-        Teacher { spec, net, dev, batch: 8 }
+        let fast = super::infer::FastStudent::new(&spec, &net).ok();
+        Teacher { spec, net, dev, batch: 8, fast }
     }
 
     /// Raw network outputs for `lights` on scene hand `k` ([L][3][res²], before the ReLU)
@@ -142,6 +146,30 @@ impl Teacher {
         let n = self.spec.res * self.spec.res;
         let (full, stride) = self.full_res(fg);
         let mut low = vec![[0.0f32; 3]; n];
+        if let Some(fast) = &self.fast {
+            // Per light: inputs, one decode (max(out, 0) at its output), the weighted sum.
+            let (mut x, mut irr, mut o) = (vec![0.0f32; TEACHER_IN * n], vec![[0.0f32; 3]; n], Vec::new());
+            let joint = subsample(&fg.joint[k], full, stride);
+            for chunk in lights.chunks(self.batch.max(1)) {
+                for light in chunk {
+                    let f = &fg.frames[k];
+                    light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
+                    fast.decode(&x, 1.0, &joint, None, 1.0, &mut o);
+                    for ((l, v), e) in low.iter_mut().zip(&o).zip(&irr) {
+                        for c in 0..3 {
+                            l[c] += v[c] * e[c];
+                        }
+                    }
+                }
+                if !done(chunk.len()) {
+                    return false;
+                }
+            }
+            out.clear();
+            out.resize(full * full, [0.0; 3]);
+            upsample(&low, full, stride, out);
+            return true;
+        }
         for chunk in lights.chunks(self.batch.max(1)) {
             let (o, irr) = self.forward_lights(fg, k, chunk, eye);
             let v = to_vec(o);
