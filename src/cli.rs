@@ -74,6 +74,14 @@ pub enum TrainCmd {
         /// Teacher light budget: share of each envmap's energy kept.
         #[arg(long, default_value_t = 0.9)]
         share: f32,
+        /// What the students match: `teacher` renders (the paper's protocol, texel loss) or
+        /// the light stage's `reference` path tracer (image loss through the march; one-hand
+        /// captures). Use another `--out` for reference-trained weights.
+        #[arg(long, default_value = "teacher")]
+        targets: String,
+        /// Samples per pixel of reference targets.
+        #[arg(long, default_value_t = 16)]
+        spp: u32,
     },
 }
 
@@ -301,7 +309,14 @@ fn run_train_teacher(a: &TrainArgs) -> Result<()> {
     Ok(())
 }
 
-fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envmaps: usize, share: f32) -> Result<()> {
+fn run_train_student(
+    a: &TrainArgs,
+    variant: &str,
+    samples: Option<usize>,
+    envmaps: usize,
+    share: f32,
+    targets: crate::nn::train::Targets,
+) -> Result<()> {
     use crate::nn::student::Variant;
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
@@ -319,19 +334,23 @@ fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envma
     let prepared = Prepared::new(subject, tier);
     let dev = burn::tensor::Device::default();
     let tpath = a.out.join("teacher.safetensors");
-    let (tspec, tnet) =
-        crate::nn::weights::load(&tpath, &dev).with_context(|| "train the teacher first (relit train teacher)")?;
-    let teacher = crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone());
+    let teacher = if targets == crate::nn::train::Targets::Teacher {
+        let (tspec, tnet) =
+            crate::nn::weights::load(&tpath, &dev).with_context(|| "train the teacher first (relit train teacher)")?;
+        Some(crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone()))
+    } else {
+        None
+    };
     let t0 = std::time::Instant::now();
-    // The teacher's renders are cached beside the weights, keyed by everything they depend on.
-    let teacher_bytes = std::fs::read(&tpath)?;
+    // The targets are cached beside the weights, keyed by everything they depend on.
+    let teacher_bytes = if teacher.is_some() { std::fs::read(&tpath)? } else { Vec::new() };
     let manifest = std::fs::read(a.capture.join("capture.json")).unwrap_or_default();
     let key: String = {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
         h.update(&teacher_bytes);
         h.update(&manifest);
-        h.update(format!("{samples}/{envmaps}/{share}/{}/{}", a.seed, tier.name()).as_bytes());
+        h.update(format!("{samples}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {
@@ -340,10 +359,11 @@ fn run_train_student(a: &TrainArgs, variant: &str, samples: Option<usize>, envma
         share,
         seed: a.seed,
         progress: !a.quiet,
+        targets,
         cache: Some((a.out.join("student_data.bin"), key)),
     };
-    let data = crate::nn::train::student_data(&prepared, &cap, &teacher, &dopts).map_err(anyhow::Error::msg)?;
-    eprintln!("teacher renders: {} samples in {:.1} s", data.samples.len(), t0.elapsed().as_secs_f64());
+    let data = crate::nn::train::student_data(&prepared, &cap, teacher.as_ref(), &dopts).map_err(anyhow::Error::msg)?;
+    eprintln!("training set: {} samples ({targets:?}) in {:.1} s", data.samples.len(), t0.elapsed().as_secs_f64());
     for v in variants {
         let opts = crate::nn::train::TrainOptions {
             steps,
@@ -912,8 +932,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Train(TrainCmd::Teacher(a)) => run_train_teacher(&a),
         Command::Eval(a) => run_eval(&a),
         Command::Teacher(TeacherCmd::Render { render, share, quiet }) => run_teacher_render(&render, share, quiet),
-        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share }) => {
-            run_train_student(&common, &variant, samples, envmaps, share)
+        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share, targets, spp }) => {
+            let targets = crate::nn::train::Targets::parse(&targets, spp).map_err(anyhow::Error::msg)?;
+            run_train_student(&common, &variant, samples, envmaps, share, targets)
         }
         Command::Bench(b) => crate::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {

@@ -15,6 +15,7 @@ use relit::nn::inputs::{joint_input, upsample, upsample_adjoint, Light, JOINT_IN
 use relit::nn::net::Net;
 use relit::nn::student::{inputs, Student, Variant};
 use relit::nn::teacher::budget_cells;
+use relit::nn::train::Targets;
 use relit::nn::{teacher, weights};
 use relit::render::{fill_march_scene, MarchBuffers, SceneHand};
 use relit::subject::mesh::Posed;
@@ -285,12 +286,43 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
             assert!((a - k * b).abs() <= 1e-5 * (k * b).abs() + 1e-30, "k={k}: {a} vs {}", k * b);
         }
     }
+    // The teacher renders through the CPU inference program; burn (its training path) gives
+    // the same colours under several lights.
+    assert!(t.fast.is_some(), "the teacher compiles to the inference program");
+    let on_burn = relit::nn::teacher::Teacher {
+        spec: t.spec.clone(),
+        net: t.net.clone(),
+        dev: t.dev.clone(),
+        batch: 2,
+        fast: None,
+    };
+    let three = [
+        light(1.0),
+        light(0.3),
+        Light::Directional { direction: Vec3A::new(-0.5, 0.2, 0.8).normalize(), irradiance: [0.2, 0.9, 0.4] },
+    ];
+    let (mut fast_c, mut burn_c) = (Vec::new(), Vec::new());
+    t.colour(&fg, 0, &three, eye, &mut fast_c);
+    on_burn.colour(&fg, 0, &three, eye, &mut burn_c);
+    let peak = burn_c.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
+    assert!(peak > 0.0 && fast_c.len() == burn_c.len());
+    let worst = fast_c.iter().flatten().zip(burn_c.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    // f32 sums in another order through the teacher's 13 layers, then three lights.
+    assert!(worst <= 1e-4 * peak, "fast teacher colours vs burn: {worst} (peak {peak})");
     // Students: a short run on teacher renders, then scale equivariance from 1e-4 to 1e5.
     let data = relit::nn::train::student_data(
         &p,
         &cap,
-        &t,
-        &relit::nn::train::DataOptions { samples: 3, envmaps: 2, share: 0.9, seed: 1, progress: false, cache: None },
+        Some(&t),
+        &relit::nn::train::DataOptions {
+            samples: 3,
+            envmaps: 2,
+            share: 0.9,
+            seed: 1,
+            progress: false,
+            targets: Targets::Teacher,
+            cache: None,
+        },
     )
     .unwrap();
     assert_eq!(data.samples.len(), 3);
@@ -304,19 +336,20 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         share: 0.9,
         seed: 1,
         progress: false,
+        targets: Targets::Teacher,
         cache: Some((cache.clone(), key.into())),
     };
-    let first = relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    let first = relit::nn::train::student_data(&p, &cap, Some(&t), &with("a")).unwrap();
     let bytes = std::fs::read(&cache).unwrap();
-    let again = relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    let again = relit::nn::train::student_data(&p, &cap, Some(&t), &with("a")).unwrap();
     for (x, y) in first.samples.iter().zip(&again.samples).chain(first.samples.iter().zip(&data.samples)) {
         assert_eq!(x.target, y.target);
     }
     assert_eq!(std::fs::read(&cache).unwrap(), bytes, "a hit does not rewrite the cache");
     std::fs::write(&cache, &bytes[..bytes.len() - 5]).unwrap(); // truncated: ignored, rewritten
-    relit::nn::train::student_data(&p, &cap, &t, &with("a")).unwrap();
+    relit::nn::train::student_data(&p, &cap, Some(&t), &with("a")).unwrap();
     assert_eq!(std::fs::read(&cache).unwrap(), bytes);
-    relit::nn::train::student_data(&p, &cap, &t, &with("b")).unwrap();
+    relit::nn::train::student_data(&p, &cap, Some(&t), &with("b")).unwrap();
     assert_ne!(std::fs::read(&cache).unwrap(), bytes, "another key renders and rewrites");
     let _ = std::fs::remove_file(&cache);
     for v in [Variant::Ours, Variant::Dram] {
@@ -349,6 +382,35 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
             assert!(worst <= tol * k * peak, "{}: k={k}: error {worst} against peak {}", v.name(), k * peak);
         }
     }
+    // Reference targets: path-traced images of each sample's frame from its camera, learned
+    // through the march; no teacher needed, and teacher targets without one are refused.
+    let ropts = |targets| relit::nn::train::DataOptions {
+        samples: 3,
+        envmaps: 2,
+        share: 0.9,
+        seed: 1,
+        progress: false,
+        targets,
+        cache: None,
+    };
+    let err = relit::nn::train::student_data(&p, &cap, None, &ropts(Targets::Teacher)).err().unwrap();
+    assert!(err.contains("teacher"), "{err}");
+    let rdata = relit::nn::train::student_data(&p, &cap, None, &ropts(Targets::Reference { spp: 4 })).unwrap();
+    assert_eq!(rdata.samples.len(), 3);
+    for s in &rdata.samples {
+        let cam = &rdata.cameras[s.camera];
+        assert!(s.target.is_empty() && s.image.len() == cam.width as usize * cam.height as usize);
+        assert!(s.image.iter().any(|p| p[0] > 0.0) && s.image.iter().flatten().all(|v| v.is_finite()));
+        assert_eq!(s.eye, cam.position());
+    }
+    let o = relit::nn::train::TrainOptions { steps: 30, name: "student_ref".into(), ..opts.clone() };
+    relit::nn::train::train_student(&p, &rdata, Variant::Ours, &o, &dev()).unwrap();
+    let text = std::fs::read_to_string(o.path(".loss.csv")).unwrap();
+    let loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert_eq!(loss.len(), 30);
+    let (early, late) = (loss[..5].iter().sum::<f64>() / 5.0, loss[25..].iter().sum::<f64>() / 5.0);
+    assert!(loss.iter().all(|l| l.is_finite() && *l > 0.0));
+    assert!(late < early, "reference-target image loss {early:.3e} → {late:.3e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

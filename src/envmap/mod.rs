@@ -154,5 +154,16 @@ mod tests {
         // +90° about +Y takes −Z to −X.
         let (r2, c2) = rot.texel_of(Vec3::NEG_X);
         assert!(rot.data[r2 * 64 + c2][0] > 0.99);
+        // The light grid's yaw turns the same way: the path tracer (rotated envmap) and the
+        // networks (grid with yaw) see the light in one direction.
+        let bright = |g: &crate::envmap::LightGrid| {
+            let m = (0..g.radiance.len()).max_by(|&a, &b| g.radiance[a][0].total_cmp(&g.radiance[b][0])).unwrap();
+            g.dirs[m]
+        };
+        for yaw in [37.0f32, 90.0, 200.0] {
+            let a = bright(&crate::envmap::LightGrid::from_envmap(&e.rotate_yaw(yaw), 16, 32, 0.0, 1));
+            let b = bright(&crate::envmap::LightGrid::from_envmap(&e, 16, 32, yaw, 1));
+            assert!(a.dot(b) > 0.98, "yaw {yaw}: {a:?} vs {b:?}");
+        }
     }
 }

@@ -152,7 +152,8 @@ pub fn upsample2(x: Tensor<4>) -> Tensor<4> {
 }
 
 impl UNet {
-    fn new(cin: usize, widths: &[usize], extra: usize, dev: &Device) -> UNet {
+    /// `zero_head`: the 1×1 head starts at zero, so the net's first output is exactly zero.
+    fn new(cin: usize, widths: &[usize], extra: usize, zero_head: bool, dev: &Device) -> UNet {
         let mut enc = Vec::new();
         let mut c = cin;
         for (i, &w) in widths.iter().enumerate() {
@@ -162,7 +163,12 @@ impl UNet {
         let l = widths.len() - 1;
         let fuse = conv(widths[l] + extra, widths[l], 3, 1, dev);
         let dec = (0..l).map(|i| conv(widths[i + 1] + widths[i], widths[i], 3, 1, dev)).collect();
-        UNet { enc, fuse, dec, head: conv(widths[0], 3, 1, 1, dev) }
+        let head = if zero_head {
+            Conv2dConfig::new([widths[0], 3], [1, 1]).with_initializer(burn::nn::Initializer::Zeros).init(dev)
+        } else {
+            conv(widths[0], 3, 1, 1, dev)
+        };
+        UNet { enc, fuse, dec, head }
     }
 
     /// `extra` (if any) is concatenated at the bottleneck; it must have the bottleneck's size.
@@ -225,13 +231,18 @@ impl Net {
             b: LinearConfig::new(spec.env_hidden, spec.env_code).init(dev),
         });
         let cin = spec.in_ch + spec.tex_ch + if spec.kind == NetKind::Teacher { 0 } else { spec.joint_ch };
-        let unet = UNet::new(cin, &spec.widths, spec.bottleneck_extra(), dev);
+        // A net with a physics base starts as physics-only colour: a zero head (its first
+        // output is zero) and a zero neural texture (random per-texel inputs reached the
+        // output as texel-sized speckle that 500 steps did not train away).
+        let zero = spec.physics_base;
+        let unet = UNet::new(cin, &spec.widths, spec.bottleneck_extra(), zero, dev);
         let tex = (spec.tex_ch > 0).then(|| {
-            Param::from_tensor(Tensor::<4>::random(
-                [1, spec.tex_ch, spec.res, spec.res],
-                burn::tensor::Distribution::Normal(0.0, 0.1),
-                dev,
-            ))
+            let shape = [1, spec.tex_ch, spec.res, spec.res];
+            Param::from_tensor(if zero {
+                Tensor::<4>::zeros(shape, dev)
+            } else {
+                Tensor::<4>::random(shape, burn::tensor::Distribution::Normal(0.0, 0.1), dev)
+            })
         });
         Net { tex, joint, env, unet }
     }

@@ -353,14 +353,50 @@ pub struct StudentSample {
     pub k: usize,
     pub eye: Vec3A,
     pub grid: crate::envmap::LightGrid,
-    /// Teacher texel colours.
+    /// Teacher texel colours (teacher targets; empty for reference targets).
     pub target: Vec<[f32; 3]>,
+    /// The capture camera `eye` sits at.
+    pub camera: usize,
+    /// Reference targets: the path tracer's image of the frame from `camera` (premultiplied
+    /// RGB, alpha unused) under the same rotated envmap; empty for teacher targets.
+    pub image: Vec<[f32; 4]>,
+}
+
+/// What the students learn to match.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Targets {
+    /// The teacher's texel colours (the paper's protocol); the loss is in texel space.
+    Teacher,
+    /// The light stage's path tracer at `spp` samples per pixel; the loss is in image space
+    /// through the linear march (as the teacher's), and frames must hold one hand.
+    Reference { spp: u32 },
+}
+
+impl Targets {
+    /// `teacher` or `reference` (with `spp`).
+    pub fn parse(s: &str, spp: u32) -> Result<Targets, String> {
+        match s {
+            "teacher" => Ok(Targets::Teacher),
+            "reference" if (1..=4096).contains(&spp) => Ok(Targets::Reference { spp }),
+            "reference" => Err(format!("`spp` must be in 1..=4096, got {spp}")),
+            _ => Err(format!("`targets` must be teacher or reference, got {s:?}")),
+        }
+    }
+    /// The part of the cache key these targets add.
+    pub fn key(self) -> String {
+        match self {
+            Targets::Teacher => String::new(),
+            Targets::Reference { spp } => format!("/reference/{spp}"),
+        }
+    }
 }
 
 /// Everything a student run draws on: posed frames, the samples.
 pub struct StudentData {
     pub frames: HashMap<usize, (FrameGeom, Vec<crate::render::SceneHand>)>,
     pub samples: Vec<StudentSample>,
+    /// The capture's cameras (reference targets are images from them).
+    pub cameras: Vec<crate::camera::Camera>,
 }
 
 /// Options of the teacher renders that make the students' training set.
@@ -372,13 +408,15 @@ pub struct DataOptions {
     pub share: f32,
     pub seed: u64,
     pub progress: bool,
+    pub targets: Targets,
     /// Keep the teacher's renders in this file and reuse them when it matches (the teacher
     /// is ~95 % of the time): `key` names everything they depend on.
     pub cache: Option<(std::path::PathBuf, String)>,
 }
 
-/// The cached teacher colours of a student data set: a JSON header line (key, texel count
-/// per sample, sample count) then little-endian f32 RGB per texel per sample.
+/// The cached targets of a student data set: a JSON header line (key, values per sample,
+/// sample count) then little-endian f32 RGB per texel (teacher) or pixel (reference) per
+/// sample.
 fn read_cache(path: &std::path::Path, key: &str) -> Option<Vec<Vec<[f32; 3]>>> {
     let bytes = std::fs::read(path).ok()?;
     let nl = bytes.iter().position(|&b| b == b'\n')?;
@@ -413,12 +451,13 @@ fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 3]]]) -> st
     crate::encode::write_atomic(path, &bytes)
 }
 
-/// Render the students' training set with the teacher: train-split poses of `cap`, training
-/// envmaps (the fixed split's train half) at random yaw, eyes at the capture's cameras.
+/// Render the students' training set: train-split poses of `cap`, training envmaps (the
+/// fixed split's train half) at random yaw, eyes at the capture's cameras; targets from the
+/// teacher (which `teacher` must then be) or the path tracer (`opts.targets`).
 pub fn student_data(
     prepared: &Prepared,
     cap: &Capture,
-    teacher: &Teacher,
+    teacher: Option<&Teacher>,
     opts: &DataOptions,
 ) -> Result<StudentData, String> {
     use crate::envmap::{sets, LightGrid};
@@ -444,11 +483,15 @@ pub fn student_data(
     let pb =
         if opts.progress { indicatif::ProgressBar::new(opts.samples as u64) } else { indicatif::ProgressBar::hidden() };
     pb.set_style(
-        indicatif::ProgressStyle::with_template("teacher renders [{bar:30}] {pos}/{len}, {elapsed} elapsed, eta {eta}")
-            .expect("template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "training targets [{bar:30}] {pos}/{len}, {elapsed} elapsed, eta {eta}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
     );
-    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new() };
+    let cameras =
+        cap.manifest.cameras.iter().map(|c| c.camera().map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
+    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), cameras };
     let mut colour = Vec::new();
     let cached = opts.cache.as_ref().and_then(|(p, key)| read_cache(p, key));
     if cached.is_some() {
@@ -473,15 +516,33 @@ pub fn student_data(
         let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
         let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
         let mut out = vec![Vec::new(); fg.hands.len()];
-        match &cached {
-            Some(c) if next_cached + fg.hands.len() <= c.len() => {
+        let mut image = Vec::new();
+        match (&cached, opts.targets) {
+            (Some(c), Targets::Teacher) if next_cached + fg.hands.len() <= c.len() => {
                 for o in out.iter_mut() {
                     o.clone_from(&c[next_cached]);
                     next_cached += 1;
                 }
             }
-            _ => {
-                teacher.colour_env(fg, &grid, opts.share, eye, &mut out);
+            (_, Targets::Teacher) => {
+                let t = teacher.ok_or("targets: teacher targets need the teacher's weights")?;
+                t.colour_env(fg, &grid, opts.share, eye, &mut out);
+            }
+            (_, Targets::Reference { spp }) => {
+                if fg.hands.len() != 1 {
+                    return Err(format!(
+                        "targets: reference targets need one-hand frames, frame {f} has {}",
+                        fg.hands.len()
+                    ));
+                }
+                let rgb = match &cached {
+                    Some(c) if next_cached < c.len() => {
+                        next_cached += 1;
+                        c[next_cached - 1].clone()
+                    }
+                    _ => reference_image(prepared, &hands, &data.cameras[c], env, yaw, spp, opts.seed ^ i as u64)?,
+                };
+                image = rgb.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
             }
         }
         for k in 0..fg.hands.len() {
@@ -495,6 +556,8 @@ pub fn student_data(
                 eye,
                 grid: grid.clone(),
                 target: colour.clone(),
+                camera: c,
+                image: image.clone(),
             });
         }
         pb.inc(1);
@@ -502,11 +565,44 @@ pub fn student_data(
     pb.finish_and_clear();
     if let Some((p, key)) = &opts.cache {
         if cached.as_ref().map(|c| c.len()) != Some(data.samples.len()) {
-            let t: Vec<&[[f32; 3]]> = data.samples.iter().map(|s| &s.target[..]).collect();
+            let rgb: Vec<Vec<[f32; 3]>> = match opts.targets {
+                Targets::Teacher => data.samples.iter().map(|s| s.target.clone()).collect(),
+                Targets::Reference { .. } => {
+                    data.samples.iter().map(|s| s.image.iter().map(|p| [p[0], p[1], p[2]]).collect()).collect()
+                }
+            };
+            let t: Vec<&[[f32; 3]]> = rgb.iter().map(|v| &v[..]).collect();
             write_cache(p, key, &t).map_err(|e| format!("{}: {e}", p.display()))?;
         }
     }
     Ok(data)
+}
+
+/// The path tracer's image of `hands` from a capture camera under `env` turned by `yaw`
+/// degrees (the light grid's convention: `Envmap::rotate_yaw`), as premultiplied RGB.
+fn reference_image(
+    prepared: &Prepared,
+    hands: &[crate::render::SceneHand],
+    cam: &crate::camera::Camera,
+    env: &crate::envmap::Envmap,
+    yaw: f32,
+    spp: u32,
+    seed: u64,
+) -> Result<Vec<[f32; 3]>, String> {
+    use crate::capture::reference::{EnvSampler, Light as RefLight, RefScene, Renderer, Settings};
+    let models: Vec<_> = hands
+        .iter()
+        .map(|h| {
+            let m = prepared.subject.hand(h.side).ok_or_else(|| format!("subject has no {:?} hand", h.side))?;
+            Ok((std::sync::Arc::new(m.clone()), h.pose.clone()))
+        })
+        .collect::<Result<_, String>>()?;
+    let scene = RefScene::new(&models);
+    let lights = [RefLight::Env(std::sync::Arc::new(EnvSampler::new(env.rotate_yaw(yaw))))];
+    let settings = Settings { spp, seed, ..Settings::default() };
+    let mut img = crate::mvp::march::Image::default();
+    Renderer { scene: &scene, lights: &lights, settings }.render(cam, &mut img);
+    Ok(img.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect())
 }
 
 /// Train one student variant on teacher renders: texel-space MSE of colour / s over the
@@ -530,13 +626,22 @@ pub fn train_student(
     let pb = bar(opts, opts.steps, start);
     let t0 = Instant::now();
     const BATCH: usize = 4;
+    let reference = data.samples.iter().any(|s| !s.image.is_empty());
+    if reference && data.samples.iter().any(|s| s.image.is_empty()) {
+        return Err("student data: every sample needs a reference image, or none".into());
+    }
+    // Reference targets: the linear march of each (frame, camera), built on first use.
+    let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
+    let (mut pred, mut grad_px, mut gtex) = (Vec::new(), Vec::new(), Vec::new());
     for step in start..opts.steps {
         let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let mut batch = Vec::with_capacity(BATCH);
+        let mut picked = Vec::with_capacity(BATCH);
         let mut target = Vec::with_capacity(BATCH * 3 * n);
         let mut mask = Vec::with_capacity(BATCH * 3 * n);
         for _ in 0..BATCH {
             let smp = &data.samples[(rng.next_u64() % data.samples.len() as u64) as usize];
+            picked.push(smp);
             let (fg, hands) = &data.frames[&smp.frame];
             let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
             let hand = fg.hands[smp.k];
@@ -544,6 +649,9 @@ pub fn train_student(
                 inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
             let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
             for c in 0..3 {
+                if reference {
+                    break; // the image is the target
+                }
                 for t in 0..n {
                     target.push(smp.target[t][c] * inv);
                     let ok = prepared.hands[hand].table.covered[t] && geoms.hands[hand].slot[t] != u32::MAX;
@@ -559,14 +667,46 @@ pub fn train_student(
         if let Some(b) = student.base_tensor(&refs) {
             out = out + b;
         }
-        let tt = tensor4(target, [BATCH, 3, r, r], &ad);
-        let mt = tensor4(mask, [BATCH, 3, r, r], &ad);
-        let count = mt.clone().sum();
-        let d = (out.clone() - tt) * mt;
-        let neg = relu(out.neg());
         let lam = neg_weight(step, opts.steps);
-        let loss = (d.clone() * d).sum() / count + (neg.clone() * neg).mean().mul_scalar(lam);
-        let lv = to_vec(loss.clone())[0] as f64;
+        let (loss, lv) = if reference {
+            // Image loss through the march of each sample's frame and camera (per unit
+            // energy, like the texel loss), back through the net as the surrogate Σ out·g.
+            let v = to_vec(out.clone());
+            let mut g = vec![0.0f32; BATCH * 3 * n];
+            let mut total = 0.0;
+            for (b, (smp, inp)) in picked.iter().zip(&batch).enumerate() {
+                let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
+                if let std::collections::hash_map::Entry::Vacant(e) = views.entry((smp.frame, smp.camera)) {
+                    let cam = &data.cameras[smp.camera];
+                    e.insert(LinearView::build(&data.frames[&smp.frame].0, prepared, cam, 0.5));
+                }
+                let lview = &views[&(smp.frame, smp.camera)];
+                let colour: Vec<[f32; 3]> = (0..n).map(|t| std::array::from_fn(|c| v[(b * 3 + c) * n + t])).collect();
+                lview.apply(&colour, &mut pred);
+                let img: Vec<[f32; 4]> = smp.image.iter().map(|p| p.map(|x| x * inv)).collect();
+                total += image_loss(&pred, &img, lview.width, lview.height, &mut grad_px) / BATCH as f64;
+                gtex.clear();
+                gtex.resize(n, [0.0; 3]);
+                lview.adjoint(&grad_px, &mut gtex);
+                for t in 0..n {
+                    for c in 0..3 {
+                        g[(b * 3 + c) * n + t] = gtex[t][c] / BATCH as f32;
+                    }
+                }
+            }
+            let gt4 = tensor4(g, [BATCH, 3, r, r], &ad);
+            let neg = relu(out.clone().neg());
+            ((out * gt4).sum() + (neg.clone() * neg).mean().mul_scalar(lam), total)
+        } else {
+            let tt = tensor4(target, [BATCH, 3, r, r], &ad);
+            let mt = tensor4(mask, [BATCH, 3, r, r], &ad);
+            let count = mt.clone().sum();
+            let d = (out.clone() - tt) * mt;
+            let neg = relu(out.neg());
+            let loss = (d.clone() * d).sum() / count + (neg.clone() * neg).mean().mul_scalar(lam);
+            let lv = to_vec(loss.clone())[0] as f64;
+            (loss, lv)
+        };
         let grads = GradientsParams::from_grads(loss.backward(), &student.net);
         net = optim.step(lr_at(opts.lr, step, opts.steps), student.net, grads);
         curve.push((step as f64, lv));
