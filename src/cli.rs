@@ -248,6 +248,10 @@ pub struct TrainArgs {
     /// Override the preset's step count.
     #[arg(long)]
     pub steps: Option<usize>,
+    /// Stop after this step with a checkpoint (train in slices); the same command without it,
+    /// or with a later one, goes on exactly where it stopped (weights, Adam, schedule).
+    #[arg(long)]
+    pub stop_at: Option<usize>,
     #[arg(long)]
     pub lr: Option<f64>,
     #[arg(long, default_value_t = 1)]
@@ -270,6 +274,11 @@ impl TrainArgs {
         let steps = self.steps.unwrap_or(steps);
         if steps == 0 || steps > 1_000_000 {
             bail!("`steps` must be in 1..=1000000, got {steps}");
+        }
+        if let Some(s) = self.stop_at {
+            if s == 0 || s > steps {
+                bail!("`stop_at` must be in 1..={steps} (the run's steps), got {s}");
+            }
         }
         let lr = self.lr.unwrap_or(lr);
         if !(lr > 0.0 && lr < 1.0) {
@@ -302,10 +311,11 @@ fn run_train_teacher(a: &TrainArgs) -> Result<()> {
         name: "teacher".into(),
         checkpoint_every: 50,
         progress: !a.quiet,
+        stop_at: a.stop_at,
     };
     let dev = burn::tensor::Device::default();
     crate::nn::train::train_teacher(&prepared, &cap, spec, &opts, &dev).map_err(anyhow::Error::msg)?;
-    println!("wrote {}", opts.path(".safetensors").display());
+    report_trained(&opts);
     Ok(())
 }
 
@@ -373,11 +383,24 @@ fn run_train_student(
             name: v.name().into(),
             checkpoint_every: 50,
             progress: !a.quiet,
+            stop_at: a.stop_at,
         };
         crate::nn::train::train_student(&prepared, &data, v, &opts, &dev).map_err(anyhow::Error::msg)?;
-        println!("wrote {}", opts.path(".safetensors").display());
+        report_trained(&opts);
     }
     Ok(())
+}
+
+fn report_trained(opts: &crate::nn::train::TrainOptions) {
+    match opts.stop_at.filter(|&s| s < opts.steps) {
+        Some(s) => println!(
+            "{}: stopped at step {s} of {} (checkpoint {}); run the same command to go on",
+            opts.name,
+            opts.steps,
+            opts.path(".ckpt.safetensors").display()
+        ),
+        None => println!("wrote {}", opts.path(".safetensors").display()),
+    }
 }
 
 /// Steps and teacher renders of the shipped students' recipe.

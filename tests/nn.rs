@@ -256,6 +256,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         name: "teacher".into(),
         checkpoint_every: 30,
         progress: false,
+        stop_at: None,
     };
     let t = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
     let text = std::fs::read_to_string(opts.path(".loss.csv")).unwrap();
@@ -268,6 +269,34 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     // Resuming a finished run does nothing and gives the same weights.
     let again = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
     assert_eq!(weights::named_params(&again.net)[0].2, weights::named_params(&t.net)[0].2);
+    // A run in slices (stopped at step 25, then resumed) ends where the straight run did:
+    // the checkpoint carries Adam's moments. Without them (the .adam file removed) it does not.
+    let spec = || teacher::spec(p.spec.uv_res);
+    let worst = |a: &relit::nn::teacher::Teacher| {
+        let (x, y) = (weights::named_params(&a.net), weights::named_params(&t.net));
+        x.iter().zip(&y).flat_map(|(a, b)| a.2.iter().zip(&b.2)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()))
+    };
+    let mut diffs = Vec::new();
+    for keep_adam in [true, false] {
+        let o =
+            relit::nn::train::TrainOptions { name: format!("sliced_{keep_adam}"), stop_at: Some(25), ..opts.clone() };
+        relit::nn::train::train_teacher(&p, &cap, spec(), &o, &dev()).unwrap();
+        assert!(!o.path(".safetensors").exists(), "a stopped run leaves only its checkpoint");
+        assert_eq!(std::fs::read_to_string(o.path(".ckpt.step")).unwrap(), "25");
+        if !keep_adam {
+            std::fs::remove_file(o.path(".ckpt.adam")).unwrap();
+        }
+        let o = relit::nn::train::TrainOptions { stop_at: None, ..o };
+        let done = relit::nn::train::train_teacher(&p, &cap, spec(), &o, &dev()).unwrap();
+        assert!(o.path(".safetensors").exists());
+        let text = std::fs::read_to_string(o.path(".loss.csv")).unwrap();
+        assert_eq!(text.lines().count(), 61, "one loss per step across the slices");
+        diffs.push(worst(&done));
+    }
+    let scale = weights::named_params(&t.net).iter().flat_map(|p| p.2.iter()).fold(0.0f32, |m, v| m.max(v.abs()));
+    eprintln!("sliced vs straight: with Adam {:.3e}, without {:.3e} (weights up to {scale:.3})", diffs[0], diffs[1]);
+    assert!(diffs[0] <= 1e-5 * scale, "resumed with Adam: {} off the straight run", diffs[0]);
+    assert!(diffs[1] > 100.0 * diffs[0].max(1e-7 * scale), "restarting Adam changes the run: {diffs:?}");
     // Teacher: linear in light intensity (Eq. 2).
     let geoms = Geoms::new(&p);
     let fg = FrameGeom::new(&p, &geoms, &cap.frame_hands(0)).unwrap();

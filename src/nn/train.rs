@@ -1,7 +1,8 @@
 //! Training: the teacher from a light-stage capture through the linear march, the students
-//! from teacher renders under training envmaps. Seeded (each step draws from `seed ^ step`),
-//! resumable (a checkpoint holds the weights and the step; Adam's moments restart on
-//! resume), with a progress bar, a loss CSV and a loss PNG beside the weights.
+//! from teacher renders (or path-traced images) under training envmaps. Seeded (each step
+//! draws from `seed ^ step`), resumable (a checkpoint holds the weights, the step and Adam's
+//! moments, so a resumed run equals an uninterrupted one), with a progress bar, a loss CSV and
+//! a loss PNG beside the weights.
 
 use super::frame::{FrameGeom, Geoms, LinearView};
 use super::inputs::{upsample, upsample_adjoint, Light};
@@ -31,6 +32,9 @@ pub struct TrainOptions {
     pub name: String,
     pub checkpoint_every: usize,
     pub progress: bool,
+    /// Stop after this step with a checkpoint (a run in slices: the same command with a later
+    /// or no `stop_at` goes on from there, as if it had never stopped).
+    pub stop_at: Option<usize>,
 }
 
 impl TrainOptions {
@@ -39,27 +43,38 @@ impl TrainOptions {
     }
 }
 
-/// Checkpoint = weights with the step in the file name's sidecar; resumes if present.
+/// A checkpoint is the weights with the step and every parameter's id in the metadata
+/// (`NAME.ckpt.safetensors`, written last), Adam's moments keyed by those ids
+/// (`NAME.ckpt.adam`: the step as 8 little-endian bytes, then burn's record), and the step
+/// again in `NAME.ckpt.step` for people. Each file is written atomically. A resume restores
+/// Adam only when its step is the weights' step, so a kill between the writes restarts the
+/// moments (and says so) rather than pairing the wrong ones.
 /// (step, loss) points of a run.
 type Curve = Vec<(f64, f64)>;
 
-fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curve), String> {
+type Optim = burn::optim::ModuleOptimizer;
+
+fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curve, Optim), String> {
     let ck = opts.path(".ckpt.safetensors");
     let step_file = opts.path(".ckpt.step");
     let csv = opts.path(".loss.csv");
-    if ck.exists() && step_file.exists() {
-        let (s, net) = weights::load(&ck, dev).map_err(|e| e.to_string())?;
+    let fresh = AdamConfig::new().init();
+    if ck.exists() {
+        let bytes = std::fs::read(&ck).map_err(|e| format!("{}: {e}", ck.display()))?;
+        let (s, net) = weights::from_bytes(&bytes, &ck.display().to_string(), dev).map_err(|e| e.to_string())?;
         if &s != spec {
             return Err(format!(
                 "{}: checkpoint was trained with a different architecture; remove it to start over",
                 ck.display()
             ));
         }
-        let step: usize = std::fs::read_to_string(&step_file)
-            .map_err(|e| format!("{}: {e}", step_file.display()))?
-            .trim()
-            .parse()
-            .map_err(|e| format!("{}: {e}", step_file.display()))?;
+        // The step rides in the weights' metadata; checkpoints written before it did have
+        // only the sidecar.
+        let step_text = match weights::meta_field(&bytes, "step") {
+            Some(t) => t,
+            None => std::fs::read_to_string(&step_file).map_err(|e| format!("{}: {e}", step_file.display()))?,
+        };
+        let step: usize = step_text.trim().parse().map_err(|e| format!("{}: step: {e}", ck.display()))?;
         let mut curve = Vec::new();
         if let Ok(text) = std::fs::read_to_string(&csv) {
             for l in text.lines().skip(1) {
@@ -73,16 +88,46 @@ fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usi
                 }
             }
         }
-        Ok((net, step, curve))
+        let adam = opts.path(".ckpt.adam");
+        let optim = match std::fs::read(&adam) {
+            Ok(b) if b.len() > 8 && u64::from_le_bytes(b[..8].try_into().expect("8 bytes")) == step as u64 => {
+                let rec = burn::tensor::Bytes::from_bytes_vec(b[8..].to_vec());
+                fresh.from_bytes(rec).map_err(|e| format!("{}: {e:?}", adam.display()))?
+            }
+            Ok(_) => {
+                eprintln!("{}: not from step {step}; Adam's moments restart", adam.display());
+                AdamConfig::new().init()
+            }
+            Err(_) => {
+                if weights::meta_field(&bytes, "step").is_some() {
+                    eprintln!("{}: missing; Adam's moments restart", adam.display());
+                }
+                fresh
+            }
+        };
+        Ok((net, step, curve, optim))
     } else {
         dev.seed(opts.seed);
-        Ok((Net::new(spec, dev), 0, Vec::new()))
+        Ok((Net::new(spec, dev), 0, Vec::new(), fresh))
     }
 }
 
-fn checkpoint(opts: &TrainOptions, spec: &NetSpec, net: &Net, step: usize, curve: &[(f64, f64)]) -> Result<(), String> {
+fn checkpoint(
+    opts: &TrainOptions,
+    spec: &NetSpec,
+    net: &Net,
+    optim: &Optim,
+    step: usize,
+    curve: &[(f64, f64)],
+) -> Result<(), String> {
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
-    weights::save(&opts.path(".ckpt.safetensors"), spec, net).map_err(|e| e.to_string())?;
+    let adam = opts.path(".ckpt.adam");
+    let mut rec = (step as u64).to_le_bytes().to_vec();
+    rec.extend_from_slice(&optim.into_bytes().map_err(|e| format!("{}: {e:?}", adam.display()))?);
+    crate::encode::write_atomic(&adam, &rec).map_err(|e| format!("{}: {e}", adam.display()))?;
+    let ids = serde_json::to_string(&weights::param_ids(net)).expect("ids serialise");
+    let bytes = weights::to_bytes_with(spec, net, &[("step", step.to_string()), ("param_ids", ids)]);
+    crate::encode::write_atomic(&opts.path(".ckpt.safetensors"), &bytes).map_err(|e| e.to_string())?;
     crate::encode::write_atomic(&opts.path(".ckpt.step"), step.to_string().as_bytes()).map_err(|e| e.to_string())?;
     let mut csv = String::from("step,loss\n");
     for (s, l) in curve {
@@ -95,6 +140,24 @@ fn checkpoint(opts: &TrainOptions, spec: &NetSpec, net: &Net, step: usize, curve
         &[("loss", [200, 200, 255], curve), ("mean of 25", [20, 40, 200], &smooth)],
     )
     .map_err(|e| e.to_string())
+}
+
+/// The weights a run ends with, on the plain backend: a finished run writes
+/// `NAME.safetensors`; a run stopped early (`stop_at`) leaves only its checkpoint, so nothing
+/// unfinished is ever read as trained weights.
+fn finish(opts: &TrainOptions, spec: &NetSpec, net: &Net, end: usize, dev: &Device) -> Result<(NetSpec, Net), String> {
+    let path = if end >= opts.steps {
+        weights::save(&opts.path(".safetensors"), spec, net).map_err(|e| e.to_string())?;
+        opts.path(".safetensors")
+    } else {
+        opts.path(".ckpt.safetensors")
+    };
+    weights::load(&path, dev).map_err(|e| e.to_string())
+}
+
+/// The last step this invocation runs (exclusive).
+fn end_step(opts: &TrainOptions) -> usize {
+    opts.stop_at.map_or(opts.steps, |s| s.min(opts.steps))
 }
 
 fn smooth(c: &[(f64, f64)], k: usize) -> Vec<(f64, f64)> {
@@ -239,8 +302,7 @@ pub fn train_teacher(
         return Err("capture: no grouped-light frames in the train split".into());
     }
     let ncam = cap.manifest.cameras.len();
-    let (mut net, start, mut curve) = resume(opts, &spec, &dev.clone().autodiff())?;
-    let mut optim = AdamConfig::new().init();
+    let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &dev.clone().autodiff())?;
     let mut cache = FrameCache::new(prepared, &geoms, cap);
     let r = spec.res;
     let n = r * r;
@@ -248,7 +310,8 @@ pub fn train_teacher(
     let mut grad_px = Vec::new();
     let mut pred = Vec::new();
     let t0 = Instant::now();
-    for step in start..opts.steps {
+    let end = end_step(opts);
+    for step in start..end {
         let mut rng = Rng::new(opts.seed ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let f = frames[(rng.next_u64() % frames.len() as u64) as usize];
         let c = (rng.next_u64() % ncam as u64) as usize;
@@ -318,16 +381,15 @@ pub fn train_teacher(
                 smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
             ));
         }
-        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == opts.steps {
-            checkpoint(opts, &spec, &net, step + 1, &curve)?;
+        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == end {
+            checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
         }
     }
     pb.finish_and_clear();
-    if start < opts.steps {
-        eprintln!("{}: {} steps in {:.1} s", opts.name, opts.steps - start, t0.elapsed().as_secs_f64());
+    if start < end {
+        eprintln!("{}: {} steps in {:.1} s", opts.name, end - start, t0.elapsed().as_secs_f64());
     }
-    weights::save(&opts.path(".safetensors"), &spec, &net).map_err(|e| e.to_string())?;
-    let (spec, net) = weights::load(&opts.path(".safetensors"), dev).map_err(|e| e.to_string())?;
+    let (spec, net) = finish(opts, &spec, &net, end, dev)?;
     Ok(Teacher::new(spec, net, dev.clone()))
 }
 
@@ -618,8 +680,7 @@ pub fn train_student(
     let [rows, cols] = prepared.spec.env;
     let spec = variant.spec(prepared.spec.uv_res, rows * cols);
     let ad = dev.clone().autodiff();
-    let (mut net, start, mut curve) = resume(opts, &spec, &ad)?;
-    let mut optim = AdamConfig::new().init();
+    let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &ad)?;
     let r = spec.res;
     let n = r * r;
     let geoms = Geoms::new(prepared);
@@ -633,7 +694,8 @@ pub fn train_student(
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
     let (mut pred, mut grad_px, mut gtex) = (Vec::new(), Vec::new(), Vec::new());
-    for step in start..opts.steps {
+    let end = end_step(opts);
+    for step in start..end {
         let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let mut batch = Vec::with_capacity(BATCH);
         let mut picked = Vec::with_capacity(BATCH);
@@ -718,15 +780,14 @@ pub fn train_student(
                 smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
             ));
         }
-        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == opts.steps {
-            checkpoint(opts, &spec, &net, step + 1, &curve)?;
+        if (step + 1) % opts.checkpoint_every == 0 || step + 1 == end {
+            checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
         }
     }
     pb.finish_and_clear();
-    if start < opts.steps {
-        eprintln!("{}: {} steps in {:.1} s", opts.name, opts.steps - start, t0.elapsed().as_secs_f64());
+    if start < end {
+        eprintln!("{}: {} steps in {:.1} s", opts.name, end - start, t0.elapsed().as_secs_f64());
     }
-    weights::save(&opts.path(".safetensors"), &spec, &net).map_err(|e| e.to_string())?;
-    let (spec, net) = weights::load(&opts.path(".safetensors"), dev).map_err(|e| e.to_string())?;
+    let (spec, net) = finish(opts, &spec, &net, end, dev)?;
     Ok(Student { variant, spec, net, dev: dev.clone() })
 }

@@ -54,8 +54,35 @@ pub fn named_params(net: &Net) -> Vec<(String, Vec<usize>, Vec<f32>)> {
     c.out
 }
 
+/// Every parameter's id (what optimiser state is keyed by), by name.
+pub fn param_ids(net: &Net) -> BTreeMap<String, u64> {
+    struct Ids {
+        path: Vec<String>,
+        out: BTreeMap<String, u64>,
+    }
+    impl ModuleVisitor for Ids {
+        fn enter_module(&mut self, name: &str, _: &str) {
+            self.path.push(name.to_string());
+        }
+        fn exit_module(&mut self, _: &str, _: &str) {
+            self.path.pop();
+        }
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            self.out.insert(self.path.join("."), param.id.val());
+        }
+    }
+    let mut v = Ids { path: Vec::new(), out: BTreeMap::new() };
+    net.visit(&mut v);
+    v.out
+}
+
 /// Serialize `net` (with its spec in the metadata) to safetensors bytes.
 pub fn to_bytes(spec: &NetSpec, net: &Net) -> Vec<u8> {
+    to_bytes_with(spec, net, &[])
+}
+
+/// [`to_bytes`] with extra metadata fields (checkpoints: the step and the parameter ids).
+pub fn to_bytes_with(spec: &NetSpec, net: &Net, extra: &[(&str, String)]) -> Vec<u8> {
     let params = named_params(net);
     let bytes: Vec<(String, Vec<usize>, Vec<u8>)> =
         params.into_iter().map(|(n, s, d)| (n, s, bytemuck::cast_slice(&d).to_vec())).collect();
@@ -66,6 +93,9 @@ pub fn to_bytes(spec: &NetSpec, net: &Net) -> Vec<u8> {
     let mut meta = HashMap::new();
     meta.insert("spec".to_string(), serde_json::to_string(spec).expect("spec serializes"));
     meta.insert("format".to_string(), "relit-net-1".to_string());
+    for (k, v) in extra {
+        meta.insert(k.to_string(), v.clone());
+    }
     safetensors::serialize(views, Some(meta)).expect("serialize weights")
 }
 
@@ -77,6 +107,8 @@ pub fn save(path: &Path, spec: &NetSpec, net: &Net) -> std::io::Result<()> {
 struct Load<'a> {
     path: Vec<String>,
     tensors: &'a BTreeMap<String, (Vec<usize>, Vec<f32>)>,
+    /// Parameter ids to restore (checkpoints), so saved optimiser state finds its parameters.
+    ids: BTreeMap<String, u64>,
     used: usize,
     err: Option<WeightsError>,
     file: String,
@@ -102,7 +134,7 @@ impl ModuleMapper for Load<'_> {
         }
         self.used += 1;
         let data = TensorData::new(data.clone(), shape.clone());
-        param.map(|t| {
+        let mut p = param.map(|t| {
             let grad = t.is_require_grad();
             let n = Tensor::<D>::from_data(data, &t.device());
             if grad {
@@ -110,7 +142,11 @@ impl ModuleMapper for Load<'_> {
             } else {
                 n
             }
-        })
+        });
+        if let Some(&id) = self.ids.get(&name) {
+            p.id = burn::module::ParamId::from(id);
+        }
+        p
     }
 }
 
@@ -152,7 +188,9 @@ pub fn from_bytes(bytes: &[u8], file: &str, dev: &Device) -> Result<(NetSpec, Ne
         tensors.insert(name, (view.shape().to_vec(), data));
     }
     let net = Net::new(&spec, dev);
-    let mut l = Load { path: Vec::new(), tensors: &tensors, used: 0, err: None, file: file.clone() };
+    let ids: BTreeMap<String, u64> =
+        meta_field(bytes, "param_ids").and_then(|j| serde_json::from_str(&j).ok()).unwrap_or_default();
+    let mut l = Load { path: Vec::new(), tensors: &tensors, ids, used: 0, err: None, file: file.clone() };
     let net = net.map(&mut l);
     if let Some(e) = l.err {
         return Err(e);
@@ -163,4 +201,10 @@ pub fn from_bytes(bytes: &[u8], file: &str, dev: &Device) -> Result<(NetSpec, Ne
         return Err(WeightsError::Extra { path: file, name: extra });
     }
     Ok((spec, net))
+}
+
+/// A metadata field of safetensors bytes, if present.
+pub fn meta_field(bytes: &[u8], key: &str) -> Option<String> {
+    let (_, meta) = SafeTensors::read_metadata(bytes).ok()?;
+    meta.metadata().as_ref().and_then(|m| m.get(key).cloned())
 }
