@@ -404,8 +404,8 @@ fn report_trained(opts: &crate::nn::train::TrainOptions) {
 }
 
 /// Steps and teacher renders of the shipped students' recipe.
-pub const STUDENT_STEPS: usize = 500;
-pub const STUDENT_SAMPLES: usize = 160;
+pub const STUDENT_STEPS: usize = 600;
+pub const STUDENT_SAMPLES: usize = 320;
 
 /// Steps of the shipped teacher's recipe.
 pub const TEACHER_STEPS: usize = 2000;
