@@ -6,9 +6,9 @@ use crate::camera::Camera;
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{SceneBvh, VisDirections};
+use crate::frame::{Knobs, Prepared, Renderer, SceneHand, Timings, VisMode};
 use crate::math::Side;
 use crate::mvp::march::Image;
-use crate::render::{Knobs, Prepared, Renderer, SceneHand, Timings, VisMode};
 use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
@@ -34,7 +34,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 256)]
     pub size: u32,
     /// `cpu`: the CPU stages and networks; `gpu`: the GPU path per stage (timestamp queries)
-    /// beside the CPU renderer in the same run.
+    /// beside the CPU renderer in the same run; `auto`: `gpu` on a hardware adapter, else `cpu`.
     #[arg(long, default_value = "cpu")]
     pub device: String,
     /// With `--device gpu`: auto, discrete, integrated, software, or part of an adapter name.
@@ -362,13 +362,15 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     if let Some(BenchCmd::Trade(t)) = &a.sub {
         return crate::trade::run(t);
     }
-    match a.device.as_str() {
-        "cpu" => {}
-        "gpu" => {
-            let choice = crate::gpu::AdapterChoice::parse(&a.adapter)?;
-            return crate::gpu::bench::run(&choice, a.frames, a.size, a.json);
-        }
-        d => anyhow::bail!("`device` must be cpu or gpu, got {d:?}"),
+    let on_gpu = match crate::frame::DeviceChoice::parse(&a.device)? {
+        crate::frame::DeviceChoice::Cpu => false,
+        crate::frame::DeviceChoice::Gpu => true,
+        // A hardware adapter if one opens (a software one measures nothing useful).
+        crate::frame::DeviceChoice::Auto => crate::gpu::open(crate::frame::DeviceChoice::Auto)?.is_some(),
+    };
+    if on_gpu {
+        let choice = crate::gpu::AdapterChoice::parse(&a.adapter)?;
+        return crate::gpu::bench::run(&choice, a.frames, a.size, a.json);
     }
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
     let subject = Arc::new(Subject::default_subject());

@@ -3,8 +3,8 @@
 
 use crate::envmap::{procedural, Envmap, LightGrid};
 use crate::features::shading::ShadingGrid;
+use crate::frame::{Prepared, Renderer, Timings};
 use crate::math::Side;
-use crate::render::{Prepared, Renderer, Timings};
 use crate::scene::{arrange, camera_preset, Hands};
 use crate::subject::pose::{Pose, PoseFile};
 use crate::subject::{Subject, Tier};
@@ -138,14 +138,27 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
     let t0 = std::time::Instant::now();
     let mut image = crate::mvp::march::Image::default();
     let step = render_knobs(a)?.step;
-    let r = teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, step, &mut image, &mut |d, n| {
+    let mut progress = |d: usize, n: usize| {
         pb.set_length(n as u64);
         pb.set_position(d as u64);
         true
-    })
-    .map_err(anyhow::Error::msg)?
-    .expect("never cancelled");
+    };
+    let device = crate::frame::DeviceChoice::parse(&a.device)?;
+    let (r, on) = match crate::gpu::open(device)? {
+        None => (
+            teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, step, &mut image, &mut progress),
+            "cpu".to_string(),
+        ),
+        Some((g, k)) => {
+            let on = format!("gpu: {}", g.info.name);
+            let px = (camera.width * camera.height) as usize;
+            let mut gt = crate::gpu::teacher::GpuTeacher::new(Arc::new(g), Arc::new(k), prepared.clone(), &t, px)?;
+            (gt.render_image(&scene, &grid, share, &camera, step, &mut image, &mut progress), on)
+        }
+    };
+    let r = r.map_err(anyhow::Error::msg)?.expect("never cancelled");
     pb.finish_and_clear();
+    println!("device: {on}");
     println!(
         "teacher: {} lights of {} ({:.1}% of the envmap's energy), {} hand(s), {:.2} s",
         r.lights,
@@ -437,7 +450,8 @@ pub struct ServeArgs {
     /// TLS private key (PEM).
     #[arg(long, env = "RELIT_TLS_KEY", requires = "tls_cert")]
     pub tls_key: Option<PathBuf>,
-    /// Worker threads, each with its own share of the cores (a GPU each, later).
+    /// CPU worker threads, each with its own share of the cores (with `--device gpu`, or
+    /// `auto` on a hardware adapter, one GPU worker serves instead).
     #[arg(long, env = "RELIT_WORKERS", default_value_t = 1)]
     pub workers: usize,
     /// CPU threads per worker (0: the cores shared evenly).
@@ -747,6 +761,13 @@ pub struct RenderArgs {
     /// Reuse visibility while no vertex moved more than this, millimetres (0: exact).
     #[arg(long)]
     pub vis_tolerance_mm: Option<f32>,
+    /// Retrace visibility on every N-th frame whose pose changed (1..=1000).
+    #[arg(long)]
+    pub vis_every: Option<u32>,
+    /// cpu (the reference), gpu (the adapter `RELIT_ADAPTER` picks; fails if none opens) or
+    /// auto (a hardware GPU if one opens, else the CPU).
+    #[arg(long, env = "RELIT_DEVICE", default_value = "cpu")]
+    pub device: String,
     /// Render with the light stage's path-traced reference renderer (fine mesh) instead.
     #[arg(long)]
     pub reference: bool,
@@ -800,7 +821,10 @@ pub fn load_pose(spec: &str, subject: &Subject, side: Side) -> Result<Pose> {
 }
 
 pub fn print_timings(label: &str, t: &Timings) {
-    let parts: Vec<String> = Timings::STAGES.iter().map(|s| format!("{s} {:.2}", t.get(s) * 1e3)).collect();
+    let mut parts: Vec<String> = Timings::STAGES.iter().map(|s| format!("{s} {:.2}", t.get(s) * 1e3)).collect();
+    if t.gpu > 0.0 {
+        parts.push(format!("device {:.2}", t.gpu * 1e3));
+    }
     println!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
 }
 
@@ -810,8 +834,8 @@ pub fn colour_model(
     model: &str,
     weights: Option<&Path>,
     prepared: &Prepared,
-) -> Result<Option<Arc<dyn crate::render::ColourModel>>> {
-    let from_file = |p: &Path| -> Result<Arc<dyn crate::render::ColourModel>> {
+) -> Result<Option<Arc<crate::nn::infer::FastStudentModel>>> {
+    let from_file = |p: &Path| -> Result<Arc<crate::nn::infer::FastStudentModel>> {
         let dev = burn::tensor::Device::default();
         let (spec, net) = crate::nn::weights::load(p, &dev)?;
         let v = match spec.kind {
@@ -825,7 +849,7 @@ pub fn colour_model(
     match (model, weights) {
         ("physics", _) => Ok(None),
         (_, Some(p)) => Ok(Some(from_file(p)?)),
-        ("auto", None) => Ok(crate::nn::shipped::student(prepared).map(|m| m as Arc<dyn crate::render::ColourModel>)),
+        ("auto", None) => Ok(crate::nn::shipped::student(prepared)),
         ("student", None) => match crate::nn::shipped::student(prepared) {
             Some(m) => Ok(Some(m)),
             None => bail!("no shipped student for this subject and tier: pass --weights FILE (relit train student)"),
@@ -835,24 +859,16 @@ pub fn colour_model(
 }
 
 /// The knobs of a render: the preset's (or the defaults), then the explicit flags.
-fn render_knobs(a: &RenderArgs) -> Result<crate::render::Knobs> {
-    let mut k = match &a.preset {
-        Some(p) => crate::trade::preset(p).map_err(anyhow::Error::msg)?.knobs,
-        None => crate::render::Knobs::default(),
-    };
-    if let Some(v) = &a.visibility {
-        k.visibility = crate::render::VisMode::parse(v).map_err(anyhow::Error::msg)?;
+fn render_knobs(a: &RenderArgs) -> Result<crate::frame::Knobs> {
+    let (k, _) = crate::frame::KnobOverrides {
+        preset: a.preset.clone(),
+        visibility: a.visibility.clone(),
+        vis_every: a.vis_every,
+        spec_sub: a.spec_sub,
+        step: a.step,
+        vis_tolerance_mm: a.vis_tolerance_mm,
     }
-    if let Some(n) = a.spec_sub {
-        k.spec_sub = n;
-    }
-    if let Some(st) = a.step {
-        k.step = st;
-    }
-    if let Some(t) = a.vis_tolerance_mm {
-        k.vis_tolerance = t / 1000.0;
-    }
-    k.validate()?;
+    .resolve()?;
     Ok(k)
 }
 
@@ -880,10 +896,26 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let knobs = render_knobs(a)?;
     let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, knobs.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
-    let mut r = Renderer::new(prepared.clone(), knobs);
-    r.model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
-    let t = r.render(&scene, &grid, &sgrid, &camera)?;
-    println!("colour: {}", r.model_name());
+    let model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
+    let device = crate::frame::DeviceChoice::parse(&a.device)?;
+    let mut backend: Box<dyn crate::frame::Backend> = match crate::gpu::open(device)? {
+        None => {
+            let mut r = Renderer::new(prepared.clone(), knobs);
+            r.model = model.map(|m| m as Arc<dyn crate::frame::ColourModel>);
+            Box::new(r)
+        }
+        Some((g, k)) => {
+            let px = (a.width * a.height) as usize;
+            let mut f = crate::gpu::frame::GpuFrame::new(Arc::new(g), Arc::new(k), prepared.clone(), knobs, px)?;
+            f.set_student(model.as_deref())?;
+            Box::new(f)
+        }
+    };
+    let t = backend.render(&crate::frame::FrameInput::single(&scene, &grid, &sgrid, &camera))?;
+    let mut image = crate::mvp::march::Image::default();
+    backend.read_view(0, &mut image)?;
+    println!("device: {}", backend.device());
+    println!("colour: {}", backend.model_name());
     println!(
         "subject {} ({} tier: {}×{} primitives, {:.1}% active, prepared in {:.0} ms)",
         subject.name,
@@ -894,7 +926,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         prep.as_secs_f64() * 1e3
     );
     print_timings("stages (ms)", &t);
-    write_outputs(a, &r.image)
+    write_outputs(a, &image)
 }
 
 fn write_outputs(a: &RenderArgs, image: &crate::mvp::march::Image) -> Result<()> {
@@ -915,7 +947,7 @@ fn write_outputs(a: &RenderArgs, image: &crate::mvp::march::Image) -> Result<()>
 fn run_reference(
     a: &RenderArgs,
     subject: &Subject,
-    scene: &[crate::render::SceneHand],
+    scene: &[crate::frame::SceneHand],
     camera: &crate::camera::Camera,
     env: Envmap,
 ) -> Result<()> {

@@ -1,8 +1,8 @@
 //! Default scene arrangement: where hands stand in the world and where presets put the camera.
 
 use crate::camera::{Camera, CameraError};
+use crate::frame::SceneHand;
 use crate::math::Side;
-use crate::render::SceneHand;
 use crate::subject::pose::{upright_palm_forward, Pose, Root};
 use crate::subject::Subject;
 use glam::{Quat, Vec3};

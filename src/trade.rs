@@ -10,10 +10,10 @@
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
+use crate::frame::{ColourModel, Knobs, Prepared, Renderer, SceneHand, VisMode, PRESETS};
 use crate::math::{Rng, Side};
 use crate::mvp::march::Image;
 use crate::nn::eval::{metrics, Metrics};
-use crate::render::{ColourModel, Knobs, Prepared, Renderer, SceneHand, VisMode};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use anyhow::{Context, Result};
@@ -46,62 +46,6 @@ pub struct TradeArgs {
     /// hands, the teacher) get no GPU figure.
     #[arg(long)]
     pub gpu: bool,
-}
-
-/// A named operating point: what `--preset` and the wire's `Knobs.preset` select.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Preset {
-    pub name: &'static str,
-    pub knobs: Knobs,
-}
-
-/// The presets, picked from the trade table (README, "Speed against accuracy").
-pub const PRESETS: [Preset; 3] = [
-    Preset {
-        name: "fast",
-        knobs: Knobs {
-            visibility: VisMode::Grid(4),
-            vis_every: 1,
-            spec_sub: 1,
-            step: 1.0,
-            t_min: 1e-3,
-            vis_tolerance: 0.0,
-            cull: true,
-        },
-    },
-    Preset {
-        name: "balanced",
-        knobs: Knobs {
-            visibility: VisMode::Grid(2),
-            vis_every: 1,
-            spec_sub: 2,
-            step: 0.5,
-            t_min: 1e-3,
-            vis_tolerance: 0.0,
-            cull: true,
-        },
-    },
-    Preset {
-        name: "quality",
-        knobs: Knobs {
-            visibility: VisMode::Grid(1),
-            vis_every: 1,
-            spec_sub: 3,
-            step: 0.25,
-            t_min: 1e-3,
-            vis_tolerance: 0.0,
-            cull: true,
-        },
-    },
-];
-
-/// The preset called `name`.
-pub fn preset(name: &str) -> Result<Preset, String> {
-    PRESETS
-        .iter()
-        .find(|p| p.name == name)
-        .copied()
-        .ok_or_else(|| format!("`preset` must be fast, balanced or quality, got {name:?}"))
 }
 
 /// One measured point.
@@ -719,15 +663,5 @@ mod tests {
         // (30, 4) is dominated by (20, 3); equal points do not dominate each other; a point
         // on another view neither joins the front nor dominates.
         assert_eq!(front, [true, true, false, true, true, false]);
-    }
-
-    #[test]
-    fn presets_resolve_and_unknown_ones_are_refused() {
-        for p in PRESETS {
-            assert_eq!(preset(p.name).unwrap(), p);
-            p.knobs.validate().unwrap();
-        }
-        let e = preset("ludicrous").unwrap_err();
-        assert!(e.contains("`preset`") && e.contains("ludicrous"), "{e}");
     }
 }

@@ -1,12 +1,12 @@
 #![allow(clippy::needless_range_loop)]
-//! Analytic checks of the light features (DESIGN.md "Physics of the features").
+//! Analytic checks of the light features (docs/architecture.md, "Conventions").
 
 mod common;
 use common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::envmap::{procedural, Envmap};
+use relit::frame::{Knobs, VisMode};
 use relit::math::Side;
-use relit::render::{Knobs, VisMode};
 use std::f32::consts::PI;
 
 const NO_VIS: Knobs = Knobs {
@@ -234,6 +234,6 @@ fn visibility_knobs_order_by_accuracy() {
 fn visibility_mode_parses() {
     assert_eq!(VisMode::parse("adaptive/2"), Ok(VisMode::Adaptive(2)));
     assert_eq!(VisMode::parse("full"), Ok(VisMode::Grid(1)));
-    let e = VisMode::parse("grid/0").unwrap_err();
-    assert!(e.contains("`visibility`") && e.contains("grid/0"), "{e}");
+    let e = VisMode::parse("grid/0").unwrap_err().to_string();
+    assert!(e.contains("`knobs.visibility`") && e.contains("grid/0"), "{e}");
 }

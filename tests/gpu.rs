@@ -8,7 +8,6 @@
 //! Tolerances, from f32 order of operations (the shaders keep the CPU's loop order, but the
 //! compiler may contract a·b + c into one fused multiply-add, which rounds once instead of
 //! twice, and `sqrt`, `pow` are not correctly rounded on every device):
-//! - skinning: 4 influences × 4 terms, values ≤ 0.3 m → |Δ| ≤ 1e-6 m, normals ≤ 1e-5;
 //! - shading: sums of up to 512 cells (× ns² sub-directions), each a few roundings → within
 //!   2e-5 of the channel's largest value over the hand (512 × 2⁻²⁴ ≈ 3e-5 relative in the
 //!   worst case, far less in practice); threshold tests (n·r > 0) flipping on a rounding
@@ -23,10 +22,10 @@ use glam::Vec3A;
 use relit::envmap::procedural;
 use relit::features::visibility::{VisDirections, Visibility};
 use relit::features::CHANNELS;
+use relit::frame::{physics_colour, Knobs, Renderer};
 use relit::gpu::frame::{GpuHand, Kernels, Vis};
 use relit::gpu::{Gpu, POISON};
 use relit::math::{Rng, Side};
-use relit::render::{physics_colour, Knobs, Renderer};
 use relit::subject::mesh::{skin, Posed};
 use relit::subject::pose::Pose;
 use relit::subject::Tier;
@@ -48,15 +47,19 @@ fn gpu() -> Option<(Arc<Gpu>, &'static Arc<Kernels>)> {
     Some((g, k))
 }
 
-/// A random pose of the right hand (the sampler's range: inside, at and near joint limits).
-fn random_matrices(seed: u64) -> (Vec<glam::Affine3A>, Posed) {
+/// A random pose of the right hand (the sampler's range: inside, at and near joint limits),
+/// skinned on the CPU (the GPU frame uploads the CPU's posed mesh).
+fn random_posed(seed: u64) -> Posed {
     let s = subject();
     let hand = s.hand(Side::Right).unwrap();
     let pose = Pose::sample(&mut Rng::new(seed), &hand.skeleton);
-    let m = pose.skinning_matrices(&hand.skeleton);
+    posed_with(&hand.coarse, &pose.skinning_matrices(&hand.skeleton))
+}
+
+fn posed_with(mesh: &relit::subject::mesh::Mesh, m: &[glam::Affine3A]) -> Posed {
     let mut posed = Posed::default();
-    skin(&hand.coarse, &m, &mut posed);
-    (m.to_vec(), posed)
+    skin(mesh, m, &mut posed);
+    posed
 }
 
 fn random_vis(rng: &mut Rng, vertices: usize, dirs: &VisDirections) -> Visibility {
@@ -81,12 +84,6 @@ fn assert_close(what: &str, got: &[f32], want: &[f32], tol: impl Fn(usize) -> f3
     eprintln!("{what}: {} values, largest |Δ| {:.3e} at {}", got.len(), worst.0, worst.1);
 }
 
-fn hand_on_gpu(g: &Gpu, k: &Kernels) -> GpuHand {
-    let p = prepared(Tier::Lite);
-    let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
-    GpuHand::new(g, k, &p, i).unwrap()
-}
-
 #[test]
 fn adapter_is_described() {
     let Some((g, _)) = gpu() else { return };
@@ -104,23 +101,6 @@ fn bad_adapter_choices_are_refused_by_name() {
     assert_eq!(relit::gpu::AdapterChoice::parse("Discrete").unwrap(), relit::gpu::AdapterChoice::Discrete);
 }
 
-#[test]
-fn skinning_matches_cpu() {
-    let Some((g, k)) = gpu() else { return };
-    let mut h = hand_on_gpu(&g, k);
-    let (_, sg) = grid(&procedural::from_name("studio").unwrap(), 0.0, 1);
-    for seed in [1u64, 2, 3] {
-        let (m, cpu) = random_matrices(seed);
-        h.poison(&g);
-        h.run(&g, k, &m, &sg, Vis::Off, Vec3A::new(0.0, 0.0, 0.5)).unwrap();
-        let (pos, nrm) = h.read_posed(&g).unwrap();
-        let flat = |v: &[[f32; 4]]| v.iter().flat_map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>();
-        let flat_cpu = |v: &[Vec3A]| v.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>();
-        assert_close("posed positions", &flat(&pos), &flat_cpu(&cpu.positions), |_| 1e-6);
-        assert_close("posed normals", &flat(&nrm), &flat_cpu(&cpu.normals), |_| 1e-5);
-    }
-}
-
 /// Shading, projection and colour of the same frame as the CPU renderer's stages, with
 /// random visibility bits and random envmaps, for spec_sub 1 and 2.
 #[test]
@@ -133,7 +113,7 @@ fn shading_projection_and_colour_match_cpu() {
     let mesh = &s.hands[i].coarse;
     let mut rng = Rng::new(0x6e0);
     for (case, ns) in [(0u64, 1usize), (1, 2), (2, 2)] {
-        let (m, posed) = random_matrices(10 + case);
+        let posed = random_posed(10 + case);
         let env = procedural::random(0x5eed + case, 64);
         let (lg, sg) = grid(&env, 30.0 * case as f32, ns);
         let dirs = VisDirections::new(&lg, 1);
@@ -149,7 +129,7 @@ fn shading_projection_and_colour_match_cpu() {
         physics_colour(&p.hands[i], &planes, &mut colour);
         // GPU, one submission.
         h.poison(&g);
-        h.run(&g, k, &m, &sg, Vis::Bits(&vis, &dirs), eye).unwrap();
+        h.run(&g, k, &posed, &sg, Vis::Bits(&vis, &dirs), eye).unwrap();
         let gf: Vec<f32> = h.read_features(&g).unwrap().concat();
         let cf: Vec<f32> = feats.concat();
         let mut chan_max = [0.0f32; CHANNELS];
@@ -193,14 +173,13 @@ fn gpu_features_match_the_renderer_frame() {
     let (lg, sg) = grid(&env, 0.0, 2);
     let eye = Vec3A::new(0.05, 0.1, 0.45);
     let mut r = Renderer::new(p.clone(), Knobs::default());
-    let mut t = relit::render::Timings::default();
-    let idx = r.features(&scene, &lg, &sg, eye, &mut t).unwrap();
+    let mut t = relit::frame::Timings::default();
+    let idx = r.features(&scene, &lg, &sg, eye, &mut t).unwrap().idx;
     let i = idx[0];
     let mut h = GpuHand::new(&g, k, &p, i).unwrap();
-    let m = scene[0].pose.skinning_matrices(&s.hands[i].skeleton);
     let dirs = VisDirections::new(&lg, 1);
     h.poison(&g);
-    h.run(&g, k, &m, &sg, Vis::Bits(r.visibility(i), &dirs), eye).unwrap();
+    h.run(&g, k, r.posed(i), &sg, Vis::Bits(r.visibility(i), &dirs), eye).unwrap();
     let plane = p.spec.uv_res * p.spec.uv_res;
     let mut colour = vec![[0.0f32; 3]; plane];
     physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
@@ -324,8 +303,7 @@ fn visibility_matches_cpu() {
                 relit::features::visibility::compute(&cpu_bvh, &posed[j], &ht.dedup.dup_of, &dirs, ht.eps, &mut cpu);
                 let mut h = GpuHand::new(&g, k, &p, i).unwrap();
                 h.poison(&g);
-                let m = scene[j].pose.skinning_matrices(&s.hands[i].skeleton);
-                h.run(&g, k, &m, &sg, Vis::Trace { bvh: &gpu_bvh, dirs: &dirs, eps: ht.eps }, Vec3A::Z).unwrap();
+                h.run(&g, k, &posed[j], &sg, Vis::Trace { bvh: &gpu_bvh, dirs: &dirs, eps: ht.eps }, Vec3A::Z).unwrap();
                 let words = h.read_vis(&g).unwrap();
                 let mut want = Vec::new();
                 relit::gpu::shading::vis_words(&cpu, &mut want);
@@ -373,8 +351,8 @@ fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
     let (lg, sg) = grid(&env, 0.0, 2);
     let eye = Vec3A::new(-0.1, 0.05, 0.5);
     let mut r = Renderer::new(p.clone(), Knobs::default());
-    let mut t = relit::render::Timings::default();
-    let i = r.features(&scene, &lg, &sg, eye, &mut t).unwrap()[0];
+    let mut t = relit::frame::Timings::default();
+    let i = r.features(&scene, &lg, &sg, eye, &mut t).unwrap().idx[0];
     let plane = p.spec.uv_res * p.spec.uv_res;
     let mut colour = vec![[0.0f32; 3]; plane];
     physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
@@ -383,8 +361,7 @@ fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
     let dirs = VisDirections::new(&lg, 1);
     let mut h = GpuHand::new(&g, k, &p, i).unwrap();
     h.poison(&g);
-    let m = scene[0].pose.skinning_matrices(&s.hands[i].skeleton);
-    h.run(&g, k, &m, &sg, Vis::Trace { bvh: &bvh, dirs: &dirs, eps: p.hands[i].eps }, eye).unwrap();
+    h.run(&g, k, r.posed(i), &sg, Vis::Trace { bvh: &bvh, dirs: &dirs, eps: p.hands[i].eps }, eye).unwrap();
     let gc: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
     let cc: Vec<f32> = colour.concat();
     let cmax = cc.iter().fold(0.0f32, |a, b| a.max(b.abs()));
@@ -478,6 +455,139 @@ fn whole_frame_on_the_device_matches_the_cpu_render() {
     }
 }
 
+/// Both frames of one input agree: at most 1 pixel in 500 beyond 1e-4 of the image's peak,
+/// none beyond 0.05 (the march's `exp` and a rare differing visibility bit; see the whole-
+/// frame test above), and every pixel finite.
+fn assert_frames_agree(what: &str, got: &relit::mvp::march::Image, want: &relit::mvp::march::Image) {
+    assert_eq!((got.width, got.height), (want.width, want.height), "{what}: size");
+    let vmax = want.rgba.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+    assert!(vmax > 0.0, "{what}: a black frame");
+    let mut off = 0;
+    for (i, (a, b)) in got.rgba.iter().zip(&want.rgba).enumerate() {
+        assert!(a.iter().all(|c| c.is_finite()), "{what}: pixel {i} = {a:?}");
+        let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+        assert!(d <= 0.05, "{what}: pixel {i}: GPU {a:?} vs CPU {b:?}");
+        off += (d > 1e-4) as usize;
+    }
+    assert!(off * 500 <= got.rgba.len(), "{what}: {off} of {} pixels differ", got.rgba.len());
+}
+
+/// Every knob means the same on both backends (the one frame path): for each setting, both
+/// render the same moving sequence through the [`Backend`] trait (a repeated frame hits the
+/// feature and colour caches, small steps stay inside `vis_tolerance`, `vis_every` reuses
+/// visibility between traces), the images agree frame by frame, and the caches hit and miss
+/// alike. Each setting must also change the picture or the work against the defaults,
+/// so a backend that ignored it would fail.
+#[test]
+fn every_knob_means_the_same_on_both_backends() {
+    use relit::frame::{Backend, FrameInput, VisMode};
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let env = procedural::random(0x6a0b, 64);
+    let base = Knobs::default();
+    let settings: [(&str, Knobs); 11] = [
+        ("default", base),
+        ("visibility off", Knobs { visibility: VisMode::Off, ..base }),
+        ("visibility grid/2", Knobs { visibility: VisMode::Grid(2), ..base }),
+        ("visibility grid/4", Knobs { visibility: VisMode::Grid(4), ..base }),
+        ("visibility adaptive/2", Knobs { visibility: VisMode::Adaptive(2), ..base }),
+        ("spec_sub 1", Knobs { spec_sub: 1, ..base }),
+        ("spec_sub 3", Knobs { spec_sub: 3, ..base }),
+        ("step 1", Knobs { step: 1.0, ..base }),
+        ("vis_every 3", Knobs { vis_every: 3, ..base }),
+        ("vis_tolerance 2 mm", Knobs { vis_tolerance: 0.002, ..base }),
+        ("cull off", Knobs { cull: false, ..base }),
+    ];
+    let hands = [
+        (Side::Right, Pose::sample(&mut Rng::new(4242), &s.hand(Side::Right).unwrap().skeleton)),
+        (Side::Left, Pose::sample(&mut Rng::new(4243), &s.hand(Side::Left).unwrap().skeleton)),
+    ];
+    let start = relit::scene::arrange(&s, &hands, 15.0);
+    let cam = relit::scene::camera_preset("front", &s, &start, 72, 56).unwrap();
+    // Frames: a start, a repeat (caches hit), then the right hand turning by small steps
+    // (≤ ~1 mm at the fingertips each) and one large one; the left hand slides. Turning
+    // changes the shadows against the fixed light; sliding alone would not.
+    let turns = [0.0f32, 0.0, 0.006, 0.012, 0.018, 0.08];
+    let mut reference: Vec<relit::mvp::march::Image> = Vec::new();
+    for (name, knobs) in settings {
+        let (lg, sg) = grid(&env, 20.0, knobs.spec_sub);
+        let mut cpu = Renderer::new(p.clone(), knobs);
+        let mut gpu = relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 72 * 56).unwrap();
+        gpu.poison();
+        let (mut a, mut b) = (relit::mvp::march::Image::default(), relit::mvp::march::Image::default());
+        let mut changed = false;
+        for (j, &turn) in turns.iter().enumerate() {
+            let mut scene = start.clone();
+            let r = &mut scene[0].pose.root;
+            r.rotation = glam::Quat::from_rotation_y(turn) * r.rotation;
+            scene[1].pose.root.translation.x += 0.1 * turn;
+            let input = FrameInput::single(&scene, &lg, &sg, &cam);
+            let backends: [&mut dyn Backend; 2] = [&mut cpu, &mut gpu];
+            for (bk, out) in backends.into_iter().zip([&mut a, &mut b]) {
+                bk.render(&input).unwrap_or_else(|e| panic!("{name}, frame {j}: {e}"));
+                bk.read_view(0, out).unwrap();
+            }
+            assert_frames_agree(&format!("{name}, frame {j}"), &b, &a);
+            if name == "default" {
+                reference.push(a.clone());
+            } else {
+                changed |= a.rgba != reference[j].rgba;
+            }
+        }
+        assert_eq!(Backend::cache(&cpu), Backend::cache(&gpu), "{name}: the caches hit and miss alike");
+        let c = Backend::cache(&cpu);
+        assert_eq!((c.pose_hits, c.feature_hits, c.colour_hits), (1, 1, 1), "{name}: the repeat hits every cache");
+        // cull only saves work (its image is the same by design); the rest change the picture.
+        assert!(changed || name == "default" || name == "cull off", "{name}: the knob changed nothing");
+        eprintln!("{name}: both backends agree over {} frames", turns.len());
+    }
+}
+
+/// The GPU frame reuses visibility exactly when the CPU one does: under `vis_every` a frame
+/// that keeps the old bits is far closer to the CPU frame that kept them than to a GPU frame
+/// that retraced (so the reuse is real on the device, not a retrace within tolerance).
+#[test]
+fn gpu_visibility_reuse_follows_the_schedule() {
+    use relit::frame::{Backend, FrameInput};
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let (lg, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 2);
+    let hands = [(Side::Right, Pose::preset("fist", Side::Right).unwrap())];
+    let start = relit::scene::arrange(&s, &hands, 0.0);
+    let cam = relit::scene::camera_preset("three-quarter", &s, &start, 64, 64).unwrap();
+    let knobs = Knobs { vis_every: 4, ..Knobs::default() };
+    let new_gpu = |knobs| relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 64 * 64).unwrap();
+    let mut cpu = Renderer::new(p.clone(), knobs);
+    let (mut gpu, mut exact) = (new_gpu(knobs), new_gpu(Knobs::default()));
+    let (mut a, mut b, mut e) = Default::default();
+    let diff = |x: &relit::mvp::march::Image, y: &relit::mvp::march::Image| -> f64 {
+        x.rgba.iter().zip(&y.rgba).map(|(p, q)| (0..3).map(|c| (p[c] - q[c]).abs() as f64).sum::<f64>()).sum()
+    };
+    let mut reused = 0;
+    for j in 0..5 {
+        // A turn of the hand moves its shadows against the fixed light.
+        let mut scene = start.clone();
+        scene[0].pose.root.rotation = glam::Quat::from_rotation_y(0.15 * j as f32) * scene[0].pose.root.rotation;
+        let input = FrameInput::single(&scene, &lg, &sg, &cam);
+        cpu.render(&scene, &lg, &sg, &cam).unwrap();
+        let traced = cpu.rays > 0;
+        Backend::read_view(&cpu, 0, &mut a).unwrap();
+        for (f, out) in [(&mut gpu, &mut b), (&mut exact, &mut e)] {
+            Backend::render(f, &input).unwrap();
+            f.read_view(0, out).unwrap();
+        }
+        assert_frames_agree(&format!("frame {j}"), &b, &a);
+        if !traced {
+            reused += 1;
+            let (near, far) = (diff(&b, &a), diff(&b, &e));
+            assert!(near * 10.0 < far, "frame {j}: GPU vs CPU reuse {near:.3e}, vs GPU retrace {far:.3e}");
+        }
+    }
+    assert_eq!(reused, 3, "vis_every 4: traced on the first frame and the fourth move only");
+}
+
 /// The student decoder on the device against the CPU decoder (`FastStudent`), on the UV
 /// planes of a real frame (random pose and envmap) and the shipped weights. Tolerance: each
 /// output sums ~10⁵ products through 13 layers in the CPU's order; without fused
@@ -496,10 +606,10 @@ fn decoder_matches_the_cpu_decoder() {
     let pose = Pose::sample(&mut Rng::new(5150), sk);
     let env = procedural::random(0xdec0, 64);
     let (lg, sg) = grid(&env, 0.0, 2);
-    let m = pose.skinning_matrices(sk);
+    let posed = posed_with(&s.hands[i].coarse, &pose.skinning_matrices(sk));
     let mut h = GpuHand::new(&g, k, &p, i).unwrap();
     h.poison(&g);
-    h.run(&g, k, &m, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
+    h.run(&g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
     let planes = h.read_planes(&g).unwrap();
     let geom = &student.geoms.hands[i];
     let energy = lg.energy();
@@ -551,7 +661,7 @@ fn whole_student_frame_on_the_device_matches_the_cpu_render() {
     let scene = relit::scene::arrange(&s, &hands, 15.0);
     let cam = relit::scene::camera_preset("front", &s, &scene, 72, 72).unwrap();
     let mut r = Renderer::new(p.clone(), Knobs::default());
-    r.model = Some(student.clone() as Arc<dyn relit::render::ColourModel>);
+    r.model = Some(student.clone() as Arc<dyn relit::frame::ColourModel>);
     r.render(&scene, &lg, &sg, &cam).unwrap();
     let mut f =
         relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 72 * 72).unwrap();
@@ -606,7 +716,7 @@ fn stereo_and_batched_frames_match_the_cpu() {
     f2.record(&mut enc, None).unwrap();
     g.queue.submit([enc.finish()]);
     let check =
-        |got: Vec<[f32; 4]>, sc: &[relit::render::SceneHand], cam: &relit::camera::Camera, eye: Vec3A, what: &str| {
+        |got: Vec<[f32; 4]>, sc: &[relit::frame::SceneHand], cam: &relit::camera::Camera, eye: Vec3A, what: &str| {
             let mut r = Renderer::new(p.clone(), Knobs::default());
             r.render_with_eye(sc, &lg, &sg, cam, eye).unwrap();
             let want = &r.image.rgba;
@@ -721,7 +831,8 @@ fn batched_decoder_matches_the_cpu_decoder_per_hand() {
         let pose = Pose::sample(&mut Rng::new(seed), sk);
         let (lg, sg) = grid(&procedural::random(env_seed, 64), 0.0, 2);
         let mut h = GpuHand::new(&g, k, &p, i).unwrap();
-        h.run(&g, k, &pose.skinning_matrices(sk), &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
+        let posed = posed_with(&s.hands[i].coarse, &pose.skinning_matrices(sk));
+        h.run(&g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
         let planes = h.read_planes(&g).unwrap();
         let mut enc = g.device.create_command_encoder(&Default::default());
         enc.copy_buffer_to_buffer(&h.project.planes, 0, &planes_b, slot as u64 * plane_bytes, plane_bytes);

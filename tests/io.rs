@@ -217,7 +217,7 @@ fn gltf_round_trip() {
     bundle::write(&imp, &d.join("imported")).unwrap();
     let back = bundle::load(&d.join("imported")).unwrap();
     let prepared =
-        std::sync::Arc::new(relit::render::Prepared::new(std::sync::Arc::new(back), relit::subject::Tier::Tiny));
+        std::sync::Arc::new(relit::frame::Prepared::new(std::sync::Arc::new(back), relit::subject::Tier::Tiny));
     let scene = relit::scene::arrange(
         &prepared.subject,
         &[(Side::Right, relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap())],
@@ -225,7 +225,7 @@ fn gltf_round_trip() {
     );
     let cam = relit::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
     let (g, sg) = grid(&relit::envmap::procedural::from_name("sky").unwrap(), 0.0, 1);
-    let mut r = relit::render::Renderer::new(prepared, relit::render::Knobs::default());
+    let mut r = relit::frame::Renderer::new(prepared, relit::frame::Knobs::default());
     r.render(&scene, &g, &sg, &cam).unwrap();
     assert!(r.image.rgba.iter().filter(|p| p[3] > 0.5).count() > 50);
 }

@@ -8,6 +8,7 @@ use relit::capture::format::{Capture, RenderParams};
 use relit::capture::rig::RigSpec;
 use relit::capture::synth::{olat_manifest, synth, OlatSpec, SynthOptions};
 use relit::envmap::{procedural, LightGrid};
+use relit::frame::{fill_march_scene, MarchBuffers, SceneHand};
 use relit::math::{Rng, Side};
 use relit::mvp::march::{march, MarchParams};
 use relit::nn::frame::{FrameGeom, Geoms, LinearView};
@@ -17,7 +18,6 @@ use relit::nn::student::{inputs, Student, Variant};
 use relit::nn::teacher::budget_cells;
 use relit::nn::train::Targets;
 use relit::nn::{teacher, weights};
-use relit::render::{fill_march_scene, MarchBuffers, SceneHand};
 use relit::subject::mesh::Posed;
 use relit::subject::pose::{Pose, Root};
 use relit::subject::Tier;
@@ -468,8 +468,8 @@ fn shipped_networks_colour_the_default_subject() {
     let cam = relit::scene::camera_preset("front", &subject(), &scene, 64, 64).unwrap();
     let env = procedural::from_name("sky").unwrap();
     let (g, sg) = grid(&env, 0.0, 2);
-    let mut phys = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
-    let mut stud = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
+    let mut phys = relit::frame::Renderer::new(p.clone(), relit::frame::Knobs::default());
+    let mut stud = relit::frame::Renderer::new(p.clone(), relit::frame::Knobs::default());
     stud.model = Some(model);
     assert_eq!((phys.model_name(), stud.model_name()), ("physics", "student"));
     phys.render(&scene, &g, &sg, &cam).unwrap();
@@ -489,7 +489,7 @@ fn shipped_networks_colour_the_default_subject() {
 
 #[test]
 fn fast_decoder_matches_burn() {
-    use relit::render::ColourModel;
+    use relit::frame::ColourModel;
     let p = prepared(Tier::Lite);
     // Real inputs: both hands' features under a sky, one pose each.
     let scene = relit::scene::arrange(
@@ -502,14 +502,14 @@ fn fast_decoder_matches_burn() {
     );
     let env = procedural::from_name("sky:elev=30,azim=60").unwrap();
     let (g, sg) = grid(&env, 0.0, 2);
-    let mut r = relit::render::Renderer::new(p.clone(), relit::render::Knobs::default());
-    let mut t = relit::render::Timings::default();
+    let mut r = relit::frame::Renderer::new(p.clone(), relit::frame::Knobs::default());
+    let mut t = relit::frame::Timings::default();
     let eye = glam::Vec3A::new(0.1, 0.3, 0.6);
-    let idx = r.features(&scene, &g, &sg, eye, &mut t).unwrap();
-    let ins: Vec<relit::render::ColourIn> = idx
+    let idx = r.features(&scene, &g, &sg, eye, &mut t).unwrap().idx;
+    let ins: Vec<relit::frame::ColourIn> = idx
         .iter()
         .zip(&scene)
-        .map(|(&i, h)| relit::render::ColourIn {
+        .map(|(&i, h)| relit::frame::ColourIn {
             hand: i,
             side: h.side,
             uv: r.uv_features(i),

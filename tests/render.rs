@@ -7,8 +7,8 @@ use common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::camera::Camera;
 use relit::envmap::{procedural, Envmap};
+use relit::frame::{Knobs, Renderer, SceneHand};
 use relit::math::Side;
-use relit::render::{Knobs, Renderer, SceneHand};
 use relit::scene::{arrange, camera_preset};
 use relit::subject::pose::{Angles, Pose};
 use relit::subject::skeleton::JOINT_COUNT;
@@ -196,9 +196,9 @@ fn render_errors_name_the_problem() {
     let p = prepared(Tier::Tiny);
     let twice = vec![scene[0].clone(), scene[0].clone()];
     let e = Renderer::new(p.clone(), Knobs::default()).render(&twice, &g, &sg, &cam).unwrap_err();
-    assert_eq!(e, relit::render::RenderError::DuplicateHand("right"));
+    assert_eq!(e, relit::frame::RenderError::DuplicateHand("right"));
     for (knobs, field) in [
-        (Knobs { visibility: relit::render::VisMode::Grid(0), ..Knobs::default() }, "visibility"),
+        (Knobs { visibility: relit::frame::VisMode::Grid(0), ..Knobs::default() }, "visibility"),
         (Knobs { vis_every: 0, ..Knobs::default() }, "vis_every"),
         (Knobs { spec_sub: 9, ..Knobs::default() }, "spec_sub"),
         (Knobs { step: f32::NAN, ..Knobs::default() }, "step"),
@@ -209,10 +209,10 @@ fn render_errors_name_the_problem() {
     }
     // A subject with only a right hand refuses a left one.
     let right_only = relit::subject::Subject { name: "r".into(), hands: vec![s.hands[0].clone()] };
-    let p1 = std::sync::Arc::new(relit::render::Prepared::new(std::sync::Arc::new(right_only), Tier::Tiny));
+    let p1 = std::sync::Arc::new(relit::frame::Prepared::new(std::sync::Arc::new(right_only), Tier::Tiny));
     let left = vec![hand(Side::Left, "open", Quat::IDENTITY, Vec3::ZERO)];
     let e = Renderer::new(p1, Knobs::default()).render(&left, &g, &sg, &cam).unwrap_err();
-    assert_eq!(e, relit::render::RenderError::MissingHand("left"));
+    assert_eq!(e, relit::frame::RenderError::MissingHand("left"));
 }
 
 #[test]
@@ -226,8 +226,8 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     let first = r.image.clone();
     let t = r.render(&scene, &g, &sg, &cam).unwrap();
     assert_eq!(
-        r.cache,
-        relit::render::CacheStats {
+        r.cache(),
+        relit::frame::CacheStats {
             pose_hits: 1,
             pose_misses: 1,
             feature_hits: 1,
@@ -241,11 +241,11 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     // A new light invalidates the features but not the pose.
     let (g2, sg2) = grid(&procedural::from_name("studio").unwrap(), 0.0, 1);
     r.render(&scene, &g2, &sg2, &cam).unwrap();
-    assert_eq!((r.cache.pose_hits, r.cache.feature_misses), (2, 2));
+    assert_eq!((r.cache().pose_hits, r.cache().feature_misses), (2, 2));
     // A moved hand invalidates both, and the result matches a fresh renderer.
     let moved = default_scene("fist");
     r.render(&moved, &g2, &sg2, &cam).unwrap();
-    assert_eq!((r.cache.pose_misses, r.cache.feature_misses), (2, 3));
+    assert_eq!((r.cache().pose_misses, r.cache().feature_misses), (2, 3));
     let mut fresh = Renderer::new(prepared(Tier::Tiny), Knobs::default());
     fresh.render(&moved, &g2, &sg2, &cam).unwrap();
     assert_eq!(r.image, fresh.image);

@@ -409,7 +409,7 @@ async fn tls_serves_clients_that_trust_the_certificate() {
 /// A session of the default subject at the lite tier (the shipped student decodes it).
 fn lite_session(
     subj: &Arc<Subject>,
-    prepared: &Arc<relit::render::Prepared>,
+    prepared: &Arc<relit::frame::Prepared>,
     envmap: &str,
     size: u32,
 ) -> (relit::server::session::Session, relit::server::validate::ValidOpen) {
@@ -426,7 +426,7 @@ fn lite_session(
 fn batched_frames_equal_unbatched_ones() {
     use relit::server::pool::{Pool, PoolConfig};
     let subj = Arc::new(Subject::default_subject());
-    let prepared = Arc::new(relit::render::Prepared::new(subj.clone(), Tier::Lite));
+    let prepared = Arc::new(relit::frame::Prepared::new(subj.clone(), Tier::Lite));
     let uploads = relit::server::validate::Uploads::default();
     // Three sessions with different poses and lights, batched on one worker (a long queue
     // delay so all three join one batch), against each frame rendered alone.
@@ -573,7 +573,7 @@ fn gpu_worker_frames_match_cpu_frames() {
         return;
     }
     let subj = Arc::new(Subject::default_subject());
-    let prepared = Arc::new(relit::render::Prepared::new(subj.clone(), Tier::Lite));
+    let prepared = Arc::new(relit::frame::Prepared::new(subj.clone(), Tier::Lite));
     let uploads = relit::server::validate::Uploads::default();
     let pool = Pool::new(PoolConfig {
         max_batch: 4,

@@ -13,8 +13,8 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use relit::camera::Camera;
 use relit::envmap::{procedural, Envmap, LightGrid};
 use relit::features::shading::ShadingGrid;
+use relit::frame::{Knobs, Renderer, SceneHand};
 use relit::math::Side;
-use relit::render::{Knobs, Renderer, SceneHand};
 use relit::subject::pose::{Angles, Pose};
 use relit::subject::skeleton::JOINT_COUNT;
 use relit::subject::Tier;
@@ -140,8 +140,8 @@ fn runner(cases: u32) -> TestRunner {
 fn run(tier: Tier, student: bool, cases: u32) {
     let p = prepared(tier);
     let model = student.then(|| relit::nn::shipped::student(&p).expect("shipped student at lite"));
-    let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::render::VisMode::Grid(4), ..Knobs::default() });
-    r.model = model.map(|m| m as std::sync::Arc<dyn relit::render::ColourModel>);
+    let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(4), ..Knobs::default() });
+    r.model = model.map(|m| m as std::sync::Arc<dyn relit::frame::ColourModel>);
     // The runner takes an `Fn`: the renderer and counters live in cells.
     let r = std::cell::RefCell::new(r);
     let seen = std::cell::Cell::new([0usize; 2]);
@@ -216,8 +216,8 @@ fn shipped_networks_are_scale_equivariant_in_whole_frames() {
     let cam = relit::scene::camera_preset("three-quarter", &s, &hands, 32, 32).unwrap();
     let env = procedural::from_name("sky:elev=25,azim=200").unwrap();
     let teacher = relit::nn::shipped::teacher(&p).unwrap();
-    let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::render::VisMode::Grid(2), ..Knobs::default() });
-    r.model = Some(relit::nn::shipped::student(&p).unwrap() as std::sync::Arc<dyn relit::render::ColourModel>);
+    let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(2), ..Knobs::default() });
+    r.model = Some(relit::nn::shipped::student(&p).unwrap() as std::sync::Arc<dyn relit::frame::ColourModel>);
     let frame = |k: f32, r: &mut Renderer| {
         let g = LightGrid::from_envmap(&env.scaled(k), p.spec.env[0], p.spec.env[1], 0.0, 2);
         let sg = ShadingGrid::new(&g);

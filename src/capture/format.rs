@@ -7,9 +7,9 @@
 use super::rig::{RigCamera, RigLight};
 use super::sequence::Split;
 use crate::envmap::sets::EnvEntry;
+use crate::frame::SceneHand;
 use crate::math::{quat_is_valid, Side};
 use crate::mvp::march::Image;
-use crate::render::SceneHand;
 use crate::subject::pose::{Pose, Root};
 use crate::subject::skeleton::JOINT_COUNT;
 use glam::{Quat, Vec3};

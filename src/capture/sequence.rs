@@ -3,8 +3,8 @@
 //! that every camera sees many sides. Whole segments are held out for testing (every fifth),
 //! so test poses are never seen in training.
 
+use crate::frame::SceneHand;
 use crate::math::{Rng, Side};
-use crate::render::SceneHand;
 use crate::subject::pose::{upright_palm_forward, Pose, Root, PRESETS};
 use crate::subject::Subject;
 use glam::{Quat, Vec3};

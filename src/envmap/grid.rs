@@ -138,7 +138,8 @@ impl LightGrid {
         s
     }
 
-    /// Mean grey radiance over the sphere: the energy s of DESIGN.md.
+    /// Mean grey radiance over the sphere: the energy s the networks normalise by
+    /// (docs/architecture.md, "Conventions").
     pub fn energy(&self) -> f32 {
         let s = self.integral();
         ((s[0] + s[1] + s[2]) / 3.0 / (4.0 * std::f64::consts::PI)) as f32

@@ -8,8 +8,8 @@ use super::{AdapterChoice, Gpu, Timer};
 use crate::encode::ToneMap;
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
+use crate::frame::{ColourModel, Knobs, Prepared, Renderer};
 use crate::math::Side;
-use crate::render::{ColourModel, Knobs, Prepared, Renderer};
 use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
@@ -63,7 +63,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         0.0,
     );
     // (tier, label, scene, views, batch)
-    let configs: [(Tier, &str, &Vec<crate::render::SceneHand>, usize, usize); 6] = [
+    let configs: [(Tier, &str, &Vec<crate::frame::SceneHand>, usize, usize); 6] = [
         (Tier::Lite, "lite, one hand", &one, 1, 1),
         (Tier::Lite, "lite, two hands", &two, 1, 1),
         (Tier::Lite, "lite, one hand, stereo", &one, 2, 1),
@@ -100,6 +100,8 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
             let t0 = Instant::now();
             let mut enc = gpu.device.create_command_encoder(&Default::default());
             for f in &mut gf {
+                // Cold caches each frame, as the CPU renderer below: every stage runs.
+                f.state.clear_caches();
                 f.prepare(scene, &grid, &sgrid, &cams, eye, ToneMap::default())?;
             }
             // As a GPU worker does: the batch's student decodes in one dispatch per layer.
@@ -169,7 +171,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
     if report.software {
         println!("software adapter: a correctness run, not a speed measurement");
     }
-    let stage_names = ["lbs", "visibility", "shading", "projection", "colour", "fill", "march", "encode"];
+    let stage_names = ["visibility", "shading", "projection", "colour", "fill", "march", "encode"];
     print!("{:<26}{:>10}{:>9}", "config", "GPU ms", "GPU fps");
     for s in stage_names {
         print!("{:>11}", s);

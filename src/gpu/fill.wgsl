@@ -1,5 +1,5 @@
 // Voxel fill: each kept primitive's voxels get (colour of their surface texel, density);
-// the GPU mirror of the fill in `render::fill_march_scene`. One invocation per voxel of one
+// the GPU mirror of the fill in `frame::fill_march_scene`. One invocation per voxel of one
 // hand's kept primitives, written at `dst` onwards in the frame's voxel buffer.
 
 // Keep in sync with `FillParams` in march.rs.

@@ -1,11 +1,12 @@
-//! One hand's features on the device: skinning → shading → UV projection → physics colour,
-//! recorded into one command buffer and one submission per frame, every buffer resident
-//! between the passes (only the pose's joint transforms, the light grid and the visibility
-//! bits go up; nothing comes back unless asked for).
-//!
-//! Visibility is traced on the device (`visibility.wgsl`, the scene BVH built on the CPU and
-//! uploaded), or taken as bits the CPU traced, or off. The decoder and the marcher are the
-//! GPU path's next passes.
+//! The GPU backend: one frame on the device in one command buffer and one submission, every
+//! buffer resident between the passes and between frames. What a frame computes is planned
+//! by the same [`FrameState`] as the CPU renderer's, so each knob means the same here:
+//! visibility is traced on the device (grid modes), or on the CPU for adaptive mode (it has
+//! no device kernel) and uploaded as bits, or the resident bits are reused (`vis_every`,
+//! `vis_tolerance`); feature and colour passes run only when the plan's caches miss. The CPU
+//! skins once (the BVH and the primitive placement need the posed meshes) and uploads the
+//! posed vertices; per frame go up only those, the light grid, the BVH when visibility is
+//! traced and the primitive boxes; the RGBA8 image comes down.
 
 use super::encode::TonePass;
 use super::infer::GpuDecoder;
@@ -13,7 +14,6 @@ use super::march::{FillPass, GpuPrims, MarchPass};
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
 use super::shading::{ShadeCell, ShadePass};
-use super::skin::SkinPass;
 use super::visibility::{GpuBvh, VisPass};
 use super::{Gpu, GpuError, Kernel, Timer};
 use crate::camera::Camera;
@@ -22,12 +22,17 @@ use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::CHANNELS;
+use crate::frame::cpu::trace_visibility;
+use crate::frame::state::VisStep;
+use crate::frame::{
+    place_march_prims, Backend, CacheStats, FrameInput, FrameState, Knobs, MarchBuffers, Prepared, RenderError,
+    SceneHand, Timings,
+};
+use crate::mvp::march::Image;
 use crate::nn::infer::FastStudentModel;
 use crate::nn::inputs::joint_features;
-use crate::render::{place_march_prims, Knobs, MarchBuffers, Prepared, SceneHand, VisMode};
-use crate::subject::mesh::{skin, Posed};
-use crate::subject::skeleton::JOINT_COUNT;
-use glam::{Affine3A, Vec3A};
+use crate::subject::mesh::Posed;
+use glam::Vec3A;
 use std::sync::Arc;
 
 type RecordFn<'a> = dyn Fn(&mut wgpu::ComputePass<'_>) + 'a;
@@ -39,7 +44,6 @@ pub const MAX_SUB_PER_CELL: usize = 64;
 
 /// Every pipeline of the GPU path, compiled once per device.
 pub struct Kernels {
-    pub skin: Kernel,
     pub shading: Kernel,
     pub projection: Kernel,
     pub physics_colour: Kernel,
@@ -58,12 +62,13 @@ pub enum Vis<'a> {
     Bits(&'a Visibility, &'a VisDirections),
     /// Traced on the device against `bvh` along `dirs`, rays offset `eps` along the normal.
     Trace { bvh: &'a GpuBvh, dirs: &'a VisDirections, eps: f32 },
+    /// The bits already resident (traced or uploaded in an earlier frame along `dirs`).
+    Keep(&'a VisDirections),
 }
 
 impl Kernels {
     pub fn new(gpu: &Gpu) -> Result<Kernels, GpuError> {
         gpu.checked(|| Kernels {
-            skin: gpu.kernel("skin", super::skin::SOURCE),
             shading: gpu.kernel("shading", super::shading::SOURCE),
             projection: gpu.kernel("projection", super::projection::SOURCE),
             physics_colour: gpu.kernel("physics_colour", super::physics_colour::SOURCE),
@@ -80,21 +85,29 @@ impl Kernels {
 pub struct GpuHand {
     pub hand: usize,
     pub vertices: usize,
-    pub skin: SkinPass,
+    /// Posed positions and normals (vec4 each), skinned on the CPU and uploaded.
+    pub positions: wgpu::Buffer,
+    pub normals: wgpu::Buffer,
     pub shade: ShadePass,
     pub project: ProjectPass,
     pub colour: ColourPass,
     pub vis_pass: VisPass,
     /// Whether this frame traces visibility on the device.
     trace: bool,
+    /// Whether this frame runs the feature passes (false: the resident features hold).
+    features: bool,
+    /// Whether this frame's colour is computed (false: the resident colours hold).
+    colour_due: bool,
     /// Whether the physics-colour pass runs (false when a decoder writes the colour).
     pub physics: bool,
+    /// u32 words per vertex of the resident visibility bits (0: none yet).
+    vis_words: usize,
     cells: wgpu::Buffer,
     sub_dirs: wgpu::Buffer,
     vis: wgpu::Buffer,
     vis_words_cap: usize,
     // Per-frame staging, reused.
-    cols: Vec<[[f32; 4]; 4]>,
+    staging: Vec<[f32; 4]>,
     cell_buf: Vec<ShadeCell>,
     sub_buf: Vec<[f32; 4]>,
     vis_buf: Vec<u32>,
@@ -107,42 +120,38 @@ impl GpuHand {
             let mesh = &prepared.subject.hands[hand].coarse;
             let ht = &prepared.hands[hand];
             let vertices = mesh.vertex_count();
-            let skin = SkinPass::new(gpu, &k.skin, mesh, JOINT_COUNT);
+            let positions = gpu.storage("posed positions", (vertices * 16) as u64);
+            let normals = gpu.storage("posed normals", (vertices * 16) as u64);
             let cells = gpu.storage("light cells", (MAX_CELLS * 32) as u64);
             let sub_dirs = gpu.storage("sub directions", (MAX_CELLS * MAX_SUB_PER_CELL * 16) as u64);
             let vis_words_cap = MAX_CELLS.div_ceil(64) * 2;
             let vis = gpu.storage("visibility bits", (vertices * vis_words_cap * 4) as u64);
-            let shade =
-                ShadePass::new(gpu, &k.shading, vertices, &skin.positions, &skin.normals, &cells, &sub_dirs, &vis);
+            let shade = ShadePass::new(gpu, &k.shading, vertices, &positions, &normals, &cells, &sub_dirs, &vis);
             // Room for both hands' triangles: the BVH is the scene's.
             let max_tris = prepared.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
-            let vis_pass = VisPass::new(
-                gpu,
-                &k.visibility,
-                &skin.positions,
-                &skin.normals,
-                &ht.dedup.dup_of,
-                &vis,
-                max_tris,
-                MAX_CELLS,
-            );
+            let vis_pass =
+                VisPass::new(gpu, &k.visibility, &positions, &normals, &ht.dedup.dup_of, &vis, max_tris, MAX_CELLS);
             let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
             let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
             GpuHand {
                 hand,
                 vertices,
-                skin,
+                positions,
+                normals,
                 shade,
                 project,
                 colour,
                 vis_pass,
                 trace: false,
+                features: true,
+                colour_due: true,
                 physics: true,
+                vis_words: 0,
                 cells,
                 sub_dirs,
                 vis,
                 vis_words_cap,
-                cols: Vec::new(),
+                staging: Vec::new(),
                 cell_buf: Vec::new(),
                 sub_buf: Vec::new(),
                 vis_buf: Vec::new(),
@@ -150,11 +159,12 @@ impl GpuHand {
         })
     }
 
-    /// Queue this frame's inputs: joint transforms, light grid, visibility (None: off) and eye.
+    /// Queue this frame's inputs: the posed mesh (skinned on the CPU), the light grid, the
+    /// visibility and the eye; the feature and colour passes then run in [`GpuHand::record`].
     pub fn set_frame(
         &mut self,
         gpu: &Gpu,
-        matrices: &[Affine3A],
+        posed: &Posed,
         grid: &ShadingGrid,
         vis: Vis<'_>,
         eye: Vec3A,
@@ -166,11 +176,21 @@ impl GpuHand {
                 "light grid of {cells} cells × {ns2} sub-directions; the GPU path holds at most {MAX_CELLS} × {MAX_SUB_PER_CELL}"
             )));
         }
-        super::skin::matrix_columns(matrices, &mut self.cols);
-        self.skin.set_matrices(gpu, &self.cols);
+        if posed.positions.len() != self.vertices {
+            return Err(GpuError::Validation(format!(
+                "a posed mesh of {} vertices for a hand of {}",
+                posed.positions.len(),
+                self.vertices
+            )));
+        }
+        for (buf, v, w) in [(&self.positions, &posed.positions, 1.0), (&self.normals, &posed.normals, 0.0)] {
+            self.staging.clear();
+            self.staging.extend(v.iter().map(|p| [p.x, p.y, p.z, w]));
+            gpu.queue.write_buffer(buf, 0, bytemuck::cast_slice(&self.staging));
+        }
         let vdirs = match &vis {
             Vis::Off => None,
-            Vis::Bits(_, d) | Vis::Trace { dirs: d, .. } => Some(*d),
+            Vis::Bits(_, d) | Vis::Trace { dirs: d, .. } | Vis::Keep(d) => Some(*d),
         };
         super::shading::cells(grid, vdirs, &mut self.cell_buf);
         gpu.queue.write_buffer(&self.cells, 0, bytemuck::cast_slice(&self.cell_buf));
@@ -180,6 +200,8 @@ impl GpuHand {
             gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&self.sub_buf));
         }
         self.trace = false;
+        self.features = true;
+        self.colour_due = true;
         let mut words = 0;
         if let Vis::Trace { bvh, dirs, eps } = &vis {
             if dirs.dirs.len() > MAX_CELLS {
@@ -206,20 +228,43 @@ impl GpuHand {
             super::shading::vis_words(v, &mut self.vis_buf);
             gpu.queue.write_buffer(&self.vis, 0, bytemuck::cast_slice(&self.vis_buf));
         }
+        if let Vis::Keep(_) = &vis {
+            if self.vis_words == 0 {
+                return Err(GpuError::Validation("visibility kept before any was traced".into()));
+            }
+            words = self.vis_words;
+        }
+        self.vis_words = words;
         self.shade.set_params(gpu, &super::shading::params(grid, words, eye, self.vertices));
         Ok(())
     }
 
-    /// Record the passes; with a timer, each in its own timed compute pass.
+    /// Keep this frame's features (and, unless `colour`, its colours) from the last frame
+    /// that computed them: nothing of this hand's is recorded but what `colour` asks.
+    pub fn keep_features(&mut self, colour: bool) {
+        self.trace = false;
+        self.features = false;
+        self.colour_due = colour;
+    }
+
+    /// Whether the colour stage runs this frame (a decoder's too).
+    pub fn colour_due(&self) -> bool {
+        self.colour_due
+    }
+
+    /// Record the passes this frame needs; with a timer, each in its own timed compute pass.
     pub fn record(&self, k: &Kernels, enc: &mut wgpu::CommandEncoder, timer: Option<&mut Timer>) {
-        let all: [(&'static str, &RecordFn); 5] = [
-            ("lbs", &|p| self.skin.record(&k.skin, p)),
+        let all: [(&'static str, &RecordFn); 4] = [
             ("visibility", &|p| self.vis_pass.record(&k.visibility, p)),
             ("shading", &|p| self.shade.record(&k.shading, p)),
             ("projection", &|p| self.project.record(&k.projection, p)),
             ("colour", &|p| self.colour.record(&k.physics_colour, p)),
         ];
-        let stages = all.iter().filter(|(n, _)| (self.trace || *n != "visibility") && (self.physics || *n != "colour"));
+        let stages = all.iter().filter(|(n, _)| match *n {
+            "visibility" => self.trace && self.features,
+            "colour" => self.physics && self.colour_due,
+            _ => self.features,
+        });
         match timer {
             Some(t) => {
                 for &(name, f) in stages {
@@ -248,12 +293,12 @@ impl GpuHand {
         &mut self,
         gpu: &Gpu,
         k: &Kernels,
-        matrices: &[Affine3A],
+        posed: &Posed,
         grid: &ShadingGrid,
         vis: Vis<'_>,
         eye: Vec3A,
     ) -> Result<(), GpuError> {
-        self.set_frame(gpu, matrices, grid, vis, eye)?;
+        self.set_frame(gpu, posed, grid, vis, eye)?;
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         self.record(k, &mut enc, None);
         gpu.queue.submit([enc.finish()]);
@@ -262,7 +307,7 @@ impl GpuHand {
 
     /// Posed positions and normals (xyz of each vec4).
     pub fn read_posed(&self, gpu: &Gpu) -> Result<(Vec<Vec4>, Vec<Vec4>), GpuError> {
-        Ok((gpu.read(&self.skin.positions, self.vertices)?, gpu.read(&self.skin.normals, self.vertices)?))
+        Ok((gpu.read(&self.positions, self.vertices)?, gpu.read(&self.normals, self.vertices)?))
     }
 
     pub fn read_features(&self, gpu: &Gpu) -> Result<Vec<[f32; CHANNELS]>, GpuError> {
@@ -285,27 +330,23 @@ impl GpuHand {
     /// Poison every output buffer (tests: unwritten elements then fail).
     pub fn poison(&self, gpu: &Gpu) {
         gpu.fill(&self.vis, super::POISON);
-        for b in
-            [&self.skin.positions, &self.skin.normals, &self.shade.features, &self.project.planes, &self.colour.colour]
-        {
+        for b in [&self.positions, &self.normals, &self.shade.features, &self.project.planes, &self.colour.colour] {
             gpu.fill(b, super::POISON);
         }
     }
 }
 
-/// A whole frame on the device: per hand skinning → visibility → shading → projection →
-/// colour (physics, or the student decoder after [`GpuFrame::set_student`]) → voxel fill,
-/// then per view (one, or a stereo pair sharing the features) the march and the tone map,
-/// all in one command buffer. The CPU skins too (obvhs builds both BVHs from the posed
-/// meshes) and places the primitives; what goes up per frame is the joint transforms, the
-/// light grid, the two BVHs and the primitive boxes; what comes down is the RGBA8 image.
-///
-/// Adaptive visibility traces the full light grid here (the exact answer it approximates).
+/// A whole frame on the device (the GPU [`Backend`]): per hand visibility → shading →
+/// projection → colour (physics, or the student decoder after [`GpuFrame::set_student`]) →
+/// voxel fill, then per view (one, or a stereo pair sharing the features) the march and the
+/// tone map, all in one command buffer, each pass only when this frame's plan needs it (see
+/// the module docs). The CPU skins and places the primitives.
 pub struct GpuFrame {
     pub gpu: Arc<Gpu>,
     pub kernels: Arc<Kernels>,
     pub prepared: Arc<Prepared>,
-    pub knobs: Knobs,
+    /// The plan and caches, shared in kind with the CPU renderer (its knobs included).
+    pub state: FrameState,
     pub hands: Vec<GpuHand>,
     /// The student decoder per hand, when one is set (physics colour otherwise).
     decoders: Vec<Option<GpuDecoder>>,
@@ -313,7 +354,13 @@ pub struct GpuFrame {
     pub march: MarchPass,
     /// Tone map per view.
     pub tones: Vec<TonePass>,
-    posed: Vec<Posed>,
+    /// Visibility traced on the CPU (adaptive mode), per prepared hand.
+    cpu_vis: Vec<Visibility>,
+    /// Which decoder colours frames (0 without one; keys the colour cache).
+    model_id: u64,
+    model_name: &'static str,
+    /// CPU-side stage times of the prepared frame (skinning, BVH, CPU visibility).
+    timings: Timings,
     buf: MarchBuffers,
     /// Prepared-hand indices of the frame being recorded.
     idx: Vec<usize>,
@@ -355,14 +402,17 @@ impl GpuFrame {
         Ok(GpuFrame {
             gpu,
             kernels,
+            state: FrameState::new(prepared.clone(), knobs),
+            cpu_vis: (0..hands.len()).map(|_| Visibility::default()).collect(),
             prepared,
-            knobs,
             decoders: (0..hands.len()).map(|_| None).collect(),
             hands,
             fills,
             march,
             tones,
-            posed: Vec::new(),
+            model_id: 0,
+            model_name: "physics",
+            timings: Timings::default(),
             buf: MarchBuffers::default(),
             idx: Vec::new(),
             decode_in: Vec::new(),
@@ -387,6 +437,8 @@ impl GpuFrame {
             };
             h.physics = self.decoders[i].is_none();
         }
+        self.model_id = model.map_or(0, |m| m as *const FastStudentModel as u64);
+        self.model_name = model.map_or("physics", |m| crate::frame::ColourModel::name(m));
         Ok(())
     }
 
@@ -428,48 +480,68 @@ impl GpuFrame {
         eye: Vec3A,
         tm: ToneMap,
     ) -> Result<(), GpuError> {
+        let r = self.prepare_planned(scene, grid, sgrid, cameras, eye, tm);
+        if r.is_err() {
+            // The plan assumed this frame's passes would run: recompute everything next time.
+            self.state.clear_caches();
+        }
+        r
+    }
+
+    fn prepare_planned(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        cameras: &[Camera],
+        eye: Vec3A,
+        tm: ToneMap,
+    ) -> Result<(), GpuError> {
         let p = self.prepared.clone();
         let gpu = self.gpu.clone();
-        let mut idx = Vec::with_capacity(scene.len());
-        for h in scene {
-            let i = p.hands.iter().position(|t| t.side == h.side).ok_or_else(|| {
-                GpuError::Validation(crate::render::RenderError::MissingHand(h.side.name()).to_string())
-            })?;
-            if idx.contains(&i) {
-                return Err(GpuError::Validation(crate::render::RenderError::DuplicateHand(h.side.name()).to_string()));
+        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id)?;
+        let mut t = Timings { lbs: plan.lbs_s, ..Timings::default() };
+        // Grid modes trace on the device; adaptive refinement runs on the CPU (no device
+        // kernel) and its bits go up; otherwise the resident bits are reused.
+        let bvh = match &plan.vis {
+            VisStep::Trace { fine: None, .. } if plan.features => {
+                let s1 = std::time::Instant::now();
+                let meshes: Vec<_> =
+                    plan.idx.iter().map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i))).collect();
+                let b = GpuBvh::build(&meshes);
+                t.bvh = s1.elapsed().as_secs_f64();
+                Some(b)
             }
-            idx.push(i);
-        }
-        self.posed.resize_with(idx.len(), Posed::default);
-        let mut mats = Vec::with_capacity(idx.len());
-        for (k2, (h, &i)) in scene.iter().zip(&idx).enumerate() {
-            let m = h.pose.skinning_matrices(&p.subject.hands[i].skeleton);
-            skin(&p.subject.hands[i].coarse, &m, &mut self.posed[k2]);
-            mats.push(m);
-        }
-        let meshes: Vec<_> = idx.iter().zip(&self.posed).map(|(&i, q)| (&p.subject.hands[i].coarse, q)).collect();
-        let factor = match self.knobs.visibility {
-            VisMode::Off => None,
-            VisMode::Grid(f) => Some(f),
-            VisMode::Adaptive(_) => Some(1),
+            VisStep::Trace { fine: Some(_), .. } => {
+                trace_visibility(&self.state, &plan, &mut self.cpu_vis, &mut t);
+                None
+            }
+            _ => None,
         };
-        let bvh = factor.map(|_| GpuBvh::build(&meshes));
         let mut decode_in = Vec::new();
-        let dirs = factor.map(|f| VisDirections::new(grid, f));
-        for (k2, &i) in idx.iter().enumerate() {
-            let vis = match (&bvh, &dirs) {
-                (Some(b), Some(d)) => Vis::Trace { bvh: b, dirs: d, eps: p.hands[i].eps },
-                _ => Vis::Off,
-            };
-            self.hands[i].set_frame(&gpu, &mats[k2], sgrid, vis, eye)?;
-            if let Some(d) = &mut self.decoders[i] {
+        for (k2, &i) in plan.idx.iter().enumerate() {
+            if plan.features {
+                let vis = match &plan.vis {
+                    VisStep::Off => Vis::Off,
+                    VisStep::Reuse { shade } => Vis::Keep(shade),
+                    VisStep::Trace { fine: Some(_), shade, .. } => Vis::Bits(&self.cpu_vis[i], shade),
+                    VisStep::Trace { dirs, .. } => {
+                        Vis::Trace { bvh: bvh.as_ref().expect("built above"), dirs, eps: p.hands[i].eps }
+                    }
+                };
+                self.hands[i].set_frame(&gpu, self.state.posed(i), sgrid, vis, eye)?;
+            } else {
+                self.hands[i].keep_features(plan.colour);
+            }
+            if let (true, Some(d)) = (plan.colour, &mut self.decoders[i]) {
                 let jf = joint_features(p.hands[i].side, &scene[k2].pose);
-                d.set(&gpu, grid.energy(), &jf);
-                decode_in.push((i, grid.energy(), jf));
+                d.set(&gpu, plan.energy, &jf);
+                decode_in.push((i, plan.energy, jf));
             }
         }
-        self.idx = idx;
+        self.idx = plan.idx;
         self.decode_in = decode_in;
+        self.timings = t;
         self.prepare_march(cameras, tm)
     }
 
@@ -485,8 +557,9 @@ impl GpuFrame {
         let p = self.prepared.clone();
         let gpu = self.gpu.clone();
         let idx = self.idx.clone();
-        let posed_refs: Vec<&Posed> = self.posed.iter().collect();
-        let views: &[Camera] = if self.knobs.cull { cameras } else { &[] };
+        let posed_refs: Vec<&Posed> = idx.iter().map(|&i| self.state.posed(i)).collect();
+        let knobs = self.state.knobs;
+        let views: &[Camera] = if knobs.cull { cameras } else { &[] };
         let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
         self.culled = self.buf.culled;
         let prims = GpuPrims::build(&self.buf, &idx);
@@ -494,7 +567,7 @@ impl GpuFrame {
         for (k2, &i) in idx.iter().enumerate() {
             self.fills[i].set(&gpu, &prims.kept[k2], per, 0);
         }
-        self.march.set(&gpu, &prims, cameras, self.knobs.step * voxel_size, self.knobs.t_min, p.spec.voxels)?;
+        self.march.set(&gpu, &prims, cameras, knobs.step * voxel_size, knobs.t_min, p.spec.voxels)?;
         for (t, c) in self.tones.iter_mut().zip(cameras) {
             t.set(&gpu, tm, c.width as usize * c.height as usize);
         }
@@ -510,19 +583,7 @@ impl GpuFrame {
         cameras: &[Camera],
         tm: ToneMap,
     ) -> Result<(), GpuError> {
-        let p = self.prepared.clone();
-        let mut idx = Vec::new();
-        for h in scene {
-            let i = p.hands.iter().position(|t| t.side == h.side).ok_or_else(|| {
-                GpuError::Validation(crate::render::RenderError::MissingHand(h.side.name()).to_string())
-            })?;
-            idx.push(i);
-        }
-        self.posed.resize_with(idx.len(), Posed::default);
-        for (k2, (h, &i)) in scene.iter().zip(&idx).enumerate() {
-            let m = h.pose.skinning_matrices(&p.subject.hands[i].skeleton);
-            skin(&p.subject.hands[i].coarse, &m, &mut self.posed[k2]);
-        }
+        let (idx, _, _) = self.state.pose(scene)?;
         self.idx = idx;
         self.prepare_march(cameras, tm)
     }
@@ -540,7 +601,7 @@ impl GpuFrame {
         let k = &self.kernels;
         for &i in &self.idx {
             self.hands[i].record(k, enc, timer.as_deref_mut());
-            if let (true, Some(d)) = (decode, &self.decoders[i]) {
+            if let (true, true, Some(d)) = (decode, self.hands[i].colour_due(), &self.decoders[i]) {
                 let writes = timer.as_deref_mut().and_then(|t| t.pass("colour"));
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("decoder"),
@@ -622,6 +683,71 @@ impl GpuFrame {
                 self.gpu.fill(b, super::POISON);
             }
         }
+    }
+}
+
+impl Backend for GpuFrame {
+    fn device(&self) -> String {
+        format!("gpu: {}", self.gpu.info.name)
+    }
+
+    fn knobs(&self) -> Knobs {
+        self.state.knobs
+    }
+
+    fn model_name(&self) -> &'static str {
+        self.model_name
+    }
+
+    /// One submission for every view; the device's wall time (submission to idle) is `gpu`.
+    fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError> {
+        let dev = |e: GpuError| match e {
+            GpuError::Frame(e) => e,
+            e => RenderError::Device(e.to_string()),
+        };
+        if input.views.len() > super::march::MAX_VIEWS {
+            return Err(RenderError::Device(format!(
+                "{} views in one frame; the GPU path marches at most {}",
+                input.views.len(),
+                super::march::MAX_VIEWS
+            )));
+        }
+        self.prepare(input.scene, input.grid, input.sgrid, input.views, input.eye, ToneMap::default()).map_err(dev)?;
+        let t0 = std::time::Instant::now();
+        let gpu = self.gpu.clone();
+        gpu.checked(|| {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            self.record(&mut enc, None)?;
+            gpu.queue.submit([enc.finish()]);
+            gpu.wait()
+        })
+        .and_then(|r| r)
+        .map_err(|e| {
+            self.state.clear_caches();
+            dev(e)
+        })?;
+        Ok(Timings { gpu: t0.elapsed().as_secs_f64(), ..self.timings })
+    }
+
+    fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
+        if v >= self.march.active {
+            return Err(RenderError::Knob { field: "view", bound: "a view of the last frame", value: v.to_string() });
+        }
+        let dev = |e: GpuError| RenderError::Device(e.to_string());
+        let (w, h) = self.march.views[v].size;
+        out.width = w as usize;
+        out.height = h as usize;
+        out.rgba = self.read_rgba_view(v).map_err(dev)?;
+        out.depth = self.read_depth_view(v).map_err(dev)?;
+        Ok(())
+    }
+
+    fn cache(&self) -> CacheStats {
+        self.state.cache
+    }
+
+    fn clear_caches(&mut self) {
+        self.state.clear_caches();
     }
 }
 

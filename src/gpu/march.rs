@@ -1,12 +1,12 @@
 //! GPU voxel fill (`fill.wgsl`) and ray marching (`march.wgsl`), mirroring
-//! [`crate::render::fill_march_scene`] and [`crate::mvp::march::march`]. Primitive placement
+//! [`crate::frame::fill_march_scene`] and [`crate::mvp::march::march`]. Primitive placement
 //! and the BVH over their boxes are built on the CPU (obvhs) and uploaded; the voxels never
 //! leave the device.
 
 use super::{groups, Gpu, GpuError, Kernel};
 use crate::camera::Camera;
+use crate::frame::{HandTier, MarchBuffers};
 use crate::mvp::march::MarchPrim;
-use crate::render::{HandTier, MarchBuffers};
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::BvhBuildParams;
 use std::time::Duration;
@@ -77,7 +77,7 @@ pub struct GpuPrims {
 }
 
 impl GpuPrims {
-    /// From a placement ([`crate::render::place_march_prims`]) of the prepared hands
+    /// From a placement ([`crate::frame::place_march_prims`]) of the prepared hands
     /// `hands` (scene order); each hand's voxels go to buffer `hands[k]`.
     pub fn build(buf: &MarchBuffers, hands: &[usize]) -> GpuPrims {
         let mut aabbs = Vec::with_capacity(buf.poses.len());

@@ -1,7 +1,7 @@
 //! The GPU path on wgpu: one context per device and one WGSL compute pass per CPU stage,
-//! each in a file named like the stage, beside its driver here (`skin.wgsl` and `skin.rs`
-//! mirror `subject::mesh::skin`, `shading.*` mirror `features::shading`, and so on). The CPU
-//! stages are the reference: every pass has a differential test against its CPU stage on
+//! each in a file named like the stage, beside its driver here (`shading.wgsl` and
+//! `shading.rs` mirror `features::shading`, `visibility.*` mirror `features::visibility`, and
+//! so on); `frame` is the GPU [`crate::frame::Backend`]. The CPU stages are the reference: every pass has a differential test against its CPU stage on
 //! whatever adapter the machine has (CI: Mesa's llvmpipe through Vulkan).
 //!
 //! Adapter choice: discrete > integrated > virtual > software (CPU) unless `--adapter` or
@@ -16,7 +16,6 @@ pub mod march;
 pub mod physics_colour;
 pub mod projection;
 pub mod shading;
-pub mod skin;
 pub mod teacher;
 pub mod visibility;
 
@@ -54,6 +53,34 @@ pub enum GpuError {
     Readback(String),
     #[error("GPU validation: {0}")]
     Validation(String),
+    /// The frame itself is wrong (a hand the subject lacks, a bad knob): the same error the
+    /// CPU backend gives.
+    #[error(transparent)]
+    Frame(#[from] crate::frame::RenderError),
+}
+
+/// The device `--device` asks for: `Ok(None)` means render on the CPU (`cpu`, or `auto` when
+/// no hardware adapter opens: a software adapter is slower than the CPU path); `gpu` fails
+/// when no adapter opens. The adapter is the one `RELIT_ADAPTER` picks.
+pub fn open(choice: crate::frame::DeviceChoice) -> Result<Option<(Gpu, frame::Kernels)>, GpuError> {
+    use crate::frame::DeviceChoice;
+    if choice == DeviceChoice::Cpu {
+        return Ok(None);
+    }
+    let opened =
+        AdapterChoice::from_env().and_then(|c| Gpu::new(&c)).and_then(|g| frame::Kernels::new(&g).map(|k| (g, k)));
+    match (choice, opened) {
+        (DeviceChoice::Auto, Ok((g, _))) if g.is_software() => {
+            tracing::info!(adapter = %g.describe(), "only a software GPU adapter: the CPU renders");
+            Ok(None)
+        }
+        (_, Ok(gk)) => Ok(Some(gk)),
+        (DeviceChoice::Auto, Err(e)) => {
+            tracing::warn!(error = %e, "no GPU adapter opened: the CPU renders");
+            Ok(None)
+        }
+        (_, Err(e)) => Err(e),
+    }
 }
 
 /// Which adapter to open.
@@ -279,6 +306,11 @@ impl Gpu {
         };
         staging.unmap();
         Ok(out)
+    }
+
+    /// Wait until the queue is idle (the submitted work has run).
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| GpuError::Readback(e.to_string()))
     }
 
     /// Run `record` inside a validation error scope and report what it caught.

@@ -1,8 +1,8 @@
 //! GPU physics-only texel colour (`physics_colour.wgsl`), mirroring
-//! [`crate::render::physics_colour`].
+//! [`crate::frame::physics_colour`].
 
 use super::{groups, Gpu, Kernel};
-use crate::render::HandTier;
+use crate::frame::HandTier;
 
 /// Keep in sync with `Params` in physics_colour.wgsl.
 #[repr(C)]

@@ -1,5 +1,5 @@
 // Physics-only texel colour from the UV feature planes: albedo · d / π plus the
-// roughness-blended specular lobes; the GPU mirror of `render::physics_colour`. One
+// roughness-blended specular lobes; the GPU mirror of `frame::physics_colour`. One
 // invocation per texel; colour as vec4 (rgb, 0).
 
 // Keep in sync with `ColourParams` in physics_colour.rs.

@@ -12,12 +12,12 @@ use super::march::{GpuPrim, MarchCamera};
 use super::{bind_entry as e, groups, Gpu, GpuError};
 use crate::camera::Camera;
 use crate::envmap::LightGrid;
+use crate::frame::{Knobs, Prepared, SceneHand};
 use crate::mvp::march::{Image, MarchPrim};
 use crate::nn::frame::{FrameGeom, Geoms};
 use crate::nn::infer::FastStudent;
 use crate::nn::inputs::{joint_features, Light, SHADOW_OFFSET_VOXELS};
 use crate::nn::teacher::{budget_cells, grid_lights, Teacher, TeacherRender};
-use crate::render::{Knobs, Prepared, SceneHand};
 use obvhs::BvhBuildParams;
 use std::sync::Arc;
 use std::time::Duration;
@@ -319,7 +319,7 @@ impl GpuTeacher {
             return Ok(None);
         };
         let gerr = |e: GpuError| e.to_string();
-        self.frame.knobs.step = step;
+        self.frame.state.knobs.step = step;
         self.frame
             .prepare_colour_given(scene, std::slice::from_ref(camera), crate::encode::ToneMap::default())
             .map_err(gerr)?;

@@ -16,7 +16,8 @@ struct Params {
     eps: f32,
 }
 
-// obvhs `Bvh2Node` (not the small-node feature). Keep in sync with `GpuNode` in visibility.rs.
+// obvhs `Bvh2Node` as uploaded (48 bytes, without obvhs's `small_bvh2_node` feature; the size
+// is asserted in visibility.rs). Keep in sync with that struct.
 struct Node {
     lo: vec4<f32>,
     hi: vec4<f32>,

@@ -4,8 +4,8 @@
 
 use super::inputs::{joint_input, texel_frames, TexelFrames, TexelGeom, JOINT_IN};
 use crate::camera::Camera;
+use crate::frame::{fill_march_scene, MarchBuffers, Prepared, SceneHand};
 use crate::mvp::march::{march_with, MarchParams, Weights};
-use crate::render::{fill_march_scene, MarchBuffers, Prepared, SceneHand};
 use crate::subject::mesh::{skin, Posed};
 use rayon::prelude::*;
 

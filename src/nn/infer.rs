@@ -776,7 +776,7 @@ pub struct FastStudentModel {
 impl FastStudentModel {
     pub fn new(
         student: &super::student::Student,
-        prepared: &crate::render::Prepared,
+        prepared: &crate::frame::Prepared,
     ) -> Result<FastStudentModel, String> {
         // The same checks as the burn model (variant, resolution).
         super::student::StudentModel::check(student, prepared)?;
@@ -788,11 +788,11 @@ impl FastStudentModel {
     }
 }
 
-impl crate::render::ColourModel for FastStudentModel {
+impl crate::frame::ColourModel for FastStudentModel {
     fn name(&self) -> &'static str {
         self.name
     }
-    fn colour(&self, ins: &[crate::render::ColourIn], out: &mut [Vec<[f32; 3]>]) {
+    fn colour(&self, ins: &[crate::frame::ColourIn], out: &mut [Vec<[f32; 3]>]) {
         let mut sc = self.fast.scratch();
         for (c, o) in ins.iter().zip(out.iter_mut()) {
             let inv = if c.energy > 0.0 { 1.0 / c.energy } else { 0.0 };

@@ -14,9 +14,9 @@
 //!   texel; `irradiance` gives that irradiance for each light.
 //! * **View** (3 ch): local view direction (the DRAM baseline's only view input).
 
+use crate::frame::HandTier;
 use crate::math::Side;
 use crate::mvp::march::{march_ray, MarchParams, MarchScene};
-use crate::render::HandTier;
 use crate::subject::atlas::NO_TRIANGLE;
 use crate::subject::mesh::{Mesh, Posed};
 use crate::subject::pose::Pose;

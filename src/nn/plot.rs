@@ -1,6 +1,7 @@
-//! Loss curves as PNG: log-scale loss against step, one polyline per series, drawn with the
-//! `image` crate (no font is available, so axes carry tick marks at powers of ten and the
-//! numbers live in the CSV written beside the plot).
+//! Plots. Loss curves as PNG: log-scale loss against step, one polyline per series, drawn
+//! with the `image` crate without text (axes carry tick marks at powers of ten; the numbers
+//! live in the CSV written beside the plot). The speed/accuracy trade plot (`trade_plot`)
+//! is drawn with plotters as SVG and PNG, with labels in a system TrueType font.
 
 use image::{Rgb, RgbImage};
 use std::path::Path;

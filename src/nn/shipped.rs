@@ -6,7 +6,7 @@ use super::infer::FastStudentModel;
 use super::student::{Student, Variant};
 use super::teacher::Teacher;
 use super::weights;
-use crate::render::Prepared;
+use crate::frame::Prepared;
 use crate::subject::{Subject, Tier};
 use std::sync::{Arc, OnceLock};
 

@@ -227,7 +227,7 @@ impl Student {
     }
 }
 
-/// The student as the renderer's colour stage (`render::ColourModel`): joint inputs from the
+/// The student as the renderer's colour stage (`frame::ColourModel`): joint inputs from the
 /// subject's texel geometry, every hand of a frame decoded in one batch.
 pub struct StudentModel {
     pub student: Student,
@@ -235,14 +235,14 @@ pub struct StudentModel {
 }
 
 impl StudentModel {
-    pub fn new(student: Student, prepared: &crate::render::Prepared) -> Result<StudentModel, String> {
+    pub fn new(student: Student, prepared: &crate::frame::Prepared) -> Result<StudentModel, String> {
         Self::check(&student, prepared)?;
         Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
     }
 
     /// Whether `student` can colour `prepared`'s frames: a variant that needs only the
     /// features, trained for the tier's UV resolution.
-    pub fn check(student: &Student, prepared: &crate::render::Prepared) -> Result<(), String> {
+    pub fn check(student: &Student, prepared: &crate::frame::Prepared) -> Result<(), String> {
         if student.variant != Variant::Ours && student.variant != Variant::NoVis && student.variant != Variant::NoSpec {
             return Err(format!(
                 "{} cannot run as the renderer's colour stage (it needs the light grid)",
@@ -261,11 +261,11 @@ impl StudentModel {
     }
 }
 
-impl crate::render::ColourModel for StudentModel {
+impl crate::frame::ColourModel for StudentModel {
     fn name(&self) -> &'static str {
         self.student.variant.name()
     }
-    fn colour(&self, ins: &[crate::render::ColourIn], out: &mut [Vec<[f32; 3]>]) {
+    fn colour(&self, ins: &[crate::frame::ColourIn], out: &mut [Vec<[f32; 3]>]) {
         let n = self.student.spec.res * self.student.spec.res;
         let inputs: Vec<Inputs> = ins
             .iter()

@@ -226,8 +226,8 @@ pub struct TeacherRender {
 #[allow(clippy::too_many_arguments)]
 pub fn render_image(
     teacher: &Teacher,
-    prepared: &crate::render::Prepared,
-    scene: &[crate::render::SceneHand],
+    prepared: &crate::frame::Prepared,
+    scene: &[crate::frame::SceneHand],
     grid: &LightGrid,
     share: f32,
     camera: &crate::camera::Camera,
@@ -257,9 +257,9 @@ pub fn render_image(
     }
     let posed: Vec<&crate::subject::mesh::Posed> = fg.posed.iter().collect();
     let cols: Vec<Option<&[[f32; 3]]>> = colours.iter().map(|c| Some(&c[..])).collect();
-    let mut buf = crate::render::MarchBuffers::default();
+    let mut buf = crate::frame::MarchBuffers::default();
     let voxel =
-        crate::render::fill_march_scene(prepared, &fg.hands, &posed, &cols, std::slice::from_ref(camera), &mut buf);
+        crate::frame::fill_march_scene(prepared, &fg.hands, &posed, &cols, std::slice::from_ref(camera), &mut buf);
     let params = crate::mvp::march::MarchParams { step: step * voxel, t_min: 1e-3 };
     crate::mvp::march::march(&buf.scene, camera, &params, image);
     Ok(Some(TeacherRender { kept, lights: lights.len(), cells: grid.dirs.len() }))

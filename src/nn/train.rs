@@ -10,8 +10,8 @@ use super::net::{Net, NetSpec};
 use super::teacher::{tensor4, to_vec, Teacher};
 use super::weights;
 use crate::capture::format::{Capture, Lit};
+use crate::frame::Prepared;
 use crate::math::Rng;
-use crate::render::Prepared;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
 use burn::tensor::Device;
@@ -455,7 +455,7 @@ impl Targets {
 
 /// Everything a student run draws on: posed frames, the samples.
 pub struct StudentData {
-    pub frames: HashMap<usize, (FrameGeom, Vec<crate::render::SceneHand>)>,
+    pub frames: HashMap<usize, (FrameGeom, Vec<crate::frame::SceneHand>)>,
     pub samples: Vec<StudentSample>,
     /// The capture's cameras (reference targets are images from them).
     pub cameras: Vec<crate::camera::Camera>,
@@ -524,7 +524,7 @@ pub fn student_data(
 ) -> Result<StudentData, String> {
     use crate::envmap::{sets, LightGrid};
     use crate::features::shading::ShadingGrid;
-    use crate::render::{Knobs, Renderer, Timings, VisMode};
+    use crate::frame::{Knobs, Renderer, Timings, VisMode};
     let geoms = Geoms::new(prepared);
     let (train_envs, _) = sets::train_test(cap.manifest.render.seed, opts.envmaps, 0);
     let envs: Vec<crate::envmap::Envmap> = train_envs
@@ -575,8 +575,8 @@ pub fn student_data(
         }
         let fg = &data.frames[&f].0;
         let mut t = Timings::default();
-        let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
-        let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?;
+        let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
+        let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
         let mut out = vec![Vec::new(); fg.hands.len()];
         let mut image = Vec::new();
         match (&cached, opts.targets) {
@@ -644,7 +644,7 @@ pub fn student_data(
 /// degrees (the light grid's convention: `Envmap::rotate_yaw`), as premultiplied RGB.
 fn reference_image(
     prepared: &Prepared,
-    hands: &[crate::render::SceneHand],
+    hands: &[crate::frame::SceneHand],
     cam: &crate::camera::Camera,
     env: &crate::envmap::Envmap,
     yaw: f32,

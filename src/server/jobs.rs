@@ -291,7 +291,7 @@ impl Jobs {
         let cam = open.views[0].camera();
         let mut img = Image::default();
         if model == Model::Teacher {
-            let prepared = crate::render::Prepared::new(subject.clone(), open.tier);
+            let prepared = crate::frame::Prepared::new(subject.clone(), open.tier);
             let teacher = crate::nn::shipped::teacher(&prepared).ok_or("no teacher weights for this subject")?;
             let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
             let spec = prepared.spec;

@@ -17,7 +17,7 @@ pub mod proto {
     pub const DESCRIPTOR: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/relit_descriptor.bin"));
 }
 
-use crate::render::Prepared;
+use crate::frame::Prepared;
 use crate::subject::{Subject, Tier};
 use proto::relit_server::{Relit, RelitServer};
 use proto::stream_request::Msg;

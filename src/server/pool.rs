@@ -161,28 +161,10 @@ impl Pool {
         let queued = Arc::new(AtomicUsize::new(0));
         let busy = Arc::new(Busy::default());
         let mut workers = Vec::new();
-        let dev = match config.device.as_str() {
-            "cpu" => None,
-            d => {
-                let opened = crate::gpu::AdapterChoice::from_env()
-                    .and_then(|c| crate::gpu::Gpu::new(&c))
-                    .and_then(|g| crate::gpu::frame::Kernels::new(&g).map(|k| (g, k)));
-                match opened {
-                    Ok((g, _)) if d == "auto" && g.is_software() => {
-                        tracing::info!(adapter = %g.describe(), "only a software GPU adapter: CPU workers");
-                        None
-                    }
-                    Ok((g, k)) => {
-                        Some(Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k), batch: Default::default() }))
-                    }
-                    Err(e) if d == "gpu" => return Err(format!("`device` gpu: {e}")),
-                    Err(e) => {
-                        tracing::warn!(error = %e, "no GPU adapter opened: CPU workers");
-                        None
-                    }
-                }
-            }
-        };
+        let choice = crate::frame::DeviceChoice::parse(&config.device).map_err(|e| e.to_string())?;
+        let dev = crate::gpu::open(choice)
+            .map_err(|e| format!("`device` gpu: {e}"))?
+            .map(|(g, k)| Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k), batch: Default::default() }));
         let gpu_name = dev.as_ref().map(|d| d.gpu.describe());
         // One worker per adapter found (one is opened), else the configured CPU workers.
         let count = if dev.is_some() { 1 } else { config.workers };
@@ -463,7 +445,7 @@ fn decode_shared(items: &mut [Item]) {
             outs.extend(o);
         }
         {
-            let ins: Vec<crate::render::ColourIn> = members
+            let ins: Vec<crate::frame::ColourIn> = members
                 .iter()
                 .flat_map(|&i| {
                     let (s, Ok(f), _) = &items[i] else { unreachable!("filtered") };

@@ -5,7 +5,7 @@ use super::proto;
 use super::validate::{Invalid, ValidEnv, ValidFrame, ValidOpen};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::render::{Prepared, Renderer, Staged, Timings};
+use crate::frame::{Prepared, Renderer, Staged, Timings};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -18,7 +18,7 @@ pub struct Session {
     env: ValidEnv,
     grid: Option<(u64, LightGrid, ShadingGrid)>,
     pixels: Vec<u8>,
-    cache_seen: crate::render::CacheStats,
+    cache_seen: crate::frame::CacheStats,
 }
 
 impl Session {
@@ -26,7 +26,7 @@ impl Session {
         let env = open.envmap.clone();
         let mut renderer = Renderer::new(prepared.clone(), open.knobs);
         // The shipped student colours the default subject at lite; physics colours the rest.
-        renderer.model = crate::nn::shipped::student(&prepared).map(|m| m as Arc<dyn crate::render::ColourModel>);
+        renderer.model = crate::nn::shipped::student(&prepared).map(|m| m as Arc<dyn crate::frame::ColourModel>);
         Session {
             renderer,
             gpu: None,
@@ -62,7 +62,7 @@ impl Session {
     }
 
     /// The learned colour stage, if this session has one.
-    pub fn model(&self) -> Option<Arc<dyn crate::render::ColourModel>> {
+    pub fn model(&self) -> Option<Arc<dyn crate::frame::ColourModel>> {
         self.renderer.model.clone()
     }
 
@@ -123,7 +123,7 @@ impl Session {
         self.renderer.take_colour_buffers(fl.staged.as_ref().expect("staged"))
     }
 
-    pub fn colour_inputs<'a>(&'a self, fl: &'a InFlight) -> Vec<crate::render::ColourIn<'a>> {
+    pub fn colour_inputs<'a>(&'a self, fl: &'a InFlight) -> Vec<crate::frame::ColourIn<'a>> {
         self.renderer.colour_inputs(fl.staged.as_ref().expect("staged"), &fl.frame.hands)
     }
 
@@ -237,7 +237,8 @@ impl Session {
     /// The reply for a finished frame.
     pub fn finish(&mut self, fl: InFlight) -> proto::StreamReply {
         metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(fl.encode_s);
-        let (c, p) = (self.renderer.cache, self.cache_seen);
+        let gpu = self.gpu.as_ref().map(|f| f.state.cache).unwrap_or_default();
+        let (c, p) = (self.renderer.cache().plus(gpu), self.cache_seen);
         for (cache, result, n) in [
             ("pose", "hit", c.pose_hits - p.pose_hits),
             ("pose", "miss", c.pose_misses - p.pose_misses),

@@ -4,8 +4,8 @@
 use super::proto;
 use crate::camera::{Camera, Fov};
 use crate::envmap::Envmap;
+use crate::frame::{KnobOverrides, Knobs, RenderError, SceneHand};
 use crate::math::{quat_is_valid, Side};
-use crate::render::{Knobs, SceneHand, VisMode};
 use crate::subject::pose::{Pose, Root, XrJointPose};
 use crate::subject::skeleton::JOINT_COUNT;
 use crate::subject::{Subject, Tier};
@@ -254,35 +254,26 @@ fn envmap(field: &str, e: &proto::Envmap, uploads: &Uploads) -> Result<ValidEnv,
     }
 }
 
-/// The knobs and the name of the preset they are ("custom" when overridden).
+/// The knobs and the name of the preset they are ("custom" when overridden): the wire's
+/// empty and zero fields keep the preset's value.
 fn knobs(k: &Option<proto::Knobs>) -> Result<(Knobs, String), Invalid> {
     let Some(k) = k else { return Ok((Knobs::default(), "default".into())) };
-    let (d, name) = if k.preset.is_empty() {
-        (Knobs::default(), "default")
-    } else {
-        let p = crate::trade::preset(&k.preset).map_err(|m| Invalid::new("knobs.preset", m))?;
-        (p.knobs, p.name)
-    };
-    let out = Knobs {
-        visibility: if k.visibility.is_empty() {
-            d.visibility
-        } else {
-            VisMode::parse(&k.visibility).map_err(|m| Invalid::new("knobs.visibility", m))?
-        },
-        vis_every: if k.vis_every == 0 { d.vis_every } else { k.vis_every },
-        spec_sub: if k.spec_sub == 0 { d.spec_sub } else { k.spec_sub as usize },
-        step: if k.step == 0.0 { d.step } else { k.step },
-        t_min: d.t_min,
-        vis_tolerance: if k.vis_tolerance_mm == 0.0 { d.vis_tolerance } else { k.vis_tolerance_mm / 1000.0 },
-        cull: d.cull,
-    };
-    out.validate().map_err(|e| match e {
-        crate::render::RenderError::Knob { field, bound, value } => {
+    let set = |s: &str| (!s.is_empty()).then(|| s.to_string());
+    KnobOverrides {
+        preset: set(&k.preset),
+        visibility: set(&k.visibility),
+        vis_every: (k.vis_every != 0).then_some(k.vis_every),
+        spec_sub: (k.spec_sub != 0).then_some(k.spec_sub as usize),
+        step: (k.step != 0.0).then_some(k.step),
+        vis_tolerance_mm: (k.vis_tolerance_mm != 0.0).then_some(k.vis_tolerance_mm),
+    }
+    .resolve()
+    .map_err(|e| match e {
+        RenderError::Knob { field, bound, value } => {
             Invalid::new(format!("knobs.{field}"), format!("must be {bound}, got {value}"))
         }
         e => Invalid::new("knobs", e.to_string()),
-    })?;
-    Ok((out, if out == d { name.into() } else { "custom".into() }))
+    })
 }
 
 /// Validate `open` against the loaded subjects; an unknown subject is NOT_FOUND.

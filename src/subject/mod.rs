@@ -18,7 +18,7 @@ use mesh::Mesh;
 use sha2::Digest;
 use skeleton::Skeleton;
 
-/// One quality tier (DESIGN.md "Tiers").
+/// One quality tier: primitive grid, voxels, UV resolution and light grid ([`Tier::spec`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Tier {

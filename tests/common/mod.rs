@@ -2,8 +2,8 @@
 use glam::{Quat, Vec3, Vec3A};
 use relit::envmap::{Envmap, LightGrid};
 use relit::features::shading::ShadingGrid;
+use relit::frame::{Knobs, Prepared, Renderer, SceneHand, Timings};
 use relit::math::Side;
-use relit::render::{Knobs, Prepared, Renderer, SceneHand, Timings};
 use relit::subject::pose::{Pose, Root};
 use relit::subject::{Subject, Tier};
 use std::sync::{Arc, OnceLock};
@@ -41,6 +41,6 @@ pub fn features(scene: &[SceneHand], env: &Envmap, yaw: f32, eye: Vec3A, knobs: 
     let (g, s) = grid(env, yaw, knobs.spec_sub);
     let mut r = Renderer::new(prepared(Tier::Lite), knobs);
     let mut t = Timings::default();
-    let idx = r.features(scene, &g, &s, eye, &mut t).unwrap();
+    let idx = r.features(scene, &g, &s, eye, &mut t).unwrap().idx;
     idx.iter().map(|&i| r.vertex_features(i).to_vec()).collect()
 }

@@ -1,0 +1,372 @@
+//! The CPU backend, the reference every GPU pass is tested against: one frame stage by stage
+//! (docs/architecture.md, "Data flow"): LBS → BVH → visibility → diffuse/specular → UV
+//! projection → colour (the student decoder, or physics colour without one) → voxel fill →
+//! ray march. What a frame computes is planned by [`FrameState`]; the renderer owns the
+//! host buffers that hold what the plan reuses.
+
+use super::state::{FramePlan, FrameState, VisStep};
+use super::{
+    fill_march_scene, physics_colour, Backend, CacheStats, ColourIn, ColourModel, FrameInput, Knobs, MarchBuffers,
+    Prepared, RenderError, SceneHand, Timings,
+};
+use crate::camera::Camera;
+use crate::envmap::LightGrid;
+use crate::features::shading::{shade, ShadingGrid};
+use crate::features::visibility::{self, SceneBvh, Visibility};
+use crate::features::{projection, CHANNELS};
+use crate::mvp::march::{march, Image, MarchParams};
+use crate::subject::mesh::Posed;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Per-hand buffers reused frame to frame.
+#[derive(Default)]
+struct HandScratch {
+    vis: Visibility,
+    features: Vec<[f32; CHANNELS]>,
+    uv: Vec<f32>,
+    colour: Vec<[f32; 3]>,
+}
+
+/// Trace the planned visibility of every hand in `plan` on the CPU (obvhs BVH over the
+/// scene's posed meshes, both hands shadow each other) into `out[i]` per prepared hand;
+/// returns the rays traced. Nothing is traced unless the plan says so. The GPU backend
+/// calls this for adaptive visibility, which has no device kernel.
+pub fn trace_visibility(state: &FrameState, plan: &FramePlan, out: &mut [Visibility], t: &mut Timings) -> u64 {
+    let VisStep::Trace { dirs, fine, .. } = &plan.vis else { return 0 };
+    let p = &state.prepared;
+    let s1 = Instant::now();
+    let meshes: Vec<_> = plan.idx.iter().map(|&i| (&p.subject.hands[i].coarse, state.posed(i))).collect();
+    let bvh = SceneBvh::build(&meshes);
+    t.bvh = s1.elapsed().as_secs_f64();
+    let s2 = Instant::now();
+    let mut rays = 0;
+    for &i in &plan.idx {
+        let ht = &p.hands[i];
+        let posed = state.posed(i);
+        match fine {
+            Some(fine) => visibility::compute_adaptive(&bvh, posed, &ht.dedup.dup_of, dirs, fine, ht.eps, &mut out[i]),
+            None => visibility::compute(&bvh, posed, &ht.dedup.dup_of, dirs, ht.eps, &mut out[i]),
+        }
+        rays += out[i].rays;
+    }
+    t.visibility = s2.elapsed().as_secs_f64();
+    rays
+}
+
+/// Renders frames of one prepared subject; owns every per-frame buffer.
+pub struct Renderer {
+    pub prepared: Arc<Prepared>,
+    /// The learned colour stage; physics-only colour when `None`.
+    pub model: Option<Arc<dyn ColourModel>>,
+    state: FrameState,
+    scratch: Vec<HandScratch>,
+    march: MarchBuffers,
+    colour_buf: Vec<Vec<[f32; 3]>>,
+    /// The last marched view.
+    pub image: Image,
+    /// Views after the first of the last multi-view frame (the [`Backend`] path).
+    more_views: Vec<Image>,
+    /// Rays traced in the last frame.
+    pub rays: u64,
+}
+
+impl Renderer {
+    pub fn new(prepared: Arc<Prepared>, knobs: Knobs) -> Renderer {
+        let n = prepared.hands.len();
+        Renderer {
+            state: FrameState::new(prepared.clone(), knobs),
+            prepared,
+            model: None,
+            scratch: (0..n).map(|_| HandScratch::default()).collect(),
+            march: MarchBuffers::default(),
+            colour_buf: (0..n).map(|_| Vec::new()).collect(),
+            image: Image::default(),
+            more_views: Vec::new(),
+            rays: 0,
+        }
+    }
+
+    pub fn knobs(&self) -> Knobs {
+        self.state.knobs
+    }
+
+    /// Hits and misses of the per-renderer caches.
+    pub fn cache(&self) -> CacheStats {
+        self.state.cache
+    }
+
+    fn model_id(&self) -> u64 {
+        self.model.as_ref().map_or(0, |m| Arc::as_ptr(m) as *const () as u64)
+    }
+
+    /// Features of one frame (LBS → visibility → shading → projection) without colour or
+    /// marching; the UV planes are then in `uv_features(i)`. Returns the plan.
+    pub fn features(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        eye: glam::Vec3A,
+        t: &mut Timings,
+    ) -> Result<FramePlan, RenderError> {
+        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id())?;
+        t.lbs = plan.lbs_s;
+        let mut vis: Vec<Visibility> = self.scratch.iter_mut().map(|s| std::mem::take(&mut s.vis)).collect();
+        self.rays = trace_visibility(&self.state, &plan, &mut vis, t);
+        for (s, v) in self.scratch.iter_mut().zip(vis) {
+            s.vis = v;
+        }
+        if !plan.features {
+            return Ok(plan);
+        }
+        let s3 = Instant::now();
+        let dirs = plan.vis.shade_dirs();
+        for &i in &plan.idx {
+            let sc = &mut self.scratch[i];
+            let vis = dirs.map(|d| (&sc.vis, &**d));
+            shade(self.state.posed(i), sgrid, vis, eye, &mut sc.features);
+        }
+        t.shading = s3.elapsed().as_secs_f64();
+        let s4 = Instant::now();
+        for &i in &plan.idx {
+            let sc = &mut self.scratch[i];
+            projection::project(
+                &self.prepared.subject.hands[i].coarse,
+                &self.prepared.hands[i].table,
+                &sc.features,
+                &mut sc.uv,
+            );
+        }
+        t.projection = s4.elapsed().as_secs_f64();
+        Ok(plan)
+    }
+
+    /// Forget the cached pose, visibility and features: the next frame computes everything
+    /// (benchmarks measure that cold cost).
+    pub fn clear_caches(&mut self) {
+        self.state.clear_caches();
+    }
+
+    /// Channels-first UV feature planes of hand `i` from the last `features` call.
+    pub fn uv_features(&self, i: usize) -> &[f32] {
+        &self.scratch[i].uv
+    }
+    /// Per-vertex features of hand `i` from the last call.
+    pub fn vertex_features(&self, i: usize) -> &[[f32; CHANNELS]] {
+        &self.scratch[i].features
+    }
+    pub fn visibility(&self, i: usize) -> &Visibility {
+        &self.scratch[i].vis
+    }
+    pub fn posed(&self, i: usize) -> &Posed {
+        self.state.posed(i)
+    }
+
+    /// Primitives the last frame's frustum culling left out.
+    pub fn culled(&self) -> usize {
+        self.march.culled
+    }
+
+    /// Name of the model that colours frames: the learned model's, or "physics".
+    pub fn model_name(&self) -> &'static str {
+        self.model.as_ref().map_or("physics", |m| m.name())
+    }
+
+    /// Render one frame (colour from `model`, physics-only without one).
+    pub fn render(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        camera: &Camera,
+    ) -> Result<Timings, RenderError> {
+        self.render_with_eye(scene, grid, sgrid, camera, camera.position())
+    }
+
+    /// Render with the view-dependent features computed for `eye` instead of the camera's
+    /// position: stereo views share one feature computation at the centre eye (the second
+    /// view then hits the feature cache and only marches).
+    pub fn render_with_eye(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        camera: &Camera,
+        eye: glam::Vec3A,
+    ) -> Result<Timings, RenderError> {
+        let mut st = self.stage_features(scene, grid, sgrid, eye)?;
+        self.decode(&mut st, scene);
+        Ok(self.stage_march(st, camera))
+    }
+
+    /// Decode a staged frame's colours on this thread if it needs the decoder (the worker
+    /// pool instead batches many sessions' decodes).
+    pub fn decode(&mut self, st: &mut Staged, scene: &[SceneHand]) {
+        if !st.needs_decode() {
+            return;
+        }
+        let s5 = Instant::now();
+        let model = self.model.clone().expect("needs_decode implies a model");
+        let mut outs = self.take_colour_buffers(st);
+        model.colour(&self.colour_inputs(st, scene), &mut outs);
+        self.put_colours(st, outs, s5.elapsed().as_secs_f64());
+    }
+
+    /// First half of a frame: the features, and the colour too when it needs no decoder
+    /// (physics-only, or the colour cache holds this frame's colours). The worker pool batches
+    /// the decode of many sessions' staged frames between this and [`Renderer::stage_march`].
+    pub fn stage_features(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        eye: glam::Vec3A,
+    ) -> Result<Staged, RenderError> {
+        let mut t = Timings::default();
+        let plan = self.features(scene, grid, sgrid, eye, &mut t)?;
+        let mut st = Staged { idx: plan.idx, t, energy: plan.energy, decode: false };
+        if !plan.colour {
+            return Ok(st);
+        }
+        if self.model.is_some() {
+            st.decode = true;
+        } else {
+            let s5 = Instant::now();
+            let plane = self.prepared.spec.uv_res * self.prepared.spec.uv_res;
+            for &i in &st.idx {
+                let sc = &mut self.scratch[i];
+                sc.colour.resize(plane, [0.0; 3]);
+                physics_colour(&self.prepared.hands[i], &sc.uv, &mut sc.colour);
+            }
+            st.t.colour = s5.elapsed().as_secs_f64();
+        }
+        Ok(st)
+    }
+
+    /// The decoder's inputs for a staged frame, one per hand (`scene` as given to
+    /// [`Renderer::stage_features`]).
+    pub fn colour_inputs<'a>(&'a self, st: &Staged, scene: &'a [SceneHand]) -> Vec<ColourIn<'a>> {
+        st.idx
+            .iter()
+            .zip(scene)
+            .map(|(&i, h)| ColourIn {
+                hand: i,
+                side: h.side,
+                uv: &self.scratch[i].uv,
+                pose: &h.pose,
+                energy: st.energy,
+            })
+            .collect()
+    }
+
+    /// The reusable output buffers for a staged frame's decode, one per hand.
+    pub fn take_colour_buffers(&mut self, st: &Staged) -> Vec<Vec<[f32; 3]>> {
+        st.idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect()
+    }
+
+    /// Hand the decoded colours (from [`Renderer::take_colour_buffers`]) back; `seconds` is the
+    /// decode's wall time charged to this frame.
+    pub fn put_colours(&mut self, st: &mut Staged, outs: Vec<Vec<[f32; 3]>>, seconds: f64) {
+        for (&i, o) in st.idx.iter().zip(outs) {
+            self.colour_buf[i] = o;
+            std::mem::swap(&mut self.scratch[i].colour, &mut self.colour_buf[i]);
+        }
+        st.decode = false;
+        st.t.colour = seconds;
+    }
+
+    /// Second half of a frame: march the coloured primitives into `image`.
+    pub fn stage_march(&mut self, st: Staged, camera: &Camera) -> Timings {
+        let mut image = std::mem::take(&mut self.image);
+        let t = self.march_view(&st, camera, &mut image);
+        self.image = image;
+        t
+    }
+
+    /// March the staged frame seen by `camera` into `out` (the stage timings, march included).
+    fn march_view(&mut self, st: &Staged, camera: &Camera, out: &mut Image) -> Timings {
+        assert!(!st.decode, "stage_march before the staged frame's colours were decoded");
+        let mut t = st.t;
+        let knobs = self.state.knobs;
+        let s6 = Instant::now();
+        let posed: Vec<&Posed> = st.idx.iter().map(|&i| self.state.posed(i)).collect();
+        let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
+        let views: &[Camera] = if knobs.cull { std::slice::from_ref(camera) } else { &[] };
+        let voxel_size = fill_march_scene(&self.prepared, &st.idx, &posed, &colour, views, &mut self.march);
+        let params = MarchParams { step: knobs.step * voxel_size, t_min: knobs.t_min };
+        march(&self.march.scene, camera, &params, out);
+        t.march = s6.elapsed().as_secs_f64();
+        t
+    }
+}
+
+impl Backend for Renderer {
+    fn device(&self) -> String {
+        "cpu".into()
+    }
+
+    fn knobs(&self) -> Knobs {
+        self.state.knobs
+    }
+
+    fn model_name(&self) -> &'static str {
+        Renderer::model_name(self)
+    }
+
+    /// Features once for `input.eye`, then each view marched (its march time added).
+    fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError> {
+        let mut st = self.stage_features(input.scene, input.grid, input.sgrid, input.eye)?;
+        self.decode(&mut st, input.scene);
+        self.more_views.resize_with(input.views.len().saturating_sub(1), Image::default);
+        let mut total = st.t;
+        for (v, cam) in input.views.iter().enumerate() {
+            let mut out =
+                if v == 0 { std::mem::take(&mut self.image) } else { std::mem::take(&mut self.more_views[v - 1]) };
+            let t = self.march_view(&st, cam, &mut out);
+            total.march += t.march;
+            if v == 0 {
+                self.image = out;
+            } else {
+                self.more_views[v - 1] = out;
+            }
+        }
+        Ok(total)
+    }
+
+    fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
+        let img = if v == 0 { Some(&self.image) } else { self.more_views.get(v - 1) };
+        let img =
+            img.ok_or(RenderError::Knob { field: "view", bound: "a view of the last frame", value: v.to_string() })?;
+        out.clone_from(img);
+        Ok(())
+    }
+
+    fn cache(&self) -> CacheStats {
+        self.state.cache
+    }
+
+    fn clear_caches(&mut self) {
+        self.state.clear_caches();
+    }
+}
+
+/// A frame between [`Renderer::stage_features`] and [`Renderer::stage_march`].
+#[derive(Debug)]
+pub struct Staged {
+    idx: Vec<usize>,
+    t: Timings,
+    energy: f32,
+    decode: bool,
+}
+
+impl Staged {
+    /// Whether the colours still need the decoder (no colour-cache hit, a model present).
+    pub fn needs_decode(&self) -> bool {
+        self.decode
+    }
+    /// Hands in this frame (the decoder's batch grows by this many).
+    pub fn hands(&self) -> usize {
+        self.idx.len()
+    }
+}

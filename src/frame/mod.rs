@@ -1,0 +1,202 @@
+//! The frame: the stage boundary that every caller renders through (the CLI, the gRPC
+//! sessions, `relit bench` and `relit bench trade`). It owns
+//! - the knobs, their presets and validation ([`knobs`]);
+//! - the subject prepared for a tier ([`tier`]) and the colour-model trait a learned colour
+//!   stage implements ([`ColourModel`]);
+//! - the per-frame inputs and the per-session caches that decide what a frame must compute
+//!   ([`state::FrameState`]): hand indices, posed meshes, the visibility schedule
+//!   (`vis_every`, `vis_tolerance`), visibility directions, feature and colour keys;
+//! - primitive placement and voxel fill ([`place`]);
+//! - the [`Backend`] trait, implemented by the CPU reference ([`cpu::Renderer`]) and by the
+//!   GPU frame (`crate::gpu::frame::GpuFrame`).
+//!
+//! Both backends plan each frame with the same [`state::FrameState`], so every knob means
+//! the same on both by construction; `docs/architecture.md` describes the data flow.
+
+pub mod cpu;
+pub mod knobs;
+pub mod place;
+pub mod state;
+pub mod tier;
+
+pub use cpu::{Renderer, Staged};
+pub use knobs::{preset, KnobOverrides, Knobs, Preset, VisMode, PRESETS};
+pub use place::{fill_march_scene, occupied_world_bounds, place_march_prims, MarchBuffers};
+pub use state::{FramePlan, FrameState};
+pub use tier::{lobe_weights, physics_colour, HandTier, Prepared};
+
+use crate::camera::Camera;
+use crate::envmap::LightGrid;
+use crate::features::shading::ShadingGrid;
+use crate::math::Side;
+use crate::mvp::march::Image;
+use crate::subject::pose::Pose;
+
+/// One hand's input to a learned colour model: its UV feature planes (12 × res², unnormalised),
+/// its pose and the envmap energy s.
+pub struct ColourIn<'a> {
+    pub hand: usize,
+    pub side: crate::math::Side,
+    pub uv: &'a [f32],
+    pub pose: &'a Pose,
+    pub energy: f32,
+}
+
+/// A learned colour stage (the student decoder): every hand of the frame in one batch.
+/// Implemented in `nn`; the renderer only sees this trait (module dependencies run one way).
+pub trait ColourModel: Send + Sync {
+    /// Which model produced the colours (reported with every frame).
+    fn name(&self) -> &'static str;
+    /// Texel colours (res² RGB) for each input into `out[i]`.
+    fn colour(&self, inputs: &[ColourIn], out: &mut [Vec<[f32; 3]>]);
+}
+
+/// One hand in a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneHand {
+    pub side: Side,
+    pub pose: Pose,
+}
+
+/// Wall time of each stage of the last frame, seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Timings {
+    pub lbs: f64,
+    pub bvh: f64,
+    pub visibility: f64,
+    pub shading: f64,
+    pub projection: f64,
+    pub colour: f64,
+    pub march: f64,
+    /// The device's wall time for the frame's submission (the GPU backend; 0 on the CPU).
+    /// Not a stage: the device runs the stages above it that the CPU did not.
+    pub gpu: f64,
+}
+
+impl Timings {
+    pub const STAGES: [&'static str; 7] = ["lbs", "bvh", "visibility", "shading", "projection", "colour", "march"];
+    pub fn get(&self, stage: &str) -> f64 {
+        match stage {
+            "lbs" => self.lbs,
+            "bvh" => self.bvh,
+            "visibility" => self.visibility,
+            "shading" => self.shading,
+            "projection" => self.projection,
+            "colour" => self.colour,
+            "march" => self.march,
+            _ => 0.0,
+        }
+    }
+    pub fn total(&self) -> f64 {
+        Self::STAGES.iter().map(|s| self.get(s)).sum::<f64>() + self.gpu
+    }
+}
+
+/// Cache counters of one renderer (a session).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CacheStats {
+    pub pose_hits: u64,
+    pub pose_misses: u64,
+    pub feature_hits: u64,
+    pub feature_misses: u64,
+    /// The texel colours reused (same features, energy and model: no decode).
+    pub colour_hits: u64,
+    pub colour_misses: u64,
+}
+
+impl CacheStats {
+    /// Both counts added (a session whose frames ran on both backends).
+    pub fn plus(self, o: CacheStats) -> CacheStats {
+        CacheStats {
+            pose_hits: self.pose_hits + o.pose_hits,
+            pose_misses: self.pose_misses + o.pose_misses,
+            feature_hits: self.feature_hits + o.feature_hits,
+            feature_misses: self.feature_misses + o.feature_misses,
+            colour_hits: self.colour_hits + o.colour_hits,
+            colour_misses: self.colour_misses + o.colour_misses,
+        }
+    }
+}
+
+/// Why a frame could not be rendered.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RenderError {
+    #[error("the subject has no {0} hand")]
+    MissingHand(&'static str),
+    #[error("`hands` must name each hand at most once, got {0} twice")]
+    DuplicateHand(&'static str),
+    #[error("`knobs.{field}` must be {bound}, got {value}")]
+    Knob { field: &'static str, bound: &'static str, value: String },
+    /// The device failed or cannot hold the frame (the GPU backend's error, as text: the
+    /// frame sits below `gpu` in the module order).
+    #[error("device: {0}")]
+    Device(String),
+}
+
+/// Where frames render: `--device` on every rendering command and `RELIT_DEVICE`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeviceChoice {
+    /// The CPU reference.
+    Cpu,
+    /// A GPU adapter (`RELIT_ADAPTER` picks one); an error when none opens.
+    Gpu,
+    /// A hardware GPU when one opens, else the CPU (a software adapter is not taken).
+    Auto,
+}
+
+impl DeviceChoice {
+    pub fn parse(s: &str) -> Result<DeviceChoice, RenderError> {
+        match s {
+            "cpu" => Ok(DeviceChoice::Cpu),
+            "gpu" => Ok(DeviceChoice::Gpu),
+            "auto" => Ok(DeviceChoice::Auto),
+            _ => Err(RenderError::Knob { field: "device", bound: "cpu, gpu or auto", value: format!("{s:?}") }),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            DeviceChoice::Cpu => "cpu",
+            DeviceChoice::Gpu => "gpu",
+            DeviceChoice::Auto => "auto",
+        }
+    }
+}
+
+/// One frame's inputs: the hands, the light, the views, and where the view-dependent
+/// features are computed (one feature pass serves every view: a stereo pair shades at the
+/// centre eye).
+pub struct FrameInput<'a> {
+    pub scene: &'a [SceneHand],
+    pub grid: &'a LightGrid,
+    pub sgrid: &'a ShadingGrid,
+    pub views: &'a [Camera],
+    pub eye: glam::Vec3A,
+}
+
+impl<'a> FrameInput<'a> {
+    /// One view, shaded for its own eye.
+    pub fn single(scene: &'a [SceneHand], grid: &'a LightGrid, sgrid: &'a ShadingGrid, view: &'a Camera) -> Self {
+        FrameInput { scene, grid, sgrid, views: std::slice::from_ref(view), eye: view.position() }
+    }
+}
+
+/// A frame backend: the CPU reference or the GPU. Both plan frames with a
+/// [`state::FrameState`] built from the same [`Knobs`], cache what that plan says may be
+/// reused, and produce the same images (tested on a software adapter, `tests/gpu.rs`).
+pub trait Backend {
+    /// Where frames run ("cpu", or "gpu: ADAPTER").
+    fn device(&self) -> String;
+    /// The knobs frames are planned with.
+    fn knobs(&self) -> Knobs;
+    /// Which colour stage colours frames ("physics", or the model's name).
+    fn model_name(&self) -> &'static str;
+    /// Render every view of `input`; the stages' wall time (on the GPU, what the CPU spent
+    /// planning plus the submission's wall time in `march`).
+    fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError>;
+    /// View `v` of the last frame: premultiplied linear RGBA and depth into `out`.
+    fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError>;
+    /// The per-session caches' hit and miss counts.
+    fn cache(&self) -> CacheStats;
+    /// Forget every cached result: the next frame computes everything (benchmarks).
+    fn clear_caches(&mut self);
+}

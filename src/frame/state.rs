@@ -1,0 +1,230 @@
+//! The per-session frame state both backends plan frames with: it skins the hands once per
+//! pose, decides when visibility is retraced (`visibility`, `vis_every`, `vis_tolerance`),
+//! holds the visibility direction tables, and keys the feature and colour caches. A backend
+//! asks [`FrameState::plan`] what this frame must compute and computes exactly that; what
+//! the plan says is still valid stays in the backend's buffers (host memory on the CPU,
+//! resident device buffers on the GPU).
+
+use super::{CacheStats, Knobs, Prepared, RenderError, SceneHand, VisMode};
+use crate::envmap::LightGrid;
+use crate::features::shading::ShadingGrid;
+use crate::features::visibility::VisDirections;
+use crate::subject::mesh::{skin, Posed};
+use glam::Vec3A;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// (grid rows, grid cols, yaw bits, factor) a direction table was built for.
+type DirsKey = (usize, usize, u32, usize);
+
+const FNV: u64 = 0x100_0000_01b3;
+
+/// What the visibility stage does in a planned frame.
+#[derive(Clone, Debug)]
+pub enum VisStep {
+    /// Visibility off: every direction visible.
+    Off,
+    /// The bits traced in an earlier frame still hold (same hands, mode and light
+    /// orientation; the pose within the schedule); the shading reads them along `shade`.
+    Reuse { shade: Arc<VisDirections> },
+    /// Trace along `dirs` (refined to `fine` where coarse bits disagree, adaptive mode); the
+    /// shading reads the result along `shade`.
+    Trace { dirs: Arc<VisDirections>, fine: Option<Arc<VisDirections>>, shade: Arc<VisDirections> },
+}
+
+impl VisStep {
+    /// The directions the shading reads visibility bits along (None: visibility off).
+    pub fn shade_dirs(&self) -> Option<&Arc<VisDirections>> {
+        match self {
+            VisStep::Off => None,
+            VisStep::Reuse { shade } | VisStep::Trace { shade, .. } => Some(shade),
+        }
+    }
+}
+
+/// What one frame must compute (from [`FrameState::plan`]).
+#[derive(Clone, Debug)]
+pub struct FramePlan {
+    /// Prepared-hand index of each scene hand, in scene order.
+    pub idx: Vec<usize>,
+    /// The hands were re-skinned this frame (the posed meshes changed).
+    pub posed_changed: bool,
+    pub vis: VisStep,
+    /// Shading and projection must run (false: the last frame's UV features still hold).
+    pub features: bool,
+    /// The colour stage must run (false: the last frame's texel colours still hold).
+    pub colour: bool,
+    /// The light's energy s (the networks' normalisation).
+    pub energy: f32,
+    /// Wall time of the skinning, seconds.
+    pub lbs_s: f64,
+}
+
+/// Per-session state shared by the CPU and the GPU backend: posed meshes and the keys of
+/// every cache. See the module docs.
+pub struct FrameState {
+    pub prepared: Arc<Prepared>,
+    pub knobs: Knobs,
+    posed: Vec<Posed>,
+    /// Vertex positions of each prepared hand when its visibility was last traced.
+    vis_positions: Vec<Vec<Vec3A>>,
+    /// Frames whose pose changed (the `vis_every` schedule counts these).
+    moves: u64,
+    last_pose: Option<u64>,
+    /// (hand indices, mode, yaw) the cached visibility was traced for.
+    vis_key: Option<(Vec<usize>, VisMode, u32)>,
+    vis_pose: Option<u64>,
+    last_features: Option<u64>,
+    colour_key: Option<u64>,
+    dirs: Vec<(DirsKey, Arc<VisDirections>)>,
+    pub cache: CacheStats,
+}
+
+impl FrameState {
+    pub fn new(prepared: Arc<Prepared>, knobs: Knobs) -> FrameState {
+        let n = prepared.hands.len();
+        FrameState {
+            prepared,
+            knobs,
+            posed: (0..n).map(|_| Posed::default()).collect(),
+            vis_positions: vec![Vec::new(); n],
+            moves: 0,
+            last_pose: None,
+            vis_key: None,
+            vis_pose: None,
+            last_features: None,
+            colour_key: None,
+            dirs: Vec::new(),
+            cache: CacheStats::default(),
+        }
+    }
+
+    /// The posed coarse mesh of prepared hand `i` (as of the last frame it was in).
+    pub fn posed(&self, i: usize) -> &Posed {
+        &self.posed[i]
+    }
+
+    /// Resolve the scene's hands and skin them unless the pose is the last frame's. Returns
+    /// the hand indices, the pose key and whether the meshes changed.
+    pub fn pose(&mut self, scene: &[SceneHand]) -> Result<(Vec<usize>, u64, bool), RenderError> {
+        let idx = self.prepared.hand_indices(scene)?;
+        let mut key = 0xcbf2_9ce4_8422_2325u64;
+        for (h, &i) in scene.iter().zip(&idx) {
+            key = (key ^ h.pose.hash64() ^ (i as u64) << 56).wrapping_mul(FNV);
+        }
+        let same = self.last_pose == Some(key);
+        if same {
+            self.cache.pose_hits += 1;
+        } else {
+            self.cache.pose_misses += 1;
+            self.moves += 1;
+            for (h, &i) in scene.iter().zip(&idx) {
+                let hand = &self.prepared.subject.hands[i];
+                let m = h.pose.skinning_matrices(&hand.skeleton);
+                skin(&hand.coarse, &m, &mut self.posed[i]);
+            }
+        }
+        self.last_pose = Some(key);
+        Ok((idx, key, !same))
+    }
+
+    /// Plan a frame: skin, decide the visibility step and which caches hold. The state then
+    /// assumes the backend computes what the plan asks; a backend that fails part-way calls
+    /// [`FrameState::clear_caches`]. `model_id` tells colour models apart (0: physics).
+    pub fn plan(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        eye: Vec3A,
+        model_id: u64,
+    ) -> Result<FramePlan, RenderError> {
+        self.knobs.validate()?;
+        let s0 = Instant::now();
+        let (idx, pose_key, posed_changed) = self.pose(scene)?;
+        let lbs_s = s0.elapsed().as_secs_f64();
+        let vis = self.plan_visibility(&idx, grid, pose_key, posed_changed);
+        // Features depend on pose, visibility, light and eye.
+        let mut fkey = (pose_key ^ self.vis_pose.unwrap_or(0).rotate_left(7)).wrapping_mul(FNV);
+        for v in eye.to_array().iter().chain(&[grid.yaw]) {
+            fkey = (fkey ^ v.to_bits() as u64).wrapping_mul(FNV);
+        }
+        for w in &sgrid.weight {
+            for c in w {
+                fkey = (fkey ^ c.to_bits() as u64).wrapping_mul(FNV);
+            }
+        }
+        fkey ^= (sgrid.ns as u64) << 40 ^ (self.knobs.visibility.shading_factor().unwrap_or(0) as u64) << 48;
+        let features = self.last_features != Some(fkey);
+        if features {
+            self.cache.feature_misses += 1;
+        } else {
+            self.cache.feature_hits += 1;
+        }
+        self.last_features = Some(fkey);
+        // Colour depends on the features, the energy and the model.
+        let energy = grid.energy();
+        let ckey = (fkey ^ (energy.to_bits() as u64) << 20 ^ model_id.rotate_left(32)).wrapping_mul(FNV);
+        let colour = self.colour_key != Some(ckey);
+        if colour {
+            self.cache.colour_misses += 1;
+        } else {
+            self.cache.colour_hits += 1;
+        }
+        self.colour_key = Some(ckey);
+        Ok(FramePlan { idx, posed_changed, vis, features, colour, energy, lbs_s })
+    }
+
+    /// Visibility is traced when the hands, the mode or the light grid's orientation changed,
+    /// or when the pose moved (beyond `vis_tolerance` of where it was traced) on a frame the
+    /// `vis_every` schedule picks: every N-th frame whose pose changed. Reused otherwise.
+    fn plan_visibility(&mut self, idx: &[usize], grid: &LightGrid, pose_key: u64, moved_pose: bool) -> VisStep {
+        let mode = self.knobs.visibility;
+        let (Some(f), Some(sf)) = (mode.factor(), mode.shading_factor()) else { return VisStep::Off };
+        let key = (idx.to_vec(), mode, grid.yaw.to_bits());
+        let stale = self.vis_key.as_ref() != Some(&key) || self.vis_pose.is_none();
+        let tol = self.knobs.vis_tolerance;
+        let moved = moved_pose
+            && (tol == 0.0
+                || idx.iter().any(|&i| {
+                    let (now, then) = (&self.posed[i].positions, &self.vis_positions[i]);
+                    now.len() != then.len() || now.iter().zip(then).any(|(a, b)| a.distance_squared(*b) > tol * tol)
+                }));
+        let shade = self.vis_dirs(grid, sf);
+        if !(stale || (moved && self.moves.is_multiple_of(self.knobs.vis_every as u64))) {
+            return VisStep::Reuse { shade };
+        }
+        for &i in idx {
+            self.vis_positions[i].clone_from(&self.posed[i].positions);
+        }
+        self.vis_key = Some(key);
+        self.vis_pose = Some(pose_key);
+        let dirs = self.vis_dirs(grid, f);
+        let fine = matches!(mode, VisMode::Adaptive(_)).then(|| self.vis_dirs(grid, 1));
+        VisStep::Trace { dirs, fine, shade }
+    }
+
+    /// Visibility directions for this grid and factor, built once per (grid, yaw, factor).
+    pub fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> Arc<VisDirections> {
+        let key = (grid.rows, grid.cols, grid.yaw.to_bits(), f);
+        if let Some((_, d)) = self.dirs.iter().find(|(k, _)| *k == key) {
+            return d.clone();
+        }
+        if self.dirs.len() >= 8 {
+            self.dirs.remove(0);
+        }
+        let d = Arc::new(VisDirections::new(grid, f));
+        self.dirs.push((key, d.clone()));
+        d
+    }
+
+    /// Forget the cached pose, visibility, features and colours: the next frame computes
+    /// everything (benchmarks measure that cold cost; a backend calls it after a failure).
+    pub fn clear_caches(&mut self) {
+        self.last_pose = None;
+        self.vis_pose = None;
+        self.last_features = None;
+        self.colour_key = None;
+        self.vis_key = None;
+    }
+}
