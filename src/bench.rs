@@ -356,11 +356,16 @@ pub enum BenchCmd {
     /// Every speed/accuracy knob: latency against error vs the teacher and ground truth,
     /// as CSV, JSON and a Pareto plot.
     Trade(crate::trade::TradeArgs),
+    /// Silhouette IoU of the primitives against the true hand, per tier and hands, on held-out
+    /// poses (the presets, extreme ones included, and seeded random poses).
+    Iou(crate::silhouette::IouArgs),
 }
 
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
-    if let Some(BenchCmd::Trade(t)) = &a.sub {
-        return crate::trade::run(t);
+    match &a.sub {
+        Some(BenchCmd::Trade(t)) => return crate::trade::run(t),
+        Some(BenchCmd::Iou(i)) => return crate::silhouette::run(i),
+        None => {}
     }
     let on_gpu = match crate::frame::DeviceChoice::parse(&a.device)? {
         crate::frame::DeviceChoice::Cpu => false,

@@ -22,5 +22,6 @@ pub mod mvp;
 pub mod nn;
 pub mod scene;
 pub mod server;
+pub mod silhouette;
 pub mod subject;
 pub mod trade;

@@ -183,3 +183,88 @@ fn backlit_fingers_glow_red() {
     assert!(n > 50 && r > 0.0, "{n} {r}");
     assert!(r > 5.0 * g, "transmitted light should be red: r {r} g {g}");
 }
+
+/// A sky with a one-texel sun of 5e4 (an HDRI's), low behind the hands as the camera sees
+/// them: backlit rims, where grazing GGX peaks live.
+fn backlit_sun() -> Arc<EnvSampler> {
+    let mut env = Envmap::new(512, 256, [1.0; 3]);
+    for p in &mut env.data[128 * 512..] {
+        *p = [0.2; 3];
+    }
+    env.data[120 * 512 + 256] = [5e4, 4.5e4, 4e4];
+    Arc::new(EnvSampler::new(env))
+}
+
+fn two_hands_three_quarter(size: u32) -> (RefScene, Camera) {
+    let s = subject();
+    let hands: Vec<(Side, Pose)> = [Side::Right, Side::Left]
+        .iter()
+        .map(|&sd| (sd, Pose::sample(&mut relit::math::Rng::new(70 + sd as u64), &s.hand(sd).unwrap().skeleton)))
+        .collect();
+    let scene = relit::scene::arrange(&s, &hands, 0.0);
+    let cam = relit::scene::camera_preset("three-quarter", &s, &scene, size, size).unwrap();
+    let rh: Vec<_> = scene.iter().map(|h| (Arc::new(s.hand(h.side).unwrap().clone()), h.pose.clone())).collect();
+    (RefScene::new(&rh), cam)
+}
+
+/// (brightest hand pixel, 99th-percentile hand pixel) by mean of RGB.
+fn peak_and_p99(img: &Image) -> (f32, f32) {
+    let mut lum: Vec<f32> = img.rgba.iter().filter(|p| p[3] > 0.5).map(|p| (p[0] + p[1] + p[2]) / 3.0).collect();
+    assert!(lum.len() > 500, "{} hand pixels", lum.len());
+    lum.sort_by(f32::total_cmp);
+    (*lum.last().unwrap(), lum[lum.len() * 99 / 100])
+}
+
+/// The firefly the specular cap removes: at 64 spp, uncapped, one sample in thousands lands
+/// on a grazing GGX peak and one pixel comes out 24× the 99th percentile (seeded, so the
+/// same pixel every run); capped, the brightest pixel stays within 5× and the mean moves by
+/// under 5 %.
+#[test]
+fn the_specular_cap_removes_grazing_fireflies() {
+    let (sc, cam) = two_hands_three_quarter(128);
+    let lights = [Light::Env(backlit_sun())];
+    let s = Settings { spp: 64, ..Settings::default() };
+    let raw = render(&sc, &lights, &cam, Settings { specular_cap: None, ..s });
+    let capped = render(&sc, &lights, &cam, s);
+    let (peak_raw, p99_raw) = peak_and_p99(&raw);
+    let (peak, p99) = peak_and_p99(&capped);
+    assert!(peak_raw > 10.0 * p99_raw, "uncapped: peak {peak_raw} vs p99 {p99_raw} (the firefly is gone?)");
+    assert!(peak < 5.0 * p99, "capped: peak {peak} vs p99 {p99}");
+    let mean = |img: &Image| img.rgba.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>();
+    let (a, b) = (mean(&raw), mean(&capped));
+    assert!(b <= a && (a - b) < 0.05 * a, "the cap removes {:.2}% of the light", (a - b) / a * 100.0);
+}
+
+/// Ground truth converges: the pixels inside two hands under a sky with a sun (full coverage
+/// at 1024 spp, so jittered coverage adds no noise) at 64 spp against 1024 spp. Measured:
+/// worst 0.23 and RMSE 0.052 of the 1024-spp 99th percentile. A firefly would put the worst
+/// pixel beyond 1; the RMSE is the noise floor 64-spp ground truth adds to every MSE against
+/// it (0.052² ≈ 2.7 × 10⁻³ on Table 2's scale).
+#[test]
+fn ground_truth_at_64_spp_converges_to_1024() {
+    let (sc, cam) = two_hands_three_quarter(32);
+    let env = relit::envmap::procedural::from_name("sky:elev=25,azim=170").unwrap();
+    let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
+    let reference = render(&sc, &lights, &cam, Settings { spp: 1024, seed: 77, ..Settings::default() });
+    let img = render(&sc, &lights, &cam, Settings { spp: 64, seed: 3, ..Settings::default() });
+    let mut lum: Vec<f32> = reference.rgba.iter().filter(|p| p[3] > 0.5).map(|p| (p[0] + p[1] + p[2]) / 3.0).collect();
+    assert!(lum.len() > 40, "{} hand pixels", lum.len());
+    lum.sort_by(f32::total_cmp);
+    let p99 = lum[lum.len() * 99 / 100];
+    let (mut worst, mut se, mut n) = (0.0f32, 0.0f64, 0usize);
+    for (a, b) in img.rgba.iter().zip(&reference.rgba) {
+        if b[3] > 0.999 {
+            for c in 0..3 {
+                let d = (a[c] - b[c]).abs();
+                worst = worst.max(d);
+                se += (d as f64).powi(2);
+                n += 1;
+            }
+        }
+    }
+    let rmse = (se / n as f64).sqrt() as f32;
+    eprintln!("64 vs 1024 spp: worst {:.3} and RMSE {:.4} of the p99 {p99:.3}", worst / p99, rmse / p99);
+    assert!(n > 120, "{} interior values", n);
+    assert!(worst < 0.35 * p99, "worst pixel off by {worst} (p99 {p99})");
+    assert!(rmse < 0.07 * p99, "rmse {rmse} (p99 {p99})");
+}

@@ -140,7 +140,20 @@ pub struct Settings {
     /// With many point/directional lights (a fully-lit dome), sample this many of them per
     /// shading point (uniformly, weighted N/k; unbiased, but no longer exactly linear).
     pub light_samples: Option<u32>,
+    /// Most the specular BRDF times cos θ may reach, in units of a white Lambertian's 1/π
+    /// (None: unclamped). See [`SPECULAR_CAP`].
+    pub specular_cap: Option<f32>,
 }
+
+/// The default cap on the specular BRDF · cos θ: 8/π per steradian. GGX at skin's roughness
+/// peaks near 0.15 at normal incidence, far below it; only the Fresnel-boosted peaks of
+/// grazing views at silhouettes, up to ~90, reach it. Those lobes are far narrower than a
+/// pixel's jitter, so at 64 spp one sample in thousands lands on one and makes a firefly
+/// hundreds of times brighter than its neighbours (`tests/reference.rs` shows one). The cap
+/// is a fixed change of the BRDF, not of the estimator: each light's term depends on that
+/// light alone, so rendering stays exactly linear in the lights and equivariant in their
+/// scale. What it removes is the rim sparkle of grazing highlights.
+pub const SPECULAR_CAP: f32 = 8.0;
 
 impl Default for Settings {
     fn default() -> Self {
@@ -153,6 +166,7 @@ impl Default for Settings {
             translucency: true,
             albedo_override: None,
             light_samples: None,
+            specular_cap: Some(SPECULAR_CAP),
         }
     }
 }
@@ -242,6 +256,40 @@ impl RefScene {
         Some(Hit { p, n, uv, hand, t: hit.t })
     }
 
+    /// Share of `sub`×`sub` stratified rays through each pixel of `cam` that hit a hand:
+    /// the true silhouette (row-major, one value per pixel).
+    pub fn coverage(&self, cam: &Camera, sub: usize) -> Vec<f32> {
+        let (w, h) = (cam.width as usize, cam.height as usize);
+        let sub = sub.max(1);
+        (0..w * h)
+            .into_par_iter()
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                let mut hits = 0;
+                for sy in 0..sub {
+                    for sx in 0..sub {
+                        let (u, v) = ((sx as f32 + 0.5) / sub as f32, (sy as f32 + 0.5) / sub as f32);
+                        let (o, d) = cam.ray(x + u, y + v);
+                        hits += self.occluded(o, d, f32::INFINITY) as usize;
+                    }
+                }
+                hits as f32 / (sub * sub) as f32
+            })
+            .collect()
+    }
+
+    /// View depth of the first surface along each pixel's centre ray (0: no hit).
+    pub fn depth(&self, cam: &Camera) -> Vec<f32> {
+        let w = cam.width as usize;
+        (0..w * cam.height as usize)
+            .into_par_iter()
+            .map(|i| {
+                let (o, d) = cam.ray((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                self.intersect(o, d, f32::INFINITY).map_or(0.0, |h| cam.view_depth(o + d * h.t))
+            })
+            .collect()
+    }
+
     fn occluded(&self, o: Vec3A, d: Vec3A, tmax: f32) -> bool {
         let ray = Ray::new(o, d, 0.0, tmax);
         !self.bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
@@ -302,7 +350,10 @@ impl Renderer<'_> {
                     return;
                 }
                 let fd = if s.specular { (1.0 - schlick(f0, cos)) * FRAC_1_PI } else { FRAC_1_PI };
-                let fs = if s.specular { ggx(h.n, wo, wi, rough, f0) } else { 0.0 };
+                let mut fs = if s.specular { ggx(h.n, wo, wi, rough, f0) } else { 0.0 };
+                if let Some(cap) = s.specular_cap {
+                    fs = fs.min(cap * FRAC_1_PI / cos);
+                }
                 for c in 0..3 {
                     out[c] += (albedo[c] * fd * wd + fs) * li[c] * cos;
                 }

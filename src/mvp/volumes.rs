@@ -1,8 +1,11 @@
 //! Opacity volumes, derived once per subject and tier from the fine mesh: every voxel of every
 //! primitive, placed at rest, takes its signed distance to the fine surface of the part the
 //! primitive is anchored on (parts overlap; the ray marcher sums densities, which makes the
-//! union). Density σ = σ_max · clamp(½ − sdf / h, 0, 1) with h the voxel size, so the surface
-//! is a one-voxel ramp and σ_max = 20 / h makes one voxel of solid skin opaque (e^−20).
+//! union). Density σ = σ_max · clamp(a − sdf / h, 0, 1) with h the voxel size: a one-voxel
+//! ramp that starts `RAMP_START` = a voxels from the surface, and σ_max = 20 / h makes one
+//! voxel of solid skin opaque (e^−20). The ramp starts inside the surface (a < 0) so that the
+//! march's half-opacity surface, trilinear filtering and grazing rays included, lands on the
+//! mesh (see `RAMP_START`).
 //! A voxel whose nearest surface point lies outside its primitive's UV cell (grown by
 //! `UV_MARGIN` cells) is left empty: the box must carry only its own patch of skin, or a box
 //! near a knuckle would carry the straight rest-pose continuation of the next phalanx and
@@ -21,6 +24,15 @@ pub const UV_MARGIN: f32 = 0.2;
 
 /// Density of solid skin in units of 1/voxel size.
 pub const SIGMA_VOXELS: f32 = 20.0;
+
+/// Where the density ramp starts, in voxels along the signed distance (negative: inside).
+/// Measured with `relit bench iou` (256², 10 held-out poses × 3 cameras, lite): a ramp
+/// centred on the surface (a = ½, the earlier choice) put the half-opacity surface 2.3 mm in
+/// front of the mesh and covered 20 % more pixels than the hand (IoU 0.84); a = −½ leaves it
+/// 0.7 mm behind at normal incidence and puts the silhouette, where rays cross the ramp at a
+/// grazing angle and gather optical depth over a long path, on the mesh's (3 % extra, 0.1 %
+/// missed). a = −¾ buys 0.005 IoU for twice the inset.
+pub const RAMP_START: f32 = -0.5;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct OpacityVolumes {
@@ -81,7 +93,7 @@ impl OpacityVolumes {
                             // so that neighbouring boxes blend where they overlap.
                             let out = ((cell_lo - uv).max(uv - cell_hi)).max(glam::Vec2::ZERO) * w;
                             let keep = 1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
-                            dens[i] = keep * sigma_max * (0.5 - sdf / h).clamp(0.0, 1.0);
+                            dens[i] = keep * sigma_max * (RAMP_START - sdf / h).clamp(0.0, 1.0);
                             let tx = ((uv.x * uv_res as f32) as usize).min(uv_res - 1);
                             let ty = ((uv.y * uv_res as f32) as usize).min(uv_res - 1);
                             tex[i] = (ty * uv_res + tx) as u32;

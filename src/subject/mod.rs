@@ -45,7 +45,10 @@ impl Tier {
     pub fn spec(self) -> TierSpec {
         match self {
             Tier::Tiny => TierSpec { tier: self, prims: 8, voxels: [4, 4, 4], uv_res: 32, env: [8, 16] },
-            Tier::Lite => TierSpec { tier: self, prims: 16, voxels: [8, 8, 8], uv_res: 128, env: [16, 32] },
+            // 32² primitives of 4×4×8 voxels, the voxel budget of 16² × 8³: smaller boxes follow
+            // the bent fingers closer (silhouette IoU 0.97 against 0.94 for 16² × 8³ with the
+            // same density ramp, `relit bench iou`), for ~4× the primitives to place and march.
+            Tier::Lite => TierSpec { tier: self, prims: 32, voxels: [4, 4, 8], uv_res: 128, env: [16, 32] },
             Tier::Paper => TierSpec { tier: self, prims: 64, voxels: [16, 16, 8], uv_res: 1024, env: [16, 32] },
         }
     }
