@@ -80,6 +80,102 @@ pub fn metrics(img: &[[f32; 3]], reference: &[[f32; 3]], mask: &[bool], w: usize
     Some(Metrics { mse, psnr: -10.0 * mse.max(1e-12).log10(), ssim: if nw > 0 { ssim / nw as f64 } else { 1.0 } })
 }
 
+/// Where an image's error against the ground truth sits (on the same scale as [`metrics`]:
+/// the reference's 99th-percentile hand pixel is 1). Pixels are the union of the march's and
+/// the ground truth's silhouettes, so coverage the geometry misses or adds counts as error.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Breakdown {
+    /// Mean squared error per channel over the silhouette band (pixels where the two masks
+    /// disagree or within 2 px of either boundary) and over the rest of the union.
+    pub mse_band: f64,
+    pub mse_interior: f64,
+    /// Share of the union's squared error in the band, and the band's share of its pixels.
+    pub band_share: f64,
+    pub band_pixels: f64,
+    /// Best per-channel gain g (least squares of g · image against the ground truth, over
+    /// pixels both cover) and the interior MSE left after applying it.
+    pub gain: [f64; 3],
+    pub mse_interior_after_gain: f64,
+    /// Share of the union's squared error in its 0.1 % worst pixels (outliers, e.g. a firefly
+    /// in the reference).
+    pub outlier_share: f64,
+}
+
+/// Split the error of `img` against `reference` (premultiplied RGB) by region and by gain;
+/// None when neither mask covers a pixel.
+pub fn breakdown(
+    img: &[[f32; 3]],
+    reference: &[[f32; 3]],
+    march: &[bool],
+    truth: &[bool],
+    w: usize,
+    h: usize,
+) -> Option<Breakdown> {
+    let union: Vec<bool> = march.iter().zip(truth).map(|(a, b)| *a || *b).collect();
+    let both: Vec<bool> = march.iter().zip(truth).map(|(a, b)| *a && *b).collect();
+    let mut vals: Vec<f32> = (0..w * h).filter(|&p| truth[p]).flat_map(|p| reference[p]).collect();
+    if vals.is_empty() || !union.iter().any(|u| *u) {
+        return None;
+    }
+    let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
+    let peak = *vals.select_nth_unstable_by(k, f32::total_cmp).1;
+    let s = if peak > 0.0 { 1.0 / peak as f64 } else { 1.0 };
+    let band = crate::silhouette::band(march, truth, w, h, 2);
+    // Gain per channel over pixels both cover.
+    let mut gain = [1.0f64; 3];
+    for (c, g) in gain.iter_mut().enumerate() {
+        let (mut xy, mut xx) = (0.0f64, 0.0f64);
+        for p in 0..w * h {
+            if both[p] {
+                let (x, y) = (img[p][c] as f64, reference[p][c] as f64);
+                xy += x * y;
+                xx += x * x;
+            }
+        }
+        if xx > 0.0 {
+            *g = xy / xx;
+        }
+    }
+    let (mut se_b, mut n_b, mut se_i, mut n_i, mut se_ig) = (0.0f64, 0usize, 0.0f64, 0usize, 0.0f64);
+    let mut per_pixel = Vec::new();
+    for p in 0..w * h {
+        if !union[p] {
+            continue;
+        }
+        let mut e = 0.0f64;
+        let mut eg = 0.0f64;
+        for c in 0..3 {
+            let d = (img[p][c] as f64 - reference[p][c] as f64) * s;
+            e += d * d;
+            let dg = (gain[c] * img[p][c] as f64 - reference[p][c] as f64) * s;
+            eg += dg * dg;
+        }
+        per_pixel.push(e);
+        if band[p] {
+            se_b += e;
+            n_b += 3;
+        } else {
+            se_i += e;
+            se_ig += eg;
+            n_i += 3;
+        }
+    }
+    let total = se_b + se_i;
+    per_pixel.sort_by(|a, b| b.total_cmp(a));
+    let top = per_pixel.len().div_ceil(1000);
+    let outliers: f64 = per_pixel[..top].iter().sum();
+    let frac = |a: f64| if total > 0.0 { a / total } else { 0.0 };
+    Some(Breakdown {
+        mse_band: if n_b > 0 { se_b / n_b as f64 } else { 0.0 },
+        mse_interior: if n_i > 0 { se_i / n_i as f64 } else { 0.0 },
+        band_share: frac(se_b),
+        band_pixels: n_b as f64 / (n_b + n_i) as f64,
+        gain,
+        mse_interior_after_gain: if n_i > 0 { se_ig / n_i as f64 } else { 0.0 },
+        outlier_share: frac(outliers),
+    })
+}
+
 #[derive(Clone, Debug)]
 pub struct EvalOptions {
     /// Cameras per (pose, envmap), evenly spread over the rig.
@@ -100,6 +196,8 @@ pub struct Table {
     pub teacher_lights: (usize, usize),
     /// Per config: (Σ silhouette IoU of the march against the ground truth, images).
     pub iou: BTreeMap<String, (f64, usize)>,
+    /// (config, method) → (Σ error breakdown against the ground truth, images).
+    pub breakdowns: BTreeMap<(String, String), (Breakdown, usize)>,
 }
 
 impl Table {
@@ -118,6 +216,52 @@ impl Table {
             let n = *n as f64;
             Metrics { mse: s.mse / n, psnr: s.psnr / n, ssim: s.ssim / n }
         })
+    }
+
+    fn add_breakdown(&mut self, config: &str, method: &str, b: Breakdown) {
+        let e = self.breakdowns.entry((config.into(), method.into())).or_default();
+        let s = &mut e.0;
+        s.mse_band += b.mse_band;
+        s.mse_interior += b.mse_interior;
+        s.band_share += b.band_share;
+        s.band_pixels += b.band_pixels;
+        for c in 0..3 {
+            s.gain[c] += b.gain[c];
+        }
+        s.mse_interior_after_gain += b.mse_interior_after_gain;
+        s.outlier_share += b.outlier_share;
+        e.1 += 1;
+    }
+
+    /// Where each method's error against the ground truth sits (means over images).
+    pub fn breakdown_markdown(&self) -> String {
+        let mut s = String::from(
+            "Error against the ground truth, split (MSE ×10³ on the union of the two silhouettes; band: \
+             pixels where the march and the ground truth disagree or within 2 px of either boundary; \
+             gain: the per-channel least-squares gain over pixels both cover, and the interior MSE left \
+             after it; outliers: the share of the squared error in the 0.1 % worst pixels).\n\n\
+             | config | method | band MSE | interior MSE | band share of error | band share of pixels | gain R / G / B | interior MSE after gain | outliers |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+        );
+        for c in &self.configs {
+            for m in &self.methods {
+                let Some((b, n)) = self.breakdowns.get(&(c.clone(), m.clone())) else { continue };
+                let n = *n as f64;
+                s.push_str(&format!(
+                    "| {c} | {m} | {:.2} | {:.2} | {:.0}% | {:.0}% | {:.2} / {:.2} / {:.2} | {:.2} | {:.1}% |\n",
+                    b.mse_band / n * 1e3,
+                    b.mse_interior / n * 1e3,
+                    b.band_share / n * 100.0,
+                    b.band_pixels / n * 100.0,
+                    b.gain[0] / n,
+                    b.gain[1] / n,
+                    b.gain[2] / n,
+                    b.mse_interior_after_gain / n * 1e3,
+                    b.outlier_share / n * 100.0,
+                ));
+            }
+        }
+        s
     }
 
     pub fn markdown(&self) -> String {
@@ -284,6 +428,9 @@ pub fn evaluate(
                     if let Some(v) = metrics(img, &gt_rgb, &both, lv.width, lv.height) {
                         table.add(name, m, "gt", v);
                     }
+                    if let Some(b) = breakdown(img, &gt_rgb, &march_mask, &gt_mask, lv.width, lv.height) {
+                        table.add_breakdown(name, m, b);
+                    }
                     if m != "teacher" {
                         if let Some(v) = metrics(img, &teacher_img, &march_mask, lv.width, lv.height) {
                             table.add(name, m, "teacher", v);
@@ -299,9 +446,28 @@ pub fn evaluate(
                 pb.inc(1);
             }
         }
-        // Figure 7: one row per config, columns GT | teacher | methods.
+        // Figure 7: one row per config, columns GT | teacher | methods, each tile cropped to
+        // the box around every pixel any of them lights (plus a 3-pixel margin).
         if !fig.is_empty() {
-            let (w, h) = fig_size;
+            let (fw, fh) = fig_size;
+            let (mut x0, mut y0, mut x1, mut y1) = (fw, fh, 0, 0);
+            for (_, img) in &fig {
+                for (p, v) in img.iter().enumerate() {
+                    if v.iter().any(|c| *c > 0.0) {
+                        let (x, y) = (p % fw, p / fw);
+                        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x + 1), y1.max(y + 1));
+                    }
+                }
+            }
+            if x1 <= x0 || y1 <= y0 {
+                (x0, y0, x1, y1) = (0, 0, fw, fh);
+            }
+            let (x0, y0) = (x0.saturating_sub(3), y0.saturating_sub(3));
+            let (x1, y1) = ((x1 + 3).min(fw), (y1 + 3).min(fh));
+            let (w, h) = (x1 - x0, y1 - y0);
+            for (_, img) in fig.iter_mut() {
+                *img = (y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).map(|(x, y)| img[y * fw + x]).collect();
+            }
             let mut g = image::RgbImage::from_pixel((w * fig.len()) as u32, h as u32, image::Rgb([24, 24, 24]));
             let mut vals: Vec<f32> = fig[0].1.iter().flatten().copied().filter(|v| *v > 0.0).collect();
             let scale = if vals.is_empty() {
@@ -323,4 +489,35 @@ pub fn evaluate(
     }
     pb.finish_and_clear();
     Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 20×20 image: a 12×12 true square; the march covers it shifted by one column. The
+    /// method's colour is the truth × 0.5 in red, exact in green and blue.
+    #[test]
+    fn breakdown_splits_band_interior_and_gain() {
+        let (w, h) = (20, 20);
+        let sq = |x0: usize| {
+            (0..w * h).map(|i| (x0..x0 + 12).contains(&(i % w)) && (4..16).contains(&(i / w))).collect::<Vec<bool>>()
+        };
+        let (truth, march) = (sq(4), sq(5));
+        let reference: Vec<[f32; 3]> = truth.iter().map(|&t| if t { [1.0, 1.0, 1.0] } else { [0.0; 3] }).collect();
+        let img: Vec<[f32; 3]> = march.iter().map(|&m| if m { [0.5, 1.0, 1.0] } else { [0.0; 3] }).collect();
+        let b = breakdown(&img, &reference, &march, &truth, w, h).unwrap();
+        // Red at half: the gain fit finds 2 for red and 1 for the others, and removes the
+        // interior error entirely (the interior is red-only error).
+        assert!((b.gain[0] - 2.0).abs() < 1e-9 && (b.gain[1] - 1.0).abs() < 1e-9, "{:?}", b.gain);
+        assert!(b.mse_interior > 0.0 && b.mse_interior_after_gain < 1e-12, "{b:?}");
+        // The missed column (full error 3 per pixel) and the extra one lie in the band, which
+        // then holds most of the error.
+        assert!(b.mse_band > b.mse_interior, "{b:?}");
+        assert!(b.band_share > 0.5 && b.band_share < 1.0 && b.band_pixels < 1.0, "{b:?}");
+        assert!(b.outlier_share > 0.0 && b.outlier_share < 0.05, "{b:?}");
+        // An exact image has no error anywhere.
+        let z = breakdown(&reference, &reference, &truth, &truth, w, h).unwrap();
+        assert_eq!((z.mse_band, z.mse_interior, z.band_share), (0.0, 0.0, 0.0));
+    }
 }
