@@ -30,6 +30,8 @@ pub struct Prepared {
     pub subject: Arc<Subject>,
     pub spec: TierSpec,
     pub hands: Vec<HandTier>,
+    /// The subject's content hash, computed once (which trained weights apply is keyed by it).
+    pub subject_hash: String,
 }
 
 /// Blend weights over the α = 16, 32, 64 lobes for a GGX roughness (Beckmann-equivalent
@@ -78,7 +80,8 @@ impl Prepared {
                 }
             })
             .collect();
-        Prepared { subject, spec, hands }
+        let subject_hash = subject.content_hash();
+        Prepared { subject, spec, hands, subject_hash }
     }
 
     /// The prepared hand of each scene hand, in scene order: a side the subject lacks, or

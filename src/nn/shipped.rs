@@ -13,15 +13,21 @@ use std::sync::{Arc, OnceLock};
 pub const TEACHER: &[u8] = include_bytes!("../../models/default/lite/teacher.safetensors");
 pub const STUDENT: &[u8] = include_bytes!("../../models/default/lite/student.safetensors");
 
-/// Whether `prepared` is the default subject at the lite tier (what the weights were trained for).
+/// The default subject's content hash, computed once per process.
+fn default_hash() -> &'static str {
+    static DEFAULT: OnceLock<String> = OnceLock::new();
+    DEFAULT.get_or_init(|| Subject::default_subject().content_hash())
+}
+
+/// Whether `prepared` is the default subject at the lite tier (what the weights were trained
+/// for); cheap: both hashes are computed once.
 pub fn applies(prepared: &Prepared) -> bool {
-    applies_to(&prepared.subject, prepared.spec.tier)
+    prepared.spec.tier == Tier::Lite && prepared.subject_hash == default_hash()
 }
 
 /// [`applies`] before preparing: the default subject's content at the lite tier.
 pub fn applies_to(subject: &Subject, tier: Tier) -> bool {
-    static DEFAULT: OnceLock<String> = OnceLock::new();
-    tier == Tier::Lite && subject.content_hash() == *DEFAULT.get_or_init(|| Subject::default_subject().content_hash())
+    tier == Tier::Lite && subject.content_hash() == default_hash()
 }
 
 /// The shipped teacher, for the default subject at the lite tier.
@@ -50,10 +56,15 @@ pub fn student_net(prepared: &Prepared) -> Option<Student> {
 /// renderer and session).
 pub fn student(prepared: &Prepared) -> Option<Arc<FastStudentModel>> {
     static MODEL: OnceLock<Arc<FastStudentModel>> = OnceLock::new();
-    let s = student_net(prepared)?;
+    if !applies(prepared) {
+        return None;
+    }
+    // The weights are parsed once, on the first call; later calls (one per GPU batch, one
+    // per session) only clone the handle.
     Some(
         MODEL
             .get_or_init(|| {
+                let s = student_net(prepared).expect("applies");
                 Arc::new(FastStudentModel::new(&s, prepared).expect("the shipped student fits the lite tier"))
             })
             .clone(),
