@@ -227,7 +227,8 @@ impl Relit for Service {
                 let done = match state.pool.submit(&seat, s, frame, arrived) {
                     Ok(rx) => rx.await,
                     Err(refused) => {
-                        // The pool's queue is full: wait, then try again with the newest frame.
+                        // The pool's queue is full: wait for a worker to take frames off it
+                        // (or for shutdown), then try again with the newest frame.
                         let pool::Refused { session: s, frame, status } = *refused;
                         session = Some(s);
                         tracing::debug!("{}", status.message());
@@ -239,7 +240,10 @@ impl Relit for Service {
                                 skipped.fetch_add(1, Ordering::Relaxed);
                             }
                         }
-                        tokio::time::sleep(std::time::Duration::from_millis(2)).await;
+                        tokio::select! {
+                            _ = state.pool.room() => {}
+                            _ = stopping.changed() => {}
+                        }
                         continue;
                     }
                 };

@@ -100,7 +100,8 @@ struct Task {
 }
 
 struct Worker {
-    tx: mpsc::Sender<Task>,
+    /// Bounded by `max_queue`: a full channel refuses, it never grows.
+    tx: mpsc::SyncSender<Task>,
     /// Sessions seated here (streams and in-flight unary renders).
     seated: Arc<AtomicUsize>,
 }
@@ -138,6 +139,9 @@ pub struct Pool {
     config: PoolConfig,
     queued: Arc<AtomicUsize>,
     busy: Arc<Busy>,
+    /// Woken whenever a worker takes frames off the queue: a session whose frame was refused
+    /// for a full queue waits on it instead of polling.
+    space: Arc<tokio::sync::Notify>,
 }
 
 /// A session's place at one worker; dropping it frees the seat.
@@ -159,6 +163,7 @@ impl Pool {
         let threads =
             if config.threads_per_worker > 0 { config.threads_per_worker } else { (cores / config.workers).max(1) };
         let queued = Arc::new(AtomicUsize::new(0));
+        let space = Arc::new(tokio::sync::Notify::new());
         let busy = Arc::new(Busy::default());
         let mut workers = Vec::new();
         let choice = crate::frame::DeviceChoice::parse(&config.device).map_err(|e| e.to_string())?;
@@ -169,7 +174,7 @@ impl Pool {
         // One worker per adapter found (one is opened), else the configured CPU workers.
         let count = if dev.is_some() { 1 } else { config.workers };
         for w in 0..count {
-            let (tx, rx) = mpsc::channel::<Task>();
+            let (tx, rx) = mpsc::sync_channel::<Task>(config.max_queue);
             let seated = Arc::new(AtomicUsize::new(0));
             let rayon = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -184,6 +189,7 @@ impl Pool {
                 busy: busy.clone(),
                 config: config.clone(),
                 dev: dev.clone(),
+                space: space.clone(),
             };
             std::thread::Builder::new()
                 .name(format!("relit-worker-{w}"))
@@ -198,7 +204,7 @@ impl Pool {
             device = gpu_name.as_deref().unwrap_or("cpu"),
             "worker pool started"
         );
-        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy })
+        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy, space })
     }
 
     /// The GPU the workers run on (teacher jobs use it too), if any.
@@ -237,16 +243,33 @@ impl Pool {
         self.busy.add(1);
         let (reply, rx) = tokio::sync::oneshot::channel();
         let task = Task { session, frame, arrived, reply };
-        if let Err(mpsc::SendError(t)) = self.workers[seat.worker].tx.send(task) {
+        if let Err(e) = self.workers[seat.worker].tx.try_send(task) {
             self.queued.fetch_sub(1, Ordering::SeqCst);
             self.busy.add(-1);
-            return Err(Box::new(Refused {
-                session: t.session,
-                frame: t.frame,
-                status: Status::unavailable("the worker stopped"),
-            }));
+            let (t, status) = match e {
+                mpsc::TrySendError::Full(t) => {
+                    metrics::counter!("relit_frames_dropped_total", "reason" => "queue_full").increment(1);
+                    let msg =
+                        format!("the worker's queue holds its maximum (`max_queue`) of {}", self.config.max_queue);
+                    (t, Status::resource_exhausted(msg))
+                }
+                mpsc::TrySendError::Disconnected(t) => (t, Status::unavailable("the worker stopped")),
+            };
+            return Err(Box::new(Refused { session: t.session, frame: t.frame, status }));
         }
         Ok(rx)
+    }
+
+    /// Wait until a worker has taken frames off the queue or the queue has room now. A
+    /// session whose frame was refused for a full queue awaits this before it retries.
+    pub async fn room(&self) {
+        let woken = self.space.notified();
+        tokio::pin!(woken);
+        woken.as_mut().enable();
+        if self.queued.load(Ordering::SeqCst) < self.config.max_queue {
+            return;
+        }
+        woken.await;
     }
 
     /// Block (a low-priority job's thread) until no real-time frame is queued or running, or
@@ -266,6 +289,7 @@ struct WorkerCtx {
     busy: Arc<Busy>,
     config: PoolConfig,
     dev: Option<Arc<GpuDevice>>,
+    space: Arc<tokio::sync::Notify>,
 }
 
 impl WorkerCtx {
@@ -293,6 +317,7 @@ impl WorkerCtx {
             }
             let n = batch.len();
             self.queued.fetch_sub(n, Ordering::SeqCst);
+            self.space.notify_waiters();
             metrics::gauge!("relit_queue_depth").set(self.queued.load(Ordering::SeqCst) as f64);
             metrics::histogram!("relit_batch_size").record(n as f64);
             let start = Instant::now();
