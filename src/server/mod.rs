@@ -260,6 +260,9 @@ impl Relit for Service {
                     r.skipped = skipped.load(Ordering::Relaxed);
                     r
                 });
+                if let Err(e) = &reply {
+                    metrics::counter!("relit_frame_errors_total", "kind" => e.kind()).increment(1);
+                }
                 let failed = reply.is_err();
                 if tx.send(reply.map_err(Status::from)).await.is_err() || failed {
                     break; // the client left, or its frame was invalid

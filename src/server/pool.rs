@@ -14,7 +14,7 @@
 
 use super::proto;
 use super::session::{InFlight, Session};
-use super::validate::{Invalid, ValidFrame};
+use super::validate::{FrameError, ValidFrame};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -79,7 +79,7 @@ impl PoolConfig {
 /// What a worker hands back: the session (its state travels with its frames) and the reply.
 pub struct Done {
     pub session: Box<Session>,
-    pub reply: Result<proto::StreamReply, Invalid>,
+    pub reply: Result<proto::StreamReply, FrameError>,
 }
 
 /// A frame the pool would not queue, with the session and frame handed back.
@@ -90,7 +90,7 @@ pub struct Refused {
 }
 
 /// A frame in a batch: its session, its progress (or its error) and where the reply goes.
-type Item = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>);
+type Item = (Box<Session>, Result<InFlight, FrameError>, tokio::sync::oneshot::Sender<Done>);
 
 struct Task {
     session: Box<Session>,
@@ -381,7 +381,7 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
 }
 
 /// A frame of a GPU batch: session, progress, reply, and whether the device took it.
-type GpuItem = (Box<Session>, Result<InFlight, Invalid>, tokio::sync::oneshot::Sender<Done>, bool);
+type GpuItem = (Box<Session>, Result<InFlight, FrameError>, tokio::sync::oneshot::Sender<Done>, bool);
 
 /// One batch on a GPU worker: every frame's inputs queued, all recorded into one command
 /// buffer and one submission, then each read back and encoded. Frames the GPU path cannot
@@ -430,13 +430,10 @@ fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(toki
 
 /// Record a GPU batch: every frame the device took, their student decodes sharing one
 /// dispatch per layer ([`crate::gpu::frame::BatchDecoders`]).
-fn record_gpu_batch(items: &[GpuItem], dev: &GpuDevice, enc: &mut wgpu::CommandEncoder) -> Result<(), Invalid> {
+fn record_gpu_batch(items: &[GpuItem], dev: &GpuDevice, enc: &mut wgpu::CommandEncoder) -> Result<(), FrameError> {
     let frames: Vec<&crate::gpu::frame::GpuFrame> =
         items.iter().filter(|i| i.3).filter_map(|i| i.0.gpu_frame()).collect();
-    let hands = dev
-        .batch
-        .record(&dev.gpu, &dev.kernels, &frames, enc, None)
-        .map_err(|e| Invalid::new("device", e.to_string()))?;
+    let hands = dev.batch.record(&dev.gpu, &dev.kernels, &frames, enc, None).map_err(FrameError::from)?;
     if hands > 0 {
         metrics::histogram!("relit_decode_batch_hands").record(hands as f64);
     }

@@ -2,7 +2,7 @@
 //! grid cached by envmap content, its views; renders a frame and encodes each view.
 
 use super::proto;
-use super::validate::{Invalid, ValidEnv, ValidFrame, ValidOpen};
+use super::validate::{FrameError, ValidEnv, ValidFrame, ValidOpen};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::frame::{Prepared, Renderer, Staged, Timings};
@@ -41,7 +41,7 @@ impl Session {
 
     /// Render and encode one frame on the calling thread (unbatched); `queued` is how long
     /// it waited.
-    pub fn render(&mut self, f: ValidFrame, queued: f64) -> Result<proto::StreamReply, Invalid> {
+    pub fn render(&mut self, f: ValidFrame, queued: f64) -> Result<proto::StreamReply, FrameError> {
         let mut fl = self.start(f, queued, 1)?;
         for v in 0..self.view_count() {
             self.stage(&mut fl, v)?;
@@ -68,7 +68,7 @@ impl Session {
 
     /// Begin a frame: apply its envmap and view updates, rebuild the light grid only when the
     /// envmap's content changed. `batch` is how many frames share its decode pass.
-    pub fn start(&mut self, f: ValidFrame, queued: f64, batch: usize) -> Result<InFlight, Invalid> {
+    pub fn start(&mut self, f: ValidFrame, queued: f64, batch: usize) -> Result<InFlight, FrameError> {
         let span = tracing::debug_span!("frame", seq = f.seq, hands = f.hands.len(), views = self.open.views.len());
         let _e = span.enter();
         if let Some(e) = &f.envmap {
@@ -105,16 +105,13 @@ impl Session {
     }
 
     /// Features of view `v` (and its colour unless that needs the decoder).
-    pub fn stage(&mut self, fl: &mut InFlight, v: usize) -> Result<(), Invalid> {
+    pub fn stage(&mut self, fl: &mut InFlight, v: usize) -> Result<(), FrameError> {
         let _e = fl.span.enter();
         let view = &self.open.views[v];
         let cam = view.camera();
         let eye = if self.open.stereo_shared { fl.centre.into() } else { cam.position() };
         let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
-        let st = self
-            .renderer
-            .stage_features(&fl.frame.hands, grid, sgrid, eye)
-            .map_err(|e| Invalid::new("frame", e.to_string()))?;
+        let st = self.renderer.stage_features(&fl.frame.hands, grid, sgrid, eye).map_err(FrameError::from)?;
         fl.staged = Some(st);
         Ok(())
     }
@@ -157,7 +154,7 @@ impl Session {
     }
 
     /// Finish the remaining views of a started frame on the CPU (the unbatched path).
-    pub fn render_in_flight(&mut self, mut fl: InFlight) -> Result<proto::StreamReply, Invalid> {
+    pub fn render_in_flight(&mut self, mut fl: InFlight) -> Result<proto::StreamReply, FrameError> {
         for v in 0..self.view_count() {
             self.stage(&mut fl, v)?;
             if fl.needs_decode() {
@@ -175,12 +172,11 @@ impl Session {
     /// On a GPU worker: queue this frame's inputs on the device (its buffers stay resident
     /// with the session). False when the GPU path cannot take it (more views than a stereo
     /// pair, or a pair shaded per eye): the worker then renders it on the CPU.
-    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &super::pool::GpuDevice) -> Result<bool, Invalid> {
+    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &super::pool::GpuDevice) -> Result<bool, FrameError> {
         let views: Vec<crate::camera::Camera> = self.open.views.iter().map(|v| v.camera()).collect();
         if views.len() > crate::gpu::march::MAX_VIEWS || (views.len() == 2 && !self.open.stereo_shared) {
             return Ok(false);
         }
-        let gpu_err = |e: crate::gpu::GpuError| Invalid::new("device", e.to_string());
         if self.gpu.is_none() {
             let p = self.renderer.prepared.clone();
             let max_pixels = views.iter().map(|c| (c.width * c.height) as usize).max().unwrap_or(1);
@@ -191,8 +187,8 @@ impl Session {
                 self.open.knobs,
                 max_pixels,
             )
-            .map_err(gpu_err)?;
-            f.set_student(crate::nn::shipped::student(&p).as_deref()).map_err(gpu_err)?;
+            .map_err(FrameError::from)?;
+            f.set_student(crate::nn::shipped::student(&p).as_deref()).map_err(FrameError::from)?;
             self.gpu = Some(f);
             self.device = format!("gpu: {}", dev.gpu.info.name);
         }
@@ -205,7 +201,7 @@ impl Session {
         let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
         let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
         let f = self.gpu.as_mut().expect("made above");
-        f.prepare(&fl.frame.hands, grid, sgrid, &views, eye, tm).map_err(gpu_err)?;
+        f.prepare(&fl.frame.hands, grid, sgrid, &views, eye, tm).map_err(FrameError::from)?;
         Ok(true)
     }
 
@@ -216,14 +212,18 @@ impl Session {
 
     /// After the batch's submission: read the images back, encode them, reply. `gpu_s` is
     /// the batch's device time, `frames` its size.
-    pub fn gpu_finish(&mut self, mut fl: InFlight, gpu_s: f64, frames: usize) -> Result<proto::StreamReply, Invalid> {
+    pub fn gpu_finish(
+        &mut self,
+        mut fl: InFlight,
+        gpu_s: f64,
+        frames: usize,
+    ) -> Result<proto::StreamReply, FrameError> {
         let f = self.gpu.as_ref().expect("gpu_prepare first");
-        let gpu_err = |e: crate::gpu::GpuError| Invalid::new("device", e.to_string());
         let e0 = Instant::now();
         for (v, view) in self.open.views.clone().iter().enumerate() {
             let f = self.gpu.as_ref().expect("gpu_prepare first");
-            self.pixels = f.read_rgba8_view(v).map_err(gpu_err)?;
-            let depth = if self.open.depth { Some(f.read_depth_view(v).map_err(gpu_err)?) } else { None };
+            self.pixels = f.read_rgba8_view(v).map_err(FrameError::from)?;
+            let depth = if self.open.depth { Some(f.read_depth_view(v).map_err(FrameError::from)?) } else { None };
             fl.views.push(self.encode_pixels(view.width, view.height, depth.as_deref()));
         }
         let _ = f;

@@ -27,9 +27,67 @@ impl Invalid {
     }
 }
 
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` {}", self.field, self.msg)
+    }
+}
+
+impl std::error::Error for Invalid {}
+
 impl From<Invalid> for Status {
     fn from(e: Invalid) -> Status {
-        Status::invalid_argument(format!("`{}` {}", e.field, e.msg))
+        Status::invalid_argument(e.to_string())
+    }
+}
+
+/// Why a frame failed once it was accepted: the client's input (INVALID_ARGUMENT), or the
+/// device that ran it (INTERNAL: nothing the client sent can fix it).
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Invalid(#[from] Invalid),
+    #[error("the device failed: {0}")]
+    Device(String),
+}
+
+impl FrameError {
+    /// Stable snake_case kind (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FrameError::Invalid(_) => "invalid_argument",
+            FrameError::Device(_) => "device",
+        }
+    }
+}
+
+impl From<crate::gpu::GpuError> for FrameError {
+    fn from(e: crate::gpu::GpuError) -> FrameError {
+        match e {
+            crate::gpu::GpuError::Frame(e) => FrameError::from(e),
+            e => FrameError::Device(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::frame::RenderError> for FrameError {
+    fn from(e: crate::frame::RenderError) -> FrameError {
+        match e {
+            crate::frame::RenderError::Device(m) => FrameError::Device(m),
+            crate::frame::RenderError::Knob { field, bound, value } => {
+                FrameError::Invalid(Invalid::new(format!("knobs.{field}"), format!("must be {bound}, got {value}")))
+            }
+            e => FrameError::Invalid(Invalid::new("frame", e.to_string())),
+        }
+    }
+}
+
+impl From<FrameError> for Status {
+    fn from(e: FrameError) -> Status {
+        match e {
+            FrameError::Invalid(i) => i.into(),
+            FrameError::Device(m) => Status::internal(format!("the device failed: {m}")),
+        }
     }
 }
 
@@ -422,4 +480,31 @@ pub fn frame(
     };
     let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e, uploads)).transpose()?;
     Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, view_poses, envmap }, clamped))
+}
+
+#[cfg(test)]
+mod frame_error_tests {
+    use super::*;
+    use crate::frame::RenderError;
+    use tonic::Code;
+
+    #[test]
+    fn device_failures_are_internal_and_bad_input_invalid_argument() {
+        let dev: Status = FrameError::from(RenderError::Device("lost".into())).into();
+        assert_eq!(dev.code(), Code::Internal);
+        assert!(dev.message().contains("lost"), "{}", dev.message());
+        let gpu: FrameError = crate::gpu::GpuError::Readback("mapping failed".into()).into();
+        assert_eq!(gpu.kind(), "device");
+        assert_eq!(Status::from(gpu).code(), Code::Internal);
+        // A frame error the GPU backend reports for the client's input stays INVALID_ARGUMENT.
+        let hand: FrameError = crate::gpu::GpuError::Frame(RenderError::MissingHand("left")).into();
+        assert_eq!(hand.kind(), "invalid_argument");
+        let s = Status::from(hand);
+        assert_eq!(s.code(), Code::InvalidArgument);
+        assert!(s.message().contains("left"), "{}", s.message());
+        let knob: Status =
+            FrameError::from(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: "9".into() })
+                .into();
+        assert!(knob.message().contains("`knobs.step` must be in 0.05..=4 voxels, got 9"), "{}", knob.message());
+    }
 }
