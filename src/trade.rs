@@ -451,6 +451,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         );
     }
     crate::encode::write_atomic(&a.out.join("trade.csv"), csv.as_bytes())?;
+    crate::encode::write_atomic(&a.out.join("trade.md"), markdown(&points).as_bytes())?;
     let json = serde_json::json!({
         "cases": a.cases, "size": a.size, "spp": a.spp, "repeats": a.repeats,
         "threads": rayon::current_num_threads(), "points": points,
@@ -494,10 +495,37 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         );
     }
     match plotted {
-        Ok(()) => println!("wrote {}/trade.{{csv,json,svg,png}}", a.out.display()),
-        Err(e) => println!("wrote {}/trade.{{csv,json}}; no plot: {e}", a.out.display()),
+        Ok(()) => println!("wrote {}/trade.{{csv,json,md,svg,png}}", a.out.display()),
+        Err(e) => println!("wrote {}/trade.{{csv,json,md}}; no plot: {e}", a.out.display()),
     }
     Ok(())
+}
+
+/// The trade table as Markdown (the README includes `trade.md`); ★ marks the Pareto front
+/// against the ground truth.
+pub fn markdown(points: &[Point]) -> String {
+    let mut s = String::from(
+        "| knob | setting | p50 ms | p90 ms | march ms | MSE×10³ vs teacher | PSNR vs teacher | MSE×10³ vs GT | PSNR vs GT | SSIM vs GT | front |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let ms = |v: f64| if v.is_finite() { format!("{v:.1}") } else { "–".into() };
+    for p in points {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {} |\n",
+            p.knob,
+            p.setting,
+            ms(p.latency_ms_median),
+            ms(p.latency_ms_p90),
+            ms(p.march_ms_median),
+            p.mse_teacher * 1e3,
+            p.psnr_teacher,
+            p.mse_gt * 1e3,
+            p.psnr_gt,
+            p.ssim_gt,
+            if p.pareto { "★" } else { "" }
+        ));
+    }
+    s
 }
 
 fn compare(img: &Image, reference: &Image, s: usize, both: bool) -> Option<Metrics> {

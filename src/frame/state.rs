@@ -68,7 +68,7 @@ pub struct FrameState {
     posed: Vec<Posed>,
     /// Vertex positions of each prepared hand when its visibility was last traced.
     vis_positions: Vec<Vec<Vec3A>>,
-    /// Frames whose pose changed (the `vis_every` schedule counts these).
+    /// Frames whose pose changed, this one included (the `vis_every` schedule counts these).
     moves: u64,
     last_pose: Option<u64>,
     /// (hand indices, mode, yaw) the cached visibility was traced for.
@@ -177,7 +177,8 @@ impl FrameState {
 
     /// Visibility is traced when the hands, the mode or the light grid's orientation changed,
     /// or when the pose moved (beyond `vis_tolerance` of where it was traced) on a frame the
-    /// `vis_every` schedule picks: every N-th frame whose pose changed. Reused otherwise.
+    /// `vis_every` schedule picks: counting the frames whose pose changed from 0, every N-th
+    /// (0, N, 2N, …). Reused otherwise.
     fn plan_visibility(&mut self, idx: &[usize], grid: &LightGrid, pose_key: u64, moved_pose: bool) -> VisStep {
         let mode = self.knobs.visibility;
         let (Some(f), Some(sf)) = (mode.factor(), mode.shading_factor()) else { return VisStep::Off };
@@ -191,7 +192,8 @@ impl FrameState {
                     now.len() != then.len() || now.iter().zip(then).any(|(a, b)| a.distance_squared(*b) > tol * tol)
                 }));
         let shade = self.vis_dirs(grid, sf);
-        if !(stale || (moved && self.moves.is_multiple_of(self.knobs.vis_every as u64))) {
+        // `moves` counts this frame: the first is move 1, so moves − 1 frames have passed.
+        if !(stale || (moved && (self.moves - 1).is_multiple_of(self.knobs.vis_every as u64))) {
             return VisStep::Reuse { shade };
         }
         for &i in idx {
