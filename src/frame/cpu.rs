@@ -306,10 +306,6 @@ impl Backend for Renderer {
         "cpu".into()
     }
 
-    fn knobs(&self) -> Knobs {
-        self.state.knobs
-    }
-
     fn model_name(&self) -> &'static str {
         Renderer::model_name(self)
     }
@@ -336,18 +332,17 @@ impl Backend for Renderer {
 
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
         let img = if v == 0 { Some(&self.image) } else { self.more_views.get(v - 1) };
-        let img =
-            img.ok_or(RenderError::Knob { field: "view", bound: "a view of the last frame", value: v.to_string() })?;
+        let img = img.ok_or(RenderError::NoView { view: v, views: 1 + self.more_views.len() })?;
         out.clone_from(img);
         Ok(())
     }
 
-    fn cache(&self) -> CacheStats {
-        self.state.cache
+    fn state(&self) -> &FrameState {
+        &self.state
     }
 
-    fn clear_caches(&mut self) {
-        self.state.clear_caches();
+    fn state_mut(&mut self) -> &mut FrameState {
+        &mut self.state
     }
 }
 

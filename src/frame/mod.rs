@@ -127,6 +127,9 @@ pub enum RenderError {
     DuplicateHand(&'static str),
     #[error("`knobs.{field}` must be {bound}, got {value}")]
     Knob { field: &'static str, bound: &'static str, value: String },
+    /// A view the last frame did not render.
+    #[error("`view` must be below the last frame's {views} views, got {view}")]
+    NoView { view: usize, views: usize },
     /// The device failed or cannot hold the frame (the GPU backend's error, as text: the
     /// frame sits below `gpu` in the module order).
     #[error("device: {0}")]
@@ -186,17 +189,27 @@ impl<'a> FrameInput<'a> {
 pub trait Backend {
     /// Where frames run ("cpu", or "gpu: ADAPTER").
     fn device(&self) -> String;
-    /// The knobs frames are planned with.
-    fn knobs(&self) -> Knobs;
     /// Which colour stage colours frames ("physics", or the model's name).
     fn model_name(&self) -> &'static str;
     /// Render every view of `input`; the stages' wall time (on the GPU, what the CPU spent
-    /// planning plus the submission's wall time in `march`).
+    /// planning, and the submission's wall time in `gpu`).
     fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError>;
     /// View `v` of the last frame: premultiplied linear RGBA and depth into `out`.
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError>;
+    /// The plan and caches this backend renders with.
+    fn state(&self) -> &FrameState;
+    fn state_mut(&mut self) -> &mut FrameState;
+
+    /// The knobs frames are planned with.
+    fn knobs(&self) -> Knobs {
+        self.state().knobs
+    }
     /// The per-session caches' hit and miss counts.
-    fn cache(&self) -> CacheStats;
+    fn cache(&self) -> CacheStats {
+        self.state().cache
+    }
     /// Forget every cached result: the next frame computes everything (benchmarks).
-    fn clear_caches(&mut self);
+    fn clear_caches(&mut self) {
+        self.state_mut().clear_caches();
+    }
 }

@@ -25,8 +25,7 @@ use crate::features::CHANNELS;
 use crate::frame::cpu::trace_visibility;
 use crate::frame::state::VisStep;
 use crate::frame::{
-    place_march_prims, Backend, CacheStats, FrameInput, FrameState, Knobs, MarchBuffers, Prepared, RenderError,
-    SceneHand, Timings,
+    place_march_prims, Backend, FrameInput, FrameState, Knobs, MarchBuffers, Prepared, RenderError, SceneHand, Timings,
 };
 use crate::mvp::march::Image;
 use crate::nn::infer::FastStudentModel;
@@ -691,10 +690,6 @@ impl Backend for GpuFrame {
         format!("gpu: {}", self.gpu.info.name)
     }
 
-    fn knobs(&self) -> Knobs {
-        self.state.knobs
-    }
-
     fn model_name(&self) -> &'static str {
         self.model_name
     }
@@ -731,7 +726,7 @@ impl Backend for GpuFrame {
 
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
         if v >= self.march.active {
-            return Err(RenderError::Knob { field: "view", bound: "a view of the last frame", value: v.to_string() });
+            return Err(RenderError::NoView { view: v, views: self.march.active });
         }
         let dev = |e: GpuError| RenderError::Device(e.to_string());
         let (w, h) = self.march.views[v].size;
@@ -742,12 +737,12 @@ impl Backend for GpuFrame {
         Ok(())
     }
 
-    fn cache(&self) -> CacheStats {
-        self.state.cache
+    fn state(&self) -> &FrameState {
+        &self.state
     }
 
-    fn clear_caches(&mut self) {
-        self.state.clear_caches();
+    fn state_mut(&mut self) -> &mut FrameState {
+        &mut self.state
     }
 }
 
