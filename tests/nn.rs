@@ -432,6 +432,10 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         assert!(s.image.iter().any(|p| p[0] > 0.0) && s.image.iter().flatten().all(|v| v.is_finite()));
         assert_eq!(s.eye, cam.position());
     }
+    // Learning is measured on one sample, drawn by every step: with several, each step's loss
+    // is mostly which samples it drew (their losses differ by 3×), not how far training got.
+    let one = relit::nn::train::DataOptions { samples: 1, ..ropts(Targets::Reference { spp: 4 }) };
+    let rdata = relit::nn::train::student_data(&p, &cap, None, &one).unwrap();
     let o = relit::nn::train::TrainOptions { steps: 30, name: "student_ref".into(), ..opts.clone() };
     relit::nn::train::train_student(&p, &rdata, Variant::Ours, &o, &dev()).unwrap();
     let text = std::fs::read_to_string(o.path(".loss.csv")).unwrap();

@@ -188,13 +188,30 @@ pub fn neg_weight(step: usize, total: usize) -> f64 {
 /// differences, which keeps edges and shadow boundaries sharp.
 pub const GRAD_WEIGHT: f32 = 0.5;
 
-/// Pixel gradient of the image loss: (1/N) Σ |r|² + λ (1/N) Σ |D r|², r = pred − target,
-/// over pixels `mask`ed in; returns (loss, gradient per pixel).
-pub fn image_loss(pred: &[[f32; 3]], target: &[[f32; 4]], w: usize, h: usize, grad: &mut Vec<[f32; 3]>) -> f64 {
+/// Which pixels the image loss may use: those where the march's silhouette (its alpha > ½)
+/// and the target's (alpha > ½) agree. Where they disagree, no texel colour can make the
+/// pixel right (the geometry covers a pixel the hand does not, or misses one it does), and a
+/// loss there would only push the texels darker or brighter to explain the geometry's error.
+pub fn silhouette_agreement(march_alpha: &[f32], target: &[[f32; 4]]) -> Vec<bool> {
+    march_alpha.iter().zip(target).map(|(a, t)| (*a > 0.5) == (t[3] > 0.5)).collect()
+}
+
+/// Pixel gradient of the image loss: (1/N) Σ |r|² + λ (1/N) Σ |D r|², r = pred − target on
+/// the pixels `agree` keeps (see [`silhouette_agreement`]) and D the differences between kept
+/// neighbours, N the image's pixels; returns the loss and writes the gradient per pixel.
+pub fn image_loss(
+    pred: &[[f32; 3]],
+    target: &[[f32; 4]],
+    agree: &[bool],
+    w: usize,
+    h: usize,
+    grad: &mut Vec<[f32; 3]>,
+) -> f64 {
     let n = w * h;
     grad.clear();
     grad.resize(n, [0.0; 3]);
-    let r: Vec<[f32; 3]> = (0..n).map(|p| std::array::from_fn(|c| pred[p][c] - target[p][c])).collect();
+    let r: Vec<[f32; 3]> =
+        (0..n).map(|p| if agree[p] { std::array::from_fn(|c| pred[p][c] - target[p][c]) } else { [0.0; 3] }).collect();
     let count = n as f32;
     let mut loss = 0.0f64;
     for p in 0..n {
@@ -208,7 +225,8 @@ pub fn image_loss(pred: &[[f32; 3]], target: &[[f32; 4]], w: usize, h: usize, gr
         for x in 0..w {
             let p = y * w + x;
             for (q, ok) in [(p + 1, x + 1 < w), (p + w, y + 1 < h)] {
-                if !ok {
+                // Differences only between pixels both kept.
+                if !ok || !agree[p] || !agree[q] {
                     continue;
                 }
                 for c in 0..3 {
@@ -343,7 +361,8 @@ pub fn train_teacher(
             irrs.push(irr);
         }
         lv.apply(&colour, &mut pred);
-        let loss = image_loss(&pred, &img.rgba, lv.width, lv.height, &mut grad_px);
+        let agree = silhouette_agreement(&lv.alpha, &img.rgba);
+        let loss = image_loss(&pred, &img.rgba, &agree, lv.width, lv.height, &mut grad_px);
         let mut gt = vec![[0.0f32; 3]; nh * nf];
         lv.adjoint(&grad_px, &mut gt);
         let lam = neg_weight(step, opts.steps);
@@ -746,7 +765,8 @@ pub fn train_student(
                 let colour: Vec<[f32; 3]> = (0..n).map(|t| std::array::from_fn(|c| v[(b * 3 + c) * n + t])).collect();
                 lview.apply(&colour, &mut pred);
                 let img: Vec<[f32; 4]> = smp.image.iter().map(|p| p.map(|x| x * inv)).collect();
-                total += image_loss(&pred, &img, lview.width, lview.height, &mut grad_px) / BATCH as f64;
+                let agree = silhouette_agreement(&lview.alpha, &img);
+                total += image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / BATCH as f64;
                 gtex.clear();
                 gtex.resize(n, [0.0; 3]);
                 lview.adjoint(&grad_px, &mut gtex);
@@ -790,4 +810,56 @@ pub fn train_student(
     }
     let (spec, net) = finish(opts, &spec, &net, end, dev)?;
     Ok(Student { variant, spec, net, dev: dev.clone() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agreement_keeps_pixels_both_silhouettes_cover_or_both_leave() {
+        let march = [0.9, 0.9, 0.1, 0.1];
+        let target = [[0.0, 0.0, 0.0, 1.0], [0.0; 4], [0.0, 0.0, 0.0, 1.0], [0.0; 4]];
+        assert_eq!(silhouette_agreement(&march, &target), [true, false, false, true]);
+    }
+
+    /// On a 4×3 image with two disagreeing pixels: their prediction changes neither the loss
+    /// nor gets a gradient, and the gradient elsewhere matches central differences.
+    #[test]
+    fn image_loss_ignores_disagreeing_pixels_and_its_gradient_is_exact() {
+        let (w, h) = (4, 3);
+        let mut rng = crate::math::Rng::new(0x1a55);
+        let pred: Vec<[f32; 3]> = (0..w * h).map(|_| std::array::from_fn(|_| rng.f32())).collect();
+        let target: Vec<[f32; 4]> = (0..w * h).map(|_| [rng.f32(), rng.f32(), rng.f32(), 1.0]).collect();
+        let mut agree = vec![true; w * h];
+        agree[5] = false;
+        agree[10] = false;
+        let mut grad = Vec::new();
+        let base = image_loss(&pred, &target, &agree, w, h, &mut grad);
+        assert!(base > 0.0);
+        for p in [5, 10] {
+            assert_eq!(grad[p], [0.0; 3], "pixel {p} gets no gradient");
+            let mut moved = pred.clone();
+            moved[p] = [9.0; 3];
+            let mut g2 = Vec::new();
+            assert_eq!(image_loss(&moved, &target, &agree, w, h, &mut g2), base, "pixel {p} moves the loss");
+        }
+        let eps = 1e-3f32;
+        for p in [0, 3, 6, 11] {
+            for c in 0..3 {
+                let (mut up, mut down) = (pred.clone(), pred.clone());
+                up[p][c] += eps;
+                down[p][c] -= eps;
+                let mut g = Vec::new();
+                let fd = (image_loss(&up, &target, &agree, w, h, &mut g)
+                    - image_loss(&down, &target, &agree, w, h, &mut g))
+                    / (2.0 * eps as f64);
+                assert!(
+                    (fd - grad[p][c] as f64).abs() < 1e-3 * (1.0 + fd.abs()),
+                    "pixel {p} ch {c}: {fd} vs {}",
+                    grad[p][c]
+                );
+            }
+        }
+    }
 }
