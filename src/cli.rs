@@ -371,16 +371,21 @@ fn run_train_student(
     // The targets are cached beside the weights, keyed by everything they depend on.
     let teacher_bytes = if teacher.is_some() { std::fs::read(&tpath)? } else { Vec::new() };
     let manifest = std::fs::read(a.capture.join("capture.json")).unwrap_or_default();
+    // A tenth as many held-out samples (test-split poses), logged and never trained on.
+    let heldout = (samples / 10).max(1);
     let key: String = {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
         h.update(&teacher_bytes);
         h.update(&manifest);
-        h.update(format!("{samples}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
+        h.update(
+            format!("{samples}+{heldout}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes(),
+        );
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {
         samples,
+        heldout,
         envmaps,
         share,
         seed: a.seed,

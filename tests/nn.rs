@@ -345,6 +345,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         Some(&t),
         &relit::nn::train::DataOptions {
             samples: 3,
+            heldout: 0,
             envmaps: 2,
             share: 0.9,
             seed: 1,
@@ -361,6 +362,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let _ = std::fs::remove_file(&cache);
     let with = |key: &str| relit::nn::train::DataOptions {
         samples: 3,
+        heldout: 0,
         envmaps: 2,
         share: 0.9,
         seed: 1,
@@ -415,6 +417,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     // through the march; no teacher needed, and teacher targets without one are refused.
     let ropts = |targets| relit::nn::train::DataOptions {
         samples: 3,
+        heldout: 0,
         envmaps: 2,
         share: 0.9,
         seed: 1,
@@ -565,17 +568,78 @@ fn fast_teacher_matches_burn() {
     let jt = relit::nn::teacher::tensor4(joint.clone(), [1, relit::nn::inputs::JOINT_IN, r, r], &dev);
     let out: Tensor<4> = t.net.forward(&t.spec, xt, jt, None);
     let want = relit::nn::teacher::to_vec(out);
+    // A teacher with a physics base decodes max(out + base, 0).
+    let base: Vec<[f32; 3]> = (0..n).map(|_| [rng.range(0.0, 0.2), rng.range(0.0, 0.2), rng.range(0.0, 0.2)]).collect();
+    let b = t.spec.physics_base.then_some(&base[..]);
     let mut got = Vec::new();
-    fast.decode(&x, 1.0, &joint, None, 1.0, &mut got);
+    fast.decode(&x, 1.0, &joint, b, 1.0, &mut got);
     assert_eq!(got.len(), n);
     let scale = want.iter().fold(0.0f32, |a, b| a.max(b.abs()));
     assert!(scale > 0.0);
     let mut worst = 0.0f32;
     for tx in 0..n {
         for c in 0..3 {
-            let w = want[c * n + tx].max(0.0);
+            let w = (want[c * n + tx] + b.map_or(0.0, |b| b[tx][c])).max(0.0);
             worst = worst.max((got[tx][c] - w).abs());
         }
     }
     assert!(worst <= 1e-4 * scale, "fast teacher vs burn: {worst} (scale {scale})");
+}
+
+/// A fresh teacher (zero head, zero neural texture) is exactly its physics base: the skin
+/// BRDF's direct reflection times the shadow transmittance, summed over the lights; on the
+/// inference program and on burn alike; dark where every light is behind the surface.
+#[test]
+fn a_fresh_teacher_is_direct_light_physics() {
+    let p = prepared(Tier::Lite);
+    let spec = teacher::spec(p.spec.uv_res);
+    assert!(spec.physics_base);
+    let net = Net::new(&spec, &dev());
+    let fast = teacher::Teacher::new(spec.clone(), net.clone(), dev());
+    let mut slow = teacher::Teacher::new(spec, net, dev());
+    slow.fast = None;
+    let geoms = Geoms::new(&p);
+    let scene = two_hands();
+    let fg = FrameGeom::new(&p, &geoms, &scene).unwrap();
+    let lights = [
+        Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.52).normalize(), irradiance: [1.0, 0.9, 0.8] },
+        Light::Point { position: Vec3A::new(0.2, -0.3, 0.4), intensity: [0.05, 0.05, 0.06] },
+    ];
+    let eye = Vec3A::new(0.0, 0.1, 0.6);
+    let (full, stride) = fast.full_res(&fg);
+    for k in 0..fg.hands.len() {
+        // The base alone, light by light.
+        let r = full / stride;
+        let mut want = vec![[0.0f32; 3]; full * full];
+        for l in &lights {
+            let mut x = vec![0.0; relit::nn::inputs::TEACHER_IN * r * r];
+            let mut irr = vec![[0.0; 3]; r * r];
+            let f = &fg.frames[k];
+            relit::nn::inputs::light_input(f, full, stride, l, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
+            let mut low = vec![[0.0; 3]; r * r];
+            let trans = &x[6 * r * r..];
+            relit::nn::inputs::light_physics(
+                f,
+                full,
+                stride,
+                l,
+                eye,
+                trans,
+                &fg.march.scene,
+                fg.voxel,
+                &mut want,
+                &mut low,
+            );
+        }
+        let lit = want.iter().filter(|c| c.iter().any(|&v| v > 1e-4)).count();
+        let on = fg.frames[k].ok.iter().filter(|&&o| o).count();
+        assert!(lit > on / 4 && lit < on, "some texels lit, some dark: {lit} of {on}");
+        for (name, t) in [("inference program", &fast), ("burn", &slow)] {
+            let mut got = Vec::new();
+            t.colour(&fg, k, &lights, eye, &mut got);
+            let worst =
+                got.iter().zip(&want).flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs())).fold(0.0, f32::max);
+            assert!(worst < 1e-6, "{name}, hand {k}: a fresh teacher is its physics base (worst {worst})");
+        }
+    }
 }

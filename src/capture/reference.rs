@@ -20,7 +20,7 @@ use crate::camera::Camera;
 use crate::envmap::Envmap;
 use crate::math::Rng;
 use crate::mvp::march::Image;
-use crate::subject::material::Material;
+use crate::subject::material::{ggx_capped, schlick, Material};
 use crate::subject::mesh::{skin, Mesh, Posed};
 use crate::subject::pose::Pose;
 use crate::subject::HandModel;
@@ -296,26 +296,6 @@ impl RefScene {
     }
 }
 
-fn schlick(f0: f32, c: f32) -> f32 {
-    f0 + (1.0 - f0) * (1.0 - c.clamp(0.0, 1.0)).powi(5)
-}
-
-/// GGX specular BRDF value (already including F).
-fn ggx(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32) -> f32 {
-    let h = (wo + wi).normalize_or_zero();
-    let (nl, nv, nh) = (n.dot(wi), n.dot(wo), n.dot(h));
-    if nl <= 0.0 || nv <= 0.0 || nh <= 0.0 {
-        return 0.0;
-    }
-    let a = (roughness * roughness).max(1e-3);
-    let a2 = a * a;
-    let dd = nh * nh * (a2 - 1.0) + 1.0;
-    let d = a2 / (PI * dd * dd);
-    let k = a * 0.5;
-    let g = (nl / (nl * (1.0 - k) + k)) * (nv / (nv * (1.0 - k) + k));
-    d * g * schlick(f0, wo.dot(h)) / (4.0 * nl * nv)
-}
-
 /// Orthonormal basis around n.
 fn basis(n: Vec3A) -> (Vec3A, Vec3A) {
     let t = Vec3A::from(Vec3::from(n).any_orthonormal_vector());
@@ -350,10 +330,7 @@ impl Renderer<'_> {
                     return;
                 }
                 let fd = if s.specular { (1.0 - schlick(f0, cos)) * FRAC_1_PI } else { FRAC_1_PI };
-                let mut fs = if s.specular { ggx(h.n, wo, wi, rough, f0) } else { 0.0 };
-                if let Some(cap) = s.specular_cap {
-                    fs = fs.min(cap * FRAC_1_PI / cos);
-                }
+                let fs = if s.specular { ggx_capped(h.n, wo, wi, rough, f0, s.specular_cap) } else { 0.0 };
                 for c in 0..3 {
                     out[c] += (albedo[c] * fd * wd + fs) * li[c] * cos;
                 }

@@ -21,6 +21,9 @@ pub struct HandTier {
     /// Per texel: linear albedo and the specular weight of each lobe (F0 included).
     pub albedo: Vec<[f32; 3]>,
     pub spec_weight: Vec<[f32; 3]>,
+    /// Per texel: the GGX roughness; and the material's F0 (the teacher's physics base).
+    pub roughness: Vec<f32>,
+    pub f0: f32,
     /// Visibility ray offset (metres).
     pub eps: f32,
 }
@@ -60,12 +63,14 @@ impl Prepared {
                 let n = spec.uv_res * spec.uv_res;
                 let mut albedo = Vec::with_capacity(n);
                 let mut spec_weight = Vec::with_capacity(n);
+                let mut roughness = Vec::with_capacity(n);
                 for y in 0..spec.uv_res {
                     for x in 0..spec.uv_res {
                         let uv = Vec2::new(x as f32 + 0.5, y as f32 + 0.5) / spec.uv_res as f32;
                         let (a, rough) = h.material.sample(uv);
                         albedo.push(a);
                         spec_weight.push(lobe_weights(rough).map(|w| w * h.material.f0));
+                        roughness.push(rough);
                     }
                 }
                 HandTier {
@@ -76,6 +81,8 @@ impl Prepared {
                     dedup: VertexDedup::new(&h.coarse),
                     albedo,
                     spec_weight,
+                    roughness,
+                    f0: h.material.f0,
                     eps: visibility::EPS_REL * h.skeleton.length(),
                 }
             })

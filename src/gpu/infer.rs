@@ -241,8 +241,8 @@ impl GpuDecoder {
     }
 
     /// The teacher's network for one hand: its inputs are the per-light planes the shadow
-    /// pass writes into `planes` (10 planes of the teacher's r² texels per light: 7 inputs,
-    /// then the irradiance), at most `max_lights` per submission; its sum is upsampled into
+    /// pass writes into `planes` (`teacher::PLANES` planes of the teacher's r² texels per
+    /// light: 7 inputs, the irradiance, then the physics base), at most `max_lights` per submission; its sum is upsampled into
     /// `colour` (vec4 per texel of the tier).
     pub fn new_teacher(
         gpu: &Gpu,
@@ -533,14 +533,14 @@ impl GpuDecoder {
         let mut ops = Vec::new();
         let mut steps = Vec::new();
         for l in 0..lights {
-            ops.push(InferOp { in_base: (l * 10 * n) as u32, ..Default::default() });
+            ops.push(InferOp { in_base: (l * super::teacher::PLANES * n) as u32, ..Default::default() });
             steps.push((0u8, n));
             for &(kind, o) in &self.program {
                 ops.push(o);
                 steps.push((kind, o.items as usize));
             }
             ops.push(InferOp {
-                in_base: (l * 10 * n + 7 * n) as u32,
+                in_base: (l * super::teacher::PLANES * n + 7 * n) as u32,
                 out_base: self.low_base as u32,
                 k: (first && l == 0) as u32,
                 ..Default::default()

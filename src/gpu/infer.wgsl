@@ -232,7 +232,9 @@ fn pool(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
 
 // The teacher (Eq. 2): low[t] (+)= max(out[t], 0) · E_l[t], the light's irradiance planes
 // at `op.in_base` of `planes`, the sum at `op.out_base` of `acts` (rgb per texel, no
-// border); `op.k` = 1 on a frame's first light (assign), 0 after (add).
+// border); `op.k` = 1 on a frame's first light (assign), 0 after (add). With a physics
+// base b (the three planes after the irradiance), the net's output is a correction and the
+// sum takes (max(out + b, 0) − b) · E_l: the base itself is added at the tier's texels.
 @compute @workgroup_size(64)
 fn accumulate(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
     let t = item(id, nw);
@@ -243,7 +245,11 @@ fn accumulate(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgro
     }
     let o = at(frame.output_base, r, 3u, t / r, t % r);
     for (var c = 0u; c < 3u; c++) {
-        let v = max(acts[o + c], 0.0) * planes[op.in_base + c * n + t];
+        var b = 0.0;
+        if frame.physics_base != 0u {
+            b = planes[op.in_base + (3u + c) * n + t];
+        }
+        let v = (max(acts[o + c] + b, 0.0) - b) * planes[op.in_base + c * n + t];
         let dst = op.out_base + 3u * t + c;
         if op.k == 1u {
             acts[dst] = v;

@@ -34,9 +34,14 @@ pub struct ShadowParams {
     pub lights: u32,
     pub voxel: f32,
     pub offset_voxels: f32,
-    pub pad: u32,
+    /// 1 on a frame's first chunk of lights (`physics_full` assigns its sum, then adds).
+    pub first: u32,
 }
 const _: () = assert!(std::mem::size_of::<ShadowParams>() == 48);
+
+/// Planes per light of the shadow pass's output: light dir, view dir, transmittance,
+/// irradiance, physics base.
+pub const PLANES: usize = 13;
 
 /// Keep in sync with `TexelFrame` in teacher.wgsl.
 #[repr(C)]
@@ -45,8 +50,10 @@ pub struct GpuTexelFrame {
     pub pos: [f32; 4],
     pub nrm: [f32; 4],
     pub cols: [[f32; 4]; 3],
+    /// Albedo and GGX roughness.
+    pub mat: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<GpuTexelFrame>() == 80);
+const _: () = assert!(std::mem::size_of::<GpuTexelFrame>() == 96);
 
 /// Keep in sync with `Light` in teacher.wgsl.
 #[repr(C)]
@@ -70,7 +77,7 @@ impl GpuLight {
     }
 }
 
-/// Lights per submission.
+/// Lights per submission (`light_list`'s length in teacher.wgsl).
 pub const CHUNK: usize = 32;
 
 /// The shipped teacher, resident on one device.
@@ -80,6 +87,8 @@ pub struct GpuTeacher {
     kernels: Arc<Kernels>,
     geoms: Geoms,
     shadow: wgpu::ComputePipeline,
+    /// The physics base at the tier's texels (`physics_full`, `combine`), for teachers with one.
+    physics: Option<(wgpu::ComputePipeline, wgpu::ComputePipeline)>,
     decoders: Vec<GpuDecoder>,
     camera: wgpu::Buffer,
     prims: wgpu::Buffer,
@@ -90,6 +99,9 @@ pub struct GpuTeacher {
     lights: wgpu::Buffer,
     /// Per prepared hand: its texel frames and the shadow pass's bind group over them.
     frames: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
+    /// Per prepared hand, for teachers with a physics base: the bind groups of
+    /// `physics_full` and `combine` (over its physics sum and colour).
+    physics_binds: Vec<(wgpu::BindGroup, wgpu::BindGroup)>,
     res: usize,
     full: usize,
 }
@@ -118,14 +130,18 @@ impl GpuTeacher {
                 label: Some("teacher shadow"),
                 source: wgpu::ShaderSource::Wgsl(src.into()),
             });
-            let shadow = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("teacher shadow"),
-                layout: None,
-                module: &module,
-                entry_point: Some("shadow"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let pipeline = |entry: &str| {
+                gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            };
+            let shadow = pipeline("shadow");
+            let physics = teacher.spec.physics_base.then(|| (pipeline("physics_full"), pipeline("combine")));
             let camera = gpu.storage_uniform("shadow march", 112);
             let prims = gpu.storage("shadow prims", (max_prims * 96) as u64);
             let nodes = gpu.storage("shadow bvh", (2 * max_prims * 48) as u64);
@@ -133,13 +149,14 @@ impl GpuTeacher {
             let voxels = gpu.storage("opacity voxels", (max_prims * per * 16) as u64);
             let dummy = gpu.storage("unused voxels", 16);
             let params = gpu.storage_uniform("shadow params", 48);
-            let lights = gpu.storage("lights", (CHUNK * 32) as u64);
-            let planes = gpu.storage("light planes", (CHUNK * 10 * n * 4) as u64);
+            let lights = gpu.storage_uniform("lights", (CHUNK * 32) as u64);
+            let planes = gpu.storage("light planes", (CHUNK * PLANES * n * 4) as u64);
             let layout = shadow.get_bind_group_layout(0);
             let mut frames = Vec::new();
             let mut decoders = Vec::new();
+            let mut physics_binds = Vec::new();
             for (i, h) in frame.hands.iter().enumerate() {
-                let fb = gpu.storage("texel frames", (full * full * 80) as u64);
+                let fb = gpu.storage("texel frames", (full * full * 96) as u64);
                 let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("teacher shadow"),
                     layout: &layout,
@@ -156,6 +173,34 @@ impl GpuTeacher {
                         e(11, &planes),
                     ],
                 });
+                if let Some((pf, comb)) = &physics {
+                    let phys = gpu.storage("teacher physics", (full * full * 16) as u64);
+                    let bind = |p: &wgpu::ComputePipeline, entries: &[wgpu::BindGroupEntry]| {
+                        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("teacher physics"),
+                            layout: &p.get_bind_group_layout(0),
+                            entries,
+                        })
+                    };
+                    let full_bind = bind(
+                        pf,
+                        &[
+                            e(0, &camera),
+                            e(1, &prims),
+                            e(2, &nodes),
+                            e(3, &leaf_prims),
+                            e(4, &voxels),
+                            e(5, &dummy),
+                            e(8, &params),
+                            e(9, &fb),
+                            e(10, &lights),
+                            e(11, &planes),
+                            e(12, &phys),
+                        ],
+                    );
+                    let comb_bind = bind(comb, &[e(8, &params), e(12, &phys), e(13, &h.colour.colour)]);
+                    physics_binds.push((full_bind, comb_bind));
+                }
                 frames.push((fb, bind));
                 decoders.push(GpuDecoder::new_teacher(
                     &gpu,
@@ -173,6 +218,7 @@ impl GpuTeacher {
                 kernels: kernels.clone(),
                 geoms,
                 shadow,
+                physics,
                 decoders,
                 camera,
                 prims,
@@ -182,6 +228,7 @@ impl GpuTeacher {
                 params,
                 lights,
                 frames,
+                physics_binds,
                 res: r,
                 full,
             })
@@ -248,8 +295,9 @@ impl GpuTeacher {
                     let m = fr.to_local[t];
                     GpuTexelFrame {
                         pos: v(fr.pos[t], fr.ok[t] as u32 as f32),
-                        nrm: v(fr.nrm[t], 0.0),
+                        nrm: v(fr.nrm[t], fr.f0),
                         cols: [v(m.x_axis, 0.0), v(m.y_axis, 0.0), v(m.z_axis, 0.0)],
+                        mat: [fr.albedo[t][0], fr.albedo[t][1], fr.albedo[t][2], fr.roughness[t]],
                     }
                 })
                 .collect();
@@ -272,7 +320,7 @@ impl GpuTeacher {
                 lights: chunk.len() as u32,
                 voxel: fg.voxel,
                 offset_voxels: SHADOW_OFFSET_VOXELS,
-                pad: 0,
+                first: (c == 0) as u32,
             };
             gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
             for &i in &fg.hands {
@@ -288,8 +336,23 @@ impl GpuTeacher {
                     let g = groups(chunk.len() * n, 64);
                     pass.dispatch_workgroups(g[0], g[1], g[2]);
                     drop(pass);
+                    if let Some((pf, _)) = &self.physics {
+                        let mut pass = enc.begin_compute_pass(&Default::default());
+                        pass.set_pipeline(pf);
+                        pass.set_bind_group(0, &self.physics_binds[i].0, &[]);
+                        let g = groups(self.full * self.full, 64);
+                        pass.dispatch_workgroups(g[0], g[1], g[2]);
+                    }
                     let mut pass = enc.begin_compute_pass(&Default::default());
                     self.decoders[i].record(&self.kernels.infer, &mut pass);
+                    drop(pass);
+                    if let (Some((_, comb)), true) = (&self.physics, c + 1 == chunks.len()) {
+                        let mut pass = enc.begin_compute_pass(&Default::default());
+                        pass.set_pipeline(comb);
+                        pass.set_bind_group(0, &self.physics_binds[i].1, &[]);
+                        let g = groups(self.full * self.full, 64);
+                        pass.dispatch_workgroups(g[0], g[1], g[2]);
+                    }
                 }
                 gpu.queue.submit([enc.finish()]);
             })

@@ -18,6 +18,7 @@ use crate::frame::HandTier;
 use crate::math::Side;
 use crate::mvp::march::{march_ray, MarchParams, MarchScene};
 use crate::subject::atlas::NO_TRIANGLE;
+use crate::subject::material::reflect_cos;
 use crate::subject::mesh::{Mesh, Posed};
 use crate::subject::pose::Pose;
 use crate::subject::primitives::PrimitivePose;
@@ -42,6 +43,9 @@ pub struct TexelGeom {
     /// Per texel: the material's linear albedo and specular lobe weights (the physics prior).
     pub albedo: Vec<[f32; 3]>,
     pub spec_weight: Vec<[f32; 3]>,
+    /// Per texel: GGX roughness; the material's F0 (the teacher's physics base).
+    pub roughness: Vec<f32>,
+    pub f0: f32,
 }
 
 impl TexelGeom {
@@ -119,6 +123,8 @@ impl TexelGeom {
             valid,
             albedo: ht.albedo.clone(),
             spec_weight: ht.spec_weight.clone(),
+            roughness: ht.roughness.clone(),
+            f0: ht.f0,
         }
     }
 }
@@ -175,6 +181,10 @@ pub struct TexelFrames {
     pub nrm: Vec<Vec3A>,
     pub to_local: Vec<Mat3A>,
     pub ok: Vec<bool>,
+    /// The material per texel (albedo, GGX roughness) and its F0: the teacher's physics base.
+    pub albedo: Vec<[f32; 3]>,
+    pub roughness: Vec<f32>,
+    pub f0: f32,
 }
 
 pub fn texel_frames(
@@ -190,6 +200,9 @@ pub fn texel_frames(
     out.nrm.resize(n, Vec3A::Z);
     out.to_local.resize(n, Mat3A::IDENTITY);
     out.ok.resize(n, false);
+    out.albedo.clone_from(&geom.albedo);
+    out.roughness.clone_from(&geom.roughness);
+    out.f0 = geom.f0;
     let flip =
         if geom.side == Side::Left { Mat3A::from_diagonal(glam::Vec3::new(1.0, -1.0, 1.0)) } else { Mat3A::IDENTITY };
     for i in 0..n {
@@ -298,6 +311,74 @@ pub fn light_input(
             xs[c * n + j] = l[c];
             xs[(3 + c) * n + j] = v[c];
         }
+    }
+}
+
+/// The teacher's physics base for one light: at every full-resolution texel, the light the
+/// skin BRDF reflects toward `eye` by direct lighting ([`reflect_cos`], the path tracer's
+/// diffuse and capped GGX terms) times the shadow transmittance, per unit irradiance.
+///
+/// The transmittance is the teacher grid's (`trans`, channel 6 of [`light_input`]'s planes),
+/// interpolated bilinearly over the grid texels on a chart; a texel with none on a chart
+/// around it marches its own shadow ray. Adds base · irradiance into `acc` ([res²]) and writes
+/// the base at the grid's texels into `low` ([r²], per unit irradiance: what the teacher's
+/// correction is added to before its per-light max(·, 0)).
+#[allow(clippy::too_many_arguments)]
+pub fn light_physics(
+    fr: &TexelFrames,
+    res: usize,
+    stride: usize,
+    light: &Light,
+    eye: Vec3A,
+    trans: &[f32],
+    scene: &MarchScene,
+    voxel: f32,
+    acc: &mut [[f32; 3]],
+    low: &mut [[f32; 3]],
+) {
+    let r = res / stride;
+    let params = MarchParams { step: 0.5 * voxel, t_min: 1e-3 };
+    acc.par_chunks_mut(res).enumerate().for_each(|(y, row)| {
+        for (x, a) in row.iter_mut().enumerate() {
+            let i = y * res + x;
+            if !fr.ok[i] {
+                continue;
+            }
+            let (l, e) = light.at(fr.pos[i]);
+            let f =
+                reflect_cos(fr.nrm[i], (eye - fr.pos[i]).normalize_or_zero(), l, fr.albedo[i], fr.roughness[i], fr.f0);
+            if f == [0.0; 3] {
+                continue;
+            }
+            let (mut t, mut wsum) = (0.0, 0.0);
+            for (j, w) in upsample_taps(i, res, stride) {
+                let jf = (j / r) * stride * res + (j % r) * stride;
+                if w > 0.0 && fr.ok[jf] {
+                    t += w * trans[j];
+                    wsum += w;
+                }
+            }
+            let t = if wsum > 1e-6 {
+                t / wsum
+            } else {
+                let o = fr.pos[i] + (fr.nrm[i] * 0.5 + l * SHADOW_OFFSET_VOXELS) * voxel;
+                1.0 - march_ray(scene, o, l, &params).0[3]
+            };
+            for c in 0..3 {
+                a[c] += f[c] * t * e[c];
+            }
+        }
+    });
+    for (j, b) in low.iter_mut().enumerate() {
+        let i = (j / r) * stride * res + (j % r) * stride;
+        *b = if fr.ok[i] {
+            let (l, _) = light.at(fr.pos[i]);
+            let f =
+                reflect_cos(fr.nrm[i], (eye - fr.pos[i]).normalize_or_zero(), l, fr.albedo[i], fr.roughness[i], fr.f0);
+            f.map(|v| v * trans[j])
+        } else {
+            [0.0; 3]
+        };
     }
 }
 

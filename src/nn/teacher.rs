@@ -4,7 +4,7 @@
 //! its M grid cells as directional lights, optionally cut to a light budget.
 
 use super::frame::FrameGeom;
-use super::inputs::{light_input, subsample, upsample, Light, JOINT_IN, TEACHER_IN};
+use super::inputs::{light_input, light_physics, subsample, upsample, Light, JOINT_IN, TEACHER_IN};
 use super::net::{Net, NetKind, NetSpec};
 use crate::envmap::LightGrid;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -33,8 +33,16 @@ pub fn spec(uv_res: usize) -> NetSpec {
         env_in: 0,
         env_hidden: 0,
         env_code: 0,
-        physics_base: false,
+        physics_base: true,
     }
+}
+
+/// The physics base of a teacher's lights on one hand (nets with `physics_base`).
+pub struct LightsBase {
+    /// Σ_l base_l · E_l at the tier's resolution: the frame's direct-light physics colour.
+    pub full: Vec<[f32; 3]>,
+    /// Per light, the base per unit irradiance at the teacher's grid texels ([L][r²]).
+    pub low: Vec<Vec<[f32; 3]>>,
 }
 
 pub struct Teacher {
@@ -88,36 +96,48 @@ impl Teacher {
         Teacher { spec, net, dev, batch: 8, fast }
     }
 
-    /// Raw network outputs for `lights` on scene hand `k` ([L][3][res²], before the ReLU)
-    /// and the irradiance of each light at each texel ([L][res²]).
+    /// Raw network outputs for `lights` on scene hand `k` ([L][3][r²], before the ReLU; the
+    /// correction to the physics base for nets with one), the irradiance of each light at
+    /// each grid texel ([L][r²]), and the physics base (nets with `physics_base`).
     pub fn forward_lights(
         &self,
         fg: &FrameGeom,
         k: usize,
         lights: &[Light],
         eye: Vec3A,
-    ) -> (Tensor<4>, Vec<Vec<[f32; 3]>>) {
+    ) -> (Tensor<4>, Vec<Vec<[f32; 3]>>, Option<LightsBase>) {
         let r = self.spec.res;
         let n = r * r;
         let (full, stride) = self.full_res(fg);
         let mut x = vec![0.0f32; lights.len() * TEACHER_IN * n];
         let mut irr = vec![vec![[0.0f32; 3]; n]; lights.len()];
+        let mut base = self
+            .spec
+            .physics_base
+            .then(|| LightsBase { full: vec![[0.0; 3]; full * full], low: vec![vec![[0.0; 3]; n]; lights.len()] });
         for (l, light) in lights.iter().enumerate() {
-            light_input(
-                &fg.frames[k],
-                full,
-                stride,
-                light,
-                eye,
-                &fg.march.scene,
-                fg.voxel,
-                &mut x[l * TEACHER_IN * n..(l + 1) * TEACHER_IN * n],
-                &mut irr[l],
-            );
+            let xl = &mut x[l * TEACHER_IN * n..(l + 1) * TEACHER_IN * n];
+            let f = &fg.frames[k];
+            light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, xl, &mut irr[l]);
+            if let Some(b) = &mut base {
+                let trans = &xl[6 * n..7 * n];
+                light_physics(
+                    f,
+                    full,
+                    stride,
+                    light,
+                    eye,
+                    trans,
+                    &fg.march.scene,
+                    fg.voxel,
+                    &mut b.full,
+                    &mut b.low[l],
+                );
+            }
         }
         let xt = tensor4(x, [lights.len(), TEACHER_IN, r, r], &self.dev);
         let jt = tensor4(subsample(&fg.joint[k], full, stride), [1, JOINT_IN, r, r], &self.dev);
-        (self.net.forward(&self.spec, xt, jt, None), irr)
+        (self.net.forward(&self.spec, xt, jt, None), irr, base)
     }
 
     /// (full UV resolution, stride of the teacher's grid) for a frame.
@@ -127,7 +147,10 @@ impl Teacher {
     }
 
     /// Texel colours of scene hand `k` under `lights` at the tier's resolution:
-    /// upsample(Σ_l max(out_l, 0) · E_l) (Eq. 2).
+    /// upsample(Σ_l max(out_l, 0) · E_l) (Eq. 2). A net with a physics base predicts a
+    /// correction c_l to each light's base b_l (direct-light physics, [`light_physics`]): the
+    /// colour is then max(0, Σ_l b_l E_l + upsample(Σ_l (max(c_l + b_l, 0) − b_l) E_l)), the
+    /// base at full resolution and the correction at the teacher's grid.
     pub fn colour(&self, fg: &FrameGeom, k: usize, lights: &[Light], eye: Vec3A, out: &mut Vec<[f32; 3]>) {
         self.colour_progress(fg, k, lights, eye, out, &mut |_| true);
     }
@@ -149,15 +172,24 @@ impl Teacher {
         if let Some(fast) = &self.fast {
             // Per light: inputs, one decode (max(out, 0) at its output), the weighted sum.
             let (mut x, mut irr, mut o) = (vec![0.0f32; TEACHER_IN * n], vec![[0.0f32; 3]; n], Vec::new());
+            let with_base = self.spec.physics_base;
+            let mut base_full = vec![[0.0f32; 3]; if with_base { full * full } else { 0 }];
+            let mut base_low = vec![[0.0f32; 3]; if with_base { n } else { 0 }];
             let joint = subsample(&fg.joint[k], full, stride);
             for chunk in lights.chunks(self.batch.max(1)) {
                 for light in chunk {
                     let f = &fg.frames[k];
                     light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
-                    fast.decode(&x, 1.0, &joint, None, 1.0, &mut o);
-                    for ((l, v), e) in low.iter_mut().zip(&o).zip(&irr) {
+                    if with_base {
+                        let trans = &x[6 * n..7 * n];
+                        let (sc, vx) = (&fg.march.scene, fg.voxel);
+                        light_physics(f, full, stride, light, eye, trans, sc, vx, &mut base_full, &mut base_low);
+                    }
+                    fast.decode(&x, 1.0, &joint, with_base.then_some(&base_low[..]), 1.0, &mut o);
+                    for (t, (l, v)) in low.iter_mut().zip(&o).enumerate() {
+                        let b = if with_base { base_low[t] } else { [0.0; 3] };
                         for c in 0..3 {
-                            l[c] += v[c] * e[c];
+                            l[c] += (v[c] - b[c]) * irr[t][c];
                         }
                     }
                 }
@@ -165,19 +197,26 @@ impl Teacher {
                     return false;
                 }
             }
-            out.clear();
-            out.resize(full * full, [0.0; 3]);
-            upsample(&low, full, stride, out);
+            finish_colour(&low, full, stride, with_base.then_some(&base_full[..]), out);
             return true;
         }
+        let mut base_full = self.spec.physics_base.then(|| vec![[0.0f32; 3]; full * full]);
         for chunk in lights.chunks(self.batch.max(1)) {
-            let (o, irr) = self.forward_lights(fg, k, chunk, eye);
+            let (o, irr, lb) = self.forward_lights(fg, k, chunk, eye);
             let v = to_vec(o);
             for (l, e) in irr.iter().enumerate() {
-                let base = l * 3 * n;
+                let at = l * 3 * n;
                 for t in 0..n {
+                    let b = lb.as_ref().map_or([0.0; 3], |lb| lb.low[l][t]);
                     for c in 0..3 {
-                        low[t][c] += v[base + c * n + t].max(0.0) * e[t][c];
+                        low[t][c] += ((v[at + c * n + t] + b[c]).max(0.0) - b[c]) * e[t][c];
+                    }
+                }
+            }
+            if let (Some(acc), Some(lb)) = (&mut base_full, &lb) {
+                for (a, b) in acc.iter_mut().zip(&lb.full) {
+                    for c in 0..3 {
+                        a[c] += b[c];
                     }
                 }
             }
@@ -185,9 +224,7 @@ impl Teacher {
                 return false;
             }
         }
-        out.clear();
-        out.resize(full * full, [0.0; 3]);
-        upsample(&low, full, stride, out);
+        finish_colour(&low, full, stride, base_full.as_deref(), out);
         true
     }
 
@@ -207,6 +244,21 @@ impl Teacher {
             self.colour(fg, k, &lights, eye, &mut out[k]);
         }
         (kept, lights.len())
+    }
+}
+
+/// A teacher's texel colours from its grid sum `low`: upsampled to `full`², plus the
+/// full-resolution physics base where the net has one, then max(·, 0).
+fn finish_colour(low: &[[f32; 3]], full: usize, stride: usize, base: Option<&[[f32; 3]]>, out: &mut Vec<[f32; 3]>) {
+    out.clear();
+    out.resize(full * full, [0.0; 3]);
+    upsample(low, full, stride, out);
+    if let Some(base) = base {
+        for (o, b) in out.iter_mut().zip(base) {
+            for c in 0..3 {
+                o[c] = (o[c] + b[c]).max(0.0);
+            }
+        }
     }
 }
 

@@ -14,7 +14,7 @@ use crate::frame::Prepared;
 use crate::math::Rng;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
-use burn::tensor::Device;
+use burn::tensor::{Device, Tensor};
 use glam::Vec3A;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -54,7 +54,33 @@ type Curve = Vec<(f64, f64)>;
 
 type Optim = burn::optim::ModuleOptimizer;
 
-fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curve, Optim), String> {
+/// The (step, loss) points of a CSV written by [`checkpoint`] before `step`.
+fn read_curve(path: &Path, step: usize) -> Curve {
+    let mut curve = Vec::new();
+    if let Ok(text) = std::fs::read_to_string(path) {
+        for l in text.lines().skip(1) {
+            let mut it = l.split(',');
+            if let (Some(a), Some(b)) = (it.next(), it.next()) {
+                if let (Ok(a), Ok(b)) = (a.parse::<f64>(), b.parse::<f64>()) {
+                    if (a as usize) < step {
+                        curve.push((a, b));
+                    }
+                }
+            }
+        }
+    }
+    curve
+}
+
+/// Train and held-out curves of a run.
+#[derive(Default)]
+struct Curves {
+    train: Curve,
+    /// Loss on samples the run never trains on, at each checkpoint.
+    held: Curve,
+}
+
+fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curves, Optim), String> {
     let ck = opts.path(".ckpt.safetensors");
     let step_file = opts.path(".ckpt.step");
     let csv = opts.path(".loss.csv");
@@ -75,19 +101,8 @@ fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usi
             None => std::fs::read_to_string(&step_file).map_err(|e| format!("{}: {e}", step_file.display()))?,
         };
         let step: usize = step_text.trim().parse().map_err(|e| format!("{}: step: {e}", ck.display()))?;
-        let mut curve = Vec::new();
-        if let Ok(text) = std::fs::read_to_string(&csv) {
-            for l in text.lines().skip(1) {
-                let mut it = l.split(',');
-                if let (Some(a), Some(b)) = (it.next(), it.next()) {
-                    if let (Ok(a), Ok(b)) = (a.parse::<f64>(), b.parse::<f64>()) {
-                        if (a as usize) < step {
-                            curve.push((a, b));
-                        }
-                    }
-                }
-            }
-        }
+        // Held-out points are taken at checkpoints, after the step's update.
+        let curve = Curves { train: read_curve(&csv, step), held: read_curve(&opts.path(".heldout.csv"), step + 1) };
         let adam = opts.path(".ckpt.adam");
         let optim = match std::fs::read(&adam) {
             Ok(b) if b.len() > 8 && u64::from_le_bytes(b[..8].try_into().expect("8 bytes")) == step as u64 => {
@@ -108,7 +123,7 @@ fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usi
         Ok((net, step, curve, optim))
     } else {
         dev.seed(opts.seed);
-        Ok((Net::new(spec, dev), 0, Vec::new(), fresh))
+        Ok((Net::new(spec, dev), 0, Curves::default(), fresh))
     }
 }
 
@@ -118,8 +133,9 @@ fn checkpoint(
     net: &Net,
     optim: &Optim,
     step: usize,
-    curve: &[(f64, f64)],
+    curves: &Curves,
 ) -> Result<(), String> {
+    let curve = &curves.train[..];
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     let adam = opts.path(".ckpt.adam");
     let mut rec = (step as u64).to_le_bytes().to_vec();
@@ -134,10 +150,19 @@ fn checkpoint(
         csv.push_str(&format!("{s},{l}\n"));
     }
     crate::encode::write_atomic(&opts.path(".loss.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
+    let mut held = String::from("step,heldout_loss\n");
+    for (s, l) in &curves.held {
+        held.push_str(&format!("{s},{l}\n"));
+    }
+    crate::encode::write_atomic(&opts.path(".heldout.csv"), held.as_bytes()).map_err(|e| e.to_string())?;
     let smooth = smooth(curve, 25);
     super::plot::loss_png(
         &opts.path(".loss.png"),
-        &[("loss", [200, 200, 255], curve), ("mean of 25", [20, 40, 200], &smooth)],
+        &[
+            ("loss", [200, 200, 255], curve),
+            ("mean of 25", [20, 40, 200], &smooth),
+            ("held-out", [220, 40, 30], &curves.held),
+        ],
     )
     .map_err(|e| e.to_string())
 }
@@ -153,6 +178,16 @@ fn finish(opts: &TrainOptions, spec: &NetSpec, net: &Net, end: usize, dev: &Devi
         opts.path(".ckpt.safetensors")
     };
     weights::load(&path, dev).map_err(|e| e.to_string())
+}
+
+/// Print the held-out loss at the run's first and last checkpoints.
+fn report_held(opts: &TrainOptions, curves: &Curves) {
+    if let (Some(first), Some(last)) = (curves.held.first(), curves.held.last()) {
+        eprintln!(
+            "{}: held-out loss {:.4e} at step {} → {:.4e} at step {}",
+            opts.name, first.1, first.0, last.1, last.0
+        );
+    }
 }
 
 /// The last step this invocation runs (exclusive).
@@ -306,6 +341,88 @@ impl<'a> FrameCache<'a> {
     }
 }
 
+/// One teacher forward pass over every hand of a frame: the texel colours (hands end to end,
+/// as the linear view lays them out; no per-light max, so the colour is linear in the
+/// outputs), and what the backward pass needs.
+struct TeacherForward {
+    colour: Vec<[f32; 3]>,
+    outs: Vec<Tensor<4>>,
+    irrs: Vec<Vec<Vec<[f32; 3]>>>,
+    bases: Vec<Option<super::teacher::LightsBase>>,
+}
+
+fn teacher_forward(teacher: &Teacher, fg: &FrameGeom, lights: &[Light], eye: Vec3A) -> TeacherForward {
+    let n = teacher.spec.res * teacher.spec.res;
+    let nh = fg.hands.len();
+    let (full, stride) = teacher.full_res(fg);
+    let nf = full * full;
+    // Forward every hand; their texel maps lie end to end in the linear view.
+    let mut outs = Vec::with_capacity(nh);
+    let mut irrs = Vec::with_capacity(nh);
+    let mut bases = Vec::with_capacity(nh);
+    let mut colour = vec![[0.0f32; 3]; nh * nf];
+    for k in 0..nh {
+        let (o, irr, base) = teacher.forward_lights(fg, k, lights, eye);
+        let v = to_vec(o.clone());
+        let mut low = vec![[0.0f32; 3]; n];
+        for (l, e) in irr.iter().enumerate() {
+            for t in 0..n {
+                for ch in 0..3 {
+                    low[t][ch] += v[l * 3 * n + ch * n + t] * e[t][ch];
+                }
+            }
+        }
+        let ck = &mut colour[k * nf..(k + 1) * nf];
+        upsample(&low, full, stride, ck);
+        // A physics base is a constant of the net's parameters: it adds to the colour,
+        // and the gradient through the correction is unchanged.
+        if let Some(b) = &base {
+            for (c, p) in ck.iter_mut().zip(&b.full) {
+                for ch in 0..3 {
+                    c[ch] += p[ch];
+                }
+            }
+        }
+        outs.push(o);
+        irrs.push(irr);
+        bases.push(base);
+    }
+    TeacherForward { colour, outs, irrs, bases }
+}
+
+/// The teacher's held-out set: up to 8 (frame, camera) pairs of the test split's
+/// grouped-light frames, fixed for a capture.
+pub fn teacher_heldout(cap: &Capture) -> Vec<(usize, usize)> {
+    let frames: Vec<usize> = cap
+        .manifest
+        .frames
+        .iter()
+        .filter(|f| f.split == crate::capture::sequence::Split::Test && matches!(f.lit, Lit::Group { .. }))
+        .map(|f| f.index)
+        .collect();
+    let ncam = cap.manifest.cameras.len().max(1);
+    let step = (frames.len() / 8).max(1);
+    frames.iter().step_by(step).take(8).enumerate().map(|(i, &f)| (f, (i * 5) % ncam)).collect()
+}
+
+/// Mean image loss (the training loss without the negative-colour term) of `teacher` on
+/// `pairs`.
+fn teacher_eval(teacher: &Teacher, cache: &mut FrameCache, pairs: &[(usize, usize)]) -> Result<f64, String> {
+    let (mut pred, mut grad) = (Vec::new(), Vec::new());
+    let mut total = 0.0;
+    for &(f, c) in pairs {
+        let img = cache.cap.read_image(f, c).map_err(|e| e.to_string())?;
+        let lights = frame_lights(cache.cap, f);
+        let eye = cache.cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let (fg, lv) = cache.view(f, c)?;
+        let fw = teacher_forward(teacher, fg, &lights, eye);
+        lv.apply(&fw.colour, &mut pred);
+        let agree = silhouette_agreement(&lv.alpha, &img.rgba);
+        total += image_loss(&pred, &img.rgba, &agree, lv.width, lv.height, &mut grad);
+    }
+    Ok(total / pairs.len().max(1) as f64)
+}
+
 /// Train the OLAT teacher on `cap` (grouped-light frames of the train split, all cameras).
 pub fn train_teacher(
     prepared: &Prepared,
@@ -322,6 +439,11 @@ pub fn train_teacher(
     let ncam = cap.manifest.cameras.len();
     let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &dev.clone().autodiff())?;
     let mut cache = FrameCache::new(prepared, &geoms, cap);
+    let held = teacher_heldout(cap);
+    if start == 0 && !held.is_empty() {
+        let t = Teacher::new(spec.clone(), net.clone(), dev.clone().autodiff());
+        curve.held.push((0.0, teacher_eval(&t, &mut cache, &held)?));
+    }
     let r = spec.res;
     let n = r * r;
     let pb = bar(opts, opts.steps, start);
@@ -341,25 +463,7 @@ pub fn train_teacher(
         let nh = fg.hands.len();
         let (full, stride) = teacher.full_res(fg);
         let nf = full * full;
-        // Forward every hand; their texel maps lie end to end in the linear view.
-        let mut outs = Vec::with_capacity(nh);
-        let mut irrs = Vec::with_capacity(nh);
-        let mut colour = vec![[0.0f32; 3]; nh * nf];
-        for k in 0..nh {
-            let (o, irr) = teacher.forward_lights(fg, k, &lights, eye);
-            let v = to_vec(o.clone());
-            let mut low = vec![[0.0f32; 3]; n];
-            for (l, e) in irr.iter().enumerate() {
-                for t in 0..n {
-                    for ch in 0..3 {
-                        low[t][ch] += v[l * 3 * n + ch * n + t] * e[t][ch];
-                    }
-                }
-            }
-            upsample(&low, full, stride, &mut colour[k * nf..(k + 1) * nf]);
-            outs.push(o);
-            irrs.push(irr);
-        }
+        let TeacherForward { colour, outs, irrs, bases } = teacher_forward(&teacher, fg, &lights, eye);
         lv.apply(&colour, &mut pred);
         let agree = silhouette_agreement(&lv.alpha, &img.rgba);
         let loss = image_loss(&pred, &img.rgba, &agree, lv.width, lv.height, &mut grad_px);
@@ -381,7 +485,22 @@ pub fn train_teacher(
             }
             let gt4 = tensor4(g, [nl, 3, r, r], &teacher.dev);
             let o = outs[k].clone();
-            let neg = relu(o.clone().neg());
+            // Eq. 6 penalises negative colour: the correction plus its base, per light.
+            let total = match &bases[k] {
+                Some(b) => {
+                    let mut bl = vec![0.0f32; nl * 3 * n];
+                    for l in 0..nl {
+                        for t in 0..n {
+                            for ch in 0..3 {
+                                bl[l * 3 * n + ch * n + t] = b.low[l][t][ch];
+                            }
+                        }
+                    }
+                    o.clone() + tensor4(bl, [nl, 3, r, r], &teacher.dev)
+                }
+                None => o.clone(),
+            };
+            let neg = relu(total.neg());
             let term = (o * gt4).sum() + (neg.clone() * neg).mean().mul_scalar(lam);
             surrogate = Some(match surrogate {
                 None => term,
@@ -391,16 +510,20 @@ pub fn train_teacher(
         let grads = surrogate.expect("one hand").backward();
         let grads = GradientsParams::from_grads(grads, &teacher.net);
         net = optim.step(lr_at(opts.lr, step, opts.steps), teacher.net, grads);
-        curve.push((step as f64, loss));
+        curve.train.push((step as f64, loss));
         pb.inc(1);
         if step % 10 == 0 {
             pb.set_message(format!(
                 "{} loss {:.3e}",
                 opts.name,
-                smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
+                smooth(&curve.train[curve.train.len().saturating_sub(50)..], 50)[0].1
             ));
         }
         if (step + 1) % opts.checkpoint_every == 0 || step + 1 == end {
+            if !held.is_empty() {
+                let t = Teacher::new(spec.clone(), net.clone(), dev.clone().autodiff());
+                curve.held.push(((step + 1) as f64, teacher_eval(&t, &mut cache, &held)?));
+            }
             checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
         }
     }
@@ -408,6 +531,7 @@ pub fn train_teacher(
     if start < end {
         eprintln!("{}: {} steps in {:.1} s", opts.name, end - start, t0.elapsed().as_secs_f64());
     }
+    report_held(opts, &curve);
     let (spec, net) = finish(opts, &spec, &net, end, dev)?;
     Ok(Teacher::new(spec, net, dev.clone()))
 }
@@ -476,6 +600,9 @@ impl Targets {
 pub struct StudentData {
     pub frames: HashMap<usize, (FrameGeom, Vec<crate::frame::SceneHand>)>,
     pub samples: Vec<StudentSample>,
+    /// The last `heldout` samples are never trained on: test-split poses, whose loss the run
+    /// logs beside the training loss (`NAME.heldout.csv`).
+    pub heldout: usize,
     /// The capture's cameras (reference targets are images from them).
     pub cameras: Vec<crate::camera::Camera>,
 }
@@ -484,6 +611,8 @@ pub struct StudentData {
 #[derive(Clone, Debug)]
 pub struct DataOptions {
     pub samples: usize,
+    /// Held-out samples after them (test-split poses, same envmaps), logged, never trained on.
+    pub heldout: usize,
     pub envmaps: usize,
     /// Teacher light budget (share of envmap energy kept).
     pub share: f32,
@@ -550,19 +679,21 @@ pub fn student_data(
         .iter()
         .map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(|x| x.to_string()))
         .collect::<Result<_, _>>()?;
-    let poses: Vec<usize> = cap
-        .manifest
-        .frames
-        .iter()
-        .filter(|f| f.split == crate::capture::sequence::Split::Train)
-        .map(|f| f.index)
-        .collect();
+    let split = |sp: crate::capture::sequence::Split| -> Vec<usize> {
+        cap.manifest.frames.iter().filter(|f| f.split == sp).map(|f| f.index).collect()
+    };
+    let (poses, test_poses) =
+        (split(crate::capture::sequence::Split::Train), split(crate::capture::sequence::Split::Test));
+    let heldout = if test_poses.is_empty() { 0 } else { opts.heldout };
     let shared = std::sync::Arc::new(Prepared::new(prepared.subject.clone(), prepared.spec.tier));
     let mut vis = Renderer::new(shared.clone(), Knobs::default());
     let mut novis = Renderer::new(shared, Knobs { visibility: VisMode::Off, ..Knobs::default() });
     let [rows, cols] = prepared.spec.env;
-    let pb =
-        if opts.progress { indicatif::ProgressBar::new(opts.samples as u64) } else { indicatif::ProgressBar::hidden() };
+    let pb = if opts.progress {
+        indicatif::ProgressBar::new((opts.samples + heldout) as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     pb.set_style(
         indicatif::ProgressStyle::with_template(
             "training targets [{bar:30}] {pos}/{len}, {elapsed} elapsed, eta {eta}",
@@ -572,16 +703,17 @@ pub fn student_data(
     );
     let cameras =
         cap.manifest.cameras.iter().map(|c| c.camera().map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
-    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), cameras };
+    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras };
     let mut colour = Vec::new();
     let cached = opts.cache.as_ref().and_then(|(p, key)| read_cache(p, key));
     if cached.is_some() {
         pb.set_message("teacher renders from the cache");
     }
     let mut next_cached = 0;
-    for i in 0..opts.samples {
+    for i in 0..opts.samples + heldout {
         let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let f = poses[(rng.next_u64() % poses.len() as u64) as usize];
+        let from = if i < opts.samples { &poses } else { &test_poses };
+        let f = from[(rng.next_u64() % from.len() as u64) as usize];
         let c = (rng.next_u64() % cap.manifest.cameras.len() as u64) as usize;
         let env = &envs[(rng.next_u64() % envs.len() as u64) as usize];
         let yaw = rng.range(0.0, 360.0);
@@ -640,6 +772,9 @@ pub fn student_data(
                 camera: c,
                 image: image.clone(),
             });
+            if i >= opts.samples {
+                data.heldout += 1;
+            }
         }
         pb.inc(1);
     }
@@ -686,6 +821,97 @@ fn reference_image(
     Ok(img.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect())
 }
 
+/// The loss of `student` on `chosen` samples (a batch) and its value: texel MSE of colour / s
+/// against teacher targets over the texels on a chart, or the image loss through each
+/// sample's linear march for reference targets; plus `lam` × the negative-colour penalty.
+#[allow(clippy::too_many_arguments)]
+fn student_loss(
+    prepared: &Prepared,
+    data: &StudentData,
+    geoms: &Geoms,
+    student: &super::student::Student,
+    chosen: &[&StudentSample],
+    reference: bool,
+    lam: f64,
+    views: &mut HashMap<(usize, usize), LinearView>,
+) -> (Tensor<1>, f64) {
+    use super::student::inputs;
+    let (variant, spec) = (student.variant, &student.spec);
+    let r = spec.res;
+    let n = r * r;
+    let nb = chosen.len();
+    let (mut pred, mut grad_px, mut gtex) = (Vec::new(), Vec::new(), Vec::new());
+    let mut batch = Vec::with_capacity(nb);
+    let mut picked = Vec::with_capacity(nb);
+    let mut target = Vec::with_capacity(nb * 3 * n);
+    let mut mask = Vec::with_capacity(nb * 3 * n);
+    for &smp in chosen {
+        picked.push(smp);
+        let (fg, hands) = &data.frames[&smp.frame];
+        let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
+        let hand = fg.hands[smp.k];
+        let inp = inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
+        let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
+        for c in 0..3 {
+            if reference {
+                break; // the image is the target
+            }
+            for t in 0..n {
+                target.push(smp.target[t][c] * inv);
+                let ok = prepared.hands[hand].table.covered[t] && geoms.hands[hand].slot[t] != u32::MAX;
+                mask.push(if ok { 1.0 } else { 0.0 });
+            }
+        }
+        batch.push(inp);
+    }
+    let refs: Vec<&super::student::Inputs> = batch.iter().collect();
+    let (x, j, e) = student.batch_tensors(&refs);
+    let mut out = student.net.forward(spec, x, j, e);
+    if let Some(b) = student.base_tensor(&refs) {
+        out = out + b;
+    }
+    if reference {
+        // Image loss through the march of each sample's frame and camera (per unit
+        // energy, like the texel loss), back through the net as the surrogate Σ out·g.
+        let v = to_vec(out.clone());
+        let mut g = vec![0.0f32; nb * 3 * n];
+        let mut total = 0.0;
+        for (b, (smp, inp)) in picked.iter().zip(&batch).enumerate() {
+            let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
+            if let std::collections::hash_map::Entry::Vacant(e) = views.entry((smp.frame, smp.camera)) {
+                let cam = &data.cameras[smp.camera];
+                e.insert(LinearView::build(&data.frames[&smp.frame].0, prepared, cam, 0.5));
+            }
+            let lview = &views[&(smp.frame, smp.camera)];
+            let colour: Vec<[f32; 3]> = (0..n).map(|t| std::array::from_fn(|c| v[(b * 3 + c) * n + t])).collect();
+            lview.apply(&colour, &mut pred);
+            let img: Vec<[f32; 4]> = smp.image.iter().map(|p| p.map(|x| x * inv)).collect();
+            let agree = silhouette_agreement(&lview.alpha, &img);
+            total += image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / nb as f64;
+            gtex.clear();
+            gtex.resize(n, [0.0; 3]);
+            lview.adjoint(&grad_px, &mut gtex);
+            for t in 0..n {
+                for c in 0..3 {
+                    g[(b * 3 + c) * n + t] = gtex[t][c] / nb as f32;
+                }
+            }
+        }
+        let gt4 = tensor4(g, [nb, 3, r, r], &student.dev);
+        let neg = relu(out.clone().neg());
+        ((out * gt4).sum() + (neg.clone() * neg).mean().mul_scalar(lam), total)
+    } else {
+        let tt = tensor4(target, [nb, 3, r, r], &student.dev);
+        let mt = tensor4(mask, [nb, 3, r, r], &student.dev);
+        let count = mt.clone().sum();
+        let d = (out.clone() - tt) * mt;
+        let neg = relu(out.neg());
+        let loss = (d.clone() * d).sum() / count + (neg.clone() * neg).mean().mul_scalar(lam);
+        let lv = to_vec(loss.clone())[0] as f64;
+        (loss, lv)
+    }
+}
+
 /// Train one student variant on teacher renders: texel-space MSE of colour / s over the
 /// texels on a chart (the teacher's targets are texel colours, so no march is needed).
 pub fn train_student(
@@ -695,13 +921,11 @@ pub fn train_student(
     opts: &TrainOptions,
     dev: &Device,
 ) -> Result<super::student::Student, String> {
-    use super::student::{inputs, Student};
+    use super::student::Student;
     let [rows, cols] = prepared.spec.env;
     let spec = variant.spec(prepared.spec.uv_res, rows * cols);
     let ad = dev.clone().autodiff();
     let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &ad)?;
-    let r = spec.res;
-    let n = r * r;
     let geoms = Geoms::new(prepared);
     let pb = bar(opts, opts.steps, start);
     let t0 = Instant::now();
@@ -712,95 +936,46 @@ pub fn train_student(
     }
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
-    let (mut pred, mut grad_px, mut gtex) = (Vec::new(), Vec::new(), Vec::new());
     let end = end_step(opts);
+    let train_count = data.samples.len() - data.heldout.min(data.samples.len());
+    if train_count == 0 {
+        return Err("student data: no training samples".into());
+    }
+    let held: Vec<&StudentSample> = data.samples[train_count..].iter().collect();
+    let held_loss = |net: &Net, views: &mut HashMap<(usize, usize), LinearView>| {
+        let student = Student { variant, spec: spec.clone(), net: net.clone(), dev: ad.clone() };
+        let mut total = 0.0;
+        for chunk in held.chunks(BATCH) {
+            total +=
+                student_loss(prepared, data, &geoms, &student, chunk, reference, 0.0, views).1 * chunk.len() as f64;
+        }
+        total / held.len().max(1) as f64
+    };
+    if start == 0 && !held.is_empty() {
+        curve.held.push((0.0, held_loss(&net, &mut views)));
+    }
     for step in start..end {
         let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let mut batch = Vec::with_capacity(BATCH);
-        let mut picked = Vec::with_capacity(BATCH);
-        let mut target = Vec::with_capacity(BATCH * 3 * n);
-        let mut mask = Vec::with_capacity(BATCH * 3 * n);
-        for _ in 0..BATCH {
-            let smp = &data.samples[(rng.next_u64() % data.samples.len() as u64) as usize];
-            picked.push(smp);
-            let (fg, hands) = &data.frames[&smp.frame];
-            let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
-            let hand = fg.hands[smp.k];
-            let inp =
-                inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
-            let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
-            for c in 0..3 {
-                if reference {
-                    break; // the image is the target
-                }
-                for t in 0..n {
-                    target.push(smp.target[t][c] * inv);
-                    let ok = prepared.hands[hand].table.covered[t] && geoms.hands[hand].slot[t] != u32::MAX;
-                    mask.push(if ok { 1.0 } else { 0.0 });
-                }
-            }
-            batch.push(inp);
-        }
+        let chosen: Vec<&StudentSample> =
+            (0..BATCH).map(|_| &data.samples[(rng.next_u64() % train_count as u64) as usize]).collect();
         let student = Student { variant, spec: spec.clone(), net, dev: ad.clone() };
-        let refs: Vec<&super::student::Inputs> = batch.iter().collect();
-        let (x, j, e) = student.batch_tensors(&refs);
-        let mut out = student.net.forward(&spec, x, j, e);
-        if let Some(b) = student.base_tensor(&refs) {
-            out = out + b;
-        }
         let lam = neg_weight(step, opts.steps);
-        let (loss, lv) = if reference {
-            // Image loss through the march of each sample's frame and camera (per unit
-            // energy, like the texel loss), back through the net as the surrogate Σ out·g.
-            let v = to_vec(out.clone());
-            let mut g = vec![0.0f32; BATCH * 3 * n];
-            let mut total = 0.0;
-            for (b, (smp, inp)) in picked.iter().zip(&batch).enumerate() {
-                let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
-                if let std::collections::hash_map::Entry::Vacant(e) = views.entry((smp.frame, smp.camera)) {
-                    let cam = &data.cameras[smp.camera];
-                    e.insert(LinearView::build(&data.frames[&smp.frame].0, prepared, cam, 0.5));
-                }
-                let lview = &views[&(smp.frame, smp.camera)];
-                let colour: Vec<[f32; 3]> = (0..n).map(|t| std::array::from_fn(|c| v[(b * 3 + c) * n + t])).collect();
-                lview.apply(&colour, &mut pred);
-                let img: Vec<[f32; 4]> = smp.image.iter().map(|p| p.map(|x| x * inv)).collect();
-                let agree = silhouette_agreement(&lview.alpha, &img);
-                total += image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / BATCH as f64;
-                gtex.clear();
-                gtex.resize(n, [0.0; 3]);
-                lview.adjoint(&grad_px, &mut gtex);
-                for t in 0..n {
-                    for c in 0..3 {
-                        g[(b * 3 + c) * n + t] = gtex[t][c] / BATCH as f32;
-                    }
-                }
-            }
-            let gt4 = tensor4(g, [BATCH, 3, r, r], &ad);
-            let neg = relu(out.clone().neg());
-            ((out * gt4).sum() + (neg.clone() * neg).mean().mul_scalar(lam), total)
-        } else {
-            let tt = tensor4(target, [BATCH, 3, r, r], &ad);
-            let mt = tensor4(mask, [BATCH, 3, r, r], &ad);
-            let count = mt.clone().sum();
-            let d = (out.clone() - tt) * mt;
-            let neg = relu(out.neg());
-            let loss = (d.clone() * d).sum() / count + (neg.clone() * neg).mean().mul_scalar(lam);
-            let lv = to_vec(loss.clone())[0] as f64;
-            (loss, lv)
-        };
+        let (loss, lv) = student_loss(prepared, data, &geoms, &student, &chosen, reference, lam, &mut views);
         let grads = GradientsParams::from_grads(loss.backward(), &student.net);
         net = optim.step(lr_at(opts.lr, step, opts.steps), student.net, grads);
-        curve.push((step as f64, lv));
+        curve.train.push((step as f64, lv));
         pb.inc(1);
         if step % 10 == 0 {
             pb.set_message(format!(
                 "{} loss {:.3e}",
                 opts.name,
-                smooth(&curve[curve.len().saturating_sub(50)..], 50)[0].1
+                smooth(&curve.train[curve.train.len().saturating_sub(50)..], 50)[0].1
             ));
         }
         if (step + 1) % opts.checkpoint_every == 0 || step + 1 == end {
+            if !held.is_empty() {
+                curve.held.push(((step + 1) as f64, held_loss(&net, &mut views)));
+            }
             checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
         }
     }
@@ -808,6 +983,7 @@ pub fn train_student(
     if start < end {
         eprintln!("{}: {} steps in {:.1} s", opts.name, end - start, t0.elapsed().as_secs_f64());
     }
+    report_held(opts, &curve);
     let (spec, net) = finish(opts, &spec, &net, end, dev)?;
     Ok(Student { variant, spec, net, dev: dev.clone() })
 }

@@ -1,6 +1,6 @@
 //! Skin material: albedo map, roughness map and translucency parameters, in UV space.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
@@ -110,4 +110,54 @@ fn value_noise(p: Vec2) -> f32 {
     let a = hash(x0, y0) + (hash(x0 + 1, y0) - hash(x0, y0)) * s.x;
     let b = hash(x0, y0 + 1) + (hash(x0 + 1, y0 + 1) - hash(x0, y0 + 1)) * s.x;
     a + (b - a) * s.y
+}
+
+/// Schlick's Fresnel approximation at cos θ = `c`.
+#[inline]
+pub fn schlick(f0: f32, c: f32) -> f32 {
+    f0 + (1.0 - f0) * (1.0 - c.clamp(0.0, 1.0)).powi(5)
+}
+
+/// The skin's GGX specular BRDF (Smith–Schlick G, Schlick F with `f0`; perceptual
+/// `roughness`), F included; 0 below either horizon.
+#[inline]
+pub fn ggx(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32) -> f32 {
+    let h = (wo + wi).normalize_or_zero();
+    let (nl, nv, nh) = (n.dot(wi), n.dot(wo), n.dot(h));
+    if nl <= 0.0 || nv <= 0.0 || nh <= 0.0 {
+        return 0.0;
+    }
+    let a = (roughness * roughness).max(1e-3);
+    let a2 = a * a;
+    let dd = nh * nh * (a2 - 1.0) + 1.0;
+    let d = a2 / (std::f32::consts::PI * dd * dd);
+    let k = a * 0.5;
+    let g = (nl / (nl * (1.0 - k) + k)) * (nv / (nv * (1.0 - k) + k));
+    d * g * schlick(f0, wo.dot(h)) / (4.0 * nl * nv)
+}
+
+/// The specular lobe as the path tracer shades it: [`ggx`], with BRDF · cos θ capped at
+/// `cap` / π where `cap` is set (`capture::reference::SPECULAR_CAP`).
+#[inline]
+pub fn ggx_capped(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32, cap: Option<f32>) -> f32 {
+    let fs = ggx(n, wo, wi, roughness, f0);
+    match cap {
+        Some(cap) => fs.min(cap * std::f32::consts::FRAC_1_PI / n.dot(wi).max(1e-6)),
+        None => fs,
+    }
+}
+
+/// Light reflected toward `wo` per unit irradiance arriving from `wi` (a surface facing the
+/// light receives that irradiance), by the skin BRDF the path tracer uses: diffuse (1 − F) ·
+/// albedo / π plus the capped specular lobe, times cos θ. No shadowing, translucency or
+/// inter-reflection: this is the direct-light physics a network's correction starts from.
+#[inline]
+pub fn reflect_cos(n: Vec3A, wo: Vec3A, wi: Vec3A, albedo: [f32; 3], roughness: f32, f0: f32) -> [f32; 3] {
+    let cos = n.dot(wi);
+    if cos <= 0.0 {
+        return [0.0; 3];
+    }
+    let fd = (1.0 - schlick(f0, cos)) * std::f32::consts::FRAC_1_PI;
+    let fs = ggx_capped(n, wo, wi, roughness, f0, Some(crate::capture::reference::SPECULAR_CAP));
+    albedo.map(|a| (a * fd + fs) * cos)
 }
