@@ -13,6 +13,15 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+/// `println!` for reports: a closed stdout (`relit render … | head`) loses the report, never
+/// the work (Rust's `println!` panics on a broken pipe). Files are written before reports.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 #[derive(Parser, Debug)]
 #[command(name = "relit", version, about = "Neural relighting of articulated hands (RelightableHands)")]
 pub struct Cli {
@@ -158,8 +167,9 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
     };
     let r = r.map_err(anyhow::Error::msg)?.expect("never cancelled");
     pb.finish_and_clear();
-    println!("device: {on}");
-    println!(
+    let wrote = write_outputs(a, &image)?;
+    say!("device: {on}");
+    say!(
         "teacher: {} lights of {} ({:.1}% of the envmap's energy), {} hand(s), {:.2} s",
         r.lights,
         r.cells,
@@ -167,7 +177,8 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
         scene.len(),
         t0.elapsed().as_secs_f64()
     );
-    write_outputs(a, &image)
+    say_wrote(&wrote);
+    Ok(())
 }
 
 #[derive(Args, Debug, Clone)]
@@ -239,7 +250,7 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
     let bd =
         format!("# Where the error sits ({} tier, the images of table2.md)\n\n{}", a.tier, table.breakdown_markdown());
     crate::encode::write_atomic(&a.out.join("error_breakdown.md"), bd.as_bytes())?;
-    println!("{md}\n{bd}");
+    say!("{md}\n{bd}");
     eprintln!(
         "eval: {:.1} s; wrote {}/table2.md, table2.csv, error_breakdown.md, figure7_*.png",
         t0.elapsed().as_secs_f64(),
@@ -414,13 +425,13 @@ fn run_train_student(
 
 fn report_trained(opts: &crate::nn::train::TrainOptions) {
     match opts.stop_at.filter(|&s| s < opts.steps) {
-        Some(s) => println!(
+        Some(s) => say!(
             "{}: stopped at step {s} of {} (checkpoint {}); run the same command to go on",
             opts.name,
             opts.steps,
             opts.path(".ckpt.safetensors").display()
         ),
-        None => println!("wrote {}", opts.path(".safetensors").display()),
+        None => say!("wrote {}", opts.path(".safetensors").display()),
     }
 }
 
@@ -527,8 +538,9 @@ pub enum CaptureCmd {
         /// Held-out procedural envmaps (the test half of the fixed split).
         #[arg(long, default_value_t = 4)]
         envmaps: usize,
-        /// Extra envmap files (.exr/.hdr) to include.
-        #[arg(long)]
+        /// Extra envmap files (.exr/.hdr/.png/.jpg) to include: repeat the flag or separate
+        /// them with commas. Each is loaded before anything is written.
+        #[arg(long, value_delimiter = ',')]
         envmap_file: Vec<String>,
     },
     /// Summarise a capture and check that it is complete and readable.
@@ -620,7 +632,7 @@ fn run_synth(
     use crate::capture::synth::{synth, SynthOptions};
     let shard = spec.shard.as_deref().map(parse_shard).transpose()?;
     let rep = synth(out, manifest, subject, SynthOptions { progress: !spec.quiet, max_images: None, shard })?;
-    println!(
+    say!(
         "{}: rendered {} images, skipped {} already done, {:.1} s ({:.2} Msamples/s)",
         out.display(),
         rep.rendered,
@@ -638,7 +650,7 @@ fn capture_info(dir: &Path) -> Result<()> {
     let m = &c.manifest;
     let full = m.frames.iter().filter(|f| matches!(f.lit, Lit::Full { .. })).count();
     let test = m.frames.iter().filter(|f| f.split == Split::Test).count();
-    println!(
+    say!(
         "{} ({:?}, format v{}), subject {} ({}…)",
         dir.display(),
         m.kind,
@@ -646,7 +658,7 @@ fn capture_info(dir: &Path) -> Result<()> {
         m.subject.name,
         &m.subject.sha256[..12]
     );
-    println!(
+    say!(
         "  {} lights in {} groups, {} cameras ({}×{}), {} envmaps",
         m.lights.len(),
         m.groups.len(),
@@ -655,7 +667,7 @@ fn capture_info(dir: &Path) -> Result<()> {
         m.cameras[0].height,
         m.envmaps.len()
     );
-    println!(
+    say!(
         "  {} frames ({} train / {} test, {} fully lit), {} spp, {} bounce(s)",
         m.frames.len(),
         m.frames.len() - test,
@@ -665,7 +677,7 @@ fn capture_info(dir: &Path) -> Result<()> {
         m.render.bounces
     );
     let done = c.done();
-    println!("  images: {done} of {} present", m.images());
+    say!("  images: {done} of {} present", m.images());
     c.check_complete()?;
     // Read every image back: sizes and values are checked.
     for f in 0..m.frames.len() {
@@ -673,7 +685,7 @@ fn capture_info(dir: &Path) -> Result<()> {
             c.read_image(f, k)?;
         }
     }
-    println!("  complete; every image reads back");
+    say!("  complete; every image reads back");
     Ok(())
 }
 
@@ -833,7 +845,7 @@ pub fn print_timings(label: &str, t: &Timings) {
     if t.gpu > 0.0 {
         parts.push(format!("device {:.2}", t.gpu * 1e3));
     }
-    println!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
+    say!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
 }
 
 /// The colour stage a render asks for: `auto` (the shipped student where it applies, else
@@ -922,9 +934,10 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let t = backend.render(&crate::frame::FrameInput::single(&scene, &grid, &sgrid, &camera))?;
     let mut image = crate::mvp::march::Image::default();
     backend.read_view(0, &mut image)?;
-    println!("device: {}", backend.device());
-    println!("colour: {}", backend.model_name());
-    println!(
+    let wrote = write_outputs(a, &image)?;
+    say!("device: {}", backend.device());
+    say!("colour: {}", backend.model_name());
+    say!(
         "subject {} ({} tier: {}×{} primitives, {:.1}% active, prepared in {:.0} ms)",
         subject.name,
         tier.name(),
@@ -934,22 +947,31 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         prep.as_secs_f64() * 1e3
     );
     print_timings("stages (ms)", &t);
-    write_outputs(a, &image)
+    say_wrote(&wrote);
+    Ok(())
 }
 
-fn write_outputs(a: &RenderArgs, image: &crate::mvp::march::Image) -> Result<()> {
+/// Write the PNG, and the EXR and depth PNG where asked, before any report is printed;
+/// returns the paths written.
+fn write_outputs(a: &RenderArgs, image: &crate::mvp::march::Image) -> Result<Vec<PathBuf>> {
     let tm = crate::encode::ToneMap { exposure: a.exposure, filmic: true };
     crate::encode::write_png(&a.out, image, tm).map_err(anyhow::Error::msg)?;
-    println!("wrote {}", a.out.display());
+    let mut wrote = vec![a.out.clone()];
     if let Some(p) = &a.exr {
         crate::encode::write_exr(p, image).map_err(anyhow::Error::msg)?;
-        println!("wrote {}", p.display());
+        wrote.push(p.clone());
     }
     if let Some(p) = &a.depth {
         crate::encode::write_depth_png(p, image).map_err(anyhow::Error::msg)?;
-        println!("wrote {}", p.display());
+        wrote.push(p.clone());
     }
-    Ok(())
+    Ok(wrote)
+}
+
+fn say_wrote(paths: &[PathBuf]) {
+    for p in paths {
+        say!("wrote {}", p.display());
+    }
 }
 
 fn run_reference(
@@ -971,14 +993,16 @@ fn run_reference(
     PathTracer { scene: &rs, lights: &lights, settings }.render(camera, &mut img);
     let secs = t0.elapsed().as_secs_f64();
     let samples = camera.width as f64 * camera.height as f64 * settings.spp as f64;
-    println!(
+    let wrote = write_outputs(a, &img)?;
+    say!(
         "reference: {} spp, {} bounce(s), {:.2} s ({:.2} Msamples/s)",
         settings.spp,
         settings.bounces,
         secs,
         samples / secs / 1e6
     );
-    write_outputs(a, &img)
+    say_wrote(&wrote);
+    Ok(())
 }
 
 fn parse_side(s: &str) -> Result<Side> {
@@ -1009,6 +1033,9 @@ pub fn run(cli: Cli) -> Result<()> {
             let subject = load_subject(spec.subject.as_deref())?;
             let (_, mut test) = crate::envmap::sets::train_test(spec.seed, 0, envmaps);
             for (i, f) in envmap_file.iter().enumerate() {
+                // A file that does not load is refused here, before the manifest is written,
+                // so a failed capture leaves no capture.json behind.
+                crate::envmap::Envmap::load(Path::new(f)).with_context(|| format!("`envmap-file` {f:?}"))?;
                 test.push(crate::envmap::sets::EnvEntry { name: format!("file{i:02}"), spec: f.clone() });
             }
             let m = crate::capture::synth::envgt_manifest(&subject, &spec.spec()?, poses, test);
@@ -1079,7 +1106,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Envmap { envmap, out } => {
             let env = load_envmap(&envmap)?;
             env.write_exr(&out)?;
-            println!("wrote {} ({}×{}, energy {:.4})", out.display(), env.width, env.height, env.energy());
+            say!("wrote {} ({}×{}, energy {:.4})", out.display(), env.width, env.height, env.energy());
             Ok(())
         }
         Command::Subject(SubjectCmd::Import { file, out, side }) => {
@@ -1091,7 +1118,7 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             crate::subject::bundle::write(&subject, &out)?;
             let h = &subject.hands[0];
-            println!(
+            say!(
                 "imported {} hand: {} vertices, {} triangles → {}",
                 h.side().name(),
                 h.coarse.vertex_count(),
@@ -1106,19 +1133,19 @@ pub fn run(cli: Cli) -> Result<()> {
             let hand = s.hand(side).context("no such hand")?;
             let bytes = crate::subject::gltf::export_glb(hand);
             crate::encode::write_atomic(&out, &bytes)?;
-            println!("wrote {} ({} bytes)", out.display(), bytes.len());
+            say!("wrote {} ({} bytes)", out.display(), bytes.len());
             Ok(())
         }
         Command::Subject(SubjectCmd::Write { out }) => {
             crate::subject::bundle::write(&Subject::default_subject(), &out)?;
-            println!("wrote {}", out.display());
+            say!("wrote {}", out.display());
             Ok(())
         }
         Command::Subject(SubjectCmd::Info { subject }) => {
             let s = load_subject(subject.as_deref())?;
-            println!("subject {} (sha256 {})", s.name, s.content_hash());
+            say!("subject {} (sha256 {})", s.name, s.content_hash());
             for h in &s.hands {
-                println!(
+                say!(
                     "  {} hand: length {:.1} cm, coarse {} vertices / {} triangles, fine {} / {}",
                     h.side().name(),
                     h.skeleton.length() * 100.0,
@@ -1132,7 +1159,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 let spec = tier.spec();
                 let table = crate::subject::atlas::TexelTable::build(&s.hands[0].coarse, spec.uv_res, 4);
                 let layout = crate::subject::primitives::Layout::build(&s.hands[0].coarse, &table, spec.prims);
-                println!(
+                say!(
                     "  tier {}: {}×{} primitives of {:?} voxels, UV {}², envmap {}×{}: {:.1}% of texels on charts, {} active primitives ({:.1}%)",
                     tier.name(),
                     spec.prims,

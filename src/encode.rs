@@ -97,7 +97,8 @@ pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), String> {
     let mut px = Vec::with_capacity(img.depth.len() * 2);
     for d in &img.depth {
         let mm = if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 };
-        px.extend_from_slice(&mm.to_be_bytes());
+        // `image` takes 16-bit samples in native byte order (it writes PNG's big-endian).
+        px.extend_from_slice(&mm.to_ne_bytes());
     }
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
@@ -149,4 +150,24 @@ pub fn decode_exr_rgba(bytes: &[u8]) -> Result<(usize, Vec<[f32; 4]>), String> {
         .from_buffered(std::io::Cursor::new(bytes))
         .map_err(|e| e.to_string())?;
     Ok(img.layer_data.channel_data.pixels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The depth PNG read back by a PNG decoder holds millimetres (0 where nothing was hit).
+    #[test]
+    fn depth_png_reads_back_as_millimetres() {
+        let mut img = Image::default();
+        img.resize(3, 1);
+        img.depth = vec![0.4567, f32::INFINITY, 1.2345];
+        let dir = std::env::temp_dir().join(format!("relit-depth-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("d.png");
+        write_depth_png(&path, &img).unwrap();
+        let back = image::open(&path).unwrap().into_luma16();
+        assert_eq!(back.as_raw(), &vec![457u16, 0, 1235]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
