@@ -451,6 +451,10 @@ pub struct ServeArgs {
     pub metrics_listen: String,
     #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
     pub max_sessions: usize,
+    /// Close a stream that sends no message for this many seconds (DEADLINE_EXCEEDED),
+    /// freeing its session slot.
+    #[arg(long, env = "RELIT_IDLE_TIMEOUT_S", default_value_t = 10.0)]
+    pub idle_timeout_s: f64,
     /// Subject bundles to serve besides the embedded default (directories).
     #[arg(long)]
     pub subject: Vec<PathBuf>,
@@ -1080,7 +1084,11 @@ pub fn run(cli: Cli) -> Result<()> {
                 _ => None,
             };
             let job_dir = a.job_dir.clone().unwrap_or_else(|| std::env::temp_dir().join("relit-jobs"));
+            if !(a.idle_timeout_s > 0.0 && a.idle_timeout_s <= 86_400.0) {
+                bail!("`idle-timeout-s` must be in (0, 86400], got {}", a.idle_timeout_s);
+            }
             let config = crate::server::Config {
+                idle_timeout: std::time::Duration::from_secs_f64(a.idle_timeout_s),
                 max_sessions: a.max_sessions,
                 token: a.token.clone(),
                 job_dir: Some(job_dir),

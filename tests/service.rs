@@ -83,6 +83,21 @@ async fn session(
     Ok(out)
 }
 
+/// Open a stream and send `frames` one at a time, each after the previous one's reply (so
+/// none is superseded); the replies.
+async fn lockstep(addr: &str, open: proto::OpenSession, frames: Vec<proto::Frame>) -> Vec<proto::StreamReply> {
+    let mut client = RelitClient::connect(addr.to_string()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open)) }).await.unwrap();
+    let mut stream = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    let mut out = Vec::new();
+    for f in frames {
+        tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.unwrap();
+        out.push(stream.message().await.unwrap().expect("a reply"));
+    }
+    out
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn streams_frames_and_newest_wins() {
     let s = start(config()).await;
@@ -126,11 +141,21 @@ async fn encodings_and_depth() {
 async fn bad_input_is_refused_naming_the_field() {
     let s = start(config()).await;
     let subj = Subject::default_subject();
-    let mut f = moving_frame(&subj, 0);
-    f.hands[0].local[3].w = f32::NAN;
-    let e = session(&s.addr, open(), vec![f], None).await.unwrap_err();
-    assert_eq!(e.code(), Code::InvalidArgument);
-    assert!(e.message().contains("frame.hands[0].local[3]"), "{}", e.message());
+    // A bad frame (a tracking glitch: a NaN quaternion; a short joint list) gets a reply
+    // carrying its error, and the stream renders the next frame.
+    let mut nan = moving_frame(&subj, 0);
+    nan.hands[0].local[3].w = f32::NAN;
+    let mut short = moving_frame(&subj, 1);
+    short.hands[0].local.truncate(20);
+    let r = lockstep(&s.addr, open(), vec![nan, short, moving_frame(&subj, 2)]).await;
+    let err = |seq: u64| r.iter().find(|x| x.seq == seq).and_then(|x| x.error.clone()).expect("an error reply");
+    let e0 = err(0);
+    assert_eq!((e0.code.as_str(), e0.field.as_str()), ("INVALID_ARGUMENT", "frame.hands[0].local[3]"), "{e0:?}");
+    assert!(e0.message.contains("finite"), "{e0:?}");
+    assert!(err(1).message.contains("26"), "{:?}", err(1));
+    assert!(r.iter().filter(|x| x.error.is_some()).all(|x| x.views.is_empty()));
+    let last = r.last().unwrap();
+    assert_eq!((last.seq, last.error.is_none(), last.views.len()), (2, true, 1), "the stream went on");
     let mut o = open();
     o.views[0].width = 100_000;
     let e = session(&s.addr, o, vec![moving_frame(&subj, 0)], None).await.unwrap_err();
@@ -140,10 +165,6 @@ async fn bad_input_is_refused_naming_the_field() {
         "{}",
         e.message()
     );
-    let mut f = moving_frame(&subj, 0);
-    f.hands[0].local.truncate(20);
-    let e = session(&s.addr, open(), vec![f], None).await.unwrap_err();
-    assert!(e.message().contains("26"), "{}", e.message());
     let mut o = open();
     o.subject = "nobody".into();
     let e = session(&s.addr, o, vec![], None).await.unwrap_err();
@@ -677,4 +698,63 @@ fn pool_config_is_validated_naming_the_field() {
         let e = Pool::new(cfg).err().expect("refused");
         assert!(e.contains(field), "{e}");
     }
+}
+
+/// An untracked hand is drawn at its last tracked pose (its pose fields are not read); a
+/// stream whose hands were never tracked gets FAILED_PRECONDITION per frame and goes on.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn untracked_hands_hold_their_last_pose() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let lost = |seq: u64| {
+        let mut f = moving_frame(&subj, seq);
+        f.hands[0].untracked = true;
+        f.hands[0].local[0].w = f32::NAN;
+        f.hands[0].root = None;
+        f
+    };
+    let r = lockstep(&s.addr, open(), vec![lost(0), moving_frame(&subj, 1), lost(2)]).await;
+    let by = |seq: u64| r.iter().find(|x| x.seq == seq).expect("a reply per frame");
+    let e = by(0).error.clone().expect("nothing to draw yet");
+    assert_eq!((e.code.as_str(), e.field.as_str()), ("FAILED_PRECONDITION", "frame.hands"), "{e:?}");
+    let (a, b) = (by(1), by(2));
+    assert!(a.error.is_none() && b.error.is_none(), "{:?} {:?}", a.error, b.error);
+    let img = |x: &proto::StreamReply| image::load_from_memory(&x.views[0].image).unwrap().to_rgba8();
+    assert!(img(a).pixels().any(|p| p[3] > 128), "a hand in the tracked frame");
+    assert_eq!(img(a), img(b), "the lost hand is drawn where it was last tracked");
+}
+
+/// A stream that goes quiet is closed after the idle timeout with DEADLINE_EXCEEDED, and its
+/// slot is free for the next client.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn idle_streams_expire_and_free_their_slot() {
+    let idle = std::time::Duration::from_millis(400);
+    let s = start(Config { max_sessions: 1, idle_timeout: idle, ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    let t0 = std::time::Instant::now();
+    let mut quiet = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    // While it holds the only slot, a second session is refused.
+    let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    let e = quiet.message().await.unwrap_err();
+    assert_eq!(e.code(), Code::DeadlineExceeded, "{}", e.message());
+    assert!(e.message().contains("idle-timeout"), "{}", e.message());
+    assert!(t0.elapsed() >= idle, "closed after the timeout, not before");
+    // The slot is free again (the session task lets go of it once the stream has closed).
+    let mut ok = None;
+    for _ in 0..50 {
+        match session(&s.addr, open(), vec![moving_frame(&subj, 1)], None).await {
+            Ok(r) => {
+                ok = Some(r);
+                break;
+            }
+            Err(e) if e.code() == Code::ResourceExhausted => tokio::time::sleep(idle / 10).await,
+            Err(e) => panic!("{e}"),
+        }
+    }
+    assert_eq!(ok.expect("the slot was freed").len(), 1);
+    drop(tx);
 }

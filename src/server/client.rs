@@ -65,6 +65,7 @@ pub fn moving_frame(subject: &Subject, k: u64) -> proto::Frame {
             }),
             local: h.pose.local.iter().map(|q| q4(*q)).collect(),
             openxr: Vec::new(),
+            untracked: false,
         }],
         view_poses: Vec::new(),
         envmap: None,

@@ -45,6 +45,9 @@ pub struct Config {
     pub tls: Option<(Vec<u8>, Vec<u8>)>,
     /// Workers, batching and queue depth.
     pub pool: pool::PoolConfig,
+    /// A stream that sends no message for this long is closed (DEADLINE_EXCEEDED) and its
+    /// session slot freed.
+    pub idle_timeout: std::time::Duration,
 }
 
 impl Default for Config {
@@ -56,6 +59,7 @@ impl Default for Config {
             job_dir: None,
             tls: None,
             pool: pool::PoolConfig::default(),
+            idle_timeout: std::time::Duration::from_secs(10),
         }
     }
 }
@@ -166,34 +170,67 @@ impl Relit for Service {
                 (latest.clone(), notify.clone(), skipped.clone(), closed.clone(), tx.clone());
             let open = valid.clone();
             let state = self.state.clone();
+            let idle = self.state.config.idle_timeout;
             tokio::spawn(async move {
+                // The last tracked pose of each hand (untracked hands are drawn there).
+                let mut last: Vec<crate::frame::SceneHand> = Vec::new();
                 loop {
-                    let msg = match inbound.message().await {
-                        Ok(Some(m)) => m,
-                        Ok(None) | Err(_) => break,
-                    };
-                    let res = match msg.msg {
-                        Some(Msg::Frame(f)) => {
-                            validate::frame(&f, &open, &subject, &state.uploads).map_err(Status::from)
+                    let msg = match tokio::time::timeout(idle, inbound.message()).await {
+                        Ok(Ok(Some(m))) => m,
+                        Ok(Ok(None) | Err(_)) => break,
+                        Err(_) => {
+                            metrics::counter!("relit_sessions_expired_total").increment(1);
+                            let why = format!(
+                                "no message for {:.1} s (the server's --idle-timeout-s): the session is closed and its slot freed",
+                                idle.as_secs_f64()
+                            );
+                            let _ = tx.send(Err(Status::deadline_exceeded(why))).await;
+                            break;
                         }
-                        Some(Msg::Open(_)) => Err(Status::invalid_argument("`open` may only be the first message")),
-                        None => Err(Status::invalid_argument("empty message")),
+                    };
+                    // A bad frame gets a reply carrying its error; the stream goes on.
+                    let res = match msg.msg {
+                        Some(Msg::Frame(f)) => match validate::frame(&f, &open, &subject, &state.uploads) {
+                            Ok((mut vf, clamped)) => {
+                                if !clamped.is_empty() {
+                                    tracing::debug!(seq = vf.seq, "clamped: {}", clamped.join("; "));
+                                }
+                                match validate::hold_untracked(&mut vf, &mut last) {
+                                    Ok(()) => Ok(vf),
+                                    Err(i) => {
+                                        let mut r = validate::FrameError::from(i).reply(f.seq, f.client_time_us);
+                                        if let Some(e) = &mut r.error {
+                                            e.code = "FAILED_PRECONDITION".into();
+                                        }
+                                        Err(r)
+                                    }
+                                }
+                            }
+                            Err(i) => Err(validate::FrameError::from(i).reply(f.seq, f.client_time_us)),
+                        },
+                        Some(Msg::Open(_)) => {
+                            let i = validate::Invalid::new("open", "may only be the first message");
+                            Err(validate::FrameError::from(i).reply(0, 0))
+                        }
+                        None => {
+                            let i = validate::Invalid::new("msg", "is empty: set `frame`");
+                            Err(validate::FrameError::from(i).reply(0, 0))
+                        }
                     };
                     match res {
-                        Ok((vf, clamped)) => {
-                            if !clamped.is_empty() {
-                                tracing::debug!(seq = vf.seq, "clamped: {}", clamped.join("; "));
-                            }
+                        Ok(vf) => {
                             if latest.lock().expect("lock").replace((vf, Instant::now())).is_some() {
                                 skipped.fetch_add(1, Ordering::Relaxed);
                                 metrics::counter!("relit_frames_dropped_total", "reason" => "superseded").increment(1);
                             }
                             notify.notify_one();
                         }
-                        Err(status) => {
+                        Err(reply) => {
                             metrics::counter!("relit_requests_invalid_total").increment(1);
-                            let _ = tx.send(Err(status)).await;
-                            break;
+                            metrics::counter!("relit_frame_errors_total", "kind" => "invalid_argument").increment(1);
+                            if tx.send(Ok(reply)).await.is_err() {
+                                break;
+                            }
                         }
                     }
                 }
@@ -224,6 +261,7 @@ impl Relit for Service {
                     continue;
                 };
                 let s = session.take().expect("session");
+                let (seq, client_time_us) = (frame.seq, frame.client_time_us);
                 let done = match state.pool.submit(&seat, s, frame, arrived) {
                     Ok(rx) => rx.await,
                     Err(refused) => {
@@ -260,14 +298,21 @@ impl Relit for Service {
                     r.skipped = skipped.load(Ordering::Relaxed);
                     r
                 });
-                if let Err(e) = &reply {
-                    metrics::counter!("relit_frame_errors_total", "kind" => e.kind()).increment(1);
+                // A frame that fails to render gets a reply carrying its error; the next
+                // frame renders as usual.
+                let reply = match reply {
+                    Ok(r) => {
+                        metrics::counter!("relit_frames_total").increment(1);
+                        r
+                    }
+                    Err(e) => {
+                        metrics::counter!("relit_frame_errors_total", "kind" => e.kind()).increment(1);
+                        e.reply(seq, client_time_us)
+                    }
+                };
+                if tx.send(Ok(reply)).await.is_err() {
+                    break; // the client left
                 }
-                let failed = reply.is_err();
-                if tx.send(reply.map_err(Status::from)).await.is_err() || failed {
-                    break; // the client left, or its frame was invalid
-                }
-                metrics::counter!("relit_frames_total").increment(1);
             }
         });
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))

@@ -272,6 +272,7 @@ impl Session {
             batch: fl.batch as u32,
             preset: self.open.preset.clone(),
             device: self.device.clone(),
+            error: None,
         }
     }
 

@@ -82,6 +82,18 @@ impl From<crate::frame::RenderError> for FrameError {
     }
 }
 
+impl FrameError {
+    /// The reply that carries this error for frame `seq` of a stream (no views).
+    pub fn reply(&self, seq: u64, client_time_us: i64) -> super::proto::StreamReply {
+        let (code, field, message) = match self {
+            FrameError::Invalid(i) => ("INVALID_ARGUMENT", i.field.clone(), i.msg.clone()),
+            FrameError::Device(m) => ("INTERNAL", String::new(), format!("the device failed: {m}")),
+        };
+        let error = super::proto::FrameError { code: code.into(), field, message };
+        super::proto::StreamReply { seq, client_time_us, error: Some(error), ..Default::default() }
+    }
+}
+
 impl From<FrameError> for Status {
     fn from(e: FrameError) -> Status {
         match e {
@@ -185,8 +197,32 @@ pub struct ValidFrame {
     pub seq: u64,
     pub client_time_us: i64,
     pub hands: Vec<SceneHand>,
+    /// Hands the client marked untracked (their poses unread): the stream draws them at
+    /// their last tracked pose, or leaves them out ([`hold_untracked`]).
+    pub untracked: Vec<Side>,
     pub view_poses: Option<Vec<(Vec3, Quat)>>,
     pub envmap: Option<ValidEnv>,
+}
+
+/// Resolve a frame's untracked hands against `last`, the last tracked pose of each side in
+/// this session (updated from the frame's tracked hands): an untracked hand is drawn at its
+/// last pose, or left out if it never had one. Err when nothing is left to draw.
+pub fn hold_untracked(f: &mut ValidFrame, last: &mut Vec<SceneHand>) -> Result<(), Invalid> {
+    for h in &f.hands {
+        match last.iter_mut().find(|l| l.side == h.side) {
+            Some(l) => *l = h.clone(),
+            None => last.push(h.clone()),
+        }
+    }
+    for s in std::mem::take(&mut f.untracked) {
+        if let Some(l) = last.iter().find(|l| l.side == s) {
+            f.hands.push(l.clone());
+        }
+    }
+    if f.hands.is_empty() {
+        return Err(Invalid::new("frame.hands", "every hand is untracked and none was tracked before in this session"));
+    }
+    Ok(())
 }
 
 fn finite(field: &str, v: f32) -> Result<f32, Invalid> {
@@ -420,15 +456,20 @@ pub fn frame(
         ));
     }
     let mut hands = Vec::new();
+    let mut untracked = Vec::new();
     let mut clamped = Vec::new();
     for (i, h) in f.hands.iter().enumerate() {
         let field = format!("frame.hands[{i}]");
         let s = side(&format!("{field}.side"), h.side)?;
-        if !open.sides.contains(&s) || hands.iter().any(|x: &SceneHand| x.side == s) {
+        if !open.sides.contains(&s) || hands.iter().any(|x: &SceneHand| x.side == s) || untracked.contains(&s) {
             return Err(Invalid::new(
                 format!("{field}.side"),
                 format!("the {} hand was not opened or appears twice", s.name()),
             ));
+        }
+        if h.untracked {
+            untracked.push(s);
+            continue;
         }
         let sk = &subject.hand(s).expect("validated at open").skeleton;
         let mut p = match (h.local.len(), h.openxr.len()) {
@@ -479,7 +520,7 @@ pub fn frame(
         )
     };
     let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e, uploads)).transpose()?;
-    Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, view_poses, envmap }, clamped))
+    Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, untracked, view_poses, envmap }, clamped))
 }
 
 #[cfg(test)]
