@@ -182,13 +182,18 @@ pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
             Ok(random(seed, res))
         }
         "uniform" => {
-            let v = match &bare {
-                Some(b) => b.parse::<f32>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| {
-                    EnvmapError::Param { field: "value".into(), bound: "a finite radiance >= 0", value: b.clone() }
-                })?,
-                None => num(&p, "value", 1.0, 0.0, 1e9, "a finite radiance >= 0")?,
-            };
-            Ok(uniform([v; 3], res))
+            // `uniform:V` is `uniform:value=V`: one spelling, one bound.
+            let mut p = p;
+            if let Some(b) = &bare {
+                if p.insert("value".into(), b.clone()).is_some() {
+                    return Err(EnvmapError::Param {
+                        field: "value".into(),
+                        bound: "given once (positionally or as value=)",
+                        value: b.clone(),
+                    });
+                }
+            }
+            Ok(uniform([num(&p, "value", 1.0, 0.0, 1e9, "a radiance in 0..=1e9")?; 3], res))
         }
         "black" => Ok(uniform([0.0; 3], res)),
         _ => Err(EnvmapError::UnknownPreset(spec.to_string())),
@@ -198,6 +203,21 @@ pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `uniform:V` and `uniform:value=V` are one input with one bound: 1e20 is refused by
+    /// both spellings, naming the field, the bound and the value.
+    #[test]
+    fn uniform_value_has_one_bound_in_every_spelling() {
+        for spec in ["uniform:1e20", "uniform:value=1e20", "uniform:-1", "uniform:nan", "uniform:inf"] {
+            let e = from_name(spec).expect_err(spec).to_string();
+            assert!(e.contains("value") && e.contains("0..=1e9"), "{spec}: {e}");
+        }
+        for (spec, v) in [("uniform:2.5", 2.5f32), ("uniform:value=1e9", 1e9), ("uniform", 1.0)] {
+            let m = from_name(spec).unwrap();
+            assert_eq!(m.data[0], [v; 3], "{spec}");
+        }
+        assert!(from_name("uniform:2,value=3").is_err(), "two values");
+    }
 
     #[test]
     fn disc_energy_is_exact() {
