@@ -389,9 +389,9 @@ fn run_train_student(
         let mut h = sha2::Sha256::new();
         h.update(&teacher_bytes);
         h.update(&manifest);
-        h.update(
-            format!("{samples}+{heldout}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes(),
-        );
+        // Not the held-out count: held-out samples follow the training ones, each drawn from
+        // its own index, so a cache made with fewer of them is a prefix of this run's set.
+        h.update(format!("{samples}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {
@@ -467,6 +467,12 @@ pub struct ServeArgs {
     /// Where render jobs and results persist (default: <temp dir>/relit-jobs).
     #[arg(long, env = "RELIT_JOB_DIR")]
     pub job_dir: Option<PathBuf>,
+    /// Most teacher/reference jobs queued or running at once (RESOURCE_EXHAUSTED beyond).
+    #[arg(long, env = "RELIT_MAX_JOBS", default_value_t = 64)]
+    pub max_jobs: usize,
+    /// Remove finished, failed and cancelled jobs' folders this long after they end.
+    #[arg(long, env = "RELIT_JOB_RETENTION_S", default_value_t = 604_800.0)]
+    pub job_retention_s: f64,
     /// TLS certificate chain (PEM); with --tls-key the server speaks TLS.
     #[arg(long, env = "RELIT_TLS_CERT", requires = "tls_key")]
     pub tls_cert: Option<PathBuf>,
@@ -1084,6 +1090,13 @@ pub fn run(cli: Cli) -> Result<()> {
                 _ => None,
             };
             let job_dir = a.job_dir.clone().unwrap_or_else(|| std::env::temp_dir().join("relit-jobs"));
+            if a.max_jobs == 0 || !(a.job_retention_s >= 0.0 && a.job_retention_s <= 3.2e7) {
+                bail!(
+                    "`max-jobs` must be > 0 and `job-retention-s` in 0..=3.2e7, got {} and {}",
+                    a.max_jobs,
+                    a.job_retention_s
+                );
+            }
             if !(a.idle_timeout_s > 0.0 && a.idle_timeout_s <= 86_400.0) {
                 bail!("`idle-timeout-s` must be in (0, 86400], got {}", a.idle_timeout_s);
             }
@@ -1092,6 +1105,10 @@ pub fn run(cli: Cli) -> Result<()> {
                 max_sessions: a.max_sessions,
                 token: a.token.clone(),
                 job_dir: Some(job_dir),
+                job_limits: crate::server::jobs::JobLimits {
+                    max_jobs: a.max_jobs,
+                    retention: std::time::Duration::from_secs_f64(a.job_retention_s),
+                },
                 tls,
                 pool: crate::server::pool::PoolConfig {
                     workers: a.workers,

@@ -89,6 +89,8 @@ struct Config {
     grid_per_frame: bool,
     /// Render the close-up view (part of the hand outside the frame) instead of the case's.
     close: bool,
+    /// Another primitive layout of the tier: (primitives per side, voxels per primitive).
+    layout: Option<(usize, [usize; 3])>,
 }
 
 /// The hand `j` frames before `scene` on an approach: 5 mm a frame along +x and a little
@@ -212,6 +214,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         approach: 0,
         grid_per_frame: false,
         close: false,
+        layout: None,
     };
     let mut configs = vec![base("default", "lite, student, full visibility")];
     for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
@@ -291,6 +294,15 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.student = tier == Tier::Lite;
         configs.push(c);
     }
+    // The geometry's cost: lite's earlier layout (16² primitives of 8³ voxels, the same voxel
+    // budget and UV map) against today's 32² × 4×4×8, with either colour.
+    for (student, setting) in [(true, "16² × 8³ primitives (earlier lite), student"), (false, "16² × 8³, physics")]
+    {
+        let mut c = base("geometry", setting);
+        c.layout = Some((16, [8, 8, 8]));
+        c.student = student;
+        configs.push(c);
+    }
     for p in PRESETS {
         let mut c = base("preset", p.name);
         c.knobs = p.knobs;
@@ -316,10 +328,16 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     };
     for c in &configs {
         pb.set_message(format!("{} {}", c.knob, c.setting));
-        let prepared = match c.tier {
-            Tier::Tiny => tiny.clone(),
-            Tier::Lite => lite.clone(),
-            Tier::Paper => paper.get_or_insert_with(|| Arc::new(Prepared::new(subject.clone(), Tier::Paper))).clone(),
+        let prepared = match (c.tier, c.layout) {
+            (Tier::Lite, Some((prims, voxels))) => {
+                let spec = crate::subject::TierSpec { prims, voxels, ..lite.spec };
+                Arc::new(Prepared::with_spec(subject.clone(), spec))
+            }
+            (Tier::Tiny, _) => tiny.clone(),
+            (Tier::Lite, None) => lite.clone(),
+            (Tier::Paper, _) => {
+                paper.get_or_insert_with(|| Arc::new(Prepared::new(subject.clone(), Tier::Paper))).clone()
+            }
         };
         let mut r = Renderer::new(prepared, c.knobs);
         if c.student {

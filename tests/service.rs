@@ -290,8 +290,10 @@ async fn render_jobs_persist_across_restarts() {
     // Cancel: a big job submitted behind another is cancelled before it runs or while running.
     let a = c.submit(job_request(&subj, 2048)).await.unwrap().into_inner();
     let b = c.submit(job_request(&subj, 2048)).await.unwrap().into_inner();
-    c.cancel(proto::JobRef { id: b.id.clone() }).await.unwrap();
-    c.cancel(proto::JobRef { id: a.id.clone() }).await.unwrap();
+    // Cancel replies the state the job is in once the cancel took, not RUNNING.
+    let rb = c.cancel(proto::JobRef { id: b.id.clone() }).await.unwrap().into_inner();
+    let ra = c.cancel(proto::JobRef { id: a.id.clone() }).await.unwrap().into_inner();
+    assert_eq!((ra.state, rb.state), (proto::JobState::Cancelled as i32, proto::JobState::Cancelled as i32));
     assert_eq!(wait_done(&s.addr, &a.id).await.state, proto::JobState::Cancelled as i32);
     assert_eq!(wait_done(&s.addr, &b.id).await.state, proto::JobState::Cancelled as i32);
     let e = c.fetch(proto::JobRef { id: b.id.clone() }).await.unwrap_err();
@@ -308,13 +310,33 @@ async fn render_jobs_persist_across_restarts() {
         r#"{"id":"job-killed-0","state":"running","progress":0.5,"error":"","created_ms":1,"result_bytes":0}"#,
     )
     .unwrap();
+    // Its checkpoint: the first half of the rows, marked with a value no render produces.
+    let mut half = relit::mvp::march::Image::default();
+    half.resize(32, 32);
+    half.rgba.iter_mut().for_each(|p| *p = [0.25, 0.5, 0.75, 1.0]);
+    relit::server::jobs::write_partial(&killed.join("partial.bin"), &half, 16).unwrap();
     // Restart on the same directory: the finished job is still served, the killed one resumes.
     let s2 = start(cfg()).await;
     let mut c2 = proto::jobs_client::JobsClient::connect(s2.addr.clone()).await.unwrap();
     let again = c2.get(proto::JobRef { id: job.id.clone() }).await.unwrap().into_inner();
     assert_eq!(again.state, proto::JobState::Done as i32);
     assert_eq!(fetch(&s2.addr, &job.id).await, exr);
-    assert_eq!(wait_done(&s2.addr, "job-killed-0").await.state, proto::JobState::Done as i32);
+    // It resumes from its checkpoint: progress starts at 0.5 and never goes back, the
+    // checkpointed rows are kept as they were and the rest are rendered.
+    let resumed = wait_done(&s2.addr, "job-killed-0").await;
+    assert_eq!(resumed.state, proto::JobState::Done as i32);
+    let p = dir.join("killed.exr");
+    std::fs::write(&p, fetch(&s2.addr, "job-killed-0").await).unwrap();
+    let img = exr::prelude::read_first_rgba_layer_from_file(
+        &p,
+        |res, _| vec![[0.0f32; 4]; res.width() * res.height()],
+        |px: &mut Vec<[f32; 4]>, pos, (r, g, b, a): (f32, f32, f32, f32)| px[pos.y() * 32 + pos.x()] = [r, g, b, a],
+    )
+    .unwrap();
+    let px = &img.layer_data.channel_data.pixels;
+    assert!(px[..16 * 32].iter().all(|p| *p == [0.25, 0.5, 0.75, 1.0]), "checkpointed rows kept");
+    assert!(px[16 * 32..].iter().all(|p| *p != [0.25, 0.5, 0.75, 1.0]), "the other rows rendered");
+    assert!(!dir.join("job-killed-0/partial.bin").exists(), "the checkpoint is removed when done");
     assert_eq!(
         c2.get(proto::JobRef { id: a.id.clone() }).await.unwrap().into_inner().state,
         proto::JobState::Cancelled as i32
@@ -531,6 +553,7 @@ async fn teacher_jobs_render_with_the_shipped_teacher() {
     // No teacher weights for the tiny tier: refused, naming the field.
     let mut req = job_request(&subj, 0);
     req.model = "teacher".into();
+    req.bounces = None; // a path-tracer field
     let e = c.submit(req.clone()).await.unwrap_err();
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("`model`"), "{}", e.message());
@@ -538,7 +561,12 @@ async fn teacher_jobs_render_with_the_shipped_teacher() {
     lite.envmap = Some(proto::Envmap { source: Some(proto::envmap::Source::Preset("sky".into())), yaw_deg: 0.0 });
     req.open = Some(lite);
     req.share = 1.5;
-    assert!(c.submit(req.clone()).await.unwrap_err().message().contains("`share`"));
+    assert!(c.submit(req.clone()).await.unwrap_err().message().contains("`share` must be in (0, 1]"));
+    // Fields the teacher would ignore are refused, not dropped.
+    let mut with_spp = req.clone();
+    (with_spp.share, with_spp.spp) = (0.5, 16);
+    let e = c.submit(with_spp).await.unwrap_err();
+    assert!(e.message().contains("`spp`") && e.message().contains("reference"), "{}", e.message());
     // The default subject at lite, half the sky's energy.
     req.share = 0.5;
     let job = c.submit(req).await.unwrap().into_inner();
@@ -651,6 +679,7 @@ async fn teacher_jobs_on_a_gpu_server_match_the_cpu_server() {
         let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
         let mut req = job_request(&subj, 0);
         req.model = "teacher".into();
+        req.bounces = None;
         let mut lite = default_open(24);
         lite.envmap =
             Some(proto::Envmap { source: Some(proto::envmap::Source::Preset("studio".into())), yaw_deg: 0.0 });
@@ -757,4 +786,37 @@ async fn idle_streams_expire_and_free_their_slot() {
     }
     assert_eq!(ok.expect("the slot was freed").len(), 1);
     drop(tx);
+}
+
+/// `--max-jobs` refuses a job beyond the limit with RESOURCE_EXHAUSTED naming it; finished
+/// and cancelled jobs' folders go once the retention has passed.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn job_limits_and_retention() {
+    use relit::server::jobs::JobLimits;
+    let dir = std::env::temp_dir().join(format!("relit-job-limits-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let subj = Subject::default_subject();
+    let limits = JobLimits { max_jobs: 1, retention: std::time::Duration::from_millis(300) };
+    let s = start(Config { job_dir: Some(dir.clone()), job_limits: limits, ..config() }).await;
+    let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
+    let a = c.submit(job_request(&subj, 4096)).await.unwrap().into_inner();
+    let e = c.submit(job_request(&subj, 4)).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted);
+    assert!(e.message().contains("--max-jobs 1"), "{}", e.message());
+    let r = c.cancel(proto::JobRef { id: a.id.clone() }).await.unwrap().into_inner();
+    assert_eq!(r.state, proto::JobState::Cancelled as i32);
+    // Room again; this one finishes.
+    let b = c.submit(job_request(&subj, 1)).await.unwrap().into_inner();
+    assert_eq!(wait_done(&s.addr, &b.id).await.state, proto::JobState::Done as i32);
+    // Both folders go after the retention.
+    let mut gone = false;
+    for _ in 0..100 {
+        if !dir.join(&a.id).exists() && !dir.join(&b.id).exists() {
+            gone = true;
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    }
+    assert!(gone, "expired job folders are removed");
+    assert_eq!(c.get(proto::JobRef { id: b.id.clone() }).await.unwrap_err().code(), Code::NotFound);
 }

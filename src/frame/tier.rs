@@ -52,7 +52,12 @@ pub fn lobe_weights(roughness: f32) -> [f32; 3] {
 
 impl Prepared {
     pub fn new(subject: Arc<Subject>, tier: Tier) -> Prepared {
-        let spec = tier.spec();
+        Prepared::with_spec(subject, tier.spec())
+    }
+
+    /// A subject prepared for a tier's layout other than its own (`relit bench trade`'s
+    /// geometry rows: the same UV resolution, so the same networks, in other primitives).
+    pub fn with_spec(subject: Arc<Subject>, spec: TierSpec) -> Prepared {
         let hands = subject
             .hands
             .iter()

@@ -620,7 +620,9 @@ pub struct DataOptions {
     pub progress: bool,
     pub targets: Targets,
     /// Keep the teacher's renders in this file and reuse them when it matches (the teacher
-    /// is ~95 % of the time): `key` names everything they depend on.
+    /// is ~95 % of the time): `key` names everything they depend on. A cache holding fewer
+    /// samples than the run asks for is used as its prefix, and the rest are rendered (each
+    /// sample is drawn from its own index, so the prefix is the same samples).
     pub cache: Option<(std::path::PathBuf, String)>,
 }
 

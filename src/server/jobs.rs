@@ -8,8 +8,14 @@
 //! frames queued or running ([`super::pool::Pool::wait_idle`], at most [`YIELD_MOST`]).
 //!
 //! Each job lives in `<job dir>/<id>/`: `request.pb` (the submitted request), `job.json`
-//! (state, progress) and, when done, `result.exr`; every file is written atomically. On start,
-//! finished jobs are served again and queued or running ones resume.
+//! (state, progress), `partial.bin` while a path-tracer job runs (the rows done so far,
+//! rewritten at most every [`CHECKPOINT_EVERY`]) and, when done, `result.exr`; every file is
+//! written atomically. On start, finished jobs are served again and queued or running ones
+//! resume: a path-tracer job from its last checkpointed row (the tracer seeds each pixel by
+//! its position, so the rows it renders after a resume are the rows it would have rendered),
+//! a teacher job from its first light. Progress never goes backwards. At most
+//! `max_jobs` are queued or running; finished and cancelled folders older than the
+//! retention are removed.
 
 use super::proto;
 use super::validate;
@@ -25,6 +31,8 @@ use tokio::sync::watch;
 use tonic::{Request, Response, Status};
 
 const BAND_ROWS: usize = 8;
+/// Most time between two checkpoints of a path-tracer job's rows.
+pub const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs(2);
 /// Longest a job slice waits for the real-time frames to drain.
 pub const YIELD_MOST: std::time::Duration = std::time::Duration::from_millis(500);
 
@@ -84,6 +92,9 @@ pub struct Record {
     /// "teacher" or "reference" (records from before the teacher existed are "reference").
     #[serde(default = "default_model")]
     pub model: String,
+    /// When the job reached a terminal state (0: not yet); the retention counts from it.
+    #[serde(default)]
+    pub finished_ms: u64,
 }
 
 impl Record {
@@ -113,6 +124,22 @@ pub struct Jobs {
     counter: AtomicU64,
     /// The real-time pool jobs yield to (None: jobs run whenever they like).
     pool: Option<Arc<super::pool::Pool>>,
+    limits: JobLimits,
+}
+
+/// How many jobs the store takes and how long it keeps finished ones.
+#[derive(Clone, Copy, Debug)]
+pub struct JobLimits {
+    /// Most jobs queued or running at once (RESOURCE_EXHAUSTED beyond).
+    pub max_jobs: usize,
+    /// Finished, failed and cancelled jobs' folders are removed this long after they end.
+    pub retention: std::time::Duration,
+}
+
+impl Default for JobLimits {
+    fn default() -> Self {
+        JobLimits { max_jobs: 64, retention: std::time::Duration::from_secs(7 * 24 * 3600) }
+    }
 }
 
 fn now_ms() -> u64 {
@@ -125,6 +152,7 @@ impl Jobs {
         dir: &Path,
         subjects: Vec<Arc<Subject>>,
         pool: Option<Arc<super::pool::Pool>>,
+        limits: JobLimits,
     ) -> std::io::Result<Arc<Jobs>> {
         std::fs::create_dir_all(dir)?;
         let (tx, rx) = std::sync::mpsc::channel::<String>();
@@ -135,6 +163,7 @@ impl Jobs {
             queue: tx,
             counter: AtomicU64::new(0),
             pool,
+            limits,
         });
         let mut pending: Vec<Record> = Vec::new();
         for e in std::fs::read_dir(dir)? {
@@ -145,8 +174,7 @@ impl Jobs {
                 rec.state = State::Queued; // the result was lost: render again
             }
             if rec.state == State::Running {
-                rec.state = State::Queued; // killed mid-render: start over
-                rec.progress = 0.0;
+                rec.state = State::Queued; // killed mid-render: resume (progress is kept)
             }
             if rec.state == State::Queued {
                 pending.push(rec.clone());
@@ -157,9 +185,49 @@ impl Jobs {
         for r in pending {
             let _ = jobs.queue.send(r.id);
         }
+        jobs.sweep();
         let worker = jobs.clone();
         std::thread::Builder::new().name("relit-jobs".into()).spawn(move || worker.work(rx))?;
+        // Retention: sweep a few times per retention period (at least once a minute).
+        let sweeper = Arc::downgrade(&jobs);
+        let every =
+            (limits.retention / 4).clamp(std::time::Duration::from_millis(50), std::time::Duration::from_secs(60));
+        std::thread::Builder::new().name("relit-jobs-sweep".into()).spawn(move || loop {
+            std::thread::sleep(every);
+            match sweeper.upgrade() {
+                Some(j) => j.sweep(),
+                None => break,
+            }
+        })?;
         Ok(jobs)
+    }
+
+    /// Remove the folders (and entries) of jobs that ended more than the retention ago.
+    fn sweep(&self) {
+        let now = now_ms();
+        let keep = self.limits.retention.as_millis() as u64;
+        let old: Vec<String> = {
+            let entries = self.entries.lock().expect("lock");
+            entries
+                .iter()
+                .filter(|(_, e)| {
+                    let r = e.tx.borrow();
+                    r.state.terminal() && r.finished_ms > 0 && now.saturating_sub(r.finished_ms) >= keep
+                })
+                .map(|(id, _)| id.clone())
+                .collect()
+        };
+        for id in old {
+            self.entries.lock().expect("lock").remove(&id);
+            if let Err(e) = std::fs::remove_dir_all(self.job_dir(&id)) {
+                tracing::warn!("removing expired job {id}: {e}");
+            }
+            metrics::counter!("relit_teacher_jobs_expired_total").increment(1);
+        }
+    }
+
+    fn active(&self) -> usize {
+        self.entries.lock().expect("lock").values().filter(|e| !e.tx.borrow().state.terminal()).count()
     }
 
     fn insert(&self, rec: Record) -> Arc<Entry> {
@@ -179,7 +247,13 @@ impl Jobs {
     /// Persist and publish a record.
     fn update(&self, e: &Entry, f: impl FnOnce(&mut Record)) {
         let mut rec = e.tx.borrow().clone();
+        let progress = rec.progress;
         f(&mut rec);
+        // Progress never goes backwards (a resumed teacher job starts its lights over).
+        rec.progress = rec.progress.max(progress);
+        if rec.state.terminal() && rec.finished_ms == 0 {
+            rec.finished_ms = now_ms();
+        }
         let path = self.job_dir(&rec.id).join("job.json");
         if let Err(err) = crate::encode::write_atomic(&path, &serde_json::to_vec_pretty(&rec).expect("record")) {
             tracing::error!("persisting {}: {err}", path.display());
@@ -192,6 +266,15 @@ impl Jobs {
     /// Validate and queue a request; returns the new job.
     pub fn submit(&self, req: proto::SubmitJobRequest) -> Result<proto::Job, Status> {
         let (_, _, model) = validate_job(&req, &self.subjects)?;
+        let active = self.active();
+        if active >= self.limits.max_jobs {
+            metrics::counter!("relit_requests_refused_total", "method" => "Jobs/Submit", "code" => "resource_exhausted")
+                .increment(1);
+            return Err(Status::resource_exhausted(format!(
+                "{active} jobs are queued or running, the most the server takes (--max-jobs {}); retry later",
+                self.limits.max_jobs
+            )));
+        }
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let id = format!("job-{}-{n}", now_ms());
         let dir = self.job_dir(&id);
@@ -206,6 +289,7 @@ impl Jobs {
             created_ms: now_ms(),
             result_bytes: 0,
             model: model.name().into(),
+            finished_ms: 0,
         };
         let e = self.insert(rec.clone());
         self.update(&e, |_| {});
@@ -217,12 +301,24 @@ impl Jobs {
         Ok(self.entry(id)?.tx.borrow().proto())
     }
 
-    pub fn cancel(&self, id: &str) -> Result<proto::Job, Status> {
+    /// Cancel a job and reply with the state it is in once the cancel took: CANCELLED (or
+    /// DONE / FAILED when it ended first). A running job stops at its next slice, within
+    /// `wait`; only if it has not by then does the reply say RUNNING.
+    pub async fn cancel(&self, id: &str, wait: std::time::Duration) -> Result<proto::Job, Status> {
         let e = self.entry(id)?;
         e.cancel.store(true, Ordering::SeqCst);
         if e.tx.borrow().state == State::Queued {
             self.update(&e, |r| r.state = State::Cancelled);
         }
+        let mut rx = e.tx.subscribe();
+        let _ = tokio::time::timeout(wait, async {
+            while !rx.borrow_and_update().state.terminal() {
+                if rx.changed().await.is_err() {
+                    break;
+                }
+            }
+        })
+        .await;
         let job = e.tx.borrow().proto();
         Ok(job)
     }
@@ -355,7 +451,13 @@ impl Jobs {
         let tracer = PathTracer { scene: &scene, lights: &lights, settings };
         img.resize(cam.width as usize, cam.height as usize);
         let h = cam.height as usize;
-        let mut y = 0;
+        let partial = dir.join("partial.bin");
+        let mut y = read_partial(&partial, &mut img).unwrap_or(0);
+        if y > 0 {
+            metrics::counter!("relit_teacher_jobs_resumed_total").increment(1);
+            tracing::info!("job {id} resumes at row {y} of {h}");
+        }
+        let mut saved = std::time::Instant::now();
         while y < h {
             if !self.slice(e) {
                 return Ok(None);
@@ -363,12 +465,59 @@ impl Jobs {
             let y1 = (y + BAND_ROWS).min(h);
             tracer.render_rows(&cam, &mut img, y..y1);
             y = y1;
+            if y < h && saved.elapsed() >= CHECKPOINT_EVERY {
+                write_partial(&partial, &img, y).map_err(|e| format!("{}: {e}", partial.display()))?;
+                saved = std::time::Instant::now();
+            }
             self.update(e, |r| r.progress = y as f32 / h as f32);
         }
         let path = dir.join("result.exr");
         crate::encode::write_exr(&path, &img)?;
+        let _ = std::fs::remove_file(&partial);
         Ok(Some(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)))
     }
+}
+
+/// A path-tracer job's checkpoint: a JSON header line {"rows", "width", "height"}, then
+/// little-endian f32 RGBA and depth of rows 0..rows (written atomically).
+pub fn write_partial(path: &Path, img: &Image, rows: usize) -> std::io::Result<()> {
+    let head = serde_json::json!({ "rows": rows, "width": img.width, "height": img.height });
+    let mut bytes = serde_json::to_vec(&head).expect("header");
+    bytes.push(b'\n');
+    let n = rows * img.width;
+    for p in &img.rgba[..n] {
+        for v in p {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    for d in &img.depth[..n] {
+        bytes.extend_from_slice(&d.to_le_bytes());
+    }
+    crate::encode::write_atomic(path, &bytes)
+}
+
+/// Load a checkpoint into `img` (already sized); the rows it holds, or None when there is
+/// none or it does not match the image (then the job starts over).
+fn read_partial(path: &Path, img: &mut Image) -> Option<usize> {
+    let bytes = std::fs::read(path).ok()?;
+    let nl = bytes.iter().position(|&b| b == b'\n')?;
+    let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+    let (rows, w, h) =
+        (head["rows"].as_u64()? as usize, head["width"].as_u64()? as usize, head["height"].as_u64()? as usize);
+    if w != img.width || h != img.height || rows > h {
+        return None;
+    }
+    let n = rows * w;
+    let body = &bytes[nl + 1..];
+    if body.len() != n * 20 {
+        return None;
+    }
+    let f = |i: usize| f32::from_le_bytes(body[4 * i..4 * i + 4].try_into().expect("4 bytes"));
+    for k in 0..n {
+        img.rgba[k] = [f(4 * k), f(4 * k + 1), f(4 * k + 2), f(4 * k + 3)];
+        img.depth[k] = f(4 * n + k);
+    }
+    Some(rows)
 }
 
 /// Lower the calling thread's scheduling priority (Linux nice is per thread).
@@ -412,6 +561,21 @@ fn validate_job(
         }
         m => return Err(Status::invalid_argument(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
     };
+    // Fields the chosen model would ignore are refused, not dropped silently.
+    if model == Model::Teacher && (req.spp != 0 || req.bounces.is_some()) {
+        return Err(Status::invalid_argument(
+            "`spp` and `bounces` apply to model \"reference\" (the path tracer); a teacher job takes `share`",
+        ));
+    }
+    if model == Model::Reference && req.share != 0.0 {
+        return Err(Status::invalid_argument("`share` applies to model \"teacher\"; a reference job takes `spp`"));
+    }
+    if v.views.len() != 1 {
+        return Err(Status::invalid_argument(format!(
+            "`open.views` must hold exactly 1 view for a job (it renders one image), got {}",
+            v.views.len()
+        )));
+    }
     if !(req.share == 0.0 || (req.share > 0.0 && req.share <= 1.0)) {
         return Err(Status::invalid_argument(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
     }
@@ -438,7 +602,7 @@ impl proto::jobs_server::Jobs for JobService {
         Ok(Response::new(self.jobs.get(&req.into_inner().id)?))
     }
     async fn cancel(&self, req: Request<proto::JobRef>) -> Result<Response<proto::Job>, Status> {
-        Ok(Response::new(self.jobs.cancel(&req.into_inner().id)?))
+        Ok(Response::new(self.jobs.cancel(&req.into_inner().id, std::time::Duration::from_secs(10)).await?))
     }
     async fn watch(&self, req: Request<proto::JobRef>) -> Result<Response<JobStream>, Status> {
         let mut rx = self.jobs.watch(&req.into_inner().id)?;

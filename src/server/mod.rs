@@ -41,6 +41,8 @@ pub struct Config {
     pub warm_tiers: Vec<Tier>,
     /// Where render jobs and their results persist; None disables the job service.
     pub job_dir: Option<std::path::PathBuf>,
+    /// Most jobs queued or running, and how long finished ones are kept.
+    pub job_limits: jobs::JobLimits,
     /// TLS: PEM certificate chain and private key; None serves plaintext (h2c).
     pub tls: Option<(Vec<u8>, Vec<u8>)>,
     /// Workers, batching and queue depth.
@@ -57,6 +59,7 @@ impl Default for Config {
             token: None,
             warm_tiers: vec![Tier::Lite],
             job_dir: None,
+            job_limits: jobs::JobLimits::default(),
             tls: None,
             pool: pool::PoolConfig::default(),
             idle_timeout: std::time::Duration::from_secs(10),
@@ -488,7 +491,9 @@ pub async fn serve_on(
     let svc = RelitServer::with_interceptor(Service { state: state.clone() }, auth.clone());
     let job_svc = match &config.job_dir {
         Some(d) => Some(proto::jobs_server::JobsServer::with_interceptor(
-            jobs::JobService { jobs: jobs::Jobs::open(d, state.subjects.clone(), Some(state.pool.clone()))? },
+            jobs::JobService {
+                jobs: jobs::Jobs::open(d, state.subjects.clone(), Some(state.pool.clone()), config.job_limits)?,
+            },
             auth,
         )),
         None => None,
