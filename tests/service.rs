@@ -820,3 +820,37 @@ async fn job_limits_and_retention() {
     assert!(gone, "expired job folders are removed");
     assert_eq!(c.get(proto::JobRef { id: b.id.clone() }).await.unwrap_err().code(), Code::NotFound);
 }
+
+/// The Prometheus text: every family has HELP from the start, refusals the handlers never
+/// see (a missing token) are counted by method and code, and the process reports its RSS.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn metrics_describe_every_family_and_count_refusals() {
+    let s = start(Config { token: Some("t0ken".into()), ..config() }).await;
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let e = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap_err();
+    assert_eq!(e.code(), Code::Unauthenticated);
+    relit::server::telemetry::sample_process();
+    let text = relit::server::metrics_handle().render();
+    for (name, _) in relit::server::telemetry::COUNTERS
+        .iter()
+        .chain(relit::server::telemetry::GAUGES)
+        .chain(relit::server::telemetry::HISTOGRAMS)
+    {
+        if *name == "relit_decode_batch_hands" || name.ends_with("_seconds") || *name == "relit_batch_size" {
+            continue; // histograms appear with their first sample
+        }
+        assert!(text.contains(&format!("# HELP {name} ")), "no HELP for {name}");
+    }
+    let refused = text
+        .lines()
+        .find(|l| {
+            l.starts_with("relit_requests_refused_total{")
+                && l.contains("method=\"Relit/ListSubjects\"")
+                && l.contains("code=\"unauthenticated\"")
+        })
+        .unwrap_or_else(|| panic!("no refusal counted:\n{text}"));
+    let n: f64 = refused.rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(n >= 1.0, "{refused}");
+    let rss = text.lines().find(|l| l.starts_with("relit_process_resident_bytes ")).expect("rss");
+    assert!(rss.rsplit(' ').next().unwrap().parse::<f64>().unwrap() > 1e6, "{rss}");
+}

@@ -261,6 +261,16 @@ impl Jobs {
         metrics::counter!("relit_teacher_jobs_total", "state" => format!("{:?}", rec.state).to_lowercase())
             .increment(1);
         e.tx.send_replace(rec);
+        let (mut queued, mut running) = (0, 0);
+        for e in self.entries.lock().expect("lock").values() {
+            match e.tx.borrow().state {
+                State::Queued => queued += 1,
+                State::Running => running += 1,
+                _ => {}
+            }
+        }
+        metrics::gauge!("relit_jobs", "state" => "queued").set(queued as f64);
+        metrics::gauge!("relit_jobs", "state" => "running").set(running as f64);
     }
 
     /// Validate and queue a request; returns the new job.
@@ -268,8 +278,6 @@ impl Jobs {
         let (_, _, model) = validate_job(&req, &self.subjects)?;
         let active = self.active();
         if active >= self.limits.max_jobs {
-            metrics::counter!("relit_requests_refused_total", "method" => "Jobs/Submit", "code" => "resource_exhausted")
-                .increment(1);
             return Err(Status::resource_exhausted(format!(
                 "{active} jobs are queued or running, the most the server takes (--max-jobs {}); retry later",
                 self.limits.max_jobs

@@ -9,6 +9,7 @@ pub mod client;
 pub mod jobs;
 pub mod pool;
 pub mod session;
+pub mod telemetry;
 pub mod validate;
 
 pub mod proto {
@@ -295,7 +296,6 @@ impl Relit for Service {
                         break;
                     }
                 };
-                metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
                 session = Some(s);
                 let reply = reply.map(|mut r| {
                     r.skipped = skipped.load(Ordering::Relaxed);
@@ -316,6 +316,8 @@ impl Relit for Service {
                 if tx.send(Ok(reply)).await.is_err() {
                     break; // the client left
                 }
+                // End to end: receipt of the frame to its reply handed to the transport.
+                metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
             }
         });
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
@@ -445,6 +447,7 @@ pub async fn serve_metrics(listener: tokio::net::TcpListener) {
         tokio::spawn(async move {
             let mut buf = [0u8; 2048];
             let _ = tokio::time::timeout(std::time::Duration::from_secs(2), sock.read(&mut buf)).await;
+            telemetry::sample_process();
             let body = handle.render();
             let head = format!("HTTP/1.1 200 OK\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
             let _ = sock.write_all(head.as_bytes()).await;
@@ -462,6 +465,7 @@ pub async fn serve_on(
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let _ = metrics_handle();
+    telemetry::describe();
     let (reporter, health) = tonic_health::server::health_reporter();
     reporter.set_not_serving::<RelitServer<Service>>().await;
     // One shutdown signal for tonic and for the sessions (which end with UNAVAILABLE).
@@ -520,6 +524,7 @@ pub async fn serve_on(
         builder = builder.tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))?;
     }
     builder
+        .layer(telemetry::CountLayer)
         .add_service(health)
         .add_service(reflection)
         .add_service(svc)

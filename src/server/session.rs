@@ -137,9 +137,6 @@ impl Session {
         let view = self.open.views[v].clone();
         let st = fl.staged.take().expect("staged");
         let t = self.renderer.stage_march(st, &view.camera());
-        for s in Timings::STAGES {
-            metrics::histogram!("relit_stage_seconds", "stage" => s).record(t.get(s));
-        }
         let total = &mut fl.total;
         total.lbs += t.lbs;
         total.bvh += t.bvh;
@@ -236,6 +233,13 @@ impl Session {
 
     /// The reply for a finished frame.
     pub fn finish(&mut self, fl: InFlight) -> proto::StreamReply {
+        // One sample per stage per frame, summed over its views (a stereo pair's second eye
+        // reuses the first eye's visibility: a per-view sample would be a ~0 ms outlier).
+        if fl.gpu_s == 0.0 {
+            for s in Timings::STAGES {
+                metrics::histogram!("relit_stage_seconds", "stage" => s).record(fl.total.get(s));
+            }
+        }
         metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(fl.encode_s);
         let gpu = self.gpu.as_ref().map(|f| f.state.cache).unwrap_or_default();
         let (c, p) = (self.renderer.cache().plus(gpu), self.cache_seen);

@@ -1,0 +1,188 @@
+//! What operators scrape: every metric family described (HELP) and present from the start,
+//! every call counted by method and status code at the transport (so refusals the handlers
+//! never see, such as a missing token, are counted too), and the process's own resources.
+
+use std::future::Future;
+use std::pin::Pin;
+use std::task::{Context, Poll};
+
+/// Counters: (name, help). Each starts at 0 so that a server that has only refused calls
+/// still exports every family.
+pub const COUNTERS: &[(&str, &str)] = &[
+    ("relit_frames_total", "Frames rendered and replied (streams and unary Render)."),
+    ("relit_frame_errors_total", "Frames answered with an error instead of an image, by kind."),
+    ("relit_frames_dropped_total", "Frames never rendered, by reason (superseded by a newer frame)."),
+    ("relit_requests_invalid_total", "Stream messages refused as invalid (answered with a per-frame error)."),
+    ("relit_requests_total", "gRPC calls by method and the status code they ended with at the transport."),
+    ("relit_requests_refused_total", "gRPC calls refused (non-OK status) by method and code."),
+    ("relit_sessions_refused_total", "Sessions refused at open, by reason."),
+    ("relit_sessions_expired_total", "Streams closed after the idle timeout."),
+    ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
+    ("relit_teacher_jobs_total", "Job state changes, by the state entered."),
+    ("relit_teacher_jobs_resumed_total", "Path-tracer jobs resumed from a checkpoint after a restart."),
+    ("relit_teacher_jobs_expired_total", "Ended jobs removed after the retention."),
+];
+
+/// Gauges: (name, help).
+pub const GAUGES: &[(&str, &str)] = &[
+    ("relit_sessions_active", "Streams holding a session slot."),
+    ("relit_queue_depth", "Frames queued on the worker pool."),
+    ("relit_jobs", "Jobs by state (queued, running)."),
+    ("relit_process_resident_bytes", "Resident set size of the server process."),
+    ("relit_process_open_fds", "Open file descriptors of the server process."),
+    ("relit_process_threads", "Threads of the server process."),
+];
+
+/// Histograms: (name, help).
+pub const HISTOGRAMS: &[(&str, &str)] = &[
+    ("relit_frame_seconds", "End to end per frame: receipt of the frame to its reply handed to the transport."),
+    ("relit_queue_wait_seconds", "Time a frame waited for a worker."),
+    ("relit_stage_seconds", "Per frame, seconds in each render stage (summed over its views)."),
+    ("relit_batch_size", "Frames per worker batch."),
+    ("relit_decode_batch_hands", "Hands per decoder pass."),
+    ("relit_teacher_job_seconds", "Wall time of a job's run."),
+];
+
+/// Describe every family and give the unlabelled ones a zero sample.
+pub fn describe() {
+    for &(name, help) in COUNTERS {
+        metrics::describe_counter!(name, help);
+        metrics::counter!(name).increment(0);
+    }
+    for &(name, help) in GAUGES {
+        metrics::describe_gauge!(name, help);
+        if name != "relit_jobs" {
+            metrics::gauge!(name).increment(0.0);
+        }
+    }
+    for &(name, help) in HISTOGRAMS {
+        metrics::describe_histogram!(name, help);
+    }
+    sample_process();
+    for s in ["queued", "running"] {
+        metrics::gauge!("relit_jobs", "state" => s).increment(0.0);
+    }
+}
+
+/// The process's resident memory, open descriptors and threads, from /proc (Linux); call
+/// before each scrape.
+pub fn sample_process() {
+    if let Ok(statm) = std::fs::read_to_string("/proc/self/statm") {
+        if let Some(pages) = statm.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()) {
+            // SAFETY: sysconf has no memory effects.
+            let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) }.max(1) as f64;
+            metrics::gauge!("relit_process_resident_bytes").set(pages * page);
+        }
+    }
+    if let Ok(d) = std::fs::read_dir("/proc/self/fd") {
+        metrics::gauge!("relit_process_open_fds").set(d.count() as f64);
+    }
+    if let Ok(status) = std::fs::read_to_string("/proc/self/status") {
+        if let Some(n) =
+            status.lines().find_map(|l| l.strip_prefix("Threads:")).and_then(|v| v.trim().parse::<f64>().ok())
+        {
+            metrics::gauge!("relit_process_threads").set(n);
+        }
+    }
+}
+
+/// The snake_case name of a gRPC status code number.
+pub fn code_name(code: i32) -> &'static str {
+    match code {
+        0 => "ok",
+        1 => "cancelled",
+        2 => "unknown",
+        3 => "invalid_argument",
+        4 => "deadline_exceeded",
+        5 => "not_found",
+        6 => "already_exists",
+        7 => "permission_denied",
+        8 => "resource_exhausted",
+        9 => "failed_precondition",
+        10 => "aborted",
+        11 => "out_of_range",
+        12 => "unimplemented",
+        13 => "internal",
+        14 => "unavailable",
+        15 => "data_loss",
+        16 => "unauthenticated",
+        _ => "other",
+    }
+}
+
+/// The method label of a gRPC path: "/relit.v1.Relit/Stream" → "Relit/Stream".
+pub fn method_name(path: &str) -> String {
+    let p = path.trim_start_matches('/');
+    match p.split_once('/') {
+        Some((svc, m)) => format!("{}/{m}", svc.rsplit('.').next().unwrap_or(svc)),
+        None => p.to_string(),
+    }
+}
+
+/// Count one call: `grpc_status` from the response headers (a call refused before any
+/// message carries its status there; a stream that started counts as OK here, and its end
+/// is counted where it ends).
+pub fn count(method: &str, grpc_status: Option<i32>) {
+    let code = code_name(grpc_status.unwrap_or(0));
+    metrics::counter!("relit_requests_total", "method" => method.to_string(), "code" => code).increment(1);
+    if code != "ok" {
+        metrics::counter!("relit_requests_refused_total", "method" => method.to_string(), "code" => code).increment(1);
+    }
+}
+
+/// The transport layer that counts every call ([`count`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CountLayer;
+
+impl<S> tower_layer::Layer<S> for CountLayer {
+    type Service = Counted<S>;
+    fn layer(&self, inner: S) -> Counted<S> {
+        Counted { inner }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Counted<S> {
+    inner: S,
+}
+
+impl<S, B, R> tower_service::Service<http::Request<B>> for Counted<S>
+where
+    S: tower_service::Service<http::Request<B>, Response = http::Response<R>>,
+    S::Future: Send + 'static,
+{
+    type Response = S::Response;
+    type Error = S::Error;
+    type Future = Pin<Box<dyn Future<Output = Result<S::Response, S::Error>> + Send>>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, req: http::Request<B>) -> Self::Future {
+        let method = method_name(req.uri().path());
+        let fut = self.inner.call(req);
+        Box::pin(async move {
+            let res = fut.await;
+            if let Ok(r) = &res {
+                let status = r.headers().get("grpc-status").and_then(|v| v.to_str().ok()).and_then(|v| v.parse().ok());
+                count(&method, status);
+            }
+            res
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn methods_and_codes_are_named() {
+        assert_eq!(method_name("/relit.v1.Relit/Stream"), "Relit/Stream");
+        assert_eq!(method_name("/grpc.health.v1.Health/Check"), "Health/Check");
+        assert_eq!(code_name(8), "resource_exhausted");
+        assert_eq!(code_name(16), "unauthenticated");
+        assert_eq!(code_name(99), "other");
+    }
+}
