@@ -854,3 +854,49 @@ async fn metrics_describe_every_family_and_count_refusals() {
     let rss = text.lines().find(|l| l.starts_with("relit_process_resident_bytes ")).expect("rss");
     assert!(rss.rsplit(' ').next().unwrap().parse::<f64>().unwrap() > 1e6, "{rss}");
 }
+
+/// Reflection answers in v1alpha (Python's default client, older grpcurl) as in v1, and
+/// health answers per service, relit.v1.Jobs included.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn reflection_in_both_versions_and_health_per_service() {
+    use tonic_reflection::pb::{v1, v1alpha};
+    let dir = std::env::temp_dir().join(format!("relit-reflect-{}", std::process::id()));
+    let s = start(Config { job_dir: Some(dir.clone()), ..config() }).await;
+    let ch = tonic::transport::Channel::from_shared(s.addr.clone()).unwrap().connect().await.unwrap();
+    let mut a = v1alpha::server_reflection_client::ServerReflectionClient::new(ch.clone());
+    let req = v1alpha::ServerReflectionRequest {
+        host: String::new(),
+        message_request: Some(v1alpha::server_reflection_request::MessageRequest::ListServices(String::new())),
+    };
+    let mut r = a.server_reflection_info(tokio_stream::iter(vec![req])).await.unwrap().into_inner();
+    let Some(v1alpha::server_reflection_response::MessageResponse::ListServicesResponse(l)) =
+        r.message().await.unwrap().unwrap().message_response
+    else {
+        panic!("not a service list")
+    };
+    let names: Vec<String> = l.service.into_iter().map(|s| s.name).collect();
+    assert!(names.contains(&"relit.v1.Relit".to_string()) && names.contains(&"relit.v1.Jobs".to_string()), "{names:?}");
+    let mut b = v1::server_reflection_client::ServerReflectionClient::new(ch.clone());
+    let req = v1::ServerReflectionRequest {
+        host: String::new(),
+        message_request: Some(v1::server_reflection_request::MessageRequest::ListServices(String::new())),
+    };
+    assert!(b
+        .server_reflection_info(tokio_stream::iter(vec![req]))
+        .await
+        .unwrap()
+        .into_inner()
+        .message()
+        .await
+        .is_ok());
+    let mut health = tonic_health::pb::health_client::HealthClient::new(ch);
+    for svc in ["", "relit.v1.Relit", "relit.v1.Jobs"] {
+        let r = health.check(tonic_health::pb::HealthCheckRequest { service: svc.into() }).await.unwrap();
+        assert_eq!(
+            r.into_inner().status,
+            tonic_health::pb::health_check_response::ServingStatus::Serving as i32,
+            "{svc:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -475,9 +475,14 @@ pub async fn serve_on(
         let _ = stop_tx.send(true);
     });
     let state = State::new(subjects, config.clone(), stop_rx.clone())?;
+    // Reflection in both versions: v1alpha is what Python's default client and older
+    // grpcurl ask for.
     let reflection = tonic_reflection::server::Builder::configure()
         .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
         .build_v1()?;
+    let reflection_alpha = tonic_reflection::server::Builder::configure()
+        .register_encoded_file_descriptor_set(proto::DESCRIPTOR)
+        .build_v1alpha()?;
     let token = config.token.clone();
     let auth = move |req: Request<()>| {
         if let Some(t) = &token {
@@ -502,6 +507,11 @@ pub async fn serve_on(
         )),
         None => None,
     };
+    // Health per service: relit.v1.Relit, and relit.v1.Jobs where the job service runs.
+    let jobs_on = job_svc.is_some();
+    if jobs_on {
+        reporter.set_not_serving::<proto::jobs_server::JobsServer<jobs::JobService>>().await;
+    }
     {
         let state = state.clone();
         let tiers = config.warm_tiers.clone();
@@ -512,6 +522,9 @@ pub async fn serve_on(
                         return;
                     }
                 }
+            }
+            if jobs_on {
+                reporter.set_serving::<proto::jobs_server::JobsServer<jobs::JobService>>().await;
             }
             reporter.set_serving::<RelitServer<Service>>().await;
             tracing::info!("subjects loaded: serving");
@@ -527,6 +540,7 @@ pub async fn serve_on(
         .layer(telemetry::CountLayer)
         .add_service(health)
         .add_service(reflection)
+        .add_service(reflection_alpha)
         .add_service(svc)
         .add_optional_service(job_svc)
         .serve_with_incoming_shutdown(incoming, async move {
@@ -564,7 +578,7 @@ pub async fn serve(
     config: Config,
 ) -> anyhow::Result<()> {
     let listener = tokio::net::TcpListener::bind(addr).await?;
-    println!("relit serving on {} (gRPC; health, reflection)", listener.local_addr()?);
+    println!("relit serving on {} (gRPC; health per service, reflection v1 and v1alpha)", listener.local_addr()?);
     if let Some(m) = metrics_addr {
         let ml = tokio::net::TcpListener::bind(m).await?;
         println!("metrics on http://{}/metrics", ml.local_addr()?);
