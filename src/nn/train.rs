@@ -712,6 +712,8 @@ pub fn student_data(
         pb.set_message("teacher renders from the cache");
     }
     let mut next_cached = 0;
+    // The teacher's renders as rendered, for the cache.
+    let mut raw: Vec<Vec<[f32; 3]>> = Vec::new();
     for i in 0..opts.samples + heldout {
         let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let from = if i < opts.samples { &poses } else { &test_poses };
@@ -760,8 +762,22 @@ pub fn student_data(
                 image = rgb.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
             }
         }
+        // A budgeted teacher render holds only the kept share of the envmap's energy, while
+        // the student's inputs and outputs are normalised by all of it: the targets are
+        // scaled back to the whole energy (the dropped cells are the dimmest ones, whose
+        // light is broad), or the student learns to be darker by that share. The cache keeps
+        // the renders as rendered.
+        let kept =
+            if opts.targets == Targets::Teacher { super::teacher::budget_cells(&grid, opts.share).1 } else { 1.0 };
+        let gain = if kept > 0.0 { 1.0 / kept } else { 1.0 };
         for k in 0..fg.hands.len() {
+            raw.push(out[k].clone());
             colour.clone_from(&out[k]);
+            for c in colour.iter_mut() {
+                for v in c.iter_mut() {
+                    *v *= gain;
+                }
+            }
             data.samples.push(StudentSample {
                 side: hands[k].side,
                 uv_vis: vis.uv_features(idx_v[k]).to_vec(),
@@ -784,7 +800,7 @@ pub fn student_data(
     if let Some((p, key)) = &opts.cache {
         if cached.as_ref().map(|c| c.len()) != Some(data.samples.len()) {
             let rgb: Vec<Vec<[f32; 3]>> = match opts.targets {
-                Targets::Teacher => data.samples.iter().map(|s| s.target.clone()).collect(),
+                Targets::Teacher => raw,
                 Targets::Reference { .. } => {
                     data.samples.iter().map(|s| s.image.iter().map(|p| [p[0], p[1], p[2]]).collect()).collect()
                 }
