@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Regenerate every measured figure in results/ (and the README blocks that include them) from
+# one build of relit. Usage, from the repository root:
+#
+#   bash results/regenerate.sh [WORK]          # WORK: scratch for ground truth (default /tmp/relit-regen)
+#
+# Optional environment:
+#   RELIT_HDRI_DIR   a folder of .exr/.hdr environment maps: adds the envmap-file rows
+#                    (results/envmap-files/), ground truth rendered under each of them.
+#                    The shipped figures used four CC0 Poly Haven maps (city, forest, studio,
+#                    sunset; 512×256 EXR) from the npm package @pmndrs/assets 1.7.0, whose
+#                    hdri/NAME.exr.js files hold each EXR as a base64 data URL:
+#                      npm pack @pmndrs/assets@1.7.0 && tar xzf pmndrs-assets-1.7.0.tgz
+#                      for n in city forest studio sunset; do
+#                        sed -e "s/^export default 'data:application\/exr;base64,//" -e "s/'.*//" \
+#                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
+#   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
+#                    students: about 100 minutes on 2 cores), into models/default/lite.
+#
+# Which command writes which figure:
+#   results/bench.txt              relit bench
+#   results/geometry/              relit bench iou (silhouette IoU, depth offsets, overlays)
+#   results/table2.md, .csv,
+#   results/error_breakdown.md,
+#   results/figure7_*.png          relit eval over the procedural held-out envmaps
+#   results/envmap-files/          relit eval over the envmap files (RELIT_HDRI_DIR)
+#   results/trade/                 relit bench trade (the presets are read off its front)
+#   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test readme
+#
+# Ground truth is cached in WORK: delete it to render it again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+work="${1:-/tmp/relit-regen}"
+mkdir -p "$work"
+cargo build --release
+relit=target/release/relit
+models=models/default/lite
+
+if [ "${RELIT_RETRAIN:-0}" = 1 ]; then
+    $relit capture synth --out "$work/cap" --quiet
+    $relit train teacher --capture "$work/cap" --out "$models" --quiet
+    $relit train student --capture "$work/cap" --out "$models" --quiet
+    cargo build --release # the shipped weights are embedded in the binary
+fi
+
+gt() { # gt DIR HANDS [envgt args...]
+    local dir=$1 hands=$2
+    shift 2
+    if [ ! -f "$dir/.complete" ]; then
+        $relit capture envgt --out "$dir" --hands "$hands" --spp 64 --cameras 2 --quiet "$@"
+        touch "$dir/.complete"
+    fi
+}
+
+$relit bench >results/bench.txt
+$relit bench iou --out results/geometry
+
+for h in right left both; do gt "$work/gt-$h" "$h"; done
+$relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \
+    --cameras 2 --models "$models" --out results --quiet
+
+if [ -n "${RELIT_HDRI_DIR:-}" ]; then
+    files=()
+    for f in "$RELIT_HDRI_DIR"/*.exr "$RELIT_HDRI_DIR"/*.hdr; do
+        [ -e "$f" ] && files+=(--envmap-file "$(realpath "$f")")
+    done
+    for h in right both; do gt "$work/gtf-$h" "$h" --envmaps 0 "${files[@]}"; done
+    $relit eval --captures "right=$work/gtf-right,both=$work/gtf-both" \
+        --cameras 2 --models "$models" --out results/envmap-files --quiet
+fi
+
+$relit bench trade
+RELIT_UPDATE_README=1 cargo test --release --test readme
