@@ -258,7 +258,10 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         progress: false,
         stop_at: None,
     };
-    let t = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
+    // From scratch (no physics base) the net itself must learn fast; the run mechanics below
+    // (resume, slices) are checked on this teacher.
+    let scratch = relit::nn::net::NetSpec { physics_base: false, ..teacher::spec(p.spec.uv_res) };
+    let t = relit::nn::train::train_teacher(&p, &cap, scratch.clone(), &opts, &dev()).unwrap();
     let text = std::fs::read_to_string(opts.path(".loss.csv")).unwrap();
     let loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
     assert_eq!(loss.len(), 60);
@@ -266,12 +269,21 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let late: f64 = loss[50..].iter().sum::<f64>() / 10.0;
     assert!(late < 0.7 * early, "teacher loss {early:.3e} → {late:.3e}");
     assert!(opts.path(".loss.png").exists() && opts.path(".safetensors").exists());
+    // With the physics base (the shipped teacher's spec) it starts at physics, far lower, and
+    // still improves on it.
+    let based = relit::nn::train::TrainOptions { name: "teacher_base".into(), ..opts.clone() };
+    relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &based, &dev()).unwrap();
+    let text = std::fs::read_to_string(based.path(".loss.csv")).unwrap();
+    let lb: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    let (eb, lt) = (lb[..10].iter().sum::<f64>() / 10.0, lb[50..].iter().sum::<f64>() / 10.0);
+    assert!(eb < early, "the physics base starts lower than a random net: {eb:.3e} vs {early:.3e}");
+    assert!(lt < 0.95 * eb, "the physics-base teacher improves on physics: {eb:.3e} → {lt:.3e}");
     // Resuming a finished run does nothing and gives the same weights.
-    let again = relit::nn::train::train_teacher(&p, &cap, teacher::spec(p.spec.uv_res), &opts, &dev()).unwrap();
+    let again = relit::nn::train::train_teacher(&p, &cap, scratch.clone(), &opts, &dev()).unwrap();
     assert_eq!(weights::named_params(&again.net)[0].2, weights::named_params(&t.net)[0].2);
     // A run in slices (stopped at step 25, then resumed) ends where the straight run did:
     // the checkpoint carries Adam's moments. Without them (the .adam file removed) it does not.
-    let spec = || teacher::spec(p.spec.uv_res);
+    let spec = || scratch.clone();
     let worst = |a: &relit::nn::teacher::Teacher| {
         let (x, y) = (weights::named_params(&a.net), weights::named_params(&t.net));
         x.iter().zip(&y).flat_map(|(a, b)| a.2.iter().zip(&b.2)).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()))
