@@ -55,6 +55,12 @@ impl Default for ToneMap {
 }
 
 fn aces(x: f32) -> f32 {
+    // The curve passes 1 near x = 5 and stays above it; past 1e3 its two x² terms would
+    // overflow (from x ≈ 1e19) into inf / inf, a NaN that would draw the brightest pixels
+    // black.
+    if x >= 1e3 {
+        return 1.0;
+    }
     ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
 }
 
@@ -68,7 +74,8 @@ pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
         for c in 0..3 {
             let lin = if a > 1e-6 { (p[c] / a).max(0.0) * k } else { 0.0 };
             let v = if tm.filmic { aces(lin) } else { lin.clamp(0.0, 1.0) };
-            let v = if v.is_finite() { v } else { 0.0 };
+            // Only NaN is left (a NaN input): +inf saturated above, in either curve.
+            let v = if v.is_nan() { 0.0 } else { v };
             out.push((linear_to_srgb(v) * 255.0 + 0.5) as u8);
         }
         out.push((a * 255.0 + 0.5) as u8);

@@ -248,3 +248,123 @@ fn shipped_networks_are_scale_equivariant_in_whole_frames() {
         }
     }
 }
+
+/// One envmap input at scale k through each spelling a user has: a preset's value, an EXR
+/// file and a Radiance .hdr file (the CLI's `--envmap` and gRPC uploads decode these bytes),
+/// and a grid of radiances (gRPC's `EnvGrid`, validated in `server::validate`).
+fn spell(path: &str, k: f32, dir: &std::path::Path) -> Result<Envmap, String> {
+    let base = procedural::from_name("studio:res=32").unwrap();
+    match path {
+        "preset" => procedural::from_name(&format!("uniform:{k:e}")).map_err(|e| e.to_string()),
+        "exr" => {
+            let f = dir.join(format!("k{k:e}.exr"));
+            base.scaled(k).write_exr(&f).unwrap();
+            Envmap::from_exr_bytes(&std::fs::read(&f).unwrap(), &f).map(|(e, _)| e).map_err(|e| e.to_string())
+        }
+        "hdr" => {
+            let env = base.scaled(k);
+            let px: Vec<image::Rgb<f32>> = env.data.iter().map(|p| image::Rgb(*p)).collect();
+            let mut bytes = Vec::new();
+            image::codecs::hdr::HdrEncoder::new(&mut bytes).encode(&px, env.width, env.height).unwrap();
+            let f = dir.join(format!("k{k:e}.hdr"));
+            Envmap::from_image_bytes(&bytes, &f).map(|(e, _)| e).map_err(|e| e.to_string())
+        }
+        _ => unreachable!(),
+    }
+}
+
+/// #16's extremes: envmaps from 1e-30 to 3e38 on every input path. Each is either refused
+/// with the bound (beyond `MAX_RADIANCE`), or renders an image k times the unit one: physics
+/// colour and the shipped student, never a dark or non-finite hand; the 8-bit tone map
+/// saturates bright frames instead of turning them black.
+#[test]
+fn envmaps_scale_or_are_refused_from_1e_minus_30_to_3e38() {
+    let dir = std::env::temp_dir().join(format!("relit-extremes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let hands = relit::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::scene::camera_preset("front", &s, &hands, 24, 24).unwrap();
+    let mut phys = Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(4), ..Knobs::default() });
+    let mut student =
+        Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(4), ..Knobs::default() });
+    student.model = Some(relit::nn::shipped::student(&p).unwrap() as std::sync::Arc<dyn relit::frame::ColourModel>);
+    let render = |r: &mut Renderer, env: &Envmap| {
+        let g = LightGrid::from_envmap(env, p.spec.env[0], p.spec.env[1], 0.0, 2);
+        r.render(&hands, &g, &ShadingGrid::new(&g), &cam).unwrap();
+        r.image.clone()
+    };
+    let max = relit::envmap::MAX_RADIANCE;
+    for path in ["preset", "exr", "hdr"] {
+        let one = spell(path, 1.0, &dir).unwrap();
+        let base = [render(&mut phys, &one), render(&mut student, &one)];
+        for (b, name) in base.iter().zip(["physics", "student"]) {
+            assert!(b.rgba.iter().any(|q| q[3] > 0.5 && q[0] > 0.0), "{path}/{name}: no lit hand at 1");
+        }
+        for k in [1e-30f32, 1e-4, 1.0, 1e5, 1e9, 1e20, 3e38] {
+            // The largest texel of the input at this scale (the studio map peaks above 1).
+            let peak_in =
+                if path == "preset" { k } else { one.data.iter().flatten().fold(0.0f32, |m, v| m.max(*v)) * k };
+            match spell(path, k, &dir) {
+                Err(e) => {
+                    assert!(peak_in > max * 0.99, "{path}: k = {k:e} refused below the bound: {e}");
+                    assert!(e.contains("1e9") && e.contains("radiance"), "{path}: k = {k:e}: {e}");
+                }
+                Ok(env) => {
+                    assert!(peak_in <= max * 1.01, "{path}: k = {k:e} (texels up to {peak_in:e}) accepted");
+                    // RGBE keeps 8 bits of mantissa per texel, rounded differently at each
+                    // scale: the .hdr path is held to 2 %, the exact ones to 1e-4.
+                    let tol = if path == "hdr" { 2e-2 } else { 1e-4 };
+                    for (b, (name, r)) in base.iter().zip([("physics", &mut phys), ("student", &mut student)]) {
+                        let img = render(r, &env);
+                        let peak = b.rgba.iter().flat_map(|q| &q[..3]).fold(0.0f32, |m, v| m.max(*v));
+                        for (a, q) in b.rgba.iter().zip(&img.rgba) {
+                            assert!((a[3] - q[3]).abs() < 1e-6, "{path}/{name} k = {k:e}: alpha");
+                            for c in 0..3 {
+                                assert!(q[c].is_finite(), "{path}/{name} k = {k:e}: {q:?}");
+                                let err = (q[c] as f64 - a[c] as f64 * k as f64).abs();
+                                assert!(
+                                    err <= tol * peak as f64 * k as f64,
+                                    "{path}/{name} k = {k:e}: {} vs {} (peak {peak})",
+                                    q[c],
+                                    a[c] * k
+                                );
+                            }
+                        }
+                        // 8-bit: a bright frame saturates inside the hand, the darkest is black.
+                        let mut px = Vec::new();
+                        relit::encode::tonemap_rgba8(&img, relit::encode::ToneMap::default(), &mut px);
+                        let inside: Vec<&[u8]> =
+                            px.chunks(4).zip(&img.rgba).filter(|(_, q)| q[3] > 0.99).map(|(c, _)| c).collect();
+                        assert!(!inside.is_empty());
+                        if k >= 1e5 {
+                            // Never darker than at k = 1, and saturated but for deep shadow.
+                            let mut px1 = Vec::new();
+                            relit::encode::tonemap_rgba8(b, relit::encode::ToneMap::default(), &mut px1);
+                            let one: Vec<&[u8]> =
+                                px1.chunks(4).zip(&img.rgba).filter(|(_, q)| q[3] > 0.99).map(|(c, _)| c).collect();
+                            assert!(inside.iter().zip(&one).all(|(a, b)| (0..3).all(|c| a[c] >= b[c])));
+                            let white = inside.iter().filter(|c| c[..3] == [255, 255, 255]).count();
+                            assert!(
+                                white * 10 >= inside.len() * 9,
+                                "{path}/{name} k = {k:e}: {white}/{}",
+                                inside.len()
+                            );
+                        }
+                        if k <= 1e-4 {
+                            assert!(inside.iter().all(|c| c[0] <= 1), "{path}/{name} k = {k:e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // The tone map at the exposure bound (+20 stops) on the brightest accepted radiance.
+    let img = relit::mvp::march::Image { width: 1, height: 1, rgba: vec![[max, max, 3e38, 1.0]], depth: vec![0.0] };
+    let mut px = Vec::new();
+    for filmic in [true, false] {
+        relit::encode::tonemap_rgba8(&img, relit::encode::ToneMap { exposure: 20.0, filmic }, &mut px);
+        assert_eq!(px, [255, 255, 255, 255], "filmic {filmic}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -32,7 +32,18 @@ pub enum EnvmapError {
     Param { field: String, bound: &'static str, value: String },
     #[error("cannot write envmap {path}: {msg}")]
     Write { path: PathBuf, msg: String },
+    #[error("envmap {name}: texel (row {row}, col {col}) must hold radiance in 0..={MAX_RADIANCE:e}, got {value:e}")]
+    Radiance { name: String, row: usize, col: usize, value: f32 },
 }
+
+/// The most radiance any envmap input may hold, per texel and channel, in whatever unit the
+/// input uses: presets, grids, files and uploads are all held to it (`Envmap::check_radiance`).
+/// Real HDR captures stay below ~1e6 even for an unclipped sun. The bound keeps every sum the
+/// frame makes in f32 (features over 512 cells and their sub-samples, colours times the
+/// energy, the tone map's exposure up to 2^20) at least 10^11 away from overflow, so an
+/// accepted envmap's image scales with it; beyond it, an input is refused rather than drawn
+/// as infinities or, after the tone map, a black hand.
+pub const MAX_RADIANCE: f32 = 1e9;
 
 /// What loading had to repair.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -80,6 +91,20 @@ fn sanitize(data: &mut [[f32; 3]]) -> LoadReport {
 }
 
 impl Envmap {
+    /// Refuse texels above [`MAX_RADIANCE`] (`name` names the input in the error). Negative
+    /// and non-finite texels are repaired on load (`LoadReport`), not here.
+    pub fn check_radiance(&self, name: &str) -> Result<(), EnvmapError> {
+        match self.data.iter().enumerate().find_map(|(i, t)| t.iter().find(|v| **v > MAX_RADIANCE).map(|v| (i, *v))) {
+            None => Ok(()),
+            Some((i, value)) => Err(EnvmapError::Radiance {
+                name: name.into(),
+                row: i / self.width.max(1),
+                col: i % self.width.max(1),
+                value,
+            }),
+        }
+    }
+
     /// Load by extension (.exr, .hdr, .png, .jpg, .jpeg).
     pub fn load(path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
@@ -101,7 +126,9 @@ impl Envmap {
         let h = data.len() / w.max(1);
         check_size(path, w, h)?;
         let rep = sanitize(&mut data);
-        Ok((Envmap { width: w, height: h, data }, rep))
+        let env = Envmap { width: w, height: h, data };
+        env.check_radiance(&path.display().to_string())?;
+        Ok((env, rep))
     }
 
     /// Decode Radiance HDR (linear) or PNG/JPEG (sRGB, converted to linear).
@@ -128,7 +155,9 @@ impl Envmap {
             img.to_rgb16().pixels().map(|p| p.0.map(|c| srgb_to_linear(c as f32 / 65535.0))).collect()
         };
         let rep = sanitize(&mut data);
-        Ok((Envmap { width: w, height: h, data }, rep))
+        let env = Envmap { width: w, height: h, data };
+        env.check_radiance(&path.display().to_string())?;
+        Ok((env, rep))
     }
 
     /// Write as an RGB float EXR, atomically (temp file + rename).

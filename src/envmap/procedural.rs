@@ -150,6 +150,13 @@ pub const PRESETS: [&str; 5] = ["sky", "studio", "random", "uniform", "black"];
 
 /// Build a procedural envmap from its name and parameters.
 pub fn from_name(spec: &str) -> Result<Envmap, EnvmapError> {
+    let env = build(spec)?;
+    // A sun of bounded irradiance in a tiny disc can still exceed the texel bound.
+    env.check_radiance(&format!("preset {spec:?}"))?;
+    Ok(env)
+}
+
+fn build(spec: &str) -> Result<Envmap, EnvmapError> {
     let (name, p, bare) = params(spec);
     let known = ["elev", "azim", "size", "sun", "sky", "n", "seed", "res", "value"];
     if let Some(k) = p.keys().find(|k| !known.contains(&k.as_str())) {

@@ -336,10 +336,11 @@ fn envmap(field: &str, e: &proto::Envmap, uploads: &Uploads) -> Result<ValidEnv,
                     format!("must hold rows × cols × 3 = {n} values, got {}", g.rgb.len()),
                 ));
             }
-            if let Some((i, v)) = g.rgb.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0 || **v > 1e9) {
+            let max = crate::envmap::MAX_RADIANCE;
+            if let Some((i, v)) = g.rgb.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0 || **v > max) {
                 return Err(Invalid::new(
                     format!("{field}.grid.rgb[{i}]"),
-                    format!("must be finite in 0..=1e9, got {v}"),
+                    format!("must hold radiance in 0..={max:e}, got {v:e}"),
                 ));
             }
             let data = g.rgb.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
@@ -547,5 +548,41 @@ mod frame_error_tests {
             FrameError::from(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: "9".into() })
                 .into();
         assert!(knob.message().contains("`knobs.step` must be in 0.05..=4 voxels, got 9"), "{}", knob.message());
+    }
+}
+
+#[cfg(test)]
+mod envmap_tests {
+    use super::*;
+
+    /// A grid holds the envmap bound every other spelling holds: 1e-30 to 1e9 pass as
+    /// given, 1e20 and 3e38 are refused naming the field, the bound and the value.
+    #[test]
+    fn grids_hold_the_envmap_radiance_bound() {
+        let uploads = Uploads::default();
+        for k in [1e-30f32, 1e-4, 1.0, 1e5, 1e9, 1e20, 3e38] {
+            let e = proto::Envmap {
+                source: Some(proto::envmap::Source::Grid(proto::EnvGrid { rows: 2, cols: 4, rgb: vec![k; 24] })),
+                yaw_deg: 0.0,
+            };
+            match envmap("open.envmap", &e, &uploads) {
+                Ok(ValidEnv::Grid { env, .. }) => {
+                    assert!(k <= crate::envmap::MAX_RADIANCE, "{k:e} accepted");
+                    assert!(env.data.iter().flatten().all(|v| *v == k));
+                    env.check_radiance("grid").unwrap();
+                }
+                Ok(_) => unreachable!(),
+                Err(i) => {
+                    assert!(k > crate::envmap::MAX_RADIANCE, "{k:e} refused: {i:?}");
+                    let s = Status::from(i);
+                    assert!(s.message().contains("open.envmap.grid.rgb[0]"), "{}", s.message());
+                    assert!(
+                        s.message().contains("0..=1e9") && s.message().contains(&format!("{k:e}")),
+                        "{}",
+                        s.message()
+                    );
+                }
+            }
+        }
     }
 }
