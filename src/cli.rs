@@ -809,10 +809,16 @@ pub struct RenderArgs {
     pub bounces: u32,
 }
 
+/// The default subject, or the one in `dir` (registered with the model registry, so that
+/// student weights stored beside it, `DIR/models/TIER/student.safetensors`, serve it).
 pub fn load_subject(dir: Option<&Path>) -> Result<Subject> {
     match dir {
         None => Ok(Subject::default_subject()),
-        Some(d) => crate::subject::bundle::load(d).with_context(|| format!("loading subject {}", d.display())),
+        Some(d) => {
+            let s = crate::subject::bundle::load(d).with_context(|| format!("loading subject {}", d.display()))?;
+            crate::nn::registry::Registry::global().add_subject_dir(&s.content_hash(), d);
+            Ok(s)
+        }
     }
 }
 
@@ -858,34 +864,21 @@ pub fn print_timings(label: &str, t: &Timings) {
     say!("{label}: {} | total {:.2} ms", parts.join(", "), t.total() * 1e3);
 }
 
-/// The colour stage a render asks for: `auto` (the shipped student where it applies, else
-/// physics), `physics`, or `student` (the shipped one, or `--weights FILE`).
+/// The colour stage a render asks for: `auto` (trained weights where some apply, else
+/// physics), `physics`, or `student` (`--weights FILE`, else the weights that apply), chosen
+/// through the model registry as a session's `OpenSession.model` is.
 pub fn colour_model(
     model: &str,
     weights: Option<&Path>,
     prepared: &Prepared,
 ) -> Result<Option<Arc<crate::nn::infer::FastStudentModel>>> {
-    let from_file = |p: &Path| -> Result<Arc<crate::nn::infer::FastStudentModel>> {
-        let dev = burn::tensor::Device::default();
-        let (spec, net) = crate::nn::weights::load(p, &dev)?;
-        let v = match spec.kind {
-            crate::nn::net::NetKind::Student if spec.in_ch == 3 => crate::nn::student::Variant::NoSpec,
-            crate::nn::net::NetKind::Student => crate::nn::student::Variant::Ours,
-            k => bail!("{}: a {k:?} network cannot colour frames; give student weights", p.display()),
-        };
-        let s = crate::nn::student::Student { variant: v, spec, net, dev };
-        Ok(Arc::new(crate::nn::infer::FastStudentModel::new(&s, prepared).map_err(anyhow::Error::msg)?))
+    use crate::nn::registry::{Choice, Registry};
+    let choice = match (Choice::parse(model)?, weights) {
+        (Choice::Physics, _) => Choice::Physics,
+        (_, Some(p)) => Choice::File(p.to_path_buf()),
+        (c, None) => c,
     };
-    match (model, weights) {
-        ("physics", _) => Ok(None),
-        (_, Some(p)) => Ok(Some(from_file(p)?)),
-        ("auto", None) => Ok(crate::nn::shipped::student(prepared)),
-        ("student", None) => match crate::nn::shipped::student(prepared) {
-            Some(m) => Ok(Some(m)),
-            None => bail!("no shipped student for this subject and tier: pass --weights FILE (relit train student)"),
-        },
-        (m, _) => bail!("`model` must be auto, physics or student, got {m:?}"),
-    }
+    Ok(Registry::global().colour(prepared, &choice)?)
 }
 
 /// The knobs of a render: the preset's (or the defaults), then the explicit flags.
@@ -937,7 +930,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         Some((g, k)) => {
             let px = (a.width * a.height) as usize;
             let mut f = crate::gpu::frame::GpuFrame::new(Arc::new(g), Arc::new(k), prepared.clone(), knobs, px)?;
-            f.set_student(model.as_deref())?;
+            f.set_student(model.clone())?;
             Box::new(f)
         }
     };

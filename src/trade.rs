@@ -595,7 +595,7 @@ fn gpu_latency(
     let px = (c.size * c.size) as usize;
     let mut f = crate::gpu::frame::GpuFrame::new(g.clone(), k.clone(), prepared.clone(), c.knobs, px)?;
     if c.student {
-        f.set_student(student.map(|s| &**s))?;
+        f.set_student(student.cloned())?;
     }
     let mut lat = Vec::new();
     for rep in 0..repeats + 1 {

@@ -665,7 +665,7 @@ fn whole_student_frame_on_the_device_matches_the_cpu_render() {
     r.render(&scene, &lg, &sg, &cam).unwrap();
     let mut f =
         relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 72 * 72).unwrap();
-    f.set_student(Some(&student)).unwrap();
+    f.set_student(Some(student.clone())).unwrap();
     f.poison();
     f.render(&scene, &lg, &sg, &cam, cam.position(), relit::encode::ToneMap::default(), None).unwrap();
     let got = f.read_rgba().unwrap();

@@ -462,7 +462,8 @@ fn lite_session(
     o.envmap = Some(proto::Envmap { source: Some(proto::envmap::Source::Preset(envmap.into())), yaw_deg: 0.0 });
     let uploads = relit::server::validate::Uploads::default();
     let v = relit::server::validate::open(&o, std::slice::from_ref(subj), &uploads).unwrap();
-    (relit::server::session::Session::new(prepared.clone(), v.clone()), v)
+    let model = relit::server::validate::colour_model(&v, prepared).unwrap();
+    (relit::server::session::Session::new(prepared.clone(), v.clone(), model), v)
 }
 
 #[test]
@@ -899,4 +900,45 @@ async fn reflection_in_both_versions_and_health_per_service() {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `OpenSession.model` chooses the colour stage through the model registry: physics on the
+/// lite tier where the shipped student would run, the student where it applies, and a
+/// refusal (FAILED_PRECONDITION) for a student at a tier that has none; an unknown name is
+/// INVALID_ARGUMENT naming the field.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_session_names_its_colour_model() {
+    let s = start(Config { warm_tiers: vec![Tier::Tiny, Tier::Lite], ..Config::default() }).await;
+    let subj = Subject::default_subject();
+    let mut c = RelitClient::connect(s.addr.clone()).await.unwrap();
+    for (tier, model, want) in [
+        ("lite", "physics", "physics"),
+        ("lite", "", "student"),
+        ("lite", "student", "student"),
+        ("tiny", "", "physics"),
+    ] {
+        let mut o = default_open(32);
+        o.tier = tier.into();
+        o.model = model.into();
+        let r = c
+            .render(proto::RenderRequest { open: Some(o.clone()), frame: Some(moving_frame(&subj, 1)) })
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(r.model, want, "{tier}/{model:?}");
+        let streamed = session(&s.addr, o, vec![moving_frame(&subj, 2)], None).await.unwrap();
+        assert_eq!(streamed[0].model, want, "stream {tier}/{model:?}");
+    }
+    let mut o = open();
+    o.model = "student".into();
+    let e = session(&s.addr, o.clone(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::FailedPrecondition, "{}", e.message());
+    assert!(e.message().contains("tiny"), "{}", e.message());
+    let e = c.render(proto::RenderRequest { open: Some(o), frame: Some(moving_frame(&subj, 0)) }).await.unwrap_err();
+    assert_eq!(e.code(), Code::FailedPrecondition);
+    let mut o = open();
+    o.model = "best".into();
+    let e = session(&s.addr, o, vec![], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("`model`") && e.message().contains("best"), "{}", e.message());
 }

@@ -88,7 +88,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         for _ in 0..batch {
             let mut f =
                 GpuFrame::new(gpu.clone(), kernels.clone(), p.clone(), Knobs::default(), (size * size) as usize)?;
-            f.set_student(student.as_deref())?;
+            f.set_student(student.clone())?;
             gf.push(f);
         }
         let passes = (scene.len() * 6 + 1 + 2 * views) * batch;

@@ -357,6 +357,8 @@ pub struct GpuFrame {
     cpu_vis: Vec<Visibility>,
     /// Which decoder colours frames (0 without one; keys the colour cache).
     model_id: u64,
+    /// The student set by [`GpuFrame::set_student`] (batched decodes use its weights).
+    student: Option<Arc<FastStudentModel>>,
     model_name: &'static str,
     /// CPU-side stage times of the prepared frame (skinning, BVH, CPU visibility).
     timings: Timings,
@@ -410,6 +412,7 @@ impl GpuFrame {
             march,
             tones,
             model_id: 0,
+            student: None,
             model_name: "physics",
             timings: Timings::default(),
             buf: MarchBuffers::default(),
@@ -421,9 +424,9 @@ impl GpuFrame {
 
     /// Colour with the student `model` (its decoder on the device for every hand it has a
     /// geometry for), or with physics colour when None.
-    pub fn set_student(&mut self, model: Option<&FastStudentModel>) -> Result<(), GpuError> {
+    pub fn set_student(&mut self, model: Option<Arc<FastStudentModel>>) -> Result<(), GpuError> {
         for (i, h) in self.hands.iter_mut().enumerate() {
-            self.decoders[i] = match model {
+            self.decoders[i] = match model.as_deref() {
                 Some(m) => Some(GpuDecoder::new(
                     &self.gpu,
                     &self.kernels.infer,
@@ -436,8 +439,9 @@ impl GpuFrame {
             };
             h.physics = self.decoders[i].is_none();
         }
-        self.model_id = model.map_or(0, |m| m as *const FastStudentModel as u64);
-        self.model_name = model.map_or("physics", |m| crate::frame::ColourModel::name(m));
+        self.model_id = model.as_ref().map_or(0, |m| Arc::as_ptr(m) as u64);
+        self.model_name = model.as_deref().map_or("physics", crate::frame::ColourModel::name);
+        self.student = model;
         Ok(())
     }
 
@@ -746,14 +750,14 @@ impl Backend for GpuFrame {
     }
 }
 
-/// Batch decoders of the shipped student, one per prepared subject and tier (keyed by its
-/// address): frames recorded together share one decoder dispatch per layer.
+/// Batch decoders, one per (prepared subject and tier, student), keyed by their addresses:
+/// frames recorded together share one decoder dispatch per layer.
 #[derive(Default)]
-pub struct BatchDecoders(std::sync::Mutex<Vec<(usize, GpuDecoder)>>);
+pub struct BatchDecoders(std::sync::Mutex<Vec<((usize, usize), GpuDecoder)>>);
 
 impl BatchDecoders {
     /// Record `frames` (each prepared) into `enc`: hands, then one batched decode of every
-    /// frame that shares the first decoding frame's subject and tier (their UV planes copied
+    /// frame that shares the first decoding frame's subject, tier and student (their UV planes copied
     /// into the batch's slots, the colours copied back; two hands at least, else each frame
     /// decodes alone), then every frame's fill, march and tone map. Returns the hands decoded
     /// in the batch (0 when none was).
@@ -765,14 +769,14 @@ impl BatchDecoders {
         enc: &mut wgpu::CommandEncoder,
         mut timer: Option<&mut Timer>,
     ) -> Result<usize, GpuError> {
-        let key = |f: &GpuFrame| Arc::as_ptr(&f.prepared) as usize;
+        let key = |f: &GpuFrame| (Arc::as_ptr(&f.prepared) as usize, f.model_id as usize);
         let decoding = |f: &&&GpuFrame| !f.decode_inputs().is_empty();
         let group: Vec<&GpuFrame> = match frames.iter().find(decoding) {
             Some(first) => frames.iter().filter(decoding).filter(|f| key(f) == key(first)).copied().collect(),
             None => Vec::new(),
         };
         let hands: usize = group.iter().map(|f| f.decode_inputs().len()).sum();
-        let model = group.first().and_then(|f| crate::nn::shipped::student(&f.prepared));
+        let model = group.first().and_then(|f| f.student.clone());
         let batched = hands >= 2 && model.is_some();
         for f in frames {
             let in_group = batched && group.iter().any(|g| std::ptr::eq(*g, *f));

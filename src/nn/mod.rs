@@ -7,6 +7,7 @@ pub mod infer;
 pub mod inputs;
 pub mod net;
 pub mod plot;
+pub mod registry;
 pub mod shipped;
 pub mod student;
 pub mod teacher;

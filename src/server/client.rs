@@ -43,6 +43,7 @@ pub fn default_open(size: u32) -> proto::OpenSession {
         depth: false,
         envmap: None,
         exposure: 0.0,
+        model: String::new(),
     }
 }
 

@@ -162,6 +162,8 @@ impl Relit for Service {
         let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
         let permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
+        // Loaded once per (subject, tier, weights) per process; later sessions share it.
+        let model = validate::colour_model(&valid, &prepared)?;
         let subject = prepared.subject.clone();
         let (tx, rx) = mpsc::channel::<Result<proto::StreamReply, Status>>(4);
         // Newest pending frame wins.
@@ -247,7 +249,7 @@ impl Relit for Service {
         tokio::spawn(async move {
             let _permit = permit;
             let seat = state.pool.seat();
-            let mut session = Some(Box::new(session::Session::new(prepared, valid)));
+            let mut session = Some(Box::new(session::Session::new(prepared, valid, model)));
             loop {
                 if *stopping.borrow() {
                     let _ = tx.send(Err(Status::unavailable("the server is shutting down; reconnect"))).await;
@@ -331,8 +333,9 @@ impl Relit for Service {
         let _permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
+        let model = validate::colour_model(&valid, &prepared)?;
         let seat = self.state.pool.seat();
-        let session = Box::new(session::Session::new(prepared, valid));
+        let session = Box::new(session::Session::new(prepared, valid, model));
         let arrived = Instant::now();
         let rx = self.state.pool.submit(&seat, session, vf, arrived).map_err(|r| r.status)?;
         let done = rx.await.map_err(|e| Status::internal(format!("the worker dropped the frame: {e}")))?;

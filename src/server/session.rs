@@ -12,6 +12,8 @@ use std::time::Instant;
 pub struct Session {
     pub open: ValidOpen,
     renderer: Renderer,
+    /// The student colouring this session's frames (None: physics colour), on either device.
+    student: Option<Arc<crate::nn::infer::FastStudentModel>>,
     /// This session's frame on a GPU worker's device (created there on its first frame).
     gpu: Option<crate::gpu::frame::GpuFrame>,
     device: String,
@@ -22,12 +24,18 @@ pub struct Session {
 }
 
 impl Session {
-    pub fn new(prepared: Arc<Prepared>, open: ValidOpen) -> Session {
+    /// A session colouring with `model` (None: physics colour), which the registry chose for
+    /// `open.model` (`validate::colour_model`).
+    pub fn new(
+        prepared: Arc<Prepared>,
+        open: ValidOpen,
+        model: Option<Arc<crate::nn::infer::FastStudentModel>>,
+    ) -> Session {
         let env = open.envmap.clone();
         let mut renderer = Renderer::new(prepared.clone(), open.knobs);
-        // The shipped student colours the default subject at lite; physics colours the rest.
-        renderer.model = crate::nn::shipped::student(&prepared).map(|m| m as Arc<dyn crate::frame::ColourModel>);
+        renderer.model = model.clone().map(|m| m as Arc<dyn crate::frame::ColourModel>);
         Session {
+            student: model,
             renderer,
             gpu: None,
             device: "cpu".into(),
@@ -185,7 +193,7 @@ impl Session {
                 max_pixels,
             )
             .map_err(FrameError::from)?;
-            f.set_student(crate::nn::shipped::student(&p).as_deref()).map_err(FrameError::from)?;
+            f.set_student(self.student.clone()).map_err(FrameError::from)?;
             self.gpu = Some(f);
             self.device = format!("gpu: {}", dev.gpu.info.name);
         }

@@ -190,6 +190,8 @@ pub struct ValidOpen {
     pub envmap: ValidEnv,
     pub exposure: f32,
     pub stereo_shared: bool,
+    /// The colour stage asked for (resolved against the subject and tier by the registry).
+    pub model: crate::nn::registry::Choice,
 }
 
 #[derive(Clone, Debug)]
@@ -428,6 +430,7 @@ pub fn open(
         return Err(Invalid::new("exposure", format!("must be within ±20 stops, got {exposure}")).into());
     }
     let (kn, preset) = knobs(&o.knobs)?;
+    let model = crate::nn::registry::Choice::parse(&o.model).map_err(|e| Invalid::new("model", e.to_string()))?;
     Ok(ValidOpen {
         subject: name,
         sides,
@@ -440,6 +443,21 @@ pub fn open(
         envmap: env,
         exposure,
         stereo_shared: o.knobs.as_ref().is_some_and(|k| k.stereo_shared),
+        model,
+    })
+}
+
+/// The colour model a validated open asks for, from the registry: FAILED_PRECONDITION for
+/// `student` where no trained student applies, INTERNAL for weights that fail to load.
+pub fn colour_model(
+    open: &ValidOpen,
+    prepared: &crate::frame::Prepared,
+) -> Result<Option<std::sync::Arc<crate::nn::infer::FastStudentModel>>, Status> {
+    use crate::nn::registry::{ModelError, Registry};
+    Registry::global().colour(prepared, &open.model).map_err(|e| match e {
+        ModelError::Unknown { .. } => Invalid::new("model", e.to_string()).into(),
+        ModelError::NoStudent { .. } => Status::failed_precondition(format!("`model`: {e}")),
+        ModelError::Load { .. } => Status::internal(e.to_string()),
     })
 }
 
