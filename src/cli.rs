@@ -80,9 +80,15 @@ pub enum TrainCmd {
         /// Training envmaps (the fixed split's train half).
         #[arg(long, default_value_t = 24)]
         envmaps: usize,
-        /// Teacher light budget: share of each envmap's energy kept.
-        #[arg(long, default_value_t = 0.9)]
+        /// Teacher light budget: share of each envmap's energy kept. 1 (every grid light)
+        /// gives targets that hold all of the envmap's light; below it, a texel lit only by
+        /// the dropped cells gets nothing.
+        #[arg(long, default_value_t = 1.0)]
         share: f32,
+        /// Every N-th training sample is a two-hand scene (a right hand beside a mirrored
+        /// train-split left hand); 0: one hand only. Teacher targets only.
+        #[arg(long, default_value_t = 4)]
+        pair_every: usize,
         /// What the students match: `teacher` renders (the paper's protocol, texel loss) or
         /// the light stage's `reference` path tracer (image loss through the march; one-hand
         /// captures). Use another `--out` for reference-trained weights.
@@ -352,6 +358,7 @@ fn run_train_student(
     samples: Option<usize>,
     envmaps: usize,
     share: f32,
+    pair_every: usize,
     targets: crate::nn::train::Targets,
 ) -> Result<()> {
     use crate::nn::student::Variant;
@@ -392,6 +399,9 @@ fn run_train_student(
         // Not the held-out count: held-out samples follow the training ones, each drawn from
         // its own index, so a cache made with fewer of them is a prefix of this run's set.
         h.update(format!("{samples}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
+        if pair_every > 0 {
+            h.update(format!("/pairs/{pair_every}").as_bytes());
+        }
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {
@@ -399,6 +409,7 @@ fn run_train_student(
         heldout,
         envmaps,
         share,
+        pair_every,
         seed: a.seed,
         progress: !a.quiet,
         targets,
@@ -1022,9 +1033,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Train(TrainCmd::Teacher(a)) => run_train_teacher(&a),
         Command::Eval(a) => run_eval(&a),
         Command::Teacher(TeacherCmd::Render { render, share, quiet }) => run_teacher_render(&render, share, quiet),
-        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share, targets, spp }) => {
+        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share, pair_every, targets, spp }) => {
             let targets = crate::nn::train::Targets::parse(&targets, spp).map_err(anyhow::Error::msg)?;
-            run_train_student(&common, &variant, samples, envmaps, share, targets)
+            run_train_student(&common, &variant, samples, envmaps, share, pair_every, targets)
         }
         Command::Bench(b) => crate::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {

@@ -360,6 +360,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
             heldout: 0,
             envmaps: 2,
             share: 0.9,
+            pair_every: 2,
             seed: 1,
             progress: false,
             targets: Targets::Teacher,
@@ -367,7 +368,18 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         },
     )
     .unwrap();
-    assert_eq!(data.samples.len(), 3);
+    // Sample 1 is a two-hand scene: the drawn right hand beside a mirrored left, one
+    // training sample per hand, each with the teacher's (finite, lit) colours.
+    assert_eq!(data.samples.len(), 4);
+    let pair: Vec<_> = data.samples.iter().filter(|s| s.frame >= relit::nn::train::PAIR_KEY).collect();
+    assert_eq!(pair.len(), 2);
+    let (fg, hands) = &data.frames[&pair[0].frame];
+    assert_eq!(fg.hands.len(), 2);
+    assert_eq!(hands.iter().map(|h| h.side).collect::<Vec<_>>(), [Side::Right, Side::Left]);
+    assert!(hands[1].pose.root.translation.x > hands[0].pose.root.translation.x, "left hand on +x");
+    for s in &pair {
+        assert!(s.target.iter().flatten().all(|v| v.is_finite()) && s.target.iter().any(|c| c[0] > 0.0));
+    }
     // The teacher's renders cache to disk under a key: a second run reads the same targets,
     // a different key or a damaged file renders again.
     let cache = std::env::temp_dir().join(format!("relit-student-data-{}.bin", std::process::id()));
@@ -377,6 +389,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         heldout: 0,
         envmaps: 2,
         share: 0.9,
+        pair_every: 2,
         seed: 1,
         progress: false,
         targets: Targets::Teacher,
@@ -395,6 +408,29 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     relit::nn::train::student_data(&p, &cap, Some(&t), &with("b")).unwrap();
     assert_ne!(std::fs::read(&cache).unwrap(), bytes, "another key renders and rewrites");
     let _ = std::fs::remove_file(&cache);
+    // #14's check in small: a student trained on a few teacher renders ends below physics on
+    // held-out samples (test-split poses under validation envmaps). A fresh student *is*
+    // physics (zero head, physics base), so the held-out curve's first point is physics' loss.
+    let held = relit::nn::train::student_data(
+        &p,
+        &cap,
+        Some(&t),
+        &relit::nn::train::DataOptions { samples: 8, heldout: 3, cache: None, ..with("unused") },
+    )
+    .unwrap();
+    assert_eq!((held.samples.len() - held.heldout, held.heldout), (12, 3), "8 draws, 4 of them two-hand scenes");
+    let o = relit::nn::train::TrainOptions {
+        steps: 40,
+        checkpoint_every: 20,
+        name: "student_heldout".into(),
+        ..opts.clone()
+    };
+    relit::nn::train::train_student(&p, &held, Variant::Ours, &o, &dev()).unwrap();
+    let text = std::fs::read_to_string(o.path(".heldout.csv")).unwrap();
+    let h: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert_eq!(h.len(), 3, "{text}");
+    eprintln!("student held-out loss: physics {:.4e} → {:.4e} → {:.4e}", h[0], h[1], h[2]);
+    assert!(h[2] < h[0], "held-out: physics {:.4e}, trained {:.4e}", h[0], h[2]);
     for v in [Variant::Ours, Variant::Dram] {
         let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
         let s: Student = relit::nn::train::train_student(&p, &data, v, &o, &dev()).unwrap();
@@ -432,6 +468,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         heldout: 0,
         envmaps: 2,
         share: 0.9,
+        pair_every: 2,
         seed: 1,
         progress: false,
         targets,

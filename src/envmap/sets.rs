@@ -40,6 +40,13 @@ pub fn train_test(seed: u64, n_train: usize, n_test: usize) -> (Vec<EnvEntry>, V
     (generate(seed, n_train, "train"), generate(seed.wrapping_add(1_000_003), n_test, "test"))
 }
 
+/// Validation envmaps, disjoint from both halves of the fixed split (a third seed): what a
+/// training run's held-out loss is measured under, so that choosing a run by it never looks
+/// at the test envmaps that Table 2 reports.
+pub fn validation(seed: u64, n: usize) -> Vec<EnvEntry> {
+    generate(seed.wrapping_add(2_000_003), n, "val")
+}
+
 /// Resolve a spec: a file path (by extension) or a preset name.
 pub fn from_spec(spec: &str) -> Result<(Envmap, super::LoadReport), EnvmapError> {
     let p = std::path::Path::new(spec);
@@ -59,7 +66,9 @@ mod tests {
         let (tr, te) = train_test(1, 8, 4);
         assert_eq!(train_test(1, 8, 4), (tr.clone(), te.clone()));
         assert!(tr.iter().all(|a| te.iter().all(|b| a.spec != b.spec)));
-        for e in tr.iter().chain(&te) {
+        let va = validation(1, 4);
+        assert!(va.iter().all(|v| tr.iter().chain(&te).all(|o| o.spec != v.spec)));
+        for e in tr.iter().chain(&te).chain(&va) {
             let (env, _) = from_spec(&e.spec).unwrap();
             assert!(env.energy() > 0.0, "{}", e.spec);
         }

@@ -11,7 +11,7 @@ use super::teacher::{tensor4, to_vec, Teacher};
 use super::weights;
 use crate::capture::format::{Capture, Lit};
 use crate::frame::Prepared;
-use crate::math::Rng;
+use crate::math::{Rng, Side};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
@@ -554,6 +554,8 @@ pub struct StudentSample {
     /// 12 UV feature planes traced with and without visibility (unnormalised).
     pub uv_vis: Vec<f32>,
     pub uv_novis: Vec<f32>,
+    /// Key of its scene in `StudentData::frames`: the capture frame, or `PAIR_KEY + sample`
+    /// for a two-hand scene built from two of them.
     pub frame: usize,
     pub k: usize,
     pub eye: Vec3A,
@@ -611,11 +613,17 @@ pub struct StudentData {
 #[derive(Clone, Debug)]
 pub struct DataOptions {
     pub samples: usize,
-    /// Held-out samples after them (test-split poses, same envmaps), logged, never trained on.
+    /// Held-out samples after them (test-split poses under the validation envmaps), logged,
+    /// never trained on.
     pub heldout: usize,
     pub envmaps: usize,
     /// Teacher light budget (share of envmap energy kept).
     pub share: f32,
+    /// With teacher targets, every `pair_every`-th training sample (0: none) is a two-hand
+    /// scene: its right-hand frame beside the mirror image of a second train-split frame as
+    /// the left hand, so that the students see one hand shadow and light the other (the
+    /// light stage holds one hand).
+    pub pair_every: usize,
     pub seed: u64,
     pub progress: bool,
     pub targets: Targets,
@@ -627,9 +635,12 @@ pub struct DataOptions {
 }
 
 /// The cached targets of a student data set: a JSON header line (key, values per sample,
-/// sample count) then little-endian f32 RGB per texel (teacher) or pixel (reference) per
-/// sample.
-fn read_cache(path: &std::path::Path, key: &str) -> Option<Vec<Vec<[f32; 3]>>> {
+/// sample count, and `heldout: "validation"` where the held-out renders after the training
+/// ones are under the validation envmaps) then little-endian f32 RGB per texel (teacher) or
+/// pixel (reference) per sample. Returns the targets and whether their held-out part is
+/// usable (caches written before the validation envmaps hold held-out renders under training
+/// envmaps, which only their training prefix may serve).
+fn read_cache(path: &std::path::Path, key: &str) -> Option<(Vec<Vec<[f32; 3]>>, bool)> {
     let bytes = std::fs::read(path).ok()?;
     let nl = bytes.iter().position(|&b| b == b'\n')?;
     let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
@@ -645,12 +656,16 @@ fn read_cache(path: &std::path::Path, key: &str) -> Option<Vec<Vec<[f32; 3]>>> {
     if !f.iter().all(|v| v.is_finite()) {
         return None;
     }
-    Some(f.chunks_exact(3 * n).map(|s| s.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()).collect())
+    let validation = head["heldout"].as_str() == Some(HELDOUT_ENVS);
+    Some((f.chunks_exact(3 * n).map(|s| s.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()).collect(), validation))
 }
+
+/// The cache header's mark of held-out renders under the validation envmaps.
+const HELDOUT_ENVS: &str = "validation";
 
 fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 3]]]) -> std::io::Result<()> {
     let n = targets.first().map_or(0, |t| t.len());
-    let head = serde_json::json!({ "key": key, "texels": n, "samples": targets.len() });
+    let head = serde_json::json!({ "key": key, "texels": n, "samples": targets.len(), "heldout": HELDOUT_ENVS });
     let mut bytes = serde_json::to_vec(&head).expect("header");
     bytes.push(b'\n');
     for t in targets {
@@ -662,6 +677,16 @@ fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 3]]]) -> st
     }
     crate::encode::write_atomic(path, &bytes)
 }
+
+/// Keys of two-hand training scenes in `StudentData::frames` start here (above any capture
+/// frame index).
+pub const PAIR_KEY: usize = 1 << 40;
+/// Each hand of a two-hand training scene sits this far from the rig centre along x, metres
+/// (the capture sequence's own two-hand spread).
+const PAIR_SPREAD: f32 = 0.06;
+
+/// Validation envmaps the held-out samples are drawn under (`envmap::sets::validation`).
+pub const VALIDATION_ENVMAPS: usize = 8;
 
 /// Render the students' training set: train-split poses of `cap`, training envmaps (the
 /// fixed split's train half) at random yaw, eyes at the capture's cameras; targets from the
@@ -677,10 +702,13 @@ pub fn student_data(
     use crate::frame::{Knobs, Renderer, Timings, VisMode};
     let geoms = Geoms::new(prepared);
     let (train_envs, _) = sets::train_test(cap.manifest.render.seed, opts.envmaps, 0);
-    let envs: Vec<crate::envmap::Envmap> = train_envs
-        .iter()
-        .map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(|x| x.to_string()))
-        .collect::<Result<_, _>>()?;
+    let load = |set: &[sets::EnvEntry]| -> Result<Vec<crate::envmap::Envmap>, String> {
+        set.iter().map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(|x| x.to_string())).collect()
+    };
+    let envs = load(&train_envs)?;
+    // Held-out samples: test-split poses under validation envmaps (neither the training nor
+    // Table 2's test envmaps), so the held-out loss is the condition Table 2 measures.
+    let val_envs = load(&sets::validation(cap.manifest.render.seed, VALIDATION_ENVMAPS))?;
     let split = |sp: crate::capture::sequence::Split| -> Vec<usize> {
         cap.manifest.frames.iter().filter(|f| f.split == sp).map(|f| f.index).collect()
     };
@@ -719,22 +747,47 @@ pub fn student_data(
         let from = if i < opts.samples { &poses } else { &test_poses };
         let f = from[(rng.next_u64() % from.len() as u64) as usize];
         let c = (rng.next_u64() % cap.manifest.cameras.len() as u64) as usize;
-        let env = &envs[(rng.next_u64() % envs.len() as u64) as usize];
+        let set = if i < opts.samples { &envs } else { &val_envs };
+        let env = &set[(rng.next_u64() % set.len() as u64) as usize];
         let yaw = rng.range(0.0, 360.0);
         let grid = LightGrid::from_envmap(env, rows, cols, yaw, 2);
         let sgrid = ShadingGrid::new(&grid);
         let eye = cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
-        let hands = cap.frame_hands(f);
-        if let std::collections::hash_map::Entry::Vacant(v) = data.frames.entry(f) {
+        let mut hands = cap.frame_hands(f);
+        let pair = opts.pair_every > 0
+            && i < opts.samples
+            && i % opts.pair_every == opts.pair_every - 1
+            && opts.targets == Targets::Teacher
+            && hands.len() == 1
+            && hands[0].side == Side::Right
+            && prepared.subject.hand(Side::Left).is_some();
+        let key = if pair {
+            let f2 = from[(rng.next_u64() % from.len() as u64) as usize];
+            let mut left = cap.frame_hands(f2).swap_remove(0);
+            // The mirror image in x of a right hand is the left hand with the same local
+            // rotations and the root conjugated by M = diag(−1, 1, 1).
+            let (q, t) = (left.pose.root.rotation, left.pose.root.translation);
+            left.side = Side::Left;
+            left.pose.root.rotation = glam::Quat::from_xyzw(q.x, -q.y, -q.z, q.w);
+            left.pose.root.translation = glam::Vec3::new(-t.x + PAIR_SPREAD, t.y, t.z);
+            hands[0].pose.root.translation.x -= PAIR_SPREAD;
+            hands.push(left);
+            PAIR_KEY + i
+        } else {
+            f
+        };
+        if let std::collections::hash_map::Entry::Vacant(v) = data.frames.entry(key) {
             v.insert((FrameGeom::new(prepared, &geoms, &hands)?, hands.clone()));
         }
-        let fg = &data.frames[&f].0;
+        let fg = &data.frames[&key].0;
         let mut t = Timings::default();
         let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
         let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
         let mut out = vec![Vec::new(); fg.hands.len()];
         let mut image = Vec::new();
-        match (&cached, opts.targets) {
+        // Held-out renders in a cache from before the validation envmaps are not used.
+        let cached_here = cached.as_ref().filter(|(_, val)| *val || i < opts.samples).map(|(c, _)| c);
+        match (cached_here, opts.targets) {
             (Some(c), Targets::Teacher) if next_cached + fg.hands.len() <= c.len() => {
                 for o in out.iter_mut() {
                     o.clone_from(&c[next_cached]);
@@ -752,7 +805,7 @@ pub fn student_data(
                         fg.hands.len()
                     ));
                 }
-                let rgb = match &cached {
+                let rgb = match cached_here {
                     Some(c) if next_cached < c.len() => {
                         next_cached += 1;
                         c[next_cached - 1].clone()
@@ -782,7 +835,7 @@ pub fn student_data(
                 side: hands[k].side,
                 uv_vis: vis.uv_features(idx_v[k]).to_vec(),
                 uv_novis: novis.uv_features(idx_n[k]).to_vec(),
-                frame: f,
+                frame: key,
                 k,
                 eye,
                 grid: grid.clone(),
@@ -798,7 +851,7 @@ pub fn student_data(
     }
     pb.finish_and_clear();
     if let Some((p, key)) = &opts.cache {
-        if cached.as_ref().map(|c| c.len()) != Some(data.samples.len()) {
+        if cached.as_ref().map(|(c, val)| (c.len(), *val)) != Some((data.samples.len(), true)) {
             let rgb: Vec<Vec<[f32; 3]>> = match opts.targets {
                 Targets::Teacher => raw,
                 Targets::Reference { .. } => {
