@@ -402,6 +402,8 @@ fn run_train_student(
         if pair_every > 0 {
             h.update(format!("/pairs/{pair_every}").as_bytes());
         }
+        // The envmap sets' generator: studios gained an azimuth (v2).
+        h.update(b"/sets-v2");
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {

@@ -67,7 +67,9 @@ pub fn sky(elev: f32, azim: f32, size_deg: f32, sun: f32, sky: f32, width: usize
 }
 
 /// A dark studio with `n` softboxes around the subject (key, fill, rim, ...).
-pub fn studio(n: usize, width: usize) -> Envmap {
+/// `n` soft boxes (1..=6) of a fixed layout, the whole layout turned by `azim` degrees about
+/// +Y (a light at azimuth φ moves to φ + azim).
+pub fn studio(n: usize, azim: f32, width: usize) -> Envmap {
     let mut env = Envmap::new(width, width / 2, [0.03, 0.03, 0.03]);
     let boxes = [
         (35.0, 140.0, 2.5),
@@ -77,8 +79,9 @@ pub fn studio(n: usize, width: usize) -> Envmap {
         (70.0, -60.0, 0.8),
         (5.0, -30.0, 0.4),
     ];
+    let turn = azim;
     for &(elev, azim, power) in boxes.iter().cycle().take(n) {
-        let d = direction((90.0f32 - elev).to_radians(), (azim as f32).to_radians());
+        let d = direction((90.0f32 - elev).to_radians(), (azim as f32 + turn).to_radians());
         add_disc(&mut env, d, 12.0, [power; 3]);
     }
     env
@@ -176,7 +179,11 @@ fn build(spec: &str) -> Result<Envmap, EnvmapError> {
             num(&p, "sky", 0.5, 0.0, 1e9, "in 0..=1e9")?,
             res,
         )),
-        "studio" => Ok(studio(num(&p, "n", 3.0, 1.0, 6.0, "in 1..=6")? as usize, res)),
+        "studio" => Ok(studio(
+            num(&p, "n", 3.0, 1.0, 6.0, "in 1..=6")? as usize,
+            num(&p, "azim", 0.0, -360.0, 360.0, "in -360..=360 degrees")?,
+            res,
+        )),
         "random" => {
             let seed = match (p.get("seed"), &bare) {
                 (Some(s), _) | (None, Some(s)) => s.parse::<u64>().map_err(|_| EnvmapError::Param {

@@ -27,7 +27,9 @@ pub fn generate(seed: u64, n: usize, prefix: &str) -> Vec<EnvEntry> {
                     rng.range(2.0, 12.0),
                     rng.range(0.2, 1.0)
                 ),
-                1 => format!("studio:n={}", 1 + rng.next_u64() % 6),
+                // Turned by a random azimuth: six layouts alone would repeat across the
+                // training, validation and test sets.
+                1 => format!("studio:n={},azim={:.1}", 1 + rng.next_u64() % 6, rng.range(-180.0, 180.0)),
                 _ => format!("random:seed={}", rng.next_u64() % 1_000_000),
             };
             EnvEntry { name: format!("{prefix}{i:03}"), spec }
@@ -63,10 +65,11 @@ mod tests {
 
     #[test]
     fn sets_are_seeded_disjoint_and_loadable() {
-        let (tr, te) = train_test(1, 8, 4);
-        assert_eq!(train_test(1, 8, 4), (tr.clone(), te.clone()));
+        // The shipped runs' sizes: 24 training envmaps, 8 validation, up to 16 test.
+        let (tr, te) = train_test(1, 24, 16);
+        assert_eq!(train_test(1, 24, 16), (tr.clone(), te.clone()));
         assert!(tr.iter().all(|a| te.iter().all(|b| a.spec != b.spec)));
-        let va = validation(1, 4);
+        let va = validation(1, 8);
         assert!(va.iter().all(|v| tr.iter().chain(&te).all(|o| o.spec != v.spec)));
         for e in tr.iter().chain(&te).chain(&va) {
             let (env, _) = from_spec(&e.spec).unwrap();
