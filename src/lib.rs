@@ -16,6 +16,7 @@ pub mod encode;
 pub mod envmap;
 pub mod features;
 pub mod frame;
+pub mod fuzzing;
 pub mod gpu;
 pub mod math;
 pub mod mvp;

@@ -537,6 +537,11 @@ fn nice() {
     }
 }
 
+/// Validate a submission as `Submit` does, without queueing it (the fuzz target's entry).
+pub fn validate_request(req: &proto::SubmitJobRequest, subjects: &[Arc<Subject>]) -> Result<(), Status> {
+    validate_job(req, subjects).map(|_| ())
+}
+
 fn validate_job(
     req: &proto::SubmitJobRequest,
     subjects: &[Arc<Subject>],
