@@ -59,7 +59,7 @@ fn write_seeds() {
     used.sort();
     used.dedup();
     let remap = |i: u32| used.binary_search(&i).unwrap() as u32;
-    let pick = |v: usize| used.iter().map(|&i| i as usize).map(move |i| i).take(v);
+    let pick = |v: usize| used.iter().map(|&i| i as usize).take(v);
     let n = used.len();
     let mut small = m.clone();
     small.positions = pick(n).map(|i| m.positions[i]).collect();

@@ -942,3 +942,74 @@ async fn a_session_names_its_colour_model() {
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("`model`") && e.message().contains("best"), "{}", e.message());
 }
+
+/// A teacher job's checkpoint: the light sums of a render stopped partway (during its second
+/// hand), written and read back as a job does, resume to an image bit for bit the straight
+/// render's, and the progress it reports starts where the checkpoint left off.
+#[test]
+fn teacher_renders_resume_from_checkpointed_light_sums() {
+    use relit::math::Side;
+    use relit::nn::teacher::{render_image_resume, HandSums};
+    let p = Arc::new(relit::frame::Prepared::new(Arc::new(Subject::default_subject()), Tier::Lite));
+    let t = relit::nn::shipped::teacher(&p).unwrap();
+    let s = &p.subject;
+    let hands = relit::scene::arrange(
+        s,
+        &[
+            (Side::Right, relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap()),
+            (Side::Left, relit::subject::pose::Pose::preset("pinch", Side::Left).unwrap()),
+        ],
+        10.0,
+    );
+    let cam = relit::scene::camera_preset("front", s, &hands, 24, 24).unwrap();
+    let env = relit::envmap::procedural::from_name("sky:elev=30,azim=40").unwrap();
+    let grid = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 15.0, 1);
+    let render = |sums: &mut Vec<HandSums>, stop_after: usize, seen: &mut Vec<usize>| {
+        let mut img = relit::mvp::march::Image::default();
+        let mut ckpt = None;
+        let r =
+            render_image_resume(&t, &p, &hands, &grid, 0.97, &cam, 0.5, &mut img, sums, &mut |d, n, before, cur| {
+                seen.push(d);
+                assert!(d <= n);
+                if seen.len() == stop_after {
+                    ckpt = Some((before.to_vec(), cur.clone()));
+                    return false;
+                }
+                true
+            })
+            .unwrap();
+        (r.is_some(), img, ckpt)
+    };
+    let (mut straight_seen, mut none) = (Vec::new(), Vec::new());
+    let (done, straight, _) = render(&mut none, usize::MAX, &mut straight_seen);
+    assert!(done);
+    let batches = straight_seen.len();
+    assert!(batches >= 4, "{batches} batches");
+    // Stop in the second hand's batches, checkpoint through the job's file format, resume.
+    let stop = batches / 2 + 1;
+    let (done, _, ckpt) = render(&mut Vec::new(), stop, &mut Vec::new());
+    assert!(!done);
+    let (before, cur) = ckpt.unwrap();
+    assert_eq!(before.len(), 1, "stopped in the second hand");
+    let dir = std::env::temp_dir().join(format!("relit-teacher-ckpt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("partial.bin");
+    relit::server::jobs::write_teacher_partial(&path, &before, &cur).unwrap();
+    let mut sums = relit::server::jobs::read_teacher_partial(&path).unwrap();
+    assert_eq!(sums[0], before[0]);
+    let mut seen = Vec::new();
+    let (done, resumed, _) = render(&mut sums, usize::MAX, &mut seen);
+    assert!(done);
+    assert_eq!(resumed.rgba, straight.rgba, "bit for bit the straight render");
+    assert_eq!(seen.len(), batches - stop, "only the batches after the checkpoint ran");
+    assert_eq!(seen[0], straight_seen[stop], "progress resumes where it stopped");
+    // A truncated or foreign checkpoint is not read as one.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
+    assert!(relit::server::jobs::read_teacher_partial(&path).is_none());
+    let mut img = relit::mvp::march::Image::default();
+    img.resize(4, 4);
+    relit::server::jobs::write_partial(&path, &img, 2).unwrap();
+    assert!(relit::server::jobs::read_teacher_partial(&path).is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -166,17 +166,45 @@ impl Teacher {
         out: &mut Vec<[f32; 3]>,
         done: &mut dyn FnMut(usize) -> bool,
     ) -> bool {
+        self.colour_resume(fg, k, lights, eye, out, &mut HandSums::default(), &mut |n, _| done(n))
+    }
+
+    /// [`Teacher::colour_progress`] from the sums `acc` holds (the first `acc.lights` lights
+    /// already summed; empty: none), which it keeps up to date and passes to `done` after each
+    /// batch, so that a caller can checkpoint them. Resumed at any batch boundary, the sums
+    /// are bit for bit those of a straight run (the same additions in the same order). The
+    /// burn path (teachers without the inference program) always starts over.
+    #[allow(clippy::too_many_arguments)]
+    pub fn colour_resume(
+        &self,
+        fg: &FrameGeom,
+        k: usize,
+        lights: &[Light],
+        eye: Vec3A,
+        out: &mut Vec<[f32; 3]>,
+        acc: &mut HandSums,
+        done: &mut dyn FnMut(usize, &HandSums) -> bool,
+    ) -> bool {
         let n = self.spec.res * self.spec.res;
         let (full, stride) = self.full_res(fg);
-        let mut low = vec![[0.0f32; 3]; n];
+        let with_base = self.spec.physics_base;
+        let fits = acc.low.len() == n && acc.base.len() == if with_base { full * full } else { 0 };
+        let boundary = acc.lights.is_multiple_of(self.batch.max(1)) || acc.lights == lights.len();
+        if !fits || acc.lights > lights.len() || self.fast.is_none() || !boundary {
+            *acc = HandSums {
+                lights: 0,
+                low: vec![[0.0; 3]; n],
+                base: vec![[0.0; 3]; if with_base { full * full } else { 0 }],
+            };
+        }
+        let mut low = std::mem::take(&mut acc.low);
         if let Some(fast) = &self.fast {
             // Per light: inputs, one decode (max(out, 0) at its output), the weighted sum.
             let (mut x, mut irr, mut o) = (vec![0.0f32; TEACHER_IN * n], vec![[0.0f32; 3]; n], Vec::new());
-            let with_base = self.spec.physics_base;
-            let mut base_full = vec![[0.0f32; 3]; if with_base { full * full } else { 0 }];
+            let mut base_full = std::mem::take(&mut acc.base);
             let mut base_low = vec![[0.0f32; 3]; if with_base { n } else { 0 }];
             let joint = subsample(&fg.joint[k], full, stride);
-            for chunk in lights.chunks(self.batch.max(1)) {
+            for chunk in lights[acc.lights..].chunks(self.batch.max(1)) {
                 for light in chunk {
                     let f = &fg.frames[k];
                     light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
@@ -193,11 +221,19 @@ impl Teacher {
                         }
                     }
                 }
-                if !done(chunk.len()) {
+                // The sums go back into `acc` for `done` to see (and keep, on a stop).
+                acc.lights += chunk.len();
+                acc.low = low;
+                acc.base = base_full;
+                if !done(chunk.len(), acc) {
                     return false;
                 }
+                low = std::mem::take(&mut acc.low);
+                base_full = std::mem::take(&mut acc.base);
             }
             finish_colour(&low, full, stride, with_base.then_some(&base_full[..]), out);
+            acc.low = low;
+            acc.base = base_full;
             return true;
         }
         let mut base_full = self.spec.physics_base.then(|| vec![[0.0f32; 3]; full * full]);
@@ -220,7 +256,8 @@ impl Teacher {
                     }
                 }
             }
-            if !done(chunk.len()) {
+            acc.lights += chunk.len();
+            if !done(chunk.len(), acc) {
                 return false;
             }
         }
@@ -262,6 +299,15 @@ fn finish_colour(low: &[[f32; 3]], full: usize, stride: usize, base: Option<&[[f
     }
 }
 
+/// A teacher render's running sums for one hand: the lights summed so far, the grid-resolution
+/// colour sum and, with a physics base, the full-resolution base sum. What a job checkpoints.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HandSums {
+    pub lights: usize,
+    pub low: Vec<[f32; 3]>,
+    pub base: Vec<[f32; 3]>,
+}
+
 /// What [`render_image`] did.
 #[derive(Clone, Copy, Debug)]
 pub struct TeacherRender {
@@ -287,6 +333,32 @@ pub fn render_image(
     image: &mut crate::mvp::march::Image,
     progress: &mut dyn FnMut(usize, usize) -> bool,
 ) -> Result<Option<TeacherRender>, String> {
+    let mut sums = Vec::new();
+    render_image_resume(teacher, prepared, scene, grid, share, camera, step, image, &mut sums, &mut |d, n, _, _| {
+        progress(d, n)
+    })
+}
+
+/// `progress(done, total, finished hands' sums, the current hand's sums)` → go on.
+pub type ResumeProgress<'a> = dyn FnMut(usize, usize, &[HandSums], &HandSums) -> bool + 'a;
+
+/// [`render_image`] from per-hand sums (`sums[k]`: hand k's lights summed so far; missing or
+/// mismatched sums start that hand over). `progress(done, total, finished, current)` gets
+/// the sums of the hands already finished and of the one in progress after each batch, what
+/// a job checkpoints; done counts the resumed lights, so progress never goes backwards.
+#[allow(clippy::too_many_arguments)]
+pub fn render_image_resume(
+    teacher: &Teacher,
+    prepared: &crate::frame::Prepared,
+    scene: &[crate::frame::SceneHand],
+    grid: &LightGrid,
+    share: f32,
+    camera: &crate::camera::Camera,
+    step: f32,
+    image: &mut crate::mvp::march::Image,
+    sums: &mut Vec<HandSums>,
+    progress: &mut ResumeProgress,
+) -> Result<Option<TeacherRender>, String> {
     if !(share > 0.0 && share <= 1.0) {
         return Err(format!("`share` must be in (0, 1], got {share}"));
     }
@@ -295,13 +367,23 @@ pub fn render_image(
     let geoms = super::frame::Geoms::new(prepared);
     let fg = FrameGeom::new(prepared, &geoms, scene)?;
     let total = lights.len() * fg.hands.len();
-    let mut done = 0;
+    sums.resize(fg.hands.len(), HandSums::default());
+    let mut done: usize = sums.iter().map(|s| s.lights.min(lights.len())).sum();
     let eye = camera.position();
     let mut colours = vec![Vec::new(); fg.hands.len()];
     for (k, c) in colours.iter_mut().enumerate() {
-        let go = teacher.colour_progress(&fg, k, &lights, eye, c, &mut |n| {
+        let (before, rest) = sums.split_at_mut(k);
+        let acc = &mut rest[0];
+        // A hand that resumes over from zero gives back the lights it had counted.
+        let had = acc.lights.min(lights.len());
+        let mut first = true;
+        let go = teacher.colour_resume(&fg, k, &lights, eye, c, acc, &mut |n, a| {
+            if first {
+                done = done - had + (a.lights - n);
+                first = false;
+            }
             done += n;
-            progress(done, total)
+            progress(done, total, before, a)
         });
         if !go {
             return Ok(None);

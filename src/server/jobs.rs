@@ -404,11 +404,13 @@ impl Jobs {
             let mut last = std::time::Instant::now();
             let mut progress = |d: usize, n: usize| {
                 if last.elapsed().as_secs_f64() > 0.2 || d == n {
-                    self.update(e, |r| r.progress = d as f32 / n.max(1) as f32 * 0.99);
+                    // Monotone: a resumed job reports from its checkpoint on.
+                    self.update(e, |r| r.progress = r.progress.max(d as f32 / n.max(1) as f32 * 0.99));
                     last = std::time::Instant::now();
                 }
                 self.slice(e)
             };
+            let partial = dir.join("partial.bin");
             // With a GPU worker, the teacher's per-light network and shadows run there too.
             let r = match self.pool.as_ref().and_then(|p| p.device()) {
                 Some(dev) => {
@@ -423,23 +425,50 @@ impl Jobs {
                     .map_err(|e| e.to_string())?;
                     gt.render_image(&frame.hands, &grid, share, &cam, open.knobs.step, &mut img, &mut progress)?
                 }
-                None => crate::nn::teacher::render_image(
-                    &teacher,
-                    &prepared,
-                    &frame.hands,
-                    &grid,
-                    share,
-                    &cam,
-                    open.knobs.step,
-                    &mut img,
-                    &mut progress,
-                )?,
+                None => {
+                    // The CPU teacher checkpoints its light sums per hand (every 2 s at most)
+                    // and resumes from them: bit for bit the straight run's sums.
+                    let mut sums = read_teacher_partial(&partial).unwrap_or_default();
+                    if sums.iter().any(|s| s.lights > 0) {
+                        metrics::counter!("relit_teacher_jobs_resumed_total").increment(1);
+                        let done: usize = sums.iter().map(|s| s.lights).sum();
+                        tracing::info!("job {id} resumes its teacher sums at {done} light passes");
+                    }
+                    let mut saved = std::time::Instant::now();
+                    let mut failed = None;
+                    let r = crate::nn::teacher::render_image_resume(
+                        &teacher,
+                        &prepared,
+                        &frame.hands,
+                        &grid,
+                        share,
+                        &cam,
+                        open.knobs.step,
+                        &mut img,
+                        &mut sums,
+                        &mut |d, n, before, cur| {
+                            if saved.elapsed() >= CHECKPOINT_EVERY {
+                                if let Err(err) = write_teacher_partial(&partial, before, cur) {
+                                    failed = Some(format!("{}: {err}", partial.display()));
+                                    return false;
+                                }
+                                saved = std::time::Instant::now();
+                            }
+                            progress(d, n)
+                        },
+                    )?;
+                    if let Some(f) = failed {
+                        return Err(f);
+                    }
+                    r
+                }
             };
             if r.is_none() {
                 return Ok(None);
             }
             let path = dir.join("result.exr");
             crate::encode::write_exr(&path, &img)?;
+            let _ = std::fs::remove_file(&partial);
             return Ok(Some(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)));
         }
         let hands: Vec<_> = frame
@@ -484,6 +513,55 @@ impl Jobs {
         let _ = std::fs::remove_file(&partial);
         Ok(Some(std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)))
     }
+}
+
+/// A teacher job's checkpoint: a JSON header line {"teacher": [{"lights", "low", "base"}, …]}
+/// (per hand: lights summed, then the lengths of its sums), then little-endian f32 RGB of
+/// each hand's low-resolution sum and base sum in turn (written atomically).
+pub fn write_teacher_partial(
+    path: &Path,
+    finished: &[crate::nn::teacher::HandSums],
+    current: &crate::nn::teacher::HandSums,
+) -> std::io::Result<()> {
+    let hands: Vec<&crate::nn::teacher::HandSums> = finished.iter().chain([current]).collect();
+    let head: Vec<serde_json::Value> = hands
+        .iter()
+        .map(|h| serde_json::json!({ "lights": h.lights, "low": h.low.len(), "base": h.base.len() }))
+        .collect();
+    let mut bytes = serde_json::to_vec(&serde_json::json!({ "teacher": head })).expect("header");
+    bytes.push(b'\n');
+    for h in hands {
+        for v in h.low.iter().chain(&h.base).flatten() {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    crate::encode::write_atomic(path, &bytes)
+}
+
+/// A teacher checkpoint's per-hand sums; None when there is none or it is not one whole file
+/// this code wrote (then the job starts over).
+pub fn read_teacher_partial(path: &Path) -> Option<Vec<crate::nn::teacher::HandSums>> {
+    let bytes = std::fs::read(path).ok()?;
+    let nl = bytes.iter().position(|&b| b == b'\n')?;
+    let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+    let mut body = bytes[nl + 1..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+    let want: usize = head["teacher"]
+        .as_array()?
+        .iter()
+        .map(|h| 12 * (h["low"].as_u64().unwrap_or(0) + h["base"].as_u64().unwrap_or(0)) as usize)
+        .sum();
+    if bytes.len() - nl - 1 != want {
+        return None;
+    }
+    let mut take =
+        |n: usize| -> Vec<[f32; 3]> { (0..n).map(|_| [0; 3].map(|_| body.next().unwrap_or(f32::NAN))).collect() };
+    let mut out = Vec::new();
+    for h in head["teacher"].as_array()? {
+        let (lights, low, base) =
+            (h["lights"].as_u64()? as usize, h["low"].as_u64()? as usize, h["base"].as_u64()? as usize);
+        out.push(crate::nn::teacher::HandSums { lights, low: take(low), base: take(base) });
+    }
+    out.iter().all(|h| h.low.iter().chain(&h.base).flatten().all(|v| v.is_finite())).then_some(out)
 }
 
 /// A path-tracer job's checkpoint: a JSON header line {"rows", "width", "height"}, then
