@@ -468,6 +468,10 @@ pub struct ServeArgs {
     /// freeing its session slot.
     #[arg(long, env = "RELIT_IDLE_TIMEOUT_S", default_value_t = 10.0)]
     pub idle_timeout_s: f64,
+    /// Admit streams while their frame rates (OpenSession.fps) × measured worker time per
+    /// frame fit this share of the workers; beyond it `open` gets RESOURCE_EXHAUSTED.
+    #[arg(long, env = "RELIT_MAX_LOAD", default_value_t = 0.85)]
+    pub max_load: f64,
     /// Subject bundles to serve besides the embedded default (directories).
     #[arg(long)]
     pub subject: Vec<PathBuf>,
@@ -1106,8 +1110,12 @@ pub fn run(cli: Cli) -> Result<()> {
             if !(a.idle_timeout_s > 0.0 && a.idle_timeout_s <= 86_400.0) {
                 bail!("`idle-timeout-s` must be in (0, 86400], got {}", a.idle_timeout_s);
             }
+            if !(a.max_load > 0.0 && a.max_load <= 16.0) {
+                bail!("`max-load` must be in (0, 16] (a share of the workers), got {}", a.max_load);
+            }
             let config = crate::server::Config {
                 idle_timeout: std::time::Duration::from_secs_f64(a.idle_timeout_s),
+                max_load: a.max_load,
                 max_sessions: a.max_sessions,
                 token: a.token.clone(),
                 job_dir: Some(job_dir),

@@ -1013,3 +1013,53 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
     assert!(relit::server::jobs::read_teacher_partial(&path).is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// #16 item 3: streams are admitted by measured capacity. The first stream (nothing
+/// measured) is admitted and teaches the cost; a second asking more than the pool has left
+/// is refused with RESOURCE_EXHAUSTED naming the limit, while the first keeps streaming;
+/// once the first closes, the second is admitted. A bad `fps` is INVALID_ARGUMENT.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn streams_are_admitted_by_measured_capacity() {
+    let s = start(Config { max_load: 0.05, ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut o = open();
+    o.fps = 240.0;
+    // The first stream, held open by lockstep frames (each after the previous reply).
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(o.clone())) }).await.unwrap();
+    let mut first = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    for k in 0..3 {
+        tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, k))) }).await.unwrap();
+        assert!(first.message().await.unwrap().unwrap().error.is_none());
+    }
+    let e = session(&s.addr, o.clone(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    assert!(e.message().contains("--max-load") && e.message().contains("240 fps"), "{}", e.message());
+    // The admitted stream is unaffected.
+    tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, 9))) }).await.unwrap();
+    assert_eq!(first.message().await.unwrap().unwrap().seq, 9);
+    drop(tx);
+    while let Ok(Some(_)) = first.message().await {}
+    drop(first);
+    // Its load is released when it closes (the server notices the closed stream).
+    let mut admitted = None;
+    for _ in 0..100 {
+        match session(&s.addr, o.clone(), vec![moving_frame(&subj, 1)], None).await {
+            Ok(r) => {
+                admitted = Some(r);
+                break;
+            }
+            Err(e) => {
+                assert_eq!(e.code(), Code::ResourceExhausted);
+                tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+            }
+        }
+    }
+    assert_eq!(admitted.expect("admitted once the first stream closed")[0].seq, 1);
+    let mut bad = open();
+    bad.fps = 500.0;
+    let e = session(&s.addr, bad, vec![], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("`fps`") && e.message().contains("0..=240"), "{}", e.message());
+}

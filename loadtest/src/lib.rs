@@ -34,6 +34,11 @@ pub struct Report {
     pub received: u64,
     pub skipped_by_server: u64,
     pub errors: u64,
+    /// Opens the server refused for capacity (RESOURCE_EXHAUSTED); each is retried after
+    /// 200 ms until the run ends, as a client would.
+    pub refused_opens: u64,
+    /// Sessions the server admitted.
+    pub admitted: usize,
     pub sessions_with_frames: usize,
     pub throughput_fps: f64,
     pub latency_ms_p50: f64,
@@ -47,6 +52,8 @@ pub struct Report {
 }
 
 struct SessionResult {
+    refused: u64,
+    admitted: bool,
     sent: u64,
     received: u64,
     skipped: u64,
@@ -58,6 +65,8 @@ struct SessionResult {
 
 async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
     let mut res = SessionResult {
+        refused: 0,
+        admitted: false,
         sent: 0,
         received: 0,
         skipped: 0,
@@ -72,17 +81,44 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
     };
     let mut open = default_open(cfg.size);
     open.tier = cfg.tier.clone();
+    open.fps = cfg.rate_hz as f32;
     if !cfg.visibility.is_empty() {
         open.knobs = Some(relit::server::proto::Knobs { visibility: cfg.visibility.clone(), ..Default::default() });
     }
-    let (tx, rx) = tokio::sync::mpsc::channel(16);
-    if tx.send(StreamRequest { msg: Some(Msg::Open(open)) }).await.is_err() {
-        res.error = true;
-        return res;
-    }
+    let run_end = Instant::now() + Duration::from_secs_f64(cfg.seconds);
+    // Open, retrying every 200 ms while the server refuses for capacity.
+    let (tx, stream) = loop {
+        let (tx, rx) = tokio::sync::mpsc::channel(16);
+        if tx.send(StreamRequest { msg: Some(Msg::Open(open.clone())) }).await.is_err() {
+            res.error = true;
+            return res;
+        }
+        let mut req = tonic::Request::new(tokio_stream::wrappers::ReceiverStream::new(rx));
+        if let Some(t) = &cfg.token {
+            req.metadata_mut().insert("authorization", format!("Bearer {t}").parse().expect("token"));
+        }
+        match client.stream(req).await {
+            Ok(resp) => break (tx, resp.into_inner()),
+            Err(s) if s.code() == tonic::Code::ResourceExhausted && Instant::now() < run_end => {
+                res.refused += 1;
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            Err(s) if s.code() == tonic::Code::ResourceExhausted => {
+                res.refused += 1;
+                return res;
+            }
+            Err(_) => {
+                res.error = true;
+                return res;
+            }
+        }
+    };
+    res.admitted = true;
     let sent_at: Arc<Mutex<HashMap<u64, Instant>>> = Arc::default();
     let period = Duration::from_secs_f64(1.0 / cfg.rate_hz.max(0.1));
-    let frames = (cfg.seconds * cfg.rate_hz).ceil().max(1.0) as u64;
+    // An admitted session streams until the run ends.
+    let left = run_end.saturating_duration_since(Instant::now()).as_secs_f64().max(0.2);
+    let frames = (left * cfg.rate_hz).ceil().max(1.0) as u64;
     let static_pose = cfg.static_pose;
     let sender = {
         let sent_at = sent_at.clone();
@@ -104,40 +140,31 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
             n
         })
     };
-    let mut req = tonic::Request::new(tokio_stream::wrappers::ReceiverStream::new(rx));
-    if let Some(t) = &cfg.token {
-        req.metadata_mut().insert("authorization", format!("Bearer {t}").parse().expect("token"));
-    }
-    let deadline = Instant::now() + Duration::from_secs_f64(cfg.seconds + 10.0);
-    match client.stream(req).await {
-        Ok(resp) => {
-            let mut stream = resp.into_inner();
-            loop {
-                let left = deadline.saturating_duration_since(Instant::now());
-                match tokio::time::timeout(left, stream.message()).await {
-                    Ok(Ok(Some(r))) => {
-                        res.received += 1;
-                        res.skipped = r.skipped;
-                        res.batch_sum += r.batch as u64;
-                        if !res.models.contains(&r.model) {
-                            res.models.push(r.model.clone());
-                        }
-                        if let Some(t) = sent_at.lock().unwrap().get(&r.seq) {
-                            res.latencies_us.push(t.elapsed().as_micros() as u64);
-                        }
-                        if r.seq + 1 >= frames {
-                            break;
-                        }
-                    }
-                    Ok(Ok(None)) => break,
-                    Ok(Err(_)) | Err(_) => {
-                        res.error = true;
-                        break;
-                    }
+    let deadline = Instant::now() + Duration::from_secs_f64(left + 10.0);
+    let mut stream = stream;
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match tokio::time::timeout(left, stream.message()).await {
+            Ok(Ok(Some(r))) => {
+                res.received += 1;
+                res.skipped = r.skipped;
+                res.batch_sum += r.batch as u64;
+                if !res.models.contains(&r.model) {
+                    res.models.push(r.model.clone());
+                }
+                if let Some(t) = sent_at.lock().unwrap().get(&r.seq) {
+                    res.latencies_us.push(t.elapsed().as_micros() as u64);
+                }
+                if r.seq + 1 >= frames {
+                    break;
                 }
             }
+            Ok(Ok(None)) => break,
+            Ok(Err(_)) | Err(_) => {
+                res.error = true;
+                break;
+            }
         }
-        Err(_) => res.error = true,
     }
     res.sent = sender.await.unwrap_or(0);
     res
@@ -152,6 +179,8 @@ pub async fn run(cfg: &Config) -> Report {
     let mut batch_sum = 0u64;
     for t in tasks {
         let r = t.await.unwrap_or(SessionResult {
+            refused: 0,
+            admitted: false,
             sent: 0,
             received: 0,
             skipped: 0,
@@ -170,6 +199,8 @@ pub async fn run(cfg: &Config) -> Report {
         rep.received += r.received;
         rep.skipped_by_server += r.skipped;
         rep.errors += r.error as u64;
+        rep.refused_opens += r.refused;
+        rep.admitted += r.admitted as usize;
         rep.sessions_with_frames += (r.received > 0) as usize;
         for l in r.latencies_us {
             let _ = hist.record(l.max(1));

@@ -39,6 +39,11 @@ struct Args {
     /// In-process server: longest a frame waits for its batch, milliseconds.
     #[arg(long, default_value_t = 2.0)]
     max_queue_delay_ms: f64,
+    /// In-process admission check: one session alone, then `--sessions` at once (offer
+    /// several times what the pool holds); reports the admitted sessions' p99 against the
+    /// lone one's.
+    #[arg(long)]
+    admission: bool,
 }
 
 #[tokio::main]
@@ -60,7 +65,31 @@ async fn main() -> anyhow::Result<()> {
         token: a.token,
         static_pose: a.static_pose,
     };
-    let json = if a.in_process {
+    let json = if a.admission {
+        let pool = relit::server::pool::PoolConfig {
+            workers: a.workers,
+            max_batch: a.max_batch[0],
+            max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
+            ..Default::default()
+        };
+        pool.validate().map_err(anyhow::Error::msg)?;
+        let alone = relit_loadtest::Config { sessions: 1, ..cfg.clone() };
+        let unloaded = relit_loadtest::run_in_process(&alone, pool.clone()).await.map_err(anyhow::Error::msg)?;
+        let loaded = relit_loadtest::run_in_process(&cfg, pool).await.map_err(anyhow::Error::msg)?;
+        let ratio = loaded.latency_ms_p99 / unloaded.latency_ms_p99.max(1e-9);
+        let offered = cfg.sessions as f64 / loaded.admitted.max(1) as f64;
+        eprintln!(
+            "alone: p99 {:.1} ms; {} offered, {} admitted ({offered:.1}× offered), {} opens refused; admitted p99 {:.1} ms ({ratio:.2}× alone)",
+            unloaded.latency_ms_p99, cfg.sessions, loaded.admitted, loaded.refused_opens, loaded.latency_ms_p99
+        );
+        serde_json::to_string_pretty(&serde_json::json!({
+            "workers": a.workers,
+            "unloaded": unloaded,
+            "loaded": loaded,
+            "offered_over_admitted": offered,
+            "p99_over_unloaded": ratio,
+        }))?
+    } else if a.in_process {
         if !(0.0..=1000.0).contains(&a.max_queue_delay_ms) {
             anyhow::bail!("`max-queue-delay-ms` must be in 0..=1000, got {}", a.max_queue_delay_ms);
         }

@@ -10,7 +10,10 @@ async fn short_load_run() {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = format!("http://{}", listener.local_addr().unwrap());
     let (stop, rx) = tokio::sync::oneshot::channel::<()>();
-    let cfg = Config { warm_tiers: vec![Tier::Tiny], ..Config::default() };
+    // Admission far above the pool (16 workers' worth): this run checks the load generator
+    // and the streams, not capacity (`--admission` measures that); on a busy machine three
+    // 30 Hz sessions can measure above one worker.
+    let cfg = Config { warm_tiers: vec![Tier::Tiny], max_load: 16.0, ..Config::default() };
     tokio::spawn(serve_on(listener, vec![Arc::new(Subject::default_subject())], cfg, async {
         let _ = rx.await;
     }));

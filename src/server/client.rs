@@ -44,6 +44,7 @@ pub fn default_open(size: u32) -> proto::OpenSession {
         envmap: None,
         exposure: 0.0,
         model: String::new(),
+        fps: 0.0,
     }
 }
 

@@ -5,6 +5,7 @@
 //! Frames run on the worker pool (`pool`), which batches the decoder across sessions;
 //! offline jobs (`jobs`) run the teacher or the path tracer at low priority.
 
+pub mod admission;
 pub mod client;
 pub mod jobs;
 pub mod pool;
@@ -51,6 +52,9 @@ pub struct Config {
     /// A stream that sends no message for this long is closed (DEADLINE_EXCEEDED) and its
     /// session slot freed.
     pub idle_timeout: std::time::Duration,
+    /// Admission: streams are admitted while their frame rates × measured frame costs stay
+    /// within this share of the pool's workers (`admission`).
+    pub max_load: f64,
 }
 
 impl Default for Config {
@@ -64,6 +68,7 @@ impl Default for Config {
             tls: None,
             pool: pool::PoolConfig::default(),
             idle_timeout: std::time::Duration::from_secs(10),
+            max_load: 0.85,
         }
     }
 }
@@ -79,6 +84,7 @@ pub struct State {
     stopping: tokio::sync::watch::Receiver<bool>,
     pub uploads: validate::Uploads,
     pub pool: Arc<pool::Pool>,
+    pub admission: Arc<admission::Admission>,
 }
 
 impl State {
@@ -88,7 +94,9 @@ impl State {
         stopping: tokio::sync::watch::Receiver<bool>,
     ) -> Result<Arc<State>, String> {
         let pool = Arc::new(pool::Pool::new(config.pool.clone())?);
+        let admission = admission::Admission::new(pool.workers(), config.max_load);
         Ok(Arc::new(State {
+            admission,
             subjects,
             prepared: Mutex::new(HashMap::new()),
             sessions: AtomicUsize::new(0),
@@ -164,6 +172,18 @@ impl Relit for Service {
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         // Loaded once per (subject, tier, weights) per process; later sessions share it.
         let model = validate::colour_model(&valid, &prepared)?;
+        let kind = admission::Kind {
+            tier: valid.tier.name(),
+            model: model.as_ref().map_or("physics", |m| crate::frame::ColourModel::name(&**m)).into(),
+            knobs: format!("{:?}/{}", valid.knobs, valid.stereo_shared),
+            views: valid.views.len(),
+            pixels: valid.views.iter().map(|v| v.width as u64 * v.height as u64).sum(),
+            hands: valid.sides.len(),
+        };
+        let ticket = self.state.admission.admit(kind, valid.fps).map_err(|r| {
+            metrics::counter!("relit_sessions_refused_total", "reason" => "capacity").increment(1);
+            Status::resource_exhausted(r.to_string())
+        })?;
         let subject = prepared.subject.clone();
         let (tx, rx) = mpsc::channel::<Result<proto::StreamReply, Status>>(4);
         // Newest pending frame wins.
@@ -248,6 +268,7 @@ impl Relit for Service {
         let state = self.state.clone();
         tokio::spawn(async move {
             let _permit = permit;
+            let ticket = ticket;
             let seat = state.pool.seat();
             let mut session = Some(Box::new(session::Session::new(prepared, valid, model)));
             loop {
@@ -292,7 +313,10 @@ impl Relit for Service {
                     }
                 };
                 let (s, reply) = match done {
-                    Ok(d) => (d.session, d.reply),
+                    Ok(d) => {
+                        ticket.observe(d.service_s);
+                        (d.session, d.reply)
+                    }
                     Err(e) => {
                         let _ = tx.send(Err(Status::internal(format!("the worker dropped the frame: {e}")))).await;
                         break;

@@ -80,6 +80,9 @@ impl PoolConfig {
 pub struct Done {
     pub session: Box<Session>,
     pub reply: Result<proto::StreamReply, FrameError>,
+    /// Worker time this frame took: its batch's wall time over the batch's frames (what
+    /// admission costs a session by).
+    pub service_s: f64,
 }
 
 /// A frame the pool would not queue, with the session and frame handed back.
@@ -216,6 +219,11 @@ impl Pool {
         &self.config
     }
 
+    /// Worker threads running batches (one per GPU, else the configured CPU workers).
+    pub fn workers(&self) -> usize {
+        self.workers.len()
+    }
+
     /// Seat a session at the worker with the fewest sessions.
     pub fn seat(&self) -> Seat {
         let (worker, w) =
@@ -329,7 +337,9 @@ impl WorkerCtx {
                 Some(d) => run_batch_gpu(tasks, start, d),
                 None => run_batch(tasks, start),
             });
-            for (reply, d) in done {
+            let per_frame = start.elapsed().as_secs_f64() / n.max(1) as f64;
+            for (reply, mut d) in done {
+                d.service_s = per_frame;
                 let _ = reply.send(d); // a session that left drops its receiver
             }
             self.busy.add(-(n as isize));
@@ -375,7 +385,7 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
         .into_iter()
         .map(|(mut s, fl, reply)| {
             let r = fl.map(|f| s.finish(f));
-            (reply, Done { session: s, reply: r })
+            (reply, Done { session: s, reply: r, service_s: 0.0 })
         })
         .collect()
 }
@@ -423,7 +433,7 @@ fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(toki
         .into_iter()
         .map(|(mut s, fl, reply, on_gpu)| {
             let r = fl.and_then(|f| if on_gpu { s.gpu_finish(f, gpu_s, on) } else { s.render_in_flight(f) });
-            (reply, Done { session: s, reply: r })
+            (reply, Done { session: s, reply: r, service_s: 0.0 })
         })
         .collect()
 }

@@ -13,6 +13,9 @@ use glam::{Quat, Vec3};
 use tonic::Status;
 
 pub const MIN_SIZE: u32 = 16;
+/// `OpenSession.fps` bounds and the rate a session that names none is costed at.
+pub const MAX_FPS: f32 = 240.0;
+pub const DEFAULT_FPS: f64 = 30.0;
 pub const MAX_SIZE: u32 = 4096;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -192,6 +195,8 @@ pub struct ValidOpen {
     pub stereo_shared: bool,
     /// The colour stage asked for (resolved against the subject and tier by the registry).
     pub model: crate::nn::registry::Choice,
+    /// The frame rate the client will stream at, Hz (admission costs the session by it).
+    pub fps: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -431,6 +436,11 @@ pub fn open(
     }
     let (kn, preset) = knobs(&o.knobs)?;
     let model = crate::nn::registry::Choice::parse(&o.model).map_err(|e| Invalid::new("model", e.to_string()))?;
+    let fps = finite("fps", o.fps)?;
+    if !(0.0..=MAX_FPS).contains(&fps) {
+        return Err(Invalid::new("fps", format!("must be in 0..={MAX_FPS} Hz (0: {DEFAULT_FPS}), got {fps}")).into());
+    }
+    let fps = if fps == 0.0 { DEFAULT_FPS } else { fps as f64 };
     Ok(ValidOpen {
         subject: name,
         sides,
@@ -444,6 +454,7 @@ pub fn open(
         exposure,
         stereo_shared: o.knobs.as_ref().is_some_and(|k| k.stereo_shared),
         model,
+        fps,
     })
 }
 

@@ -1,0 +1,234 @@
+//! Admission by capacity (#16 item 3), after the overload managers of Envoy and Triton: a
+//! stream is admitted only while the frame rates the admitted streams ask for fit the pool's
+//! measured capacity, so that admitted sessions keep their latency when more are offered than
+//! the pool can serve.
+//!
+//! - A session's **cost** is the worker time its frames take: each batch's wall time divided
+//!   among its frames (the pool measures it, `Done::service_s`), as an exponentially weighted
+//!   mean per *kind* of session: tier, colour model, knobs, views × pixels, hands. Sessions of
+//!   one kind share their measurements, so a new session is costed by those before it.
+//! - A session's **load** is its requested frame rate (`OpenSession.fps`) times its cost.
+//! - The pool's **capacity** is its worker count (each worker runs one batch at a time):
+//!   load is admitted up to `max_load` × capacity (`--max-load`, default 0.85).
+//! - A kind never measured is costed at the dearest kind measured at its tier (else any
+//!   tier), scaled up by its pixels where it has more. With nothing measured yet, one such
+//!   session at a time is admitted (slow start: a burst of opens on a cold server gets one
+//!   in and refuses the rest until its frames have taught the cost; clients retry). One
+//!   session is always admitted, however dear, so that the service stays usable.
+//!
+//! Refusals are RESOURCE_EXHAUSTED naming the numbers and the limit.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// What makes two sessions cost the same per frame.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Kind {
+    pub tier: &'static str,
+    pub model: String,
+    /// The knobs (their Debug form: every field that changes the work).
+    pub knobs: String,
+    pub views: usize,
+    pub pixels: u64,
+    pub hands: usize,
+}
+
+#[derive(Default)]
+struct State {
+    /// Admitted sessions: id → (kind, requested frames per second).
+    sessions: HashMap<u64, (Kind, f64)>,
+    /// Seconds of worker time per frame, per kind (EWMA): measured, or the estimate an
+    /// admitted session of an unmeasured kind was costed at.
+    cost: HashMap<Kind, f64>,
+    /// Kinds with measured frames (their count).
+    measured: HashMap<Kind, u64>,
+    next: u64,
+}
+
+pub struct Admission {
+    state: Mutex<State>,
+    capacity: f64,
+    max_load: f64,
+}
+
+/// An admitted session; dropping it releases its load.
+pub struct Ticket {
+    id: u64,
+    kind: Kind,
+    admission: Arc<Admission>,
+}
+
+impl Drop for Ticket {
+    fn drop(&mut self) {
+        let mut s = self.admission.state.lock().expect("lock");
+        s.sessions.remove(&self.id);
+        metrics::gauge!("relit_admitted_load").set(load(&s) / self.admission.capacity);
+    }
+}
+
+impl Ticket {
+    /// Record a frame's measured worker time for this session's kind.
+    pub fn observe(&self, seconds: f64) {
+        if !(seconds.is_finite() && seconds > 0.0) {
+            return;
+        }
+        let mut s = self.admission.state.lock().expect("lock");
+        let first = !s.measured.contains_key(&self.kind);
+        *s.measured.entry(self.kind.clone()).or_default() += 1;
+        let c = s.cost.entry(self.kind.clone()).or_insert(seconds);
+        // The first measurement replaces the estimate; then weight 0.1: the mean over the
+        // last ~10 frames, quick to learn, slow to swing.
+        if first {
+            *c = seconds;
+        } else {
+            *c += 0.1 * (seconds - *c);
+        }
+    }
+}
+
+fn load(s: &State) -> f64 {
+    s.sessions.values().map(|(k, fps)| fps * s.cost.get(k).copied().unwrap_or(0.0)).sum()
+}
+
+/// Why a session was refused, for the status message and the metric.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refusal {
+    pub asked: f64,
+    pub admitted: f64,
+    pub capacity: f64,
+    pub max_load: f64,
+    pub cost_s: f64,
+    pub fps: f64,
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.cost_s.is_nan() {
+            return write!(
+                f,
+                "the pool is still measuring what a session like this costs (one is admitted at a time until its \
+                 frames have been timed); retry in a moment"
+            );
+        }
+        write!(
+            f,
+            "the pool is at capacity: this session asks {:.0} fps × {:.1} ms per frame = {:.2} workers, \
+             admitted sessions use {:.2} of the pool's {} worker(s), and the limit (`--max-load`) is {:.2} of \
+             them; retry later or ask a lower `fps`",
+            self.fps,
+            self.cost_s * 1e3,
+            self.asked,
+            self.admitted,
+            self.capacity,
+            self.max_load * self.capacity
+        )
+    }
+}
+
+impl Admission {
+    pub fn new(capacity: usize, max_load: f64) -> Arc<Admission> {
+        Arc::new(Admission { state: Mutex::default(), capacity: capacity.max(1) as f64, max_load })
+    }
+
+    /// The estimated worker seconds per frame of `kind` (None: nothing measured yet).
+    fn estimate(s: &State, kind: &Kind) -> Option<f64> {
+        if let Some(c) = s.measured.get(kind).and(s.cost.get(kind)) {
+            return Some(*c);
+        }
+        let dearest = |same_tier: bool| {
+            s.cost
+                .iter()
+                .filter(|(k, _)| s.measured.contains_key(*k) && (!same_tier || k.tier == kind.tier))
+                .map(|(k, c)| c * (kind.pixels as f64 / k.pixels.max(1) as f64).max(1.0))
+                .fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.max(c))))
+        };
+        dearest(true).or_else(|| dearest(false))
+    }
+
+    /// Admit a session of `kind` asking `fps` frames per second.
+    pub fn admit(self: &Arc<Self>, kind: Kind, fps: f64) -> Result<Ticket, Refusal> {
+        let mut s = self.state.lock().expect("lock");
+        let admitted = load(&s);
+        if let Some(cost) = Self::estimate(&s, &kind) {
+            let asked = fps * cost;
+            if !s.sessions.is_empty() && admitted + asked > self.max_load * self.capacity {
+                return Err(Refusal {
+                    asked,
+                    admitted,
+                    capacity: self.capacity,
+                    max_load: self.max_load,
+                    cost_s: cost,
+                    fps,
+                });
+            }
+            // Until its kind is measured, the session's load is costed at the estimate.
+            s.cost.entry(kind.clone()).or_insert(cost);
+        } else if s.sessions.values().any(|(k, _)| !s.measured.contains_key(k)) {
+            return Err(Refusal {
+                asked: f64::NAN,
+                admitted,
+                capacity: self.capacity,
+                max_load: self.max_load,
+                cost_s: f64::NAN,
+                fps,
+            });
+        }
+        s.next += 1;
+        let id = s.next;
+        s.sessions.insert(id, (kind.clone(), fps));
+        metrics::gauge!("relit_admitted_load").set(load(&s) / self.capacity);
+        Ok(Ticket { id, kind, admission: self.clone() })
+    }
+
+    /// Admitted load in workers (for tests and the metric).
+    pub fn load(&self) -> f64 {
+        load(&self.state.lock().expect("lock"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kind(tier: &'static str, pixels: u64) -> Kind {
+        Kind { tier, model: "student".into(), knobs: "default".into(), views: 1, pixels, hands: 1 }
+    }
+
+    #[test]
+    fn sessions_are_admitted_while_their_rates_fit_the_measured_capacity() {
+        let a = Admission::new(2, 0.8);
+        // Nothing measured: one session is admitted, a second waits until its frames have
+        // taught the cost (10 ms per frame).
+        let first = a.admit(kind("lite", 1000), 30.0).unwrap();
+        let wait = a.admit(kind("lite", 1000), 30.0).err().expect("slow start");
+        assert!(wait.to_string().contains("still measuring"), "{wait}");
+        for _ in 0..100 {
+            first.observe(0.010);
+        }
+        assert!((a.load() - 0.3).abs() < 1e-6, "{}", a.load());
+        // 30 fps × 10 ms = 0.3 workers each: four more fit in 1.6, the fifth does not.
+        let more: Vec<Ticket> = (0..4).map(|_| a.admit(kind("lite", 1000), 30.0).unwrap()).collect();
+        assert!((a.load() - 1.5).abs() < 1e-6);
+        let r = a.admit(kind("lite", 1000), 30.0).err().expect("over capacity");
+        assert!((r.asked - 0.3).abs() < 1e-6 && (r.admitted - 1.5).abs() < 1e-6, "{r:?}");
+        let msg = r.to_string();
+        assert!(msg.contains("--max-load") && msg.contains("1.60") && msg.contains("30 fps"), "{msg}");
+        // A lower rate fits; an unmeasured kind at the tier is costed at the dearest there,
+        // scaled by its pixels (4× the pixels: 40 ms).
+        assert!(a.admit(kind("lite", 4000), 3.0).is_err(), "3 × 40 ms = 0.12 does not fit in 0.1");
+        let slow = a.admit(kind("lite", 4000), 2.0).unwrap();
+        assert!((a.load() - 1.58).abs() < 1e-6, "{}", a.load());
+        drop(slow);
+        // Closing sessions frees their load.
+        drop(more);
+        assert!((a.load() - 0.3).abs() < 1e-6);
+        drop(first);
+        assert_eq!(a.load(), 0.0);
+        // One session is always admitted, however dear.
+        let lone = a.admit(kind("paper", 1 << 20), 240.0).unwrap();
+        lone.observe(1.0);
+        assert!(a.admit(kind("paper", 1 << 20), 1.0).is_err());
+        drop(lone);
+        assert!(a.admit(kind("paper", 1 << 20), 240.0).is_ok());
+    }
+}
