@@ -15,11 +15,11 @@ pub const COUNTERS: &[(&str, &str)] = &[
     ("relit_requests_invalid_total", "Stream messages refused as invalid (answered with a per-frame error)."),
     ("relit_requests_total", "gRPC calls by method and the status code they ended with at the transport."),
     ("relit_requests_refused_total", "gRPC calls refused (non-OK status) by method and code."),
-    ("relit_sessions_refused_total", "Sessions refused at open, by reason."),
+    ("relit_sessions_refused_total", "Sessions refused at open, by reason (max_sessions, capacity)."),
     ("relit_sessions_expired_total", "Streams closed after the idle timeout."),
     ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
     ("relit_teacher_jobs_total", "Job state changes, by the state entered."),
-    ("relit_teacher_jobs_resumed_total", "Path-tracer jobs resumed from a checkpoint after a restart."),
+    ("relit_teacher_jobs_resumed_total", "Jobs (path tracer or CPU teacher) resumed from a checkpoint after a restart."),
     ("relit_teacher_jobs_expired_total", "Ended jobs removed after the retention."),
 ];
 
@@ -27,6 +27,7 @@ pub const COUNTERS: &[(&str, &str)] = &[
 pub const GAUGES: &[(&str, &str)] = &[
     ("relit_sessions_active", "Streams holding a session slot."),
     ("relit_queue_depth", "Frames queued on the worker pool."),
+    ("relit_admitted_load", "Admitted streams' fps x measured frame cost, as a share of the workers."),
     ("relit_jobs", "Jobs by state (queued, running)."),
     ("relit_process_resident_bytes", "Resident set size of the server process."),
     ("relit_process_open_fds", "Open file descriptors of the server process."),
