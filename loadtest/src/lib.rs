@@ -259,3 +259,53 @@ pub async fn run_in_process(cfg: &Config, pool: relit::server::pool::PoolConfig)
     let _ = server.await;
     Ok(rep)
 }
+
+/// One sample of this process's resources (Linux /proc; zeros elsewhere).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct ProcSample {
+    pub t_s: f64,
+    pub rss_bytes: u64,
+    pub open_fds: u64,
+    pub threads: u64,
+}
+
+/// This process's resident memory, open descriptors and threads now.
+pub fn proc_sample(t_s: f64) -> ProcSample {
+    let page = 4096u64;
+    let rss = std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| s.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
+        .map_or(0, |p| p * page);
+    let fds = std::fs::read_dir("/proc/self/fd").map_or(0, |d| d.count() as u64);
+    let threads = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("Threads:")).and_then(|l| l[8..].trim().parse().ok()))
+        .unwrap_or(0);
+    ProcSample { t_s, rss_bytes: rss, open_fds: fds, threads }
+}
+
+/// A soak run: the load against an in-process server (so the samples are the server's
+/// process) while a sampler records RSS, descriptors and threads every `every`.
+pub async fn soak_in_process(
+    cfg: &Config,
+    pool: relit::server::pool::PoolConfig,
+    every: Duration,
+) -> Result<(Report, Vec<ProcSample>), String> {
+    let t0 = Instant::now();
+    let samples: Arc<Mutex<Vec<ProcSample>>> = Arc::default();
+    let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let sampler = {
+        let (samples, stop) = (samples.clone(), stop.clone());
+        tokio::spawn(async move {
+            while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+                samples.lock().unwrap().push(proc_sample(t0.elapsed().as_secs_f64()));
+                tokio::time::sleep(every).await;
+            }
+        })
+    };
+    let rep = run_in_process(cfg, pool).await;
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    let _ = sampler.await;
+    let s = samples.lock().unwrap().clone();
+    Ok((rep?, s))
+}

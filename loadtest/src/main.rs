@@ -44,6 +44,10 @@ struct Args {
     /// lone one's.
     #[arg(long)]
     admission: bool,
+    /// In-process soak: the load for `--seconds`, sampling the process's RSS, descriptors and
+    /// threads every 5 s; JSON (with --json) and a plot (PATH.png beside it).
+    #[arg(long)]
+    soak: bool,
 }
 
 #[tokio::main]
@@ -65,7 +69,49 @@ async fn main() -> anyhow::Result<()> {
         token: a.token,
         static_pose: a.static_pose,
     };
-    let json = if a.admission {
+    let json = if a.soak {
+        let pool = relit::server::pool::PoolConfig {
+            workers: a.workers,
+            max_batch: a.max_batch[0],
+            max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
+            ..Default::default()
+        };
+        pool.validate().map_err(anyhow::Error::msg)?;
+        let every = std::time::Duration::from_secs(5);
+        let (rep, samples) = relit_loadtest::soak_in_process(&cfg, pool, every).await.map_err(anyhow::Error::msg)?;
+        // Flat: the last minute's mean against the first minute's after a minute's warm-up.
+        let window = |lo: f64, hi: f64, f: fn(&relit_loadtest::ProcSample) -> f64| {
+            let v: Vec<f64> = samples.iter().filter(|s| s.t_s >= lo && s.t_s < hi).map(f).collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        let end = samples.last().map_or(0.0, |s| s.t_s);
+        let drift = |f: fn(&relit_loadtest::ProcSample) -> f64| {
+            window(end - 60.0, end + 1.0, f) / window(60.0, 120.0, f).max(1e-9)
+        };
+        let (rss, fds, thr) =
+            (drift(|s| s.rss_bytes as f64), drift(|s| s.open_fds as f64), drift(|s| s.threads as f64));
+        eprintln!(
+            "soak {:.0} s: {} admitted, {:.2} frames/s, p99 {:.1} ms; last minute / second minute: RSS {rss:.3}×, fds {fds:.3}×, threads {thr:.3}×",
+            rep.seconds, rep.admitted, rep.throughput_fps, rep.latency_ms_p99
+        );
+        if let Some(p) = &a.json {
+            let pts = |f: fn(&relit_loadtest::ProcSample) -> f64| -> Vec<(f64, f64)> {
+                samples.iter().map(|s| (s.t_s, f(s))).collect()
+            };
+            let (r, d, t) =
+                (pts(|s| s.rss_bytes as f64 / 1048576.0), pts(|s| s.open_fds as f64), pts(|s| s.threads as f64));
+            relit::nn::plot::loss_png(
+                &p.with_extension("png"),
+                &[("rss_mib", [200, 40, 40], &r), ("open_fds", [40, 40, 200], &d), ("threads", [40, 150, 40], &t)],
+            )?;
+        }
+        serde_json::to_string_pretty(&serde_json::json!({
+            "workers": a.workers,
+            "report": rep,
+            "drift_last_over_second_minute": { "rss": rss, "open_fds": fds, "threads": thr },
+            "samples": samples,
+        }))?
+    } else if a.admission {
         let pool = relit::server::pool::PoolConfig {
             workers: a.workers,
             max_batch: a.max_batch[0],
