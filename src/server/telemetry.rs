@@ -19,7 +19,10 @@ pub const COUNTERS: &[(&str, &str)] = &[
     ("relit_sessions_expired_total", "Streams closed after the idle timeout."),
     ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
     ("relit_teacher_jobs_total", "Job state changes, by the state entered."),
-    ("relit_teacher_jobs_resumed_total", "Jobs (path tracer or CPU teacher) resumed from a checkpoint after a restart."),
+    (
+        "relit_teacher_jobs_resumed_total",
+        "Jobs (path tracer or CPU teacher) resumed from a checkpoint after a restart.",
+    ),
     ("relit_teacher_jobs_expired_total", "Ended jobs removed after the retention."),
 ];
 
