@@ -449,7 +449,7 @@ fn report_trained(opts: &crate::nn::train::TrainOptions) {
 }
 
 /// Steps and teacher renders of the shipped students' recipe.
-pub const STUDENT_STEPS: usize = 600;
+pub const STUDENT_STEPS: usize = 700;
 pub const STUDENT_SAMPLES: usize = 320;
 
 /// Steps of the shipped teacher's recipe.
