@@ -15,7 +15,8 @@
 #                        sed -e "s/^export default 'data:application\/exr;base64,//" -e "s/'.*//" \
 #                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
 #   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
-#                    students: about 100 minutes on 2 cores), into models/default/lite.
+#                    students: about 80 minutes on 2 cores, most of it the
+#                    students' 432 teacher renders with every grid light), into models/default/lite.
 #
 # Which command writes which figure:
 #   results/bench.txt              relit bench
