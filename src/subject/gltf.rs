@@ -73,7 +73,27 @@ pub fn import(path: &Path, side: Option<Side>) -> Result<Subject, GltfError> {
 }
 
 pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Result<Subject, GltfError> {
-    let g = gltf::Gltf::from_slice(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
+    // gltf-json 1.4's validation indexes a primitive's POSITION accessor without checking
+    // it exists, and panics on such a file (found by `fuzz/`, the gltf target; the input is
+    // in its corpus): the primitives' accessor indices are checked first, and a panic left in
+    // the parser is still a malformed file, not a crash of the importer.
+    let unchecked =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
+    let json = unchecked.document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let refs = prim.attributes.values().chain(prim.indices.as_ref());
+            if let Some(a) = refs.map(|a| a.value()).find(|&a| a >= json.accessors.len()) {
+                return Err(GltfError::Invalid(format!(
+                    "meshes[{m}].primitives[{p}] refers to accessor {a}, the file has {}",
+                    json.accessors.len()
+                )));
+            }
+        }
+    }
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(bytes))
+        .map_err(|_| GltfError::Parse("malformed glTF: the parser gave up on it".into()))?;
+    let g = parsed.map_err(|e| GltfError::Parse(e.to_string()))?;
     let doc = &g.document;
     let mut buffers = Vec::new();
     for b in doc.buffers() {
