@@ -74,7 +74,11 @@ pub fn request(data: &[u8]) {
     let check_frame = |open: &validate::ValidOpen, f: &proto::Frame| {
         if let Ok((vf, _)) = validate::frame(f, open, &subjects[0], &uploads) {
             assert_eq!(vf.hands.len() + vf.untracked.len(), open.sides.len());
-            assert!(vf.hands.iter().all(|h| h.pose.local.iter().all(|q| q.is_finite() && q.is_normalized())));
+            for h in &vf.hands {
+                for q in h.pose.local.iter().chain([&h.pose.root.rotation]) {
+                    assert!(q.is_finite() && q.is_normalized(), "accepted rotation {q:?} ({f:?})");
+                }
+            }
         }
     };
     match which % 5 {

@@ -110,7 +110,22 @@ pub fn triangle_tangents(p: [Vec3; 3], uv: [Vec2; 3]) -> (Vec3, Vec3) {
 
 /// A quaternion is usable as a rotation if finite and not (near) zero length.
 pub fn quat_is_valid(q: Quat) -> bool {
-    q.is_finite() && q.length_squared() > 1e-12
+    normalize_quat(q).is_some()
+}
+
+/// `q` as a unit quaternion, normalised in f64 so that any finite input works (in f32 a
+/// component of 1e20 overflows the squared length to infinity and normalises to zero; found
+/// by the request fuzz target); None for a non-finite or (near) zero one.
+pub fn normalize_quat(q: Quat) -> Option<Quat> {
+    if !q.is_finite() {
+        return None;
+    }
+    let v = q.to_array().map(|c| c as f64);
+    let len = v.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if !(len > 1e-6) {
+        return None;
+    }
+    Some(Quat::from_array(v.map(|c| (c / len) as f32)))
 }
 
 /// sRGB electro-optical transfer: encoded [0,1] → linear.
@@ -171,6 +186,24 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quaternions_normalise_at_any_finite_scale() {
+        for k in [1e-5f32, 1.0, 1e20, 3e38] {
+            let q = normalize_quat(Quat::from_xyzw(0.6 * k, 0.0, 0.0, 0.8 * k)).unwrap();
+            assert!(q.is_normalized() && (q.x - 0.6).abs() < 1e-6 && (q.w - 0.8).abs() < 1e-6, "{k}: {q:?}");
+        }
+        // The fuzzer's input: one component 2e35, the rest ordinary.
+        let q = normalize_quat(Quat::from_xyzw(2.1132952e35, 0.0, 0.0, 0.9872807)).unwrap();
+        assert!(q.is_normalized() && q.x == 1.0, "{q:?}");
+        for bad in [
+            Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+            Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0),
+            Quat::from_xyzw(1e-7, 0.0, 0.0, 0.0),
+        ] {
+            assert!(normalize_quat(bad).is_none(), "{bad:?}");
+        }
+    }
 
     #[test]
     fn closest_point_inside_and_at_vertex() {

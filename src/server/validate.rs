@@ -261,7 +261,7 @@ fn quat(field: &str, q: &Option<proto::Quat>) -> Result<Quat, Invalid> {
             format!("must be a finite, non-zero quaternion, got [{}, {}, {}, {}]", q.x, q.y, q.z, q.w),
         ));
     }
-    Ok(v.normalize())
+    Ok(crate::math::normalize_quat(v).expect("valid"))
 }
 
 fn pose(field: &str, p: &Option<proto::Pose>) -> Result<(Vec3, Quat), Invalid> {

@@ -77,8 +77,7 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
     // it exists, and panics on such a file (found by `fuzz/`, the gltf target; the input is
     // in its corpus): the primitives' accessor indices are checked first, and a panic left in
     // the parser is still a malformed file, not a crash of the importer.
-    let unchecked =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
+    let unchecked = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| GltfError::Parse(e.to_string()))?;
     let json = unchecked.document.as_json();
     for (m, mesh) in json.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
@@ -231,6 +230,39 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
                 "mesh primitive {pi}: mode {:?}, only triangles are supported",
                 prim.mode()
             )));
+        }
+        // The gltf crate's readers hit `unreachable!` on a component type the spec does not
+        // allow for an attribute (found by the gltf fuzz target): check each one first.
+        {
+            use gltf::accessor::{DataType as D, Dimensions as N};
+            use gltf::mesh::Semantic as S;
+            let allowed: [(S, &str, &[D], N); 5] = [
+                (S::Positions, "POSITION", &[D::F32], N::Vec3),
+                (S::Normals, "NORMAL", &[D::F32], N::Vec3),
+                (S::TexCoords(0), "TEXCOORD_0", &[D::U8, D::U16, D::F32], N::Vec2),
+                (S::Joints(0), "JOINTS_0", &[D::U8, D::U16], N::Vec4),
+                (S::Weights(0), "WEIGHTS_0", &[D::U8, D::U16, D::F32], N::Vec4),
+            ];
+            for (sem, name, types, dims) in allowed {
+                if let Some(a) = prim.get(&sem) {
+                    if !types.contains(&a.data_type()) || a.dimensions() != dims {
+                        return Err(GltfError::Invalid(format!(
+                            "mesh primitive {pi}: {name} must be {dims:?} of {types:?}, got {:?} of {:?}",
+                            a.dimensions(),
+                            a.data_type()
+                        )));
+                    }
+                }
+            }
+            if let Some(a) = prim.indices() {
+                if ![D::U8, D::U16, D::U32].contains(&a.data_type()) || a.dimensions() != N::Scalar {
+                    return Err(GltfError::Invalid(format!(
+                        "mesh primitive {pi}: indices must be scalar U8, U16 or U32, got {:?} of {:?}",
+                        a.dimensions(),
+                        a.data_type()
+                    )));
+                }
+            }
         }
         let rd = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
         let miss = |attribute| GltfError::MissingAttribute { primitive: pi, attribute };

@@ -155,7 +155,7 @@ impl Pose {
                     value: q.to_array(),
                 });
             }
-            self.local[j] = q.normalize();
+            self.local[j] = crate::math::normalize_quat(q).expect("valid");
         }
         if !quat_is_valid(self.root.rotation) {
             return Err(PoseError::InvalidRotation {
@@ -163,7 +163,7 @@ impl Pose {
                 value: self.root.rotation.to_array(),
             });
         }
-        self.root.rotation = self.root.rotation.normalize();
+        self.root.rotation = crate::math::normalize_quat(self.root.rotation).expect("valid");
         if !self.root.translation.is_finite() {
             return Err(PoseError::NonFinite {
                 field: "root.translation".into(),
@@ -253,7 +253,7 @@ impl Pose {
                 });
             }
         }
-        let rot: Vec<Quat> = xr.iter().map(|x| x.orientation.normalize()).collect();
+        let rot: Vec<Quat> = xr.iter().map(|x| crate::math::normalize_quat(x.orientation).expect("valid")).collect();
         let mut p = Pose::rest();
         let root_rot = (rot[WRIST] * skeleton.rest_rotation[WRIST].inverse()).normalize();
         p.root =
