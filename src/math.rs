@@ -122,7 +122,7 @@ pub fn normalize_quat(q: Quat) -> Option<Quat> {
     }
     let v = q.to_array().map(|c| c as f64);
     let len = v.iter().map(|c| c * c).sum::<f64>().sqrt();
-    if !(len > 1e-6) {
+    if len.is_nan() || len <= 1e-6 {
         return None;
     }
     Some(Quat::from_array(v.map(|c| (c / len) as f32)))
