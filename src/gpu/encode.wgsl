@@ -16,6 +16,10 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> out: array<u32>;
 
 fn aces(x: f32) -> f32 {
+    // As `encode::aces`: saturate past 1e3, where the x² terms would overflow to inf / inf.
+    if x >= 1e3 {
+        return 1.0;
+    }
     return clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
@@ -25,11 +29,6 @@ fn linear_to_srgb(v: f32) -> f32 {
         return c * 12.92;
     }
     return 1.055 * pow(c, 1.0 / 2.4) - 0.055;
-}
-
-fn finite(x: f32) -> bool {
-    // By the bits: compilers may assume comparisons never see NaN.
-    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
 }
 
 fn is_nan(x: f32) -> bool {
@@ -63,7 +62,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
         if params.filmic != 0u {
             v = aces(lin);
         }
-        if !finite(v) {
+        // Only NaN is left here (as on the CPU): +inf saturated above, in either curve.
+        if is_nan(v) {
             v = 0.0;
         }
         word |= u32(linear_to_srgb(v) * 255.0 + 0.5) << (8u * c);
