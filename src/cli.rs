@@ -97,6 +97,13 @@ pub enum TrainCmd {
         /// Samples per pixel of reference targets.
         #[arg(long, default_value_t = 16)]
         spp: u32,
+        /// Where the loss against teacher targets is taken: `texel` (every chart texel alike,
+        /// the paper's protocol) or `image` (teacher and student texels rendered through the
+        /// sample's march, so texels count by how much of the picture they make). Reference
+        /// targets are always image-space. Use another `--out` per choice: a checkpoint
+        /// resumes whatever the directory holds.
+        #[arg(long, default_value = "texel")]
+        loss: String,
     },
 }
 
@@ -359,7 +366,7 @@ fn run_train_student(
     envmaps: usize,
     share: f32,
     pair_every: usize,
-    targets: crate::nn::train::Targets,
+    (targets, space): (crate::nn::train::Targets, crate::nn::train::LossSpace),
 ) -> Result<()> {
     use crate::nn::student::Variant;
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
@@ -430,8 +437,28 @@ fn run_train_student(
             progress: !a.quiet,
             stop_at: a.stop_at,
         };
-        crate::nn::train::train_student(&prepared, &data, v, &opts, &dev).map_err(anyhow::Error::msg)?;
+        let trained =
+            crate::nn::train::train_student(&prepared, &data, v, space, &opts, &dev).map_err(anyhow::Error::msg)?;
         report_trained(&opts);
+        if data.heldout > 0 {
+            // Held-out loss in both spaces, for physics (a fresh net: its physics base) and
+            // the trained net: the texel loss can fall while the pictures get worse.
+            let spec = trained.spec.clone();
+            let fresh = crate::nn::student::Student {
+                variant: v,
+                net: crate::nn::net::Net::new(&spec, &dev),
+                spec,
+                dev: dev.clone(),
+            };
+            let (pt, pi) = crate::nn::train::heldout_losses(&prepared, &data, &fresh).map_err(anyhow::Error::msg)?;
+            let (st, si) = crate::nn::train::heldout_losses(&prepared, &data, &trained).map_err(anyhow::Error::msg)?;
+            say!(
+                "{}: held-out loss, texel / image space: physics {pt:.4e} / {pi:.4e}, trained {st:.4e} / {si:.4e} \
+                 (image: {:.2}x physics)",
+                v.name(),
+                si / pi
+            );
+        }
     }
     Ok(())
 }
@@ -1039,9 +1066,20 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Train(TrainCmd::Teacher(a)) => run_train_teacher(&a),
         Command::Eval(a) => run_eval(&a),
         Command::Teacher(TeacherCmd::Render { render, share, quiet }) => run_teacher_render(&render, share, quiet),
-        Command::Train(TrainCmd::Student { common, variant, samples, envmaps, share, pair_every, targets, spp }) => {
+        Command::Train(TrainCmd::Student {
+            common,
+            variant,
+            samples,
+            envmaps,
+            share,
+            pair_every,
+            targets,
+            spp,
+            loss,
+        }) => {
             let targets = crate::nn::train::Targets::parse(&targets, spp).map_err(anyhow::Error::msg)?;
-            run_train_student(&common, &variant, samples, envmaps, share, pair_every, targets)
+            let space = crate::nn::train::LossSpace::parse(&loss).map_err(anyhow::Error::msg)?;
+            run_train_student(&common, &variant, samples, envmaps, share, pair_every, (targets, space))
         }
         Command::Bench(b) => crate::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {

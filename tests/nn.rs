@@ -16,7 +16,7 @@ use relit::nn::inputs::{joint_input, upsample, upsample_adjoint, Light, JOINT_IN
 use relit::nn::net::Net;
 use relit::nn::student::{inputs, Student, Variant};
 use relit::nn::teacher::budget_cells;
-use relit::nn::train::Targets;
+use relit::nn::train::{LossSpace, Targets};
 use relit::nn::{teacher, weights};
 use relit::subject::mesh::Posed;
 use relit::subject::pose::{Pose, Root};
@@ -425,7 +425,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         name: "student_heldout".into(),
         ..opts.clone()
     };
-    relit::nn::train::train_student(&p, &held, Variant::Ours, &o, &dev()).unwrap();
+    relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Texel, &o, &dev()).unwrap();
     let text = std::fs::read_to_string(o.path(".heldout.csv")).unwrap();
     let h: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
     assert_eq!(h.len(), 3, "{text}");
@@ -433,7 +433,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     assert!(h[2] < h[0], "held-out: physics {:.4e}, trained {:.4e}", h[0], h[2]);
     for v in [Variant::Ours, Variant::Dram] {
         let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
-        let s: Student = relit::nn::train::train_student(&p, &data, v, &o, &dev()).unwrap();
+        let s: Student = relit::nn::train::train_student(&p, &data, v, LossSpace::Texel, &o, &dev()).unwrap();
         let smp = &data.samples[0];
         let (fg, hands) = &data.frames[&smp.frame];
         let run = |k: f32| {
@@ -489,7 +489,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let one = relit::nn::train::DataOptions { samples: 1, ..ropts(Targets::Reference { spp: 4 }) };
     let rdata = relit::nn::train::student_data(&p, &cap, None, &one).unwrap();
     let o = relit::nn::train::TrainOptions { steps: 30, name: "student_ref".into(), ..opts.clone() };
-    relit::nn::train::train_student(&p, &rdata, Variant::Ours, &o, &dev()).unwrap();
+    relit::nn::train::train_student(&p, &rdata, Variant::Ours, LossSpace::Image, &o, &dev()).unwrap();
     let text = std::fs::read_to_string(o.path(".loss.csv")).unwrap();
     let loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
     assert_eq!(loss.len(), 30);

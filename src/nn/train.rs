@@ -565,8 +565,32 @@ pub struct StudentSample {
     /// The capture camera `eye` sits at.
     pub camera: usize,
     /// Reference targets: the path tracer's image of the frame from `camera` (premultiplied
-    /// RGB, alpha unused) under the same rotated envmap; empty for teacher targets.
+    /// RGBA, alpha its coverage) under the same rotated envmap; empty for teacher targets.
     pub image: Vec<[f32; 4]>,
+}
+
+/// Where a student's loss against teacher targets is taken (reference targets are images,
+/// so their loss is always in image space).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LossSpace {
+    /// Texel MSE of colour / s over every texel on a chart, seen or not (the paper's
+    /// protocol): a texel on the back of the hand weighs as much as one the camera sees.
+    Texel,
+    /// The teacher's texels and the student's rendered through the linear march of the
+    /// sample's frame from its camera, compared by [`image_loss`]: texels count by how much
+    /// of the picture they make, which is what Table 2 measures.
+    Image,
+}
+
+impl LossSpace {
+    /// `texel` or `image`.
+    pub fn parse(s: &str) -> Result<LossSpace, String> {
+        match s {
+            "texel" => Ok(LossSpace::Texel),
+            "image" => Ok(LossSpace::Image),
+            _ => Err(format!("`loss` must be texel or image, got {s:?}")),
+        }
+    }
 }
 
 /// What the students learn to match.
@@ -635,21 +659,23 @@ pub struct DataOptions {
 }
 
 /// The cached targets of a student data set: a JSON header line (key, values per sample,
-/// sample count, and `heldout: "validation"` where the held-out renders after the training
-/// ones are under the validation envmaps) then little-endian f32 RGB per texel (teacher) or
-/// pixel (reference) per sample. Returns the targets and whether their held-out part is
-/// usable (caches written before the validation envmaps hold held-out renders under training
-/// envmaps, which only their training prefix may serve).
-fn read_cache(path: &std::path::Path, key: &str) -> Option<(Vec<Vec<[f32; 3]>>, bool)> {
+/// sample count, channels, and `heldout: "validation"` where the held-out renders after the
+/// training ones are under the validation envmaps) then little-endian f32 values per texel
+/// (teacher: RGB) or pixel (reference: premultiplied RGBA) per sample. Returns the targets
+/// (RGBA; alpha 1 where the file has RGB) and whether their held-out part is usable (caches
+/// written before the validation envmaps hold held-out renders under training envmaps, which
+/// only their training prefix may serve). A file with another channel count than `channels`
+/// is not used.
+fn read_cache(path: &std::path::Path, key: &str, channels: usize) -> Option<(Vec<Vec<[f32; 4]>>, bool)> {
     let bytes = std::fs::read(path).ok()?;
     let nl = bytes.iter().position(|&b| b == b'\n')?;
     let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
-    if head["key"].as_str()? != key {
+    if head["key"].as_str()? != key || head["channels"].as_u64().unwrap_or(3) as usize != channels {
         return None;
     }
     let (n, count) = (head["texels"].as_u64()? as usize, head["samples"].as_u64()? as usize);
     let body = &bytes[nl + 1..];
-    if body.len() != n * count * 12 {
+    if body.len() != n * count * 4 * channels {
         return None; // truncated or padded: not a file this code wrote whole
     }
     let f: Vec<f32> = body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
@@ -657,20 +683,24 @@ fn read_cache(path: &std::path::Path, key: &str) -> Option<(Vec<Vec<[f32; 3]>>, 
         return None;
     }
     let validation = head["heldout"].as_str() == Some(HELDOUT_ENVS);
-    Some((f.chunks_exact(3 * n).map(|s| s.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()).collect(), validation))
+    let px = |c: &[f32]| [c[0], c[1], c[2], if channels == 4 { c[3] } else { 1.0 }];
+    Some((f.chunks_exact(channels * n).map(|s| s.chunks_exact(channels).map(px).collect()).collect(), validation))
 }
 
 /// The cache header's mark of held-out renders under the validation envmaps.
 const HELDOUT_ENVS: &str = "validation";
 
-fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 3]]]) -> std::io::Result<()> {
+/// Write targets as [`read_cache`] reads them, the first `channels` of each value.
+fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 4]]], channels: usize) -> std::io::Result<()> {
     let n = targets.first().map_or(0, |t| t.len());
-    let head = serde_json::json!({ "key": key, "texels": n, "samples": targets.len(), "heldout": HELDOUT_ENVS });
+    let head = serde_json::json!({
+        "key": key, "texels": n, "samples": targets.len(), "channels": channels, "heldout": HELDOUT_ENVS
+    });
     let mut bytes = serde_json::to_vec(&head).expect("header");
     bytes.push(b'\n');
     for t in targets {
         for c in t.iter() {
-            for v in c {
+            for v in &c[..channels] {
                 bytes.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -735,13 +765,16 @@ pub fn student_data(
         cap.manifest.cameras.iter().map(|c| c.camera().map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
     let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras };
     let mut colour = Vec::new();
-    let cached = opts.cache.as_ref().and_then(|(p, key)| read_cache(p, key));
+    // Teacher texels are RGB; reference pixels RGBA (the image loss keeps the pixels where
+    // the march's silhouette and the path tracer's agree).
+    let channels = if opts.targets == Targets::Teacher { 3 } else { 4 };
+    let cached = opts.cache.as_ref().and_then(|(p, key)| read_cache(p, key, channels));
     if cached.is_some() {
         pb.set_message("teacher renders from the cache");
     }
     let mut next_cached = 0;
     // The teacher's renders as rendered, for the cache.
-    let mut raw: Vec<Vec<[f32; 3]>> = Vec::new();
+    let mut raw: Vec<Vec<[f32; 4]>> = Vec::new();
     for i in 0..opts.samples + heldout {
         let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let from = if i < opts.samples { &poses } else { &test_poses };
@@ -790,7 +823,7 @@ pub fn student_data(
         match (cached_here, opts.targets) {
             (Some(c), Targets::Teacher) if next_cached + fg.hands.len() <= c.len() => {
                 for o in out.iter_mut() {
-                    o.clone_from(&c[next_cached]);
+                    *o = c[next_cached].iter().map(|p| [p[0], p[1], p[2]]).collect();
                     next_cached += 1;
                 }
             }
@@ -805,14 +838,13 @@ pub fn student_data(
                         fg.hands.len()
                     ));
                 }
-                let rgb = match cached_here {
+                image = match cached_here {
                     Some(c) if next_cached < c.len() => {
                         next_cached += 1;
                         c[next_cached - 1].clone()
                     }
                     _ => reference_image(prepared, &hands, &data.cameras[c], env, yaw, spp, opts.seed ^ i as u64)?,
                 };
-                image = rgb.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
             }
         }
         // A budgeted teacher render holds only the kept share of the envmap's energy, while
@@ -824,7 +856,7 @@ pub fn student_data(
             if opts.targets == Targets::Teacher { super::teacher::budget_cells(&grid, opts.share).1 } else { 1.0 };
         let gain = if kept > 0.0 { 1.0 / kept } else { 1.0 };
         for k in 0..fg.hands.len() {
-            raw.push(out[k].clone());
+            raw.push(out[k].iter().map(|p| [p[0], p[1], p[2], 1.0]).collect());
             colour.clone_from(&out[k]);
             for c in colour.iter_mut() {
                 for v in c.iter_mut() {
@@ -852,21 +884,18 @@ pub fn student_data(
     pb.finish_and_clear();
     if let Some((p, key)) = &opts.cache {
         if cached.as_ref().map(|(c, val)| (c.len(), *val)) != Some((data.samples.len(), true)) {
-            let rgb: Vec<Vec<[f32; 3]>> = match opts.targets {
-                Targets::Teacher => raw,
-                Targets::Reference { .. } => {
-                    data.samples.iter().map(|s| s.image.iter().map(|p| [p[0], p[1], p[2]]).collect()).collect()
-                }
+            let t: Vec<&[[f32; 4]]> = match opts.targets {
+                Targets::Teacher => raw.iter().map(|v| &v[..]).collect(),
+                Targets::Reference { .. } => data.samples.iter().map(|s| &s.image[..]).collect(),
             };
-            let t: Vec<&[[f32; 3]]> = rgb.iter().map(|v| &v[..]).collect();
-            write_cache(p, key, &t).map_err(|e| format!("{}: {e}", p.display()))?;
+            write_cache(p, key, &t, channels).map_err(|e| format!("{}: {e}", p.display()))?;
         }
     }
     Ok(data)
 }
 
 /// The path tracer's image of `hands` from a capture camera under `env` turned by `yaw`
-/// degrees (the light grid's convention: `Envmap::rotate_yaw`), as premultiplied RGB.
+/// degrees (the light grid's convention: `Envmap::rotate_yaw`), as premultiplied RGBA.
 fn reference_image(
     prepared: &Prepared,
     hands: &[crate::frame::SceneHand],
@@ -875,7 +904,7 @@ fn reference_image(
     yaw: f32,
     spp: u32,
     seed: u64,
-) -> Result<Vec<[f32; 3]>, String> {
+) -> Result<Vec<[f32; 4]>, String> {
     use crate::capture::reference::{EnvSampler, Light as RefLight, RefScene, Renderer, Settings};
     let models: Vec<_> = hands
         .iter()
@@ -889,7 +918,7 @@ fn reference_image(
     let settings = Settings { spp, seed, ..Settings::default() };
     let mut img = crate::mvp::march::Image::default();
     Renderer { scene: &scene, lights: &lights, settings }.render(cam, &mut img);
-    Ok(img.rgba.iter().map(|p| [p[0], p[1], p[2]]).collect())
+    Ok(img.rgba)
 }
 
 /// The loss of `student` on `chosen` samples (a batch) and its value: texel MSE of colour / s
@@ -902,10 +931,11 @@ fn student_loss(
     geoms: &Geoms,
     student: &super::student::Student,
     chosen: &[&StudentSample],
-    reference: bool,
+    space: LossSpace,
     lam: f64,
     views: &mut HashMap<(usize, usize), LinearView>,
 ) -> (Tensor<1>, f64) {
+    let image_space = space == LossSpace::Image;
     use super::student::inputs;
     let (variant, spec) = (student.variant, &student.spec);
     let r = spec.res;
@@ -924,7 +954,7 @@ fn student_loss(
         let inp = inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
         let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
         for c in 0..3 {
-            if reference {
+            if image_space {
                 break; // the image is the target
             }
             for t in 0..n {
@@ -941,12 +971,13 @@ fn student_loss(
     if let Some(b) = student.base_tensor(&refs) {
         out = out + b;
     }
-    if reference {
+    if image_space {
         // Image loss through the march of each sample's frame and camera (per unit
         // energy, like the texel loss), back through the net as the surrogate Σ out·g.
         let v = to_vec(out.clone());
         let mut g = vec![0.0f32; nb * 3 * n];
         let mut total = 0.0;
+        let (mut colour, mut timg) = (Vec::new(), Vec::new());
         for (b, (smp, inp)) in picked.iter().zip(&batch).enumerate() {
             let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
             if let std::collections::hash_map::Entry::Vacant(e) = views.entry((smp.frame, smp.camera)) {
@@ -954,17 +985,45 @@ fn student_loss(
                 e.insert(LinearView::build(&data.frames[&smp.frame].0, prepared, cam, 0.5));
             }
             let lview = &views[&(smp.frame, smp.camera)];
-            let colour: Vec<[f32; 3]> = (0..n).map(|t| std::array::from_fn(|c| v[(b * 3 + c) * n + t])).collect();
+            // Every hand of the frame, laid end to end: this sample's hand as predicted, the
+            // others at their own teacher targets (a two-hand scene's samples share its
+            // envmap, so its energy s), so only this hand's error reaches the pixels.
+            let hands = data.frames[&smp.frame].0.hands.len();
+            colour.clear();
+            colour.resize(hands * n, [0.0; 3]);
+            for t in 0..n {
+                colour[smp.k * n + t] = std::array::from_fn(|c| v[(b * 3 + c) * n + t]);
+            }
+            let img: Vec<[f32; 4]> = if smp.image.is_empty() {
+                // Teacher targets: the teacher's texels through the same march, whose
+                // silhouette is then the march's own.
+                let mut target = colour.clone();
+                for o in data.samples.iter().filter(|o| o.frame == smp.frame && o.camera == smp.camera) {
+                    if o.k != smp.k || std::ptr::eq(o, *smp) {
+                        for t in 0..n {
+                            target[o.k * n + t] = o.target[t].map(|x| x * inv);
+                        }
+                    }
+                    if o.k != smp.k {
+                        for t in 0..n {
+                            colour[o.k * n + t] = o.target[t].map(|x| x * inv);
+                        }
+                    }
+                }
+                lview.apply(&target, &mut timg);
+                timg.iter().zip(&lview.alpha).map(|(p, &a)| [p[0], p[1], p[2], a]).collect()
+            } else {
+                smp.image.iter().map(|p| [p[0] * inv, p[1] * inv, p[2] * inv, p[3]]).collect()
+            };
             lview.apply(&colour, &mut pred);
-            let img: Vec<[f32; 4]> = smp.image.iter().map(|p| p.map(|x| x * inv)).collect();
             let agree = silhouette_agreement(&lview.alpha, &img);
             total += image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / nb as f64;
             gtex.clear();
-            gtex.resize(n, [0.0; 3]);
+            gtex.resize(hands * n, [0.0; 3]);
             lview.adjoint(&grad_px, &mut gtex);
             for t in 0..n {
                 for c in 0..3 {
-                    g[(b * 3 + c) * n + t] = gtex[t][c] / nb as f32;
+                    g[(b * 3 + c) * n + t] = gtex[smp.k * n + t][c] / nb as f32;
                 }
             }
         }
@@ -983,12 +1042,54 @@ fn student_loss(
     }
 }
 
-/// Train one student variant on teacher renders: texel-space MSE of colour / s over the
-/// texels on a chart (the teacher's targets are texel colours, so no march is needed).
+/// The mean loss (without the negative-colour term) of `student` over `samples`.
+fn mean_loss(
+    prepared: &Prepared,
+    data: &StudentData,
+    geoms: &Geoms,
+    student: &super::student::Student,
+    samples: &[&StudentSample],
+    space: LossSpace,
+    views: &mut HashMap<(usize, usize), LinearView>,
+) -> f64 {
+    let mut total = 0.0;
+    for chunk in samples.chunks(4) {
+        total += student_loss(prepared, data, geoms, student, chunk, space, 0.0, views).1 * chunk.len() as f64;
+    }
+    total / samples.len().max(1) as f64
+}
+
+/// The loss of `student` on `data`'s held-out samples in each space: (texel, image). A
+/// fresh student is its physics base, so this also measures physics (what the training
+/// logs at step 0) in both spaces.
+pub fn heldout_losses(
+    prepared: &Prepared,
+    data: &StudentData,
+    student: &super::student::Student,
+) -> Result<(f64, f64), String> {
+    let held: Vec<&StudentSample> =
+        data.samples[data.samples.len() - data.heldout.min(data.samples.len())..].iter().collect();
+    if held.is_empty() {
+        return Err("student data: no held-out samples".into());
+    }
+    let geoms = Geoms::new(prepared);
+    let mut views = HashMap::new();
+    let texel = if held[0].image.is_empty() {
+        mean_loss(prepared, data, &geoms, student, &held, LossSpace::Texel, &mut views)
+    } else {
+        f64::NAN // reference targets are images only
+    };
+    Ok((texel, mean_loss(prepared, data, &geoms, student, &held, LossSpace::Image, &mut views)))
+}
+
+/// Train one student variant on `data`: against teacher renders in `space` (texel MSE of
+/// colour / s over the texels on a chart, or the image loss through each sample's march);
+/// against reference images always in image space.
 pub fn train_student(
     prepared: &Prepared,
     data: &StudentData,
     variant: super::student::Variant,
+    space: LossSpace,
     opts: &TrainOptions,
     dev: &Device,
 ) -> Result<super::student::Student, String> {
@@ -1005,6 +1106,7 @@ pub fn train_student(
     if reference && data.samples.iter().any(|s| s.image.is_empty()) {
         return Err("student data: every sample needs a reference image, or none".into());
     }
+    let space = if reference { LossSpace::Image } else { space };
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
     let end = end_step(opts);
@@ -1015,12 +1117,7 @@ pub fn train_student(
     let held: Vec<&StudentSample> = data.samples[train_count..].iter().collect();
     let held_loss = |net: &Net, views: &mut HashMap<(usize, usize), LinearView>| {
         let student = Student { variant, spec: spec.clone(), net: net.clone(), dev: ad.clone() };
-        let mut total = 0.0;
-        for chunk in held.chunks(BATCH) {
-            total +=
-                student_loss(prepared, data, &geoms, &student, chunk, reference, 0.0, views).1 * chunk.len() as f64;
-        }
-        total / held.len().max(1) as f64
+        mean_loss(prepared, data, &geoms, &student, &held, space, views)
     };
     if start == 0 && !held.is_empty() {
         curve.held.push((0.0, held_loss(&net, &mut views)));
@@ -1031,7 +1128,7 @@ pub fn train_student(
             (0..BATCH).map(|_| &data.samples[(rng.next_u64() % train_count as u64) as usize]).collect();
         let student = Student { variant, spec: spec.clone(), net, dev: ad.clone() };
         let lam = neg_weight(step, opts.steps);
-        let (loss, lv) = student_loss(prepared, data, &geoms, &student, &chosen, reference, lam, &mut views);
+        let (loss, lv) = student_loss(prepared, data, &geoms, &student, &chosen, space, lam, &mut views);
         let grads = GradientsParams::from_grads(loss.backward(), &student.net);
         net = optim.step(lr_at(opts.lr, step, opts.steps), student.net, grads);
         curve.train.push((step as f64, lv));
