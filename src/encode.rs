@@ -64,6 +64,14 @@ fn aces(x: f32) -> f32 {
     ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
 }
 
+/// One straight linear channel, already scaled by the exposure, → its sRGB byte.
+fn tonemap_channel(lin: f32, tm: ToneMap) -> u8 {
+    let v = if tm.filmic { aces(lin) } else { lin.clamp(0.0, 1.0) };
+    // Only NaN is left (a NaN input): +inf saturated above, in either curve.
+    let v = if v.is_nan() { 0.0 } else { v };
+    (linear_to_srgb(v) * 255.0 + 0.5) as u8
+}
+
 /// Premultiplied linear RGBA → straight-alpha sRGB RGBA8.
 pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
     let k = 2f32.powf(tm.exposure);
@@ -73,12 +81,23 @@ pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
         let a = p[3].clamp(0.0, 1.0);
         for c in 0..3 {
             let lin = if a > 1e-6 { (p[c] / a).max(0.0) * k } else { 0.0 };
-            let v = if tm.filmic { aces(lin) } else { lin.clamp(0.0, 1.0) };
-            // Only NaN is left (a NaN input): +inf saturated above, in either curve.
-            let v = if v.is_nan() { 0.0 } else { v };
-            out.push((linear_to_srgb(v) * 255.0 + 0.5) as u8);
+            out.push(tonemap_channel(lin, tm));
         }
         out.push((a * 255.0 + 0.5) as u8);
+    }
+}
+
+/// Linear texel colours (a surface's radiance, as the march reads them) → sRGB RGBA8 through
+/// the same tone map as [`tonemap_rgba8`], alpha 255 where `covered` and 0 elsewhere.
+pub fn tonemap_texels_rgba8(colour: &[[f32; 3]], covered: &[bool], tm: ToneMap, out: &mut Vec<u8>) {
+    let k = 2f32.powf(tm.exposure);
+    out.clear();
+    out.reserve(colour.len() * 4);
+    for (c, &on) in colour.iter().zip(covered) {
+        for v in c {
+            out.push(tonemap_channel(v.max(0.0) * k, tm));
+        }
+        out.push(if on { 255 } else { 0 });
     }
 }
 

@@ -1063,3 +1063,78 @@ async fn streams_are_admitted_by_measured_capacity() {
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("`fps`") && e.message().contains("0..=240"), "{}", e.message());
 }
+
+/// A DELIVERY_TEXTURE session replies with one relit UV map per hand and no views: the
+/// bytes are the CPU renderer's texel colours for the frame, tone-mapped as frames are, with
+/// alpha marking the charts. GetSubject serves the mesh they map onto.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
+    use relit::envmap::LightGrid;
+    use relit::features::shading::ShadingGrid;
+    let s = start(config()).await;
+    let subj = Arc::new(Subject::default_subject());
+    let mut o = open();
+    o.delivery = proto::Delivery::Texture as i32;
+    let frames: Vec<_> = (0..2).map(|k| moving_frame(&subj, 20 * k)).collect();
+    let replies = lockstep(&s.addr, o.clone(), frames.clone()).await;
+    // The reference: the same frame's features and physics colour (no student at tiny), lit
+    // for the single view's eye.
+    let uploads = relit::server::validate::Uploads::default();
+    let v = relit::server::validate::open(&o, std::slice::from_ref(&subj), &uploads).unwrap();
+    let prepared = Arc::new(relit::frame::Prepared::new(subj.clone(), Tier::Tiny));
+    let mut r = relit::frame::Renderer::new(prepared.clone(), v.knobs);
+    let (env, yaw) = v.envmap.resolve().unwrap();
+    let [rows, cols] = prepared.spec.env;
+    let grid = LightGrid::from_envmap(&env, rows, cols, yaw, v.knobs.spec_sub);
+    let sgrid = ShadingGrid::new(&grid);
+    let eye = v.views[0].camera().position();
+    let covered = &prepared.hands[0].table.covered;
+    for (reply, f) in replies.iter().zip(&frames) {
+        assert!(reply.error.is_none(), "{:?}", reply.error);
+        assert!(reply.views.is_empty(), "a texture session gets no views");
+        assert_eq!(reply.textures.len(), 1);
+        let t = &reply.textures[0];
+        assert_eq!((t.side, t.seq, t.width, t.height), (proto::Side::Right as i32, f.seq, 32, 32));
+        assert_eq!((t.color_space.as_str(), t.encoding), ("srgb", proto::Encoding::Png as i32));
+        assert_eq!(reply.timings.as_ref().unwrap().march_s, 0.0, "no march for textures");
+        let img = image::load_from_memory(&t.image).unwrap().to_rgba8();
+        assert_eq!(img.dimensions(), (32, 32));
+        let (vf, _) = relit::server::validate::frame(f, &v, &subj, &uploads).unwrap();
+        let st = r.stage_features(&vf.hands, &grid, &sgrid, eye).unwrap();
+        let colours = r.staged_colours(&st);
+        let mut want = Vec::new();
+        relit::encode::tonemap_texels_rgba8(colours[0].1, covered, relit::encode::ToneMap::default(), &mut want);
+        assert_eq!(img.as_raw(), &want, "frame {}: the texture is not the renderer's texels", f.seq);
+        let on = img.pixels().filter(|p| p[3] == 255).count();
+        assert_eq!(on, covered.iter().filter(|&&c| c).count());
+        assert!(img.pixels().filter(|p| p[3] == 255).any(|p| p[0] > 40), "an unlit texture");
+    }
+    assert_ne!(replies[0].textures[0].image, replies[1].textures[0].image, "a new pose relights the texture");
+    // Textures have no depth: asking for both is refused at open, naming the field.
+    let mut bad = o.clone();
+    bad.depth = true;
+    let e = session(&s.addr, bad, vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("depth"), "{}", e.message());
+    // GetSubject: each hand's skinned mesh, whose UVs the textures use.
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let asset = client.get_subject(proto::GetSubjectRequest::default()).await.unwrap().into_inner();
+    assert_eq!((asset.name.as_str(), asset.sha256.clone()), ("default", subj.content_hash()));
+    assert_eq!(asset.hands.len(), 2);
+    for h in &asset.hands {
+        assert_eq!(h.texture_size, 128, "lite unless asked");
+        let side = if h.side == proto::Side::Right as i32 { relit::math::Side::Right } else { relit::math::Side::Left };
+        let imp = relit::subject::gltf::import_bytes(&h.glb, None, Some(side)).unwrap();
+        let want = subj.hand(side).unwrap();
+        assert_eq!(imp.hands[0].coarse.uvs, want.coarse.uvs);
+        assert_eq!(imp.hands[0].coarse.triangles, want.coarse.triangles);
+    }
+    let tiny = proto::GetSubjectRequest { subject: String::new(), tier: "tiny".into() };
+    assert_eq!(client.get_subject(tiny).await.unwrap().into_inner().hands[0].texture_size, 32);
+    let e = client.get_subject(proto::GetSubjectRequest { subject: "nobody".into(), tier: String::new() }).await;
+    assert_eq!(e.unwrap_err().code(), Code::NotFound);
+    let e = client.get_subject(proto::GetSubjectRequest { subject: String::new(), tier: "huge".into() }).await;
+    let e = e.unwrap_err();
+    assert_eq!(e.code(), Code::InvalidArgument);
+    assert!(e.message().contains("tier"), "{}", e.message());
+}

@@ -260,6 +260,13 @@ impl Renderer {
             .collect()
     }
 
+    /// A staged frame's texel colours once decoded, per scene hand: its prepared hand index
+    /// and `uv_res²` linear colours (what the march samples).
+    pub fn staged_colours(&self, st: &Staged) -> Vec<(usize, &[[f32; 3]])> {
+        assert!(!st.decode, "staged_colours before the staged frame's colours were decoded");
+        st.idx.iter().map(|&i| (i, &self.scratch[i].colour[..])).collect()
+    }
+
     /// The reusable output buffers for a staged frame's decode, one per hand.
     pub fn take_colour_buffers(&mut self, st: &Staged) -> Vec<Vec<[f32; 3]>> {
         st.idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect()
@@ -356,6 +363,10 @@ pub struct Staged {
 }
 
 impl Staged {
+    /// The stage timings so far (no march yet).
+    pub fn timings(&self) -> Timings {
+        self.t
+    }
     /// Whether the colours still need the decoder (no colour-cache hit, a model present).
     pub fn needs_decode(&self) -> bool {
         self.decode

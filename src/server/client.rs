@@ -45,6 +45,7 @@ pub fn default_open(size: u32) -> proto::OpenSession {
         exposure: 0.0,
         model: String::new(),
         fps: 0.0,
+        delivery: proto::Delivery::Frames as i32,
     }
 }
 

@@ -425,19 +425,46 @@ impl Relit for Service {
             .iter()
             .map(|s| proto::SubjectInfo {
                 name: s.name.clone(),
-                hands: s
-                    .hands
-                    .iter()
-                    .map(|h| match h.side() {
-                        crate::math::Side::Right => proto::Side::Right as i32,
-                        crate::math::Side::Left => proto::Side::Left as i32,
-                    })
-                    .collect(),
+                hands: s.hands.iter().map(|h| validate::proto_side(h.side()) as i32).collect(),
                 tiers: Tier::ALL.iter().map(|t| t.name().to_string()).collect(),
                 sha256: s.content_hash(),
             })
             .collect();
         Ok(Response::new(proto::ListSubjectsReply { subjects }))
+    }
+
+    async fn get_subject(
+        &self,
+        req: Request<proto::GetSubjectRequest>,
+    ) -> Result<Response<proto::SubjectAsset>, Status> {
+        let r = req.into_inner();
+        let name = if r.subject.is_empty() { "default" } else { &r.subject };
+        let tier = if r.tier.is_empty() {
+            Tier::Lite
+        } else {
+            Tier::parse(&r.tier).map_err(|e| Status::invalid_argument(format!("`tier`: {e}")))?
+        };
+        let Some(s) = self.state.subjects.iter().find(|s| s.name == name).cloned() else {
+            return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
+        };
+        let size = tier.spec().uv_res as u32;
+        // A few hundred kB per hand: built off the async threads.
+        let asset = tokio::task::spawn_blocking(move || proto::SubjectAsset {
+            name: s.name.clone(),
+            sha256: s.content_hash(),
+            hands: s
+                .hands
+                .iter()
+                .map(|h| proto::HandAsset {
+                    side: validate::proto_side(h.side()) as i32,
+                    glb: crate::subject::gltf::export_glb(h),
+                    texture_size: size,
+                })
+                .collect(),
+        })
+        .await
+        .map_err(|e| Status::internal(e.to_string()))?;
+        Ok(Response::new(asset))
     }
 }
 

@@ -65,8 +65,14 @@ impl Session {
         Ok(self.finish(fl))
     }
 
+    /// The feature passes a frame takes: one per view, or one for a texture session (its
+    /// textures are lit for the views' centre).
     pub fn view_count(&self) -> usize {
-        self.open.views.len()
+        if self.open.texture {
+            1
+        } else {
+            self.open.views.len()
+        }
     }
 
     /// The learned colour stage, if this session has one.
@@ -105,6 +111,7 @@ impl Session {
             batch,
             total: Timings::default(),
             views: Vec::with_capacity(self.open.views.len()),
+            textures: Vec::new(),
             encode_s: 0.0,
             staged: None,
             centre,
@@ -117,7 +124,7 @@ impl Session {
         let _e = fl.span.enter();
         let view = &self.open.views[v];
         let cam = view.camera();
-        let eye = if self.open.stereo_shared { fl.centre.into() } else { cam.position() };
+        let eye = if self.open.stereo_shared || self.open.texture { fl.centre.into() } else { cam.position() };
         let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
         let st = self.renderer.stage_features(&fl.frame.hands, grid, sgrid, eye).map_err(FrameError::from)?;
         fl.staged = Some(st);
@@ -139,8 +146,14 @@ impl Session {
         fl.batch = fl.batch.max(frames);
     }
 
-    /// March view `v` and encode it.
+    /// March view `v` and encode it; for a texture session, encode each hand's texture.
     pub fn finish_view(&mut self, fl: &mut InFlight, v: usize) {
+        if self.open.texture {
+            let span = fl.span.clone();
+            let _e = span.enter();
+            self.finish_textures(fl);
+            return;
+        }
         let _e = fl.span.enter();
         let view = self.open.views[v].clone();
         let st = fl.staged.take().expect("staged");
@@ -155,6 +168,42 @@ impl Session {
         total.march += t.march;
         let e0 = Instant::now();
         fl.views.push(self.encode(view.width, view.height));
+        fl.encode_s += e0.elapsed().as_secs_f64();
+    }
+
+    /// A texture session's frame: every hand's decoded texel colours, tone-mapped as the
+    /// frames' pixels would be and encoded (no march).
+    fn finish_textures(&mut self, fl: &mut InFlight) {
+        let st = fl.staged.take().expect("staged");
+        let t = st.timings();
+        let total = &mut fl.total;
+        total.lbs += t.lbs;
+        total.bvh += t.bvh;
+        total.visibility += t.visibility;
+        total.shading += t.shading;
+        total.projection += t.projection;
+        total.colour += t.colour;
+        let e0 = Instant::now();
+        let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
+        let res = self.renderer.prepared.spec.uv_res as u32;
+        let mut px = std::mem::take(&mut self.pixels);
+        for (i, colour) in self.renderer.staged_colours(&st) {
+            let prepared = &self.renderer.prepared;
+            crate::encode::tonemap_texels_rgba8(colour, &prepared.hands[i].table.covered, tm, &mut px);
+            let (encoding, image) = encode_rgba8(self.open.encoding, res, res, &px);
+            let side = super::validate::proto_side(prepared.subject.hands[i].side());
+            fl.textures.push(proto::HandTexture {
+                side: side as i32,
+                encoding: encoding as i32,
+                width: res,
+                height: res,
+                image,
+                exposure: self.open.exposure,
+                color_space: "srgb".into(),
+                seq: fl.frame.seq,
+            });
+        }
+        self.pixels = px;
         fl.encode_s += e0.elapsed().as_secs_f64();
     }
 
@@ -179,8 +228,11 @@ impl Session {
     /// pair, or a pair shaded per eye): the worker then renders it on the CPU.
     pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &super::pool::GpuDevice) -> Result<bool, FrameError> {
         let views: Vec<crate::camera::Camera> = self.open.views.iter().map(|v| v.camera()).collect();
-        if views.len() > crate::gpu::march::MAX_VIEWS || (views.len() == 2 && !self.open.stereo_shared) {
-            return Ok(false);
+        if views.len() > crate::gpu::march::MAX_VIEWS
+            || (views.len() == 2 && !self.open.stereo_shared)
+            || self.open.texture
+        {
+            return Ok(false); // texture sessions run on the worker's CPU threads
         }
         if self.gpu.is_none() {
             let p = self.renderer.prepared.clone();
@@ -285,6 +337,7 @@ impl Session {
             preset: self.open.preset.clone(),
             device: self.device.clone(),
             error: None,
+            textures: fl.textures,
         }
     }
 
@@ -302,25 +355,7 @@ impl Session {
 
     /// Encode `self.pixels` (straight-alpha sRGB RGBA8) and the view depth if given.
     fn encode_pixels(&self, w: u32, h: u32, depth: Option<&[f32]>) -> proto::EncodedView {
-        let enc = self.open.encoding;
-        let image = match enc {
-            proto::Encoding::Raw => self.pixels.clone(),
-            proto::Encoding::Qoi => qoi::encode_to_vec(&self.pixels, w, h).unwrap_or_default(),
-            proto::Encoding::Jpeg => {
-                let rgb: Vec<u8> = self.pixels.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
-                let mut buf = Vec::new();
-                let _ = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut buf, 90).encode(
-                    &rgb,
-                    w,
-                    h,
-                    image::ExtendedColorType::Rgb8,
-                );
-                buf
-            }
-            proto::Encoding::Png | proto::Encoding::Unspecified => {
-                crate::encode::encode_png_rgba8(w as usize, h as usize, &self.pixels).unwrap_or_default()
-            }
-        };
+        let (encoding, image) = encode_rgba8(self.open.encoding, w, h, &self.pixels);
         let depth_mm = if let Some(depth) = depth {
             depth
                 .iter()
@@ -332,9 +367,31 @@ impl Session {
         } else {
             Vec::new()
         };
-        let encoding = if enc == proto::Encoding::Unspecified { proto::Encoding::Png } else { enc };
         proto::EncodedView { encoding: encoding as i32, width: w, height: h, image, depth_mm }
     }
+}
+
+/// Straight-alpha sRGB RGBA8 pixels in `enc` (unspecified: PNG), and the encoding used.
+fn encode_rgba8(enc: proto::Encoding, w: u32, h: u32, px: &[u8]) -> (proto::Encoding, Vec<u8>) {
+    let image = match enc {
+        proto::Encoding::Raw => px.to_vec(),
+        proto::Encoding::Qoi => qoi::encode_to_vec(px, w, h).unwrap_or_default(),
+        proto::Encoding::Jpeg => {
+            let rgb: Vec<u8> = px.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+            let mut buf = Vec::new();
+            let _ = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut buf, 90).encode(
+                &rgb,
+                w,
+                h,
+                image::ExtendedColorType::Rgb8,
+            );
+            buf
+        }
+        proto::Encoding::Png | proto::Encoding::Unspecified => {
+            crate::encode::encode_png_rgba8(w as usize, h as usize, px).unwrap_or_default()
+        }
+    };
+    (if enc == proto::Encoding::Unspecified { proto::Encoding::Png } else { enc }, image)
 }
 
 /// A frame between its stages (see [`super::pool`]).
@@ -345,6 +402,8 @@ pub struct InFlight {
     batch: usize,
     total: Timings,
     views: Vec<proto::EncodedView>,
+    /// A texture session's textures, one per hand.
+    textures: Vec<proto::HandTexture>,
     encode_s: f64,
     staged: Option<Staged>,
     centre: glam::Vec3,

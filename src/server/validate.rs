@@ -197,6 +197,8 @@ pub struct ValidOpen {
     pub model: crate::nn::registry::Choice,
     /// The frame rate the client will stream at, Hz (admission costs the session by it).
     pub fps: f64,
+    /// Relit textures instead of frames (`Delivery::Texture`).
+    pub texture: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -267,6 +269,14 @@ fn quat(field: &str, q: &Option<proto::Quat>) -> Result<Quat, Invalid> {
 fn pose(field: &str, p: &Option<proto::Pose>) -> Result<(Vec3, Quat), Invalid> {
     let p = p.as_ref().ok_or_else(|| Invalid::new(field, "is required"))?;
     Ok((vec3(&format!("{field}.position"), &p.position)?, quat(&format!("{field}.orientation"), &p.orientation)?))
+}
+
+/// A side as the wire names it.
+pub fn proto_side(s: Side) -> proto::Side {
+    match s {
+        Side::Right => proto::Side::Right,
+        Side::Left => proto::Side::Left,
+    }
 }
 
 fn side(field: &str, s: i32) -> Result<Side, Invalid> {
@@ -441,6 +451,12 @@ pub fn open(
         return Err(Invalid::new("fps", format!("must be in 0..={MAX_FPS} Hz (0: {DEFAULT_FPS}), got {fps}")).into());
     }
     let fps = if fps == 0.0 { DEFAULT_FPS } else { fps as f64 };
+    let delivery = proto::Delivery::try_from(o.delivery)
+        .map_err(|_| Invalid::new("delivery", format!("unknown value {}", o.delivery)))?;
+    let texture = delivery == proto::Delivery::Texture;
+    if texture && o.depth {
+        return Err(Invalid::new("depth", "must be false with DELIVERY_TEXTURE (textures have no depth)").into());
+    }
     Ok(ValidOpen {
         subject: name,
         sides,
@@ -455,6 +471,7 @@ pub fn open(
         stereo_shared: o.knobs.as_ref().is_some_and(|k| k.stereo_shared),
         model,
         fps,
+        texture,
     })
 }
 
