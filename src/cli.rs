@@ -98,8 +98,10 @@ pub enum TrainCmd {
         #[arg(long, default_value_t = 16)]
         spp: u32,
         /// Where the loss against teacher targets is taken: `texel` (every chart texel alike,
-        /// the paper's protocol) or `image` (teacher and student texels rendered through the
-        /// sample's march, so texels count by how much of the picture they make). Reference
+        /// the paper's protocol), `seen` (the chart texels the sample's camera sees: the
+        /// teacher's colour for the others is unchecked extrapolation) or `image` (teacher and
+        /// student texels rendered through the sample's march, so texels count by how much of
+        /// the picture they make). Reference
         /// targets are always image-space. Use another `--out` per choice: a checkpoint
         /// resumes whatever the directory holds.
         #[arg(long, default_value = "texel")]
@@ -450,13 +452,21 @@ fn run_train_student(
                 spec,
                 dev: dev.clone(),
             };
-            let (pt, pi) = crate::nn::train::heldout_losses(&prepared, &data, &fresh).map_err(anyhow::Error::msg)?;
-            let (st, si) = crate::nn::train::heldout_losses(&prepared, &data, &trained).map_err(anyhow::Error::msg)?;
+            let p = crate::nn::train::heldout_losses(&prepared, &data, &fresh).map_err(anyhow::Error::msg)?;
+            let t = crate::nn::train::heldout_losses(&prepared, &data, &trained).map_err(anyhow::Error::msg)?;
             say!(
-                "{}: held-out loss, texel / image space: physics {pt:.4e} / {pi:.4e}, trained {st:.4e} / {si:.4e} \
-                 (image: {:.2}x physics)",
+                "{}: held-out loss (texel / seen texels / image): physics {:.4e} / {:.4e} / {:.4e}, trained \
+                 {:.4e} / {:.4e} / {:.4e} ({:.2}x / {:.2}x / {:.2}x physics)",
                 v.name(),
-                si / pi
+                p.texel,
+                p.seen,
+                p.image,
+                t.texel,
+                t.seen,
+                t.image,
+                t.texel / p.texel,
+                t.seen / p.seen,
+                t.image / p.image
             );
         }
     }

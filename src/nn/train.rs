@@ -580,15 +580,20 @@ pub enum LossSpace {
     /// sample's frame from its camera, compared by [`image_loss`]: texels count by how much
     /// of the picture they make, which is what Table 2 measures.
     Image,
+    /// Texel MSE over the chart texels the sample's camera sees ([`seen_texels`]): the
+    /// teacher learnt from images, so its colour for a texel its eye cannot see is an
+    /// extrapolation no picture checked, and the student should not copy it.
+    Seen,
 }
 
 impl LossSpace {
-    /// `texel` or `image`.
+    /// `texel`, `image` or `seen`.
     pub fn parse(s: &str) -> Result<LossSpace, String> {
         match s {
             "texel" => Ok(LossSpace::Texel),
             "image" => Ok(LossSpace::Image),
-            _ => Err(format!("`loss` must be texel or image, got {s:?}")),
+            "seen" => Ok(LossSpace::Seen),
+            _ => Err(format!("`loss` must be texel, image or seen, got {s:?}")),
         }
     }
 }
@@ -953,13 +958,21 @@ fn student_loss(
         let hand = fg.hands[smp.k];
         let inp = inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
         let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
+        let seen = (space == LossSpace::Seen).then(|| {
+            let lview = views.entry((smp.frame, smp.camera)).or_insert_with(|| {
+                LinearView::build(&data.frames[&smp.frame].0, prepared, &data.cameras[smp.camera], 0.5)
+            });
+            seen_texels(lview, smp.k, r)
+        });
         for c in 0..3 {
             if image_space {
                 break; // the image is the target
             }
             for t in 0..n {
                 target.push(smp.target[t][c] * inv);
-                let ok = prepared.hands[hand].table.covered[t] && geoms.hands[hand].slot[t] != u32::MAX;
+                let ok = prepared.hands[hand].table.covered[t]
+                    && geoms.hands[hand].slot[t] != u32::MAX
+                    && seen.as_ref().is_none_or(|v| v[t]);
                 mask.push(if ok { 1.0 } else { 0.0 });
             }
         }
@@ -1042,6 +1055,34 @@ fn student_loss(
     }
 }
 
+/// The texels of scene hand `k` (an `r`×`r` map) that `view` sees: those any pixel's march
+/// samples, grown by one texel, since a camera's pixels are coarser than the texels and
+/// land on a subset of the ones it sees.
+pub fn seen_texels(view: &LinearView, k: usize, r: usize) -> Vec<bool> {
+    let n = r * r;
+    let mut hit = vec![false; n];
+    for &(t, w) in &view.entries {
+        let t = t as usize;
+        if w > 0.0 && t / n == k {
+            hit[t % n] = true;
+        }
+    }
+    let mut seen = hit.clone();
+    for y in 0..r {
+        for x in 0..r {
+            if hit[y * r + x] {
+                for (dx, dy) in [(-1i32, 0i32), (1, 0), (0, -1), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)] {
+                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                    if nx >= 0 && ny >= 0 && (nx as usize) < r && (ny as usize) < r {
+                        seen[ny as usize * r + nx as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    seen
+}
+
 /// The mean loss (without the negative-colour term) of `student` over `samples`.
 fn mean_loss(
     prepared: &Prepared,
@@ -1059,14 +1100,21 @@ fn mean_loss(
     total / samples.len().max(1) as f64
 }
 
-/// The loss of `student` on `data`'s held-out samples in each space: (texel, image). A
-/// fresh student is its physics base, so this also measures physics (what the training
-/// logs at step 0) in both spaces.
+/// A student's held-out loss in each space (texel ones NaN for reference targets).
+#[derive(Clone, Copy, Debug)]
+pub struct HeldOut {
+    pub texel: f64,
+    pub seen: f64,
+    pub image: f64,
+}
+
+/// The loss of `student` on `data`'s held-out samples in each space. A fresh student is its
+/// physics base, so this also measures physics (what the training logs at step 0).
 pub fn heldout_losses(
     prepared: &Prepared,
     data: &StudentData,
     student: &super::student::Student,
-) -> Result<(f64, f64), String> {
+) -> Result<HeldOut, String> {
     let held: Vec<&StudentSample> =
         data.samples[data.samples.len() - data.heldout.min(data.samples.len())..].iter().collect();
     if held.is_empty() {
@@ -1074,12 +1122,19 @@ pub fn heldout_losses(
     }
     let geoms = Geoms::new(prepared);
     let mut views = HashMap::new();
-    let texel = if held[0].image.is_empty() {
-        mean_loss(prepared, data, &geoms, student, &held, LossSpace::Texel, &mut views)
-    } else {
-        f64::NAN // reference targets are images only
+    let mut texel = |space| {
+        if held[0].image.is_empty() {
+            mean_loss(prepared, data, &geoms, student, &held, space, &mut views)
+        } else {
+            f64::NAN // reference targets are images only
+        }
     };
-    Ok((texel, mean_loss(prepared, data, &geoms, student, &held, LossSpace::Image, &mut views)))
+    let (t, seen) = (texel(LossSpace::Texel), texel(LossSpace::Seen));
+    Ok(HeldOut {
+        texel: t,
+        seen,
+        image: mean_loss(prepared, data, &geoms, student, &held, LossSpace::Image, &mut views),
+    })
 }
 
 /// Train one student variant on `data`: against teacher renders in `space` (texel MSE of
@@ -1119,8 +1174,17 @@ pub fn train_student(
         let student = Student { variant, spec: spec.clone(), net: net.clone(), dev: ad.clone() };
         mean_loss(prepared, data, &geoms, &student, &held, space, views)
     };
+    // The weights with the lowest held-out loss so far (`NAME.best.safetensors`, the step
+    // in its metadata): a finished run ships those, so a run whose held-out loss turns up
+    // late (over-fitting a small set) ends at its best point, not its last.
+    let best_path = opts.path(".best.safetensors");
+    let save_best = |net: &Net, step: usize| -> Result<(), String> {
+        let bytes = weights::to_bytes_with(&spec, net, &[("step", step.to_string())]);
+        crate::encode::write_atomic(&best_path, &bytes).map_err(|e| format!("{}: {e}", best_path.display()))
+    };
     if start == 0 && !held.is_empty() {
         curve.held.push((0.0, held_loss(&net, &mut views)));
+        save_best(&net, 0)?;
     }
     for step in start..end {
         let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
@@ -1142,7 +1206,11 @@ pub fn train_student(
         }
         if (step + 1) % opts.checkpoint_every == 0 || step + 1 == end {
             if !held.is_empty() {
-                curve.held.push(((step + 1) as f64, held_loss(&net, &mut views)));
+                let h = held_loss(&net, &mut views);
+                if curve.held.iter().all(|&(_, b)| h < b) || !best_path.exists() {
+                    save_best(&net, step + 1)?;
+                }
+                curve.held.push(((step + 1) as f64, h));
             }
             checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
         }
@@ -1152,7 +1220,17 @@ pub fn train_student(
         eprintln!("{}: {} steps in {:.1} s", opts.name, end - start, t0.elapsed().as_secs_f64());
     }
     report_held(opts, &curve);
-    let (spec, net) = finish(opts, &spec, &net, end, dev)?;
+    let (spec, net) = if held.is_empty() || end < opts.steps {
+        finish(opts, &spec, &net, end, dev)?
+    } else {
+        // Ship the best held-out point.
+        let bytes = std::fs::read(&best_path).map_err(|e| format!("{}: {e}", best_path.display()))?;
+        let (s, n) = weights::from_bytes(&bytes, &best_path.display().to_string(), dev).map_err(|e| e.to_string())?;
+        let at = weights::meta_field(&bytes, "step").unwrap_or_default();
+        eprintln!("{}: the lowest held-out loss was at step {at}; its weights are the run's", opts.name);
+        weights::save(&opts.path(".safetensors"), &s, &n).map_err(|e| e.to_string())?;
+        (s, n)
+    };
     Ok(Student { variant, spec, net, dev: dev.clone() })
 }
 
