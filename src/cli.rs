@@ -499,6 +499,10 @@ pub struct ServeArgs {
     /// Prometheus metrics address ("off" to disable).
     #[arg(long, env = "RELIT_METRICS_LISTEN", default_value = "127.0.0.1:9464")]
     pub metrics_listen: String,
+    /// Serve the browser viewer here: its page at http://ADDR/ and the same services over
+    /// gRPC-Web (README, "See it in a browser"). Off unless given.
+    #[arg(long, env = "RELIT_WEB_LISTEN")]
+    pub web_listen: Option<std::net::SocketAddr>,
     #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
     pub max_sessions: usize,
     /// Close a stream that sends no message for this many seconds (DEADLINE_EXCEEDED),
@@ -1184,7 +1188,7 @@ pub fn run(cli: Cli) -> Result<()> {
             };
             config.pool.validate().map_err(anyhow::Error::msg)?;
             let rt = tokio::runtime::Runtime::new()?;
-            rt.block_on(crate::server::serve(a.listen, metrics, subjects, config))
+            rt.block_on(crate::server::serve(a.listen, metrics, a.web_listen, subjects, config))
         }
         Command::Client(a) => {
             let rt = tokio::runtime::Runtime::new()?;

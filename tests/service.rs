@@ -1102,8 +1102,12 @@ async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
         let (vf, _) = relit::server::validate::frame(f, &v, &subj, &uploads).unwrap();
         let st = r.stage_features(&vf.hands, &grid, &sgrid, eye).unwrap();
         let colours = r.staged_colours(&st);
+        // Off-chart texels take their nearest chart texel's colour.
+        let near = prepared.hands[0].table.nearest_covered();
+        assert!(near.iter().enumerate().all(|(t, &c)| covered[c as usize] && (covered[t] == (c as usize == t))));
+        let filled: Vec<[f32; 3]> = near.iter().map(|&c| colours[0].1[c as usize]).collect();
         let mut want = Vec::new();
-        relit::encode::tonemap_texels_rgba8(colours[0].1, covered, relit::encode::ToneMap::default(), &mut want);
+        relit::encode::tonemap_texels_rgba8(&filled, covered, relit::encode::ToneMap::default(), &mut want);
         assert_eq!(img.as_raw(), &want, "frame {}: the texture is not the renderer's texels", f.seq);
         let on = img.pixels().filter(|p| p[3] == 255).count();
         assert_eq!(on, covered.iter().filter(|&&c| c).count());

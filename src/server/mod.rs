@@ -12,6 +12,7 @@ pub mod pool;
 pub mod session;
 pub mod telemetry;
 pub mod validate;
+pub mod web;
 
 pub mod proto {
     tonic::include_proto!("relit.v1");
@@ -83,6 +84,8 @@ pub struct State {
     /// Becomes true when the server starts shutting down.
     stopping: tokio::sync::watch::Receiver<bool>,
     pub uploads: validate::Uploads,
+    /// Subscribed sessions' request channels by id (`Push` sends their frames there).
+    pushed: Mutex<HashMap<String, mpsc::Sender<Result<proto::StreamRequest, Status>>>>,
     pub pool: Arc<pool::Pool>,
     pub admission: Arc<admission::Admission>,
 }
@@ -103,8 +106,40 @@ impl State {
             config,
             stopping,
             uploads: Default::default(),
+            pushed: Default::default(),
             pool,
         }))
+    }
+
+    /// Decode an uploaded envmap (`format`: exr, hdr, png or jpg) off the async threads and
+    /// keep it under the SHA-256 of its bytes.
+    pub async fn upload(&self, format: String, bytes: Vec<u8>) -> Result<proto::EnvmapRef, Status> {
+        let name = std::path::PathBuf::from(format!("upload.{format}"));
+        let decoded = tokio::task::spawn_blocking(move || {
+            let r = match format.as_str() {
+                "exr" => crate::envmap::Envmap::from_exr_bytes(&bytes, &name),
+                "hdr" | "png" | "jpg" | "jpeg" => crate::envmap::Envmap::from_image_bytes(&bytes, &name),
+                f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
+            };
+            let (env, rep) = r.map_err(|e| Status::invalid_argument(e.to_string()))?;
+            let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            Ok((env, rep, sha))
+        })
+        .await
+        .map_err(|e| Status::internal(e.to_string()))??;
+        let (env, rep, sha) = decoded;
+        let reply = proto::EnvmapRef {
+            sha256: sha.clone(),
+            width: env.width as u32,
+            height: env.height as u32,
+            clamped_negative: rep.clamped_negative as u64,
+            non_finite: rep.non_finite as u64,
+        };
+        self.uploads.insert(sha, env);
+        Ok(reply)
     }
 
     /// The subject prepared for a tier, built once (off the async threads) and shared.
@@ -156,17 +191,15 @@ pub struct Service {
 
 type ReplyStream = Pin<Box<dyn Stream<Item = Result<proto::StreamReply, Status>> + Send>>;
 
-#[tonic::async_trait]
-impl Relit for Service {
-    type StreamStream = ReplyStream;
-
-    async fn stream(&self, req: Request<Streaming<proto::StreamRequest>>) -> Result<Response<ReplyStream>, Status> {
-        let mut inbound = req.into_inner();
-        let first =
-            inbound.message().await?.ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
-        let Some(Msg::Open(open)) = first.msg else {
-            return Err(Status::invalid_argument("the first message must be `open`"));
-        };
+impl Service {
+    /// A session from its `open` and the rest of its requests (a gRPC stream's, or the
+    /// frames `Push` forwards): validation, the slot, admission, then a task that renders
+    /// the newest frame; the replies.
+    async fn session(
+        &self,
+        open: proto::OpenSession,
+        mut inbound: impl Stream<Item = Result<proto::StreamRequest, Status>> + Send + Unpin + 'static,
+    ) -> Result<mpsc::Receiver<Result<proto::StreamReply, Status>>, Status> {
         let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
         let permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
@@ -201,9 +234,9 @@ impl Relit for Service {
                 // The last tracked pose of each hand (untracked hands are drawn there).
                 let mut last: Vec<crate::frame::SceneHand> = Vec::new();
                 loop {
-                    let msg = match tokio::time::timeout(idle, inbound.message()).await {
-                        Ok(Ok(Some(m))) => m,
-                        Ok(Ok(None) | Err(_)) => break,
+                    let msg = match tokio::time::timeout(idle, tokio_stream::StreamExt::next(&mut inbound)).await {
+                        Ok(Some(Ok(m))) => m,
+                        Ok(None | Some(Err(_))) => break,
                         Err(_) => {
                             metrics::counter!("relit_sessions_expired_total").increment(1);
                             let why = format!(
@@ -346,9 +379,78 @@ impl Relit for Service {
                 metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
             }
         });
+        Ok(rx)
+    }
+}
+
+/// A fresh id for a subscribed session: 128 bits hashed from the process's random hash
+/// keys (seeded by the OS), a counter and the clock, in hex.
+fn web_session_id() -> String {
+    use std::hash::BuildHasher;
+    static N: AtomicU64 = AtomicU64::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let t = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    let a = std::collections::hash_map::RandomState::new().hash_one((n, t));
+    let b = std::collections::hash_map::RandomState::new().hash_one((t, n, a));
+    format!("{a:016x}{b:016x}")
+}
+
+/// Removes a subscribed session's id from the push table when its reply stream is dropped.
+struct PushedGuard {
+    state: Arc<State>,
+    id: String,
+}
+
+impl Drop for PushedGuard {
+    fn drop(&mut self) {
+        self.state.pushed.lock().expect("lock").remove(&self.id);
+    }
+}
+
+#[tonic::async_trait]
+impl Relit for Service {
+    type StreamStream = ReplyStream;
+
+    async fn stream(&self, req: Request<Streaming<proto::StreamRequest>>) -> Result<Response<ReplyStream>, Status> {
+        let mut inbound = req.into_inner();
+        let first =
+            inbound.message().await?.ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
+        let Some(Msg::Open(open)) = first.msg else {
+            return Err(Status::invalid_argument("the first message must be `open`"));
+        };
+        let rx = self.session(open, inbound).await?;
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
     }
 
+    type SubscribeStream = ReplyStream;
+
+    async fn subscribe(&self, req: Request<proto::OpenSession>) -> Result<Response<ReplyStream>, Status> {
+        let (tx, rx) = mpsc::channel::<Result<proto::StreamRequest, Status>>(8);
+        let replies = self.session(req.into_inner(), tokio_stream::wrappers::ReceiverStream::new(rx)).await?;
+        let id = web_session_id();
+        self.state.pushed.lock().expect("lock").insert(id.clone(), tx);
+        // The id leaves the table when the reply stream is dropped (the session's end).
+        let guard = PushedGuard { state: self.state.clone(), id: id.clone() };
+        let stream = tokio_stream::StreamExt::map(tokio_stream::wrappers::ReceiverStream::new(replies), move |r| {
+            let _ = &guard;
+            r
+        });
+        let mut resp = Response::new(Box::pin(stream) as ReplyStream);
+        resp.metadata_mut().insert("relit-session", id.parse().expect("hex is a valid header value"));
+        Ok(resp)
+    }
+
+    async fn push(&self, req: Request<proto::PushRequest>) -> Result<Response<proto::PushReply>, Status> {
+        let r = req.into_inner();
+        let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+        let tx = self.state.pushed.lock().expect("lock").get(&r.session).cloned();
+        let tx =
+            tx.ok_or_else(|| Status::not_found(format!("`session` {:?} is not open (see Subscribe)", r.session)))?;
+        tx.send(Ok(proto::StreamRequest { msg: Some(Msg::Frame(frame)) }))
+            .await
+            .map_err(|_| Status::not_found(format!("`session` {:?} has ended", r.session)))?;
+        Ok(Response::new(proto::PushReply {}))
+    }
     async fn render(&self, req: Request<proto::RenderRequest>) -> Result<Response<proto::StreamReply>, Status> {
         let r = req.into_inner();
         let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
@@ -387,32 +489,7 @@ impl Relit for Service {
             }
             bytes.extend_from_slice(&c.data);
         }
-        let name = std::path::PathBuf::from(format!("upload.{format}"));
-        let decoded = tokio::task::spawn_blocking(move || {
-            let r = match format.as_str() {
-                "exr" => crate::envmap::Envmap::from_exr_bytes(&bytes, &name),
-                "hdr" | "png" | "jpg" | "jpeg" => crate::envmap::Envmap::from_image_bytes(&bytes, &name),
-                f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
-            };
-            let (env, rep) = r.map_err(|e| Status::invalid_argument(e.to_string()))?;
-            let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect();
-            Ok((env, rep, sha))
-        })
-        .await
-        .map_err(|e| Status::internal(e.to_string()))??;
-        let (env, rep, sha) = decoded;
-        let reply = proto::EnvmapRef {
-            sha256: sha.clone(),
-            width: env.width as u32,
-            height: env.height as u32,
-            clamped_negative: rep.clamped_negative as u64,
-            non_finite: rep.non_finite as u64,
-        };
-        self.state.uploads.insert(sha, env);
-        Ok(Response::new(reply))
+        Ok(Response::new(self.state.upload(format, bytes).await?))
     }
 
     async fn list_subjects(
@@ -518,6 +595,18 @@ pub async fn serve_on(
     config: Config,
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    serve_on_with_web(listener, None, subjects, config, shutdown).await
+}
+
+/// [`serve_on`], and where `web` is given the browser viewer on it: its page, and the same
+/// services over gRPC-Web (HTTP/1.1), sharing this server's sessions, pool and uploads.
+pub async fn serve_on_with_web(
+    listener: tokio::net::TcpListener,
+    web: Option<tokio::net::TcpListener>,
+    subjects: Vec<Arc<Subject>>,
+    config: Config,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let _ = metrics_handle();
     telemetry::describe();
     let (reporter, health) = tonic_health::server::health_reporter();
@@ -584,6 +673,33 @@ pub async fn serve_on(
             tracing::info!("subjects loaded: serving");
         });
     }
+    if let Some(web) = web {
+        // gRPC-Web per service (tonic-web refuses every other HTTP/1.1 request, so it may
+        // not wrap the page's routes).
+        use tower_layer::Layer;
+        let gw = tonic_web::GrpcWebLayer::new();
+        let mut routes = tonic::service::Routes::new(gw.layer(health.clone())).add_service(gw.layer(svc.clone()));
+        if let Some(j) = &job_svc {
+            routes = routes.add_service(gw.layer(j.clone()));
+        }
+        let routes = web::routes(routes, state.clone(), config.token.clone());
+        let stop = stop_rx.clone();
+        tokio::spawn(async move {
+            let incoming = tokio_stream::wrappers::TcpListenerStream::new(web);
+            let r = tonic::transport::Server::builder()
+                .accept_http1(true)
+                .layer(telemetry::CountLayer)
+                .add_routes(routes)
+                .serve_with_incoming_shutdown(incoming, async move {
+                    let mut rx = stop;
+                    let _ = rx.wait_for(|s| *s).await;
+                })
+                .await;
+            if let Err(e) = r {
+                tracing::error!("the web viewer's server stopped: {e}");
+            }
+        });
+    }
     let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
     let mut builder = tonic::transport::Server::builder();
     if let Some((cert, key)) = &config.tls {
@@ -628,6 +744,7 @@ async fn terminate() {
 pub async fn serve(
     addr: SocketAddr,
     metrics_addr: Option<SocketAddr>,
+    web_addr: Option<SocketAddr>,
     subjects: Vec<Arc<Subject>>,
     config: Config,
 ) -> anyhow::Result<()> {
@@ -642,7 +759,15 @@ pub async fn serve(
     // finish for `grace`, then close them.
     let grace = std::time::Duration::from_secs(5);
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
-    let mut server = tokio::spawn(serve_on(listener, subjects, config, async {
+    let web = match web_addr {
+        Some(a) => {
+            let l = tokio::net::TcpListener::bind(a).await?;
+            println!("browser viewer on http://{}/ (gRPC-Web beside it)", l.local_addr()?);
+            Some(l)
+        }
+        None => None,
+    };
+    let mut server = tokio::spawn(serve_on_with_web(listener, web, subjects, config, async {
         let _ = stopped.await;
     }));
     tokio::select! {

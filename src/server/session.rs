@@ -21,6 +21,10 @@ pub struct Session {
     grid: Option<(u64, LightGrid, ShadingGrid)>,
     pixels: Vec<u8>,
     cache_seen: crate::frame::CacheStats,
+    /// Texture sessions: per prepared hand, each texel's nearest chart texel (off-chart
+    /// texels take its colour; the colour stage leaves them unconstrained), built on first use.
+    fill: Vec<Vec<u32>>,
+    texels: Vec<[f32; 3]>,
 }
 
 impl Session {
@@ -44,6 +48,8 @@ impl Session {
             open,
             pixels: Vec::new(),
             cache_seen: Default::default(),
+            fill: Vec::new(),
+            texels: Vec::new(),
         }
     }
 
@@ -187,9 +193,14 @@ impl Session {
         let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
         let res = self.renderer.prepared.spec.uv_res as u32;
         let mut px = std::mem::take(&mut self.pixels);
+        if self.fill.is_empty() {
+            self.fill = self.renderer.prepared.hands.iter().map(|h| h.table.nearest_covered()).collect();
+        }
         for (i, colour) in self.renderer.staged_colours(&st) {
             let prepared = &self.renderer.prepared;
-            crate::encode::tonemap_texels_rgba8(colour, &prepared.hands[i].table.covered, tm, &mut px);
+            self.texels.clear();
+            self.texels.extend(self.fill[i].iter().map(|&t| colour[t as usize]));
+            crate::encode::tonemap_texels_rgba8(&self.texels, &prepared.hands[i].table.covered, tm, &mut px);
             let (encoding, image) = encode_rgba8(self.open.encoding, res, res, &px);
             let side = super::validate::proto_side(prepared.subject.hands[i].side());
             fl.textures.push(proto::HandTexture {

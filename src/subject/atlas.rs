@@ -79,6 +79,37 @@ impl TexelTable {
     }
 
     /// Share of texels that lie on a chart.
+    /// For every texel, the nearest covered texel (itself where covered), by breadth-first
+    /// growth over the 8-neighbourhood: filling a texture's off-chart texels from it gives
+    /// bilinear filtering and mipmaps chart colours to blend at every chart border.
+    pub fn nearest_covered(&self) -> Vec<u32> {
+        let (res, n) = (self.res, self.res * self.res);
+        let mut near = vec![u32::MAX; n];
+        let mut front: Vec<usize> = (0..n).filter(|&i| self.covered[i]).collect();
+        for &i in &front {
+            near[i] = i as u32;
+        }
+        while !front.is_empty() {
+            let mut next = Vec::new();
+            for &i in &front {
+                let (x, y) = ((i % res) as i32, (i / res) as i32);
+                for (dx, dy) in [(0i32, -1i32), (-1, 0), (1, 0), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)] {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= res as i32 || ny >= res as i32 {
+                        continue;
+                    }
+                    let j = ny as usize * res + nx as usize;
+                    if near[j] == u32::MAX {
+                        near[j] = near[i];
+                        next.push(j);
+                    }
+                }
+            }
+            front = next;
+        }
+        near
+    }
+
     pub fn coverage(&self) -> f32 {
         self.covered.iter().filter(|&&c| c).count() as f32 / self.covered.len() as f32
     }

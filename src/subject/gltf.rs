@@ -359,6 +359,37 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
     })
 }
 
+/// Each vertex's UV chart as (u min, v min, u max, v max): the bounds of the connected piece
+/// of the UV layout (triangles sharing vertices) it belongs to. Exported as the custom
+/// attribute `_CHART`, so that a client sampling a texture of this layout can clamp its
+/// lookups inside the chart: charts abut in the atlas, and bilinear filtering at a chart's
+/// edge would otherwise blend in its neighbour's texels (seams along the fingers).
+pub fn chart_rects(m: &Mesh) -> Vec<[f32; 4]> {
+    let n = m.positions.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for t in &m.triangles {
+        for k in 1..3 {
+            let (a, b) = (root(&mut parent, t[0] as usize), root(&mut parent, t[k] as usize));
+            parent[a] = b;
+        }
+    }
+    let mut rect = vec![[f32::MAX, f32::MAX, f32::MIN, f32::MIN]; n];
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        let uv = m.uvs[i];
+        let e = &mut rect[r];
+        *e = [e[0].min(uv.x), e[1].min(uv.y), e[2].max(uv.x), e[3].max(uv.y)];
+    }
+    (0..n).map(|i| rect[root(&mut parent, i)]).collect()
+}
+
 /// Export a hand as a skinned binary glTF with OpenXR joint names.
 pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let m = &hand.coarse;
@@ -383,6 +414,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     let v_uv = push(bytemuck::cast_slice(&m.uvs), Some(34962));
     let v_j = push(bytemuck::cast_slice(&m.joints), Some(34962));
     let v_w = push(bytemuck::cast_slice(&m.weights), Some(34962));
+    let v_chart = push(bytemuck::cast_slice(&chart_rects(m)), Some(34962));
     // One primitive per part, so that an import keeps the parts apart (their solids overlap).
     let mut parts: Vec<u8> = m.tri_part.clone();
     parts.sort_unstable();
@@ -409,6 +441,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
         {"bufferView": v_j, "componentType": 5123, "count": nv, "type": "VEC4"},
         {"bufferView": v_w, "componentType": 5126, "count": nv, "type": "VEC4"},
         {"bufferView": v_ibm, "componentType": 5126, "count": JOINT_COUNT, "type": "MAT4"},
+        {"bufferView": v_chart, "componentType": 5126, "count": nv, "type": "VEC4"},
     ]);
     let mut primitives = Vec::new();
     for (view, count) in part_views {
@@ -417,7 +450,7 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
             .as_array_mut()
             .expect("array")
             .push(serde_json::json!({"bufferView": view, "componentType": 5125, "count": count, "type": "SCALAR"}));
-        primitives.push(serde_json::json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "JOINTS_0": 3, "WEIGHTS_0": 4}, "indices": acc}));
+        primitives.push(serde_json::json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "JOINTS_0": 3, "WEIGHTS_0": 4, "_CHART": 6}, "indices": acc}));
     }
     let mut nodes = vec![serde_json::json!({"name": format!("{}_hand", sk.side.name()), "mesh": 0, "skin": 0})];
     for j in 0..JOINT_COUNT {
