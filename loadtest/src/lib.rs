@@ -23,6 +23,10 @@ pub struct Config {
     pub token: Option<String>,
     /// Send the same pose every frame (measures the per-session caches).
     pub static_pose: bool,
+    /// Ask for relit textures (DELIVERY_TEXTURE) instead of frames.
+    pub texture: bool,
+    /// Knob preset for every session ("" for the defaults, "fast", "balanced", "quality").
+    pub preset: String,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -49,6 +53,13 @@ pub struct Report {
     pub mean_batch: f64,
     /// Which models coloured the frames.
     pub models: Vec<String>,
+    /// "frames" or "texture".
+    pub delivery: String,
+    /// Encoded payload received (views' images or textures), bytes per second per session
+    /// that got any.
+    pub bytes_per_s_per_session: f64,
+    /// Replies per second per session that got any.
+    pub updates_per_s_per_session: f64,
 }
 
 struct SessionResult {
@@ -61,6 +72,7 @@ struct SessionResult {
     latencies_us: Vec<u64>,
     batch_sum: u64,
     models: Vec<String>,
+    bytes: u64,
 }
 
 async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
@@ -74,6 +86,7 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
         latencies_us: Vec::new(),
         batch_sum: 0,
         models: Vec::new(),
+        bytes: 0,
     };
     let Ok(mut client) = RelitClient::connect(cfg.server.clone()).await else {
         res.error = true;
@@ -82,8 +95,15 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
     let mut open = default_open(cfg.size);
     open.tier = cfg.tier.clone();
     open.fps = cfg.rate_hz as f32;
-    if !cfg.visibility.is_empty() {
-        open.knobs = Some(relit::server::proto::Knobs { visibility: cfg.visibility.clone(), ..Default::default() });
+    if !cfg.visibility.is_empty() || !cfg.preset.is_empty() {
+        open.knobs = Some(relit::server::proto::Knobs {
+            visibility: cfg.visibility.clone(),
+            preset: cfg.preset.clone(),
+            ..Default::default()
+        });
+    }
+    if cfg.texture {
+        open.delivery = relit::server::proto::Delivery::Texture as i32;
     }
     let run_end = Instant::now() + Duration::from_secs_f64(cfg.seconds);
     // Open, retrying every 200 ms while the server refuses for capacity.
@@ -149,6 +169,8 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
                 res.received += 1;
                 res.skipped = r.skipped;
                 res.batch_sum += r.batch as u64;
+                res.bytes += r.views.iter().map(|v| v.image.len() as u64).sum::<u64>()
+                    + r.textures.iter().map(|t| t.image.len() as u64).sum::<u64>();
                 if !res.models.contains(&r.model) {
                     res.models.push(r.model.clone());
                 }
@@ -176,7 +198,8 @@ pub async fn run(cfg: &Config) -> Report {
     let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), subject.clone(), i))).collect();
     let mut hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
     let mut rep = Report { sessions: cfg.sessions, rate_hz: cfg.rate_hz, ..Report::default() };
-    let mut batch_sum = 0u64;
+    let (mut batch_sum, mut bytes) = (0u64, 0u64);
+    rep.delivery = if cfg.texture { "texture" } else { "frames" }.into();
     for t in tasks {
         let r = t.await.unwrap_or(SessionResult {
             refused: 0,
@@ -188,8 +211,10 @@ pub async fn run(cfg: &Config) -> Report {
             latencies_us: Vec::new(),
             batch_sum: 0,
             models: Vec::new(),
+            bytes: 0,
         });
         batch_sum += r.batch_sum;
+        bytes += r.bytes;
         for m in r.models {
             if !rep.models.contains(&m) {
                 rep.models.push(m);
@@ -209,6 +234,9 @@ pub async fn run(cfg: &Config) -> Report {
     rep.seconds = t0.elapsed().as_secs_f64();
     rep.throughput_fps = rep.received as f64 / rep.seconds;
     rep.mean_batch = batch_sum as f64 / rep.received.max(1) as f64;
+    let with = rep.sessions_with_frames.max(1) as f64;
+    rep.bytes_per_s_per_session = bytes as f64 / rep.seconds / with;
+    rep.updates_per_s_per_session = rep.received as f64 / rep.seconds / with;
     let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
     rep.latency_ms_p50 = ms(0.5);
     rep.latency_ms_p90 = ms(0.9);

@@ -23,6 +23,12 @@ struct Args {
     /// Send the same pose every frame (the per-session caches then hit).
     #[arg(long)]
     static_pose: bool,
+    /// `frames` (rendered views) or `texture` (relit UV maps, DELIVERY_TEXTURE).
+    #[arg(long, default_value = "frames")]
+    delivery: String,
+    /// Knob preset for every session: fast, balanced, quality (empty: the defaults).
+    #[arg(long, default_value = "")]
+    preset: String,
     /// Write the JSON report here as well as to stdout.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
@@ -68,6 +74,12 @@ async fn main() -> anyhow::Result<()> {
         visibility: a.visibility,
         token: a.token,
         static_pose: a.static_pose,
+        texture: match a.delivery.as_str() {
+            "frames" => false,
+            "texture" => true,
+            d => anyhow::bail!("`delivery` must be frames or texture, got {d:?}"),
+        },
+        preset: a.preset,
     };
     let json = if a.soak {
         let pool = relit::server::pool::PoolConfig {

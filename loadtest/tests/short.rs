@@ -18,6 +18,7 @@ async fn short_load_run() {
         let _ = rx.await;
     }));
     relit_loadtest::wait_serving(&addr, std::time::Duration::from_secs(60)).await.unwrap();
+    let rep_addr = addr.clone();
     let rep = relit_loadtest::run(&relit_loadtest::Config {
         server: addr,
         sessions: 3,
@@ -28,6 +29,8 @@ async fn short_load_run() {
         visibility: String::new(),
         token: None,
         static_pose: false,
+        texture: false,
+        preset: String::new(),
     })
     .await;
     assert_eq!(rep.errors, 0, "{rep:?}");
@@ -36,5 +39,23 @@ async fn short_load_run() {
     assert!(rep.latency_ms_p50 > 0.0 && rep.latency_ms_p50 <= rep.latency_ms_max);
     assert!(rep.mean_batch >= 1.0, "every reply names its batch: {rep:?}");
     assert_eq!(rep.models, ["physics"], "the tiny tier has no shipped student");
+    assert!(rep.bytes_per_s_per_session > 0.0, "{rep:?}");
+    // Texture delivery: replies carry textures, counted the same way.
+    let tex = relit_loadtest::run(&relit_loadtest::Config {
+        server: rep_addr.clone(),
+        sessions: 2,
+        rate_hz: 30.0,
+        seconds: 1.0,
+        size: 32,
+        tier: "tiny".into(),
+        visibility: String::new(),
+        token: None,
+        static_pose: false,
+        texture: true,
+        preset: "fast".into(),
+    })
+    .await;
+    assert_eq!((tex.errors, tex.sessions_with_frames, tex.delivery.as_str()), (0, 2, "texture"), "{tex:?}");
+    assert!(tex.updates_per_s_per_session > 0.0 && tex.bytes_per_s_per_session > 0.0, "{tex:?}");
     drop(stop);
 }
