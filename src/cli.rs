@@ -101,10 +101,11 @@ pub enum TrainCmd {
         /// the paper's protocol), `seen` (the chart texels the sample's camera sees: the
         /// teacher's colour for the others is unchecked extrapolation) or `image` (teacher and
         /// student texels rendered through the sample's march, so texels count by how much of
-        /// the picture they make). Reference
+        /// the picture they make; the shipped students' recipe: Table 2 measures pictures,
+        /// and the teacher's texels are only constrained through them). Reference
         /// targets are always image-space. Use another `--out` per choice: a checkpoint
         /// resumes whatever the directory holds.
-        #[arg(long, default_value = "texel")]
+        #[arg(long, default_value = "image")]
         loss: String,
     },
 }
@@ -486,7 +487,7 @@ fn report_trained(opts: &crate::nn::train::TrainOptions) {
 }
 
 /// Steps and teacher renders of the shipped students' recipe.
-pub const STUDENT_STEPS: usize = 700;
+pub const STUDENT_STEPS: usize = 500;
 pub const STUDENT_SAMPLES: usize = 320;
 
 /// Steps of the shipped teacher's recipe.

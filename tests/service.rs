@@ -1142,3 +1142,43 @@ async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
     assert_eq!(e.code(), Code::InvalidArgument);
     assert!(e.message().contains("tier"), "{}", e.message());
 }
+
+/// Subscribe + Push, the browser's session: the reply stream's headers name the session,
+/// pushed frames render into it (bad ones get error replies), an unknown id is NOT_FOUND, and
+/// the id is gone once the reply stream is dropped.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn subscribed_sessions_take_pushed_frames() {
+    let s = start(config()).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let resp = client.subscribe(open()).await.unwrap();
+    let id = resp.metadata().get("relit-session").expect("a relit-session header").to_str().unwrap().to_string();
+    assert_eq!(id.len(), 32);
+    let mut replies = resp.into_inner();
+    let push = |frame: proto::Frame| proto::PushRequest { session: id.clone(), frame: Some(frame) };
+    client.push(push(moving_frame(&subj, 3))).await.unwrap();
+    let r = replies.message().await.unwrap().expect("a reply");
+    assert_eq!(r.seq, 3);
+    assert!(r.error.is_none() && !r.views.is_empty());
+    let mut bad = moving_frame(&subj, 4);
+    bad.hands[0].local[2] = proto::Quat { x: f32::NAN, y: 0.0, z: 0.0, w: 1.0 };
+    client.push(push(bad)).await.unwrap();
+    let r = replies.message().await.unwrap().expect("a reply");
+    assert_eq!((r.seq, r.error.as_ref().map(|e| e.code.as_str())), (4, Some("INVALID_ARGUMENT")));
+    client.push(push(moving_frame(&subj, 5))).await.unwrap();
+    assert_eq!(replies.message().await.unwrap().expect("a reply").seq, 5, "the session goes on");
+    let e = client.push(proto::PushRequest { session: "nope".into(), frame: Some(moving_frame(&subj, 1)) }).await;
+    assert_eq!(e.unwrap_err().code(), Code::NotFound);
+    drop(replies);
+    // The server notices the dropped stream when it next tries to send; give it a moment.
+    let mut gone = false;
+    for _ in 0..50 {
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        if let Err(e) = client.push(push(moving_frame(&subj, 6))).await {
+            assert_eq!(e.code(), Code::NotFound);
+            gone = true;
+            break;
+        }
+    }
+    assert!(gone, "a dropped subscription's id still takes frames");
+}

@@ -54,6 +54,11 @@ struct Args {
     /// threads every 5 s; JSON (with --json) and a plot (PATH.png beside it).
     #[arg(long)]
     soak: bool,
+    /// In-process: texture delivery against frames for 1, 2 and 4 sessions (each run
+    /// `--seconds`, the other flags as given), written as a Markdown table to this path
+    /// (and the reports as JSON with --json).
+    #[arg(long)]
+    delivery_table: Option<std::path::PathBuf>,
 }
 
 #[tokio::main]
@@ -81,7 +86,44 @@ async fn main() -> anyhow::Result<()> {
         },
         preset: a.preset,
     };
-    let json = if a.soak {
+    let json = if let Some(table) = &a.delivery_table {
+        let pool = relit::server::pool::PoolConfig { workers: a.workers, ..Default::default() };
+        let mut md = format!(
+            "Texture delivery against frames: `relit-loadtest --delivery-table` in process (server and clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
+            cfg.tier,
+            if cfg.preset.is_empty() { "default" } else { &cfg.preset },
+            cfg.rate_hz,
+            cfg.seconds,
+            cfg.size
+        );
+        let mut runs = Vec::new();
+        for n in [1usize, 2, 4] {
+            for texture in [true, false] {
+                let c = relit_loadtest::Config { sessions: n, texture, ..cfg.clone() };
+                let rep = relit_loadtest::run_in_process(&c, pool.clone()).await.map_err(anyhow::Error::msg)?;
+                eprintln!(
+                    "{n} sessions, {}: {:.1} updates/s each, p50 {:.1} / p99 {:.1} ms, {:.0} KiB/s each",
+                    rep.delivery,
+                    rep.updates_per_s_per_session,
+                    rep.latency_ms_p50,
+                    rep.latency_ms_p99,
+                    rep.bytes_per_s_per_session / 1024.0
+                );
+                md.push_str(&format!(
+                    "| {n} | {} | {:.1} | {:.1} / {:.1} ms | {:.0} | {:.2} |\n",
+                    rep.delivery,
+                    rep.updates_per_s_per_session,
+                    rep.latency_ms_p50,
+                    rep.latency_ms_p99,
+                    rep.bytes_per_s_per_session / 1024.0,
+                    rep.mean_batch
+                ));
+                runs.push(rep);
+            }
+        }
+        relit::encode::write_atomic(table, md.as_bytes())?;
+        serde_json::to_string_pretty(&runs)?
+    } else if a.soak {
         let pool = relit::server::pool::PoolConfig {
             workers: a.workers,
             max_batch: a.max_batch[0],
