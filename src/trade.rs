@@ -416,6 +416,61 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         pb.inc(1);
     }
     pb.finish_and_clear();
+    // Texture delivery (`OpenSession.delivery`): the server's work per update is the features
+    // and the decode, and the client draws the posed coarse mesh with the texture. Latency is
+    // the server's part; the error is of the client's draw (`frame::raster`, its CPU
+    // reference) against the teacher and GT, and against the full frame at the same pose.
+    let charts: Vec<Vec<[f32; 4]>> =
+        lite.subject.hands.iter().map(|h| crate::subject::gltf::chart_rects(&h.coarse)).collect();
+    let fills: Vec<Vec<u32>> = lite.hands.iter().map(|h| h.table.nearest_covered()).collect();
+    let fast = PRESETS.iter().find(|p| p.name == "fast").context("the fast preset")?.knobs;
+    for (name, knobs) in [("texture, default knobs", d), ("texture, fast preset", fast)] {
+        let mut r = Renderer::new(lite.clone(), knobs);
+        r.model = Some(student.clone() as Arc<dyn ColourModel>);
+        let (mut lat, mut mt, mut mg, mut frame_mse) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for rep in 0..a.repeats + 1 {
+            for case in &cases {
+                let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
+                let grid = LightGrid::from_envmap(&case.env, lite_env[0], lite_env[1], 0.0, knobs.spec_sub);
+                let sgrid = ShadingGrid::new(&grid);
+                r.clear_caches();
+                let t0 = Instant::now();
+                let mut st = r.stage_features(&case.scene, &grid, &sgrid, cam.position())?;
+                r.decode(&mut st, &case.scene);
+                let textures: Vec<(usize, Vec<[f32; 3]>)> = r
+                    .staged_colours(&st)
+                    .into_iter()
+                    .map(|(i, c)| (i, fills[i].iter().map(|&t| c[t as usize]).collect()))
+                    .collect();
+                let ms = t0.elapsed().as_secs_f64() * 1e3;
+                if rep > 0 {
+                    lat.push(ms);
+                    continue;
+                }
+                let meshes: Vec<crate::frame::raster::Textured> = textures
+                    .iter()
+                    .map(|(i, tex)| crate::frame::raster::Textured {
+                        mesh: &lite.subject.hands[*i].coarse,
+                        posed: r.posed(*i),
+                        charts: &charts[*i],
+                        texture: tex,
+                        res: lite.spec.uv_res,
+                    })
+                    .collect();
+                let mut img = Image::default();
+                crate::frame::raster::raster(&meshes, &cam, &mut img);
+                let img = resample(&img, s);
+                mt.push(compare(&img, &case.teacher[0], s, false));
+                mg.push(compare(&img, &case.gt[0], s, true));
+                r.render_with_eye(&case.scene, &grid, &sgrid, &cam, cam.position())?;
+                frame_mse.push(compare(&img, &resample(&r.image, s), s, false));
+            }
+        }
+        let m: Vec<f64> = frame_mse.iter().flatten().map(|m| m.mse).collect();
+        let vs_frame = m.iter().sum::<f64>() / m.len().max(1) as f64;
+        let setting = format!("{name} (client raster; {:.2} MSE×10³ vs the frame)", vs_frame * 1e3);
+        points.push(point("delivery", &setting, &mut lat, &mt, &mg));
+    }
     // The teacher's light budget: seconds per frame, error against the full teacher and GT.
     for share in [0.95f32, 0.8] {
         let mut lat = Vec::new();

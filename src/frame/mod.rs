@@ -16,6 +16,7 @@
 pub mod cpu;
 pub mod knobs;
 pub mod place;
+pub mod raster;
 pub mod state;
 pub mod tier;
 

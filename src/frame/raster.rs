@@ -1,0 +1,146 @@
+//! Texture delivery's client draw on the CPU: the coarse mesh, posed, rasterised with a relit
+//! UV map, as the browser viewer draws it (`src/server/web/viewer.js`): a z-buffer, UVs
+//! interpolated perspective-correctly, bilinear lookups kept half a texel inside each
+//! triangle's UV chart. It is the reference that texture mode's image error is measured with
+//! (`relit bench trade`, the `delivery` rows); it samples the linear texel colours, before the
+//! tone map and 8-bit rounding the wire adds.
+
+use crate::camera::Camera;
+use crate::mvp::march::Image;
+use crate::subject::mesh::{Mesh, Posed};
+use glam::Vec3A;
+
+/// A posed mesh and the texture it is drawn with.
+pub struct Textured<'a> {
+    pub mesh: &'a Mesh,
+    pub posed: &'a Posed,
+    /// Each vertex's UV chart (u min, v min, u max, v max): `subject::gltf::chart_rects`.
+    pub charts: &'a [[f32; 4]],
+    /// `res`² linear colours, row v = 0 first, off-chart texels filled.
+    pub texture: &'a [[f32; 3]],
+    pub res: usize,
+}
+
+impl Textured<'_> {
+    /// Bilinear lookup at `uv`, clamped half a texel inside `chart`.
+    fn sample(&self, uv: [f32; 2], chart: [f32; 4]) -> [f32; 3] {
+        let r = self.res as f32;
+        let h = 0.5 / r;
+        let u = uv[0].clamp(chart[0] + h, (chart[2] - h).max(chart[0] + h));
+        let v = uv[1].clamp(chart[1] + h, (chart[3] - h).max(chart[1] + h));
+        let (x, y) = (u * r - 0.5, v * r - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let at = |xi: f32, yi: f32| {
+            let xi = (xi as isize).clamp(0, self.res as isize - 1) as usize;
+            let yi = (yi as isize).clamp(0, self.res as isize - 1) as usize;
+            self.texture[yi * self.res + xi]
+        };
+        let (a, b, c, d) = (at(x0, y0), at(x0 + 1.0, y0), at(x0, y0 + 1.0), at(x0 + 1.0, y0 + 1.0));
+        std::array::from_fn(|k| (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy)
+    }
+}
+
+/// Draw `meshes` seen by `cam` into `out` (premultiplied RGBA, alpha 1 on the mesh; depth
+/// along the view axis, +inf elsewhere). Triangles are drawn from both sides; a vertex behind
+/// the camera drops its triangle (no near-plane clipping: the hands are in front).
+pub fn raster(meshes: &[Textured], cam: &Camera, out: &mut Image) {
+    let (w, h) = (cam.width as usize, cam.height as usize);
+    out.resize(w, h);
+    out.rgba.iter_mut().for_each(|p| *p = [0.0; 4]);
+    out.depth.iter_mut().for_each(|d| *d = f32::INFINITY);
+    let inv = cam.world_from_cam.inverse();
+    for m in meshes {
+        let proj: Vec<Option<(f32, f32, f32)>> = m
+            .posed
+            .positions
+            .iter()
+            .map(|&p: &Vec3A| {
+                let c = inv.transform_point3a(p);
+                (c.z < -1e-6).then(|| (cam.cx + cam.fx * c.x / -c.z, cam.cy - cam.fy * c.y / -c.z, -c.z))
+            })
+            .collect();
+        for t in &m.mesh.triangles {
+            let (Some(a), Some(b), Some(c)) = (proj[t[0] as usize], proj[t[1] as usize], proj[t[2] as usize]) else {
+                continue;
+            };
+            let area = (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+            if area.abs() < 1e-12 {
+                continue;
+            }
+            let x0 = a.0.min(b.0).min(c.0).floor().max(0.0) as usize;
+            let y0 = a.1.min(b.1).min(c.1).floor().max(0.0) as usize;
+            let x1 = (a.0.max(b.0).max(c.0).ceil() as isize).min(w as isize - 1);
+            let y1 = (a.1.max(b.1).max(c.1).ceil() as isize).min(h as isize - 1);
+            let uv = t.map(|i| m.mesh.uvs[i as usize]);
+            let chart = m.charts[t[0] as usize];
+            for y in y0 as isize..=y1 {
+                for x in x0 as isize..=x1 {
+                    let (px, py) = (x as f32 + 0.5, y as f32 + 0.5);
+                    let w0 = ((b.0 - px) * (c.1 - py) - (b.1 - py) * (c.0 - px)) / area;
+                    let w1 = ((c.0 - px) * (a.1 - py) - (c.1 - py) * (a.0 - px)) / area;
+                    let w2 = 1.0 - w0 - w1;
+                    if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                        continue;
+                    }
+                    // Perspective-correct: interpolate 1/z and uv/z.
+                    let (q0, q1, q2) = (w0 / a.2, w1 / b.2, w2 / c.2);
+                    let s = q0 + q1 + q2;
+                    let z = 1.0 / s;
+                    let i = y as usize * w + x as usize;
+                    if z >= out.depth[i] {
+                        continue;
+                    }
+                    let u = (q0 * uv[0].x + q1 * uv[1].x + q2 * uv[2].x) * z;
+                    let v = (q0 * uv[0].y + q1 * uv[1].y + q2 * uv[2].y) * z;
+                    let col = m.sample([u, v], chart);
+                    out.depth[i] = z;
+                    out.rgba[i] = [col[0], col[1], col[2], 1.0];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::subject::mesh::Mesh;
+    use glam::{Vec2, Vec3};
+
+    /// A quad facing the camera, textured with a 2×2 map: pixels at the quad's corners take
+    /// the corner texels, the middle their mean, and nothing is drawn off the quad.
+    #[test]
+    fn a_textured_quad_rasterises_with_bilinear_lookups_inside_its_chart() {
+        let mesh = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            uvs: vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.0)],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            ..Mesh::default()
+        };
+        let posed = Posed { positions: mesh.positions.iter().map(|&p| p.into()).collect(), normals: Vec::new() };
+        // Row v = 0 first: top-left red, top-right green, bottom-left blue, bottom-right white.
+        let texture = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]];
+        let charts = vec![[0.0, 0.0, 1.0, 1.0]; 4];
+        let cam = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 64, 64).unwrap();
+        let mut img = Image::default();
+        let t = Textured { mesh: &mesh, posed: &posed, charts: &charts, texture: &texture, res: 2 };
+        raster(&[t], &cam, &mut img);
+        let at = |x: f32, y: f32| {
+            let (px, py, _) = cam.project(Vec3A::new(x, y, 0.0)).unwrap();
+            img.rgba[py as usize * 64 + px as usize]
+        };
+        let close = |a: [f32; 4], b: [f32; 4]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 0.08);
+        assert!(close(at(-0.95, 0.95), [1.0, 0.0, 0.0, 1.0]), "{:?}", at(-0.95, 0.95));
+        assert!(close(at(0.95, 0.95), [0.0, 1.0, 0.0, 1.0]), "{:?}", at(0.95, 0.95));
+        assert!(close(at(-0.95, -0.95), [0.0, 0.0, 1.0, 1.0]), "{:?}", at(-0.95, -0.95));
+        assert!(close(at(0.0, 0.0), [0.5, 0.5, 0.5, 1.0]), "{:?}", at(0.0, 0.0));
+        assert_eq!(img.rgba[0], [0.0; 4], "a corner pixel off the quad");
+        assert!(img.depth[0].is_infinite() && (at(0.0, 0.0)[3] - 1.0).abs() < 1e-6);
+    }
+}
