@@ -177,7 +177,10 @@ fn the_viewer_draws_relit_hands_in_a_real_browser() {
     let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
     let (url, _stop) = start(&rt);
     // The page is served before the subject is ready; the viewer reconnects until then.
-    let mut cdp = Cdp::launch(&format!("{url}/?mode=texture&hands=right&hz=8"));
+    // Poses at 8 Hz by default: page, SwiftShader and server share this machine's cores, and
+    // the page must be seen drawing faster than it receives. RELIT_BROWSER_HZ measures others.
+    let hz: u32 = std::env::var("RELIT_BROWSER_HZ").ok().and_then(|v| v.parse().ok()).unwrap_or(8);
+    let mut cdp = Cdp::launch(&format!("{url}/?mode=texture&hands=right&hz={hz}"));
     cdp.attach();
     let deadline = Instant::now() + Duration::from_secs(120);
     let stats = loop {
