@@ -406,14 +406,15 @@ fn run_train_student(
         let mut h = sha2::Sha256::new();
         h.update(&teacher_bytes);
         h.update(&manifest);
-        // Not the held-out count: held-out samples follow the training ones, each drawn from
-        // its own index, so a cache made with fewer of them is a prefix of this run's set.
-        h.update(format!("{samples}/{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
+        // Not the counts: each sample is drawn from its index and role, so a cache made
+        // with fewer samples is a prefix of this run's set (`nn::train::Cached`).
+        h.update(format!("{envmaps}/{share}/{}/{}{}", a.seed, tier.name(), targets.key()).as_bytes());
         if pair_every > 0 {
             h.update(format!("/pairs/{pair_every}").as_bytes());
         }
         // The envmap sets' generator: studios gained an azimuth (v2).
         h.update(b"/sets-v2");
+        h.update(crate::nn::train::CACHE_LAYOUT.as_bytes());
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
     let dopts = crate::nn::train::DataOptions {

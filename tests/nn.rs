@@ -407,6 +407,27 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     assert_eq!(std::fs::read(&cache).unwrap(), bytes);
     relit::nn::train::student_data(&p, &cap, Some(&t), &with("b")).unwrap();
     assert_ne!(std::fs::read(&cache).unwrap(), bytes, "another key renders and rewrites");
+    // The counts are not part of the key: a run that asks for more samples takes the cached
+    // ones as its prefix and renders only the rest. A mark put into the cached first texel
+    // shows which were read.
+    let _ = std::fs::remove_file(&cache);
+    let fewer = relit::nn::train::DataOptions { samples: 2, ..with("c") };
+    relit::nn::train::student_data(&p, &cap, Some(&t), &fewer).unwrap();
+    let mut marked = std::fs::read(&cache).unwrap();
+    let body = marked.iter().position(|&b| b == b'\n').unwrap() + 1;
+    marked[body..body + 4].copy_from_slice(&0.5f32.to_le_bytes());
+    std::fs::write(&cache, &marked).unwrap();
+    let more = relit::nn::train::student_data(&p, &cap, Some(&t), &with("c")).unwrap();
+    assert_eq!(more.samples.len(), data.samples.len());
+    assert_ne!(more.samples[0].target[0], data.samples[0].target[0], "the first sample came from the cache");
+    assert_eq!(more.samples[0].target[1..], data.samples[0].target[1..]);
+    for (x, y) in more.samples.iter().zip(&data.samples).skip(1) {
+        assert_eq!(x.target, y.target, "cached and rendered samples are the uncached run's");
+    }
+    let grown = std::fs::read(&cache).unwrap();
+    assert!(grown.len() > marked.len(), "the union is written back");
+    relit::nn::train::student_data(&p, &cap, Some(&t), &fewer).unwrap();
+    assert_eq!(std::fs::read(&cache).unwrap(), grown, "a run inside the cache leaves it as it is");
     let _ = std::fs::remove_file(&cache);
     // #14's check in small: a student trained on a few teacher renders ends below physics on
     // held-out samples (test-split poses under validation envmaps). A fresh student *is*

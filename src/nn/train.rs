@@ -657,55 +657,70 @@ pub struct DataOptions {
     pub progress: bool,
     pub targets: Targets,
     /// Keep the teacher's renders in this file and reuse them when it matches (the teacher
-    /// is ~95 % of the time): `key` names everything they depend on. A cache holding fewer
-    /// samples than the run asks for is used as its prefix, and the rest are rendered (each
-    /// sample is drawn from its own index, so the prefix is the same samples).
+    /// is ~95 % of the time): `key` names everything they depend on except the counts. A
+    /// cache holding fewer samples than the run asks for serves as its prefix, and only the
+    /// rest are rendered (each sample is drawn from its own index, so the prefix is the same
+    /// samples); see [`Cached`].
     pub cache: Option<(std::path::PathBuf, String)>,
 }
 
-/// The cached targets of a student data set: a JSON header line (key, values per sample,
-/// sample count, channels, and `heldout: "validation"` where the held-out renders after the
-/// training ones are under the validation envmaps) then little-endian f32 values per texel
-/// (teacher: RGB) or pixel (reference: premultiplied RGBA) per sample. Returns the targets
-/// (RGBA; alpha 1 where the file has RGB) and whether their held-out part is usable (caches
-/// written before the validation envmaps hold held-out renders under training envmaps, which
-/// only their training prefix may serve). A file with another channel count than `channels`
-/// is not used.
-fn read_cache(path: &std::path::Path, key: &str, channels: usize) -> Option<(Vec<Vec<[f32; 4]>>, bool)> {
+/// The cached targets of a student data set, in two parts: the training renders (indices
+/// `0..train_samples`, `train_entries` hand renders: a two-hand scene has two), then the
+/// held-out ones (indices `0..held_samples`). A JSON header line (key, values per entry,
+/// the counts, channels) then little-endian f32 values per texel (teacher: RGB) or pixel
+/// (reference: premultiplied RGBA) per entry. Each sample is drawn from its index and role
+/// alone, so a cache serves any run as a prefix of both parts, and a run that asks for more
+/// renders only the rest and writes the union back. A file with another key, layout or
+/// channel count is not used.
+struct Cached {
+    train: Vec<Vec<[f32; 4]>>,
+    train_samples: usize,
+    held: Vec<Vec<[f32; 4]>>,
+    held_samples: usize,
+}
+
+/// The cache layout's version, part of the key: v3 splits training and held-out renders
+/// and draws held-out samples from their own index.
+pub const CACHE_LAYOUT: &str = "/cache-v3";
+
+fn read_cache(path: &std::path::Path, key: &str, channels: usize) -> Option<Cached> {
     let bytes = std::fs::read(path).ok()?;
     let nl = bytes.iter().position(|&b| b == b'\n')?;
     let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
-    if head["key"].as_str()? != key || head["channels"].as_u64().unwrap_or(3) as usize != channels {
+    if head["key"].as_str()? != key || head["channels"].as_u64()? as usize != channels {
         return None;
     }
-    let (n, count) = (head["texels"].as_u64()? as usize, head["samples"].as_u64()? as usize);
+    let count = |k: &str| head[k].as_u64().map(|v| v as usize);
+    let (n, train_entries, held_entries) = (count("texels")?, count("train_entries")?, count("held_entries")?);
+    let (train_samples, held_samples) = (count("train_samples")?, count("held_samples")?);
     let body = &bytes[nl + 1..];
-    if body.len() != n * count * 4 * channels {
+    if body.len() != n * (train_entries + held_entries) * 4 * channels {
         return None; // truncated or padded: not a file this code wrote whole
     }
     let f: Vec<f32> = body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
     if !f.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let validation = head["heldout"].as_str() == Some(HELDOUT_ENVS);
     let px = |c: &[f32]| [c[0], c[1], c[2], if channels == 4 { c[3] } else { 1.0 }];
-    Some((f.chunks_exact(channels * n).map(|s| s.chunks_exact(channels).map(px).collect()).collect(), validation))
+    let mut all: Vec<Vec<[f32; 4]>> =
+        f.chunks_exact(channels * n).map(|s| s.chunks_exact(channels).map(px).collect()).collect();
+    let held = all.split_off(train_entries);
+    Some(Cached { train: all, train_samples, held, held_samples })
 }
 
-/// The cache header's mark of held-out renders under the validation envmaps.
-const HELDOUT_ENVS: &str = "validation";
-
 /// Write targets as [`read_cache`] reads them, the first `channels` of each value.
-fn write_cache(path: &std::path::Path, key: &str, targets: &[&[[f32; 4]]], channels: usize) -> std::io::Result<()> {
-    let n = targets.first().map_or(0, |t| t.len());
+fn write_cache(path: &std::path::Path, key: &str, c: &Cached, channels: usize) -> std::io::Result<()> {
+    let n = c.train.first().or(c.held.first()).map_or(0, |t| t.len());
     let head = serde_json::json!({
-        "key": key, "texels": n, "samples": targets.len(), "channels": channels, "heldout": HELDOUT_ENVS
+        "key": key, "texels": n, "channels": channels,
+        "train_samples": c.train_samples, "train_entries": c.train.len(),
+        "held_samples": c.held_samples, "held_entries": c.held.len(),
     });
     let mut bytes = serde_json::to_vec(&head).expect("header");
     bytes.push(b'\n');
-    for t in targets {
-        for c in t.iter() {
-            for v in &c[..channels] {
+    for t in c.train.iter().chain(&c.held) {
+        for px in t.iter() {
+            for v in &px[..channels] {
                 bytes.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -777,11 +792,19 @@ pub fn student_data(
     if cached.is_some() {
         pb.set_message("teacher renders from the cache");
     }
-    let mut next_cached = 0;
-    // The teacher's renders as rendered, for the cache.
-    let mut raw: Vec<Vec<[f32; 4]>> = Vec::new();
+    // Where the next cached entry of each part is.
+    let (mut next_train, mut next_held) = (0, 0);
+    // The renders as rendered (teacher RGB with alpha 1, reference RGBA), per part, for the
+    // cache.
+    let (mut raw_train, mut raw_held): (Vec<Vec<[f32; 4]>>, Vec<Vec<[f32; 4]>>) = (Vec::new(), Vec::new());
     for i in 0..opts.samples + heldout {
-        let mut rng = Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        // A training sample is drawn from its index, a held-out one from its own (with another
+        // salt), so neither set depends on the other's size.
+        let mut rng = if i < opts.samples {
+            Rng::new(opts.seed ^ 0x5eed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        } else {
+            Rng::new(opts.seed ^ 0x4e1d ^ ((i - opts.samples) as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        };
         let from = if i < opts.samples { &poses } else { &test_poses };
         let f = from[(rng.next_u64() % from.len() as u64) as usize];
         let c = (rng.next_u64() % cap.manifest.cameras.len() as u64) as usize;
@@ -823,13 +846,21 @@ pub fn student_data(
         let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
         let mut out = vec![Vec::new(); fg.hands.len()];
         let mut image = Vec::new();
-        // Held-out renders in a cache from before the validation envmaps are not used.
-        let cached_here = cached.as_ref().filter(|(_, val)| *val || i < opts.samples).map(|(c, _)| c);
+        // This sample's part of the cache, and where its entries start, if it holds them.
+        let held_out = i >= opts.samples;
+        let cached_here = cached.as_ref().and_then(|c| {
+            let (part, n, next) =
+                if held_out { (&c.held, c.held_samples, next_held) } else { (&c.train, c.train_samples, next_train) };
+            let index = if held_out { i - opts.samples } else { i };
+            (index < n && next + fg.hands.len() <= part.len()).then(|| &part[next..next + fg.hands.len()])
+        });
+        if cached_here.is_some() {
+            *(if held_out { &mut next_held } else { &mut next_train }) += fg.hands.len();
+        }
         match (cached_here, opts.targets) {
-            (Some(c), Targets::Teacher) if next_cached + fg.hands.len() <= c.len() => {
-                for o in out.iter_mut() {
-                    *o = c[next_cached].iter().map(|p| [p[0], p[1], p[2]]).collect();
-                    next_cached += 1;
+            (Some(c), Targets::Teacher) => {
+                for (o, e) in out.iter_mut().zip(c) {
+                    *o = e.iter().map(|p| [p[0], p[1], p[2]]).collect();
                 }
             }
             (_, Targets::Teacher) => {
@@ -844,11 +875,8 @@ pub fn student_data(
                     ));
                 }
                 image = match cached_here {
-                    Some(c) if next_cached < c.len() => {
-                        next_cached += 1;
-                        c[next_cached - 1].clone()
-                    }
-                    _ => reference_image(prepared, &hands, &data.cameras[c], env, yaw, spp, opts.seed ^ i as u64)?,
+                    Some(c) => c[0].clone(),
+                    None => reference_image(prepared, &hands, &data.cameras[c], env, yaw, spp, opts.seed ^ i as u64)?,
                 };
             }
         }
@@ -861,7 +889,11 @@ pub fn student_data(
             if opts.targets == Targets::Teacher { super::teacher::budget_cells(&grid, opts.share).1 } else { 1.0 };
         let gain = if kept > 0.0 { 1.0 / kept } else { 1.0 };
         for k in 0..fg.hands.len() {
-            raw.push(out[k].iter().map(|p| [p[0], p[1], p[2], 1.0]).collect());
+            let raw = if held_out { &mut raw_held } else { &mut raw_train };
+            raw.push(match opts.targets {
+                Targets::Teacher => out[k].iter().map(|p| [p[0], p[1], p[2], 1.0]).collect(),
+                Targets::Reference { .. } => image.clone(),
+            });
             colour.clone_from(&out[k]);
             for c in colour.iter_mut() {
                 for v in c.iter_mut() {
@@ -888,12 +920,19 @@ pub fn student_data(
     }
     pb.finish_and_clear();
     if let Some((p, key)) = &opts.cache {
-        if cached.as_ref().map(|(c, val)| (c.len(), *val)) != Some((data.samples.len(), true)) {
-            let t: Vec<&[[f32; 4]]> = match opts.targets {
-                Targets::Teacher => raw.iter().map(|v| &v[..]).collect(),
-                Targets::Reference { .. } => data.samples.iter().map(|s| &s.image[..]).collect(),
+        // The union of the cache and this run: per part, the longer of the two (the shorter
+        // is its prefix).
+        let old = cached.unwrap_or(Cached { train: Vec::new(), train_samples: 0, held: Vec::new(), held_samples: 0 });
+        if opts.samples > old.train_samples || heldout > old.held_samples {
+            let (train, train_samples) = if opts.samples >= old.train_samples {
+                (raw_train, opts.samples)
+            } else {
+                (old.train, old.train_samples)
             };
-            write_cache(p, key, &t, channels).map_err(|e| format!("{}: {e}", p.display()))?;
+            let (held, held_samples) =
+                if heldout >= old.held_samples { (raw_held, heldout) } else { (old.held, old.held_samples) };
+            let union = Cached { train, train_samples, held, held_samples };
+            write_cache(p, key, &union, channels).map_err(|e| format!("{}: {e}", p.display()))?;
         }
     }
     Ok(data)
