@@ -796,7 +796,8 @@ pub fn student_data(
     let (mut next_train, mut next_held) = (0, 0);
     // The renders as rendered (teacher RGB with alpha 1, reference RGBA), per part, for the
     // cache.
-    let (mut raw_train, mut raw_held): (Vec<Vec<[f32; 4]>>, Vec<Vec<[f32; 4]>>) = (Vec::new(), Vec::new());
+    let mut raw_train: Vec<Vec<[f32; 4]>> = Vec::new();
+    let mut raw_held: Vec<Vec<[f32; 4]>> = Vec::new();
     for i in 0..opts.samples + heldout {
         // A training sample is drawn from its index, a held-out one from its own (with another
         // salt), so neither set depends on the other's size.
