@@ -3,8 +3,9 @@
 # nodes the NVIDIA container toolkit mounts the vendor ICD.
 FROM rust:1.95-bookworm AS build
 WORKDIR /src
-COPY Cargo.toml Cargo.lock build.rs rustfmt.toml ./
+COPY Cargo.toml Cargo.lock rustfmt.toml ./
 COPY proto proto
+COPY client client
 COPY src src
 # The shipped networks are built into the binary (include_bytes!).
 COPY models models

@@ -2,12 +2,18 @@
 //! end-to-end latency percentiles (send → reply, hdrhistogram), frames skipped by the
 //! server's newest-frame-wins policy, errors and throughput, as a JSON report. Request
 //! loops are bounded in count and time and stop by themselves.
+//!
+//! A client of the wire only: it builds on `relit-client` (the generated code and the
+//! recorded demo hand), not on the renderer. Runs that need a server of their own
+//! ([`Spawned`]) start the `relit` binary as a child process, so resource samples are the
+//! server's alone.
 
-use relit::server::client::{default_open, moving_frame};
-use relit::server::proto::{relit_client::RelitClient, stream_request::Msg, StreamRequest};
-use relit::subject::Subject;
+use anyhow::{bail, Context};
+use relit_client::demo;
+use relit_client::proto::{relit_client::RelitClient, stream_request::Msg, StreamRequest};
 use serde::Serialize;
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -75,7 +81,7 @@ struct SessionResult {
     bytes: u64,
 }
 
-async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
+async fn one(cfg: Config, id: usize) -> SessionResult {
     let mut res = SessionResult {
         refused: 0,
         admitted: false,
@@ -92,18 +98,18 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
         res.error = true;
         return res;
     };
-    let mut open = default_open(cfg.size);
+    let mut open = demo::open(cfg.size);
     open.tier = cfg.tier.clone();
     open.fps = cfg.rate_hz as f32;
     if !cfg.visibility.is_empty() || !cfg.preset.is_empty() {
-        open.knobs = Some(relit::server::proto::Knobs {
+        open.knobs = Some(relit_client::proto::Knobs {
             visibility: cfg.visibility.clone(),
             preset: cfg.preset.clone(),
             ..Default::default()
         });
     }
     if cfg.texture {
-        open.delivery = relit::server::proto::Delivery::Texture as i32;
+        open.delivery = relit_client::proto::Delivery::Texture as i32;
     }
     let run_end = Instant::now() + Duration::from_secs_f64(cfg.seconds);
     // Open, retrying every 200 ms while the server refuses for capacity.
@@ -148,8 +154,7 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
             for k in 0..frames {
                 // Each session moves with its own phase.
                 let phase = if static_pose { 0 } else { k };
-                let f = moving_frame(&subject, phase + 7 * id as u64);
-                let f = relit::server::proto::Frame { seq: k, ..f };
+                let f = relit_client::proto::Frame { seq: k, ..demo::frame(phase + 7 * id as u64) };
                 sent_at.lock().unwrap().insert(k, Instant::now());
                 if tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.is_err() {
                     break;
@@ -193,9 +198,8 @@ async fn one(cfg: Config, subject: Arc<Subject>, id: usize) -> SessionResult {
 }
 
 pub async fn run(cfg: &Config) -> Report {
-    let subject = Arc::new(Subject::default_subject());
     let t0 = Instant::now();
-    let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), subject.clone(), i))).collect();
+    let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), i))).collect();
     let mut hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
     let mut rep = Report { sessions: cfg.sessions, rate_hz: cfg.rate_hz, ..Report::default() };
     let (mut batch_sum, mut bytes) = (0u64, 0u64);
@@ -246,12 +250,10 @@ pub async fn run(cfg: &Config) -> Report {
 }
 
 /// Wait until the server at `addr` reports SERVING on the standard health service.
-pub async fn wait_serving(addr: &str, most: Duration) -> Result<(), String> {
+pub async fn wait_serving(addr: &str, most: Duration) -> anyhow::Result<()> {
     let t0 = Instant::now();
     while t0.elapsed() < most {
-        if let Ok(ch) =
-            tonic::transport::Channel::from_shared(addr.to_string()).map_err(|e| e.to_string())?.connect().await
-        {
+        if let Ok(ch) = tonic::transport::Channel::from_shared(addr.to_string())?.connect().await {
             let mut h = tonic_health::pb::health_client::HealthClient::new(ch);
             let req = tonic_health::pb::HealthCheckRequest { service: "relit.v1.Relit".into() };
             if let Ok(r) = h.check(req).await {
@@ -262,33 +264,100 @@ pub async fn wait_serving(addr: &str, most: Duration) -> Result<(), String> {
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    Err(format!("{addr} did not report SERVING within {most:?}"))
+    bail!("{addr} did not report SERVING within {most:?}")
 }
 
-/// Run the load against a fresh in-process server with the given pool (batching on and off
-/// compared on the same machine in the same run).
-pub async fn run_in_process(cfg: &Config, pool: relit::server::pool::PoolConfig) -> Result<Report, String> {
-    let tier = relit::subject::Tier::parse(&cfg.tier)?;
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.map_err(|e| e.to_string())?;
-    let addr = format!("http://{}", listener.local_addr().map_err(|e| e.to_string())?);
-    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
-    let server_cfg = relit::server::Config { warm_tiers: vec![tier], pool, ..Default::default() };
-    let server = tokio::spawn(relit::server::serve_on(
-        listener,
-        vec![Arc::new(Subject::default_subject())],
-        server_cfg,
-        async {
-            let _ = rx.await;
-        },
-    ));
-    wait_serving(&addr, Duration::from_secs(120)).await?;
-    let rep = run(&Config { server: addr, ..cfg.clone() }).await;
-    let _ = stop.send(());
-    let _ = server.await;
-    Ok(rep)
+/// The `relit serve` flags of a server the load test starts itself.
+#[derive(Clone, Debug)]
+pub struct ServerOptions {
+    /// The `relit` binary: `RELIT_BIN`, else the `relit` beside this executable (cargo puts
+    /// both in `target/<profile>/`), else `relit` on `PATH` ([`relit_bin`]).
+    pub bin: PathBuf,
+    pub workers: usize,
+    /// Most frames per decoder batch.
+    pub max_batch: usize,
+    pub max_queue_delay_ms: f64,
 }
 
-/// One sample of this process's resources (Linux /proc; zeros elsewhere).
+impl ServerOptions {
+    pub fn new(workers: usize, max_batch: usize, max_queue_delay_ms: f64) -> anyhow::Result<Self> {
+        if !(1..=64).contains(&workers) || !(1..=256).contains(&max_batch) {
+            bail!("`workers` must be in 1..=64 and `max-batch` in 1..=256, got {workers} and {max_batch}");
+        }
+        if !(0.0..=1000.0).contains(&max_queue_delay_ms) {
+            bail!("`max-queue-delay-ms` must be in 0..=1000, got {max_queue_delay_ms}");
+        }
+        Ok(ServerOptions { bin: relit_bin(), workers, max_batch, max_queue_delay_ms })
+    }
+}
+
+/// Where the `relit` binary is: see [`ServerOptions::bin`].
+pub fn relit_bin() -> PathBuf {
+    if let Some(p) = std::env::var_os("RELIT_BIN") {
+        return p.into();
+    }
+    let exe = std::env::current_exe().ok();
+    // A test binary sits one level down, in target/<profile>/deps/.
+    let dirs = exe.iter().flat_map(|e| e.ancestors().skip(1).take(2));
+    for d in dirs {
+        let c = d.join(format!("relit{}", std::env::consts::EXE_SUFFIX));
+        if c.is_file() {
+            return c;
+        }
+    }
+    "relit".into()
+}
+
+/// A `relit serve` child process on a free local port; killed when dropped.
+pub struct Spawned {
+    child: std::process::Child,
+    pub addr: String,
+}
+
+impl Spawned {
+    /// Start the server and wait (up to 2 min: the first start prepares the lite tier) until
+    /// it reports SERVING.
+    pub async fn start(o: &ServerOptions) -> anyhow::Result<Spawned> {
+        // A free port: bound, then released for the child (a race only with other binders).
+        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        let child = std::process::Command::new(&o.bin)
+            .args(["serve", "--listen", &format!("127.0.0.1:{port}"), "--metrics-listen", "off"])
+            .args(["--workers", &o.workers.to_string(), "--max-batch", &o.max_batch.to_string()])
+            .args(["--max-queue-delay-ms", &o.max_queue_delay_ms.to_string()])
+            .env("RELIT_LOG", std::env::var("RELIT_LOG").unwrap_or_else(|_| "warn".into()))
+            .stdin(std::process::Stdio::null())
+            .spawn()
+            .with_context(|| {
+                format!("starting {} (set RELIT_BIN, or build it: cargo build --release)", o.bin.display())
+            })?;
+        let mut s = Spawned { child, addr: format!("http://127.0.0.1:{port}") };
+        let ready = wait_serving(&s.addr, Duration::from_secs(120)).await;
+        if let Ok(Some(status)) = s.child.try_wait() {
+            bail!("{} serve exited with {status}", o.bin.display());
+        }
+        ready.map(|()| s)
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+}
+
+impl Drop for Spawned {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Run the load against a fresh server of its own (batching on and off compared on the same
+/// machine in the same run).
+pub async fn run_spawned(cfg: &Config, o: &ServerOptions) -> anyhow::Result<Report> {
+    let server = Spawned::start(o).await?;
+    Ok(run(&Config { server: server.addr.clone(), ..cfg.clone() }).await)
+}
+
+/// One sample of a process's resources (Linux /proc; zeros elsewhere).
 #[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct ProcSample {
     pub t_s: f64,
@@ -297,28 +366,31 @@ pub struct ProcSample {
     pub threads: u64,
 }
 
-/// This process's resident memory, open descriptors and threads now.
-pub fn proc_sample(t_s: f64) -> ProcSample {
+/// Process `pid`'s resident memory, open descriptors and threads now.
+pub fn proc_sample(pid: u32, t_s: f64) -> ProcSample {
     let page = 4096u64;
-    let rss = std::fs::read_to_string("/proc/self/statm")
+    let dir = PathBuf::from(format!("/proc/{pid}"));
+    let rss = std::fs::read_to_string(dir.join("statm"))
         .ok()
         .and_then(|s| s.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
         .map_or(0, |p| p * page);
-    let fds = std::fs::read_dir("/proc/self/fd").map_or(0, |d| d.count() as u64);
-    let threads = std::fs::read_to_string("/proc/self/status")
+    let fds = std::fs::read_dir(dir.join("fd")).map_or(0, |d| d.count() as u64);
+    let threads = std::fs::read_to_string(dir.join("status"))
         .ok()
         .and_then(|s| s.lines().find(|l| l.starts_with("Threads:")).and_then(|l| l[8..].trim().parse().ok()))
         .unwrap_or(0);
     ProcSample { t_s, rss_bytes: rss, open_fds: fds, threads }
 }
 
-/// A soak run: the load against an in-process server (so the samples are the server's
-/// process) while a sampler records RSS, descriptors and threads every `every`.
-pub async fn soak_in_process(
+/// A soak run: the load against a server of its own while a sampler records the server
+/// process's RSS, descriptors and threads every `every`.
+pub async fn soak_spawned(
     cfg: &Config,
-    pool: relit::server::pool::PoolConfig,
+    o: &ServerOptions,
     every: Duration,
-) -> Result<(Report, Vec<ProcSample>), String> {
+) -> anyhow::Result<(Report, Vec<ProcSample>)> {
+    let server = Spawned::start(o).await?;
+    let pid = server.pid();
     let t0 = Instant::now();
     let samples: Arc<Mutex<Vec<ProcSample>>> = Arc::default();
     let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -326,14 +398,42 @@ pub async fn soak_in_process(
         let (samples, stop) = (samples.clone(), stop.clone());
         tokio::spawn(async move {
             while !stop.load(std::sync::atomic::Ordering::SeqCst) {
-                samples.lock().unwrap().push(proc_sample(t0.elapsed().as_secs_f64()));
+                samples.lock().unwrap().push(proc_sample(pid, t0.elapsed().as_secs_f64()));
                 tokio::time::sleep(every).await;
             }
         })
     };
-    let rep = run_in_process(cfg, pool).await;
+    let rep = run(&Config { server: server.addr.clone(), ..cfg.clone() }).await;
     stop.store(true, std::sync::atomic::Ordering::SeqCst);
     let _ = sampler.await;
     let s = samples.lock().unwrap().clone();
-    Ok((rep?, s))
+    Ok((rep, s))
+}
+
+/// Lines over time as an SVG, one panel per series (each on its own scale, its range
+/// printed), for the soak's resource samples.
+pub fn svg_panels(title: &str, series: &[(&str, &[(f64, f64)])]) -> String {
+    let (w, ph, pad) = (720.0, 150.0, 50.0);
+    let h = pad + series.len() as f64 * (ph + 30.0);
+    let t_end = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).fold(1e-9, f64::max);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{pad}\" y=\"24\" font-size=\"15\">{title}</text>\n"
+    );
+    for (i, (name, pts)) in series.iter().enumerate() {
+        let top = pad + i as f64 * (ph + 30.0);
+        let (lo, hi) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (lo, hi) = if pts.is_empty() { (0.0, 1.0) } else { (lo.min(0.0), hi.max(lo + 1e-9)) };
+        let x = |t: f64| pad + t / t_end * (w - 2.0 * pad);
+        let y = |v: f64| top + ph - (v - lo) / (hi - lo) * ph;
+        let line: Vec<String> = pts.iter().map(|p| format!("{:.1},{:.1}", x(p.0), y(p.1))).collect();
+        svg.push_str(&format!(
+            "<rect x=\"{pad}\" y=\"{top}\" width=\"{}\" height=\"{ph}\" fill=\"none\" stroke=\"#999\"/>\n<polyline fill=\"none\" stroke=\"#b03030\" stroke-width=\"1.5\" points=\"{}\"/>\n<text x=\"{}\" y=\"{}\">{name}: {lo:.0} to {hi:.0} (axis), over {t_end:.0} s</text>\n",
+            w - 2.0 * pad,
+            line.join(" "),
+            pad,
+            top + ph + 16.0
+        ));
+    }
+    svg.push_str("</svg>\n");
+    svg
 }

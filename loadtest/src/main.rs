@@ -32,29 +32,31 @@ struct Args {
     /// Write the JSON report here as well as to stdout.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
-    /// Start the server in this process (ignores --server), once per --max-batch value.
-    #[arg(long)]
-    in_process: bool,
-    /// In-process server: most frames per decoder batch, one run per value (e.g. 1,8
-    /// compares batching off and on).
+    /// Start a server of its own (`relit serve` as a child process on a free local port;
+    /// ignores --server), once per --max-batch value. The binary: `RELIT_BIN`, else the
+    /// `relit` beside this one, else `relit` on PATH.
+    #[arg(long, alias = "in-process")]
+    spawn: bool,
+    /// Own server: most frames per decoder batch, one run per value (e.g. 1,8 compares
+    /// batching off and on).
     #[arg(long, value_delimiter = ',', default_value = "8")]
     max_batch: Vec<usize>,
-    /// In-process server: worker threads.
+    /// Own server: worker threads.
     #[arg(long, default_value_t = 1)]
     workers: usize,
-    /// In-process server: longest a frame waits for its batch, milliseconds.
+    /// Own server: longest a frame waits for its batch, milliseconds.
     #[arg(long, default_value_t = 2.0)]
     max_queue_delay_ms: f64,
-    /// In-process admission check: one session alone, then `--sessions` at once (offer
-    /// several times what the pool holds); reports the admitted sessions' p99 against the
-    /// lone one's.
+    /// Admission check on its own server: one session alone, then `--sessions` at once
+    /// (offer several times what the pool holds); reports the admitted sessions' p99
+    /// against the lone one's.
     #[arg(long)]
     admission: bool,
-    /// In-process soak: the load for `--seconds`, sampling the process's RSS, descriptors and
-    /// threads every 5 s; JSON (with --json) and a plot (PATH.png beside it).
+    /// Soak on its own server: the load for `--seconds`, sampling the server process's RSS,
+    /// descriptors and threads every 5 s; JSON (with --json) and a plot (PATH.svg beside it).
     #[arg(long)]
     soak: bool,
-    /// In-process: texture delivery against frames for 1, 2 and 4 sessions (each run
+    /// On its own server: texture delivery against frames for 1, 2 and 4 sessions (each run
     /// `--seconds`, the other flags as given), written as a Markdown table to this path
     /// (and the reports as JSON with --json).
     #[arg(long)]
@@ -86,10 +88,10 @@ async fn main() -> anyhow::Result<()> {
         },
         preset: a.preset,
     };
+    let own = relit_loadtest::ServerOptions::new(a.workers, a.max_batch[0], a.max_queue_delay_ms)?;
     let json = if let Some(table) = &a.delivery_table {
-        let pool = relit::server::pool::PoolConfig { workers: a.workers, ..Default::default() };
         let mut md = format!(
-            "Texture delivery against frames: `relit-loadtest --delivery-table` in process (server and clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
+            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
             cfg.tier,
             if cfg.preset.is_empty() { "default" } else { &cfg.preset },
             cfg.rate_hz,
@@ -100,7 +102,7 @@ async fn main() -> anyhow::Result<()> {
         for n in [1usize, 2, 4] {
             for texture in [true, false] {
                 let c = relit_loadtest::Config { sessions: n, texture, ..cfg.clone() };
-                let rep = relit_loadtest::run_in_process(&c, pool.clone()).await.map_err(anyhow::Error::msg)?;
+                let rep = relit_loadtest::run_spawned(&c, &own).await?;
                 eprintln!(
                     "{n} sessions, {}: {:.1} updates/s each, p50 {:.1} / p99 {:.1} ms, {:.0} KiB/s each",
                     rep.delivery,
@@ -121,18 +123,11 @@ async fn main() -> anyhow::Result<()> {
                 runs.push(rep);
             }
         }
-        relit::encode::write_atomic(table, md.as_bytes())?;
+        write_atomic(table, md.as_bytes())?;
         serde_json::to_string_pretty(&runs)?
     } else if a.soak {
-        let pool = relit::server::pool::PoolConfig {
-            workers: a.workers,
-            max_batch: a.max_batch[0],
-            max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
-            ..Default::default()
-        };
-        pool.validate().map_err(anyhow::Error::msg)?;
         let every = std::time::Duration::from_secs(5);
-        let (rep, samples) = relit_loadtest::soak_in_process(&cfg, pool, every).await.map_err(anyhow::Error::msg)?;
+        let (rep, samples) = relit_loadtest::soak_spawned(&cfg, &own, every).await?;
         // Flat: the last minute's mean against the first minute's after a minute's warm-up.
         let window = |lo: f64, hi: f64, f: fn(&relit_loadtest::ProcSample) -> f64| {
             let v: Vec<f64> = samples.iter().filter(|s| s.t_s >= lo && s.t_s < hi).map(f).collect();
@@ -154,10 +149,11 @@ async fn main() -> anyhow::Result<()> {
             };
             let (r, d, t) =
                 (pts(|s| s.rss_bytes as f64 / 1048576.0), pts(|s| s.open_fds as f64), pts(|s| s.threads as f64));
-            relit::nn::plot::loss_png(
-                &p.with_extension("png"),
-                &[("rss_mib", [200, 40, 40], &r), ("open_fds", [40, 40, 200], &d), ("threads", [40, 150, 40], &t)],
-            )?;
+            let svg = relit_loadtest::svg_panels(
+                &format!("relit serve under {} sessions at {} Hz: resources every 5 s", cfg.sessions, cfg.rate_hz),
+                &[("RSS, MiB", &r), ("open descriptors", &d), ("threads", &t)],
+            );
+            write_atomic(&p.with_extension("svg"), svg.as_bytes())?;
         }
         serde_json::to_string_pretty(&serde_json::json!({
             "workers": a.workers,
@@ -166,16 +162,9 @@ async fn main() -> anyhow::Result<()> {
             "samples": samples,
         }))?
     } else if a.admission {
-        let pool = relit::server::pool::PoolConfig {
-            workers: a.workers,
-            max_batch: a.max_batch[0],
-            max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
-            ..Default::default()
-        };
-        pool.validate().map_err(anyhow::Error::msg)?;
         let alone = relit_loadtest::Config { sessions: 1, ..cfg.clone() };
-        let unloaded = relit_loadtest::run_in_process(&alone, pool.clone()).await.map_err(anyhow::Error::msg)?;
-        let loaded = relit_loadtest::run_in_process(&cfg, pool).await.map_err(anyhow::Error::msg)?;
+        let unloaded = relit_loadtest::run_spawned(&alone, &own).await?;
+        let loaded = relit_loadtest::run_spawned(&cfg, &own).await?;
         let ratio = loaded.latency_ms_p99 / unloaded.latency_ms_p99.max(1e-9);
         let offered = cfg.sessions as f64 / loaded.admitted.max(1) as f64;
         eprintln!(
@@ -189,20 +178,11 @@ async fn main() -> anyhow::Result<()> {
             "offered_over_admitted": offered,
             "p99_over_unloaded": ratio,
         }))?
-    } else if a.in_process {
-        if !(0.0..=1000.0).contains(&a.max_queue_delay_ms) {
-            anyhow::bail!("`max-queue-delay-ms` must be in 0..=1000, got {}", a.max_queue_delay_ms);
-        }
+    } else if a.spawn {
         let mut runs = Vec::new();
         for &mb in &a.max_batch {
-            let pool = relit::server::pool::PoolConfig {
-                workers: a.workers,
-                max_batch: mb,
-                max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
-                ..Default::default()
-            };
-            pool.validate().map_err(anyhow::Error::msg)?;
-            let rep = relit_loadtest::run_in_process(&cfg, pool).await.map_err(anyhow::Error::msg)?;
+            let o = relit_loadtest::ServerOptions::new(a.workers, mb, a.max_queue_delay_ms)?;
+            let rep = relit_loadtest::run_spawned(&cfg, &o).await?;
             eprintln!(
                 "max_batch {mb}: {:.2} frames/s, mean batch {:.2}, p50 {:.1} ms, p99 {:.1} ms",
                 rep.throughput_fps, rep.mean_batch, rep.latency_ms_p50, rep.latency_ms_p99
@@ -220,7 +200,16 @@ async fn main() -> anyhow::Result<()> {
     };
     println!("{json}");
     if let Some(p) = a.json {
-        std::fs::write(p, &json)?;
+        write_atomic(&p, json.as_bytes())?;
     }
     Ok(())
+}
+
+/// Write through a temporary file beside `path` and a rename, so a killed run never leaves a
+/// half-written result.
+fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
 }

@@ -59,3 +59,35 @@ async fn short_load_run() {
     assert!(tex.updates_per_s_per_session > 0.0 && tex.bytes_per_s_per_session > 0.0, "{tex:?}");
     drop(stop);
 }
+
+/// `--spawn`, `--admission`, `--soak` and `--delivery-table` start `relit serve` as a child:
+/// it serves the load, its process is what the soak samples, and dropping it stops it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_spawned_server_serves_and_its_process_is_sampled() {
+    let o = relit_loadtest::ServerOptions::new(1, 8, 2.0).unwrap();
+    assert!(o.bin.is_file(), "{}: no relit binary (the workspace's tests build it; or set RELIT_BIN)", o.bin.display());
+    let server = relit_loadtest::Spawned::start(&o).await.unwrap();
+    let s = relit_loadtest::proc_sample(server.pid(), 0.0);
+    assert!(s.rss_bytes > 1 << 20 && s.threads > 1 && s.open_fds > 2, "{s:?}");
+    let rep = relit_loadtest::run(&relit_loadtest::Config {
+        server: server.addr.clone(),
+        sessions: 1,
+        rate_hz: 30.0,
+        seconds: 1.0,
+        size: 32,
+        tier: "tiny".into(),
+        visibility: String::new(),
+        token: None,
+        static_pose: false,
+        texture: false,
+        preset: String::new(),
+    })
+    .await;
+    assert_eq!((rep.errors, rep.sessions_with_frames), (0, 1), "{rep:?}");
+    let addr = server.addr.clone();
+    drop(server);
+    assert!(relit_loadtest::wait_serving(&addr, std::time::Duration::from_millis(500)).await.is_err(), "stopped");
+    assert_eq!(relit_loadtest::proc_sample(u32::MAX, 0.0).rss_bytes, 0, "no such process: zeros");
+    let svg = relit_loadtest::svg_panels("t", &[("rss", &[(0.0, 1.0), (5.0, 2.0)])]);
+    assert!(svg.starts_with("<svg") && svg.contains("<polyline") && svg.trim_end().ends_with("</svg>"));
+}

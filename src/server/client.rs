@@ -75,6 +75,14 @@ pub fn moving_frame(subject: &Subject, k: u64) -> proto::Frame {
     }
 }
 
+/// The client crate's demo hand (`relit_client::demo`): the front view at 256² and one
+/// period of [`moving_frame`] for the default subject. `tests/client_demo.rs` checks the
+/// crate's copy against this (and rewrites it with `RELIT_UPDATE_DEMO=1`).
+pub fn demo_recording() -> (proto::OpenSession, Vec<proto::Frame>) {
+    let s = Subject::default_subject();
+    (default_open(256), (0..relit_client::demo::PERIOD).map(|k| moving_frame(&s, k)).collect())
+}
+
 pub async fn run(a: &crate::cli::ClientArgs) -> anyhow::Result<()> {
     let mut endpoint = tonic::transport::Channel::from_shared(a.server.clone())?;
     if let Some(ca) = &a.ca_cert {

@@ -14,11 +14,9 @@ pub mod telemetry;
 pub mod validate;
 pub mod web;
 
-pub mod proto {
-    tonic::include_proto!("relit.v1");
-    /// Encoded descriptor set for server reflection.
-    pub const DESCRIPTOR: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/relit_descriptor.bin"));
-}
+/// The wire, generated in the `relit-client` crate (`client/`) so that clients build it
+/// without the renderer.
+pub use relit_client::proto;
 
 use crate::frame::Prepared;
 use crate::subject::{Subject, Tier};
