@@ -171,17 +171,22 @@ fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()> {
     let device = crate::frame::DeviceChoice::parse(&a.device)?;
     let (r, on) = match crate::gpu::open(device)? {
         None => (
-            teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, step, &mut image, &mut progress),
+            teacher::render_image(&t, &prepared, &scene, &grid, share, &camera, step, &mut image, &mut progress)
+                .map_err(anyhow::Error::from),
             "cpu".to_string(),
         ),
         Some((g, k)) => {
             let on = format!("gpu: {}", g.info.name);
             let px = (camera.width * camera.height) as usize;
             let mut gt = crate::gpu::teacher::GpuTeacher::new(Arc::new(g), Arc::new(k), prepared.clone(), &t, px)?;
-            (gt.render_image(&scene, &grid, share, &camera, step, &mut image, &mut progress), on)
+            (
+                gt.render_image(&scene, &grid, share, &camera, step, &mut image, &mut progress)
+                    .map_err(anyhow::Error::from),
+                on,
+            )
         }
     };
-    let r = r.map_err(anyhow::Error::msg)?.expect("never cancelled");
+    let r = r?.expect("never cancelled");
     pb.finish_and_clear();
     let wrote = write_outputs(a, &image)?;
     say!("device: {on}");

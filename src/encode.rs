@@ -7,6 +7,37 @@ use crate::mvp::march::Image;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why an image was not encoded, decoded or written.
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The codec refused the data (`format`: png, exr).
+    #[error("{format}: {msg}")]
+    Codec { format: &'static str, msg: String },
+    /// A codec error while writing `path`.
+    #[error("{}: {source}", path.display())]
+    File { path: PathBuf, source: Box<EncodeError> },
+}
+
+impl EncodeError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            EncodeError::Io { .. } => "io",
+            EncodeError::Codec { .. } => "codec",
+            EncodeError::File { source, .. } => source.kind(),
+        }
+    }
+
+    fn codec(format: &'static str, e: impl std::fmt::Display) -> EncodeError {
+        EncodeError::Codec { format, msg: e.to_string() }
+    }
+
+    fn io(path: &Path) -> impl FnOnce(std::io::Error) -> EncodeError + '_ {
+        move |source| EncodeError::Io { path: path.to_path_buf(), source }
+    }
+}
+
 fn temp_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
@@ -28,11 +59,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// Let `write` produce the file at a temporary path, then rename it into place.
-pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<(), EncodeError>) -> Result<(), EncodeError> {
     let tmp = temp_path(path);
     let res = write(&tmp).and_then(|_| {
-        std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| e.to_string())?;
-        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
+        std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(EncodeError::io(path))?;
+        std::fs::rename(&tmp, path).map_err(EncodeError::io(path))
     });
     if res.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -101,24 +132,24 @@ pub fn tonemap_texels_rgba8(colour: &[[f32; 3]], covered: &[bool], tm: ToneMap, 
     }
 }
 
-pub fn encode_png_rgba8(width: usize, height: usize, rgba: &[u8]) -> Result<Vec<u8>, String> {
+pub fn encode_png_rgba8(width: usize, height: usize, rgba: &[u8]) -> Result<Vec<u8>, EncodeError> {
     use image::ImageEncoder;
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
         .write_image(rgba, width as u32, height as u32, image::ExtendedColorType::Rgba8)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| EncodeError::codec("png", e))?;
     Ok(buf)
 }
 
-pub fn write_png(path: &Path, img: &Image, tm: ToneMap) -> Result<(), String> {
+pub fn write_png(path: &Path, img: &Image, tm: ToneMap) -> Result<(), EncodeError> {
     let mut px = Vec::new();
     tonemap_rgba8(img, tm, &mut px);
     let bytes = encode_png_rgba8(img.width, img.height, &px)?;
-    write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+    write_atomic(path, &bytes).map_err(EncodeError::io(path))
 }
 
 /// Depth as a 16-bit greyscale PNG in millimetres (0 = no surface; saturates at 65.535 m).
-pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), String> {
+pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), EncodeError> {
     use image::ImageEncoder;
     let mut px = Vec::with_capacity(img.depth.len() * 2);
     for d in &img.depth {
@@ -129,38 +160,41 @@ pub fn write_depth_png(path: &Path, img: &Image) -> Result<(), String> {
     let mut buf = Vec::new();
     image::codecs::png::PngEncoder::new(&mut buf)
         .write_image(&px, img.width as u32, img.height as u32, image::ExtendedColorType::L16)
-        .map_err(|e| e.to_string())?;
-    write_atomic(path, &buf).map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|e| EncodeError::codec("png", e))?;
+    write_atomic(path, &buf).map_err(EncodeError::io(path))
 }
 
 /// Linear premultiplied RGBA as a float EXR (EXR's own convention is premultiplied).
-pub fn write_exr(path: &Path, img: &Image) -> Result<(), String> {
+pub fn write_exr(path: &Path, img: &Image) -> Result<(), EncodeError> {
     let w = img.width;
     write_atomic_with(path, |tmp| {
         exr::prelude::write_rgba_file(tmp, img.width, img.height, |x, y| {
             let p = img.rgba[y * w + x];
             (p[0], p[1], p[2], p[3])
         })
-        .map_err(|e| e.to_string())
+        .map_err(|e| EncodeError::codec("exr", e))
     })
-    .map_err(|e| format!("{}: {e}", path.display()))
+    .map_err(|e| match e {
+        EncodeError::Codec { .. } => EncodeError::File { path: path.to_path_buf(), source: Box::new(e) },
+        e => e,
+    })
 }
 
 /// Size of the first layer of an EXR held in memory, read from its header alone (nothing is
 /// allocated for pixels), refusing deep data.
-pub fn exr_size(bytes: &[u8]) -> Result<(usize, usize), String> {
-    let meta =
-        exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false).map_err(|e| e.to_string())?;
-    let h = meta.headers.first().ok_or("no image layer")?;
+pub fn exr_size(bytes: &[u8]) -> Result<(usize, usize), EncodeError> {
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(|e| EncodeError::codec("exr", e))?;
+    let h = meta.headers.first().ok_or_else(|| EncodeError::codec("exr", "no image layer"))?;
     if h.deep {
-        return Err("deep data is not supported".into());
+        return Err(EncodeError::codec("exr", "deep data is not supported"));
     }
     Ok((h.layer_size.width(), h.layer_size.height()))
 }
 
 /// Decode the first RGBA layer of an EXR (alpha 1 where the file has none): (width, pixels).
 /// Check `exr_size` first: this allocates the whole image.
-pub fn decode_exr_rgba(bytes: &[u8]) -> Result<(usize, Vec<[f32; 4]>), String> {
+pub fn decode_exr_rgba(bytes: &[u8]) -> Result<(usize, Vec<[f32; 4]>), EncodeError> {
     use exr::prelude::*;
     let img = read()
         .no_deep_data()
@@ -174,7 +208,7 @@ pub fn decode_exr_rgba(bytes: &[u8]) -> Result<(usize, Vec<[f32; 4]>), String> {
         .first_valid_layer()
         .all_attributes()
         .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| EncodeError::codec("exr", e))?;
     Ok(img.layer_data.channel_data.pixels)
 }
 

@@ -1,8 +1,9 @@
 //! relit: neural relighting of articulated hand models (after RelightableHands, CVPR 2023).
 //!
-//! Module dependencies run one way (STYLE.md 1):
-//! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `render` → `encode` → `cli`;
-//! `gpu` mirrors the stages (it reads their data types) and nothing below depends on it.
+//! Module dependencies run one way (`docs/architecture.md` has the table):
+//! `math`, `camera` → `subject`, `envmap` → `features`, `mvp` → `frame` → `nn` → `encode` →
+//! `server`, `cli`; `gpu` mirrors the stages (it reads their data types). Errors: one enum
+//! per layer, each variant with a stable kind (`error`).
 
 // Numeric kernels index several parallel arrays by the same loop variable; iterator chains
 // would hide that, so this lint is off crate-wide.
@@ -14,6 +15,7 @@ pub mod capture;
 pub mod cli;
 pub mod encode;
 pub mod envmap;
+pub mod error;
 pub mod features;
 pub mod frame;
 pub mod fuzzing;

@@ -16,12 +16,12 @@ pub enum Hands {
 }
 
 impl Hands {
-    pub fn parse(s: &str) -> Result<Hands, String> {
+    pub fn parse(s: &str) -> Result<Hands, crate::error::InvalidValue> {
         match s {
             "right" => Ok(Hands::Right),
             "left" => Ok(Hands::Left),
             "both" => Ok(Hands::Both),
-            _ => Err(format!("`hands` must be right, left or both, got {s:?}")),
+            _ => Err(crate::error::InvalidValue::new("hands", "right, left or both", s)),
         }
     }
     pub fn sides(self) -> Vec<Side> {

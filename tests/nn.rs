@@ -496,7 +496,8 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         cache: None,
     };
     let err = relit::nn::train::student_data(&p, &cap, None, &ropts(Targets::Teacher)).err().unwrap();
-    assert!(err.contains("teacher"), "{err}");
+    assert_eq!(err.kind(), "data");
+    assert!(err.to_string().contains("teacher"), "{err}");
     let rdata = relit::nn::train::student_data(&p, &cap, None, &ropts(Targets::Reference { spp: 4 })).unwrap();
     assert_eq!(rdata.samples.len(), 3);
     for s in &rdata.samples {

@@ -725,7 +725,7 @@ fn pool_config_is_validated_naming_the_field() {
             "`max_queue_delay`",
         ),
     ] {
-        let e = Pool::new(cfg).err().expect("refused");
+        let e = Pool::new(cfg).err().expect("refused").to_string();
         assert!(e.contains(field), "{e}");
     }
 }

@@ -287,11 +287,11 @@ impl Capture {
         let cam = &self.manifest.cameras[camera];
         let err = |msg: String| CaptureError::Image { path: path.clone(), msg };
         let bytes = std::fs::read(&path).map_err(|source| CaptureError::Io { path: path.clone(), source })?;
-        let (width, height) = crate::encode::exr_size(&bytes).map_err(err)?;
+        let (width, height) = crate::encode::exr_size(&bytes).map_err(|e| err(e.to_string()))?;
         if (width, height) != (cam.width as usize, cam.height as usize) {
             return Err(err(format!("is {width}×{height}, camera {} is {}×{}", cam.name, cam.width, cam.height)));
         }
-        let (w, rgba) = crate::encode::decode_exr_rgba(&bytes).map_err(err)?;
+        let (w, rgba) = crate::encode::decode_exr_rgba(&bytes).map_err(|e| err(e.to_string()))?;
         if rgba.iter().flatten().any(|x| !x.is_finite()) {
             return Err(err("holds non-finite values".into()));
         }

@@ -277,7 +277,8 @@ pub fn synth(
             Renderer { scene: &scene, lights: &lights, settings }.render(&cams[c], &mut img);
             write_mask(&dir.join(mask_name(f.index, c)), &img)?;
             let ipath = dir.join(image_name(f.index, c));
-            crate::encode::write_exr(&ipath, &img).map_err(|msg| CaptureError::Image { path: ipath.clone(), msg })?;
+            crate::encode::write_exr(&ipath, &img)
+                .map_err(|e| CaptureError::Image { path: ipath.clone(), msg: e.to_string() })?;
             rep.rendered += 1;
             rep.samples += (cams[c].width * cams[c].height) as u64 * r.spp as u64;
             pb.inc(1);

@@ -119,9 +119,9 @@ impl Envmap {
     /// Decode an EXR held in memory (`path` only names it in errors).
     pub fn from_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
         let dec = |msg: String| EnvmapError::Decode { path: path.into(), msg };
-        let (w, h) = crate::encode::exr_size(bytes).map_err(dec)?;
+        let (w, h) = crate::encode::exr_size(bytes).map_err(|e| dec(e.to_string()))?;
         check_size(path, w, h)?;
-        let (w, px) = crate::encode::decode_exr_rgba(bytes).map_err(dec)?;
+        let (w, px) = crate::encode::decode_exr_rgba(bytes).map_err(|e| dec(e.to_string()))?;
         let mut data: Vec<[f32; 3]> = px.iter().map(|p| [p[0], p[1], p[2]]).collect();
         let h = data.len() / w.max(1);
         check_size(path, w, h)?;
@@ -168,8 +168,8 @@ impl Envmap {
                 let p = self.data[y * w + x];
                 (p[0], p[1], p[2])
             })
-            .map_err(|e| e.to_string())
+            .map_err(|e| crate::encode::EncodeError::Codec { format: "exr", msg: e.to_string() })
         })
-        .map_err(|msg| EnvmapError::Write { path: path.into(), msg })
+        .map_err(|e| EnvmapError::Write { path: path.into(), msg: e.to_string() })
     }
 }

@@ -57,6 +57,30 @@ pub enum GpuError {
     /// CPU backend gives.
     #[error(transparent)]
     Frame(#[from] crate::frame::RenderError),
+    /// A network or frame input the GPU passes cannot take.
+    #[error(transparent)]
+    Nn(#[from] crate::nn::NnError),
+    #[error(transparent)]
+    Invalid(#[from] crate::error::InvalidValue),
+    /// No process-wide device ([`Gpu::shared`]): why none opened.
+    #[error("no GPU: {0}")]
+    Unavailable(String),
+}
+
+impl GpuError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            GpuError::NoAdapter { .. } => "no_adapter",
+            GpuError::BadChoice(_) => "bad_choice",
+            GpuError::Device { .. } => "device",
+            GpuError::Readback(_) => "readback",
+            GpuError::Validation(_) => "validation",
+            GpuError::Frame(_) => "render",
+            GpuError::Nn(e) => e.kind(),
+            GpuError::Invalid(e) => e.kind(),
+            GpuError::Unavailable(_) => "unavailable",
+        }
+    }
 }
 
 /// The device `--device` asks for: `Ok(None)` means render on the CPU (`cpu`, or `auto` when
@@ -207,13 +231,19 @@ impl Gpu {
 
     /// One process-wide device for tests and tools (the choice from `RELIT_ADAPTER`); None,
     /// with the reason, when no adapter exists at all.
-    pub fn shared() -> Result<Arc<Gpu>, String> {
-        static GPU: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
-        GPU.get_or_init(|| {
-            let choice = AdapterChoice::from_env().map_err(|e| e.to_string())?;
-            Gpu::new(&choice).map(Arc::new).map_err(|e| e.to_string())
+    pub fn shared() -> Result<Arc<Gpu>, GpuError> {
+        // Opened once per process; a failure is kept as its message.
+        static GPU: OnceLock<Option<Arc<Gpu>>> = OnceLock::new();
+        static WHY: OnceLock<String> = OnceLock::new();
+        GPU.get_or_init(|| match AdapterChoice::from_env().and_then(|c| Gpu::new(&c)) {
+            Ok(g) => Some(Arc::new(g)),
+            Err(e) => {
+                let _ = WHY.set(e.to_string());
+                None
+            }
         })
         .clone()
+        .ok_or_else(|| GpuError::Unavailable(WHY.get().cloned().unwrap_or_default()))
     }
 
     /// A compute pipeline from WGSL source, entry point `main`, with the layout the shader

@@ -116,7 +116,7 @@ impl GpuTeacher {
         teacher: &Teacher,
         max_pixels: usize,
     ) -> Result<GpuTeacher, GpuError> {
-        let fast = FastStudent::new(&teacher.spec, &teacher.net).map_err(GpuError::Validation)?;
+        let fast = FastStudent::new(&teacher.spec, &teacher.net)?;
         let geoms = Geoms::new(&prepared);
         let frame = GpuFrame::new(gpu.clone(), kernels.clone(), prepared.clone(), Knobs::default(), max_pixels)?;
         let r = teacher.spec.res;
@@ -245,11 +245,10 @@ impl GpuTeacher {
         share: f32,
         eye: glam::Vec3A,
         progress: &mut dyn FnMut(usize, usize) -> bool,
-    ) -> Result<Option<TeacherRender>, String> {
+    ) -> Result<Option<TeacherRender>, GpuError> {
         if !(share > 0.0 && share <= 1.0) {
-            return Err(format!("`share` must be in (0, 1], got {share}"));
+            return Err(crate::error::InvalidValue::new("share", "in (0, 1]", share).into());
         }
-        let gerr = |e: GpuError| e.to_string();
         let prepared = self.frame.prepared.clone();
         let (cells, kept) = budget_cells(grid, share);
         let lights = grid_lights(grid, &cells);
@@ -264,7 +263,7 @@ impl GpuTeacher {
             aabbs.push(aabb);
         }
         if aabbs.is_empty() {
-            return Err("hands: the scene is empty".into());
+            return Err(crate::error::InvalidValue::new("hands", "at least one", 0).into());
         }
         let mut dt = Duration::ZERO;
         let bvh = obvhs::bvh2::builder::build_bvh2(&aabbs, BvhBuildParams::very_fast_build(), &mut dt);
@@ -355,9 +354,8 @@ impl GpuTeacher {
                     }
                 }
                 gpu.queue.submit([enc.finish()]);
-            })
-            .map_err(gerr)?;
-            gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| e.to_string())?;
+            })?;
+            gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
             done += chunk.len() * fg.hands.len();
             if !progress(done, total) {
                 return Ok(None);
@@ -377,27 +375,22 @@ impl GpuTeacher {
         step: f32,
         image: &mut Image,
         progress: &mut dyn FnMut(usize, usize) -> bool,
-    ) -> Result<Option<TeacherRender>, String> {
+    ) -> Result<Option<TeacherRender>, GpuError> {
         let Some(r) = self.colour(scene, grid, share, camera.position(), progress)? else {
             return Ok(None);
         };
-        let gerr = |e: GpuError| e.to_string();
         self.frame.state.knobs.step = step;
-        self.frame
-            .prepare_colour_given(scene, std::slice::from_ref(camera), crate::encode::ToneMap::default())
-            .map_err(gerr)?;
+        self.frame.prepare_colour_given(scene, std::slice::from_ref(camera), crate::encode::ToneMap::default())?;
         let gpu = self.gpu.clone();
         gpu.checked(|| {
             let mut enc = gpu.device.create_command_encoder(&Default::default());
             self.frame.record_tail(&mut enc, None)?;
             gpu.queue.submit([enc.finish()]);
-            Ok(())
-        })
-        .map_err(gerr)?
-        .map_err(gerr)?;
+            Ok::<(), GpuError>(())
+        })??;
         image.resize(camera.width as usize, camera.height as usize);
-        image.rgba = self.frame.read_rgba().map_err(gerr)?;
-        image.depth = self.frame.read_depth().map_err(gerr)?;
+        image.rgba = self.frame.read_rgba()?;
+        image.depth = self.frame.read_depth()?;
         Ok(Some(r))
     }
 

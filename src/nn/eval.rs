@@ -333,7 +333,7 @@ pub fn evaluate(
     students: &[Student],
     opts: &EvalOptions,
     out_dir: &Path,
-) -> Result<Table, String> {
+) -> Result<Table, super::NnError> {
     let geoms = Geoms::new(prepared);
     let mut vis = Renderer::new(prepared.clone(), Knobs::default());
     let mut novis = Renderer::new(prepared.clone(), Knobs { visibility: VisMode::Off, ..Knobs::default() });
@@ -351,12 +351,13 @@ pub fn evaluate(
         let mut fig_size = (0, 0);
         for f in 0..cap.manifest.frames.len() {
             let Lit::Env { envmap } = cap.manifest.frames[f].lit else {
-                return Err(format!("{name}: frame {f} is not an envmap frame (use an envgt capture)"));
+                return Err(super::NnError::data(format!(
+                    "{name}: frame {f} is not an envmap frame (use an envgt capture)"
+                )));
             };
             let e = envmap as usize;
             if let std::collections::btree_map::Entry::Vacant(v) = envs.entry(e) {
-                let (env, _) =
-                    crate::envmap::sets::from_spec(&cap.manifest.envmaps[e].spec).map_err(|x| x.to_string())?;
+                let (env, _) = crate::envmap::sets::from_spec(&cap.manifest.envmaps[e].spec)?;
                 v.insert(LightGrid::from_envmap(&env, rows, cols, 0.0, 2));
             }
             let grid = &envs[&e];
@@ -364,13 +365,13 @@ pub fn evaluate(
             let hands = cap.frame_hands(f);
             let fg = FrameGeom::new(prepared, &geoms, &hands)?;
             for &c in &cams {
-                let camera = cap.manifest.cameras[c].camera().map_err(|x| x.to_string())?;
+                let camera = cap.manifest.cameras[c].camera()?;
                 let eye = camera.position();
-                let gt = cap.read_image(f, c).map_err(|x| x.to_string())?;
+                let gt = cap.read_image(f, c)?;
                 let lv = LinearView::build(&fg, prepared, &camera, 0.5);
                 let mut t = Timings::default();
-                let iv = vis.features(&hands, grid, &sgrid, eye, &mut t).map_err(|x| x.to_string())?.idx;
-                let inv = novis.features(&hands, grid, &sgrid, eye, &mut t).map_err(|x| x.to_string())?.idx;
+                let iv = vis.features(&hands, grid, &sgrid, eye, &mut t)?.idx;
+                let inv = novis.features(&hands, grid, &sgrid, eye, &mut t)?.idx;
                 let n = prepared.spec.uv_res * prepared.spec.uv_res;
                 let nh = fg.hands.len();
                 let mut method_colour: Vec<(String, Vec<[f32; 3]>)> = Vec::new();
@@ -482,9 +483,9 @@ pub fn evaluate(
             let mut bytes = Vec::new();
             image::DynamicImage::ImageRgb8(g)
                 .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-                .map_err(|e| e.to_string())?;
-            crate::encode::write_atomic(&out_dir.join(format!("figure7_{name}.png")), &bytes)
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| crate::encode::EncodeError::Codec { format: "png", msg: e.to_string() })?;
+            let path = out_dir.join(format!("figure7_{name}.png"));
+            crate::encode::write_atomic(&path, &bytes).map_err(super::NnError::io(&path))?;
         }
     }
     pb.finish_and_clear();

@@ -4,6 +4,7 @@
 
 use super::inputs::{joint_input, texel_frames, TexelFrames, TexelGeom, JOINT_IN};
 use crate::camera::Camera;
+use crate::error::InvalidValue;
 use crate::frame::{fill_march_scene, MarchBuffers, Prepared, SceneHand};
 use crate::mvp::march::{march_with, MarchParams, Weights};
 use crate::subject::mesh::{skin, Posed};
@@ -40,16 +41,16 @@ pub struct FrameGeom {
 }
 
 impl FrameGeom {
-    pub fn new(prepared: &Prepared, geoms: &Geoms, scene: &[SceneHand]) -> Result<FrameGeom, String> {
+    pub fn new(prepared: &Prepared, geoms: &Geoms, scene: &[SceneHand]) -> Result<FrameGeom, super::NnError> {
         let mut hands = Vec::new();
         for h in scene {
             let i = prepared
                 .hands
                 .iter()
                 .position(|t| t.side == h.side)
-                .ok_or_else(|| format!("hands: the subject has no {} hand", h.side.name()))?;
+                .ok_or_else(|| InvalidValue::new("hands", "the subject's sides", h.side.name()))?;
             if hands.contains(&i) {
-                return Err(format!("hands: {} twice", h.side.name()));
+                return Err(InvalidValue::new("hands", "each side once", format!("{} twice", h.side.name())).into());
             }
             hands.push(i);
         }

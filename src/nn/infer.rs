@@ -581,9 +581,12 @@ pub(crate) const JOINT_MID: usize = 2;
 pub(crate) const OUTPUT: usize = 3;
 
 impl FastStudent {
-    pub fn new(spec: &NetSpec, net: &Net) -> Result<FastStudent, String> {
+    pub fn new(spec: &NetSpec, net: &Net) -> Result<FastStudent, super::NnError> {
         if !matches!(spec.kind, NetKind::Student | NetKind::Teacher) {
-            return Err(format!("the fast decoder runs student and teacher networks, not {:?}", spec.kind));
+            return Err(super::NnError::Spec(format!(
+                "the fast decoder runs student and teacher networks, not {:?}",
+                spec.kind
+            )));
         }
         spec.validate()?;
         let teacher = spec.kind == NetKind::Teacher;
@@ -777,7 +780,7 @@ impl FastStudentModel {
     pub fn new(
         student: &super::student::Student,
         prepared: &crate::frame::Prepared,
-    ) -> Result<FastStudentModel, String> {
+    ) -> Result<FastStudentModel, super::NnError> {
         // The same checks as the burn model (variant, resolution).
         super::student::StudentModel::check(student, prepared)?;
         Ok(FastStudentModel {

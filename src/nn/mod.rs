@@ -13,3 +13,67 @@ pub mod student;
 pub mod teacher;
 pub mod train;
 pub mod weights;
+
+use std::path::{Path, PathBuf};
+
+/// Errors of the networks' layer: loading and checking weights, building inputs, training
+/// and evaluating. `kind()` is stable (metrics, statuses).
+#[derive(Debug, thiserror::Error)]
+pub enum NnError {
+    #[error(transparent)]
+    Weights(#[from] weights::WeightsError),
+    #[error(transparent)]
+    Invalid(#[from] crate::error::InvalidValue),
+    #[error(transparent)]
+    Render(#[from] crate::frame::RenderError),
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
+    #[error(transparent)]
+    Capture(#[from] crate::capture::format::CaptureError),
+    #[error(transparent)]
+    Envmap(#[from] crate::envmap::EnvmapError),
+    #[error(transparent)]
+    Encode(#[from] crate::encode::EncodeError),
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    /// A network spec or weights this code cannot run (layout, sizes).
+    #[error("network: {0}")]
+    Spec(String),
+    /// A data set, capture or scene a run cannot use (no samples, a missing hand).
+    #[error("{0}")]
+    Data(String),
+    /// A checkpoint that does not resume (optimiser state, step).
+    #[error("{}: {msg}", path.display())]
+    Checkpoint { path: PathBuf, msg: String },
+    /// A plot that could not be drawn (font, backend).
+    #[error("plot: {0}")]
+    Plot(String),
+}
+
+impl NnError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            NnError::Weights(_) => "weights",
+            NnError::Invalid(e) => e.kind(),
+            NnError::Render(_) => "render",
+            NnError::Camera(_) => "camera",
+            NnError::Capture(_) => "capture",
+            NnError::Envmap(_) => "envmap",
+            NnError::Encode(e) => e.kind(),
+            NnError::Io { .. } => "io",
+            NnError::Spec(_) => "spec",
+            NnError::Data(_) => "data",
+            NnError::Checkpoint { .. } => "checkpoint",
+            NnError::Plot(_) => "plot",
+        }
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: &Path) -> impl FnOnce(std::io::Error) -> NnError + '_ {
+        move |source| NnError::Io { path: path.to_path_buf(), source }
+    }
+
+    pub fn data(msg: impl Into<String>) -> NnError {
+        NnError::Data(msg.into())
+    }
+}

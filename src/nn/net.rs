@@ -100,15 +100,16 @@ impl NetSpec {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), super::NnError> {
+        use super::NnError::Spec;
         if self.widths.is_empty() || self.widths.len() > 6 {
-            return Err(format!("widths: 1 to 6 levels, got {}", self.widths.len()));
+            return Err(Spec(format!("widths: 1 to 6 levels, got {}", self.widths.len())));
         }
         if !self.res.is_multiple_of(1 << (self.widths.len() - 1)) {
-            return Err(format!("res {} is not divisible by 2^{}", self.res, self.widths.len() - 1));
+            return Err(Spec(format!("res {} is not divisible by 2^{}", self.res, self.widths.len() - 1)));
         }
         if self.kind == NetKind::Dram && (self.env_in == 0 || self.env_code == 0) {
-            return Err("dram: env_in and env_code must be > 0".into());
+            return Err(Spec("dram: env_in and env_code must be > 0".into()));
         }
         Ok(())
     }

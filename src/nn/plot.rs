@@ -3,6 +3,7 @@
 //! live in the CSV written beside the plot). The speed/accuracy trade plot (`trade_plot`)
 //! is drawn with plotters as SVG and PNG, with labels in a system TrueType font.
 
+use super::NnError;
 use image::{Rgb, RgbImage};
 use std::path::Path;
 
@@ -69,51 +70,57 @@ const FONTS: [&str; 2] = [
     "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
 ];
 
-fn register_font() -> Result<(), String> {
+fn register_font() -> Result<(), NnError> {
     use std::sync::OnceLock;
-    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
-    DONE.get_or_init(|| {
+    // Registered once per process; a failure is remembered as its message.
+    static DONE: OnceLock<Option<String>> = OnceLock::new();
+    let failed = DONE.get_or_init(|| {
         let candidates: Vec<String> = std::env::var("RELIT_FONT").into_iter().chain(FONTS.map(String::from)).collect();
-        let path = candidates
-            .iter()
-            .find(|p| Path::new(p).is_file())
-            .ok_or_else(|| format!("no TrueType font at {candidates:?} (set RELIT_FONT)"))?;
-        let bytes: &'static [u8] =
-            Box::leak(std::fs::read(path).map_err(|e| format!("{path}: {e}"))?.into_boxed_slice());
+        let Some(path) = candidates.iter().find(|p| Path::new(p).is_file()) else {
+            return Some(format!("no TrueType font at {candidates:?} (set RELIT_FONT)"));
+        };
+        let bytes: &'static [u8] = match std::fs::read(path) {
+            Ok(b) => Box::leak(b.into_boxed_slice()),
+            Err(e) => return Some(format!("{path}: {e}")),
+        };
         plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
-            .map_err(|_| format!("{path}: not a usable font"))
-    })
-    .clone()
+            .err()
+            .map(|_| format!("{path}: not a usable font"))
+    });
+    failed.clone().map_or(Ok(()), |m| Err(NnError::Plot(m)))
 }
 
 /// The speed/accuracy trade: latency (log axis) against MSE vs ground truth, one series per
 /// knob, the Pareto front as a line; `trade.svg` and `trade.png` in `dir` (atomic writes).
-pub fn trade_plot(points: &[crate::trade::Point], dir: &Path) -> Result<(), String> {
+pub fn trade_plot(points: &[crate::trade::Point], dir: &Path) -> Result<(), NnError> {
     register_font()?;
     let mut svg = String::new();
     draw_trade(plotters::backend::SVGBackend::with_string(&mut svg, (900, 560)), points)?;
-    crate::encode::write_atomic(&dir.join("trade.svg"), svg.as_bytes()).map_err(|e| e.to_string())?;
+    let svg_path = dir.join("trade.svg");
+    crate::encode::write_atomic(&svg_path, svg.as_bytes()).map_err(NnError::io(&svg_path))?;
     let (w, h) = (1200u32, 750u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
     draw_trade(plotters::backend::BitMapBackend::with_buffer(&mut buf, (w, h)), points)?;
-    let img = RgbImage::from_raw(w, h, buf).ok_or("plot buffer size")?;
+    let img = RgbImage::from_raw(w, h, buf).ok_or_else(|| NnError::Plot("plot buffer size".into()))?;
     let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).map_err(|e| e.to_string())?;
-    crate::encode::write_atomic(&dir.join("trade.png"), &png).map_err(|e| e.to_string())
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| NnError::Plot(e.to_string()))?;
+    let png_path = dir.join("trade.png");
+    crate::encode::write_atomic(&png_path, &png).map_err(NnError::io(&png_path))
 }
 
-fn draw_trade<DB: plotters::prelude::DrawingBackend>(backend: DB, points: &[crate::trade::Point]) -> Result<(), String>
+fn draw_trade<DB: plotters::prelude::DrawingBackend>(backend: DB, points: &[crate::trade::Point]) -> Result<(), NnError>
 where
     DB::ErrorType: 'static,
 {
     use plotters::prelude::*;
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| NnError::Plot(e.to_string());
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let pts: Vec<&crate::trade::Point> =
         points.iter().filter(|p| p.latency_ms_median > 0.0 && p.mse_gt.is_finite() && p.mse_gt > 0.0).collect();
     if pts.is_empty() {
-        return Err("no finite points".into());
+        return Err(NnError::Plot("no finite points".into()));
     }
     let (lo_x, hi_x) =
         pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.latency_ms_median), b.max(p.latency_ms_median)));

@@ -135,7 +135,7 @@ impl Registry {
             k => return Err(err(format!("a {k:?} network cannot colour frames; give student weights"))),
         };
         let s = Student { variant, spec, net, dev };
-        let m = Arc::new(FastStudentModel::new(&s, prepared).map_err(err)?);
+        let m = Arc::new(FastStudentModel::new(&s, prepared).map_err(|e| err(e.to_string()))?);
         // Two callers racing here build the same model; the first one stored is kept.
         Ok(self.loaded.lock().expect("lock").entry(key).or_insert(m).clone())
     }

@@ -49,11 +49,11 @@ impl Variant {
             Variant::Dram => "DRAM (bottleneck)",
         }
     }
-    pub fn parse(s: &str) -> Result<Variant, String> {
+    pub fn parse(s: &str) -> Result<Variant, crate::error::InvalidValue> {
         Variant::ALL
             .into_iter()
             .find(|v| v.name() == s || (s == "ours" && *v == Variant::Ours))
-            .ok_or_else(|| format!("`variant` must be one of student, no_spec, no_vis, dram, got {s:?}"))
+            .ok_or_else(|| crate::error::InvalidValue::new("variant", "one of student, no_spec, no_vis, dram", s))
     }
     /// Whether its features are traced with visibility.
     pub fn visibility(self) -> bool {
@@ -235,27 +235,27 @@ pub struct StudentModel {
 }
 
 impl StudentModel {
-    pub fn new(student: Student, prepared: &crate::frame::Prepared) -> Result<StudentModel, String> {
+    pub fn new(student: Student, prepared: &crate::frame::Prepared) -> Result<StudentModel, super::NnError> {
         Self::check(&student, prepared)?;
         Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
     }
 
     /// Whether `student` can colour `prepared`'s frames: a variant that needs only the
     /// features, trained for the tier's UV resolution.
-    pub fn check(student: &Student, prepared: &crate::frame::Prepared) -> Result<(), String> {
+    pub fn check(student: &Student, prepared: &crate::frame::Prepared) -> Result<(), super::NnError> {
         if student.variant != Variant::Ours && student.variant != Variant::NoVis && student.variant != Variant::NoSpec {
-            return Err(format!(
+            return Err(super::NnError::Spec(format!(
                 "{} cannot run as the renderer's colour stage (it needs the light grid)",
                 student.variant.label()
-            ));
+            )));
         }
         if student.spec.res != prepared.spec.uv_res {
-            return Err(format!(
+            return Err(super::NnError::Spec(format!(
                 "student weights are for UV maps of {}², the {} tier uses {}²",
                 student.spec.res,
                 prepared.spec.tier.name(),
                 prepared.spec.uv_res
-            ));
+            )));
         }
         Ok(())
     }

@@ -332,7 +332,7 @@ pub fn render_image(
     step: f32,
     image: &mut crate::mvp::march::Image,
     progress: &mut dyn FnMut(usize, usize) -> bool,
-) -> Result<Option<TeacherRender>, String> {
+) -> Result<Option<TeacherRender>, super::NnError> {
     let mut sums = Vec::new();
     render_image_resume(teacher, prepared, scene, grid, share, camera, step, image, &mut sums, &mut |d, n, _, _| {
         progress(d, n)
@@ -358,9 +358,9 @@ pub fn render_image_resume(
     image: &mut crate::mvp::march::Image,
     sums: &mut Vec<HandSums>,
     progress: &mut ResumeProgress,
-) -> Result<Option<TeacherRender>, String> {
+) -> Result<Option<TeacherRender>, super::NnError> {
     if !(share > 0.0 && share <= 1.0) {
-        return Err(format!("`share` must be in (0, 1], got {share}"));
+        return Err(crate::error::InvalidValue::new("share", "in (0, 1]", share).into());
     }
     let (cells, kept) = budget_cells(grid, share);
     let lights = grid_lights(grid, &cells);

@@ -9,7 +9,9 @@ use super::inputs::{upsample, upsample_adjoint, Light};
 use super::net::{Net, NetSpec};
 use super::teacher::{tensor4, to_vec, Teacher};
 use super::weights;
+use super::NnError;
 use crate::capture::format::{Capture, Lit};
+use crate::error::InvalidValue;
 use crate::frame::Prepared;
 use crate::math::{Rng, Side};
 use burn::optim::{AdamConfig, GradientsParams};
@@ -49,6 +51,11 @@ impl TrainOptions {
 /// again in `NAME.ckpt.step` for people. Each file is written atomically. A resume restores
 /// Adam only when its step is the weights' step, so a kill between the writes restarts the
 /// moments (and says so) rather than pairing the wrong ones.
+/// Write `bytes` to `path` atomically.
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), NnError> {
+    crate::encode::write_atomic(path, bytes).map_err(NnError::io(path))
+}
+
 /// (step, loss) points of a run.
 type Curve = Vec<(f64, f64)>;
 
@@ -80,34 +87,37 @@ struct Curves {
     held: Curve,
 }
 
-fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curves, Optim), String> {
+fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usize, Curves, Optim), NnError> {
     let ck = opts.path(".ckpt.safetensors");
     let step_file = opts.path(".ckpt.step");
     let csv = opts.path(".loss.csv");
     let fresh = AdamConfig::new().init();
     if ck.exists() {
-        let bytes = std::fs::read(&ck).map_err(|e| format!("{}: {e}", ck.display()))?;
-        let (s, net) = weights::from_bytes(&bytes, &ck.display().to_string(), dev).map_err(|e| e.to_string())?;
+        let bytes = std::fs::read(&ck).map_err(NnError::io(&ck))?;
+        let (s, net) = weights::from_bytes(&bytes, &ck.display().to_string(), dev)?;
         if &s != spec {
-            return Err(format!(
-                "{}: checkpoint was trained with a different architecture; remove it to start over",
-                ck.display()
-            ));
+            return Err(NnError::Checkpoint {
+                path: ck.clone(),
+                msg: "was trained with a different architecture; remove it to start over".into(),
+            });
         }
         // The step rides in the weights' metadata; checkpoints written before it did have
         // only the sidecar.
         let step_text = match weights::meta_field(&bytes, "step") {
             Some(t) => t,
-            None => std::fs::read_to_string(&step_file).map_err(|e| format!("{}: {e}", step_file.display()))?,
+            None => std::fs::read_to_string(&step_file).map_err(NnError::io(&step_file))?,
         };
-        let step: usize = step_text.trim().parse().map_err(|e| format!("{}: step: {e}", ck.display()))?;
+        let step: usize = step_text
+            .trim()
+            .parse()
+            .map_err(|e| NnError::Checkpoint { path: ck.clone(), msg: format!("step: {e}") })?;
         // Held-out points are taken at checkpoints, after the step's update.
         let curve = Curves { train: read_curve(&csv, step), held: read_curve(&opts.path(".heldout.csv"), step + 1) };
         let adam = opts.path(".ckpt.adam");
         let optim = match std::fs::read(&adam) {
             Ok(b) if b.len() > 8 && u64::from_le_bytes(b[..8].try_into().expect("8 bytes")) == step as u64 => {
                 let rec = burn::tensor::Bytes::from_bytes_vec(b[8..].to_vec());
-                fresh.from_bytes(rec).map_err(|e| format!("{}: {e:?}", adam.display()))?
+                fresh.from_bytes(rec).map_err(|e| NnError::Checkpoint { path: adam.clone(), msg: format!("{e:?}") })?
             }
             Ok(_) => {
                 eprintln!("{}: not from step {step}; Adam's moments restart", adam.display());
@@ -134,50 +144,54 @@ fn checkpoint(
     optim: &Optim,
     step: usize,
     curves: &Curves,
-) -> Result<(), String> {
+) -> Result<(), NnError> {
     let curve = &curves.train[..];
-    std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out).map_err(NnError::io(&opts.out))?;
     let adam = opts.path(".ckpt.adam");
     let mut rec = (step as u64).to_le_bytes().to_vec();
-    rec.extend_from_slice(&optim.into_bytes().map_err(|e| format!("{}: {e:?}", adam.display()))?);
-    crate::encode::write_atomic(&adam, &rec).map_err(|e| format!("{}: {e}", adam.display()))?;
+    rec.extend_from_slice(
+        &optim.into_bytes().map_err(|e| NnError::Checkpoint { path: adam.clone(), msg: format!("{e:?}") })?,
+    );
+    write_file(&adam, &rec)?;
     let ids = serde_json::to_string(&weights::param_ids(net)).expect("ids serialise");
     let bytes = weights::to_bytes_with(spec, net, &[("step", step.to_string()), ("param_ids", ids)]);
-    crate::encode::write_atomic(&opts.path(".ckpt.safetensors"), &bytes).map_err(|e| e.to_string())?;
-    crate::encode::write_atomic(&opts.path(".ckpt.step"), step.to_string().as_bytes()).map_err(|e| e.to_string())?;
+    write_file(&opts.path(".ckpt.safetensors"), &bytes)?;
+    write_file(&opts.path(".ckpt.step"), step.to_string().as_bytes())?;
     let mut csv = String::from("step,loss\n");
     for (s, l) in curve {
         csv.push_str(&format!("{s},{l}\n"));
     }
-    crate::encode::write_atomic(&opts.path(".loss.csv"), csv.as_bytes()).map_err(|e| e.to_string())?;
+    write_file(&opts.path(".loss.csv"), csv.as_bytes())?;
     let mut held = String::from("step,heldout_loss\n");
     for (s, l) in &curves.held {
         held.push_str(&format!("{s},{l}\n"));
     }
-    crate::encode::write_atomic(&opts.path(".heldout.csv"), held.as_bytes()).map_err(|e| e.to_string())?;
+    write_file(&opts.path(".heldout.csv"), held.as_bytes())?;
     let smooth = smooth(curve, 25);
+    let png = opts.path(".loss.png");
     super::plot::loss_png(
-        &opts.path(".loss.png"),
+        &png,
         &[
             ("loss", [200, 200, 255], curve),
             ("mean of 25", [20, 40, 200], &smooth),
             ("held-out", [220, 40, 30], &curves.held),
         ],
     )
-    .map_err(|e| e.to_string())
+    .map_err(NnError::io(&png))
 }
 
 /// The weights a run ends with, on the plain backend: a finished run writes
 /// `NAME.safetensors`; a run stopped early (`stop_at`) leaves only its checkpoint, so nothing
 /// unfinished is ever read as trained weights.
-fn finish(opts: &TrainOptions, spec: &NetSpec, net: &Net, end: usize, dev: &Device) -> Result<(NetSpec, Net), String> {
+fn finish(opts: &TrainOptions, spec: &NetSpec, net: &Net, end: usize, dev: &Device) -> Result<(NetSpec, Net), NnError> {
     let path = if end >= opts.steps {
-        weights::save(&opts.path(".safetensors"), spec, net).map_err(|e| e.to_string())?;
+        let p = opts.path(".safetensors");
+        weights::save(&p, spec, net).map_err(NnError::io(&p))?;
         opts.path(".safetensors")
     } else {
         opts.path(".ckpt.safetensors")
     };
-    weights::load(&path, dev).map_err(|e| e.to_string())
+    weights::load(&path, dev).map_err(NnError::from)
 }
 
 /// Print the held-out loss at the run's first and last checkpoints.
@@ -323,17 +337,17 @@ impl<'a> FrameCache<'a> {
     pub fn new(prepared: &'a Prepared, geoms: &'a Geoms, cap: &'a Capture) -> Self {
         FrameCache { prepared, geoms, cap, frames: HashMap::new(), views: HashMap::new(), step: 0.5 }
     }
-    pub fn frame(&mut self, f: usize) -> Result<&FrameGeom, String> {
+    pub fn frame(&mut self, f: usize) -> Result<&FrameGeom, NnError> {
         if !self.frames.contains_key(&f) {
             let fg = FrameGeom::new(self.prepared, self.geoms, &self.cap.frame_hands(f))?;
             self.frames.insert(f, fg);
         }
         Ok(&self.frames[&f])
     }
-    pub fn view(&mut self, f: usize, c: usize) -> Result<(&FrameGeom, &LinearView), String> {
+    pub fn view(&mut self, f: usize, c: usize) -> Result<(&FrameGeom, &LinearView), NnError> {
         self.frame(f)?;
         if !self.views.contains_key(&(f, c)) {
-            let cam = self.cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?;
+            let cam = self.cap.manifest.cameras[c].camera()?;
             let lv = LinearView::build(&self.frames[&f], self.prepared, &cam, self.step);
             self.views.insert((f, c), lv);
         }
@@ -407,13 +421,13 @@ pub fn teacher_heldout(cap: &Capture) -> Vec<(usize, usize)> {
 
 /// Mean image loss (the training loss without the negative-colour term) of `teacher` on
 /// `pairs`.
-fn teacher_eval(teacher: &Teacher, cache: &mut FrameCache, pairs: &[(usize, usize)]) -> Result<f64, String> {
+fn teacher_eval(teacher: &Teacher, cache: &mut FrameCache, pairs: &[(usize, usize)]) -> Result<f64, NnError> {
     let (mut pred, mut grad) = (Vec::new(), Vec::new());
     let mut total = 0.0;
     for &(f, c) in pairs {
-        let img = cache.cap.read_image(f, c).map_err(|e| e.to_string())?;
+        let img = cache.cap.read_image(f, c)?;
         let lights = frame_lights(cache.cap, f);
-        let eye = cache.cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let eye = cache.cap.manifest.cameras[c].camera()?.position();
         let (fg, lv) = cache.view(f, c)?;
         let fw = teacher_forward(teacher, fg, &lights, eye);
         lv.apply(&fw.colour, &mut pred);
@@ -430,11 +444,11 @@ pub fn train_teacher(
     spec: NetSpec,
     opts: &TrainOptions,
     dev: &Device,
-) -> Result<Teacher, String> {
+) -> Result<Teacher, NnError> {
     let geoms = Geoms::new(prepared);
     let frames = teacher_frames(cap);
     if frames.is_empty() {
-        return Err("capture: no grouped-light frames in the train split".into());
+        return Err(NnError::data("capture: no grouped-light frames in the train split"));
     }
     let ncam = cap.manifest.cameras.len();
     let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &dev.clone().autodiff())?;
@@ -455,9 +469,9 @@ pub fn train_teacher(
         let mut rng = Rng::new(opts.seed ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let f = frames[(rng.next_u64() % frames.len() as u64) as usize];
         let c = (rng.next_u64() % ncam as u64) as usize;
-        let img = cap.read_image(f, c).map_err(|e| e.to_string())?;
+        let img = cap.read_image(f, c)?;
         let lights = frame_lights(cap, f);
-        let eye = cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let eye = cap.manifest.cameras[c].camera()?.position();
         let (fg, lv) = cache.view(f, c)?;
         let teacher = Teacher::new(spec.clone(), net, dev.clone().autodiff());
         let nh = fg.hands.len();
@@ -588,12 +602,12 @@ pub enum LossSpace {
 
 impl LossSpace {
     /// `texel`, `image` or `seen`.
-    pub fn parse(s: &str) -> Result<LossSpace, String> {
+    pub fn parse(s: &str) -> Result<LossSpace, InvalidValue> {
         match s {
             "texel" => Ok(LossSpace::Texel),
             "image" => Ok(LossSpace::Image),
             "seen" => Ok(LossSpace::Seen),
-            _ => Err(format!("`loss` must be texel, image or seen, got {s:?}")),
+            _ => Err(InvalidValue::new("loss", "texel, image or seen", s)),
         }
     }
 }
@@ -610,12 +624,12 @@ pub enum Targets {
 
 impl Targets {
     /// `teacher` or `reference` (with `spp`).
-    pub fn parse(s: &str, spp: u32) -> Result<Targets, String> {
+    pub fn parse(s: &str, spp: u32) -> Result<Targets, InvalidValue> {
         match s {
             "teacher" => Ok(Targets::Teacher),
             "reference" if (1..=4096).contains(&spp) => Ok(Targets::Reference { spp }),
-            "reference" => Err(format!("`spp` must be in 1..=4096, got {spp}")),
-            _ => Err(format!("`targets` must be teacher or reference, got {s:?}")),
+            "reference" => Err(InvalidValue::new("spp", "in 1..=4096", spp)),
+            _ => Err(InvalidValue::new("targets", "teacher or reference", s)),
         }
     }
     /// The part of the cache key these targets add.
@@ -746,14 +760,14 @@ pub fn student_data(
     cap: &Capture,
     teacher: Option<&Teacher>,
     opts: &DataOptions,
-) -> Result<StudentData, String> {
+) -> Result<StudentData, NnError> {
     use crate::envmap::{sets, LightGrid};
     use crate::features::shading::ShadingGrid;
     use crate::frame::{Knobs, Renderer, Timings, VisMode};
     let geoms = Geoms::new(prepared);
     let (train_envs, _) = sets::train_test(cap.manifest.render.seed, opts.envmaps, 0);
-    let load = |set: &[sets::EnvEntry]| -> Result<Vec<crate::envmap::Envmap>, String> {
-        set.iter().map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(|x| x.to_string())).collect()
+    let load = |set: &[sets::EnvEntry]| -> Result<Vec<crate::envmap::Envmap>, NnError> {
+        set.iter().map(|e| sets::from_spec(&e.spec).map(|(m, _)| m).map_err(NnError::from)).collect()
     };
     let envs = load(&train_envs)?;
     // Held-out samples: test-split poses under validation envmaps (neither the training nor
@@ -781,8 +795,7 @@ pub fn student_data(
         .expect("template")
         .progress_chars("=> "),
     );
-    let cameras =
-        cap.manifest.cameras.iter().map(|c| c.camera().map_err(|e| e.to_string())).collect::<Result<_, _>>()?;
+    let cameras = cap.manifest.cameras.iter().map(|c| c.camera().map_err(NnError::from)).collect::<Result<_, _>>()?;
     let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras };
     let mut colour = Vec::new();
     // Teacher texels are RGB; reference pixels RGBA (the image loss keeps the pixels where
@@ -814,7 +827,7 @@ pub fn student_data(
         let yaw = rng.range(0.0, 360.0);
         let grid = LightGrid::from_envmap(env, rows, cols, yaw, 2);
         let sgrid = ShadingGrid::new(&grid);
-        let eye = cap.manifest.cameras[c].camera().map_err(|e| e.to_string())?.position();
+        let eye = cap.manifest.cameras[c].camera()?.position();
         let mut hands = cap.frame_hands(f);
         let pair = opts.pair_every > 0
             && i < opts.samples
@@ -843,8 +856,8 @@ pub fn student_data(
         }
         let fg = &data.frames[&key].0;
         let mut t = Timings::default();
-        let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
-        let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t).map_err(|e| e.to_string())?.idx;
+        let idx_v = vis.features(&hands, &grid, &sgrid, eye, &mut t)?.idx;
+        let idx_n = novis.features(&hands, &grid, &sgrid, eye, &mut t)?.idx;
         let mut out = vec![Vec::new(); fg.hands.len()];
         let mut image = Vec::new();
         // This sample's part of the cache, and where its entries start, if it holds them.
@@ -865,15 +878,15 @@ pub fn student_data(
                 }
             }
             (_, Targets::Teacher) => {
-                let t = teacher.ok_or("targets: teacher targets need the teacher's weights")?;
+                let t = teacher.ok_or_else(|| NnError::data("targets: teacher targets need the teacher's weights"))?;
                 t.colour_env(fg, &grid, opts.share, eye, &mut out);
             }
             (_, Targets::Reference { spp }) => {
                 if fg.hands.len() != 1 {
-                    return Err(format!(
+                    return Err(NnError::data(format!(
                         "targets: reference targets need one-hand frames, frame {f} has {}",
                         fg.hands.len()
-                    ));
+                    )));
                 }
                 image = match cached_here {
                     Some(c) => c[0].clone(),
@@ -933,7 +946,7 @@ pub fn student_data(
             let (held, held_samples) =
                 if heldout >= old.held_samples { (raw_held, heldout) } else { (old.held, old.held_samples) };
             let union = Cached { train, train_samples, held, held_samples };
-            write_cache(p, key, &union, channels).map_err(|e| format!("{}: {e}", p.display()))?;
+            write_cache(p, key, &union, channels).map_err(NnError::io(p))?;
         }
     }
     Ok(data)
@@ -949,15 +962,18 @@ fn reference_image(
     yaw: f32,
     spp: u32,
     seed: u64,
-) -> Result<Vec<[f32; 4]>, String> {
+) -> Result<Vec<[f32; 4]>, NnError> {
     use crate::capture::reference::{EnvSampler, Light as RefLight, RefScene, Renderer, Settings};
     let models: Vec<_> = hands
         .iter()
         .map(|h| {
-            let m = prepared.subject.hand(h.side).ok_or_else(|| format!("subject has no {:?} hand", h.side))?;
+            let m = prepared
+                .subject
+                .hand(h.side)
+                .ok_or_else(|| NnError::data(format!("subject has no {:?} hand", h.side)))?;
             Ok((std::sync::Arc::new(m.clone()), h.pose.clone()))
         })
-        .collect::<Result<_, String>>()?;
+        .collect::<Result<_, NnError>>()?;
     let scene = RefScene::new(&models);
     let lights = [RefLight::Env(std::sync::Arc::new(EnvSampler::new(env.rotate_yaw(yaw))))];
     let settings = Settings { spp, seed, ..Settings::default() };
@@ -1154,11 +1170,11 @@ pub fn heldout_losses(
     prepared: &Prepared,
     data: &StudentData,
     student: &super::student::Student,
-) -> Result<HeldOut, String> {
+) -> Result<HeldOut, NnError> {
     let held: Vec<&StudentSample> =
         data.samples[data.samples.len() - data.heldout.min(data.samples.len())..].iter().collect();
     if held.is_empty() {
-        return Err("student data: no held-out samples".into());
+        return Err(NnError::data("student data: no held-out samples"));
     }
     let geoms = Geoms::new(prepared);
     let mut views = HashMap::new();
@@ -1187,7 +1203,7 @@ pub fn train_student(
     space: LossSpace,
     opts: &TrainOptions,
     dev: &Device,
-) -> Result<super::student::Student, String> {
+) -> Result<super::student::Student, NnError> {
     use super::student::Student;
     let [rows, cols] = prepared.spec.env;
     let spec = variant.spec(prepared.spec.uv_res, rows * cols);
@@ -1199,7 +1215,7 @@ pub fn train_student(
     const BATCH: usize = 4;
     let reference = data.samples.iter().any(|s| !s.image.is_empty());
     if reference && data.samples.iter().any(|s| s.image.is_empty()) {
-        return Err("student data: every sample needs a reference image, or none".into());
+        return Err(NnError::data("student data: every sample needs a reference image, or none"));
     }
     let space = if reference { LossSpace::Image } else { space };
     // Reference targets: the linear march of each (frame, camera), built on first use.
@@ -1207,7 +1223,7 @@ pub fn train_student(
     let end = end_step(opts);
     let train_count = data.samples.len() - data.heldout.min(data.samples.len());
     if train_count == 0 {
-        return Err("student data: no training samples".into());
+        return Err(NnError::data("student data: no training samples"));
     }
     let held: Vec<&StudentSample> = data.samples[train_count..].iter().collect();
     let held_loss = |net: &Net, views: &mut HashMap<(usize, usize), LinearView>| {
@@ -1218,9 +1234,9 @@ pub fn train_student(
     // in its metadata): a finished run ships those, so a run whose held-out loss turns up
     // late (over-fitting a small set) ends at its best point, not its last.
     let best_path = opts.path(".best.safetensors");
-    let save_best = |net: &Net, step: usize| -> Result<(), String> {
+    let save_best = |net: &Net, step: usize| -> Result<(), NnError> {
         let bytes = weights::to_bytes_with(&spec, net, &[("step", step.to_string())]);
-        crate::encode::write_atomic(&best_path, &bytes).map_err(|e| format!("{}: {e}", best_path.display()))
+        crate::encode::write_atomic(&best_path, &bytes).map_err(NnError::io(&best_path))
     };
     if start == 0 && !held.is_empty() {
         curve.held.push((0.0, held_loss(&net, &mut views)));
@@ -1264,11 +1280,12 @@ pub fn train_student(
         finish(opts, &spec, &net, end, dev)?
     } else {
         // Ship the best held-out point.
-        let bytes = std::fs::read(&best_path).map_err(|e| format!("{}: {e}", best_path.display()))?;
-        let (s, n) = weights::from_bytes(&bytes, &best_path.display().to_string(), dev).map_err(|e| e.to_string())?;
+        let bytes = std::fs::read(&best_path).map_err(NnError::io(&best_path))?;
+        let (s, n) = weights::from_bytes(&bytes, &best_path.display().to_string(), dev)?;
         let at = weights::meta_field(&bytes, "step").unwrap_or_default();
         eprintln!("{}: the lowest held-out loss was at step {at}; its weights are the run's", opts.name);
-        weights::save(&opts.path(".safetensors"), &s, &n).map_err(|e| e.to_string())?;
+        let p = opts.path(".safetensors");
+        weights::save(&p, &s, &n).map_err(NnError::io(&p))?;
         (s, n)
     };
     Ok(Student { variant, spec, net, dev: dev.clone() })

@@ -169,7 +169,7 @@ pub fn from_bytes(bytes: &[u8], file: &str, dev: &Device) -> Result<(NetSpec, Ne
         .ok_or_else(|| WeightsError::Spec { path: file.clone(), msg: "absent".into() })?;
     let spec: NetSpec =
         serde_json::from_str(&spec_json).map_err(|e| WeightsError::Spec { path: file.clone(), msg: e.to_string() })?;
-    spec.validate().map_err(|msg| WeightsError::Spec { path: file.clone(), msg })?;
+    spec.validate().map_err(|e| WeightsError::Spec { path: file.clone(), msg: e.to_string() })?;
     let st =
         SafeTensors::deserialize(bytes).map_err(|e| WeightsError::Format { path: file.clone(), msg: e.to_string() })?;
     let mut tensors = BTreeMap::new();

@@ -23,6 +23,44 @@ use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTra
 use crate::mvp::march::Image;
 use crate::subject::Subject;
 use prost::Message;
+
+/// Why a job failed; its message is the job's `error`, its kind the metric label.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("request.pb: {0}")]
+    Request(#[from] prost::DecodeError),
+    /// The stored request no longer validates (the subject or a model went away).
+    #[error("{0}")]
+    Invalid(String),
+    #[error("no teacher weights for this subject")]
+    NoTeacher,
+    #[error(transparent)]
+    Nn(#[from] crate::nn::NnError),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
+    Encode(#[from] crate::encode::EncodeError),
+}
+
+impl JobError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            JobError::Io { .. } => "io",
+            JobError::Request(_) => "request",
+            JobError::Invalid(_) => "invalid",
+            JobError::NoTeacher => "no_teacher",
+            JobError::Nn(e) => e.kind(),
+            JobError::Gpu(e) => e.kind(),
+            JobError::Encode(e) => e.kind(),
+        }
+    }
+
+    fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {
+        move |source| JobError::Io { path: path.to_path_buf(), source }
+    }
+}
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -369,10 +407,13 @@ impl Jobs {
                     r.result_bytes = bytes;
                 }),
                 Ok(None) => self.update(&e, |r| r.state = State::Cancelled),
-                Err(msg) => self.update(&e, |r| {
-                    r.state = State::Failed;
-                    r.error = msg;
-                }),
+                Err(err) => {
+                    tracing::warn!(job = %id, kind = err.kind(), "job failed: {err}");
+                    self.update(&e, |r| {
+                        r.state = State::Failed;
+                        r.error = err.to_string();
+                    })
+                }
             }
         }
     }
@@ -386,18 +427,20 @@ impl Jobs {
     }
 
     /// Render job `id`; None when cancelled.
-    fn run(&self, id: &str, e: &Entry) -> Result<Option<u64>, String> {
+    fn run(&self, id: &str, e: &Entry) -> Result<Option<u64>, JobError> {
         let dir = self.job_dir(id);
-        let bytes = std::fs::read(dir.join("request.pb")).map_err(|e| e.to_string())?;
-        let req = proto::SubmitJobRequest::decode(bytes.as_slice()).map_err(|e| e.to_string())?;
-        let (open, frame, model) = validate_job(&req, &self.subjects).map_err(|s| s.message().to_string())?;
+        let request = dir.join("request.pb");
+        let bytes = std::fs::read(&request).map_err(JobError::io(&request))?;
+        let req = proto::SubmitJobRequest::decode(bytes.as_slice())?;
+        let (open, frame, model) =
+            validate_job(&req, &self.subjects).map_err(|s| JobError::Invalid(s.message().to_string()))?;
         let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
         let cam = open.views[0].camera();
         let mut img = Image::default();
         if model == Model::Teacher {
             let prepared = crate::frame::Prepared::new(subject.clone(), open.tier);
-            let teacher = crate::nn::shipped::teacher(&prepared).ok_or("no teacher weights for this subject")?;
-            let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
+            let teacher = crate::nn::shipped::teacher(&prepared).ok_or(JobError::NoTeacher)?;
+            let (env, yaw) = open.envmap.resolve().map_err(|e| JobError::Invalid(e.to_string()))?;
             let spec = prepared.spec;
             let grid = crate::envmap::LightGrid::from_envmap(&env, spec.env[0], spec.env[1], yaw, 1);
             let share = if req.share == 0.0 { 1.0 } else { req.share };
@@ -421,8 +464,7 @@ impl Jobs {
                         Arc::new(prepared),
                         &teacher,
                         px,
-                    )
-                    .map_err(|e| e.to_string())?;
+                    )?;
                     gt.render_image(&frame.hands, &grid, share, &cam, open.knobs.step, &mut img, &mut progress)?
                 }
                 None => {
@@ -449,7 +491,7 @@ impl Jobs {
                         &mut |d, n, before, cur| {
                             if saved.elapsed() >= CHECKPOINT_EVERY {
                                 if let Err(err) = write_teacher_partial(&partial, before, cur) {
-                                    failed = Some(format!("{}: {err}", partial.display()));
+                                    failed = Some(JobError::Io { path: partial.clone(), source: err });
                                     return false;
                                 }
                                 saved = std::time::Instant::now();
@@ -477,7 +519,7 @@ impl Jobs {
             .map(|h| (Arc::new(subject.hand(h.side).expect("validated").clone()), h.pose.clone()))
             .collect();
         let scene = RefScene::new(&hands);
-        let (env, yaw) = open.envmap.resolve().map_err(|e| e.msg)?;
+        let (env, yaw) = open.envmap.resolve().map_err(|e| JobError::Invalid(e.to_string()))?;
         let env = if yaw != 0.0 { env.rotate_yaw(yaw) } else { env };
         let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
         let settings = Settings {
@@ -503,7 +545,7 @@ impl Jobs {
             tracer.render_rows(&cam, &mut img, y..y1);
             y = y1;
             if y < h && saved.elapsed() >= CHECKPOINT_EVERY {
-                write_partial(&partial, &img, y).map_err(|e| format!("{}: {e}", partial.display()))?;
+                write_partial(&partial, &img, y).map_err(JobError::io(&partial))?;
                 saved = std::time::Instant::now();
             }
             self.update(e, |r| r.progress = y as f32 / h as f32);

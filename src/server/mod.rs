@@ -93,7 +93,7 @@ impl State {
         subjects: Vec<Arc<Subject>>,
         config: Config,
         stopping: tokio::sync::watch::Receiver<bool>,
-    ) -> Result<Arc<State>, String> {
+    ) -> Result<Arc<State>, pool::PoolError> {
         let pool = Arc::new(pool::Pool::new(config.pool.clone())?);
         let admission = admission::Admission::new(pool.workers(), config.max_load);
         Ok(Arc::new(State {

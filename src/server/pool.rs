@@ -53,8 +53,35 @@ impl Default for PoolConfig {
     }
 }
 
+/// Why a pool did not start.
+#[derive(Debug, thiserror::Error)]
+pub enum PoolError {
+    #[error(transparent)]
+    Config(#[from] crate::error::InvalidValue),
+    #[error(transparent)]
+    Choice(#[from] crate::frame::RenderError),
+    #[error("`device` gpu: {0}")]
+    Device(#[from] crate::gpu::GpuError),
+    #[error("worker {worker}: {source}")]
+    Thread { worker: usize, source: std::io::Error },
+    #[error("worker {worker}: {msg}")]
+    Rayon { worker: usize, msg: String },
+}
+
+impl PoolError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PoolError::Config(e) => e.kind(),
+            PoolError::Choice(_) => "invalid_value",
+            PoolError::Device(e) => e.kind(),
+            PoolError::Thread { .. } | PoolError::Rayon { .. } => "thread",
+        }
+    }
+}
+
 impl PoolConfig {
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), crate::error::InvalidValue> {
+        use crate::error::InvalidValue;
         let bounds = [
             ("workers", self.workers, 1, 256),
             ("threads_per_worker", self.threads_per_worker, 0, 1024),
@@ -63,14 +90,14 @@ impl PoolConfig {
         ];
         for (name, v, lo, hi) in bounds {
             if !(lo..=hi).contains(&v) {
-                return Err(format!("`{name}` must be in {lo}..={hi}, got {v}"));
+                return Err(InvalidValue::new(name, format!("in {lo}..={hi}"), v));
             }
         }
         if !["cpu", "gpu", "auto"].contains(&self.device.as_str()) {
-            return Err(format!("`device` must be cpu, gpu or auto, got {:?}", self.device));
+            return Err(InvalidValue::new("device", "cpu, gpu or auto", &self.device));
         }
         if self.max_queue_delay > Duration::from_secs(1) {
-            return Err(format!("`max_queue_delay` must be at most 1 s, got {:?}", self.max_queue_delay));
+            return Err(InvalidValue::new("max_queue_delay", "at most 1 s", self.max_queue_delay));
         }
         Ok(())
     }
@@ -160,7 +187,7 @@ impl Drop for Seat {
 }
 
 impl Pool {
-    pub fn new(config: PoolConfig) -> Result<Pool, String> {
+    pub fn new(config: PoolConfig) -> Result<Pool, PoolError> {
         config.validate()?;
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let threads =
@@ -169,9 +196,8 @@ impl Pool {
         let space = Arc::new(tokio::sync::Notify::new());
         let busy = Arc::new(Busy::default());
         let mut workers = Vec::new();
-        let choice = crate::frame::DeviceChoice::parse(&config.device).map_err(|e| e.to_string())?;
-        let dev = crate::gpu::open(choice)
-            .map_err(|e| format!("`device` gpu: {e}"))?
+        let choice = crate::frame::DeviceChoice::parse(&config.device)?;
+        let dev = crate::gpu::open(choice)?
             .map(|(g, k)| Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k), batch: Default::default() }));
         let gpu_name = dev.as_ref().map(|d| d.gpu.describe());
         // One worker per adapter found (one is opened), else the configured CPU workers.
@@ -183,7 +209,7 @@ impl Pool {
                 .num_threads(threads)
                 .thread_name(move |i| format!("relit-w{w}-{i}"))
                 .build()
-                .map_err(|e| format!("worker {w}: {e}"))?;
+                .map_err(|e| PoolError::Rayon { worker: w, msg: e.to_string() })?;
             let ctx = WorkerCtx {
                 rx,
                 rayon,
@@ -197,7 +223,7 @@ impl Pool {
             std::thread::Builder::new()
                 .name(format!("relit-worker-{w}"))
                 .spawn(move || ctx.run())
-                .map_err(|e| format!("worker {w}: {e}"))?;
+                .map_err(|source| PoolError::Thread { worker: w, source })?;
             workers.push(Worker { tx, seated });
         }
         tracing::info!(

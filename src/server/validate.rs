@@ -398,7 +398,11 @@ pub fn open(
     let Some(subject) = subjects.iter().find(|s| s.name == name) else {
         return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
     };
-    let tier = if o.tier.is_empty() { Tier::Lite } else { Tier::parse(&o.tier).map_err(Status::invalid_argument)? };
+    let tier = if o.tier.is_empty() {
+        Tier::Lite
+    } else {
+        Tier::parse(&o.tier).map_err(|e| Status::invalid_argument(e.to_string()))?
+    };
     if o.hands.is_empty() || o.hands.len() > 2 {
         return Err(Invalid::new("hands", format!("must name 1 or 2 hands, got {}", o.hands.len())).into());
     }

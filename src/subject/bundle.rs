@@ -74,7 +74,7 @@ fn hex(d: &[u8]) -> String {
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-fn mesh_tensors(m: &Mesh) -> Result<Vec<u8>, String> {
+fn mesh_tensors(m: &Mesh) -> Result<Vec<u8>, safetensors::SafeTensorError> {
     let v = m.positions.len();
     let t = m.triangles.len();
     let views = vec![
@@ -89,15 +89,15 @@ fn mesh_tensors(m: &Mesh) -> Result<Vec<u8>, String> {
     serialize(views)
 }
 
-fn serialize(views: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)>) -> Result<Vec<u8>, String> {
+fn serialize(views: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)>) -> Result<Vec<u8>, safetensors::SafeTensorError> {
     let tv: Vec<(String, TensorView)> = views
         .iter()
-        .map(|(n, d, s, b)| TensorView::new(*d, s.clone(), b).map(|t| (n.to_string(), t)).map_err(|e| e.to_string()))
+        .map(|(n, d, s, b)| TensorView::new(*d, s.clone(), b).map(|t| (n.to_string(), t)))
         .collect::<Result<_, _>>()?;
-    safetensors::serialize(tv, None).map_err(|e| e.to_string())
+    safetensors::serialize(tv, None)
 }
 
-fn material_tensors(m: &Material) -> Result<Vec<u8>, String> {
+fn material_tensors(m: &Material) -> Result<Vec<u8>, safetensors::SafeTensorError> {
     serialize(vec![
         ("albedo", Dtype::F32, vec![m.res, m.res, 3], bytemuck::cast_slice::<[f32; 3], u8>(&m.albedo).to_vec()),
         ("roughness", Dtype::F32, vec![m.res, m.res], bytemuck::cast_slice::<f32, u8>(&m.roughness).to_vec()),
@@ -131,9 +131,9 @@ pub fn write(subject: &Subject, dir: &Path) -> Result<(), BundleError> {
             (format!("{side}.material.safetensors"), material_tensors(&h.material)),
         ];
         for (f, bytes) in &files {
-            let bytes = bytes.clone().map_err(enc(f))?;
-            std::fs::write(tmp.join(f), &bytes).map_err(io(&tmp.join(f)))?;
-            sha.insert(f.clone(), hex(&Sha256::digest(&bytes)));
+            let bytes = bytes.as_ref().map_err(|e| enc(f)(e.to_string()))?;
+            std::fs::write(tmp.join(f), bytes).map_err(io(&tmp.join(f)))?;
+            sha.insert(f.clone(), hex(&Sha256::digest(bytes)));
         }
         let sk = &h.skeleton;
         hands.push(HandEntry {
@@ -191,7 +191,7 @@ fn read_mesh(bytes: &[u8], file: &str) -> Result<Mesh, BundleError> {
     let (triangles, ts) = tensor::<[u32; 3]>(&st, file, "triangles", Dtype::U32, &[None, Some(3)])?;
     let (tri_part, _) = tensor::<u8>(&st, file, "tri_part", Dtype::U8, &[Some(ts[0])])?;
     let m = Mesh { positions, normals, uvs, joints, weights, triangles, tri_part };
-    m.check().map_err(|msg| BundleError::Invalid { file: file.into(), msg })?;
+    m.check().map_err(|e| BundleError::Invalid { file: file.into(), msg: e.0 })?;
     Ok(m)
 }
 

@@ -342,7 +342,7 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
             m.tri_part.push(pi.min(255) as u8);
         }
     }
-    m.check().map_err(GltfError::Invalid)?;
+    m.check().map_err(|e| GltfError::Invalid(e.0))?;
     let spos: [Vec3; JOINT_COUNT] = std::array::from_fn(|j| to_subject(pos[j]));
     let default = Skeleton::default_hand(side);
     let scale = spos[WRIST].distance(spos[FINGERS[1] + 4]) / default.length();

@@ -19,6 +19,17 @@ pub struct Mesh {
     pub tri_part: Vec<u8>,
 }
 
+/// A mesh that is not internally consistent: the first problem found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct MeshError(pub String);
+
+impl MeshError {
+    pub fn kind(&self) -> &'static str {
+        "mesh"
+    }
+}
+
 impl Mesh {
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
@@ -44,10 +55,10 @@ impl Mesh {
     }
 
     /// Check internal consistency; returns the first problem found.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), MeshError> {
         let v = self.positions.len();
         if v == 0 || self.triangles.is_empty() {
-            return Err("mesh has no vertices or no triangles".into());
+            return Err(MeshError("mesh has no vertices or no triangles".into()));
         }
         for (name, len) in [
             ("normals", self.normals.len()),
@@ -56,29 +67,33 @@ impl Mesh {
             ("weights", self.weights.len()),
         ] {
             if len != v {
-                return Err(format!("`{name}` has {len} entries, expected {v} (one per vertex)"));
+                return Err(MeshError(format!("`{name}` has {len} entries, expected {v} (one per vertex)")));
             }
         }
         if self.tri_part.len() != self.triangles.len() {
-            return Err(format!("`tri_part` has {} entries, expected {}", self.tri_part.len(), self.triangles.len()));
+            return Err(MeshError(format!(
+                "`tri_part` has {} entries, expected {}",
+                self.tri_part.len(),
+                self.triangles.len()
+            )));
         }
         if let Some((i, t)) = self.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&x| x as usize >= v)) {
-            return Err(format!("triangle {i} indexes {t:?}, beyond {v} vertices"));
+            return Err(MeshError(format!("triangle {i} indexes {t:?}, beyond {v} vertices")));
         }
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
-            return Err(format!("vertex {i} position is not finite"));
+            return Err(MeshError(format!("vertex {i} position is not finite")));
         }
         if let Some(i) = self.uvs.iter().position(|u| !u.is_finite() || u.min_element() < 0.0 || u.max_element() > 1.0)
         {
-            return Err(format!("vertex {i} uv {:?} outside [0,1]", self.uvs[i]));
+            return Err(MeshError(format!("vertex {i} uv {:?} outside [0,1]", self.uvs[i])));
         }
         for (i, (j, w)) in self.joints.iter().zip(&self.weights).enumerate() {
             if let Some(&bad) = j.iter().find(|&&x| x as usize >= super::skeleton::JOINT_COUNT) {
-                return Err(format!("vertex {i} joint index {bad} beyond 26 joints"));
+                return Err(MeshError(format!("vertex {i} joint index {bad} beyond 26 joints")));
             }
             let s: f32 = w.iter().sum();
             if !s.is_finite() || (s - 1.0).abs() > 1e-3 || w.iter().any(|&x| x < 0.0) {
-                return Err(format!("vertex {i} skin weights {w:?} do not sum to 1"));
+                return Err(MeshError(format!("vertex {i} skin weights {w:?} do not sum to 1")));
             }
         }
         Ok(())

@@ -59,11 +59,11 @@ impl Tier {
             Tier::Paper => "paper",
         }
     }
-    pub fn parse(s: &str) -> Result<Tier, String> {
+    pub fn parse(s: &str) -> Result<Tier, crate::error::InvalidValue> {
         Tier::ALL
             .into_iter()
             .find(|t| t.name() == s)
-            .ok_or_else(|| format!("`tier` must be one of tiny, lite, paper, got {s:?}"))
+            .ok_or_else(|| crate::error::InvalidValue::new("tier", "one of tiny, lite, paper", s))
     }
 }
 
