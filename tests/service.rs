@@ -508,6 +508,35 @@ fn batched_frames_equal_unbatched_ones() {
     }
 }
 
+/// The pool is an actor over bounded queues: a frame whose client left before its batch ran
+/// (its reply receiver dropped) is dropped unrun and counted; the rest of the batch runs.
+#[test]
+fn frames_of_departed_clients_are_dropped_unrun() {
+    use relit::server::pool::{Pool, PoolConfig};
+    let subj = Arc::new(Subject::default_subject());
+    let prepared = Arc::new(relit::frame::Prepared::new(subj.clone(), Tier::Lite));
+    let uploads = relit::server::validate::Uploads::default();
+    // Two seats and a long queue delay: the worker waits for the second frame, by which time
+    // the first frame's client is gone.
+    let pool = Pool::new(PoolConfig {
+        max_batch: 4,
+        max_queue_delay: std::time::Duration::from_millis(1000),
+        ..PoolConfig::default()
+    })
+    .unwrap();
+    let (a, b) = (pool.seat(), pool.seat());
+    let mut submit = |seat, k| {
+        let (s, v) = lite_session(&subj, &prepared, "sky", 32);
+        let (f, _) = relit::server::validate::frame(&moving_frame(&subj, k), &v, &subj, &uploads).unwrap();
+        pool.submit(seat, Box::new(s), f, std::time::Instant::now()).map_err(|e| e.status).unwrap()
+    };
+    drop(submit(&a, 1)); // the client left at once
+    let kept = submit(&b, 2);
+    let got = kept.blocking_recv().unwrap().reply.unwrap();
+    assert_eq!(got.batch, 1, "the departed client's frame did not run");
+    assert_eq!(pool.dropped_gone(), 1);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_queue_refuses_unary_renders() {
     let mut cfg = config();

@@ -16,7 +16,7 @@ use super::proto;
 use super::session::{InFlight, Session};
 use super::validate::{FrameError, ValidFrame};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
@@ -172,6 +172,8 @@ pub struct Pool {
     /// Woken whenever a worker takes frames off the queue: a session whose frame was refused
     /// for a full queue waits on it instead of polling.
     space: Arc<tokio::sync::Notify>,
+    /// Frames dropped unrun because their client had gone (its reply receiver closed).
+    gone: Arc<AtomicU64>,
 }
 
 /// A session's place at one worker; dropping it frees the seat.
@@ -195,6 +197,7 @@ impl Pool {
         let queued = Arc::new(AtomicUsize::new(0));
         let space = Arc::new(tokio::sync::Notify::new());
         let busy = Arc::new(Busy::default());
+        let gone = Arc::new(AtomicU64::new(0));
         let mut workers = Vec::new();
         let choice = crate::frame::DeviceChoice::parse(&config.device)?;
         let dev = crate::gpu::open(choice)?
@@ -219,6 +222,7 @@ impl Pool {
                 config: config.clone(),
                 dev: dev.clone(),
                 space: space.clone(),
+                gone: gone.clone(),
             };
             std::thread::Builder::new()
                 .name(format!("relit-worker-{w}"))
@@ -233,7 +237,7 @@ impl Pool {
             device = gpu_name.as_deref().unwrap_or("cpu"),
             "worker pool started"
         );
-        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy, space })
+        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy, space, gone })
     }
 
     /// The GPU the workers run on (teacher jobs use it too), if any.
@@ -243,6 +247,11 @@ impl Pool {
 
     pub fn config(&self) -> &PoolConfig {
         &self.config
+    }
+
+    /// Frames the workers dropped unrun because their client had gone.
+    pub fn dropped_gone(&self) -> u64 {
+        self.gone.load(Ordering::SeqCst)
     }
 
     /// Worker threads running batches (one per GPU, else the configured CPU workers).
@@ -324,6 +333,7 @@ struct WorkerCtx {
     config: PoolConfig,
     dev: Option<Arc<GpuDevice>>,
     space: Arc<tokio::sync::Notify>,
+    gone: Arc<AtomicU64>,
 }
 
 impl WorkerCtx {
@@ -349,9 +359,22 @@ impl WorkerCtx {
                     Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => break,
                 }
             }
-            let n = batch.len();
-            self.queued.fetch_sub(n, Ordering::SeqCst);
+            let taken = batch.len();
+            self.queued.fetch_sub(taken, Ordering::SeqCst);
             self.space.notify_waiters();
+            // A frame whose client has gone (its stream ended, its receiver dropped) is not
+            // worth rendering: dropped here and counted.
+            batch.retain(|t| !t.reply.is_closed());
+            let gone = taken - batch.len();
+            if gone > 0 {
+                self.gone.fetch_add(gone as u64, Ordering::SeqCst);
+                metrics::counter!("relit_frames_dropped_total", "reason" => "client_gone").increment(gone as u64);
+            }
+            let n = batch.len();
+            if n == 0 {
+                self.busy.add(-(taken as isize));
+                continue;
+            }
             metrics::gauge!("relit_queue_depth").set(self.queued.load(Ordering::SeqCst) as f64);
             metrics::histogram!("relit_batch_size").record(n as f64);
             let start = Instant::now();
@@ -368,7 +391,7 @@ impl WorkerCtx {
                 d.service_s = per_frame;
                 let _ = reply.send(d); // a session that left drops its receiver
             }
-            self.busy.add(-(n as isize));
+            self.busy.add(-(taken as isize));
         }
     }
 }

@@ -28,6 +28,11 @@ impl Invalid {
     pub fn new(field: impl Into<String>, msg: impl Into<String>) -> Invalid {
         Invalid { field: field.into(), msg: msg.into() }
     }
+
+    /// The metric label and status of every request the validation refuses.
+    pub fn kind(&self) -> &'static str {
+        "invalid_argument"
+    }
 }
 
 impl std::fmt::Display for Invalid {
@@ -58,7 +63,7 @@ impl FrameError {
     /// Stable snake_case kind (the metric label).
     pub fn kind(&self) -> &'static str {
         match self {
-            FrameError::Invalid(_) => "invalid_argument",
+            FrameError::Invalid(i) => i.kind(),
             FrameError::Device(_) => "device",
         }
     }
