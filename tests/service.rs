@@ -525,7 +525,7 @@ fn frames_of_departed_clients_are_dropped_unrun() {
     })
     .unwrap();
     let (a, b) = (pool.seat(), pool.seat());
-    let mut submit = |seat, k| {
+    let submit = |seat, k| {
         let (s, v) = lite_session(&subj, &prepared, "sky", 32);
         let (f, _) = relit::server::validate::frame(&moving_frame(&subj, k), &v, &subj, &uploads).unwrap();
         pool.submit(seat, Box::new(s), f, std::time::Instant::now()).map_err(|e| e.status).unwrap()
