@@ -19,6 +19,15 @@ pub enum CameraError {
     Bound { field: &'static str, bound: &'static str, value: String },
 }
 
+impl CameraError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            CameraError::Bound { .. } => "bound",
+        }
+    }
+}
+
 pub const MAX_RESOLUTION: u32 = 8192;
 
 #[derive(Clone, Copy, Debug, PartialEq)]

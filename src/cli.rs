@@ -1195,7 +1195,7 @@ pub fn run(cli: Cli) -> Result<()> {
             };
             config.pool.validate().map_err(anyhow::Error::msg)?;
             let rt = tokio::runtime::Runtime::new()?;
-            rt.block_on(crate::server::serve(a.listen, metrics, a.web_listen, subjects, config))
+            Ok(rt.block_on(crate::server::serve(a.listen, metrics, a.web_listen, subjects, config))?)
         }
         Command::Client(a) => {
             let rt = tokio::runtime::Runtime::new()?;

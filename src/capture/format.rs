@@ -37,6 +37,19 @@ pub enum CaptureError {
     Mismatch { dir: PathBuf },
 }
 
+impl CaptureError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            CaptureError::Io { .. } => "io",
+            CaptureError::Manifest { .. } => "manifest",
+            CaptureError::Image { .. } => "image",
+            CaptureError::Missing { .. } => "missing",
+            CaptureError::Mismatch { .. } => "mismatch",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {

@@ -36,6 +36,23 @@ pub enum EnvmapError {
     Radiance { name: String, row: usize, col: usize, value: f32 },
 }
 
+impl EnvmapError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            EnvmapError::Io { .. } => "io",
+            EnvmapError::Decode { .. } => "decode",
+            EnvmapError::Size { .. } => "size",
+            EnvmapError::NotLatLong { .. } => "not_lat_long",
+            EnvmapError::Format { .. } => "format",
+            EnvmapError::UnknownPreset { .. } => "unknown_preset",
+            EnvmapError::Param { .. } => "param",
+            EnvmapError::Write { .. } => "write",
+            EnvmapError::Radiance { .. } => "radiance",
+        }
+    }
+}
+
 /// The most radiance any envmap input may hold, per texel and channel, in whatever unit the
 /// input uses: presets, grids, files and uploads are all held to it (`Envmap::check_radiance`).
 /// Real HDR captures stay below ~1e6 even for an unclipped sun. The bound keeps every sum the

@@ -137,6 +137,19 @@ pub enum RenderError {
     Device(String),
 }
 
+impl RenderError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            RenderError::MissingHand { .. } => "missing_hand",
+            RenderError::DuplicateHand { .. } => "duplicate_hand",
+            RenderError::Knob { .. } => "knob",
+            RenderError::NoView { .. } => "no_view",
+            RenderError::Device { .. } => "device",
+        }
+    }
+}
+
 /// Where frames render: `--device` on every rendering command and `RELIT_DEVICE`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DeviceChoice {

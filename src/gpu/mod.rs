@@ -75,7 +75,7 @@ impl GpuError {
             GpuError::Device { .. } => "device",
             GpuError::Readback(_) => "readback",
             GpuError::Validation(_) => "validation",
-            GpuError::Frame(_) => "render",
+            GpuError::Frame(e) => e.kind(),
             GpuError::Nn(e) => e.kind(),
             GpuError::Invalid(e) => e.kind(),
             GpuError::Unavailable(_) => "unavailable",

@@ -53,12 +53,12 @@ pub enum NnError {
 impl NnError {
     pub fn kind(&self) -> &'static str {
         match self {
-            NnError::Weights(_) => "weights",
+            NnError::Weights(e) => e.kind(),
             NnError::Invalid(e) => e.kind(),
-            NnError::Render(_) => "render",
-            NnError::Camera(_) => "camera",
-            NnError::Capture(_) => "capture",
-            NnError::Envmap(_) => "envmap",
+            NnError::Render(e) => e.kind(),
+            NnError::Camera(e) => e.kind(),
+            NnError::Capture(e) => e.kind(),
+            NnError::Envmap(e) => e.kind(),
             NnError::Encode(e) => e.kind(),
             NnError::Io { .. } => "io",
             NnError::Spec(_) => "spec",

@@ -27,6 +27,21 @@ pub enum WeightsError {
     NonFinite { path: String, name: String },
 }
 
+impl WeightsError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            WeightsError::Io { .. } => "io",
+            WeightsError::Format { .. } => "format",
+            WeightsError::Spec { .. } => "spec",
+            WeightsError::Missing { .. } => "missing",
+            WeightsError::Shape { .. } => "shape",
+            WeightsError::Extra { .. } => "extra",
+            WeightsError::NonFinite { .. } => "non_finite",
+        }
+    }
+}
+
 struct Collect {
     path: Vec<String>,
     out: Vec<(String, Vec<usize>, Vec<f32>)>,

@@ -738,6 +738,34 @@ async fn terminate() {
     }
 }
 
+/// Why `serve` stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error("{what} {addr}: {source}")]
+    Bind { what: &'static str, addr: SocketAddr, source: std::io::Error },
+    #[error("server: {0}")]
+    Server(Box<dyn std::error::Error + Send + Sync>),
+    #[error("server task: {0}")]
+    Task(#[from] tokio::task::JoinError),
+}
+
+impl ServeError {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ServeError::Bind { .. } => "bind",
+            ServeError::Server(_) => "server",
+            ServeError::Task(_) => "task",
+        }
+    }
+}
+
+async fn bind(what: &'static str, addr: SocketAddr) -> Result<(tokio::net::TcpListener, SocketAddr), ServeError> {
+    let err = |source| ServeError::Bind { what, addr, source };
+    let l = tokio::net::TcpListener::bind(addr).await.map_err(err)?;
+    let at = l.local_addr().map_err(err)?;
+    Ok((l, at))
+}
+
 /// Bind and serve (the `relit serve` entry point).
 pub async fn serve(
     addr: SocketAddr,
@@ -745,12 +773,12 @@ pub async fn serve(
     web_addr: Option<SocketAddr>,
     subjects: Vec<Arc<Subject>>,
     config: Config,
-) -> anyhow::Result<()> {
-    let listener = tokio::net::TcpListener::bind(addr).await?;
-    println!("relit serving on {} (gRPC; health per service, reflection v1 and v1alpha)", listener.local_addr()?);
+) -> Result<(), ServeError> {
+    let (listener, at) = bind("listen", addr).await?;
+    println!("relit serving on {at} (gRPC; health per service, reflection v1 and v1alpha)");
     if let Some(m) = metrics_addr {
-        let ml = tokio::net::TcpListener::bind(m).await?;
-        println!("metrics on http://{}/metrics", ml.local_addr()?);
+        let (ml, at) = bind("metrics-listen", m).await?;
+        println!("metrics on http://{at}/metrics");
         tokio::spawn(serve_metrics(ml));
     }
     // Graceful shutdown within a bound: on SIGINT or SIGTERM stop accepting, let open streams
@@ -759,8 +787,8 @@ pub async fn serve(
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let web = match web_addr {
         Some(a) => {
-            let l = tokio::net::TcpListener::bind(a).await?;
-            println!("browser viewer on http://{}/ (gRPC-Web beside it)", l.local_addr()?);
+            let (l, at) = bind("web-listen", a).await?;
+            println!("browser viewer on http://{at}/ (gRPC-Web beside it)");
             Some(l)
         }
         None => None,
@@ -769,13 +797,13 @@ pub async fn serve(
         let _ = stopped.await;
     }));
     tokio::select! {
-        r = &mut server => return r.map_err(|e| anyhow::anyhow!(e))?.map_err(|e| anyhow::anyhow!(e)),
+        r = &mut server => return r?.map_err(ServeError::Server),
         _ = terminate() => {}
     }
     println!("shutting down: open streams have {} s to finish", grace.as_secs());
     let _ = stop.send(());
     match tokio::time::timeout(grace, server).await {
-        Ok(r) => r.map_err(|e| anyhow::anyhow!(e))?.map_err(|e| anyhow::anyhow!(e)),
+        Ok(r) => r?.map_err(ServeError::Server),
         Err(_) => {
             println!("grace period over: closing the remaining streams");
             Ok(())

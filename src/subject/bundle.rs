@@ -38,6 +38,20 @@ pub enum BundleError {
     Exists { path: PathBuf },
 }
 
+impl BundleError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            BundleError::Io { .. } => "io",
+            BundleError::Manifest { .. } => "manifest",
+            BundleError::Hash { .. } => "hash",
+            BundleError::Tensor { .. } => "tensor",
+            BundleError::Invalid { .. } => "invalid",
+            BundleError::Exists { .. } => "exists",
+        }
+    }
+}
+
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Manifest {

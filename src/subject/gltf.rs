@@ -32,6 +32,19 @@ pub enum GltfError {
     MissingJoints(Vec<&'static str>),
 }
 
+impl GltfError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            GltfError::Io { .. } => "io",
+            GltfError::Parse { .. } => "parse",
+            GltfError::Invalid { .. } => "invalid",
+            GltfError::MissingAttribute { .. } => "missing_attribute",
+            GltfError::MissingJoints { .. } => "missing_joints",
+        }
+    }
+}
+
 fn base64_decode(s: &str) -> Option<Vec<u8>> {
     let val = |c: u8| -> Option<u32> {
         Some(match c {

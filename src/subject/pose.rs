@@ -27,6 +27,20 @@ pub enum PoseError {
     Parse(String),
 }
 
+impl PoseError {
+    /// Stable snake_case kind of the error (the metric label).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PoseError::InvalidRotation { .. } => "invalid_rotation",
+            PoseError::NonFinite { .. } => "non_finite",
+            PoseError::UnknownJoint { .. } => "unknown_joint",
+            PoseError::UnknownPreset { .. } => "unknown_preset",
+            PoseError::WrongJointCount { .. } => "wrong_joint_count",
+            PoseError::Parse { .. } => "parse",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Root {
     pub rotation: Quat,
