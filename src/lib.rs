@@ -9,7 +9,6 @@
 // would hide that, so this lint is off crate-wide.
 #![allow(clippy::needless_range_loop)]
 
-pub mod bench;
 pub mod camera;
 pub mod capture;
 pub mod cli;
@@ -27,4 +26,3 @@ pub mod scene;
 pub mod server;
 pub mod silhouette;
 pub mod subject;
-pub mod trade;

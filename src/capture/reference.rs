@@ -145,15 +145,8 @@ pub struct Settings {
     pub specular_cap: Option<f32>,
 }
 
-/// The default cap on the specular BRDF · cos θ: 8/π per steradian. GGX at skin's roughness
-/// peaks near 0.15 at normal incidence, far below it; only the Fresnel-boosted peaks of
-/// grazing views at silhouettes, up to ~90, reach it. Those lobes are far narrower than a
-/// pixel's jitter, so at 64 spp one sample in thousands lands on one and makes a firefly
-/// hundreds of times brighter than its neighbours (`tests/reference.rs` shows one). The cap
-/// is a fixed change of the BRDF, not of the estimator: each light's term depends on that
-/// light alone, so rendering stays exactly linear in the lights and equivariant in their
-/// scale. What it removes is the rim sparkle of grazing highlights.
-pub const SPECULAR_CAP: f32 = 8.0;
+/// The default cap on the specular BRDF · cos θ (the material model owns it).
+pub use crate::subject::material::SPECULAR_CAP;
 
 impl Default for Settings {
     fn default() -> Self {

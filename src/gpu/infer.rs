@@ -7,6 +7,10 @@ use super::{groups, Gpu, GpuError};
 use crate::nn::infer::{FastStudent, Op, INPUT, JOINT, OUTPUT};
 use crate::nn::inputs::{TexelGeom, JOINT_IN};
 
+/// Planes per light of the teacher's shadow pass output (`gpu::teacher`): light dir, view
+/// dir, transmittance, irradiance, physics base.
+pub const PLANES: usize = 13;
+
 /// One op of the program. Keep in sync with `Op` in infer.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
@@ -241,7 +245,7 @@ impl GpuDecoder {
     }
 
     /// The teacher's network for one hand: its inputs are the per-light planes the shadow
-    /// pass writes into `planes` (`teacher::PLANES` planes of the teacher's r² texels per
+    /// pass writes into `planes` (`PLANES` planes of the teacher's r² texels per
     /// light: 7 inputs, the irradiance, then the physics base), at most `max_lights` per submission; its sum is upsampled into
     /// `colour` (vec4 per texel of the tier).
     pub fn new_teacher(
@@ -533,14 +537,14 @@ impl GpuDecoder {
         let mut ops = Vec::new();
         let mut steps = Vec::new();
         for l in 0..lights {
-            ops.push(InferOp { in_base: (l * super::teacher::PLANES * n) as u32, ..Default::default() });
+            ops.push(InferOp { in_base: (l * PLANES * n) as u32, ..Default::default() });
             steps.push((0u8, n));
             for &(kind, o) in &self.program {
                 ops.push(o);
                 steps.push((kind, o.items as usize));
             }
             ops.push(InferOp {
-                in_base: (l * super::teacher::PLANES * n + 7 * n) as u32,
+                in_base: (l * PLANES * n + 7 * n) as u32,
                 out_base: self.low_base as u32,
                 k: (first && l == 0) as u32,
                 ..Default::default()

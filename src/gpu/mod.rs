@@ -8,7 +8,6 @@
 //! `RELIT_ADAPTER` says otherwise (`discrete`, `integrated`, `software`, or part of the
 //! adapter's name); the backends are wgpu's (`WGPU_BACKEND=vulkan` narrows them).
 
-pub mod bench;
 pub mod encode;
 pub mod frame;
 pub mod infer;

@@ -39,9 +39,7 @@ pub struct ShadowParams {
 }
 const _: () = assert!(std::mem::size_of::<ShadowParams>() == 48);
 
-/// Planes per light of the shadow pass's output: light dir, view dir, transmittance,
-/// irradiance, physics base.
-pub const PLANES: usize = 13;
+pub use super::infer::PLANES;
 
 /// Keep in sync with `TexelFrame` in teacher.wgsl.
 #[repr(C)]

@@ -59,7 +59,7 @@ struct Light {
 
 const PLANES: u32 = 13u;
 const INV_PI: f32 = 0.31830987;
-// `capture::reference::SPECULAR_CAP`.
+// `subject::material::SPECULAR_CAP`.
 const SPECULAR_CAP: f32 = 8.0;
 
 fn schlick(f0: f32, c: f32) -> f32 {

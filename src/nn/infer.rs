@@ -17,8 +17,8 @@
 //! reference. burn stays the training path and the reference this is tested against.
 
 use super::inputs::{joint_input, JOINT_IN};
+use super::net::to_vec;
 use super::net::{Net, NetKind, NetSpec, SLOPE};
-use super::teacher::to_vec;
 use burn::nn::conv::Conv2d;
 use rayon::prelude::*;
 use std::sync::Mutex;

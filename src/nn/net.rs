@@ -115,6 +115,16 @@ impl NetSpec {
     }
 }
 
+/// A rank-4 tensor from row-major `data`.
+pub fn tensor4(data: Vec<f32>, shape: [usize; 4], dev: &Device) -> Tensor<4> {
+    Tensor::from_data(burn::tensor::TensorData::new(data, shape), dev)
+}
+
+/// A tensor's values, row-major.
+pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 tensor")
+}
+
 fn conv(cin: usize, cout: usize, k: usize, stride: usize, dev: &Device) -> Conv2d {
     let pad = if k == 1 { PaddingConfig2d::Valid } else { PaddingConfig2d::Explicit(k / 2, k / 2, k / 2, k / 2) };
     Conv2dConfig::new([cin, cout], [k, k]).with_stride([stride, stride]).with_padding(pad).init(dev)

@@ -15,8 +15,8 @@
 
 use super::frame::FrameGeom;
 use super::inputs::{view_input, JOINT_IN, VIEW_IN};
+use super::net::{tensor4, to_vec};
 use super::net::{Net, NetKind, NetSpec};
-use super::teacher::{tensor4, to_vec};
 use crate::envmap::LightGrid;
 use crate::math::Side;
 use crate::subject::pose::Pose;

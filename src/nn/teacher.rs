@@ -7,16 +7,10 @@ use super::frame::FrameGeom;
 use super::inputs::{light_input, light_physics, subsample, upsample, Light, JOINT_IN, TEACHER_IN};
 use super::net::{Net, NetKind, NetSpec};
 use crate::envmap::LightGrid;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use glam::Vec3A;
 
-pub fn tensor4(data: Vec<f32>, shape: [usize; 4], dev: &Device) -> Tensor<4> {
-    Tensor::from_data(TensorData::new(data, shape), dev)
-}
-
-pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 tensor")
-}
+pub use super::net::{tensor4, to_vec};
 
 /// The teacher's architecture for a tier with UV maps of `uv_res`: it runs at half that
 /// resolution (camera images of the light stage resolve far less than a texel of the tier's

@@ -6,8 +6,9 @@
 
 use super::frame::{FrameGeom, Geoms, LinearView};
 use super::inputs::{upsample, upsample_adjoint, Light};
+use super::net::{tensor4, to_vec};
 use super::net::{Net, NetSpec};
-use super::teacher::{tensor4, to_vec, Teacher};
+use super::teacher::Teacher;
 use super::weights;
 use super::NnError;
 use crate::capture::format::{Capture, Lit};

@@ -1,13 +1,13 @@
-//! `relit client`: opens a stream, sends a hand that waves from open to fist at a set rate,
-//! and saves what comes back. Also the building block of the tests and the load test.
+//! The demo client's messages: an `open` for the default right hand and the frames of a hand
+//! that waves from relaxed to fist (`relit client`, the tests, the fuzz corpora and the
+//! `relit-client` crate's recording are built from them).
 
-use super::proto::{self, relit_client::RelitClient};
+use super::proto;
 use crate::math::Side;
 use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::Subject;
 use glam::{Quat, Vec3};
-use std::time::{Duration, Instant};
 
 fn v3(v: Vec3) -> proto::Vec3 {
     proto::Vec3 { x: v.x, y: v.y, z: v.z }
@@ -81,62 +81,4 @@ pub fn moving_frame(subject: &Subject, k: u64) -> proto::Frame {
 pub fn demo_recording() -> (proto::OpenSession, Vec<proto::Frame>) {
     let s = Subject::default_subject();
     (default_open(256), (0..relit_client::demo::PERIOD).map(|k| moving_frame(&s, k)).collect())
-}
-
-pub async fn run(a: &crate::cli::ClientArgs) -> anyhow::Result<()> {
-    let mut endpoint = tonic::transport::Channel::from_shared(a.server.clone())?;
-    if let Some(ca) = &a.ca_cert {
-        // TLS against a server certificate signed by (or equal to) this CA certificate.
-        let pem = std::fs::read(ca).map_err(|e| anyhow::anyhow!("`ca-cert` {}: {e}", ca.display()))?;
-        let mut tls =
-            tonic::transport::ClientTlsConfig::new().ca_certificate(tonic::transport::Certificate::from_pem(pem));
-        if let Some(d) = &a.tls_domain {
-            tls = tls.domain_name(d.clone());
-        }
-        endpoint = endpoint.tls_config(tls)?;
-    }
-    let mut client = RelitClient::new(endpoint.connect().await?);
-    let subject = Subject::default_subject();
-    let (tx, rx) = tokio::sync::mpsc::channel(8);
-    tx.send(proto::StreamRequest { msg: Some(proto::stream_request::Msg::Open(default_open(a.size))) }).await?;
-    let frames = a.frames;
-    let period = Duration::from_secs_f64(1.0 / a.rate.max(0.1));
-    let subj = subject.clone();
-    tokio::spawn(async move {
-        let t0 = Instant::now();
-        for k in 0..frames {
-            let mut f = moving_frame(&subj, k);
-            f.client_time_us = t0.elapsed().as_micros() as i64;
-            if tx.send(proto::StreamRequest { msg: Some(proto::stream_request::Msg::Frame(f)) }).await.is_err() {
-                break;
-            }
-            tokio::time::sleep_until(tokio::time::Instant::from_std(t0 + period * (k as u32 + 1))).await;
-        }
-    });
-    let mut req = tonic::Request::new(tokio_stream::wrappers::ReceiverStream::new(rx));
-    if let Some(t) = &a.token {
-        req.metadata_mut().insert("authorization", format!("Bearer {t}").parse()?);
-    }
-    let mut replies = client.stream(req).await?.into_inner();
-    if let Some(d) = &a.out {
-        std::fs::create_dir_all(d)?;
-    }
-    let (mut n, mut last_skipped) = (0u64, 0u64);
-    let t0 = Instant::now();
-    while let Some(r) = replies.message().await? {
-        n += 1;
-        last_skipped = r.skipped;
-        if let (Some(d), Some(v)) = (&a.out, r.views.first()) {
-            crate::encode::write_atomic(&d.join(format!("frame{:05}.png", r.seq)), &v.image)?;
-        }
-        if r.seq + 1 >= frames {
-            break;
-        }
-    }
-    println!(
-        "received {n} frames in {:.2} s ({} skipped by the server as superseded)",
-        t0.elapsed().as_secs_f64(),
-        last_skipped
-    );
-    Ok(())
 }

@@ -13,6 +13,7 @@
 //! time frames are queued or running, up to a bound so jobs are never starved outright.
 
 use super::proto;
+pub use super::session::GpuDevice;
 use super::session::{InFlight, Session};
 use super::validate::{FrameError, ValidFrame};
 use rayon::prelude::*;
@@ -153,14 +154,6 @@ impl Busy {
     }
 }
 
-/// A GPU worker's device: the context and every compiled pass.
-pub struct GpuDevice {
-    pub gpu: Arc<crate::gpu::Gpu>,
-    pub kernels: Arc<crate::gpu::frame::Kernels>,
-    /// Batch decoders of the shipped student, built on the first batch that needs one.
-    batch: crate::gpu::frame::BatchDecoders,
-}
-
 pub struct Pool {
     workers: Vec<Worker>,
     /// The adapter GPU workers run on, if any.
@@ -200,8 +193,7 @@ impl Pool {
         let gone = Arc::new(AtomicU64::new(0));
         let mut workers = Vec::new();
         let choice = crate::frame::DeviceChoice::parse(&config.device)?;
-        let dev = crate::gpu::open(choice)?
-            .map(|(g, k)| Arc::new(GpuDevice { gpu: Arc::new(g), kernels: Arc::new(k), batch: Default::default() }));
+        let dev = crate::gpu::open(choice)?.map(|(g, k)| Arc::new(GpuDevice::new(Arc::new(g), Arc::new(k))));
         let gpu_name = dev.as_ref().map(|d| d.gpu.describe());
         // One worker per adapter found (one is opened), else the configured CPU workers.
         let count = if dev.is_some() { 1 } else { config.workers };

@@ -9,6 +9,20 @@ use crate::frame::{Prepared, Renderer, Staged, Timings};
 use std::sync::Arc;
 use std::time::Instant;
 
+/// A GPU worker's device: the context and every compiled pass.
+pub struct GpuDevice {
+    pub gpu: Arc<crate::gpu::Gpu>,
+    pub kernels: Arc<crate::gpu::frame::Kernels>,
+    /// Batch decoders of the shipped student, built on the first batch that needs one.
+    pub(super) batch: crate::gpu::frame::BatchDecoders,
+}
+
+impl GpuDevice {
+    pub fn new(gpu: Arc<crate::gpu::Gpu>, kernels: Arc<crate::gpu::frame::Kernels>) -> GpuDevice {
+        GpuDevice { gpu, kernels, batch: Default::default() }
+    }
+}
+
 pub struct Session {
     pub open: ValidOpen,
     renderer: Renderer,
@@ -237,7 +251,7 @@ impl Session {
     /// On a GPU worker: queue this frame's inputs on the device (its buffers stay resident
     /// with the session). False when the GPU path cannot take it (more views than a stereo
     /// pair, or a pair shaded per eye): the worker then renders it on the CPU.
-    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &super::pool::GpuDevice) -> Result<bool, FrameError> {
+    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &GpuDevice) -> Result<bool, FrameError> {
         let views: Vec<crate::camera::Camera> = self.open.views.iter().map(|v| v.camera()).collect();
         if views.len() > crate::gpu::march::MAX_VIEWS
             || (views.len() == 2 && !self.open.stereo_shared)
@@ -405,7 +419,7 @@ fn encode_rgba8(enc: proto::Encoding, w: u32, h: u32, px: &[u8]) -> (proto::Enco
     (if enc == proto::Encoding::Unspecified { proto::Encoding::Png } else { enc }, image)
 }
 
-/// A frame between its stages (see [`super::pool`]).
+/// A frame between its stages (the pool runs them; `server/pool.rs`).
 pub struct InFlight {
     span: tracing::Span,
     frame: ValidFrame,

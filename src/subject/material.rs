@@ -17,6 +17,16 @@ pub struct Material {
     pub f0: f32,
 }
 
+/// The default cap on the specular BRDF · cos θ: 8/π per steradian. GGX at skin's roughness
+/// peaks near 0.15 at normal incidence, far below it; only the Fresnel-boosted peaks of
+/// grazing views at silhouettes, up to ~90, reach it. Those lobes are far narrower than a
+/// pixel's jitter, so at 64 spp one sample in thousands lands on one and makes a firefly
+/// hundreds of times brighter than its neighbours (`tests/reference.rs` shows one). The cap
+/// is a fixed change of the BRDF, not of the estimator: each light's term depends on that
+/// light alone, so rendering stays exactly linear in the lights and equivariant in their
+/// scale. What it removes is the rim sparkle of grazing highlights.
+pub const SPECULAR_CAP: f32 = 8.0;
+
 /// Base colours (linear): dorsal skin, palmar skin, nail plate.
 const DORSAL: Vec3 = Vec3::new(0.56, 0.36, 0.28);
 const PALMAR: Vec3 = Vec3::new(0.64, 0.40, 0.34);
@@ -137,7 +147,7 @@ pub fn ggx(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32) -> f32 {
 }
 
 /// The specular lobe as the path tracer shades it: [`ggx`], with BRDF · cos θ capped at
-/// `cap` / π where `cap` is set (`capture::reference::SPECULAR_CAP`).
+/// `cap` / π where `cap` is set ([`SPECULAR_CAP`]).
 #[inline]
 pub fn ggx_capped(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32, cap: Option<f32>) -> f32 {
     let fs = ggx(n, wo, wi, roughness, f0);
@@ -158,6 +168,6 @@ pub fn reflect_cos(n: Vec3A, wo: Vec3A, wi: Vec3A, albedo: [f32; 3], roughness: 
         return [0.0; 3];
     }
     let fd = (1.0 - schlick(f0, cos)) * std::f32::consts::FRAC_1_PI;
-    let fs = ggx_capped(n, wo, wi, roughness, f0, Some(crate::capture::reference::SPECULAR_CAP));
+    let fs = ggx_capped(n, wo, wi, roughness, f0, Some(SPECULAR_CAP));
     albedo.map(|a| (a * fd + fs) * cos)
 }

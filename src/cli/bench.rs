@@ -355,16 +355,16 @@ fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64
 pub enum BenchCmd {
     /// Every speed/accuracy knob: latency against error vs the teacher and ground truth,
     /// as CSV, JSON and a Pareto plot.
-    Trade(crate::trade::TradeArgs),
+    Trade(crate::cli::trade::TradeArgs),
     /// Silhouette IoU of the primitives against the true hand, per tier and hands, on held-out
     /// poses (the presets, extreme ones included, and seeded random poses).
-    Iou(crate::silhouette::IouArgs),
+    Iou(crate::cli::iou::IouArgs),
 }
 
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     match &a.sub {
-        Some(BenchCmd::Trade(t)) => return crate::trade::run(t),
-        Some(BenchCmd::Iou(i)) => return crate::silhouette::run(i),
+        Some(BenchCmd::Trade(t)) => return crate::cli::trade::run(t),
+        Some(BenchCmd::Iou(i)) => return crate::cli::iou::run(i),
         None => {}
     }
     let on_gpu = match crate::frame::DeviceChoice::parse(&a.device)? {
@@ -375,7 +375,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     };
     if on_gpu {
         let choice = crate::gpu::AdapterChoice::parse(&a.adapter)?;
-        return crate::gpu::bench::run(&choice, a.frames, a.size, a.json);
+        return crate::cli::gpu_bench::run(&choice, a.frames, a.size, a.json);
     }
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
     let subject = Arc::new(Subject::default_subject());

@@ -18,7 +18,7 @@ use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use anyhow::{Context, Result};
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -530,7 +530,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         "threads": rayon::current_num_threads(), "points": points,
     });
     crate::encode::write_atomic(&a.out.join("trade.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
-    let plotted = crate::nn::plot::trade_plot(&points, &a.out);
+    let plotted = plot(&points, &a.out);
     println!(
         "relit bench trade: {} cases at {}², {} timed passes, {} threads",
         a.cases,
@@ -730,6 +730,140 @@ fn resample(img: &Image, s: usize) -> Image {
         }
     }
     out
+}
+
+/// Why the trade plot was not drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("{}: {source}", path.display())]
+    Io { path: std::path::PathBuf, source: std::io::Error },
+    #[error("plot: {0}")]
+    Plot(String),
+}
+
+impl PlotError {
+    fn io(path: &Path) -> impl FnOnce(std::io::Error) -> PlotError + '_ {
+        move |source| PlotError::Io { path: path.to_path_buf(), source }
+    }
+}
+
+/// Where `plot` looks for a TrueType font (plotters' ab_glyph text needs one); the
+/// `RELIT_FONT` environment variable overrides.
+const FONTS: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+];
+
+fn register_font() -> Result<(), PlotError> {
+    use std::sync::OnceLock;
+    // Registered once per process; a failure is remembered as its message.
+    static DONE: OnceLock<Option<String>> = OnceLock::new();
+    let failed = DONE.get_or_init(|| {
+        let candidates: Vec<String> = std::env::var("RELIT_FONT").into_iter().chain(FONTS.map(String::from)).collect();
+        let Some(path) = candidates.iter().find(|p| Path::new(p).is_file()) else {
+            return Some(format!("no TrueType font at {candidates:?} (set RELIT_FONT)"));
+        };
+        let bytes: &'static [u8] = match std::fs::read(path) {
+            Ok(b) => Box::leak(b.into_boxed_slice()),
+            Err(e) => return Some(format!("{path}: {e}")),
+        };
+        plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
+            .err()
+            .map(|_| format!("{path}: not a usable font"))
+    });
+    failed.clone().map_or(Ok(()), |m| Err(PlotError::Plot(m)))
+}
+
+/// The speed/accuracy trade: latency (log axis) against MSE vs ground truth, one series per
+/// knob, the Pareto front as a line; `trade.svg` and `trade.png` in `dir` (atomic writes).
+pub fn plot(points: &[Point], dir: &Path) -> Result<(), PlotError> {
+    register_font()?;
+    let mut svg = String::new();
+    draw_trade(plotters::backend::SVGBackend::with_string(&mut svg, (900, 560)), points)?;
+    let svg_path = dir.join("trade.svg");
+    crate::encode::write_atomic(&svg_path, svg.as_bytes()).map_err(PlotError::io(&svg_path))?;
+    let (w, h) = (1200u32, 750u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    draw_trade(plotters::backend::BitMapBackend::with_buffer(&mut buf, (w, h)), points)?;
+    let img = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| PlotError::Plot("plot buffer size".into()))?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| PlotError::Plot(e.to_string()))?;
+    let png_path = dir.join("trade.png");
+    crate::encode::write_atomic(&png_path, &png).map_err(PlotError::io(&png_path))
+}
+
+fn draw_trade<DB: plotters::prelude::DrawingBackend>(backend: DB, points: &[Point]) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Plot(e.to_string());
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let pts: Vec<&Point> =
+        points.iter().filter(|p| p.latency_ms_median > 0.0 && p.mse_gt.is_finite() && p.mse_gt > 0.0).collect();
+    if pts.is_empty() {
+        return Err(PlotError::Plot("no finite points".into()));
+    }
+    let (lo_x, hi_x) =
+        pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.latency_ms_median), b.max(p.latency_ms_median)));
+    let hi_y = pts.iter().fold(0.0f64, |a, p| a.max(p.mse_gt * 1e3));
+    let mut chart = ChartBuilder::on(&root)
+        .caption("relit: latency against error (lower left is better)", ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d((lo_x * 0.7..hi_x * 1.4).log_scale(), 0.0..hi_y * 1.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("frame latency, median ms (log)")
+        .y_desc("MSE × 10³ against ground truth")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    let mut knobs: Vec<&str> = pts.iter().map(|p| p.knob.as_str()).collect();
+    knobs.dedup();
+    knobs.sort();
+    knobs.dedup();
+    for (i, k) in knobs.iter().enumerate() {
+        let colour = Palette99::pick(i).to_rgba();
+        let series: Vec<(f64, f64)> =
+            pts.iter().filter(|p| p.knob == *k).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
+        chart
+            .draw_series(series.iter().map(|&(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .map_err(err)?
+            .label(*k)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+    }
+    let mut front: Vec<(f64, f64)> =
+        pts.iter().filter(|p| p.pareto).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(front, BLACK.stroke_width(2)))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], BLACK.stroke_width(2)));
+    for p in pts.iter().filter(|p| p.pareto || p.knob == "preset") {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                p.setting.clone(),
+                (p.latency_ms_median * 1.04, p.mse_gt * 1e3),
+                ("sans-serif", 12),
+            )))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,6 +1,12 @@
 //! Command-line interface (clap). Every flag has an env fallback `RELIT_…`; the defaults run
 //! the embedded subject with no files at all.
 
+pub mod bench;
+pub mod client;
+pub mod gpu_bench;
+pub mod iou;
+pub mod trade;
+
 use crate::envmap::{procedural, Envmap, LightGrid};
 use crate::features::shading::ShadingGrid;
 use crate::frame::{Prepared, Renderer, Timings};
@@ -37,7 +43,7 @@ pub enum Command {
     #[command(subcommand)]
     Subject(SubjectCmd),
     /// Per-stage latency medians and knob errors (a benchmark, never a test).
-    Bench(crate::bench::BenchArgs),
+    Bench(crate::cli::bench::BenchArgs),
     /// The synthetic light stage: write, inspect and extend captures.
     #[command(subcommand)]
     Capture(CaptureCmd),
@@ -1102,7 +1108,7 @@ pub fn run(cli: Cli) -> Result<()> {
             let space = crate::nn::train::LossSpace::parse(&loss).map_err(anyhow::Error::msg)?;
             run_train_student(&common, &variant, samples, envmaps, share, pair_every, (targets, space))
         }
-        Command::Bench(b) => crate::bench::run(&b),
+        Command::Bench(b) => crate::cli::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {
             let subject = load_subject(spec.subject.as_deref())?;
             let m = crate::capture::synth::olat_manifest(&subject, &spec.spec()?);
@@ -1199,7 +1205,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Client(a) => {
             let rt = tokio::runtime::Runtime::new()?;
-            rt.block_on(crate::server::client::run(&a))
+            rt.block_on(client::run(&a))
         }
         Command::Envmap { envmap, out } => {
             let env = load_envmap(&envmap)?;
