@@ -437,3 +437,41 @@ pub fn svg_panels(title: &str, series: &[(&str, &[(f64, f64)])]) -> String {
     svg.push_str("</svg>\n");
     svg
 }
+
+/// A soak run's JSON (as `--soak --json` writes it) as a Markdown paragraph and table: the
+/// load, what the server held, and each resource's range and drift (its last minute's mean
+/// over its second minute's).
+pub fn soak_markdown(v: &serde_json::Value) -> String {
+    let r = &v["report"];
+    let f = |x: &serde_json::Value| x.as_f64().unwrap_or(f64::NAN);
+    let samples = v["samples"].as_array().cloned().unwrap_or_default();
+    let range = |k: &str, scale: f64| {
+        let xs: Vec<f64> = samples.iter().map(|s| f(&s[k]) / scale).collect();
+        let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    };
+    let d = &v["drift_last_over_second_minute"];
+    let mut md = format!(
+        "Soak: `relit-loadtest --soak` against its own `relit serve` for {:.0} s, {} sessions offered at {} Hz ({} admitted, {} opens refused and retried every 200 ms), {:.2} frames/s, p50 / p99 {:.1} / {:.1} ms, {} errors. The server process sampled every 5 s ({} samples):\n\n| resource | min | max | last minute / second minute |\n|---|---|---|---|\n",
+        f(&r["seconds"]),
+        r["sessions"],
+        r["rate_hz"],
+        r["admitted"],
+        r["refused_opens"],
+        f(&r["throughput_fps"]),
+        f(&r["latency_ms_p50"]),
+        f(&r["latency_ms_p99"]),
+        r["errors"],
+        samples.len()
+    );
+    for (name, key, scale, drift) in [
+        ("RSS, MiB", "rss_bytes", 1048576.0, "rss"),
+        ("open descriptors", "open_fds", 1.0, "open_fds"),
+        ("threads", "threads", 1.0, "threads"),
+    ] {
+        let (lo, hi) = range(key, scale);
+        md.push_str(&format!("| {name} | {lo:.0} | {hi:.0} | {:.3}× |\n", f(&d[drift])));
+    }
+    md
+}

@@ -61,6 +61,14 @@ struct Args {
     /// (and the reports as JSON with --json).
     #[arg(long)]
     delivery_table: Option<std::path::PathBuf>,
+    /// On its own server: the README's service table (8 sessions batching off and on at
+    /// `grid/4`, one moving session, one static one, one at full visibility and 5 Hz; each
+    /// `--seconds`), written as Markdown to this path (and the reports as JSON with --json).
+    #[arg(long)]
+    service_table: Option<std::path::PathBuf>,
+    /// Write the Markdown summary (PATH.md) of a soak JSON written earlier, and exit.
+    #[arg(long)]
+    soak_markdown: Option<std::path::PathBuf>,
 }
 
 #[tokio::main]
@@ -89,7 +97,61 @@ async fn main() -> anyhow::Result<()> {
         preset: a.preset,
     };
     let own = relit_loadtest::ServerOptions::new(a.workers, a.max_batch[0], a.max_queue_delay_ms)?;
-    let json = if let Some(table) = &a.delivery_table {
+    if let Some(p) = &a.soak_markdown {
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(p)?)?;
+        write_atomic(&p.with_extension("md"), relit_loadtest::soak_markdown(&v).as_bytes())?;
+        return Ok(());
+    }
+    let json = if let Some(table) = &a.service_table {
+        let mut md = format!(
+            "`relit-loadtest --service-table` against its own `relit serve` (clients and server share the machine's cores), {} tier, {}², one moving right hand per session unless static, {} s per row, the default model:\n\n| run | frames/s (all sessions) | p50 / p99 latency | mean batch | skipped by the server |\n|---|---|---|---|---|\n",
+            cfg.tier, cfg.size, cfg.seconds
+        );
+        let grid = relit_loadtest::Config { visibility: "grid/4".into(), ..cfg.clone() };
+        let rows = [
+            (
+                format!("8 sessions at {} Hz, `grid/4`, batching off (`--max-batch 1`)", cfg.rate_hz),
+                1,
+                relit_loadtest::Config { sessions: 8, ..grid.clone() },
+            ),
+            (
+                format!("8 sessions at {} Hz, `grid/4`, batching on (`--max-batch 8`)", cfg.rate_hz),
+                8,
+                relit_loadtest::Config { sessions: 8, ..grid.clone() },
+            ),
+            (
+                format!("1 session at {} Hz, `grid/4`, moving", cfg.rate_hz),
+                8,
+                relit_loadtest::Config { sessions: 1, ..grid.clone() },
+            ),
+            (
+                format!("1 session at {} Hz, `grid/4`, static pose (every cache hits)", cfg.rate_hz),
+                8,
+                relit_loadtest::Config { sessions: 1, static_pose: true, ..grid.clone() },
+            ),
+            (
+                "1 session at 5 Hz, full visibility (no queueing)".to_string(),
+                8,
+                relit_loadtest::Config { sessions: 1, rate_hz: 5.0, visibility: "full".into(), ..cfg.clone() },
+            ),
+        ];
+        let mut runs = Vec::new();
+        for (label, mb, c) in rows {
+            let o = relit_loadtest::ServerOptions::new(a.workers, mb, a.max_queue_delay_ms)?;
+            let rep = relit_loadtest::run_spawned(&c, &o).await?;
+            eprintln!(
+                "{label}: {:.2} frames/s, p50 {:.1} / p99 {:.1} ms",
+                rep.throughput_fps, rep.latency_ms_p50, rep.latency_ms_p99
+            );
+            md.push_str(&format!(
+                "| {label} | {:.2} | {:.0} / {:.0} ms | {:.2} | {} |\n",
+                rep.throughput_fps, rep.latency_ms_p50, rep.latency_ms_p99, rep.mean_batch, rep.skipped_by_server
+            ));
+            runs.push(serde_json::json!({ "run": label, "max_batch": mb, "report": rep }));
+        }
+        write_atomic(table, md.as_bytes())?;
+        serde_json::to_string_pretty(&runs)?
+    } else if let Some(table) = &a.delivery_table {
         let mut md = format!(
             "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
             cfg.tier,
@@ -155,12 +217,16 @@ async fn main() -> anyhow::Result<()> {
             );
             write_atomic(&p.with_extension("svg"), svg.as_bytes())?;
         }
-        serde_json::to_string_pretty(&serde_json::json!({
+        let v = serde_json::json!({
             "workers": a.workers,
             "report": rep,
             "drift_last_over_second_minute": { "rss": rss, "open_fds": fds, "threads": thr },
             "samples": samples,
-        }))?
+        });
+        if let Some(p) = &a.json {
+            write_atomic(&p.with_extension("md"), relit_loadtest::soak_markdown(&v).as_bytes())?;
+        }
+        serde_json::to_string_pretty(&v)?
     } else if a.admission {
         let alone = relit_loadtest::Config { sessions: 1, ..cfg.clone() };
         let unloaded = relit_loadtest::run_spawned(&alone, &own).await?;
@@ -171,6 +237,13 @@ async fn main() -> anyhow::Result<()> {
             "alone: p99 {:.1} ms; {} offered, {} admitted ({offered:.1}× offered), {} opens refused; admitted p99 {:.1} ms ({ratio:.2}× alone)",
             unloaded.latency_ms_p99, cfg.sessions, loaded.admitted, loaded.refused_opens, loaded.latency_ms_p99
         );
+        if let Some(p) = &a.json {
+            let md = format!(
+                "Admission: `relit-loadtest --admission` against its own `relit serve`, {} tier, {}², sessions at {} Hz for {} s. A lone session has p99 {:.1} ms; with {} offered at once ({offered:.1}× what the pool admits), {} are admitted ({} opens refused and retried every 200 ms), and the admitted sessions' p99 is {:.1} ms, {ratio:.2}× the lone one's.\n",
+                cfg.tier, cfg.size, cfg.rate_hz, cfg.seconds, unloaded.latency_ms_p99, cfg.sessions, loaded.admitted, loaded.refused_opens, loaded.latency_ms_p99
+            );
+            write_atomic(&p.with_extension("md"), md.as_bytes())?;
+        }
         serde_json::to_string_pretty(&serde_json::json!({
             "workers": a.workers,
             "unloaded": unloaded,
