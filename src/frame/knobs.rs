@@ -156,12 +156,16 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
+    // Re-picked from `results/trade/trade.md`: adaptive/2 visibility has full visibility's
+    // error (7.54 MSE×10³ against GT) at 0.60× its latency (82.1 against 136.5 ms, same
+    // run), and 3×3 specular sub-samples change nothing (7.54 against 7.54); the finer
+    // march step is kept (7.53 against 7.54, +0.5 ms of march).
     Preset {
         name: "quality",
         knobs: Knobs {
-            visibility: VisMode::Grid(1),
+            visibility: VisMode::Adaptive(2),
             vis_every: 1,
-            spec_sub: 3,
+            spec_sub: 2,
             step: 0.25,
             t_min: 1e-3,
             vis_tolerance: 0.0,
