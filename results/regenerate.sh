@@ -26,6 +26,10 @@
 #   results/figure7_*.png          relit eval over the procedural held-out envmaps
 #   results/envmap-files/          relit eval over the envmap files (RELIT_HDRI_DIR)
 #   results/trade/                 relit bench trade (the presets are read off its front)
+#   results/gpu_llvmpipe.txt       relit bench --device gpu on the software adapter (RELIT_GPU=1)
+#   results/service.md, soak.md,
+#   results/loadtest_admission.*   relit-loadtest --service-table, --soak (10 min) and
+#                                  --admission against a relit serve child (RELIT_LOAD=1)
 #   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test readme
 #
 # Ground truth is cached in WORK: delete it to render it again.
@@ -71,4 +75,17 @@ if [ -n "${RELIT_HDRI_DIR:-}" ]; then
 fi
 
 $relit bench trade
+
+if [ "${RELIT_GPU:-0}" = 1 ]; then
+    WGPU_BACKEND=vulkan RELIT_ADAPTER=software $relit bench --device gpu --frames 3 --size 128 >results/gpu_llvmpipe.txt
+fi
+
+if [ "${RELIT_LOAD:-0}" = 1 ]; then
+    cargo build --release -p relit-loadtest
+    load=target/release/relit-loadtest
+    $load --service-table results/service.md --json results/service.json --seconds 10 >/dev/null
+    $load --admission --sessions 12 --rate 30 --size 64 --seconds 10 --json results/loadtest_admission.json >/dev/null
+    $load --soak --sessions 6 --rate 30 --size 128 --seconds 600 --json results/soak.json >/dev/null
+fi
+
 RELIT_UPDATE_README=1 cargo test --release --test readme
