@@ -277,6 +277,9 @@ pub struct ServerOptions {
     /// Most frames per decoder batch.
     pub max_batch: usize,
     pub max_queue_delay_ms: f64,
+    /// `--max-load` of the server (None: its default, 0.85). The service table's batching
+    /// rows lift it so that every session is admitted and their frames can share batches.
+    pub max_load: Option<f64>,
 }
 
 impl ServerOptions {
@@ -287,7 +290,7 @@ impl ServerOptions {
         if !(0.0..=1000.0).contains(&max_queue_delay_ms) {
             bail!("`max-queue-delay-ms` must be in 0..=1000, got {max_queue_delay_ms}");
         }
-        Ok(ServerOptions { bin: relit_bin(), workers, max_batch, max_queue_delay_ms })
+        Ok(ServerOptions { bin: relit_bin(), workers, max_batch, max_queue_delay_ms, max_load: None })
     }
 }
 
@@ -324,6 +327,7 @@ impl Spawned {
             .args(["serve", "--listen", &format!("127.0.0.1:{port}"), "--metrics-listen", "off"])
             .args(["--workers", &o.workers.to_string(), "--max-batch", &o.max_batch.to_string()])
             .args(["--max-queue-delay-ms", &o.max_queue_delay_ms.to_string()])
+            .args(o.max_load.map(|l| ["--max-load".to_string(), l.to_string()]).into_iter().flatten())
             .env("RELIT_LOG", std::env::var("RELIT_LOG").unwrap_or_else(|_| "warn".into()))
             .stdin(std::process::Stdio::null())
             .spawn()

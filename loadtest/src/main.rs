@@ -104,7 +104,7 @@ async fn main() -> anyhow::Result<()> {
     }
     let json = if let Some(table) = &a.service_table {
         let mut md = format!(
-            "`relit-loadtest --service-table` against its own `relit serve` (clients and server share the machine's cores), {} tier, {}², one moving right hand per session unless static, {} s per row, the default model:\n\n| run | frames/s (all sessions) | p50 / p99 latency | mean batch | skipped by the server |\n|---|---|---|---|---|\n",
+            "`relit-loadtest --service-table` against its own `relit serve` (clients and server share the machine's cores), {} tier, {}², one moving right hand per session unless static, {} s per row, the default model. The 8-session rows lift admission (`--max-load 16`) so that all eight stream and their frames can share batches; at the default `--max-load` the pool admits what it can hold (see Admission):\n\n| run | sessions streaming | frames/s (all sessions) | p50 / p99 latency | mean batch | skipped by the server |\n|---|---|---|---|---|---|\n",
             cfg.tier, cfg.size, cfg.seconds
         );
         let grid = relit_loadtest::Config { visibility: "grid/4".into(), ..cfg.clone() };
@@ -137,15 +137,23 @@ async fn main() -> anyhow::Result<()> {
         ];
         let mut runs = Vec::new();
         for (label, mb, c) in rows {
-            let o = relit_loadtest::ServerOptions::new(a.workers, mb, a.max_queue_delay_ms)?;
+            let mut o = relit_loadtest::ServerOptions::new(a.workers, mb, a.max_queue_delay_ms)?;
+            if c.sessions > 1 {
+                o.max_load = Some(16.0);
+            }
             let rep = relit_loadtest::run_spawned(&c, &o).await?;
             eprintln!(
                 "{label}: {:.2} frames/s, p50 {:.1} / p99 {:.1} ms",
                 rep.throughput_fps, rep.latency_ms_p50, rep.latency_ms_p99
             );
             md.push_str(&format!(
-                "| {label} | {:.2} | {:.0} / {:.0} ms | {:.2} | {} |\n",
-                rep.throughput_fps, rep.latency_ms_p50, rep.latency_ms_p99, rep.mean_batch, rep.skipped_by_server
+                "| {label} | {} | {:.2} | {:.0} / {:.0} ms | {:.2} | {} |\n",
+                rep.sessions_with_frames,
+                rep.throughput_fps,
+                rep.latency_ms_p50,
+                rep.latency_ms_p99,
+                rep.mean_batch,
+                rep.skipped_by_server
             ));
             runs.push(serde_json::json!({ "run": label, "max_batch": mb, "report": rep }));
         }
@@ -239,7 +247,7 @@ async fn main() -> anyhow::Result<()> {
         );
         if let Some(p) = &a.json {
             let md = format!(
-                "Admission: `relit-loadtest --admission` against its own `relit serve`, {} tier, {}², sessions at {} Hz for {} s. A lone session has p99 {:.1} ms; with {} offered at once ({offered:.1}× what the pool admits), {} are admitted ({} opens refused and retried every 200 ms), and the admitted sessions' p99 is {:.1} ms, {ratio:.2}× the lone one's.\n",
+                "Admission: `relit-loadtest --admission` against its own `relit serve`, {} tier, {}², sessions at {} Hz for {} s. A lone session has p99 {:.1} ms; with {} offered at once ({offered:.1}× what the pool admits), {} admitted ({} opens refused and retried every 200 ms), and the admitted sessions' p99 is {:.1} ms, {ratio:.2}× the lone one's.\n",
                 cfg.tier, cfg.size, cfg.rate_hz, cfg.seconds, unloaded.latency_ms_p99, cfg.sessions, loaded.admitted, loaded.refused_opens, loaded.latency_ms_p99
             );
             write_atomic(&p.with_extension("md"), md.as_bytes())?;
