@@ -804,6 +804,38 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
         .count();
     eprintln!("teacher image: {off} of {} pixels beyond 1e-3, {} lights", img.rgba.len(), r.lights);
     assert!(off * 200 <= img.rgba.len(), "{off} of {} pixels differ", img.rgba.len());
+    // A teacher job's checkpoint on the device: a render stopped after its first chunk of
+    // lights resumes from the sums read back then, and ends where the straight run does, bit
+    // for bit (the same additions in the same order).
+    use relit::gpu::teacher::GpuSums;
+    let straight: Vec<Vec<[f32; 4]>> = fg.hands.iter().map(|&i| gt.read_colour(i).unwrap()).collect();
+    let mut saved = None;
+    let stopped = gt
+        .colour_resume(&scene, &lg, share, cam.position(), None, &mut |_, _, sums| {
+            saved = Some(sums().unwrap());
+            false
+        })
+        .unwrap();
+    assert!(stopped.is_none(), "cancelled after the first chunk");
+    let saved = saved.unwrap();
+    let chunks = r.lights.div_ceil(relit::gpu::teacher::CHUNK);
+    assert_eq!((saved.chunks, saved.total, saved.hands.len()), (1, chunks, 2));
+    let bytes = saved.to_bytes();
+    assert_eq!(GpuSums::from_bytes(&bytes).as_ref(), Some(&saved));
+    assert!(GpuSums::from_bytes(&bytes[..bytes.len() - 4]).is_none(), "a truncated checkpoint is not read");
+    let mut seen = Vec::new();
+    gt.colour_resume(&scene, &lg, share, cam.position(), Some(&saved), &mut |d, n, _| {
+        seen.push((d, n));
+        true
+    })
+    .unwrap()
+    .unwrap();
+    assert_eq!(seen.len(), chunks - 1, "only the remaining chunks run");
+    assert!(seen[0].0 > relit::gpu::teacher::CHUNK * 2, "done counts the resumed lights: {seen:?}");
+    assert_eq!(seen.last().map(|s| s.0 == s.1), Some(true));
+    for (kk, &i) in fg.hands.iter().enumerate() {
+        assert_eq!(gt.read_colour(i).unwrap(), straight[kk], "hand {kk}: resumed against straight");
+    }
 }
 
 /// Three hands (both sides, different poses and light) decoded in one dispatch per layer

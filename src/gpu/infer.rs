@@ -522,6 +522,13 @@ impl GpuDecoder {
 
     /// The teacher's frame: its inputs are per unit irradiance (scale 1), its joint features
     /// this pose's.
+    /// Where in `acts` the teacher's light sum sits and how long it is (floats): what a
+    /// checkpoint saves and a resume restores.
+    pub fn teacher_sum(&self) -> (usize, usize) {
+        let r = self.frame_data.res as usize;
+        (self.low_base, 3 * r * r)
+    }
+
     pub fn set_teacher_frame(&mut self, gpu: &Gpu, joint_feats: &[[f32; JOINT_IN]]) {
         let mut s = InferSlot::new(0, 1.0, joint_feats);
         s.x_scale = 1.0;

@@ -313,6 +313,11 @@ impl Gpu {
 
     /// Copy `buf` back to the host (waits for the queue).
     pub fn read<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+        self.read_at(buf, 0, count)
+    }
+
+    /// Copy `count` values of `buf` from byte `offset` (a multiple of 4) back to the host.
+    pub fn read_at<T: bytemuck::Pod>(&self, buf: &wgpu::Buffer, offset: u64, count: usize) -> Result<Vec<T>, GpuError> {
         let bytes = (count * std::mem::size_of::<T>()) as u64;
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -321,7 +326,7 @@ impl Gpu {
             mapped_at_creation: false,
         });
         let mut enc = self.device.create_command_encoder(&Default::default());
-        enc.copy_buffer_to_buffer(buf, 0, &staging, 0, bytes.next_multiple_of(4).min(buf.size()));
+        enc.copy_buffer_to_buffer(buf, offset, &staging, 0, bytes.next_multiple_of(4).min(buf.size() - offset));
         self.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         staging.map_async(wgpu::MapMode::Read, .., move |r| {

@@ -100,9 +100,65 @@ pub struct GpuTeacher {
     /// Per prepared hand, for teachers with a physics base: the bind groups of
     /// `physics_full` and `combine` (over its physics sum and colour).
     physics_binds: Vec<(wgpu::BindGroup, wgpu::BindGroup)>,
+    /// Per prepared hand, for teachers with a physics base: its physics sum (4 floats per
+    /// tier texel).
+    phys: Vec<wgpu::Buffer>,
     res: usize,
     full: usize,
 }
+
+/// The device teacher's light sums part way through a frame, per frame hand: what a job
+/// checkpoints. A resume restores them and runs the remaining chunks, so the sum is the
+/// straight run's bit for bit (the same additions in the same order).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GpuSums {
+    /// Chunks of lights summed so far, of `total`.
+    pub chunks: usize,
+    pub total: usize,
+    /// Per frame hand: its low-resolution light sum and its physics sum (empty for a teacher
+    /// without a physics base).
+    pub hands: Vec<(Vec<f32>, Vec<f32>)>,
+}
+
+impl GpuSums {
+    /// A JSON header line (`chunks`, `total`, each hand's two lengths), then the floats.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let lens: Vec<[usize; 2]> = self.hands.iter().map(|(l, p)| [l.len(), p.len()]).collect();
+        let head = serde_json::json!({ "gpu_teacher": { "chunks": self.chunks, "total": self.total, "hands": lens } });
+        let mut out = serde_json::to_vec(&head).expect("header");
+        out.push(b'\n');
+        for (l, p) in &self.hands {
+            for v in l.iter().chain(p) {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// What [`GpuSums::to_bytes`] wrote; None for anything else (truncated, non-finite).
+    pub fn from_bytes(bytes: &[u8]) -> Option<GpuSums> {
+        let nl = bytes.iter().position(|&b| b == b'\n')?;
+        let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+        let h = &head["gpu_teacher"];
+        let (chunks, total) = (h["chunks"].as_u64()? as usize, h["total"].as_u64()? as usize);
+        let mut f = bytes[nl + 1..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+        let mut hands = Vec::new();
+        let mut want = 0usize;
+        for l in h["hands"].as_array()? {
+            let (a, b) = (l[0].as_u64()? as usize, l[1].as_u64()? as usize);
+            want += a + b;
+            hands.push(((&mut f).take(a).collect::<Vec<f32>>(), (&mut f).take(b).collect::<Vec<f32>>()));
+        }
+        let ok = bytes.len() - nl - 1 == 4 * want
+            && hands.iter().all(|(l, p)| l.iter().chain(p).all(|v| v.is_finite()))
+            && chunks < total;
+        ok.then_some(GpuSums { chunks, total, hands })
+    }
+}
+
+/// `progress(done, total, sums)` → go on; `sums()` reads the light sums so far back from the
+/// device (only when called: a readback costs a queue wait).
+pub type GpuResumeProgress<'a> = dyn FnMut(usize, usize, &dyn Fn() -> Result<GpuSums, GpuError>) -> bool + 'a;
 
 impl GpuTeacher {
     /// `teacher` for `prepared` (its network compiled for inference, weights uploaded),
@@ -153,6 +209,7 @@ impl GpuTeacher {
             let mut frames = Vec::new();
             let mut decoders = Vec::new();
             let mut physics_binds = Vec::new();
+            let mut phys_sums = Vec::new();
             for (i, h) in frame.hands.iter().enumerate() {
                 let fb = gpu.storage("texel frames", (full * full * 96) as u64);
                 let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -198,6 +255,7 @@ impl GpuTeacher {
                     );
                     let comb_bind = bind(comb, &[e(8, &params), e(12, &phys), e(13, &h.colour.colour)]);
                     physics_binds.push((full_bind, comb_bind));
+                    phys_sums.push(phys);
                 }
                 frames.push((fb, bind));
                 decoders.push(GpuDecoder::new_teacher(
@@ -227,6 +285,7 @@ impl GpuTeacher {
                 lights,
                 frames,
                 physics_binds,
+                phys: phys_sums,
                 res: r,
                 full,
             })
@@ -243,6 +302,37 @@ impl GpuTeacher {
         share: f32,
         eye: glam::Vec3A,
         progress: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> Result<Option<TeacherRender>, GpuError> {
+        self.colour_resume(scene, grid, share, eye, None, &mut |d, n, _| progress(d, n))
+    }
+
+    /// The light sums of the frame hands `hands` (prepared indices) after `chunks` of `total`.
+    fn sums(&self, hands: &[usize], chunks: usize, total: usize) -> Result<GpuSums, GpuError> {
+        let mut out = GpuSums { chunks, total, hands: Vec::new() };
+        for &i in hands {
+            let (at, len) = self.decoders[i].teacher_sum();
+            let low = self.gpu.read_at::<f32>(&self.decoders[i].acts, (at * 4) as u64, len)?;
+            let phys = match self.phys.get(i) {
+                Some(b) => self.gpu.read::<f32>(b, self.full * self.full * 4)?,
+                None => Vec::new(),
+            };
+            out.hands.push((low, phys));
+        }
+        Ok(out)
+    }
+
+    /// [`GpuTeacher::colour`] from light sums saved part way (`resume`; sums of another
+    /// light set or scene shape start over), offering the sums after each chunk to
+    /// `progress`, whose done count includes the resumed lights (progress never goes back).
+    #[allow(clippy::too_many_arguments)]
+    pub fn colour_resume(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        share: f32,
+        eye: glam::Vec3A,
+        resume: Option<&GpuSums>,
+        progress: &mut GpuResumeProgress,
     ) -> Result<Option<TeacherRender>, GpuError> {
         if !(share > 0.0 && share <= 1.0) {
             return Err(crate::error::InvalidValue::new("share", "in (0, 1]", share).into());
@@ -305,7 +395,32 @@ impl GpuTeacher {
         let total = lights.len() * fg.hands.len();
         let mut done = 0;
         let chunks: Vec<&[Light]> = lights.chunks(CHUNK).collect();
-        for (c, chunk) in chunks.iter().enumerate() {
+        // Resume: the saved sums go back where the light loop keeps them.
+        let fits = |s: &GpuSums| {
+            s.total == chunks.len()
+                && s.chunks > 0
+                && s.chunks < chunks.len()
+                && s.hands.len() == fg.hands.len()
+                && fg.hands.iter().zip(&s.hands).all(|(&i, (l, p))| {
+                    l.len() == self.decoders[i].teacher_sum().1
+                        && p.len() == self.phys.get(i).map_or(0, |_| self.full * self.full * 4)
+                })
+        };
+        let start = match resume {
+            Some(s) if fits(s) => {
+                for (&i, (l, p)) in fg.hands.iter().zip(&s.hands) {
+                    let at = self.decoders[i].teacher_sum().0;
+                    gpu.queue.write_buffer(&self.decoders[i].acts, (at * 4) as u64, bytemuck::cast_slice(l));
+                    if let Some(b) = self.phys.get(i) {
+                        gpu.queue.write_buffer(b, 0, bytemuck::cast_slice(p));
+                    }
+                }
+                done = chunks[..s.chunks].iter().map(|c| c.len()).sum::<usize>() * fg.hands.len();
+                s.chunks
+            }
+            _ => 0,
+        };
+        for (c, chunk) in chunks.iter().enumerate().skip(start) {
             let gl: Vec<GpuLight> = chunk.iter().map(GpuLight::new).collect();
             gpu.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&gl));
             let p = ShadowParams {
@@ -355,7 +470,8 @@ impl GpuTeacher {
             })?;
             gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
             done += chunk.len() * fg.hands.len();
-            if !progress(done, total) {
+            let sums = || self.sums(&fg.hands, c + 1, chunks.len());
+            if !progress(done, total, &sums) {
                 return Ok(None);
             }
         }
@@ -374,7 +490,23 @@ impl GpuTeacher {
         image: &mut Image,
         progress: &mut dyn FnMut(usize, usize) -> bool,
     ) -> Result<Option<TeacherRender>, GpuError> {
-        let Some(r) = self.colour(scene, grid, share, camera.position(), progress)? else {
+        self.render_image_resume(scene, grid, share, camera, step, image, None, &mut |d, n, _| progress(d, n))
+    }
+
+    /// [`GpuTeacher::render_image`] from saved light sums (as [`GpuTeacher::colour_resume`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_image_resume(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        share: f32,
+        camera: &Camera,
+        step: f32,
+        image: &mut Image,
+        resume: Option<&GpuSums>,
+        progress: &mut GpuResumeProgress,
+    ) -> Result<Option<TeacherRender>, GpuError> {
+        let Some(r) = self.colour_resume(scene, grid, share, camera.position(), resume, progress)? else {
             return Ok(None);
         };
         self.frame.state.knobs.step = step;

@@ -465,7 +465,42 @@ impl Jobs {
                         &teacher,
                         px,
                     )?;
-                    gt.render_image(&frame.hands, &grid, share, &cam, open.knobs.step, &mut img, &mut progress)?
+                    // The device's light sums are checkpointed per chunk (every 2 s at most)
+                    // and restored on resume: the straight run's sums, bit for bit.
+                    let resume =
+                        std::fs::read(&partial).ok().and_then(|b| crate::gpu::teacher::GpuSums::from_bytes(&b));
+                    if let Some(s) = &resume {
+                        metrics::counter!("relit_teacher_jobs_resumed_total").increment(1);
+                        tracing::info!("job {id} resumes its device teacher sums at chunk {} of {}", s.chunks, s.total);
+                    }
+                    let mut saved = std::time::Instant::now();
+                    let mut failed = None;
+                    let r = gt.render_image_resume(
+                        &frame.hands,
+                        &grid,
+                        share,
+                        &cam,
+                        open.knobs.step,
+                        &mut img,
+                        resume.as_ref(),
+                        &mut |d, n, sums| {
+                            if d < n && saved.elapsed() >= CHECKPOINT_EVERY {
+                                let w = sums().map_err(JobError::from).and_then(|s| {
+                                    crate::encode::write_atomic(&partial, &s.to_bytes()).map_err(JobError::io(&partial))
+                                });
+                                if let Err(e) = w {
+                                    failed = Some(e);
+                                    return false;
+                                }
+                                saved = std::time::Instant::now();
+                            }
+                            progress(d, n)
+                        },
+                    )?;
+                    if let Some(f) = failed {
+                        return Err(f);
+                    }
+                    r
                 }
                 None => {
                     // The CPU teacher checkpoints its light sums per hand (every 2 s at most)
