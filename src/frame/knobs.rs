@@ -156,10 +156,11 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
-    // Re-picked from `results/trade/trade.md`: adaptive/2 visibility has full visibility's
-    // error (7.54 MSE×10³ against GT) at 0.60× its latency (82.1 against 136.5 ms, same
-    // run), and 3×3 specular sub-samples change nothing (7.54 against 7.54); the finer
-    // march step is kept (7.53 against 7.54, +0.5 ms of march).
+    // Re-picked from `relit bench trade`: adaptive/2 visibility had full visibility's error
+    // (7.54 MSE×10³ against GT) at 0.60× its latency (82.1 against 136.5 ms, one run), and
+    // 3×3 specular sub-samples changed nothing (7.54 against 7.54); the finer march step is
+    // kept (7.53 against 7.54, +0.5 ms of march). The next run put it on the front (7.53 at
+    // 81.2 ms against the default's 7.54 at 122.5 ms).
     Preset {
         name: "quality",
         knobs: Knobs {
