@@ -518,6 +518,34 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let (early, late) = (loss[..5].iter().sum::<f64>() / 5.0, loss[25..].iter().sum::<f64>() / 5.0);
     assert!(loss.iter().all(|l| l.is_finite() && *l > 0.0));
     assert!(late < early, "reference-target image loss {early:.3e} → {late:.3e}");
+    // Both kinds side by side (`--targets teacher+reference`): the teacher set's training
+    // samples (its two-hand scene too), the reference set's, then the reference set's held-out
+    // ones; a mixed run trains on them in image space. A set of the wrong kind is refused, and
+    // so is asking one set for both kinds.
+    let held = |targets| relit::nn::train::DataOptions { heldout: 1, ..ropts(targets) };
+    let tset = relit::nn::train::student_data(&p, &cap, Some(&t), &held(Targets::Teacher)).unwrap();
+    let rset = relit::nn::train::student_data(&p, &cap, None, &held(Targets::Reference { spp: 4 })).unwrap();
+    let (t_train, r_train) = (tset.train_count(), rset.train_count());
+    assert_eq!((t_train, r_train, tset.heldout, rset.heldout), (4, 3, 1, 1));
+    let err = relit::nn::train::student_data(&p, &cap, Some(&t), &held(Targets::Mixed { spp: 4 })).err().unwrap();
+    assert_eq!(err.kind(), "data");
+    let again = relit::nn::train::student_data(&p, &cap, None, &held(Targets::Reference { spp: 4 })).unwrap();
+    let err = relit::nn::train::StudentData::mixed(again, tset).err().unwrap();
+    assert_eq!(err.kind(), "data");
+    let tset = relit::nn::train::student_data(&p, &cap, Some(&t), &held(Targets::Teacher)).unwrap();
+    let mixed = relit::nn::train::StudentData::mixed(tset, rset).unwrap();
+    assert_eq!((mixed.samples.len(), mixed.heldout), (t_train + r_train + 1, 1));
+    assert!(mixed.samples[..t_train].iter().all(|s| s.image.is_empty() && !s.target.is_empty()));
+    assert!(mixed.samples[t_train..].iter().all(|s| !s.image.is_empty() && s.target.is_empty()));
+    assert!(mixed.samples.iter().any(|s| s.frame >= relit::nn::train::PAIR_KEY), "the two-hand scene stays");
+    for s in &mixed.samples {
+        assert!(mixed.frames.contains_key(&s.frame), "every sample's scene is in the set");
+    }
+    let o = relit::nn::train::TrainOptions { steps: 4, name: "student_mixed".into(), ..opts.clone() };
+    relit::nn::train::train_student(&p, &mixed, Variant::Ours, LossSpace::Texel, &o, &dev()).unwrap();
+    let text = std::fs::read_to_string(o.path(".heldout.csv")).unwrap();
+    let held_loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert!(!held_loss.is_empty() && held_loss.iter().all(|l| l.is_finite() && *l > 0.0));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -711,6 +739,60 @@ fn a_fresh_teacher_is_direct_light_physics() {
             let worst =
                 got.iter().zip(&want).flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs())).fold(0.0, f32::max);
             assert!(worst < 1e-6, "{name}, hand {k}: a fresh teacher is its physics base (worst {worst})");
+            // A finished render leaves the base alone in its sums (`relit eval`'s "direct
+            // light" row), on either path.
+            let mut sums = teacher::HandSums::default();
+            let mut again = Vec::new();
+            assert!(t.colour_resume(&fg, k, &lights, eye, &mut again, &mut sums, &mut |_, _| true));
+            assert_eq!(sums.base.len(), want.len(), "{name}: the sums hold the full-resolution base");
+            let worst = sums
+                .base
+                .iter()
+                .zip(&want)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0, f32::max);
+            assert!(worst < 1e-6, "{name}, hand {k}: the sums' base is the physics base (worst {worst})");
         }
     }
+    // The same physics shadowed by the coarse meshes instead of the primitives' opacity: never
+    // brighter than unshadowed, dark where the primitives shadow, and the two shadow models
+    // agree on most lit texels.
+    let mesh = relit::nn::eval::direct_light_mesh_shadows(&p, &fg, &lights, eye);
+    let n = full * full;
+    assert_eq!(mesh.len(), fg.hands.len() * n);
+    let (mut agree, mut lit_any, mut shadowed) = (0, 0, 0);
+    for k in 0..fg.hands.len() {
+        let mut sums = teacher::HandSums::default();
+        let mut c = Vec::new();
+        fast.colour_resume(&fg, k, &lights, eye, &mut c, &mut sums, &mut |_, _| true);
+        let fr = &fg.frames[k];
+        for i in 0..n {
+            if !fr.ok[i] {
+                assert_eq!(mesh[k * n + i], [0.0; 3], "texels off the charts stay black");
+                continue;
+            }
+            let v = (eye - fr.pos[i]).normalize_or_zero();
+            let mut open = [0.0f32; 3];
+            for l in &lights {
+                let (d, e) = l.at(fr.pos[i]);
+                let f = relit::subject::material::reflect_cos(fr.nrm[i], v, d, fr.albedo[i], fr.roughness[i], fr.f0);
+                for ch in 0..3 {
+                    open[ch] += f[ch] * e[ch];
+                }
+            }
+            let m = mesh[k * n + i];
+            assert!(
+                (0..3).all(|ch| m[ch] <= open[ch] * (1.0 + 1e-5) + 1e-7),
+                "texel {i}: {m:?} above unshadowed {open:?}"
+            );
+            let b = sums.base[i];
+            if open[1] > 1e-4 {
+                lit_any += 1;
+                shadowed += usize::from(m[1] < 0.99 * open[1]);
+                agree += usize::from((m[1] - b[1]).abs() <= 0.1 * open[1]);
+            }
+        }
+    }
+    assert!(shadowed > lit_any / 50, "the meshes shadow some lit texels: {shadowed} of {lit_any}");
+    assert!(agree * 10 > lit_any * 7, "mesh and primitive shadows agree on most lit texels: {agree} of {lit_any}");
 }

@@ -95,9 +95,11 @@ pub enum TrainCmd {
         /// train-split left hand); 0: one hand only. Teacher targets only.
         #[arg(long, default_value_t = 4)]
         pair_every: usize,
-        /// What the students match: `teacher` renders (the paper's protocol, texel loss) or
-        /// the light stage's `reference` path tracer (image loss through the march; one-hand
-        /// captures). Use another `--out` for reference-trained weights.
+        /// What the students match: `teacher` renders (the paper's protocol), the light
+        /// stage's `reference` path tracer (image loss through the march; one-hand
+        /// captures), or `teacher+reference`: both sets (each cached on its own), every loss
+        /// in image space, held out against the path tracer. Use another `--out` for weights
+        /// not trained on the teacher alone.
         #[arg(long, default_value = "teacher")]
         targets: String,
         /// Samples per pixel of reference targets.
@@ -230,6 +232,11 @@ pub struct EvalArgs {
     pub subject: Option<PathBuf>,
     #[arg(long)]
     pub quiet: bool,
+    /// Also score the teacher's direct-light physics shadowed by the coarse meshes (a ray per
+    /// texel and light; slower): with the "direct light" and "physics only" rows it splits the
+    /// students' physics gap into shading and shadowing.
+    #[arg(long)]
+    pub decompose: bool,
 }
 
 fn run_eval(a: &EvalArgs) -> Result<()> {
@@ -259,7 +266,8 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-    let opts = crate::nn::eval::EvalOptions { cameras: a.cameras, share: a.share, progress: !a.quiet };
+    let opts =
+        crate::nn::eval::EvalOptions { cameras: a.cameras, share: a.share, progress: !a.quiet, decompose: a.decompose };
     let t0 = std::time::Instant::now();
     let table =
         crate::nn::eval::evaluate(&prepared, &caps, &teacher, &students, &opts, &a.out).map_err(anyhow::Error::msg)?;
@@ -399,7 +407,8 @@ fn run_train_student(
     let prepared = Prepared::new(subject, tier);
     let dev = burn::tensor::Device::default();
     let tpath = a.out.join("teacher.safetensors");
-    let teacher = if targets == crate::nn::train::Targets::Teacher {
+    use crate::nn::train::Targets;
+    let teacher = if matches!(targets, Targets::Teacher | Targets::Mixed { .. }) {
         let (tspec, tnet) =
             crate::nn::weights::load(&tpath, &dev).with_context(|| "train the teacher first (relit train teacher)")?;
         Some(crate::nn::teacher::Teacher::new(tspec, tnet, dev.clone()))
@@ -412,10 +421,12 @@ fn run_train_student(
     let manifest = std::fs::read(a.capture.join("capture.json")).unwrap_or_default();
     // A tenth as many held-out samples (test-split poses), logged and never trained on.
     let heldout = (samples / 10).max(1);
-    let key: String = {
+    let key = |targets: Targets| -> String {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
-        h.update(&teacher_bytes);
+        if targets == Targets::Teacher {
+            h.update(&teacher_bytes);
+        }
         h.update(&manifest);
         // Not the counts: each sample is drawn from its index and role, so a cache made
         // with fewer samples is a prefix of this run's set (`nn::train::Cached`).
@@ -428,18 +439,31 @@ fn run_train_student(
         h.update(crate::nn::train::CACHE_LAYOUT.as_bytes());
         h.finalize().iter().map(|b| format!("{b:02x}")).collect()
     };
-    let dopts = crate::nn::train::DataOptions {
-        samples,
-        heldout,
-        envmaps,
-        share,
-        pair_every,
-        seed: a.seed,
-        progress: !a.quiet,
-        targets,
-        cache: Some((a.out.join("student_data.bin"), key)),
+    let set = |targets: Targets, file: &str| {
+        let dopts = crate::nn::train::DataOptions {
+            samples,
+            heldout,
+            envmaps,
+            share,
+            pair_every,
+            seed: a.seed,
+            progress: !a.quiet,
+            targets,
+            cache: Some((a.out.join(file), key(targets))),
+        };
+        crate::nn::train::student_data(&prepared, &cap, teacher.as_ref(), &dopts).map_err(anyhow::Error::msg)
     };
-    let data = crate::nn::train::student_data(&prepared, &cap, teacher.as_ref(), &dopts).map_err(anyhow::Error::msg)?;
+    // A mixed run keeps each part's cache where a run of that kind alone keeps it, the
+    // reference part under another name (`--out` holds one run's weights, so a directory
+    // that held a reference-only run has its images in student_data.bin).
+    let data = match targets {
+        Targets::Mixed { spp } => crate::nn::train::StudentData::mixed(
+            set(Targets::Teacher, "student_data.bin")?,
+            set(Targets::Reference { spp }, "student_data.reference.bin")?,
+        )
+        .map_err(anyhow::Error::msg)?,
+        t => set(t, "student_data.bin")?,
+    };
     eprintln!("training set: {} samples ({targets:?}) in {:.1} s", data.samples.len(), t0.elapsed().as_secs_f64());
     for v in variants {
         let opts = crate::nn::train::TrainOptions {

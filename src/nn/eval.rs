@@ -176,6 +176,11 @@ pub fn breakdown(
     })
 }
 
+/// Table 2's row for the teacher's physics base alone (no network).
+pub const DIRECT: &str = "direct light (the teacher's base)";
+/// The `decompose` row: the same physics shadowed by the students' coarse meshes.
+pub const DIRECT_MESH: &str = "direct light, coarse-mesh shadows";
+
 #[derive(Clone, Debug)]
 pub struct EvalOptions {
     /// Cameras per (pose, envmap), evenly spread over the rig.
@@ -183,6 +188,55 @@ pub struct EvalOptions {
     /// Teacher light budget for its renders (share of envmap energy).
     pub share: f32,
     pub progress: bool,
+    /// Also score the direct-light physics with the students' coarse-mesh shadows
+    /// ([`direct_light_mesh_shadows`]): it splits the gap between the students' physics and
+    /// the teacher's base into shading and shadowing (slow: a ray per texel and light).
+    pub decompose: bool,
+}
+
+/// The direct-light physics of every scene hand's texels under `lights` (the path tracer's
+/// skin BRDF per texel, [`reflect_cos`](crate::subject::material::reflect_cos)), shadowed by
+/// the coarse meshes the students' visibility traces (one ray per texel and light, from the
+/// texel's surface point offset as the visibility stage offsets vertices) rather than by the
+/// primitives' opacity as the teacher's base is. Per unit irradiance of the lights, hands laid
+/// end to end.
+pub fn direct_light_mesh_shadows(
+    prepared: &Prepared,
+    fg: &FrameGeom,
+    lights: &[super::inputs::Light],
+    eye: glam::Vec3A,
+) -> Vec<[f32; 3]> {
+    use crate::features::visibility::SceneBvh;
+    use rayon::prelude::*;
+    let meshes: Vec<_> = fg.hands.iter().zip(&fg.posed).map(|(&i, p)| (&prepared.subject.hands[i].coarse, p)).collect();
+    let bvh = SceneBvh::build(&meshes);
+    let mut out = Vec::new();
+    for (k, fr) in fg.frames.iter().enumerate() {
+        let eps = prepared.hands[fg.hands[k]].eps;
+        let colour: Vec<[f32; 3]> = (0..fr.pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut c = [0.0f32; 3];
+                if !fr.ok[i] {
+                    return c;
+                }
+                let v = (eye - fr.pos[i]).normalize_or_zero();
+                for light in lights {
+                    let (l, e) = light.at(fr.pos[i]);
+                    let f =
+                        crate::subject::material::reflect_cos(fr.nrm[i], v, l, fr.albedo[i], fr.roughness[i], fr.f0);
+                    if f != [0.0; 3] && bvh.escapes(fr.pos[i] + fr.nrm[i] * eps, l) {
+                        for ch in 0..3 {
+                            c[ch] += f[ch] * e[ch];
+                        }
+                    }
+                }
+                c
+            })
+            .collect();
+        out.extend(colour);
+    }
+    out
 }
 
 /// Mean metrics per (config, method, reference).
@@ -375,11 +429,25 @@ pub fn evaluate(
                 let n = prepared.spec.uv_res * prepared.spec.uv_res;
                 let nh = fg.hands.len();
                 let mut method_colour: Vec<(String, Vec<[f32; 3]>)> = Vec::new();
-                // Teacher.
+                // Teacher, and its physics base alone from the same sums: the direct light
+                // through the primitives that its network corrects.
+                let (cells, _) = super::teacher::budget_cells(grid, opts.share);
+                let lights = super::teacher::grid_lights(grid, &cells);
                 let mut tc = vec![Vec::new(); nh];
-                let (_, nl) = teacher.colour_env(&fg, grid, opts.share, eye, &mut tc);
-                table.teacher_lights = (table.teacher_lights.0 + nl, table.teacher_lights.1 + 1);
+                let mut direct = Vec::with_capacity(nh * n);
+                for (k, c) in tc.iter_mut().enumerate() {
+                    let mut sums = super::teacher::HandSums::default();
+                    teacher.colour_resume(&fg, k, &lights, eye, c, &mut sums, &mut |_, _| true);
+                    direct.extend(sums.base);
+                }
+                table.teacher_lights = (table.teacher_lights.0 + lights.len(), table.teacher_lights.1 + 1);
                 method_colour.push(("teacher".into(), tc.concat()));
+                if direct.len() == nh * n {
+                    method_colour.push((DIRECT.into(), direct));
+                }
+                if opts.decompose {
+                    method_colour.push((DIRECT_MESH.into(), direct_light_mesh_shadows(prepared, &fg, &lights, eye)));
+                }
                 for s in students {
                     let mut all = vec![[0.0f32; 3]; nh * n];
                     for k in 0..nh {
@@ -441,7 +509,8 @@ pub fn evaluate(
                 table.images += 1;
                 if fig.is_empty() {
                     fig.push(("ground truth".into(), gt_rgb));
-                    fig.extend(images);
+                    // The paper's columns: the diagnostic physics rows stay out of the figure.
+                    fig.extend(images.into_iter().filter(|(m, _)| m != DIRECT && m != DIRECT_MESH));
                     fig_size = (lv.width, lv.height);
                 }
                 pb.inc(1);

@@ -167,7 +167,9 @@ impl Teacher {
     /// already summed; empty: none), which it keeps up to date and passes to `done` after each
     /// batch, so that a caller can checkpoint them. Resumed at any batch boundary, the sums
     /// are bit for bit those of a straight run (the same additions in the same order). The
-    /// burn path (teachers without the inference program) always starts over.
+    /// burn path (teachers without the inference program) always starts over. A finished
+    /// render leaves its sums in `acc`: with a physics base, `acc.base` is the direct-light
+    /// physics alone at the tier's texels (what `relit eval` reports as "direct light").
     #[allow(clippy::too_many_arguments)]
     pub fn colour_resume(
         &self,
@@ -256,6 +258,8 @@ impl Teacher {
             }
         }
         finish_colour(&low, full, stride, base_full.as_deref(), out);
+        acc.low = low;
+        acc.base = base_full.unwrap_or_default();
         true
     }
 

@@ -621,6 +621,10 @@ pub enum Targets {
     /// The light stage's path tracer at `spp` samples per pixel; the loss is in image space
     /// through the linear march (as the teacher's), and frames must hold one hand.
     Reference { spp: u32 },
+    /// Both sets side by side: the teacher's renders (two-hand scenes included) and the path
+    /// tracer's images, every loss in image space; the held-out samples are the reference
+    /// set's, so the run keeps its best point against the path tracer.
+    Mixed { spp: u32 },
 }
 
 impl Targets {
@@ -628,16 +632,20 @@ impl Targets {
     pub fn parse(s: &str, spp: u32) -> Result<Targets, InvalidValue> {
         match s {
             "teacher" => Ok(Targets::Teacher),
-            "reference" if (1..=4096).contains(&spp) => Ok(Targets::Reference { spp }),
-            "reference" => Err(InvalidValue::new("spp", "in 1..=4096", spp)),
-            _ => Err(InvalidValue::new("targets", "teacher or reference", s)),
+            "reference" | "teacher+reference" if !(1..=4096).contains(&spp) => {
+                Err(InvalidValue::new("spp", "in 1..=4096", spp))
+            }
+            "reference" => Ok(Targets::Reference { spp }),
+            "teacher+reference" => Ok(Targets::Mixed { spp }),
+            _ => Err(InvalidValue::new("targets", "teacher, reference or teacher+reference", s)),
         }
     }
-    /// The part of the cache key these targets add.
+    /// The part of the cache key these targets add (a mixed run keeps one cache per part,
+    /// each under its own targets' key).
     pub fn key(self) -> String {
         match self {
             Targets::Teacher => String::new(),
-            Targets::Reference { spp } => format!("/reference/{spp}"),
+            Targets::Reference { spp } | Targets::Mixed { spp } => format!("/reference/{spp}"),
         }
     }
 }
@@ -651,6 +659,35 @@ pub struct StudentData {
     pub heldout: usize,
     /// The capture's cameras (reference targets are images from them).
     pub cameras: Vec<crate::camera::Camera>,
+}
+
+impl StudentData {
+    /// One training set from a teacher-target set and a reference-target set of the same
+    /// capture ([`Targets::Mixed`]): both training parts, then the reference set's held-out
+    /// samples (the path tracer's images: the held-out loss, and the best point, are then
+    /// against the truth Table 2 measures). Scenes of the same key are the same capture frame.
+    pub fn mixed(teacher: StudentData, reference: StudentData) -> Result<StudentData, NnError> {
+        if teacher.samples.iter().any(|s| !s.image.is_empty()) || reference.samples.iter().any(|s| s.image.is_empty()) {
+            return Err(NnError::data("mixed targets: the first set needs teacher targets, the second reference ones"));
+        }
+        let (t_train, r_train) = (teacher.train_count(), reference.train_count());
+        let mut frames = teacher.frames;
+        for (key, f) in reference.frames {
+            frames.entry(key).or_insert(f);
+        }
+        let mut samples = teacher.samples;
+        samples.truncate(t_train);
+        let mut r = reference.samples;
+        let held = r.split_off(r_train);
+        samples.extend(r);
+        samples.extend(held);
+        Ok(StudentData { frames, samples, heldout: reference.heldout, cameras: reference.cameras })
+    }
+
+    /// Samples before the held-out ones.
+    pub fn train_count(&self) -> usize {
+        self.samples.len() - self.heldout.min(self.samples.len())
+    }
 }
 
 /// Options of the teacher renders that make the students' training set.
@@ -765,6 +802,9 @@ pub fn student_data(
     use crate::envmap::{sets, LightGrid};
     use crate::features::shading::ShadingGrid;
     use crate::frame::{Knobs, Renderer, Timings, VisMode};
+    if matches!(opts.targets, Targets::Mixed { .. }) {
+        return Err(NnError::data("targets: a mixed set is two sets, one per kind (StudentData::mixed)"));
+    }
     let geoms = Geoms::new(prepared);
     let (train_envs, _) = sets::train_test(cap.manifest.render.seed, opts.envmaps, 0);
     let load = |set: &[sets::EnvEntry]| -> Result<Vec<crate::envmap::Envmap>, NnError> {
@@ -882,7 +922,7 @@ pub fn student_data(
                 let t = teacher.ok_or_else(|| NnError::data("targets: teacher targets need the teacher's weights"))?;
                 t.colour_env(fg, &grid, opts.share, eye, &mut out);
             }
-            (_, Targets::Reference { spp }) => {
+            (_, Targets::Reference { spp } | Targets::Mixed { spp }) => {
                 if fg.hands.len() != 1 {
                     return Err(NnError::data(format!(
                         "targets: reference targets need one-hand frames, frame {f} has {}",
@@ -907,7 +947,7 @@ pub fn student_data(
             let raw = if held_out { &mut raw_held } else { &mut raw_train };
             raw.push(match opts.targets {
                 Targets::Teacher => out[k].iter().map(|p| [p[0], p[1], p[2], 1.0]).collect(),
-                Targets::Reference { .. } => image.clone(),
+                Targets::Reference { .. } | Targets::Mixed { .. } => image.clone(),
             });
             colour.clone_from(&out[k]);
             for c in colour.iter_mut() {
@@ -1214,10 +1254,9 @@ pub fn train_student(
     let pb = bar(opts, opts.steps, start);
     let t0 = Instant::now();
     const BATCH: usize = 4;
+    // Reference images (alone or beside teacher renders, `Targets::Mixed`) are compared in
+    // image space, and so then is everything else.
     let reference = data.samples.iter().any(|s| !s.image.is_empty());
-    if reference && data.samples.iter().any(|s| s.image.is_empty()) {
-        return Err(NnError::data("student data: every sample needs a reference image, or none"));
-    }
     let space = if reference { LossSpace::Image } else { space };
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
