@@ -25,6 +25,8 @@
 #   results/error_breakdown.md,
 #   results/figure7_*.png          relit eval over the procedural held-out envmaps
 #   results/envmap-files/          relit eval over the envmap files (RELIT_HDRI_DIR)
+#   results/reference/             relit eval with the path-tracer-trained student
+#                                  (models/default/lite-reference/) as "ours"
 #   results/trade/                 relit bench trade (the presets are read off its front)
 #   results/gpu_llvmpipe.txt       relit bench --device gpu on the software adapter (RELIT_GPU=1)
 #   results/service.md, soak.md,
@@ -62,7 +64,7 @@ $relit bench iou --out results/geometry
 
 for h in right left both; do gt "$work/gt-$h" "$h"; done
 $relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \
-    --cameras 2 --models "$models" --out results --quiet
+    --cameras 2 --models "$models" --out results --decompose --quiet
 
 if [ -n "${RELIT_HDRI_DIR:-}" ]; then
     files=()
@@ -71,8 +73,17 @@ if [ -n "${RELIT_HDRI_DIR:-}" ]; then
     done
     for h in right both; do gt "$work/gtf-$h" "$h" --envmaps 0 "${files[@]}"; done
     $relit eval --captures "right=$work/gtf-right,both=$work/gtf-both" \
-        --cameras 2 --models "$models" --out results/envmap-files --quiet
+        --cameras 2 --models "$models" --out results/envmap-files --decompose --quiet
 fi
+
+# The path-tracer-trained student (models/default/lite-reference/) beside the shipped
+# teacher and baselines: results/reference/.
+refmodels="$work/models-reference"
+mkdir -p "$refmodels"
+cp "$models"/*.safetensors "$refmodels"/
+cp models/default/lite-reference/student.safetensors "$refmodels"/student.safetensors
+$relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \
+    --cameras 2 --models "$refmodels" --out results/reference --quiet
 
 $relit bench trade
 
