@@ -84,6 +84,10 @@ cp "$models"/*.safetensors "$refmodels"/
 cp models/default/lite-reference/student.safetensors "$refmodels"/student.safetensors
 $relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \
     --cameras 2 --models "$refmodels" --out results/reference --quiet
+if [ -n "${RELIT_HDRI_DIR:-}" ]; then
+    $relit eval --captures "right=$work/gtf-right,both=$work/gtf-both" \
+        --cameras 2 --models "$refmodels" --out results/reference/envmap-files --quiet
+fi
 
 $relit bench trade
 
