@@ -117,7 +117,7 @@ fn yawing_hand_and_envmap_together_leaves_features_unchanged() {
         &features(&[hand(Side::Right, "pinch", q, Vec3::ZERO)], &env, yaw, Vec3A::from(q * Vec3::from(eye)), knobs)[0];
     let (mut num, mut den) = (0.0f64, 0.0f64);
     for (a, b) in base.iter().zip(rot) {
-        for c in 0..12 {
+        for c in 0..relit::features::PLANES {
             num += ((a[c] - b[c]) as f64).powi(2);
             den += (a[c] as f64).powi(2);
         }
@@ -200,12 +200,59 @@ fn features_are_scale_equivariant() {
     for k in [1e-4f32, 1e-2, 1e3, 1e5] {
         let f = &features(&scene, &env.scaled(k), 0.0, eye, Knobs::default())[0];
         for (a, b) in base.iter().zip(f) {
-            for c in 0..12 {
+            for c in 0..relit::features::CHANNELS {
                 let want = a[c] * k;
                 assert!((b[c] - want).abs() <= 1e-5 * want.abs() + 1e-30, "k={k}: {} vs {want}", b[c]);
             }
+            // The view cosine is geometry: the envmap's scale leaves it as it was.
+            let v = relit::features::VIEW_COS;
+            assert_eq!(b[v], a[v], "k={k}: view cosine");
         }
     }
+}
+
+/// The view-cosine plane holds n·v of each posed vertex toward the eye: the palm of a
+/// relaxed hand seen from in front of it faces the eye, the back faces away, and the plane
+/// projects to the texels by the same barycentric interpolation as the light planes.
+#[test]
+fn the_view_cosine_plane_is_n_dot_v() {
+    let env = procedural::from_name("sky").unwrap();
+    let scene = [hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::ZERO)];
+    let eye = Vec3A::new(0.05, 0.25, 0.45);
+    let (g, sg) = grid(&env, 0.0, 2);
+    let mut r = relit::frame::Renderer::new(prepared(relit::subject::Tier::Lite), Knobs::default());
+    let mut t = relit::frame::Timings::default();
+    let i = r.features(&scene, &g, &sg, eye, &mut t).unwrap().idx[0];
+    let posed = r.posed(i);
+    let v = relit::features::VIEW_COS;
+    let (mut front, mut back) = (0, 0);
+    for (k, f) in r.vertex_features(i).iter().enumerate() {
+        let want = posed.normals[k].dot((eye - posed.positions[k]).normalize());
+        assert!((f[v] - want).abs() < 1e-6, "vertex {k}: {} against n·v {want}", f[v]);
+        assert!((-1.0..=1.0).contains(&f[v]), "vertex {k}: view cosine {}", f[v]);
+        if f[v] > 0.0 {
+            front += 1;
+        } else {
+            back += 1;
+        }
+    }
+    assert!(front > 100 && back > 100, "{front} vertices face the eye, {back} face away");
+    let p = prepared(relit::subject::Tier::Lite);
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let uv = r.uv_features(i);
+    assert_eq!(uv.len(), relit::features::PLANES * n);
+    let mesh = &subject().hands[i].coarse;
+    let table = &p.hands[i].table;
+    let mut checked = 0;
+    for k in (0..n).filter(|&k| table.tri[k] != relit::subject::atlas::NO_TRIANGLE) {
+        let tri = mesh.triangles[table.tri[k] as usize];
+        let b = table.bary[k];
+        let f = r.vertex_features(i);
+        let want: f32 = (0..3).map(|c| b[c] * f[tri[c] as usize][v]).sum();
+        assert!((uv[v * n + k] - want).abs() < 1e-6, "texel {k}: {} against {want}", uv[v * n + k]);
+        checked += 1;
+    }
+    assert!(checked > n / 4, "{checked} texels on the charts");
 }
 
 #[test]

@@ -21,7 +21,7 @@ use common::*;
 use glam::Vec3A;
 use relit::envmap::procedural;
 use relit::features::visibility::{VisDirections, Visibility};
-use relit::features::CHANNELS;
+use relit::features::PLANES;
 use relit::frame::{physics_colour, Knobs, Renderer};
 use relit::gpu::frame::{GpuHand, Kernels, Vis};
 use relit::gpu::{Gpu, POISON};
@@ -132,17 +132,17 @@ fn shading_projection_and_colour_match_cpu() {
         h.run(&g, k, &posed, &sg, Vis::Bits(&vis, &dirs), eye).unwrap();
         let gf: Vec<f32> = h.read_features(&g).unwrap().concat();
         let cf: Vec<f32> = feats.concat();
-        let mut chan_max = [0.0f32; CHANNELS];
+        let mut chan_max = [0.0f32; PLANES];
         for f in &feats {
-            for c in 0..CHANNELS {
+            for c in 0..PLANES {
                 chan_max[c] = chan_max[c].max(f[c].abs());
             }
         }
         assert!(chan_max.iter().all(|&m| m > 0.0), "every channel lit: {chan_max:?}");
-        assert_close(&format!("features ns={ns}"), &gf, &cf, |j| 2e-5 * chan_max[j % CHANNELS]);
+        assert_close(&format!("features ns={ns}"), &gf, &cf, |j| 2e-5 * chan_max[j % PLANES]);
         // Projection and colour compared against the CPU applied to the GPU's own features,
         // so their tolerance is theirs alone.
-        let gfeats: Vec<[f32; CHANNELS]> = h.read_features(&g).unwrap();
+        let gfeats: Vec<[f32; PLANES]> = h.read_features(&g).unwrap();
         let mut planes_g = Vec::new();
         relit::features::projection::project(mesh, &p.hands[i].table, &gfeats, &mut planes_g);
         let gp = h.read_planes(&g).unwrap();
@@ -851,7 +851,7 @@ fn batched_decoder_matches_the_cpu_decoder_per_hand() {
     let (planes_b, colour_b) = dec.batch_io.as_ref().map(|(a, b)| (a.clone(), b.clone())).unwrap();
     g.fill(&colour_b, POISON);
     let n = p.spec.uv_res * p.spec.uv_res;
-    let plane_bytes = (relit::features::CHANNELS * n * 4) as u64;
+    let plane_bytes = (relit::features::PLANES * n * 4) as u64;
     let mut slots = Vec::new();
     let mut want = Vec::new();
     let mut hands_gpu = Vec::new();

@@ -457,14 +457,40 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         let s: Student = relit::nn::train::train_student(&p, &data, v, LossSpace::Texel, &o, &dev()).unwrap();
         let smp = &data.samples[0];
         let (fg, hands) = &data.frames[&smp.frame];
-        let run = |k: f32| {
+        // `run(k, view)`: the sample's light × k, its view-cosine plane kept or zeroed.
+        let run = |k: f32, view: bool| {
             let mut g = smp.grid.clone();
             for r in &mut g.radiance {
                 *r = r.map(|x| x * k);
             }
-            let uv: Vec<f32> = smp.uv_vis.iter().map(|x| x * k).collect();
-            let inp =
-                inputs(v, &geoms.hands[fg.hands[smp.k]], &uv, fg, smp.k, smp.side, &hands[smp.k].pose, &g, smp.eye);
+            // Light planes scale with the envmap; the view cosine is geometry and does not.
+            let light = relit::features::CHANNELS * (smp.uv_vis.len() / relit::features::PLANES);
+            let uv: Vec<f32> = smp
+                .uv_vis
+                .iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    if i < light {
+                        x * k
+                    } else if view {
+                        *x
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let inp = inputs(
+                v,
+                &geoms.hands[fg.hands[smp.k]],
+                &uv,
+                fg,
+                smp.k,
+                smp.side,
+                &hands[smp.k].pose,
+                &g,
+                smp.eye,
+                s.spec.in_ch,
+            );
             let mut out = vec![Vec::new()];
             s.colour_batch(&[&inp], &mut out);
             out.pop().unwrap()
@@ -472,14 +498,21 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         // Relative to the image's largest value: ours to 1e-5; DRAM's MLP sums 1.5k normalised
         // radiances, whose rounding (~1e-7 each) it amplifies, so the baseline gets 5e-5.
         let tol = if v == Variant::Ours { 1e-5 } else { 5e-5 };
-        let one = run(1.0);
+        let one = run(1.0, true);
         assert!(one.iter().flatten().all(|x| x.is_finite()));
         let peak = one.iter().flatten().fold(0.0f32, |m, x| m.max(x.abs()));
         assert!(peak > 0.0);
         for k in [1e-4f32, 1e-2, 10.0, 1e5] {
-            let c = run(k);
+            let c = run(k, true);
             let worst = c.iter().flatten().zip(one.iter().flatten()).fold(0.0f32, |m, (a, b)| m.max((a - k * b).abs()));
             assert!(worst <= tol * k * peak, "{}: k={k}: error {worst} against peak {}", v.name(), k * peak);
+        }
+        if v == Variant::Ours {
+            // A new student reads the view cosine: zeroing that plane changes its colours.
+            assert_eq!(s.spec.in_ch, relit::features::PLANES, "new students read the view-cosine plane");
+            let blind = run(1.0, false);
+            let moved = blind.iter().flatten().zip(one.iter().flatten()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+            assert!(moved > 1e-4 * peak, "the view-cosine plane moves the colour by {moved} (peak {peak})");
         }
     }
     // Reference targets: path-traced images of each sample's frame from its camera, learned

@@ -3,6 +3,8 @@
 //! d_i = Σ_m E_m ω_m h_im max(n_i·r_m, 0)
 //! s_i(α) = (α+1)/(2π) Σ_m E_m ω_m h_im max(r̂_i·r_m, 0)^α,  α ∈ {16, 32, 64}
 //!
+//! and a 13th value, the view cosine n_i·v_i ([`VIEW_COS`](super::VIEW_COS)).
+//!
 //! r̂ is the view direction reflected about n. The (α+1)/(2π) factor makes each lobe
 //! integrate to 1 over the sphere, so a uniform envmap of radiance 1 gives d = π and s ≈ 1
 //! where the lobe clears the horizon. Directions below the vertex's horizon (n·r ≤ 0) are
@@ -11,7 +13,7 @@
 //! of equal solid angle; the error of each choice is measured in `relit bench`.
 
 use super::visibility::{VisDirections, Visibility};
-use super::{CHANNELS, SHININESS};
+use super::{PLANES, SHININESS, VIEW_COS};
 use crate::envmap::LightGrid;
 use crate::subject::mesh::Posed;
 use glam::Vec3A;
@@ -64,10 +66,10 @@ pub fn shade(
     grid: &ShadingGrid,
     vis: Option<(&Visibility, &VisDirections)>,
     eye: Vec3A,
-    out: &mut Vec<[f32; CHANNELS]>,
+    out: &mut Vec<[f32; PLANES]>,
 ) {
     let n = posed.positions.len();
-    out.resize(n, [0.0; CHANNELS]);
+    out.resize(n, [0.0; PLANES]);
     let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);
     let ns2 = grid.ns * grid.ns;
     let sub_w = 1.0 / ns2 as f32;
@@ -130,6 +132,7 @@ pub fn shade(
                     f[3 + 3 * a + c] = s[a][c] * norm[a];
                 }
             }
+            f[VIEW_COS] = nrm.dot(v);
         }
     });
 }

@@ -13,7 +13,7 @@ use crate::camera::Camera;
 use crate::envmap::LightGrid;
 use crate::features::shading::{shade, ShadingGrid};
 use crate::features::visibility::{self, SceneBvh, Visibility};
-use crate::features::{projection, CHANNELS};
+use crate::features::{projection, PLANES};
 use crate::mvp::march::{march, Image, MarchParams};
 use crate::subject::mesh::Posed;
 use std::sync::Arc;
@@ -23,7 +23,7 @@ use std::time::Instant;
 #[derive(Default)]
 struct HandScratch {
     vis: Visibility,
-    features: Vec<[f32; CHANNELS]>,
+    features: Vec<[f32; PLANES]>,
     uv: Vec<f32>,
     colour: Vec<[f32; 3]>,
 }
@@ -153,7 +153,7 @@ impl Renderer {
         &self.scratch[i].uv
     }
     /// Per-vertex features of hand `i` from the last call.
-    pub fn vertex_features(&self, i: usize) -> &[[f32; CHANNELS]] {
+    pub fn vertex_features(&self, i: usize) -> &[[f32; PLANES]] {
         &self.scratch[i].features
     }
     pub fn visibility(&self, i: usize) -> &Visibility {

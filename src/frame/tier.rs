@@ -40,9 +40,21 @@ pub struct Prepared {
 /// Blend weights over the α = 16, 32, 64 lobes for a GGX roughness (Beckmann-equivalent
 /// Phong exponent α ≈ 2/r⁴ − 2, interpolated in log2 α).
 pub fn lobe_weights(roughness: f32) -> [f32; 3] {
+    lobe_blend(phong_exponent(roughness))
+}
+
+/// The Beckmann-equivalent exponent 2/r⁴ − 2 of a GGX roughness. It is a half-vector
+/// (Blinn-Phong) exponent; a lobe about the reflected view direction as wide as that one has
+/// about a quarter of it.
+pub fn phong_exponent(roughness: f32) -> f32 {
     let r = roughness.clamp(0.05, 1.0);
-    let alpha = (2.0 / r.powi(4) - 2.0).max(1.0);
-    let t = (alpha.log2() - 4.0).clamp(0.0, 2.0);
+    (2.0 / r.powi(4) - 2.0).max(1.0)
+}
+
+/// Blend weights over the α = 16, 32, 64 lobes for exponent `alpha` (linear in log2 α,
+/// clamped to the end lobes).
+pub fn lobe_blend(alpha: f32) -> [f32; 3] {
+    let t = (alpha.max(1.0).log2() - 4.0).clamp(0.0, 2.0);
     if t <= 1.0 {
         [1.0 - t, t, 0.0]
     } else {

@@ -21,7 +21,7 @@ use crate::encode::ToneMap;
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
-use crate::features::CHANNELS;
+use crate::features::PLANES;
 use crate::frame::cpu::trace_visibility;
 use crate::frame::state::VisStep;
 use crate::frame::{
@@ -309,12 +309,12 @@ impl GpuHand {
         Ok((gpu.read(&self.positions, self.vertices)?, gpu.read(&self.normals, self.vertices)?))
     }
 
-    pub fn read_features(&self, gpu: &Gpu) -> Result<Vec<[f32; CHANNELS]>, GpuError> {
+    pub fn read_features(&self, gpu: &Gpu) -> Result<Vec<[f32; PLANES]>, GpuError> {
         gpu.read(&self.shade.features, self.vertices)
     }
 
     pub fn read_planes(&self, gpu: &Gpu) -> Result<Vec<f32>, GpuError> {
-        gpu.read(&self.project.planes, self.project.texels * CHANNELS)
+        gpu.read(&self.project.planes, self.project.texels * PLANES)
     }
 
     pub fn read_colour(&self, gpu: &Gpu) -> Result<Vec<[f32; 4]>, GpuError> {
@@ -803,7 +803,7 @@ impl BatchDecoders {
             let dec = &mut all[pos].1;
             let (planes, colour) = dec.batch_io.as_ref().map(|(a, b)| (a.clone(), b.clone())).expect("a batch decoder");
             let n = p.spec.uv_res * p.spec.uv_res;
-            let plane_bytes = (CHANNELS * n * 4) as u64;
+            let plane_bytes = (PLANES * n * 4) as u64;
             let colour_bytes = (n * 16) as u64;
             let mut slots = Vec::with_capacity(hands);
             let mut placed = Vec::with_capacity(hands);

@@ -398,8 +398,8 @@ impl GpuDecoder {
             input_c: fast.shapes[INPUT].1 as u32,
             slots: 1,
             acts_stride: total as u32,
-            // The student reads the 12 feature planes of the tier's UV map.
-            planes_stride: (crate::features::CHANNELS * full * full) as u32,
+            // The student reads the first `in_ch` feature planes of the tier's UV map.
+            planes_stride: (crate::features::PLANES * full * full) as u32,
             colour_stride: (full * full) as u32,
             pad: [0; 2],
         };
@@ -442,7 +442,7 @@ impl GpuDecoder {
             let own = if io.is_none() {
                 let n = full * full;
                 Some((
-                    gpu.storage("batch planes", (capacity * crate::features::CHANNELS * n * 4) as u64),
+                    gpu.storage("batch planes", (capacity * crate::features::PLANES * n * 4) as u64),
                     gpu.storage("batch colour", (capacity * n * 16) as u64),
                 ))
             } else {

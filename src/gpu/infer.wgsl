@@ -102,6 +102,9 @@ fn split(g: u32, per: u32) -> vec2<u32> {
     return vec2<u32>(g / per, g % per);
 }
 
+// Keep in sync with `features::VIEW_COS`.
+const VIEW_COS: u32 = 12u;
+
 @compute @workgroup_size(64)
 fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
     let r = frame.res;
@@ -119,7 +122,12 @@ fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     let a = at(ab + frame.input_base, r, frame.input_c, y, x);
     let xs = (*sd).x_scale;
     for (var c = 0u; c < frame.in_ch; c++) {
-        acts[a + c] = planes[pb + c * n + t] * xs;
+        // The view-cosine plane (features::VIEW_COS) is geometry, not light: unscaled.
+        var k = xs;
+        if c == VIEW_COS {
+            k = 1.0;
+        }
+        acts[a + c] = planes[pb + c * n + t] * k;
     }
     for (var c = 0u; c < frame.tex_ch; c++) {
         acts[a + frame.in_ch + c] = tex[t * frame.tex_ch + c];

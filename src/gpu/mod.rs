@@ -27,7 +27,7 @@ pub const REQUIRED_FEATURES: wgpu::Features = wgpu::Features::empty();
 pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::TIMESTAMP_QUERY;
 
 /// Limits the GPU path needs, stated explicitly: WebGPU's defaults, except storage buffers
-/// that hold a paper-tier frame (12 feature planes of 1024² f32 = 48 MiB; BVH and voxels
+/// that hold a paper-tier frame (13 feature planes of 1024² f32 = 52 MiB; BVH and voxels
 /// below that) and eight storage buffers per pass.
 pub fn required_limits() -> wgpu::Limits {
     wgpu::Limits {

@@ -1,7 +1,7 @@
 //! GPU UV projection (`projection.wgsl`), mirroring [`crate::features::projection::project`].
 
 use super::{groups, Gpu, Kernel};
-use crate::features::CHANNELS;
+use crate::features::PLANES;
 use crate::subject::atlas::TexelTable;
 use crate::subject::mesh::Mesh;
 
@@ -28,7 +28,7 @@ pub fn table_entries(table: &TexelTable) -> Vec<TexelEntry> {
 }
 
 /// The projection pass of one hand: table and triangles resident, planes out
-/// ([`CHANNELS`] × res² f32).
+/// ([`PLANES`] × res² f32).
 pub struct ProjectPass {
     pub texels: usize,
     pub planes: wgpu::Buffer,
@@ -42,7 +42,7 @@ impl ProjectPass {
         let entries = gpu.upload("texel table", &table_entries(table));
         let tris: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
         let triangles = gpu.upload("triangles", &tris);
-        let planes = gpu.storage("uv planes", (texels * CHANNELS * 4) as u64);
+        let planes = gpu.storage("uv planes", (texels * PLANES * 4) as u64);
         let bind = kernel.bind(gpu, &[&params, &entries, &triangles, features, &planes]);
         ProjectPass { texels, planes, bind }
     }

@@ -1,6 +1,6 @@
 // Per-vertex features → texel-aligned UV planes by barycentric interpolation through the
 // texel table; the GPU mirror of `features::projection::project`. One invocation per texel,
-// writing all 12 channels of it: out[c · res² + texel].
+// writing all 13 planes of it: out[c · res² + texel].
 
 // Keep in sync with `ProjectParams` in projection.rs.
 struct Params {
@@ -33,15 +33,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     }
     let t = table[i];
     if t.tri == 0xffffffffu {
-        for (var c = 0u; c < 12u; c++) {
+        for (var c = 0u; c < 13u; c++) {
             planes[c * params.texels + i] = 0.0;
         }
         return;
     }
-    let a = triangles[3u * t.tri] * 12u;
-    let b = triangles[3u * t.tri + 1u] * 12u;
-    let d = triangles[3u * t.tri + 2u] * 12u;
-    for (var c = 0u; c < 12u; c++) {
+    let a = triangles[3u * t.tri] * 13u;
+    let b = triangles[3u * t.tri + 1u] * 13u;
+    let d = triangles[3u * t.tri + 2u] * 13u;
+    for (var c = 0u; c < 13u; c++) {
         planes[c * params.texels + i] = t.b0 * features[a + c] + t.b1 * features[b + c] + t.b2 * features[d + c];
     }
 }

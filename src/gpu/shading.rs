@@ -4,7 +4,7 @@
 use super::{groups, Gpu, Kernel};
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{VisDirections, Visibility};
-use crate::features::{CHANNELS, SHININESS};
+use crate::features::{PLANES, SHININESS};
 
 /// Keep in sync with `Params` in shading.wgsl.
 #[repr(C)]
@@ -66,7 +66,7 @@ pub fn params(grid: &ShadingGrid, vis_words: usize, eye: glam::Vec3A, count: usi
     }
 }
 
-/// The shading pass over one hand's posed vertices, writing `CHANNELS` floats per vertex.
+/// The shading pass over one hand's posed vertices, writing `PLANES` floats per vertex.
 pub struct ShadePass {
     pub count: usize,
     pub params: wgpu::Buffer,
@@ -89,7 +89,7 @@ impl ShadePass {
         vis: &wgpu::Buffer,
     ) -> ShadePass {
         let params = gpu.storage_uniform("shade params", std::mem::size_of::<ShadeParams>() as u64);
-        let features = gpu.storage("vertex features", (count * CHANNELS * 4) as u64);
+        let features = gpu.storage("vertex features", (count * PLANES * 4) as u64);
         let bind = kernel.bind(gpu, &[&params, positions, normals, cells, sub_dirs, vis, &features]);
         ShadePass { count, params, features, bind }
     }

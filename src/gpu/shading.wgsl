@@ -1,7 +1,7 @@
 // Per-vertex diffuse (Eq. 8) and normalised Phong specular (Eq. 9) over the light grid; the
 // GPU mirror of `features::shading::shade`, with the same loop order so sums agree to f32
-// rounding. One invocation per vertex; output 12 floats per vertex (d rgb, then s(16), s(32),
-// s(64) rgb).
+// rounding. One invocation per vertex; output 13 floats per vertex (d rgb, then s(16), s(32),
+// s(64) rgb, then the view cosine n·v).
 
 // Keep in sync with `ShadeParams` in shading.rs.
 struct Params {
@@ -105,7 +105,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
             s2 += (w * acc.z) * params.norm.w;
         }
     }
-    let o = i * 12u;
+    let o = i * 13u;
     features[o] = d.x;
     features[o + 1u] = d.y;
     features[o + 2u] = d.z;
@@ -121,4 +121,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     features[o + 9u] = t2.x;
     features[o + 10u] = t2.y;
     features[o + 11u] = t2.z;
+    features[o + 12u] = dot3(nrm, v);
 }

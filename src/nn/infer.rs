@@ -678,7 +678,7 @@ impl FastStudent {
     }
 
     /// Decode one hand: `x` the student's input planes (channels-first; × `x_scale` gives
-    /// them per unit energy), `joint` the joint-input planes (channels-first), `base` the
+    /// the light planes per unit energy, the view-cosine plane is read as is), `joint` the joint-input planes (channels-first), `base` the
     /// physics colour per unit energy for nets with `physics_base`; texel colours
     /// max(out + base, 0) · `energy` into `out`.
     pub fn decode(
@@ -717,7 +717,8 @@ impl FastStudent {
                 let at = inp.at(t / r, t % r);
                 let px = &mut inp.data[at..at + ci + ct];
                 for c in 0..ci {
-                    px[c] = x[c * n + t] * x_scale;
+                    let k = if c == crate::features::VIEW_COS { 1.0 } else { x_scale };
+                    px[c] = x[c * n + t] * k;
                 }
                 px[ci..].copy_from_slice(&self.tex[t * ct..(t + 1) * ct]);
             }

@@ -62,7 +62,7 @@ impl Variant {
 
     pub fn in_ch(self) -> usize {
         match self {
-            Variant::Ours | Variant::NoVis => crate::features::CHANNELS,
+            Variant::Ours | Variant::NoVis => crate::features::PLANES,
             Variant::NoSpec => 3,
             Variant::Dram => VIEW_IN,
         }
@@ -128,8 +128,9 @@ pub fn env_vector(grid: &LightGrid, s: f32, side: Side, pose: &Pose) -> Vec<f32>
     v
 }
 
-/// Build one hand's inputs. `uv` are the renderer's 12 UV feature planes for this hand
-/// (traced with or without visibility as the variant wants).
+/// Build one hand's inputs for a net reading `in_ch` planes. `uv` are the renderer's
+/// [`PLANES`](crate::features::PLANES) UV feature planes for this hand (traced with or
+/// without visibility as the variant wants).
 #[allow(clippy::too_many_arguments)]
 pub fn inputs(
     variant: Variant,
@@ -141,13 +142,13 @@ pub fn inputs(
     pose: &Pose,
     grid: &LightGrid,
     eye: Vec3A,
+    in_ch: usize,
 ) -> Inputs {
     let s = grid.energy();
     let inv = if s > 0.0 { 1.0 / s } else { 0.0 };
     let n = fg.frames[k].pos.len();
     let x = match variant {
-        Variant::Ours | Variant::NoVis => uv.iter().map(|v| v * inv).collect(),
-        Variant::NoSpec => uv[..3 * n].iter().map(|v| v * inv).collect(),
+        Variant::Ours | Variant::NoVis | Variant::NoSpec => scaled_planes(uv, in_ch, n, inv),
         Variant::Dram => {
             let mut x = vec![0.0; VIEW_IN * n];
             view_input(&fg.frames[k], eye, &mut x);
@@ -157,9 +158,20 @@ pub fn inputs(
     let env = if variant == Variant::Dram { env_vector(grid, s, side, pose) } else { Vec::new() };
     let mut base = Vec::new();
     if variant != Variant::Dram {
-        geom.physics(&x, variant.in_ch(), 1.0, &mut base);
+        geom.physics(&x, in_ch, 1.0, &mut base);
     }
     Inputs { x, joint: fg.joint[k].clone(), env, s, base }
+}
+
+/// The first `in_ch` of a hand's UV planes (`n` texels each), the light planes × `inv` (per
+/// unit energy) and the view-cosine plane as it is.
+pub fn scaled_planes(uv: &[f32], in_ch: usize, n: usize, inv: f32) -> Vec<f32> {
+    let mut x: Vec<f32> = uv[..in_ch * n].iter().map(|v| v * inv).collect();
+    if in_ch > crate::features::VIEW_COS {
+        let at = crate::features::VIEW_COS * n;
+        x[at..at + n].copy_from_slice(&uv[at..at + n]);
+    }
+    x
 }
 
 pub struct Student {
@@ -249,6 +261,15 @@ impl StudentModel {
                 student.variant.label()
             )));
         }
+        let ch = student.spec.in_ch;
+        if ch != 3 && ch != crate::features::CHANNELS && ch != crate::features::PLANES {
+            return Err(super::NnError::Spec(format!(
+                "student weights read {ch} input planes; the renderer gives 3 (diffuse), {} (light) or {} (light and \
+                 view cosine)",
+                crate::features::CHANNELS,
+                crate::features::PLANES
+            )));
+        }
         if student.spec.res != prepared.spec.uv_res {
             return Err(super::NnError::Spec(format!(
                 "student weights are for UV maps of {}², the {} tier uses {}²",
@@ -275,7 +296,7 @@ impl crate::frame::ColourModel for StudentModel {
                 let mut joint = vec![0.0; JOINT_IN * n];
                 let geom = &self.geoms.hands[c.hand];
                 super::inputs::joint_input(geom, c.pose, &mut joint);
-                let x: Vec<f32> = c.uv[..ch * n].iter().map(|v| v * inv).collect();
+                let x = scaled_planes(c.uv, ch, n, inv);
                 let mut base = Vec::new();
                 geom.physics(&x, ch, 1.0, &mut base);
                 Inputs { x, joint, env: Vec::new(), s: c.energy, base }

@@ -566,7 +566,8 @@ pub fn weights_dir(root: &Path, tier: &str) -> PathBuf {
 /// the inputs of every variant and the teacher's texel colours as the target.
 pub struct StudentSample {
     pub side: crate::math::Side,
-    /// 12 UV feature planes traced with and without visibility (unnormalised).
+    /// The UV feature planes (`features::PLANES`) traced with and without visibility
+    /// (unnormalised).
     pub uv_vis: Vec<f32>,
     pub uv_novis: Vec<f32>,
     /// Key of its scene in `StudentData::frames`: the capture frame, or `PAIR_KEY + sample`
@@ -1053,7 +1054,18 @@ fn student_loss(
         let (fg, hands) = &data.frames[&smp.frame];
         let uv = if variant.visibility() { &smp.uv_vis } else { &smp.uv_novis };
         let hand = fg.hands[smp.k];
-        let inp = inputs(variant, &geoms.hands[hand], uv, fg, smp.k, smp.side, &hands[smp.k].pose, &smp.grid, smp.eye);
+        let inp = inputs(
+            variant,
+            &geoms.hands[hand],
+            uv,
+            fg,
+            smp.k,
+            smp.side,
+            &hands[smp.k].pose,
+            &smp.grid,
+            smp.eye,
+            spec.in_ch,
+        );
         let inv = if inp.s > 0.0 { 1.0 / inp.s } else { 0.0 };
         let seen = (space == LossSpace::Seen).then(|| {
             let lview = views.entry((smp.frame, smp.camera)).or_insert_with(|| {

@@ -171,3 +171,114 @@ pub fn reflect_cos(n: Vec3A, wo: Vec3A, wi: Vec3A, albedo: [f32; 3], roughness: 
     let fs = ggx_capped(n, wo, wi, roughness, f0, Some(SPECULAR_CAP));
     albedo.map(|a| (a * fd + fs) * cos)
 }
+
+/// The directional albedo of the skin's capped specular lobe, E(μ, r) = ∫ [`ggx_capped`] ·
+/// cos θ_l dω_l for a viewer at cos θ_v = μ: the share of light from a smooth surround that
+/// the lobe reflects toward the eye, Fresnel and masking included. Tabulated once per F0 over
+/// μ ∈ [0, 1] and r ∈ [0, 1] by a deterministic quadrature (GGX importance sampling of the
+/// half-vector on a Hammersley set, 1024 points per entry), read bilinearly. At normal view it
+/// is about F0; toward grazing the Fresnel term lifts it many times over.
+#[derive(Clone, Debug)]
+pub struct SpecularAlbedo {
+    /// [roughness][μ], `ALBEDO_RES` × `ALBEDO_RES`.
+    table: Vec<f32>,
+}
+
+const ALBEDO_RES: usize = 32;
+const ALBEDO_SAMPLES: u32 = 1024;
+
+impl SpecularAlbedo {
+    pub fn new(f0: f32) -> SpecularAlbedo {
+        let mut table = vec![0.0f32; ALBEDO_RES * ALBEDO_RES];
+        let n = Vec3A::Z;
+        for (ri, row) in table.chunks_mut(ALBEDO_RES).enumerate() {
+            let r = (ri as f32 / (ALBEDO_RES - 1) as f32).max(0.02);
+            let a = (r * r).max(1e-3);
+            for (mi, e) in row.iter_mut().enumerate() {
+                let mu = (mi as f32 / (ALBEDO_RES - 1) as f32).max(1e-3);
+                let wo = Vec3A::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+                let mut acc = 0.0f64;
+                for k in 0..ALBEDO_SAMPLES {
+                    // Hammersley point (k / N, radical inverse of k).
+                    let u1 = (k as f32 + 0.5) / ALBEDO_SAMPLES as f32;
+                    let u2 = k.reverse_bits() as f32 / 4_294_967_296.0;
+                    // GGX half-vector with pdf_h = D(h) (n·h).
+                    let cos_h = ((1.0 - u1) / (1.0 + (a * a - 1.0) * u1)).max(0.0).sqrt();
+                    let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();
+                    let phi = std::f32::consts::TAU * u2;
+                    let h = Vec3A::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+                    let vh = wo.dot(h);
+                    if vh <= 0.0 {
+                        continue;
+                    }
+                    let wi = h * (2.0 * vh) - wo;
+                    let nl = wi.z;
+                    if nl <= 0.0 {
+                        continue;
+                    }
+                    let a2 = a * a;
+                    let dd = cos_h * cos_h * (a2 - 1.0) + 1.0;
+                    let d = a2 / (std::f32::consts::PI * dd * dd);
+                    let pdf = d * cos_h / (4.0 * vh);
+                    if pdf <= 0.0 {
+                        continue;
+                    }
+                    let f = ggx_capped(n, wo, wi, r, f0, Some(SPECULAR_CAP));
+                    acc += (f * nl / pdf) as f64;
+                }
+                *e = (acc / ALBEDO_SAMPLES as f64) as f32;
+            }
+        }
+        SpecularAlbedo { table }
+    }
+
+    /// E(μ, r), μ and r clamped to [0, 1].
+    pub fn at(&self, mu: f32, roughness: f32) -> f32 {
+        let m = (ALBEDO_RES - 1) as f32;
+        let (x, y) = (mu.clamp(0.0, 1.0) * m, roughness.clamp(0.0, 1.0) * m);
+        let (x0, y0) = ((x as usize).min(ALBEDO_RES - 2), (y as usize).min(ALBEDO_RES - 2));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let t = |r: usize, c: usize| self.table[r * ALBEDO_RES + c];
+        let top = t(y0, x0) + (t(y0, x0 + 1) - t(y0, x0)) * fx;
+        let bot = t(y0 + 1, x0) + (t(y0 + 1, x0 + 1) - t(y0 + 1, x0)) * fx;
+        top + (bot - top) * fy
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// E(μ, r) by brute force: a midpoint grid over the hemisphere in (cos θ, φ), fine enough
+    /// for a broad lobe.
+    fn brute(mu: f32, r: f32, f0: f32) -> f64 {
+        let wo = Vec3A::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+        let (nc, np) = (800, 800);
+        let mut acc = 0.0f64;
+        for i in 0..nc {
+            let c = (i as f32 + 0.5) / nc as f32;
+            let s = (1.0 - c * c).sqrt();
+            for j in 0..np {
+                let phi = std::f32::consts::TAU * (j as f32 + 0.5) / np as f32;
+                let wi = Vec3A::new(s * phi.cos(), s * phi.sin(), c);
+                acc += (ggx_capped(Vec3A::Z, wo, wi, r, f0, Some(SPECULAR_CAP)) * c) as f64;
+            }
+        }
+        acc * std::f64::consts::TAU / (nc * np) as f64
+    }
+
+    #[test]
+    fn specular_albedo_matches_brute_force_and_rises_at_grazing() {
+        let f0 = 0.028;
+        let e = SpecularAlbedo::new(f0);
+        for (mu, r) in [(1.0, 0.6), (0.5, 0.6), (0.15, 0.6), (1.0, 0.45), (0.3, 0.45)] {
+            let (got, want) = (e.at(mu, r) as f64, brute(mu, r, f0));
+            assert!((got - want).abs() < 0.03 * want, "E({mu}, {r}) = {got} against {want}");
+        }
+        // Skin at normal view reflects about F0; at grazing the Fresnel term lifts it.
+        let normal = e.at(1.0, 0.45);
+        assert!(normal > 0.8 * f0 && normal < 1.05 * f0, "E(1, 0.45) = {normal}, F0 {f0}");
+        assert!(e.at(0.1, 0.45) > 4.0 * normal, "E(0.1, 0.45) = {} against {normal}", e.at(0.1, 0.45));
+        assert!((0..=10).all(|k| e.at(k as f32 / 10.0, 0.45).is_finite()));
+    }
+}

@@ -37,7 +37,13 @@ pub fn grid(env: &Envmap, yaw: f32, ns: usize) -> (LightGrid, ShadingGrid) {
 }
 
 /// Per-vertex features for a scene; returns one Vec per scene hand.
-pub fn features(scene: &[SceneHand], env: &Envmap, yaw: f32, eye: Vec3A, knobs: Knobs) -> Vec<Vec<[f32; 12]>> {
+pub fn features(
+    scene: &[SceneHand],
+    env: &Envmap,
+    yaw: f32,
+    eye: Vec3A,
+    knobs: Knobs,
+) -> Vec<Vec<[f32; relit::features::PLANES]>> {
     let (g, s) = grid(env, yaw, knobs.spec_sub);
     let mut r = Renderer::new(prepared(Tier::Lite), knobs);
     let mut t = Timings::default();
