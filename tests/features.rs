@@ -81,6 +81,55 @@ fn white_furnace_specular_is_one_where_the_lobe_clears_the_horizon() {
     assert!(e1[2] > 0.05, "α = 64 at cell centres should be visibly off: {e1:?}");
 }
 
+/// In a white furnace (radiance 1 everywhere, no shadows) the path tracer's specular term
+/// at a surface point is the capped lobe's directional albedo E(n·v, r), and the physics
+/// base's is E(n·v, r) times the blended lobes, each ≈ 1 where it clears the horizon: the
+/// base's specular matches the truth's energy at every view angle, where F0 alone (the
+/// previous base) falls short toward grazing. Lobe blends: skin on the α = 16 lobe, nails
+/// on α = 64.
+#[test]
+fn in_a_white_furnace_the_physics_specular_is_the_lobe_albedo() {
+    use relit::frame::tier::{physics_colour, reflected_lobe_weights};
+    assert_eq!(reflected_lobe_weights(0.45), [1.0, 0.0, 0.0]);
+    assert_eq!(reflected_lobe_weights(0.15), [0.0, 0.0, 1.0]);
+    let env = Envmap::new(128, 64, [1.0; 3]);
+    let scene = [hand(Side::Right, "open", Quat::IDENTITY, Vec3::ZERO)];
+    let eye = Vec3A::new(0.0, 2.0, -0.05);
+    let (g, sg) = grid(&env, 0.0, 4);
+    let p = prepared(relit::subject::Tier::Lite);
+    let mut r = relit::frame::Renderer::new(p.clone(), Knobs { spec_sub: 4, ..NO_VIS });
+    let mut t = relit::frame::Timings::default();
+    let i = r.features(&scene, &g, &sg, eye, &mut t).unwrap().idx[0];
+    let ht = &p.hands[i];
+    let n = p.spec.uv_res * p.spec.uv_res;
+    let uv = r.uv_features(i);
+    let mut colour = vec![[0.0f32; 3]; n];
+    physics_colour(ht, uv, &mut colour);
+    let v = relit::features::VIEW_COS;
+    let (mut worst, mut checked, mut grazing) = (0.0f32, 0, 0);
+    for k in (0..n).filter(|&k| ht.table.covered[k]) {
+        let mu = uv[v * n + k];
+        // Where the diffuse plane is the full π (not a texel interpolated across a silhouette).
+        if mu < 0.3 || (uv[k] - std::f32::consts::PI).abs() > 1e-2 {
+            continue;
+        }
+        let e = ht.specular_albedo.at(mu, ht.roughness[k]);
+        let spec = colour[k][0] - ht.albedo[k][0] * uv[k] / std::f32::consts::PI;
+        // Toward grazing the lobes dip below the horizon, whose light the features leave
+        // out (1.4 % at n·v 0.7 here, 12 % on average at 0.3): the energy check is above 0.7.
+        if mu > 0.7 {
+            worst = worst.max((spec - e).abs() / e);
+            checked += 1;
+        }
+        if mu < 0.4 {
+            grazing += 1;
+            assert!(e > 1.4 * ht.f0, "texel {k}: E({mu}) = {e} is not above F0 {} toward grazing", ht.f0);
+        }
+    }
+    assert!(checked > 200 && grazing > 10, "{checked} texels checked, {grazing} toward grazing");
+    assert!(worst < 0.02, "specular against E(n·v, r): worst relative error {worst}");
+}
+
 #[test]
 fn a_sun_at_a_known_pixel_lights_the_side_facing_it() {
     // The texel (row 32, col 96) of a 128×64 map looks along +X (see envmap docs).

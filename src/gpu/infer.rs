@@ -52,7 +52,10 @@ pub struct InferFrame {
     pub acts_stride: u32,
     pub planes_stride: u32,
     pub colour_stride: u32,
-    pub pad: [u32; 2],
+    /// Float offset in `tex` of the hands' E(μ, r) tables (after the neural texture; one
+    /// `ALBEDO_RES`² table per hand).
+    pub lut_base: u32,
+    pub pad: u32,
 }
 const _: () = assert!(std::mem::size_of::<InferFrame>() == 64);
 
@@ -401,7 +404,8 @@ impl GpuDecoder {
             // The student reads the first `in_ch` feature planes of the tier's UV map.
             planes_stride: (crate::features::PLANES * full * full) as u32,
             colour_stride: (full * full) as u32,
-            pad: [0; 2],
+            lut_base: fast.tex.len() as u32,
+            pad: 0,
         };
         if fast.shapes[JOINT].1 != JOINT_IN || fast.shapes[OUTPUT].1 != 3 {
             return Err(GpuError::Validation("decoder program: unexpected joint or output shape".into()));
@@ -419,15 +423,26 @@ impl GpuDecoder {
             // Created zeroed: the borders stay zero (no pass writes them).
             let acts = gpu.storage("activations", (capacity * total * 4) as u64);
             gpu.queue.write_buffer(&acts, 0, bytemuck::cast_slice(&vec![0f32; capacity * total]));
-            let tex = gpu.upload("neural texture", &fast.tex);
-            // Materials and influences of every hand, back to back (slot `hand` picks).
+            // The neural texture, then each hand's E(μ, r) table (the physics base of nets
+            // that read the view-cosine plane).
+            let mut tex_lut = fast.tex.clone();
+            for (geom, _) in hands {
+                tex_lut.extend_from_slice(geom.specular_albedo.table());
+            }
+            let tex = gpu.upload("neural texture", &tex_lut);
+            // Materials and influences of every hand, back to back (slot `hand` picks); the
+            // base the net was trained on (`TexelGeom::physics`).
+            let view = fast.spec.in_ch > crate::features::VIEW_COS;
             let mats: Vec<super::physics_colour::TexelMaterial> = hands
                 .iter()
                 .flat_map(|(geom, _)| {
-                    geom.albedo.iter().zip(&geom.spec_weight).map(|(a, w)| super::physics_colour::TexelMaterial {
-                        albedo: [a[0], a[1], a[2], 0.0],
-                        spec_weight: [w[0], w[1], w[2], 0.0],
-                    })
+                    super::physics_colour::materials_of(
+                        &geom.albedo,
+                        &geom.roughness,
+                        &geom.lobe,
+                        &geom.spec_weight,
+                        view,
+                    )
                 })
                 .collect();
             let texel = gpu.upload("decoder materials", &mats);

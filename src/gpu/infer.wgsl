@@ -48,7 +48,8 @@ struct Frame {
     acts_stride: u32,
     planes_stride: u32,
     colour_stride: u32,
-    pad0: u32,
+    // First float in `tex` of the hands' E(μ, r) tables (ALBEDO_RES² floats per hand).
+    lut_base: u32,
     pad1: u32,
 }
 
@@ -63,6 +64,8 @@ struct Slot {
     joint: array<f32, 236>,
 }
 
+// Keep in sync with `TexelMaterial` in physics_colour.rs (albedo.w: roughness; spec_weight.w:
+// 1 where the blend is scaled by E(n·v, r)).
 struct Material {
     albedo: vec4<f32>,
     spec_weight: vec4<f32>,
@@ -297,6 +300,23 @@ fn upsample_full(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_work
 }
 
 const FRAC_1_PI: f32 = 0.31830987;
+// Keep in sync with `subject::material::ALBEDO_RES`.
+const ALBEDO_RES: u32 = 32u;
+
+// SpecularAlbedo::at of hand `hand`'s table: bilinear in (μ, r), both clamped to [0, 1].
+fn specular_albedo(hand: u32, mu: f32, r: f32) -> f32 {
+    let m = f32(ALBEDO_RES - 1u);
+    let x = clamp(mu, 0.0, 1.0) * m;
+    let y = clamp(r, 0.0, 1.0) * m;
+    let x0 = min(u32(x), ALBEDO_RES - 2u);
+    let y0 = min(u32(y), ALBEDO_RES - 2u);
+    let fx = x - f32(x0);
+    let fy = y - f32(y0);
+    let i = frame.lut_base + hand * ALBEDO_RES * ALBEDO_RES + y0 * ALBEDO_RES + x0;
+    let top = tex[i] + (tex[i + 1u] - tex[i]) * fx;
+    let bot = tex[i + ALBEDO_RES] + (tex[i + ALBEDO_RES + 1u] - tex[i + ALBEDO_RES]) * fx;
+    return top + (bot - top) * fy;
+}
 
 @compute @workgroup_size(64)
 fn output(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
@@ -313,6 +333,12 @@ fn output(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
     var base = vec3<f32>(0.0);
     if frame.physics_base != 0u {
         let m = texel[(*sd).hand * n + t];
+        // Nets reading the view-cosine plane add to the tier's base (× E(n·v, r)); 12-plane
+        // nets to the previous one (F0 in the blend); diffuse-only nets to the diffuse term.
+        var scale = 1.0;
+        if frame.in_ch > VIEW_COS && m.spec_weight.w != 0.0 {
+            scale = specular_albedo((*sd).hand, planes[pb + VIEW_COS * n + t], m.albedo.w);
+        }
         for (var ch = 0u; ch < 3u; ch++) {
             let d = planes[pb + ch * n + t];
             var s = 0.0;
@@ -320,7 +346,7 @@ fn output(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
                 s = m.spec_weight.x * planes[pb + (3u + ch) * n + t] + m.spec_weight.y * planes[pb + (6u + ch) * n + t]
                     + m.spec_weight.z * planes[pb + (9u + ch) * n + t];
             }
-            base[ch] = (m.albedo[ch] * d * FRAC_1_PI + s) * (*sd).x_scale;
+            base[ch] = (m.albedo[ch] * d * FRAC_1_PI + scale * s) * (*sd).x_scale;
         }
     }
     var c = vec3<f32>(0.0);

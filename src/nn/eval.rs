@@ -16,9 +16,8 @@ use super::teacher::Teacher;
 use crate::capture::format::{Capture, Lit};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::frame::tier::lobe_blend;
+use crate::frame::tier::physics_colour_f0;
 use crate::frame::{physics_colour, HandTier, Knobs, Prepared, Renderer, Timings, VisMode};
-use crate::subject::material::SpecularAlbedo;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -182,32 +181,21 @@ pub fn breakdown(
 pub const DIRECT: &str = "direct light (the teacher's base)";
 /// The `decompose` row: the same physics shadowed by the students' coarse meshes.
 pub const DIRECT_MESH: &str = "direct light, coarse-mesh shadows";
-/// `decompose` rows: the students' physics with the view cosine plane, the lobes scaled by
-/// the capped GGX's directional albedo E(μ, r) instead of F0 ([`physics_view_dependent`]).
-pub const VIEW_SPEC: &str = "physics, specular × E(n·v, r)";
-/// … and with each lobe as wide about the reflected view as GGX's ([`lobe_blend`] of a
-/// quarter of the half-vector exponent).
-pub const VIEW_SPEC_WIDE: &str = "physics, specular × E(n·v, r), reflection-space widths";
+/// `decompose` rows: the physics base of students trained on the 12 light planes alone (F0 ×
+/// the half-vector blend, [`physics_colour_f0`]), and that base with the reflected view's
+/// lobe widths alone (F0, no view cosine): with "physics only" (widths and E(n·v, r)) they
+/// split the base's change into its two parts.
+pub const PHYSICS_F0: &str = "physics, previous base (F0, half-vector widths)";
+pub const PHYSICS_F0_WIDE: &str = "physics, F0, reflected-view widths";
 
-/// The students' physics colour of one hand with a view-dependent specular weight: per texel
-/// albedo · d / π + E(μ, r) Σ_a w_a s_a, where μ is the texel's view-cosine plane, E the
-/// capped GGX lobe's directional albedo ([`SpecularAlbedo`], Fresnel included) and w_a the
-/// lobe blend of the roughness' exponent (`wide`: a quarter of it, the width of GGX's lobe
-/// about the reflected view). The shipped base uses F0 in place of E and the full exponent.
-pub fn physics_view_dependent(ht: &HandTier, e: &SpecularAlbedo, uv: &[f32], wide: bool, out: &mut [[f32; 3]]) {
+/// The physics colour of one hand with F0 as the specular weight and the reflected view's
+/// lobe blend: the tier's base without its view dependence.
+fn physics_f0_wide(ht: &HandTier, uv: &[f32], out: &mut [[f32; 3]]) {
+    use crate::frame::tier::{physics_texel, texel_light};
     let n = out.len();
-    let mu = &uv[crate::features::VIEW_COS * n..(crate::features::VIEW_COS + 1) * n];
     for (k, c) in out.iter_mut().enumerate() {
-        let r = ht.roughness[k];
-        let alpha = crate::frame::tier::phong_exponent(r);
-        let w = lobe_blend(if wide { alpha / 4.0 } else { alpha });
-        let scale = e.at(mu[k], r);
-        let a = ht.albedo[k];
-        for ch in 0..3 {
-            let d = uv[ch * n + k];
-            let s = w[0] * uv[(3 + ch) * n + k] + w[1] * uv[(6 + ch) * n + k] + w[2] * uv[(9 + ch) * n + k];
-            c[ch] = a[ch] * d * std::f32::consts::FRAC_1_PI + scale * s;
-        }
+        let (d, s) = texel_light(uv, n, k);
+        *c = physics_texel(ht.albedo[k], d, s, ht.lobe[k], ht.f0);
     }
 }
 
@@ -220,7 +208,8 @@ pub struct EvalOptions {
     pub progress: bool,
     /// Also score the direct-light physics with the students' coarse-mesh shadows
     /// ([`direct_light_mesh_shadows`]): it splits the gap between the students' physics and
-    /// the teacher's base into shading and shadowing (slow: a ray per texel and light).
+    /// the teacher's base into shading and shadowing (slow: a ray per texel and light); and
+    /// the students' physics base in its parts ([`PHYSICS_F0`], [`PHYSICS_F0_WIDE`]).
     pub decompose: bool,
 }
 
@@ -419,7 +408,6 @@ pub fn evaluate(
     out_dir: &Path,
 ) -> Result<Table, super::NnError> {
     let geoms = Geoms::new(prepared);
-    let albedo: Vec<SpecularAlbedo> = prepared.hands.iter().map(|h| SpecularAlbedo::new(h.f0)).collect();
     let mut vis = Renderer::new(prepared.clone(), Knobs::default());
     let mut novis = Renderer::new(prepared.clone(), Knobs { visibility: VisMode::Off, ..Knobs::default() });
     let [rows, cols] = prepared.spec.env;
@@ -510,17 +498,11 @@ pub fn evaluate(
                 }
                 method_colour.push(("physics only".into(), phys));
                 if opts.decompose {
-                    for (label, wide) in [(VIEW_SPEC, false), (VIEW_SPEC_WIDE, true)] {
+                    type Base = fn(&HandTier, &[f32], &mut [[f32; 3]]);
+                    for (label, base) in [(PHYSICS_F0, physics_colour_f0 as Base), (PHYSICS_F0_WIDE, physics_f0_wide)] {
                         let mut c = vec![[0.0f32; 3]; nh * n];
                         for k in 0..nh {
-                            let h = fg.hands[k];
-                            physics_view_dependent(
-                                &prepared.hands[h],
-                                &albedo[h],
-                                vis.uv_features(iv[k]),
-                                wide,
-                                &mut c[k * n..(k + 1) * n],
-                            );
+                            base(&prepared.hands[fg.hands[k]], vis.uv_features(iv[k]), &mut c[k * n..(k + 1) * n]);
                         }
                         method_colour.push((label.into(), c));
                     }
@@ -561,7 +543,7 @@ pub fn evaluate(
                     fig.extend(
                         images
                             .into_iter()
-                            .filter(|(m, _)| ![DIRECT, DIRECT_MESH, VIEW_SPEC, VIEW_SPEC_WIDE].contains(&m.as_str())),
+                            .filter(|(m, _)| ![DIRECT, DIRECT_MESH, PHYSICS_F0, PHYSICS_F0_WIDE].contains(&m.as_str())),
                     );
                     fig_size = (lv.width, lv.height);
                 }

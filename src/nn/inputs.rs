@@ -40,9 +40,12 @@ pub struct TexelGeom {
     pub skin: Vec<[(u16, f32); 4]>,
     /// Texels with a triangle (chart plus dilation ring).
     pub valid: Vec<bool>,
-    /// Per texel: the material's linear albedo and specular lobe weights (the physics prior).
+    /// Per texel: the material's linear albedo and specular lobe blends (the physics prior:
+    /// see [`HandTier`]'s fields of the same names).
     pub albedo: Vec<[f32; 3]>,
+    pub lobe: Vec<[f32; 3]>,
     pub spec_weight: Vec<[f32; 3]>,
+    pub specular_albedo: std::sync::Arc<crate::subject::material::SpecularAlbedo>,
     /// Per texel: GGX roughness; the material's F0 (the teacher's physics base).
     pub roughness: Vec<f32>,
     pub f0: f32,
@@ -50,23 +53,28 @@ pub struct TexelGeom {
 
 impl TexelGeom {
     /// The physics-only colour per unit energy of input planes `x` (channels-first, `in_ch`
-    /// of them: 12 = diffuse + 3 specular lobes, 3 = diffuse only): albedo · d / π plus the
-    /// weighted lobes, into `out` [texel][rgb]. The students add their output to this.
+    /// of them; the light planes × `x_scale` are per unit energy, the view-cosine plane is as
+    /// it is) into `out` [texel][rgb]. The students add their output to this. By what a net
+    /// reads: 13 planes, the tier's physics colour ([`physics_colour`](crate::frame::physics_colour):
+    /// reflected-view lobes × E(n·v, r)); 12 light planes, the previous base (F0 ×
+    /// half-vector blend); 3 = diffuse only.
     pub fn physics(&self, x: &[f32], in_ch: usize, x_scale: f32, out: &mut Vec<[f32; 3]>) {
+        use crate::frame::tier::{physics_texel, texel_light};
         let n = self.res * self.res;
         out.resize(n, [0.0; 3]);
         for (k, c) in out.iter_mut().enumerate() {
-            let a = self.albedo[k];
-            let w = self.spec_weight[k];
-            for ch in 0..3 {
-                let d = x[ch * n + k];
-                let s = if in_ch >= 12 {
-                    w[0] * x[(3 + ch) * n + k] + w[1] * x[(6 + ch) * n + k] + w[2] * x[(9 + ch) * n + k]
-                } else {
-                    0.0
-                };
-                c[ch] = (a[ch] * d * std::f32::consts::FRAC_1_PI + s) * x_scale;
-            }
+            let col = if in_ch > crate::features::VIEW_COS {
+                let (d, s) = texel_light(x, n, k);
+                let mu = x[crate::features::VIEW_COS * n + k];
+                physics_texel(self.albedo[k], d, s, self.lobe[k], self.specular_albedo.at(mu, self.roughness[k]))
+            } else if in_ch >= crate::features::CHANNELS {
+                let (d, s) = texel_light(x, n, k);
+                physics_texel(self.albedo[k], d, s, self.spec_weight[k], 1.0)
+            } else {
+                let d = std::array::from_fn(|ch| x[ch * n + k]);
+                physics_texel(self.albedo[k], d, [[0.0; 3]; 3], [0.0; 3], 0.0)
+            };
+            *c = col.map(|v| v * x_scale);
         }
     }
 }
@@ -122,7 +130,9 @@ impl TexelGeom {
             skin,
             valid,
             albedo: ht.albedo.clone(),
+            lobe: ht.lobe.clone(),
             spec_weight: ht.spec_weight.clone(),
+            specular_albedo: ht.specular_albedo.clone(),
             roughness: ht.roughness.clone(),
             f0: ht.f0,
         }

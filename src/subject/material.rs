@@ -184,7 +184,8 @@ pub struct SpecularAlbedo {
     table: Vec<f32>,
 }
 
-const ALBEDO_RES: usize = 32;
+/// Entries per axis of a [`SpecularAlbedo`] table.
+pub const ALBEDO_RES: usize = 32;
 const ALBEDO_SAMPLES: u32 = 1024;
 
 impl SpecularAlbedo {
@@ -230,6 +231,11 @@ impl SpecularAlbedo {
             }
         }
         SpecularAlbedo { table }
+    }
+
+    /// The table, [roughness][μ] row-major (`ALBEDO_RES`² entries; the GPU passes read it).
+    pub fn table(&self) -> &[f32] {
+        &self.table
     }
 
     /// E(μ, r), μ and r clamped to [0, 1].
