@@ -589,7 +589,9 @@ fn gpu_visibility_reuse_follows_the_schedule() {
 }
 
 /// The student decoder on the device against the CPU decoder (`FastStudent`), on the UV
-/// planes of a real frame (random pose and envmap) and the shipped weights. Tolerance: each
+/// planes of a real frame (random pose and envmap): the shipped weights, and weights that
+/// read the 12 light planes alone (`models/default/lite-reference/`, trained before the
+/// view-cosine plane), whose physics base is the previous one. Tolerance: each
 /// output sums ~10⁵ products through 13 layers in the CPU's order; without fused
 /// multiply-adds the bits agree, with them each layer rounds differently: within 1e-4 of
 /// the largest colour.
@@ -597,9 +599,29 @@ fn gpu_visibility_reuse_follows_the_schedule() {
 fn decoder_matches_the_cpu_decoder() {
     let Some((g, k)) = gpu() else { return };
     let p = prepared(Tier::Lite);
-    let Some(student) = relit::nn::shipped::student(&p) else {
+    let Some(shipped) = relit::nn::shipped::student(&p) else {
         panic!("the shipped lite student must load");
     };
+    let dev = burn::tensor::Device::default();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/default/lite-reference/student.safetensors");
+    let (spec, net) = relit::nn::weights::load(std::path::Path::new(path), &dev).unwrap();
+    let legacy = relit::nn::student::Student { variant: relit::nn::student::Variant::Ours, spec, net, dev };
+    let legacy = Arc::new(relit::nn::infer::FastStudentModel::new(&legacy, &p).unwrap());
+    let mut planes_read: Vec<usize> = [&shipped, &legacy].iter().map(|m| m.fast.spec.in_ch).collect();
+    planes_read.sort();
+    planes_read.dedup();
+    assert!(planes_read.contains(&12), "one of the two reads the 12 light planes alone: {planes_read:?}");
+    for student in [shipped, legacy] {
+        decoder_case(&g, k, &p, &student);
+    }
+}
+
+fn decoder_case(
+    g: &Arc<Gpu>,
+    k: &Arc<Kernels>,
+    p: &Arc<relit::frame::Prepared>,
+    student: &relit::nn::infer::FastStudentModel,
+) {
     let s = subject();
     let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
     let sk = &s.hands[i].skeleton;
@@ -607,25 +629,25 @@ fn decoder_matches_the_cpu_decoder() {
     let env = procedural::random(0xdec0, 64);
     let (lg, sg) = grid(&env, 0.0, 2);
     let posed = posed_with(&s.hands[i].coarse, &pose.skinning_matrices(sk));
-    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
-    h.poison(&g);
-    h.run(&g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
-    let planes = h.read_planes(&g).unwrap();
+    let mut h = GpuHand::new(g, k, p, i).unwrap();
+    h.poison(g);
+    h.run(g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
+    let planes = h.read_planes(g).unwrap();
     let geom = &student.geoms.hands[i];
     let energy = lg.energy();
     assert!(energy > 0.0);
-    let ik = relit::gpu::infer::InferKernels::new(&g);
+    let ik = relit::gpu::infer::InferKernels::new(g);
     let mut dec =
-        relit::gpu::infer::GpuDecoder::new(&g, &ik, &student.fast, geom, &h.project.planes, &h.colour.colour).unwrap();
+        relit::gpu::infer::GpuDecoder::new(g, &ik, &student.fast, geom, &h.project.planes, &h.colour.colour).unwrap();
     g.fill(&h.colour.colour, POISON);
-    dec.set(&g, energy, &relit::nn::inputs::joint_features(Side::Right, &pose));
+    dec.set(g, energy, &relit::nn::inputs::joint_features(Side::Right, &pose));
     let mut enc = g.device.create_command_encoder(&Default::default());
     {
         let mut cp = enc.begin_compute_pass(&Default::default());
         dec.record(&ik, &mut cp);
     }
     g.queue.submit([enc.finish()]);
-    let got: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+    let got: Vec<f32> = h.read_colour(g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
     // CPU.
     let n = p.spec.uv_res * p.spec.uv_res;
     let mut joint = vec![0.0; relit::nn::inputs::JOINT_IN * n];
@@ -641,7 +663,7 @@ fn decoder_matches_the_cpu_decoder() {
     let want: Vec<f32> = want.concat();
     let vmax = want.iter().fold(0.0f32, |a, b| a.max(*b));
     assert!(vmax > 0.0, "the decoder lights the hand");
-    assert_close("decoded colour", &got, &want, |_| 1e-4 * vmax);
+    assert_close(&format!("decoded colour ({} planes)", fast.spec.in_ch), &got, &want, |_| 1e-4 * vmax);
 }
 
 /// The whole student frame on the device (decoder included) against the CPU renderer with
