@@ -590,8 +590,9 @@ fn gpu_visibility_reuse_follows_the_schedule() {
 
 /// The student decoder on the device against the CPU decoder (`FastStudent`), on the UV
 /// planes of a real frame (random pose and envmap): the shipped weights, and weights that
-/// read the 12 light planes alone (`models/default/lite-reference/`, trained before the
-/// view-cosine plane), whose physics base is the previous one. Tolerance: each
+/// read the 12 light planes alone (`tests/fixtures/student-12-planes.safetensors`, the
+/// path-tracer-trained student from before the view-cosine plane), whose physics base is the
+/// previous one. Tolerance: each
 /// output sums ~10⁵ products through 13 layers in the CPU's order; without fused
 /// multiply-adds the bits agree, with them each layer rounds differently: within 1e-4 of
 /// the largest colour.
@@ -603,7 +604,7 @@ fn decoder_matches_the_cpu_decoder() {
         panic!("the shipped lite student must load");
     };
     let dev = burn::tensor::Device::default();
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/default/lite-reference/student.safetensors");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/student-12-planes.safetensors");
     let (spec, net) = relit::nn::weights::load(std::path::Path::new(path), &dev).unwrap();
     let legacy = relit::nn::student::Student { variant: relit::nn::student::Variant::Ours, spec, net, dev };
     let legacy = Arc::new(relit::nn::infer::FastStudentModel::new(&legacy, &p).unwrap());
