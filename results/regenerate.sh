@@ -15,7 +15,7 @@
 #                        sed -e "s/^export default 'data:application\/exr;base64,//" -e "s/'.*//" \
 #                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
 #   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
-#                    students: about 80 minutes on 2 cores, most of it the
+#                    students: about 100 minutes on 2 cores, most of it the
 #                    students' 432 teacher renders with every grid light), into models/default/lite.
 #
 # Which command writes which figure:
@@ -47,6 +47,8 @@ if [ "${RELIT_RETRAIN:-0}" = 1 ]; then
     $relit capture synth --out "$work/cap" --quiet
     $relit train teacher --capture "$work/cap" --out "$models" --quiet
     $relit train student --capture "$work/cap" --out "$models" --quiet
+    # Ours goes on from its step-500 checkpoint to 1000 steps (the shipped weights).
+    $relit train student --capture "$work/cap" --out "$models" --variant student --steps 1000 --quiet
     cargo build --release # the shipped weights are embedded in the binary
 fi
 
