@@ -110,9 +110,11 @@ pub enum TrainCmd {
         /// teacher's colour for the others is unchecked extrapolation) or `image` (teacher and
         /// student texels rendered through the sample's march, so texels count by how much of
         /// the picture they make; the shipped students' recipe: Table 2 measures pictures,
-        /// and the teacher's texels are only constrained through them). Reference
-        /// targets are always image-space. Use another `--out` per choice: a checkpoint
-        /// resumes whatever the directory holds.
+        /// and the teacher's texels are only constrained through them) or `exposure` (the
+        /// image loss with each picture scaled by its target's 99th percentile, as `relit
+        /// eval` scales every picture, instead of by the envmap's energy). Reference
+        /// targets are always image-space (`image` unless `exposure`). Use another `--out`
+        /// per choice: a checkpoint resumes whatever the directory holds.
         #[arg(long, default_value = "image")]
         loss: String,
     },

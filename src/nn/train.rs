@@ -586,7 +586,7 @@ pub struct StudentSample {
 }
 
 /// Where a student's loss against teacher targets is taken (reference targets are images,
-/// so their loss is always in image space).
+/// so their loss is always in image space: `image` or `exposure`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LossSpace {
     /// Texel MSE of colour / s over every texel on a chart, seen or not (the paper's
@@ -600,18 +600,51 @@ pub enum LossSpace {
     /// teacher learnt from images, so its colour for a texel its eye cannot see is an
     /// extrapolation no picture checked, and the student should not copy it.
     Seen,
+    /// The image loss with each sample's picture scaled by its target's exposure (the 99th
+    /// percentile of the target's values inside its silhouette, [`exposure_weight`]) instead
+    /// of by the envmap's energy alone. `relit eval` scores every picture after that
+    /// scaling, so here a backlit hand counts as much as a sunlit one, where per unit energy
+    /// the sunlit hand's highlights outweigh it many times.
+    Exposure,
 }
 
 impl LossSpace {
-    /// `texel`, `image` or `seen`.
+    /// `texel`, `image`, `seen` or `exposure`.
     pub fn parse(s: &str) -> Result<LossSpace, InvalidValue> {
         match s {
             "texel" => Ok(LossSpace::Texel),
             "image" => Ok(LossSpace::Image),
             "seen" => Ok(LossSpace::Seen),
-            _ => Err(InvalidValue::new("loss", "texel, image or seen", s)),
+            "exposure" => Ok(LossSpace::Exposure),
+            _ => Err(InvalidValue::new("loss", "texel, image, seen or exposure", s)),
         }
     }
+
+    /// Whether the loss is taken on pictures (through each sample's march).
+    pub fn is_image(self) -> bool {
+        matches!(self, LossSpace::Image | LossSpace::Exposure)
+    }
+}
+
+/// Lowest exposure [`exposure_weight`] divides by, per unit envmap energy: a target this dark
+/// (a hand in full shadow) is scaled as if it were this bright, so that its weight stays
+/// bounded.
+pub const EXPOSURE_FLOOR: f32 = 1e-3;
+
+/// The weight that puts a sample's image loss on `relit eval`'s scale: 1 / p², p the 99th
+/// percentile of the target's RGB values over its silhouette (alpha > ½), as
+/// [`eval::metrics`](super::eval::metrics) scales each picture by its reference's, floored at
+/// [`EXPOSURE_FLOOR`]. An empty silhouette weighs as the floor.
+pub fn exposure_weight(target: &[[f32; 4]]) -> f32 {
+    let mut vals: Vec<f32> = target.iter().filter(|p| p[3] > 0.5).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    let p = if vals.is_empty() {
+        0.0
+    } else {
+        let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
+        *vals.select_nth_unstable_by(k, f32::total_cmp).1
+    };
+    let p = p.max(EXPOSURE_FLOOR);
+    1.0 / (p * p)
 }
 
 /// What the students learn to match.
@@ -1038,7 +1071,7 @@ fn student_loss(
     lam: f64,
     views: &mut HashMap<(usize, usize), LinearView>,
 ) -> (Tensor<1>, f64) {
-    let image_space = space == LossSpace::Image;
+    let image_space = space.is_image();
     use super::student::inputs;
     let (variant, spec) = (student.variant, &student.spec);
     let r = spec.res;
@@ -1139,7 +1172,13 @@ fn student_loss(
             };
             lview.apply(&colour, &mut pred);
             let agree = silhouette_agreement(&lview.alpha, &img);
-            total += image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / nb as f64;
+            let w = if space == LossSpace::Exposure { exposure_weight(&img) } else { 1.0 };
+            total += w as f64 * image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / nb as f64;
+            if w != 1.0 {
+                for g in grad_px.iter_mut() {
+                    *g = g.map(|v| v * w);
+                }
+            }
             gtex.clear();
             gtex.resize(hands * n, [0.0; 3]);
             lview.adjoint(&grad_px, &mut gtex);
@@ -1269,7 +1308,7 @@ pub fn train_student(
     // Reference images (alone or beside teacher renders, `Targets::Mixed`) are compared in
     // image space, and so then is everything else.
     let reference = data.samples.iter().any(|s| !s.image.is_empty());
-    let space = if reference { LossSpace::Image } else { space };
+    let space = if reference && !space.is_image() { LossSpace::Image } else { space };
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
     let end = end_step(opts);
@@ -1392,5 +1431,44 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The exposure weight reads only the silhouette, puts an image and the same image k×
+    /// brighter on one scale (the loss of prediction and target both × k is unchanged), and
+    /// floors a dark target.
+    #[test]
+    fn exposure_weight_is_the_metric_scale() {
+        let (w, h) = (20, 10);
+        let target: Vec<[f32; 4]> = (0..w * h)
+            .map(|p| {
+                let v = 0.01 * (p % 100) as f32;
+                // Outside the silhouette the values are far brighter: they must not count.
+                if p < 100 {
+                    [v, v, v, 1.0]
+                } else {
+                    [50.0, 50.0, 50.0, 0.0]
+                }
+            })
+            .collect();
+        // Inside: 0.00 .. 0.99, each thrice; the 99th percentile of 300 values is 0.99.
+        let wt = exposure_weight(&target);
+        assert!((wt - 1.0 / (0.99f32 * 0.99)).abs() < 1e-3, "{wt}");
+        let pred: Vec<[f32; 3]> = target.iter().map(|p| [p[0] * 1.1, p[1] * 0.9, p[2] + 0.02]).collect();
+        let agree =
+            silhouette_agreement(&vec![1.0; 100].into_iter().chain(vec![0.0; 100]).collect::<Vec<_>>(), &target);
+        let mut g = Vec::new();
+        let base = wt as f64 * image_loss(&pred, &target, &agree, w, h, &mut g);
+        for k in [0.01f32, 7.0, 300.0] {
+            let tk: Vec<[f32; 4]> = target.iter().map(|p| [p[0] * k, p[1] * k, p[2] * k, p[3]]).collect();
+            let pk: Vec<[f32; 3]> = pred.iter().map(|p| p.map(|v| v * k)).collect();
+            let lk = exposure_weight(&tk) as f64 * image_loss(&pk, &tk, &agree, w, h, &mut g);
+            assert!((lk / base - 1.0).abs() < 1e-3, "k {k}: {lk} vs {base}");
+        }
+        let dark: Vec<[f32; 4]> = target.iter().map(|p| [0.0, 0.0, 0.0, p[3]]).collect();
+        assert_eq!(exposure_weight(&dark), 1.0 / (EXPOSURE_FLOOR * EXPOSURE_FLOOR));
+        let empty: Vec<[f32; 4]> = target.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect();
+        assert_eq!(exposure_weight(&empty), 1.0 / (EXPOSURE_FLOOR * EXPOSURE_FLOOR));
+        assert_eq!(LossSpace::parse("exposure"), Ok(LossSpace::Exposure));
+        assert!(LossSpace::parse("exposed").unwrap_err().to_string().contains("exposure"));
     }
 }
