@@ -452,6 +452,19 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     assert_eq!(h.len(), 3, "{text}");
     eprintln!("student held-out loss: physics {:.4e} → {:.4e} → {:.4e}", h[0], h[1], h[2]);
     assert!(h[2] < h[0], "held-out: physics {:.4e}, trained {:.4e}", h[0], h[2]);
+    // Resumed under another loss, the run goes on from its weights with a held-out curve
+    // (and a best point) that starts again at the resumed step, since losses on another
+    // scale cannot be compared.
+    let on = relit::nn::train::TrainOptions { steps: 50, checkpoint_every: 10, ..o.clone() };
+    relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Exposure, &on, &dev()).unwrap();
+    let text = std::fs::read_to_string(on.path(".heldout.csv")).unwrap();
+    let steps: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(steps, ["40", "50"], "{text}");
+    let best = std::fs::read(on.path(".best.safetensors")).unwrap();
+    let at: usize = relit::nn::weights::meta_field(&best, "step").unwrap().parse().unwrap();
+    assert!(at >= 40, "the best point is from the resumed part, got step {at}");
+    let ck = std::fs::read(on.path(".ckpt.safetensors")).unwrap();
+    assert_eq!(relit::nn::weights::meta_field(&ck, "loss").as_deref(), Some("exposure"));
     for v in [Variant::Ours, Variant::Dram] {
         let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
         let s: Student = relit::nn::train::train_student(&p, &data, v, LossSpace::Texel, &o, &dev()).unwrap();

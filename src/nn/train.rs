@@ -138,6 +138,7 @@ fn resume(opts: &TrainOptions, spec: &NetSpec, dev: &Device) -> Result<(Net, usi
     }
 }
 
+/// `meta`: fields besides the step and the parameter ids (a student's loss, for one).
 fn checkpoint(
     opts: &TrainOptions,
     spec: &NetSpec,
@@ -145,6 +146,7 @@ fn checkpoint(
     optim: &Optim,
     step: usize,
     curves: &Curves,
+    meta: &[(&str, String)],
 ) -> Result<(), NnError> {
     let curve = &curves.train[..];
     std::fs::create_dir_all(&opts.out).map_err(NnError::io(&opts.out))?;
@@ -155,7 +157,9 @@ fn checkpoint(
     );
     write_file(&adam, &rec)?;
     let ids = serde_json::to_string(&weights::param_ids(net)).expect("ids serialise");
-    let bytes = weights::to_bytes_with(spec, net, &[("step", step.to_string()), ("param_ids", ids)]);
+    let mut fields = vec![("step", step.to_string()), ("param_ids", ids)];
+    fields.extend(meta.iter().cloned());
+    let bytes = weights::to_bytes_with(spec, net, &fields);
     write_file(&opts.path(".ckpt.safetensors"), &bytes)?;
     write_file(&opts.path(".ckpt.step"), step.to_string().as_bytes())?;
     let mut csv = String::from("step,loss\n");
@@ -539,7 +543,7 @@ pub fn train_teacher(
                 let t = Teacher::new(spec.clone(), net.clone(), dev.clone().autodiff());
                 curve.held.push(((step + 1) as f64, teacher_eval(&t, &mut cache, &held)?));
             }
-            checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
+            checkpoint(opts, &spec, &net, &optim, step + 1, &curve, &[])?;
         }
     }
     pb.finish_and_clear();
@@ -617,6 +621,16 @@ impl LossSpace {
             "seen" => Ok(LossSpace::Seen),
             "exposure" => Ok(LossSpace::Exposure),
             _ => Err(InvalidValue::new("loss", "texel, image, seen or exposure", s)),
+        }
+    }
+
+    /// The name [`parse`](Self::parse) reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            LossSpace::Texel => "texel",
+            LossSpace::Image => "image",
+            LossSpace::Seen => "seen",
+            LossSpace::Exposure => "exposure",
         }
     }
 
@@ -1329,9 +1343,31 @@ pub fn train_student(
         let bytes = weights::to_bytes_with(&spec, net, &[("step", step.to_string())]);
         crate::encode::write_atomic(&best_path, &bytes).map_err(NnError::io(&best_path))
     };
-    if start == 0 && !held.is_empty() {
-        curve.held.push((0.0, held_loss(&net, &mut views)));
-        save_best(&net, 0)?;
+    // A run resumed under another loss (`--loss exposure` on from an `image` checkpoint)
+    // goes on from the weights, but its held-out losses so far are on another scale: its
+    // held-out curve and best point start again at the resumed step.
+    let restart = start > 0 && {
+        let ck = opts.path(".ckpt.safetensors");
+        let was = std::fs::read(&ck).ok().and_then(|b| weights::meta_field(&b, "loss"));
+        // Checkpoints written before the field was recorded come from runs before
+        // `exposure` existed.
+        match was {
+            Some(w) => w != space.name(),
+            None => space == LossSpace::Exposure,
+        }
+    };
+    if restart {
+        eprintln!(
+            "{}: the checkpoint at step {start} was trained under another loss; the held-out curve and best point \
+             restart there under `{}`",
+            opts.name,
+            space.name()
+        );
+        curve.held.clear();
+    }
+    if (start == 0 || restart) && !held.is_empty() {
+        curve.held.push((start as f64, held_loss(&net, &mut views)));
+        save_best(&net, start)?;
     }
     for step in start..end {
         let mut rng = Rng::new(opts.seed ^ 0x57d ^ (step as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
@@ -1359,7 +1395,7 @@ pub fn train_student(
                 }
                 curve.held.push(((step + 1) as f64, h));
             }
-            checkpoint(opts, &spec, &net, &optim, step + 1, &curve)?;
+            checkpoint(opts, &spec, &net, &optim, step + 1, &curve, &[("loss", space.name().to_string())])?;
         }
     }
     pb.finish_and_clear();
