@@ -15,8 +15,9 @@
 #                        sed -e "s/^export default 'data:application\/exr;base64,//" -e "s/'.*//" \
 #                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
 #   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
-#                    students: about 100 minutes on 2 cores, most of it the
-#                    students' 432 teacher renders with every grid light), into models/default/lite.
+#                    students: 3-4 hours on 2 cores, most of it the
+#                    students' 432 teacher renders with every grid light and ours' 2000
+#                    steps), into models/default/lite.
 #
 # Which command writes which figure:
 #   results/bench.txt              relit bench
@@ -47,8 +48,11 @@ if [ "${RELIT_RETRAIN:-0}" = 1 ]; then
     $relit capture synth --out "$work/cap" --quiet
     $relit train teacher --capture "$work/cap" --out "$models" --quiet
     $relit train student --capture "$work/cap" --out "$models" --quiet
-    # Ours goes on from its step-500 checkpoint to 1000 steps (the shipped weights).
+    # Ours goes on from its step-500 checkpoint to 1000 steps, then from its step-1000
+    # checkpoint to 2000 (the cosine restarts there; the shipped weights are that run's best
+    # held-out point).
     $relit train student --capture "$work/cap" --out "$models" --variant student --steps 1000 --quiet
+    $relit train student --capture "$work/cap" --out "$models" --variant student --steps 2000 --quiet
     cargo build --release # the shipped weights are embedded in the binary
 fi
 
