@@ -257,6 +257,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         checkpoint_every: 30,
         progress: false,
         stop_at: None,
+        sample_cap: None,
     };
     // From scratch (no physics base) the net itself must learn fast; the run mechanics below
     // (resume, slices) are checked on this teacher.
@@ -465,6 +466,60 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     assert!(at >= 40, "the best point is from the resumed part, got step {at}");
     let ck = std::fs::read(on.path(".ckpt.safetensors")).unwrap();
     assert_eq!(relit::nn::weights::meta_field(&ck, "loss").as_deref(), Some("exposure"));
+    // A per-sample cap on the image loss: a cap no sample reaches changes nothing, one
+    // every sample exceeds changes the update but not the loss the run reports (the sample's
+    // own). It bounds image losses only, and must be a positive number.
+    let capped = |name: &str, cap: Option<f64>| {
+        let c = relit::nn::train::TrainOptions { steps: 3, name: name.into(), sample_cap: cap, ..o.clone() };
+        relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Image, &c, &dev()).unwrap();
+        let csv = std::fs::read_to_string(c.path(".loss.csv")).unwrap();
+        // The last step's weights (a finished run ships its best held-out point).
+        let (spec, net) = relit::nn::weights::load(&c.path(".ckpt.safetensors"), &dev()).unwrap();
+        (relit::nn::weights::to_bytes(&spec, &net), csv)
+    };
+    let (free, free_csv) = capped("cap_none", None);
+    let (high, high_csv) = capped("cap_high", Some(1e30));
+    assert!(free == high && free_csv == high_csv, "a cap no sample reaches is no cap");
+    let (low, low_csv) = capped("cap_low", Some(1e-12));
+    assert_ne!(low, free, "a cap every sample exceeds reweights them");
+    let first = |csv: &str| csv.lines().nth(1).unwrap().to_string();
+    assert_eq!(first(&low_csv), first(&free_csv), "the first step's loss is reported unbounded");
+    let bad = |cap: f64, space: LossSpace| {
+        let c = relit::nn::train::TrainOptions { steps: 1, name: "cap_bad".into(), sample_cap: Some(cap), ..o.clone() };
+        relit::nn::train::train_student(&p, &held, Variant::Ours, space, &c, &dev()).err().unwrap().to_string()
+    };
+    assert!(bad(0.01, LossSpace::Texel).contains("sample_cap"), "{}", bad(0.01, LossSpace::Texel));
+    for v in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = bad(v, LossSpace::Image);
+        assert!(e.contains("sample_cap") && e.contains("> 0"), "{e}");
+    }
+    // Per-sample losses: a row per sample, worst first, and the held-out rows' mean under
+    // the physics base is the held-out image loss of a fresh student.
+    let trained = relit::nn::train::train_student(
+        &p,
+        &held,
+        Variant::Ours,
+        LossSpace::Image,
+        &relit::nn::train::TrainOptions { steps: 3, name: "per_sample".into(), ..o.clone() },
+        &dev(),
+    )
+    .unwrap();
+    let fresh = Student {
+        variant: Variant::Ours,
+        net: relit::nn::net::Net::new(&trained.spec, &dev()),
+        spec: trained.spec.clone(),
+        dev: dev(),
+    };
+    let csv = relit::nn::train::sample_losses_csv(&p, &held, &fresh, &trained, LossSpace::Image);
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), held.samples.len());
+    let col = |r: &Vec<&str>, k: usize| -> f64 { r[k].parse().unwrap() };
+    assert!(rows.windows(2).all(|w| col(&w[0], 11) >= col(&w[1], 11)), "worst first:\n{csv}");
+    let hp: Vec<f64> = rows.iter().filter(|r| r[1] == "heldout").map(|r| col(r, 10)).collect();
+    assert_eq!(hp.len(), held.heldout);
+    let physics = relit::nn::train::heldout_losses(&p, &held, &fresh).unwrap().image;
+    let mean = hp.iter().sum::<f64>() / hp.len() as f64;
+    assert!((mean - physics).abs() <= 1e-4 * physics, "held-out rows {mean:.6e} vs held-out loss {physics:.6e}");
     for v in [Variant::Ours, Variant::Dram] {
         let o = relit::nn::train::TrainOptions { steps: 4, name: v.name().into(), ..opts.clone() };
         let s: Student = relit::nn::train::train_student(&p, &data, v, LossSpace::Texel, &o, &dev()).unwrap();

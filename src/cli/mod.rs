@@ -117,6 +117,12 @@ pub enum TrainCmd {
         /// per choice: a checkpoint resumes whatever the directory holds.
         #[arg(long, default_value = "image")]
         loss: String,
+        /// Also write `NAME.samples.csv`: every training and held-out sample's loss (in the
+        /// run's loss space) under its physics base and under the trained weights, with
+        /// what drew it (frame, hand, camera, envmap yaw and energy), worst first: which
+        /// samples a run cannot fit.
+        #[arg(long)]
+        sample_losses: bool,
     },
 }
 
@@ -318,6 +324,11 @@ pub struct TrainArgs {
     pub stop_at: Option<usize>,
     #[arg(long)]
     pub lr: Option<f64>,
+    /// Students' image-space losses: bound each sample's pull on the weights at this loss
+    /// (its gradient scaled by cap/loss beyond it; see `--sample-losses` for what a run's
+    /// samples score). Unset: every sample at full weight.
+    #[arg(long)]
+    pub sample_cap: Option<f64>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     #[arg(long, env = "RELIT_SUBJECT")]
@@ -376,7 +387,11 @@ fn run_train_teacher(a: &TrainArgs) -> Result<()> {
         checkpoint_every: 50,
         progress: !a.quiet,
         stop_at: a.stop_at,
+        sample_cap: None,
     };
+    if let Some(c) = a.sample_cap {
+        bail!("`sample-cap` bounds the students' image losses; the teacher trains on texels (got {c})");
+    }
     let dev = burn::tensor::Device::default();
     crate::nn::train::train_teacher(&prepared, &cap, spec, &opts, &dev).map_err(anyhow::Error::msg)?;
     report_trained(&opts);
@@ -390,7 +405,7 @@ fn run_train_student(
     envmaps: usize,
     share: f32,
     pair_every: usize,
-    (targets, space): (crate::nn::train::Targets, crate::nn::train::LossSpace),
+    (targets, space, sample_losses): (crate::nn::train::Targets, crate::nn::train::LossSpace, bool),
 ) -> Result<()> {
     use crate::nn::student::Variant;
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
@@ -477,6 +492,7 @@ fn run_train_student(
             checkpoint_every: 50,
             progress: !a.quiet,
             stop_at: a.stop_at,
+            sample_cap: a.sample_cap,
         };
         let trained =
             crate::nn::train::train_student(&prepared, &data, v, space, &opts, &dev).map_err(anyhow::Error::msg)?;
@@ -493,6 +509,12 @@ fn run_train_student(
             };
             let p = crate::nn::train::heldout_losses(&prepared, &data, &fresh).map_err(anyhow::Error::msg)?;
             let t = crate::nn::train::heldout_losses(&prepared, &data, &trained).map_err(anyhow::Error::msg)?;
+            if sample_losses {
+                let path = opts.path(".samples.csv");
+                let csv = crate::nn::train::sample_losses_csv(&prepared, &data, &fresh, &trained, space);
+                crate::encode::write_atomic(&path, csv.as_bytes())?;
+                eprintln!("wrote {}", path.display());
+            }
             say!(
                 "{}: held-out loss (texel / seen texels / image): physics {:.4e} / {:.4e} / {:.4e}, trained \
                  {:.4e} / {:.4e} / {:.4e} ({:.2}x / {:.2}x / {:.2}x physics)",
@@ -1129,10 +1151,11 @@ pub fn run(cli: Cli) -> Result<()> {
             targets,
             spp,
             loss,
+            sample_losses,
         }) => {
             let targets = crate::nn::train::Targets::parse(&targets, spp).map_err(anyhow::Error::msg)?;
             let space = crate::nn::train::LossSpace::parse(&loss).map_err(anyhow::Error::msg)?;
-            run_train_student(&common, &variant, samples, envmaps, share, pair_every, (targets, space))
+            run_train_student(&common, &variant, samples, envmaps, share, pair_every, (targets, space, sample_losses))
         }
         Command::Bench(b) => crate::cli::bench::run(&b),
         Command::Capture(CaptureCmd::Synth { out, spec }) => {

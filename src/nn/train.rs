@@ -38,6 +38,11 @@ pub struct TrainOptions {
     /// Stop after this step with a checkpoint (a run in slices: the same command with a later
     /// or no `stop_at` goes on from there, as if it had never stopped).
     pub stop_at: Option<usize>,
+    /// Students' image-space losses: a sample whose loss exceeds this gets the gradient of
+    /// `cap·(1 + ln(loss/cap))` instead (its gradient scaled by cap/loss), so the few samples
+    /// no student fits (targets under a sun-like envmap that the physics base is far from)
+    /// cannot take over a batch and Adam's moments. `None`: every sample at full weight.
+    pub sample_cap: Option<f64>,
 }
 
 impl TrainOptions {
@@ -1083,6 +1088,7 @@ fn student_loss(
     chosen: &[&StudentSample],
     space: LossSpace,
     lam: f64,
+    cap: Option<f64>,
     views: &mut HashMap<(usize, usize), LinearView>,
 ) -> (Tensor<1>, f64) {
     let image_space = space.is_image();
@@ -1187,7 +1193,10 @@ fn student_loss(
             lview.apply(&colour, &mut pred);
             let agree = silhouette_agreement(&lview.alpha, &img);
             let w = if space == LossSpace::Exposure { exposure_weight(&img) } else { 1.0 };
-            total += w as f64 * image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px) / nb as f64;
+            let l = w as f64 * image_loss(&pred, &img, &agree, lview.width, lview.height, &mut grad_px);
+            total += l / nb as f64;
+            // The reported loss stays the sample's own; only its pull is bounded.
+            let w = w * cap.filter(|&c| l > c).map_or(1.0, |c| (c / l) as f32);
             if w != 1.0 {
                 for g in grad_px.iter_mut() {
                     *g = g.map(|v| v * w);
@@ -1257,9 +1266,63 @@ fn mean_loss(
 ) -> f64 {
     let mut total = 0.0;
     for chunk in samples.chunks(4) {
-        total += student_loss(prepared, data, geoms, student, chunk, space, 0.0, views).1 * chunk.len() as f64;
+        total += student_loss(prepared, data, geoms, student, chunk, space, 0.0, None, views).1 * chunk.len() as f64;
     }
     total / samples.len().max(1) as f64
+}
+
+/// Every sample's loss (in `space`, without the negative-colour term) under `physics` (a
+/// fresh student: its physics base) and `trained`, as CSV rows worst first (by the trained
+/// loss): the sample's index and part (`train` or `heldout`), its scene (`frame` the capture
+/// frame, or `pair` for a two-hand scene built from two), hand, side and camera, and the
+/// envmap's yaw, energy s and brightest cell's share of it. `relit train student
+/// --sample-losses` writes it: the samples a run cannot fit, and whether training moved them.
+pub fn sample_losses_csv(
+    prepared: &Prepared,
+    data: &StudentData,
+    physics: &super::student::Student,
+    trained: &super::student::Student,
+    space: LossSpace,
+) -> String {
+    let geoms = Geoms::new(prepared);
+    let mut views = HashMap::new();
+    let train_count = data.train_count();
+    let mut rows: Vec<(f64, String)> = data
+        .samples
+        .iter()
+        .enumerate()
+        .map(|(i, smp)| {
+            let one = [smp];
+            let p = mean_loss(prepared, data, &geoms, physics, &one, space, &mut views);
+            let t = mean_loss(prepared, data, &geoms, trained, &one, space, &mut views);
+            let g = &smp.grid;
+            let cell = |m: usize| (0..3).map(|c| g.radiance[m][c] * g.solid_angle[m]).sum::<f32>();
+            let total: f32 = (0..g.len()).map(cell).sum();
+            let peak = (0..g.len()).map(cell).fold(0.0f32, f32::max);
+            let (kind, frame) =
+                if smp.frame >= PAIR_KEY { ("pair", smp.frame - PAIR_KEY) } else { ("frame", smp.frame) };
+            let row = format!(
+                "{i},{},{kind},{frame},{},{:?},{},{:.1},{:.6e},{:.4},{p:.6e},{t:.6e}",
+                if i < train_count { "train" } else { "heldout" },
+                smp.k,
+                smp.side,
+                smp.camera,
+                g.yaw.to_degrees(),
+                g.energy(),
+                if total > 0.0 { peak / total } else { 0.0 },
+            );
+            (t, row)
+        })
+        .collect();
+    rows.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut csv = String::from(
+        "sample,part,scene,scene_index,hand,side,camera,yaw_deg,energy,peak_cell_share,physics_loss,trained_loss\n",
+    );
+    for (_, r) in rows {
+        csv.push_str(&r);
+        csv.push('\n');
+    }
+    csv
 }
 
 /// A student's held-out loss in each space (texel ones NaN for reference targets).
@@ -1323,6 +1386,17 @@ pub fn train_student(
     // image space, and so then is everything else.
     let reference = data.samples.iter().any(|s| !s.image.is_empty());
     let space = if reference && !space.is_image() { LossSpace::Image } else { space };
+    if let Some(c) = opts.sample_cap {
+        if !space.is_image() {
+            return Err(NnError::data(format!(
+                "sample_cap: bounds image-space losses (image, exposure), the loss is {}",
+                space.name()
+            )));
+        }
+        if !(c.is_finite() && c > 0.0) {
+            return Err(NnError::data(format!("sample_cap: must be finite and > 0, got {c}")));
+        }
+    }
     // Reference targets: the linear march of each (frame, camera), built on first use.
     let mut views: HashMap<(usize, usize), LinearView> = HashMap::new();
     let end = end_step(opts);
@@ -1375,7 +1449,8 @@ pub fn train_student(
             (0..BATCH).map(|_| &data.samples[(rng.next_u64() % train_count as u64) as usize]).collect();
         let student = Student { variant, spec: spec.clone(), net, dev: ad.clone() };
         let lam = neg_weight(step, opts.steps);
-        let (loss, lv) = student_loss(prepared, data, &geoms, &student, &chosen, space, lam, &mut views);
+        let (loss, lv) =
+            student_loss(prepared, data, &geoms, &student, &chosen, space, lam, opts.sample_cap, &mut views);
         let grads = GradientsParams::from_grads(loss.backward(), &student.net);
         net = optim.step(lr_at(opts.lr, step, opts.steps), student.net, grads);
         curve.train.push((step as f64, lv));
