@@ -469,20 +469,29 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     // A per-sample cap on the image loss: a cap no sample reaches changes nothing, one
     // every sample exceeds changes the update but not the loss the run reports (the sample's
     // own). It bounds image losses only, and must be a positive number.
+    // Each run goes on from the same checkpoint (the run above, at step 50), so the runs
+    // start from one set of weights and moments: fresh weights come from the device's
+    // global seed, which tests running beside this one also draw from.
     let capped = |name: &str, cap: Option<f64>| {
-        let c = relit::nn::train::TrainOptions { steps: 3, name: name.into(), sample_cap: cap, ..o.clone() };
+        let c = relit::nn::train::TrainOptions { steps: 53, name: name.into(), sample_cap: cap, ..o.clone() };
+        for f in [".ckpt.safetensors", ".ckpt.adam", ".ckpt.step"] {
+            std::fs::copy(on.path(f), c.path(f)).unwrap();
+        }
         relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Image, &c, &dev()).unwrap();
         let csv = std::fs::read_to_string(c.path(".loss.csv")).unwrap();
         // The last step's weights (a finished run ships its best held-out point).
-        let (spec, net) = relit::nn::weights::load(&c.path(".ckpt.safetensors"), &dev()).unwrap();
-        (relit::nn::weights::to_bytes(&spec, &net), csv)
+        // (The parameters, not the file: its metadata's order is a hash map's.)
+        let (_, net) = relit::nn::weights::load(&c.path(".ckpt.safetensors"), &dev()).unwrap();
+        (relit::nn::weights::named_params(&net), csv)
     };
     let (free, free_csv) = capped("cap_none", None);
     let (high, high_csv) = capped("cap_high", Some(1e30));
-    assert!(free == high && free_csv == high_csv, "a cap no sample reaches is no cap");
+    assert_eq!(free_csv, high_csv, "a cap no sample reaches is no cap");
+    assert!(free == high, "a cap no sample reaches is no cap");
     let (low, low_csv) = capped("cap_low", Some(1e-12));
     assert_ne!(low, free, "a cap every sample exceeds reweights them");
     let first = |csv: &str| csv.lines().nth(1).unwrap().to_string();
+    assert!(first(&free_csv).starts_with("50,"), "{free_csv}");
     assert_eq!(first(&low_csv), first(&free_csv), "the first step's loss is reported unbounded");
     let bad = |cap: f64, space: LossSpace| {
         let c = relit::nn::train::TrainOptions { steps: 1, name: "cap_bad".into(), sample_cap: Some(cap), ..o.clone() };
