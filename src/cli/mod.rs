@@ -443,6 +443,9 @@ fn run_train_student(
         let mut h = sha2::Sha256::new();
         if targets == Targets::Teacher {
             h.update(&teacher_bytes);
+            // The teacher's envmap lights sit at their cells' energy centroids (they sat at
+            // the cell centres before): renders made either way differ.
+            h.update(b"/lights-at-centroids");
         }
         h.update(&manifest);
         // Not the counts: each sample is drawn from its index and role, so a cache made

@@ -14,6 +14,12 @@ pub struct LightGrid {
     pub yaw: f32,
     /// Cell-centre directions (rotated by yaw).
     pub dirs: Vec<Vec3A>,
+    /// Each cell's radiance-weighted mean direction over its source texels (rotated by yaw),
+    /// the cell centre where it has no energy or no texel centre: where a cell's light
+    /// comes from. A sun is a point inside its cell, up to half a cell (5.6° at 16×32) from
+    /// the centre along each axis; the teacher's directional lights sit here
+    /// ([`crate::nn::teacher::grid_lights`]).
+    pub centroids: Vec<Vec3A>,
     pub solid_angle: Vec<f32>,
     pub radiance: Vec<[f32; 3]>,
     /// Sub-sampling of each cell (ns × ns sub-cells of equal solid angle) for the narrow
@@ -25,6 +31,37 @@ pub struct LightGrid {
 /// Length of the overlap of intervals [a0, a1] and [b0, b1].
 fn overlap(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
     (a1.min(b1) - a0.max(b0)).max(0.0)
+}
+
+/// Per cell, the grey-radiance × solid-angle weighted mean direction of the source texels
+/// whose centres fall in it, rotated by `rot`; `centre[m]` where the weights sum to zero.
+fn centroids(env: &Envmap, rows: usize, cols: usize, rot: Quat, centre: &[Vec3A]) -> Vec<Vec3A> {
+    let (sw, sh) = (env.width, env.height);
+    let mut acc = vec![glam::DVec3::ZERO; rows * cols];
+    let col_sin_cos: Vec<(f64, f64)> = (0..sw)
+        .map(|c| (std::f64::consts::TAU * (c as f64 + 0.5) / sw as f64 - std::f64::consts::PI).sin_cos())
+        .collect();
+    for r in 0..sh {
+        let theta = PI as f64 * (r as f64 + 0.5) / sh as f64;
+        // Solid angle of a texel in this row, up to the constant 2π/W.
+        let w_row = (PI as f64 * r as f64 / sh as f64).cos() - (PI as f64 * (r + 1) as f64 / sh as f64).cos();
+        let i = ((2 * r + 1) * rows / (2 * sh)).min(rows - 1);
+        let (st, ct) = theta.sin_cos();
+        for c in 0..sw {
+            let e = env.data[r * sw + c];
+            let grey = (e[0] as f64 + e[1] as f64 + e[2] as f64) / 3.0;
+            if grey.is_nan() || grey <= 0.0 {
+                continue;
+            }
+            let (sp, cp) = col_sin_cos[c];
+            let m = ((2 * c + 1) * cols / (2 * sw)).min(cols - 1);
+            acc[i * cols + m] += glam::DVec3::new(st * sp, ct, -st * cp) * (grey * w_row);
+        }
+    }
+    acc.iter()
+        .zip(centre)
+        .map(|(a, &c)| if a.length() > 0.0 { (rot * a.normalize().as_vec3()).into() } else { c })
+        .collect()
 }
 
 impl LightGrid {
@@ -84,11 +121,13 @@ impl LightGrid {
                 dirs[idx] = (rot * direction(theta, phi)).into();
             }
         }
+        let centroids = centroids(env, rows, cols, rot, &dirs);
         let mut g = LightGrid {
             rows,
             cols,
             yaw: yaw_deg.to_radians(),
             dirs,
+            centroids,
             solid_angle,
             radiance,
             ns: 1,
@@ -182,6 +221,32 @@ mod tests {
             assert!((e[0] - 2.0).abs() < 1e-4 && (e[2] - 0.5).abs() < 1e-4);
         }
         assert!((g.energy() - 3.5 / 3.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_cell_light_sits_at_its_energy_centroid() {
+        // One bright texel (a sun) off its cell's centre, on a dim uniform sky.
+        let mut env = Envmap::new(256, 128, [0.01; 3]);
+        let (row, col) = (37, 201);
+        env.data[row * 256 + col] = [500.0; 3];
+        let sun = env.texel_direction(row, col);
+        for yaw in [0.0f32, 73.0] {
+            let g = LightGrid::from_envmap(&env, 16, 32, yaw, 1);
+            let rot = Quat::from_rotation_y(yaw.to_radians());
+            let m = g.cell_of(rot * sun);
+            let off_centre = Vec3::from(g.dirs[m]).angle_between(rot * sun).to_degrees();
+            let at = Vec3::from(g.centroids[m]).angle_between(rot * sun).to_degrees();
+            assert!(off_centre > 2.0, "the sun is {off_centre}° from its cell's centre");
+            assert!(at < 0.05, "yaw {yaw}: the sun's cell light is {at}° from the sun");
+            // The other cells hold the uniform sky: their centroids stay within their cells.
+            for k in (0..g.len()).filter(|&k| k != m) {
+                assert_eq!(g.cell_of(g.centroids[k].into()), k, "cell {k}");
+                assert!(Vec3::from(g.centroids[k]).is_normalized());
+            }
+        }
+        // A black envmap keeps the cell centres.
+        let g = LightGrid::from_envmap(&Envmap::new(64, 32, [0.0; 3]), 16, 32, 0.0, 1);
+        assert_eq!(g.centroids, g.dirs);
     }
 
     #[test]

@@ -73,12 +73,13 @@ pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
     (out, kept / total)
 }
 
-/// Directional lights of the kept grid cells.
+/// Directional lights of the kept grid cells, each from its cell's energy centroid
+/// ([`LightGrid::centroids`]) with the cell's irradiance E_m ω_m.
 pub fn grid_lights(grid: &LightGrid, cells: &[usize]) -> Vec<Light> {
     cells
         .iter()
         .map(|&m| Light::Directional {
-            direction: grid.dirs[m],
+            direction: grid.centroids[m],
             irradiance: grid.radiance[m].map(|r| r * grid.solid_angle[m]),
         })
         .collect()
