@@ -466,6 +466,26 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     assert!(at >= 40, "the best point is from the resumed part, got step {at}");
     let ck = std::fs::read(on.path(".ckpt.safetensors")).unwrap();
     assert_eq!(relit::nn::weights::meta_field(&ck, "loss").as_deref(), Some("exposure"));
+    // Resumed on other targets (a teacher that renders differently: another cache key), the
+    // held-out curve and best point restart too; resumed on the same targets they go on.
+    let mut held = held;
+    let tk = relit::nn::train::TrainOptions { steps: 60, name: "student_targets".into(), ..on.clone() };
+    for f in [".ckpt.safetensors", ".ckpt.adam", ".ckpt.step", ".loss.csv", ".heldout.csv"] {
+        std::fs::copy(on.path(f), tk.path(f)).unwrap();
+    }
+    let held_steps = |o: &relit::nn::train::TrainOptions| -> Vec<String> {
+        let text = std::fs::read_to_string(o.path(".heldout.csv")).unwrap();
+        text.lines().skip(1).map(|l| l.split(',').next().unwrap().to_string()).collect()
+    };
+    held.targets = Some("renders-a".into());
+    relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Exposure, &tk, &dev()).unwrap();
+    assert_eq!(held_steps(&tk), ["50", "60"], "other targets restart the held-out curve");
+    let ck = std::fs::read(tk.path(".ckpt.safetensors")).unwrap();
+    assert_eq!(relit::nn::weights::meta_field(&ck, "targets").as_deref(), Some("renders-a"));
+    let tk2 = relit::nn::train::TrainOptions { steps: 70, ..tk.clone() };
+    relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Exposure, &tk2, &dev()).unwrap();
+    assert_eq!(held_steps(&tk2), ["50", "60", "70"], "the same targets go on");
+    held.targets = None;
     // A per-sample cap on the image loss: a cap no sample reaches changes nothing, one
     // every sample exceeds changes the update but not the loss the run reports (the sample's
     // own). It bounds image losses only, and must be a positive number.

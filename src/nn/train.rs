@@ -712,6 +712,10 @@ pub struct StudentData {
     pub heldout: usize,
     /// The capture's cameras (reference targets are images from them).
     pub cameras: Vec<crate::camera::Camera>,
+    /// What the targets are: the cache key they were rendered under (`DataOptions::cache`),
+    /// None for a set made without one. A student's checkpoints record it, and a run resumed
+    /// on other targets restarts its held-out curve and best point.
+    pub targets: Option<String>,
 }
 
 impl StudentData {
@@ -734,7 +738,11 @@ impl StudentData {
         let held = r.split_off(r_train);
         samples.extend(r);
         samples.extend(held);
-        Ok(StudentData { frames, samples, heldout: reference.heldout, cameras: reference.cameras })
+        let targets = match (teacher.targets, reference.targets) {
+            (Some(t), Some(r)) => Some(format!("{t}+{r}")),
+            _ => None,
+        };
+        Ok(StudentData { frames, samples, heldout: reference.heldout, cameras: reference.cameras, targets })
     }
 
     /// Samples before the held-out ones.
@@ -890,7 +898,8 @@ pub fn student_data(
         .progress_chars("=> "),
     );
     let cameras = cap.manifest.cameras.iter().map(|c| c.camera().map_err(NnError::from)).collect::<Result<_, _>>()?;
-    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras };
+    let targets = opts.cache.as_ref().map(|(_, key)| key.clone());
+    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras, targets };
     let mut colour = Vec::new();
     // Teacher texels are RGB; reference pixels RGBA (the image loss keeps the pixels where
     // the march's silhouette and the path tracer's agree).
@@ -1418,27 +1427,32 @@ pub fn train_student(
         crate::encode::write_atomic(&best_path, &bytes).map_err(NnError::io(&best_path))
     };
     // A run resumed under another loss (`--loss exposure` on from an `image` checkpoint)
-    // goes on from the weights, but its held-out losses so far are on another scale: its
+    // or on other targets (a teacher that renders differently: another cache key) goes on
+    // from the weights, but its held-out losses so far are against something else: its
     // held-out curve and best point start again at the resumed step.
-    let restart = start > 0 && {
-        let ck = opts.path(".ckpt.safetensors");
-        let was = std::fs::read(&ck).ok().and_then(|b| weights::meta_field(&b, "loss"));
+    let ck_bytes = if start > 0 { std::fs::read(opts.path(".ckpt.safetensors")).ok() } else { None };
+    let other_loss = ck_bytes.as_ref().is_some_and(|b| {
         // Checkpoints written before the field was recorded come from runs before
         // `exposure` existed.
-        match was {
+        match weights::meta_field(b, "loss") {
             Some(w) => w != space.name(),
             None => space == LossSpace::Exposure,
         }
-    };
-    if restart {
-        eprintln!(
-            "{}: the checkpoint at step {start} was trained under another loss; the held-out curve and best point \
-             restart there under `{}`",
-            opts.name,
-            space.name()
-        );
+    });
+    // A checkpoint from before the field was recorded cannot vouch for its targets: it
+    // counts as other targets wherever this run's are known.
+    let other_targets =
+        ck_bytes.as_ref().is_some_and(|b| weights::meta_field(b, "targets").as_deref() != data.targets.as_deref());
+    if other_loss || other_targets {
+        let why = if other_loss {
+            format!("under another loss; the held-out curve and best point restart there under `{}`", space.name())
+        } else {
+            "on other targets; the held-out curve and best point restart there".to_string()
+        };
+        eprintln!("{}: the checkpoint at step {start} was trained {why}", opts.name);
         curve.held.clear();
     }
+    let restart = other_loss || other_targets;
     if (start == 0 || restart) && !held.is_empty() {
         curve.held.push((start as f64, held_loss(&net, &mut views)));
         save_best(&net, start)?;
@@ -1470,7 +1484,9 @@ pub fn train_student(
                 }
                 curve.held.push(((step + 1) as f64, h));
             }
-            checkpoint(opts, &spec, &net, &optim, step + 1, &curve, &[("loss", space.name().to_string())])?;
+            let mut meta = vec![("loss", space.name().to_string())];
+            meta.extend(data.targets.clone().map(|t| ("targets", t)));
+            checkpoint(opts, &spec, &net, &optim, step + 1, &curve, &meta)?;
         }
     }
     pb.finish_and_clear();
