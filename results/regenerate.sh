@@ -24,6 +24,7 @@
 #   results/geometry/              relit bench iou (silhouette IoU, depth offsets, overlays)
 #   results/table2.md, .csv,
 #   results/error_breakdown.md,
+#   results/per_image.csv,
 #   results/figure7_*.png          relit eval over the procedural held-out envmaps
 #   results/envmap-files/          relit eval over the envmap files (RELIT_HDRI_DIR)
 #   results/reference/             relit eval with the path-tracer-trained student

@@ -293,9 +293,10 @@ fn run_eval(a: &EvalArgs) -> Result<()> {
     let bd =
         format!("# Where the error sits ({} tier, the images of table2.md)\n\n{}", a.tier, table.breakdown_markdown());
     crate::encode::write_atomic(&a.out.join("error_breakdown.md"), bd.as_bytes())?;
+    crate::encode::write_atomic(&a.out.join("per_image.csv"), table.per_image_csv().as_bytes())?;
     say!("{md}\n{bd}");
     eprintln!(
-        "eval: {:.1} s; wrote {}/table2.md, table2.csv, error_breakdown.md, figure7_*.png",
+        "eval: {:.1} s; wrote {}/table2.md, table2.csv, error_breakdown.md, per_image.csv, figure7_*.png",
         t0.elapsed().as_secs_f64(),
         a.out.display()
     );

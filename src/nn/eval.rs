@@ -271,6 +271,36 @@ pub struct Table {
     pub iou: BTreeMap<String, (f64, usize)>,
     /// (config, method) → (Σ error breakdown against the ground truth, images).
     pub breakdowns: BTreeMap<(String, String), (Breakdown, usize)>,
+    /// Every image's scores, in the order they were taken (`per_image.csv`): the means above
+    /// hide which envmap or pose an error comes from.
+    pub per_image: Vec<ImageRow>,
+}
+
+/// One method's scores on one ground-truth image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageRow {
+    pub config: String,
+    pub frame: usize,
+    pub camera: usize,
+    /// The capture's envmap spec (a preset string or a file path).
+    pub envmap: String,
+    pub method: String,
+    /// Against the ground truth on the pixels both masks cover (Table 2's metric).
+    pub mse_gt: f64,
+    /// Against the teacher on the march's pixels; None for the teacher itself.
+    pub mse_teacher: Option<f64>,
+    /// The breakdown's band and interior MSE against the ground truth.
+    pub mse_band: f64,
+    pub mse_interior: f64,
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 impl Table {
@@ -376,6 +406,26 @@ impl Table {
         s
     }
 
+    /// Every image's scores: one row per (config, frame, camera, method).
+    pub fn per_image_csv(&self) -> String {
+        let mut s = String::from("config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior\n");
+        for r in &self.per_image {
+            let t = r.mse_teacher.map_or(String::new(), |v| format!("{v:.6e}"));
+            s.push_str(&format!(
+                "{},{},{},{},{},{:.6e},{t},{:.6e},{:.6e}\n",
+                csv_field(&r.config),
+                r.frame,
+                r.camera,
+                csv_field(&r.envmap),
+                csv_field(&r.method),
+                r.mse_gt,
+                r.mse_band,
+                r.mse_interior
+            ));
+        }
+        s
+    }
+
     pub fn csv(&self) -> String {
         let mut s = String::from("config,method,against,mse,psnr,ssim,images\n");
         for ((c, m, a), (_, n)) in &self.cells {
@@ -429,6 +479,7 @@ pub fn evaluate(
                 )));
             };
             let e = envmap as usize;
+            let env_spec = &cap.manifest.envmaps[e].spec;
             if let std::collections::btree_map::Entry::Vacant(v) = envs.entry(e) {
                 let (env, _) = crate::envmap::sets::from_spec(&cap.manifest.envmaps[e].spec)?;
                 v.insert(LightGrid::from_envmap(&env, rows, cols, 0.0, 2));
@@ -524,16 +575,33 @@ pub fn evaluate(
                 e.1 += 1;
                 let teacher_img = images[0].1.clone();
                 for (m, img) in &images {
-                    if let Some(v) = metrics(img, &gt_rgb, &both, lv.width, lv.height) {
+                    let gt_m = metrics(img, &gt_rgb, &both, lv.width, lv.height);
+                    if let Some(v) = gt_m {
                         table.add(name, m, "gt", v);
                     }
-                    if let Some(b) = breakdown(img, &gt_rgb, &march_mask, &gt_mask, lv.width, lv.height) {
+                    let bd = breakdown(img, &gt_rgb, &march_mask, &gt_mask, lv.width, lv.height);
+                    if let Some(b) = bd {
                         table.add_breakdown(name, m, b);
                     }
+                    let mut t_mse = None;
                     if m != "teacher" {
                         if let Some(v) = metrics(img, &teacher_img, &march_mask, lv.width, lv.height) {
+                            t_mse = Some(v.mse);
                             table.add(name, m, "teacher", v);
                         }
+                    }
+                    if let (Some(g), Some(b)) = (gt_m, bd) {
+                        table.per_image.push(ImageRow {
+                            config: name.clone(),
+                            frame: f,
+                            camera: c,
+                            envmap: env_spec.clone(),
+                            method: m.clone(),
+                            mse_gt: g.mse,
+                            mse_teacher: t_mse,
+                            mse_band: b.mse_band,
+                            mse_interior: b.mse_interior,
+                        });
                     }
                 }
                 table.images += 1;
@@ -601,6 +669,33 @@ mod tests {
 
     /// A 20×20 image: a 12×12 true square; the march covers it shifted by one column. The
     /// method's colour is the truth × 0.5 in red, exact in green and blue.
+    #[test]
+    fn per_image_rows_are_one_csv_line_each() {
+        let row = |method: &str, envmap: &str, teacher: Option<f64>| ImageRow {
+            config: "both".into(),
+            frame: 3,
+            camera: 1,
+            envmap: envmap.into(),
+            method: method.into(),
+            mse_gt: 2.5e-3,
+            mse_teacher: teacher,
+            mse_band: 1.0e-2,
+            mse_interior: 1.25e-3,
+        };
+        let t = Table {
+            per_image: vec![row("teacher", "/hdri/studio.exr", None), row("ours", "/a,b/\"x\".exr", Some(5e-4))],
+            ..Table::default()
+        };
+        let csv = t.per_image_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], "config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior");
+        // The teacher has no score against itself: an empty field, not a zero.
+        assert_eq!(lines[1], "both,3,1,/hdri/studio.exr,teacher,2.500000e-3,,1.000000e-2,1.250000e-3");
+        // A path with a comma or a quote is one quoted field.
+        assert_eq!(lines[2], "both,3,1,\"/a,b/\"\"x\"\".exr\",ours,2.500000e-3,5.000000e-4,1.000000e-2,1.250000e-3");
+        assert_eq!(lines.len(), 3);
+    }
+
     #[test]
     fn breakdown_splits_band_interior_and_gain() {
         let (w, h) = (20, 20);
