@@ -169,8 +169,10 @@ fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
         assert!((fr.joint[0][i] - fl.joint[0][i]).abs() < 1e-4, "joint input {i}");
     }
     // Local directions of mirrored lights and eyes agree.
-    let light_r = Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3] };
-    let light_l = Light::Directional { direction: Vec3A::new(-0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3] };
+    let light_r =
+        Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3], parts: None };
+    let light_l =
+        Light::Directional { direction: Vec3A::new(-0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3], parts: None };
     let (r, stride) = (p.spec.uv_res / 2, 2);
     let mut xr = vec![0.0; 7 * r * r];
     let mut xl = vec![0.0; 7 * r * r];
@@ -317,6 +319,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let light = |k: f32| Light::Directional {
         direction: Vec3A::new(0.2, 0.9, 0.3).normalize(),
         irradiance: [k, 0.5 * k, 0.25 * k],
+        parts: None,
     };
     let mut base = Vec::new();
     t.colour(&fg, 0, &[light(1.0)], eye, &mut base);
@@ -341,7 +344,11 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     let three = [
         light(1.0),
         light(0.3),
-        Light::Directional { direction: Vec3A::new(-0.5, 0.2, 0.8).normalize(), irradiance: [0.2, 0.9, 0.4] },
+        Light::Directional {
+            direction: Vec3A::new(-0.5, 0.2, 0.8).normalize(),
+            irradiance: [0.2, 0.9, 0.4],
+            parts: None,
+        },
     ];
     let (mut fast_c, mut burn_c) = (Vec::new(), Vec::new());
     t.colour(&fg, 0, &three, eye, &mut fast_c);
@@ -831,7 +838,11 @@ fn a_fresh_teacher_is_direct_light_physics() {
     let scene = two_hands();
     let fg = FrameGeom::new(&p, &geoms, &scene).unwrap();
     let lights = [
-        Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.52).normalize(), irradiance: [1.0, 0.9, 0.8] },
+        Light::Directional {
+            direction: Vec3A::new(0.3, 0.8, 0.52).normalize(),
+            irradiance: [1.0, 0.9, 0.8],
+            parts: None,
+        },
         Light::Point { position: Vec3A::new(0.2, -0.3, 0.4), intensity: [0.05, 0.05, 0.06] },
     ];
     let eye = Vec3A::new(0.0, 0.1, 0.6);
@@ -904,8 +915,8 @@ fn a_fresh_teacher_is_direct_light_physics() {
             let v = (eye - fr.pos[i]).normalize_or_zero();
             let mut open = [0.0f32; 3];
             for l in &lights {
-                let (d, e) = l.at(fr.pos[i]);
-                let f = relit::subject::material::reflect_cos(fr.nrm[i], v, d, fr.albedo[i], fr.roughness[i], fr.f0);
+                let e = l.at(fr.pos[i]).1;
+                let f = l.reflect(fr.pos[i], fr.nrm[i], v, fr.albedo[i], fr.roughness[i], fr.f0);
                 for ch in 0..3 {
                     open[ch] += f[ch] * e[ch];
                 }

@@ -447,6 +447,9 @@ fn run_train_student(
             // The teacher's envmap lights sit at their cells' energy centroids (they sat at
             // the cell centres before): renders made either way differ.
             h.update(b"/lights-at-centroids");
+            // Its physics base sums each cell light's 4×4 parts (it took the whole cell at
+            // the centroid before).
+            h.update(b"/base-over-cell-parts");
         }
         h.update(&manifest);
         // Not the counts: each sample is drawn from its index and role, so a cache made

@@ -20,6 +20,14 @@ pub struct LightGrid {
     /// the centre along each axis; the teacher's directional lights sit here
     /// ([`crate::nn::teacher::grid_lights`]).
     pub centroids: Vec<Vec3A>,
+    /// Each cell split [`PARTS_SIDE`]² ways (the same grid at that many times the rows and
+    /// columns, whose cells nest in these): the parts' energy centroids and irradiances
+    /// E ω, `part_dirs[m * PARTS + k]`, summing to the cell's E_m ω_m. Where a light's
+    /// direction matters within a cell (a narrow lobe, a cell across a texel's horizon), the
+    /// teacher's physics base sums these ([`crate::nn::inputs::Light::reflect`]). Empty on
+    /// a grid built without them ([`LightGrid::from_envmap_without_parts`]).
+    pub part_dirs: Vec<Vec3A>,
+    pub part_irradiance: Vec<[f32; 3]>,
     pub solid_angle: Vec<f32>,
     pub radiance: Vec<[f32; 3]>,
     /// Sub-sampling of each cell (ns × ns sub-cells of equal solid angle) for the narrow
@@ -64,10 +72,42 @@ fn centroids(env: &Envmap, rows: usize, cols: usize, rot: Quat, centre: &[Vec3A]
         .collect()
 }
 
+/// Parts per side of a cell ([`LightGrid::part_dirs`]): at 16×32, parts 2.8° wide.
+pub const PARTS_SIDE: usize = 4;
+/// Parts per cell.
+pub const PARTS: usize = PARTS_SIDE * PARTS_SIDE;
+
 impl LightGrid {
     /// Area-weighted downsampling of `env` to rows × cols, rotated by `yaw_deg` about +Y,
-    /// with ns × ns specular sub-samples per cell.
+    /// with ns × ns specular sub-samples per cell and each cell's [`PARTS`].
     pub fn from_envmap(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
+        let mut g = LightGrid::downsample(env, rows, cols, yaw_deg, ns);
+        let fine = LightGrid::downsample(env, rows * PARTS_SIDE, cols * PARTS_SIDE, yaw_deg, 1);
+        g.part_dirs = Vec::with_capacity(rows * cols * PARTS);
+        g.part_irradiance = Vec::with_capacity(rows * cols * PARTS);
+        let fc = cols * PARTS_SIDE;
+        for i in 0..rows {
+            for m in 0..cols {
+                for a in 0..PARTS_SIDE {
+                    for b in 0..PARTS_SIDE {
+                        let f = (i * PARTS_SIDE + a) * fc + m * PARTS_SIDE + b;
+                        g.part_dirs.push(fine.centroids[f]);
+                        g.part_irradiance.push(fine.radiance[f].map(|r| r * fine.solid_angle[f]));
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// [`LightGrid::from_envmap`] without the parts (`part_dirs` empty), for the student's
+    /// frame path, which never reads them: a session's envmap or yaw change builds only this
+    /// grid. The teacher needs the parts ([`crate::nn::teacher::grid_lights`]).
+    pub fn from_envmap_without_parts(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
+        LightGrid::downsample(env, rows, cols, yaw_deg, ns)
+    }
+
+    fn downsample(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
         let (sw, sh) = (env.width, env.height);
         // Horizontal pass: mean over each target column's φ range, per source row.
         let mut tmp = vec![[0.0f64; 3]; sh * cols];
@@ -128,6 +168,8 @@ impl LightGrid {
             yaw: yaw_deg.to_radians(),
             dirs,
             centroids,
+            part_dirs: Vec::new(),
+            part_irradiance: Vec::new(),
             solid_angle,
             radiance,
             ns: 1,
@@ -247,6 +289,39 @@ mod tests {
         // A black envmap keeps the cell centres.
         let g = LightGrid::from_envmap(&Envmap::new(64, 32, [0.0; 3]), 16, 32, 0.0, 1);
         assert_eq!(g.centroids, g.dirs);
+    }
+
+    #[test]
+    fn a_cells_parts_nest_in_it_and_sum_to_it() {
+        let mut env = super::super::procedural::random(3, 512);
+        let (row, col) = (70, 301);
+        env.data[row * 512 + col] = [900.0; 3];
+        let sun = env.texel_direction(row, col);
+        for yaw in [0.0f32, 40.0] {
+            let g = LightGrid::from_envmap(&env, 16, 32, yaw, 1);
+            assert_eq!(g.part_dirs.len(), g.len() * PARTS);
+            for m in 0..g.len() {
+                let e = g.radiance[m].map(|r| r * g.solid_angle[m]);
+                let mut sum = [0.0f32; 3];
+                for k in 0..PARTS {
+                    assert_eq!(g.cell_of(g.part_dirs[m * PARTS + k].into()), m, "cell {m} part {k}");
+                    for c in 0..3 {
+                        sum[c] += g.part_irradiance[m * PARTS + k][c];
+                    }
+                }
+                for c in 0..3 {
+                    assert!((sum[c] - e[c]).abs() <= 1e-4 * e[c], "cell {m}: parts {sum:?} against {e:?}");
+                }
+            }
+            // The sun's energy sits in one part, at the sun.
+            let rot = Quat::from_rotation_y(yaw.to_radians());
+            let m = g.cell_of(rot * sun);
+            let k = (0..PARTS)
+                .max_by(|&a, &b| g.part_irradiance[m * PARTS + a][1].total_cmp(&g.part_irradiance[m * PARTS + b][1]))
+                .unwrap();
+            let at = Vec3::from(g.part_dirs[m * PARTS + k]).angle_between(rot * sun).to_degrees();
+            assert!(at < 0.05, "yaw {yaw}: the sun's part is {at}° from the sun");
+        }
     }
 
     #[test]

@@ -11,6 +11,7 @@ use super::infer::GpuDecoder;
 use super::march::{GpuPrim, MarchCamera};
 use super::{bind_entry as e, groups, Gpu, GpuError};
 use crate::camera::Camera;
+use crate::envmap::grid::PARTS;
 use crate::envmap::LightGrid;
 use crate::frame::{Knobs, Prepared, SceneHand};
 use crate::mvp::march::{Image, MarchPrim};
@@ -65,8 +66,8 @@ const _: () = assert!(std::mem::size_of::<GpuLight>() == 32);
 impl GpuLight {
     pub fn new(l: &Light) -> GpuLight {
         match *l {
-            Light::Directional { direction: d, irradiance: e } => {
-                GpuLight { a: [d.x, d.y, d.z, 0.0], b: [e[0], e[1], e[2], 0.0] }
+            Light::Directional { direction: d, irradiance: e, ref parts } => {
+                GpuLight { a: [d.x, d.y, d.z, 0.0], b: [e[0], e[1], e[2], f32::from(u8::from(parts.is_some()))] }
             }
             Light::Point { position: p, intensity: i } => {
                 GpuLight { a: [p.x, p.y, p.z, 1.0], b: [i[0], i[1], i[2], 0.0] }
@@ -75,8 +76,27 @@ impl GpuLight {
     }
 }
 
+/// A chunk's cell parts as `light_parts` in teacher.wgsl holds them: per light and part, its
+/// direction and its irradiance (zeros for a light without parts).
+pub fn gpu_parts(lights: &[Light]) -> Vec<[f32; 4]> {
+    let mut out = Vec::with_capacity(lights.len() * PARTS * 2);
+    for l in lights {
+        match l {
+            Light::Directional { parts: Some(p), .. } => {
+                for (d, e) in p.dirs.iter().zip(&p.irradiance) {
+                    out.push([d.x, d.y, d.z, 0.0]);
+                    out.push([e[0], e[1], e[2], 0.0]);
+                }
+            }
+            _ => out.extend(std::iter::repeat_n([0.0; 4], PARTS * 2)),
+        }
+    }
+    out
+}
+
 /// Lights per submission (`light_list`'s length in teacher.wgsl).
 pub const CHUNK: usize = 32;
+const _: () = assert!(CHUNK * PARTS * 32 <= 16 << 10, "light_parts fits a downlevel uniform binding");
 
 /// The shipped teacher, resident on one device.
 pub struct GpuTeacher {
@@ -95,6 +115,8 @@ pub struct GpuTeacher {
     voxels: wgpu::Buffer,
     params: wgpu::Buffer,
     lights: wgpu::Buffer,
+    /// The chunk's cell parts ([`gpu_parts`]).
+    parts: wgpu::Buffer,
     /// Per prepared hand: its texel frames and the shadow pass's bind group over them.
     frames: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
     /// Per prepared hand, for teachers with a physics base: the bind groups of
@@ -204,6 +226,7 @@ impl GpuTeacher {
             let dummy = gpu.storage("unused voxels", 16);
             let params = gpu.storage_uniform("shadow params", 48);
             let lights = gpu.storage_uniform("lights", (CHUNK * 32) as u64);
+            let parts = gpu.storage_uniform("light parts", (CHUNK * PARTS * 32) as u64);
             let planes = gpu.storage("light planes", (CHUNK * PLANES * n * 4) as u64);
             let layout = shadow.get_bind_group_layout(0);
             let mut frames = Vec::new();
@@ -226,6 +249,7 @@ impl GpuTeacher {
                         e(9, &fb),
                         e(10, &lights),
                         e(11, &planes),
+                        e(14, &parts),
                     ],
                 });
                 if let Some((pf, comb)) = &physics {
@@ -251,6 +275,7 @@ impl GpuTeacher {
                             e(10, &lights),
                             e(11, &planes),
                             e(12, &phys),
+                            e(14, &parts),
                         ],
                     );
                     let comb_bind = bind(comb, &[e(8, &params), e(12, &phys), e(13, &h.colour.colour)]);
@@ -283,6 +308,7 @@ impl GpuTeacher {
                 voxels,
                 params,
                 lights,
+                parts,
                 frames,
                 physics_binds,
                 phys: phys_sums,
@@ -423,6 +449,7 @@ impl GpuTeacher {
         for (c, chunk) in chunks.iter().enumerate().skip(start) {
             let gl: Vec<GpuLight> = chunk.iter().map(GpuLight::new).collect();
             gpu.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&gl));
+            gpu.queue.write_buffer(&self.parts, 0, bytemuck::cast_slice(&gpu_parts(chunk)));
             let p = ShadowParams {
                 eye: [eye.x, eye.y, eye.z, 0.0],
                 low: n as u32,

@@ -42,7 +42,8 @@ struct TexelFrame {
 }
 
 // Keep in sync with `GpuLight` in teacher.rs: w of `a` 0 directional (a: direction,
-// b: irradiance), 1 point (a: position, b: intensity).
+// b: irradiance; w of `b` 1 where the light has cell parts in `light_parts`), 1 point
+// (a: position, b: intensity).
 struct Light {
     a: vec4<f32>,
     b: vec4<f32>,
@@ -56,8 +57,13 @@ struct Light {
 @group(0) @binding(11) var<storage, read_write> light_planes: array<f32>;
 @group(0) @binding(12) var<storage, read_write> phys: array<vec4<f32>>;
 @group(0) @binding(13) var<storage, read_write> tex_colour: array<vec4<f32>>;
+// The chunk's cell parts (`gpu_parts` in teacher.rs): per light l and part k, its direction
+// at 2 (l · PARTS + k) and its irradiance at 2 (l · PARTS + k) + 1.
+@group(0) @binding(14) var<uniform> light_parts: array<vec4<f32>, 1024>;
 
 const PLANES: u32 = 13u;
+// `envmap::grid::PARTS`.
+const PARTS: u32 = 16u;
 const INV_PI: f32 = 0.31830987;
 // `subject::material::SPECULAR_CAP`.
 const SPECULAR_CAP: f32 = 8.0;
@@ -94,6 +100,23 @@ fn reflect_cos(n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>, albedo: vec3<f32>, ro
         }
     }
     return (albedo * fd + vec3<f32>(fs)) * nl;
+}
+
+// `nn::inputs::Light::reflect`: `reflect_cos` for light l of the chunk at p, per unit of its
+// irradiance; a light with cell parts sums them, Σ_k reflect_cos(d_k) E_k / E per channel.
+fn reflect_light(l: u32, p: vec3<f32>, n: vec3<f32>, wo: vec3<f32>, albedo: vec3<f32>, rough: f32, f0: f32) -> vec3<f32> {
+    let light = light_list[l];
+    if light.b.w == 0.0 {
+        let le = light_at(light, p);
+        return reflect_cos(n, wo, le[0], albedo, rough, f0);
+    }
+    var acc = vec3<f32>(0.0);
+    for (var k = 0u; k < PARTS; k++) {
+        let at = 2u * (l * PARTS + k);
+        acc += reflect_cos(n, wo, light_parts[at].xyz, albedo, rough, f0) * light_parts[at + 1u].xyz;
+    }
+    let e = light.b.xyz;
+    return select(vec3<f32>(0.0), acc / max(e, vec3<f32>(1e-30)), e > vec3<f32>(0.0));
 }
 
 // Direction toward a light from p and its irradiance there (facing it, unshadowed).
@@ -148,7 +171,7 @@ fn shadow(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
     let vdir = view_dir(p);
     let lv = local(f, ldir);
     let vv = local(f, vdir);
-    let b = reflect_cos(f.nrm.xyz, vdir, ldir, f.mat.xyz, f.mat.w, f.nrm.w) * trans;
+    let b = reflect_light(l, p, f.nrm.xyz, vdir, f.mat.xyz, f.mat.w, f.nrm.w) * trans;
     light_planes[base] = lv.x;
     light_planes[base + sp.low] = lv.y;
     light_planes[base + 2u * sp.low] = lv.z;
@@ -202,7 +225,7 @@ fn physics_full(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
         let wsum = ws[0] + ws[1] + ws[2] + ws[3];
         for (var l = 0u; l < sp.lights; l++) {
             let le = light_at(light_list[l], p);
-            let fr = reflect_cos(f.nrm.xyz, vdir, le[0], f.mat.xyz, f.mat.w, f.nrm.w);
+            let fr = reflect_light(l, p, f.nrm.xyz, vdir, f.mat.xyz, f.mat.w, f.nrm.w);
             if all(fr == vec3<f32>(0.0)) {
                 continue;
             }

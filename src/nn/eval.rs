@@ -242,8 +242,7 @@ pub fn direct_light_mesh_shadows(
                 let v = (eye - fr.pos[i]).normalize_or_zero();
                 for light in lights {
                     let (l, e) = light.at(fr.pos[i]);
-                    let f =
-                        crate::subject::material::reflect_cos(fr.nrm[i], v, l, fr.albedo[i], fr.roughness[i], fr.f0);
+                    let f = light.reflect(fr.pos[i], fr.nrm[i], v, fr.albedo[i], fr.roughness[i], fr.f0);
                     if f != [0.0; 3] && bvh.escapes(fr.pos[i] + fr.nrm[i] * eps, l) {
                         for ch in 0..3 {
                             c[ch] += f[ch] * e[ch];

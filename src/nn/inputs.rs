@@ -14,6 +14,7 @@
 //!   texel; `irradiance` gives that irradiance for each light.
 //! * **View** (3 ch): local view direction (the DRAM baseline's only view input).
 
+use crate::envmap::grid::PARTS;
 use crate::frame::HandTier;
 use crate::math::Side;
 use crate::mvp::march::{march_ray, MarchParams, MarchScene};
@@ -244,11 +245,21 @@ pub fn view_input(fr: &TexelFrames, eye: Vec3A, out: &mut [f32]) {
 }
 
 /// One light of the teacher: a point light (radiant intensity, W/sr per channel) or a
-/// directional light (irradiance on a surface facing it: E_m ω_m for an envmap cell).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// directional light (irradiance on a surface facing it: E_m ω_m for an envmap cell). An
+/// envmap cell's light also carries its parts ([`CellParts`]), which the physics base
+/// shades one by one.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Light {
     Point { position: Vec3A, intensity: [f32; 3] },
-    Directional { direction: Vec3A, irradiance: [f32; 3] },
+    Directional { direction: Vec3A, irradiance: [f32; 3], parts: Option<Box<CellParts>> },
+}
+
+/// An envmap cell's light split [`PARTS`] ways ([`crate::envmap::LightGrid::part_dirs`]):
+/// each part's direction and irradiance, summing to the light's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellParts {
+    pub dirs: [Vec3A; PARTS],
+    pub irradiance: [[f32; 3]; PARTS],
 }
 
 impl Light {
@@ -262,7 +273,28 @@ impl Light {
                 let r2 = d.length_squared().max(1e-8);
                 (d / r2.sqrt(), intensity.map(|i| i / r2))
             }
-            Light::Directional { direction, irradiance } => (direction, irradiance),
+            Light::Directional { direction, irradiance, .. } => (direction, irradiance),
+        }
+    }
+
+    /// [`reflect_cos`] at `p` for this light, per unit of its irradiance there: for a cell
+    /// with parts, Σ_k reflect_cos(d_k) E_k / E per channel. A lobe narrower than a cell (the
+    /// nails') or a cell across the horizon is shaded by where the cell's light comes from,
+    /// not by its centroid alone.
+    #[inline]
+    pub fn reflect(&self, p: Vec3A, n: Vec3A, wo: Vec3A, albedo: [f32; 3], roughness: f32, f0: f32) -> [f32; 3] {
+        match self {
+            Light::Directional { irradiance, parts: Some(parts), .. } => {
+                let mut acc = [0.0f32; 3];
+                for (d, e) in parts.dirs.iter().zip(&parts.irradiance) {
+                    let f = reflect_cos(n, wo, *d, albedo, roughness, f0);
+                    for c in 0..3 {
+                        acc[c] += f[c] * e[c];
+                    }
+                }
+                std::array::from_fn(|c| if irradiance[c] > 0.0 { acc[c] / irradiance[c] } else { 0.0 })
+            }
+            _ => reflect_cos(n, wo, self.at(p).0, albedo, roughness, f0),
         }
     }
 }
@@ -355,8 +387,8 @@ pub fn light_physics(
                 continue;
             }
             let (l, e) = light.at(fr.pos[i]);
-            let f =
-                reflect_cos(fr.nrm[i], (eye - fr.pos[i]).normalize_or_zero(), l, fr.albedo[i], fr.roughness[i], fr.f0);
+            let wo = (eye - fr.pos[i]).normalize_or_zero();
+            let f = light.reflect(fr.pos[i], fr.nrm[i], wo, fr.albedo[i], fr.roughness[i], fr.f0);
             if f == [0.0; 3] {
                 continue;
             }
@@ -382,9 +414,8 @@ pub fn light_physics(
     for (j, b) in low.iter_mut().enumerate() {
         let i = (j / r) * stride * res + (j % r) * stride;
         *b = if fr.ok[i] {
-            let (l, _) = light.at(fr.pos[i]);
-            let f =
-                reflect_cos(fr.nrm[i], (eye - fr.pos[i]).normalize_or_zero(), l, fr.albedo[i], fr.roughness[i], fr.f0);
+            let wo = (eye - fr.pos[i]).normalize_or_zero();
+            let f = light.reflect(fr.pos[i], fr.nrm[i], wo, fr.albedo[i], fr.roughness[i], fr.f0);
             f.map(|v| v * trans[j])
         } else {
             [0.0; 3]
@@ -448,6 +479,89 @@ pub fn upsample_adjoint(full: &[[f32; 3]], res: usize, stride: usize, low: &mut 
         for (j, w) in upsample_taps(i, res, stride) {
             for c in 0..3 {
                 low[j][c] += w * g[c];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envmap::{procedural, LightGrid};
+
+    /// The physics base's specular term for an envmap's cell lights against the same BRDF
+    /// summed over every envmap texel, at views and normals that reflect the brightest texel
+    /// (a 6° sun, a softbox): the cells' parts get it within a few per cent, where one light
+    /// per cell at its centroid misses a narrow lobe by a factor.
+    #[test]
+    fn cell_parts_shade_a_narrow_lobe_as_the_envmap_does() {
+        let f0 = 0.028;
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 1_000_000) as f32 / 1e6 - 0.5
+        };
+        for (name, env) in
+            [("sky", procedural::sky(40.0, 30.0, 6.0, 300.0, 0.3, 512)), ("studio", procedural::studio(3, 20.0, 512))]
+        {
+            let g = LightGrid::from_envmap(&env, 16, 32, 0.0, 1);
+            let cells: Vec<usize> = (0..g.len()).collect();
+            let lights = crate::nn::teacher::grid_lights(&g, &cells);
+            let whole: Vec<Light> = lights
+                .iter()
+                .map(|l| match *l {
+                    Light::Point { .. } => l.clone(),
+                    Light::Directional { direction, irradiance, .. } => {
+                        Light::Directional { direction, irradiance, parts: None }
+                    }
+                })
+                .collect();
+            let brightest = (0..env.data.len()).max_by(|&a, &b| env.data[a][1].total_cmp(&env.data[b][1])).unwrap();
+            let src = Vec3A::from(env.texel_direction(brightest / env.width, brightest % env.width));
+            for rough in [0.15f32, 0.45] {
+                let (mut t2, mut e_parts, mut e_whole) = (0.0f64, 0.0f64, 0.0f64);
+                let mut k = 0;
+                while k < 120 {
+                    let wo = Vec3A::new(rnd(), rnd(), rnd()).normalize_or_zero();
+                    let n =
+                        ((wo + src).normalize_or_zero() + Vec3A::new(rnd(), rnd(), rnd()) * 0.3).normalize_or_zero();
+                    if n.dot(wo) < 0.05 {
+                        continue;
+                    }
+                    k += 1;
+                    let mut truth = 0.0f64;
+                    for r in 0..env.height {
+                        let dw = env.texel_solid_angle(r) as f64;
+                        for c in 0..env.width {
+                            let wi = Vec3A::from(env.texel_direction(r, c));
+                            if n.dot(wi) > 0.0 {
+                                let f = reflect_cos(n, wo, wi, [0.0; 3], rough, f0)[1] as f64;
+                                truth += f * env.data[r * env.width + c][1] as f64 * dw;
+                            }
+                        }
+                    }
+                    let sum = |ls: &[Light]| -> f64 {
+                        ls.iter()
+                            .map(|l| {
+                                (l.reflect(Vec3A::ZERO, n, wo, [0.0; 3], rough, f0)[1] * l.at(Vec3A::ZERO).1[1]) as f64
+                            })
+                            .sum()
+                    };
+                    t2 += truth * truth;
+                    e_parts += (sum(&lights) - truth).powi(2);
+                    e_whole += (sum(&whole) - truth).powi(2);
+                }
+                let (parts, whole) = ((e_parts / t2).sqrt(), (e_whole / t2).sqrt());
+                // Measured: parts 0.041 / 0.042 on the nails (roughness 0.15), 0.016 / 0.008 on
+                // the skin; whole cells 0.83 / 0.85 and 0.39 / 0.23 (sky / studio). A sun much
+                // smaller than a part is one light either way (its cell's centroid is the sun).
+                let bound = if rough < 0.2 { 0.12 } else { 0.05 };
+                assert!(
+                    parts < bound && parts < 0.35 * whole,
+                    "{name}, roughness {rough}: parts {parts:.3}, whole cells {whole:.3}"
+                );
             }
         }
     }

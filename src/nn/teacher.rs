@@ -74,13 +74,22 @@ pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
 }
 
 /// Directional lights of the kept grid cells, each from its cell's energy centroid
-/// ([`LightGrid::centroids`]) with the cell's irradiance E_m ω_m.
+/// ([`LightGrid::centroids`]) with the cell's irradiance E_m ω_m, and its parts
+/// ([`LightGrid::part_dirs`]) for the physics base. A grid built without parts gives lights
+/// without them, which the base shades at the centroid (the teacher before the parts).
 pub fn grid_lights(grid: &LightGrid, cells: &[usize]) -> Vec<Light> {
+    use crate::envmap::grid::PARTS;
     cells
         .iter()
         .map(|&m| Light::Directional {
             direction: grid.centroids[m],
             irradiance: grid.radiance[m].map(|r| r * grid.solid_angle[m]),
+            parts: (grid.part_dirs.len() == grid.len() * PARTS).then(|| {
+                Box::new(super::inputs::CellParts {
+                    dirs: std::array::from_fn(|k| grid.part_dirs[m * PARTS + k]),
+                    irradiance: std::array::from_fn(|k| grid.part_irradiance[m * PARTS + k]),
+                })
+            }),
         })
         .collect()
 }

@@ -119,7 +119,7 @@ impl Session {
         metrics::counter!("relit_cache_lookups_total", "cache" => "envmap", "result" => if hit { "hit" } else { "miss" }).increment(1);
         if !hit {
             let (env, yaw) = self.env.resolve()?;
-            let g = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], yaw, self.open.knobs.spec_sub);
+            let g = LightGrid::from_envmap_without_parts(&env, spec.env[0], spec.env[1], yaw, self.open.knobs.spec_sub);
             let s = ShadingGrid::new(&g);
             self.grid = Some((key, g, s));
         }
