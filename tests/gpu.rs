@@ -843,9 +843,12 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     let saved = saved.unwrap();
     let chunks = r.lights.div_ceil(relit::gpu::teacher::CHUNK);
     assert_eq!((saved.chunks, saved.total, saved.hands.len()), (1, chunks, 2));
-    let bytes = saved.to_bytes();
-    assert_eq!(GpuSums::from_bytes(&bytes).as_ref(), Some(&saved));
-    assert!(GpuSums::from_bytes(&bytes[..bytes.len() - 4]).is_none(), "a truncated checkpoint is not read");
+    let key = relit::nn::teacher::renders_key(b"these weights");
+    let bytes = saved.to_bytes(&key);
+    assert_eq!(GpuSums::from_bytes(&bytes, &key).as_ref(), Some(&saved));
+    assert!(GpuSums::from_bytes(&bytes[..bytes.len() - 4], &key).is_none(), "a truncated checkpoint is not read");
+    let other = relit::nn::teacher::renders_key(b"other weights");
+    assert!(GpuSums::from_bytes(&bytes, &other).is_none(), "another teacher's checkpoint is not read");
     let mut seen = Vec::new();
     gt.colour_resume(&scene, &lg, share, cam.position(), Some(&saved), &mut |d, n, _| {
         seen.push((d, n));

@@ -1023,8 +1023,14 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
     let dir = std::env::temp_dir().join(format!("relit-teacher-ckpt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("partial.bin");
-    relit::server::jobs::write_teacher_partial(&path, &before, &cur).unwrap();
-    let mut sums = relit::server::jobs::read_teacher_partial(&path).unwrap();
+    let key = relit::nn::teacher::renders_key(relit::nn::shipped::TEACHER);
+    relit::server::jobs::write_teacher_partial(&path, &key, &before, &cur).unwrap();
+    // Another teacher's sums (other weights, or the same weights lighting envmaps another
+    // way) are not resumed from.
+    let other = relit::nn::teacher::renders_key(b"other weights");
+    assert_ne!(other, key);
+    assert!(relit::server::jobs::read_teacher_partial(&path, &other).is_none());
+    let mut sums = relit::server::jobs::read_teacher_partial(&path, &key).unwrap();
     assert_eq!(sums[0], before[0]);
     let mut seen = Vec::new();
     let (done, resumed, _) = render(&mut sums, usize::MAX, &mut seen);
@@ -1035,11 +1041,11 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
     // A truncated or foreign checkpoint is not read as one.
     let bytes = std::fs::read(&path).unwrap();
     std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
-    assert!(relit::server::jobs::read_teacher_partial(&path).is_none());
+    assert!(relit::server::jobs::read_teacher_partial(&path, &key).is_none());
     let mut img = relit::mvp::march::Image::default();
     img.resize(4, 4);
     relit::server::jobs::write_partial(&path, &img, 2).unwrap();
-    assert!(relit::server::jobs::read_teacher_partial(&path).is_none());
+    assert!(relit::server::jobs::read_teacher_partial(&path, &key).is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

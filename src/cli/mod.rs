@@ -444,12 +444,10 @@ fn run_train_student(
         let mut h = sha2::Sha256::new();
         if targets == Targets::Teacher {
             h.update(&teacher_bytes);
-            // The teacher's envmap lights sit at their cells' energy centroids (they sat at
-            // the cell centres before): renders made either way differ.
-            h.update(b"/lights-at-centroids");
-            // Its physics base sums each cell light's 4×4 parts (it took the whole cell at
-            // the centroid before).
-            h.update(b"/base-over-cell-parts");
+            // How the teacher lights envmaps (its lights at the cells' energy centroids, its
+            // base over each cell's parts; neither before): renders made otherwise differ.
+            h.update(b"/");
+            h.update(crate::nn::teacher::ENVMAP_LIGHTING.as_bytes());
         }
         h.update(&manifest);
         // Not the counts: each sample is drawn from its index and role, so a cache made

@@ -143,10 +143,14 @@ pub struct GpuSums {
 }
 
 impl GpuSums {
-    /// A JSON header line (`chunks`, `total`, each hand's two lengths), then the floats.
-    pub fn to_bytes(&self) -> Vec<u8> {
+    /// A JSON header line (`chunks`, `total`, each hand's two lengths, and `key`, the
+    /// teacher's [`crate::nn::teacher::renders_key`]), then the floats.
+    pub fn to_bytes(&self, key: &str) -> Vec<u8> {
         let lens: Vec<[usize; 2]> = self.hands.iter().map(|(l, p)| [l.len(), p.len()]).collect();
-        let head = serde_json::json!({ "gpu_teacher": { "chunks": self.chunks, "total": self.total, "hands": lens } });
+        let head = serde_json::json!({
+            "gpu_teacher": { "chunks": self.chunks, "total": self.total, "hands": lens },
+            "key": key,
+        });
         let mut out = serde_json::to_vec(&head).expect("header");
         out.push(b'\n');
         for (l, p) in &self.hands {
@@ -157,10 +161,14 @@ impl GpuSums {
         out
     }
 
-    /// What [`GpuSums::to_bytes`] wrote; None for anything else (truncated, non-finite).
-    pub fn from_bytes(bytes: &[u8]) -> Option<GpuSums> {
+    /// What [`GpuSums::to_bytes`] wrote with this `key`; None for anything else (truncated,
+    /// non-finite, another teacher's).
+    pub fn from_bytes(bytes: &[u8], key: &str) -> Option<GpuSums> {
         let nl = bytes.iter().position(|&b| b == b'\n')?;
         let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+        if head["key"].as_str() != Some(key) {
+            return None;
+        }
         let h = &head["gpu_teacher"];
         let (chunks, total) = (h["chunks"].as_u64()? as usize, h["total"].as_u64()? as usize);
         let mut f = bytes[nl + 1..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));

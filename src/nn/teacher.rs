@@ -73,6 +73,20 @@ pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
     (out, kept / total)
 }
 
+/// How the teacher lights an envmap, named for whatever keeps its renders or light sums
+/// across runs (the students' target cache, teacher jobs' checkpoints): its lights sit at
+/// their cells' energy centroids and its physics base shades each cell's parts. Renders or
+/// sums made another way are not read as these.
+pub const ENVMAP_LIGHTING: &str = "lights-at-centroids/base-over-cell-parts";
+
+/// The key of a teacher's renders: the SHA-256 of its weight file and [`ENVMAP_LIGHTING`].
+pub fn renders_key(weights: &[u8]) -> String {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(weights);
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    format!("{hex}/{ENVMAP_LIGHTING}")
+}
+
 /// Directional lights of the kept grid cells, each from its cell's energy centroid
 /// ([`LightGrid::centroids`]) with the cell's irradiance E_m ω_m, and its parts
 /// ([`LightGrid::part_dirs`]) for the physics base. A grid built without parts gives lights

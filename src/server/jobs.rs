@@ -454,6 +454,9 @@ impl Jobs {
                 self.slice(e)
             };
             let partial = dir.join("partial.bin");
+            // A checkpoint holds light sums of this teacher only: its weights and how it lights
+            // envmaps (a job killed under another build starts over).
+            let key = crate::nn::teacher::renders_key(crate::nn::shipped::TEACHER);
             // With a GPU worker, the teacher's per-light network and shadows run there too.
             let r = match self.pool.as_ref().and_then(|p| p.device()) {
                 Some(dev) => {
@@ -468,7 +471,7 @@ impl Jobs {
                     // The device's light sums are checkpointed per chunk (every 2 s at most)
                     // and restored on resume: the straight run's sums, bit for bit.
                     let resume =
-                        std::fs::read(&partial).ok().and_then(|b| crate::gpu::teacher::GpuSums::from_bytes(&b));
+                        std::fs::read(&partial).ok().and_then(|b| crate::gpu::teacher::GpuSums::from_bytes(&b, &key));
                     if let Some(s) = &resume {
                         metrics::counter!("relit_teacher_jobs_resumed_total").increment(1);
                         tracing::info!("job {id} resumes its device teacher sums at chunk {} of {}", s.chunks, s.total);
@@ -486,7 +489,8 @@ impl Jobs {
                         &mut |d, n, sums| {
                             if d < n && saved.elapsed() >= CHECKPOINT_EVERY {
                                 let w = sums().map_err(JobError::from).and_then(|s| {
-                                    crate::encode::write_atomic(&partial, &s.to_bytes()).map_err(JobError::io(&partial))
+                                    crate::encode::write_atomic(&partial, &s.to_bytes(&key))
+                                        .map_err(JobError::io(&partial))
                                 });
                                 if let Err(e) = w {
                                     failed = Some(e);
@@ -505,7 +509,7 @@ impl Jobs {
                 None => {
                     // The CPU teacher checkpoints its light sums per hand (every 2 s at most)
                     // and resumes from them: bit for bit the straight run's sums.
-                    let mut sums = read_teacher_partial(&partial).unwrap_or_default();
+                    let mut sums = read_teacher_partial(&partial, &key).unwrap_or_default();
                     if sums.iter().any(|s| s.lights > 0) {
                         metrics::counter!("relit_teacher_jobs_resumed_total").increment(1);
                         let done: usize = sums.iter().map(|s| s.lights).sum();
@@ -525,7 +529,7 @@ impl Jobs {
                         &mut sums,
                         &mut |d, n, before, cur| {
                             if saved.elapsed() >= CHECKPOINT_EVERY {
-                                if let Err(err) = write_teacher_partial(&partial, before, cur) {
+                                if let Err(err) = write_teacher_partial(&partial, &key, before, cur) {
                                     failed = Some(JobError::Io { path: partial.clone(), source: err });
                                     return false;
                                 }
@@ -592,11 +596,13 @@ impl Jobs {
     }
 }
 
-/// A teacher job's checkpoint: a JSON header line {"teacher": [{"lights", "low", "base"}, …]}
-/// (per hand: lights summed, then the lengths of its sums), then little-endian f32 RGB of
-/// each hand's low-resolution sum and base sum in turn (written atomically).
+/// A teacher job's checkpoint: a JSON header line {"teacher": [{"lights", "low", "base"}, …],
+/// "key"} (per hand: lights summed, then the lengths of its sums; `key` the teacher's
+/// [`crate::nn::teacher::renders_key`]), then little-endian f32 RGB of each hand's
+/// low-resolution sum and base sum in turn (written atomically).
 pub fn write_teacher_partial(
     path: &Path,
+    key: &str,
     finished: &[crate::nn::teacher::HandSums],
     current: &crate::nn::teacher::HandSums,
 ) -> std::io::Result<()> {
@@ -605,7 +611,7 @@ pub fn write_teacher_partial(
         .iter()
         .map(|h| serde_json::json!({ "lights": h.lights, "low": h.low.len(), "base": h.base.len() }))
         .collect();
-    let mut bytes = serde_json::to_vec(&serde_json::json!({ "teacher": head })).expect("header");
+    let mut bytes = serde_json::to_vec(&serde_json::json!({ "teacher": head, "key": key })).expect("header");
     bytes.push(b'\n');
     for h in hands {
         for v in h.low.iter().chain(&h.base).flatten() {
@@ -615,12 +621,15 @@ pub fn write_teacher_partial(
     crate::encode::write_atomic(path, &bytes)
 }
 
-/// A teacher checkpoint's per-hand sums; None when there is none or it is not one whole file
-/// this code wrote (then the job starts over).
-pub fn read_teacher_partial(path: &Path) -> Option<Vec<crate::nn::teacher::HandSums>> {
+/// A teacher checkpoint's per-hand sums; None when there is none, it is not one whole file
+/// this code wrote, or another teacher's (another `key`): then the job starts over.
+pub fn read_teacher_partial(path: &Path, key: &str) -> Option<Vec<crate::nn::teacher::HandSums>> {
     let bytes = std::fs::read(path).ok()?;
     let nl = bytes.iter().position(|&b| b == b'\n')?;
     let head: serde_json::Value = serde_json::from_slice(&bytes[..nl]).ok()?;
+    if head["key"].as_str() != Some(key) {
+        return None;
+    }
     let mut body = bytes[nl + 1..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
     let want: usize = head["teacher"]
         .as_array()?
