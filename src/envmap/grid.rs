@@ -30,10 +30,15 @@ pub struct LightGrid {
     pub part_irradiance: Vec<[f32; 3]>,
     pub solid_angle: Vec<f32>,
     pub radiance: Vec<[f32; 3]>,
-    /// Sub-sampling of each cell (ns × ns sub-cells of equal solid angle) for the narrow
-    /// specular lobes; `sub_dirs[m * ns² + k]`, each of solid angle ω_m / ns².
+    /// Sub-sampling of each cell for the narrow specular lobes of the student's features
+    /// ([`crate::features::shading`]): the same grid at ns times the rows and columns, whose
+    /// cells nest in these. `sub_dirs[m * ns² + k]` is sub-cell k's energy centroid, and
+    /// `sub_share[m * ns² + k]` its share of the cell's grey irradiance (its share of the
+    /// cell's solid angle where the cell is black): a softbox that fills part of a cell
+    /// lights the lobes from where it is. Empty at ns = 1.
     pub ns: usize,
     pub sub_dirs: Vec<Vec3A>,
+    pub sub_share: Vec<f32>,
 }
 
 /// Length of the overlap of intervals [a0, a1] and [b0, b1].
@@ -81,8 +86,8 @@ impl LightGrid {
     /// Area-weighted downsampling of `env` to rows × cols, rotated by `yaw_deg` about +Y,
     /// with ns × ns specular sub-samples per cell and each cell's [`PARTS`].
     pub fn from_envmap(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
-        let mut g = LightGrid::downsample(env, rows, cols, yaw_deg, ns);
-        let fine = LightGrid::downsample(env, rows * PARTS_SIDE, cols * PARTS_SIDE, yaw_deg, 1);
+        let mut g = LightGrid::from_envmap_without_parts(env, rows, cols, yaw_deg, ns);
+        let fine = LightGrid::downsample(env, rows * PARTS_SIDE, cols * PARTS_SIDE, yaw_deg);
         g.part_dirs = Vec::with_capacity(rows * cols * PARTS);
         g.part_irradiance = Vec::with_capacity(rows * cols * PARTS);
         let fc = cols * PARTS_SIDE;
@@ -104,10 +109,34 @@ impl LightGrid {
     /// frame path, which never reads them: a session's envmap or yaw change builds only this
     /// grid. The teacher needs the parts ([`crate::nn::teacher::grid_lights`]).
     pub fn from_envmap_without_parts(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
-        LightGrid::downsample(env, rows, cols, yaw_deg, ns)
+        let mut g = LightGrid::downsample(env, rows, cols, yaw_deg);
+        let ns = ns.max(1);
+        g.ns = ns;
+        if ns > 1 {
+            let fine = LightGrid::downsample(env, rows * ns, cols * ns, yaw_deg);
+            let fc = cols * ns;
+            let grey = |e: [f32; 3], w: f32| (e[0] as f64 + e[1] as f64 + e[2] as f64) * w as f64;
+            for i in 0..rows {
+                for m in 0..cols {
+                    let subs = (0..ns).flat_map(|a| (0..ns).map(move |b| (i * ns + a) * fc + m * ns + b));
+                    let total: f64 = subs.clone().map(|f| grey(fine.radiance[f], fine.solid_angle[f])).sum();
+                    let omega: f64 = subs.clone().map(|f| fine.solid_angle[f] as f64).sum();
+                    for f in subs {
+                        g.sub_dirs.push(fine.centroids[f]);
+                        g.sub_share.push(if total > 0.0 {
+                            (grey(fine.radiance[f], fine.solid_angle[f]) / total) as f32
+                        } else {
+                            (fine.solid_angle[f] as f64 / omega) as f32
+                        });
+                    }
+                }
+            }
+        }
+        g
     }
 
-    fn downsample(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32, ns: usize) -> LightGrid {
+    /// The area-weighted rows × cols grid, its centroids, and no sub-cells or parts.
+    fn downsample(env: &Envmap, rows: usize, cols: usize, yaw_deg: f32) -> LightGrid {
         let (sw, sh) = (env.width, env.height);
         // Horizontal pass: mean over each target column's φ range, per source row.
         let mut tmp = vec![[0.0f64; 3]; sh * cols];
@@ -162,7 +191,7 @@ impl LightGrid {
             }
         }
         let centroids = centroids(env, rows, cols, rot, &dirs);
-        let mut g = LightGrid {
+        LightGrid {
             rows,
             cols,
             yaw: yaw_deg.to_radians(),
@@ -174,30 +203,7 @@ impl LightGrid {
             radiance,
             ns: 1,
             sub_dirs: Vec::new(),
-        };
-        g.set_subsamples(ns);
-        g
-    }
-
-    /// (Re)build the specular sub-sample directions: ns rows equal in cos θ × ns columns.
-    pub fn set_subsamples(&mut self, ns: usize) {
-        let ns = ns.max(1);
-        self.ns = ns;
-        self.sub_dirs.clear();
-        let rot = Quat::from_rotation_y(self.yaw);
-        for i in 0..self.rows {
-            let c0 = (PI * i as f32 / self.rows as f32).cos();
-            let c1 = (PI * (i + 1) as f32 / self.rows as f32).cos();
-            for m in 0..self.cols {
-                for a in 0..ns {
-                    let cz = c0 + (c1 - c0) * (a as f32 + 0.5) / ns as f32;
-                    let theta = cz.clamp(-1.0, 1.0).acos();
-                    for b in 0..ns {
-                        let phi = TAU * (m as f32 + (b as f32 + 0.5) / ns as f32) / self.cols as f32 - PI;
-                        self.sub_dirs.push((rot * direction(theta, phi)).into());
-                    }
-                }
-            }
+            sub_share: Vec::new(),
         }
     }
 
@@ -325,14 +331,31 @@ mod tests {
     }
 
     #[test]
-    fn subsamples_cover_their_cell() {
+    fn subsamples_cover_their_cell_and_share_its_light() {
         let env = Envmap::new(64, 32, [1.0; 3]);
         let g = LightGrid::from_envmap(&env, 16, 32, 30.0, 3);
         assert_eq!(g.sub_dirs.len(), 16 * 32 * 9);
+        assert_eq!(g.sub_share.len(), 16 * 32 * 9);
         for m in (0..g.len()).step_by(37) {
+            let sum: f32 = g.sub_share[m * 9..(m + 1) * 9].iter().sum();
+            assert!((sum - 1.0).abs() < 1e-5, "cell {m}: shares sum to {sum}");
             for k in 0..9 {
                 assert_eq!(g.cell_of(g.sub_dirs[m * 9 + k].into()), m);
             }
         }
+        // A sun off its cell's centre: its sub-cell holds nearly all the cell's light, and
+        // that sub-cell's direction is the sun's.
+        let mut env = Envmap::new(512, 256, [0.01; 3]);
+        let (row, col) = (75, 403);
+        env.data[row * 512 + col] = [800.0; 3];
+        let sun = Vec3A::from(env.texel_direction(row, col));
+        let g = LightGrid::from_envmap_without_parts(&env, 16, 32, 0.0, 2);
+        let m = g.cell_of(sun.into());
+        let k = (0..4).max_by(|&a, &b| g.sub_share[m * 4 + a].total_cmp(&g.sub_share[m * 4 + b])).unwrap();
+        assert!(g.sub_share[m * 4 + k] > 0.95, "{:?}", &g.sub_share[m * 4..m * 4 + 4]);
+        assert!(g.sub_dirs[m * 4 + k].angle_between(sun).to_degrees() < 0.1);
+        // Without sub-sampling there are no sub-cells.
+        let g = LightGrid::from_envmap_without_parts(&env, 16, 32, 0.0, 1);
+        assert!(g.sub_dirs.is_empty() && g.sub_share.is_empty());
     }
 }

@@ -154,6 +154,13 @@ impl FrameState {
                 fkey = (fkey ^ c.to_bits() as u64).wrapping_mul(FNV);
             }
         }
+        // Where each cell's light sits within it: two envmaps whose cells hold the same light
+        // can place it differently.
+        for (d, s) in sgrid.sub_dirs.iter().zip(&sgrid.sub_share) {
+            for v in [d.x, d.y, d.z, *s] {
+                fkey = (fkey ^ v.to_bits() as u64).wrapping_mul(FNV);
+            }
+        }
         fkey ^= (sgrid.ns as u64) << 40 ^ (self.knobs.visibility.shading_factor().unwrap_or(0) as u64) << 48;
         let features = self.last_features != Some(fkey);
         if features {

@@ -195,7 +195,7 @@ impl GpuHand {
         gpu.queue.write_buffer(&self.cells, 0, bytemuck::cast_slice(&self.cell_buf));
         if ns2 > 1 {
             self.sub_buf.clear();
-            self.sub_buf.extend(grid.sub_dirs.iter().map(|d| [d.x, d.y, d.z, 0.0]));
+            self.sub_buf.extend(grid.sub_dirs.iter().zip(&grid.sub_share).map(|(d, s)| [d.x, d.y, d.z, *s]));
             gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&self.sub_buf));
         }
         self.trace = false;

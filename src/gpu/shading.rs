@@ -40,9 +40,9 @@ pub fn cells(grid: &ShadingGrid, vis: Option<&VisDirections>, out: &mut Vec<Shad
     }));
 }
 
-/// The grid's specular sub-directions as vec4s.
+/// The grid's specular sub-directions as vec4s, each with its share of its cell's light in w.
 pub fn sub_dirs(grid: &ShadingGrid) -> Vec<[f32; 4]> {
-    grid.sub_dirs.iter().map(|d| [d.x, d.y, d.z, 0.0]).collect()
+    grid.sub_dirs.iter().zip(&grid.sub_share).map(|(d, s)| [d.x, d.y, d.z, *s]).collect()
 }
 
 /// Visibility bits as u32 words (each u64 word as its low, then high half).
@@ -56,7 +56,7 @@ pub fn params(grid: &ShadingGrid, vis_words: usize, eye: glam::Vec3A, count: usi
     let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);
     ShadeParams {
         eye: [eye.x, eye.y, eye.z, 0.0],
-        norm: [norm[0], norm[1], norm[2], 1.0 / (grid.ns * grid.ns) as f32],
+        norm: [norm[0], norm[1], norm[2], 0.0],
         count: count as u32,
         cells: grid.dirs.len() as u32,
         ns: grid.ns as u32,

@@ -6,7 +6,7 @@
 // Keep in sync with `ShadeParams` in shading.rs.
 struct Params {
     eye: vec4<f32>,
-    // (α+1)/(2π) per lobe, then the sub-sample weight 1/ns².
+    // (α+1)/(2π) per lobe; w unused.
     norm: vec4<f32>,
     count: u32,
     cells: u32,
@@ -94,15 +94,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
         } else if dot3(refl, dir) > params.reach_cos {
             var acc = vec3<f32>(0.0);
             for (var k = 0u; k < ns2; k++) {
-                let sd = sub_dirs[m * ns2 + k].xyz;
+                // xyz: the sub-cell's energy centroid; w: its share of the cell's light.
+                let sub = sub_dirs[m * ns2 + k];
+                let sd = sub.xyz;
                 let cr = dot3(refl, sd);
                 if cr > 0.0 && dot3(nrm, sd) > 0.0 {
-                    acc += lobes(cr);
+                    acc += lobes(cr) * sub.w;
                 }
             }
-            s0 += (w * acc.x) * params.norm.w;
-            s1 += (w * acc.y) * params.norm.w;
-            s2 += (w * acc.z) * params.norm.w;
+            s0 += w * acc.x;
+            s1 += w * acc.y;
+            s2 += w * acc.z;
         }
     }
     let o = i * 13u;
