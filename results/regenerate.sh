@@ -16,7 +16,7 @@
 #                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
 #   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
 #                    students: 3-4 hours on 2 cores, most of it the
-#                    students' 432 teacher renders with every grid light and ours' 3000
+#                    students' 432 teacher renders with every grid light and ours' 4500
 #                    steps), into models/default/lite.
 #
 # Which command writes which figure:
@@ -51,11 +51,15 @@ if [ "${RELIT_RETRAIN:-0}" = 1 ]; then
     $relit train student --capture "$work/cap" --out "$models" --quiet
     # Ours goes on from its step-500 checkpoint to 1000 steps, then from its step-1000
     # checkpoint to 2000 (the cosine restarts there), then from its step-2000 checkpoint to
-    # 3000 with each sample's pull bounded at a loss of 0.01 (the shipped weights are that
-    # run's best held-out point).
+    # 3000 with each sample's pull bounded at a loss of 0.01, then to 3500 and to 4500 with
+    # the same bound (the shipped weights are the last run's best held-out point). The
+    # shipped run trained its first 3000 steps on an older teacher and its first 3500 on
+    # the previous specular sub-samples (docs/networks.md).
     $relit train student --capture "$work/cap" --out "$models" --variant student --steps 1000 --quiet
     $relit train student --capture "$work/cap" --out "$models" --variant student --steps 2000 --quiet
     $relit train student --capture "$work/cap" --out "$models" --variant student --steps 3000 --sample-cap 0.01 --quiet
+    $relit train student --capture "$work/cap" --out "$models" --variant student --steps 3500 --sample-cap 0.01 --quiet
+    $relit train student --capture "$work/cap" --out "$models" --variant student --steps 4500 --sample-cap 0.01 --quiet
     cargo build --release # the shipped weights are embedded in the binary
 fi
 
