@@ -20,10 +20,11 @@ mod common;
 use common::*;
 use glam::Vec3A;
 use relit::envmap::procedural;
-use relit::features::visibility::{VisDirections, Visibility};
+use relit::features::visibility::{HandRays, Tracer, VisDirections, Visibility};
 use relit::features::PLANES;
 use relit::frame::{physics_colour, Knobs, Renderer};
 use relit::gpu::frame::{GpuHand, Kernels, Vis};
+use relit::gpu::visibility::{Occluders, SceneBins};
 use relit::gpu::{Gpu, POISON};
 use relit::math::{Rng, Side};
 use relit::subject::mesh::{skin, Posed};
@@ -45,6 +46,15 @@ fn gpu() -> Option<(Arc<Gpu>, &'static Arc<Kernels>)> {
     static K: OnceLock<Arc<Kernels>> = OnceLock::new();
     let k = K.get_or_init(|| Arc::new(Kernels::new(&g).expect("the WGSL passes compile")));
     Some((g, k))
+}
+
+/// A hand's device frame with the scene bins its visibility pass reads (room for both
+/// hands' triangles).
+fn gpu_hand(g: &Gpu, k: &Kernels, p: &relit::frame::Prepared, i: usize) -> (SceneBins, GpuHand) {
+    let max_tris = p.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
+    let bins = SceneBins::new(g, &k.visibility_bin, max_tris, relit::gpu::frame::MAX_CELLS, 512);
+    let h = GpuHand::new(g, k, p, i, &bins).unwrap();
+    (bins, h)
 }
 
 /// A random pose of the right hand (the sampler's range: inside, at and near joint limits),
@@ -108,7 +118,7 @@ fn shading_projection_and_colour_match_cpu() {
     let Some((g, k)) = gpu() else { return };
     let p = prepared(Tier::Lite);
     let i = p.hands.iter().position(|h| h.side == Side::Right).unwrap();
-    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    let (_bins, mut h) = gpu_hand(&g, k, &p, i);
     let s = subject();
     let mesh = &s.hands[i].coarse;
     let mut rng = Rng::new(0x6e0);
@@ -176,7 +186,7 @@ fn gpu_features_match_the_renderer_frame() {
     let mut t = relit::frame::Timings::default();
     let idx = r.features(&scene, &lg, &sg, eye, &mut t).unwrap().idx;
     let i = idx[0];
-    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    let (_bins, mut h) = gpu_hand(&g, k, &p, i);
     let dirs = VisDirections::new(&lg, 1);
     h.poison(&g);
     h.run(&g, k, r.posed(i), &sg, Vis::Bits(r.visibility(i), &dirs), eye).unwrap();
@@ -253,9 +263,10 @@ fn tone_mapping_matches_cpu_bytes() {
     }
 }
 
-/// Visibility traced on the device against the CPU's obvhs traversal: the same triangle test,
-/// a different tree, so the bits agree except where a ray grazes an edge and the two box
-/// or triangle tests round differently: at most 0.1 % of bits, for one hand and for two
+/// Visibility on the device against the CPU's (`features::visibility`): the same projection,
+/// triangle test and face rule in other bins, so the bits should agree exactly; a bit may
+/// differ only where the device's arithmetic rounds a projected coordinate differently (a
+/// ray within rounding of an edge). At most 1e-5 of the bits, for one hand and for two
 /// hands shadowing each other (directions at factor 1 and 2).
 #[test]
 fn visibility_matches_cpu() {
@@ -292,21 +303,32 @@ fn visibility_matches_cpu() {
                 out
             })
             .collect();
-        let meshes: Vec<_> = idx.iter().zip(&posed).map(|(&i, q)| (&s.hands[i].coarse, q)).collect();
-        let cpu_bvh = relit::features::visibility::SceneBvh::build(&meshes);
-        let gpu_bvh = relit::gpu::visibility::GpuBvh::build(&meshes);
+        let rays: Vec<HandRays> = idx
+            .iter()
+            .zip(&posed)
+            .map(|(&i, q)| HandRays {
+                mesh: &s.hands[i].coarse,
+                posed: q,
+                dedup: &p.hands[i].dedup,
+                facing: p.hands[i].facing,
+                eps: p.hands[i].eps,
+            })
+            .collect();
+        let occ = Occluders::build(&rays.iter().map(|r| (r.mesh, r.posed, r.facing)).collect::<Vec<_>>());
         for factor in [1usize, 2] {
             let dirs = VisDirections::new(&lg, factor);
+            let mut cpu_all: Vec<Visibility> = rays.iter().map(|_| Visibility::default()).collect();
+            Tracer::default().compute(&rays, &dirs, &mut cpu_all.iter_mut().collect::<Vec<_>>());
             for (j, &i) in idx.iter().enumerate() {
                 let ht = &p.hands[i];
-                let mut cpu = Visibility::default();
-                relit::features::visibility::compute(&cpu_bvh, &posed[j], &ht.dedup.dup_of, &dirs, ht.eps, &mut cpu);
-                let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+                let cpu = &cpu_all[j];
+                let (mut bins, mut h) = gpu_hand(&g, k, &p, i);
+                bins.set(&g, &occ, &dirs).unwrap();
                 h.poison(&g);
-                h.run(&g, k, &posed[j], &sg, Vis::Trace { bvh: &gpu_bvh, dirs: &dirs, eps: ht.eps }, Vec3A::Z).unwrap();
+                h.run(&g, k, &posed[j], &sg, Vis::Trace { bins: &bins, dirs: &dirs, eps: ht.eps }, Vec3A::Z).unwrap();
                 let words = h.read_vis(&g).unwrap();
                 let mut want = Vec::new();
-                relit::gpu::shading::vis_words(&cpu, &mut want);
+                relit::gpu::shading::vis_words(cpu, &mut want);
                 assert_eq!(words.len(), want.len());
                 let dirs_n = dirs.dirs.len();
                 let per = want.len() / posed[j].positions.len();
@@ -331,7 +353,7 @@ fn visibility_matches_cpu() {
                     scene.len()
                 );
                 assert!(shadowed > total / 50, "the pose must shadow itself: {shadowed} of {total}");
-                assert!(differ * 1000 <= total, "{differ} of {total} bits differ");
+                assert!(differ * 100_000 <= total, "{differ} of {total} bits differ");
             }
         }
     }
@@ -356,12 +378,12 @@ fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
     let plane = p.spec.uv_res * p.spec.uv_res;
     let mut colour = vec![[0.0f32; 3]; plane];
     physics_colour(&p.hands[i], r.uv_features(i), &mut colour);
-    let meshes = [(&s.hands[i].coarse, r.posed(i))];
-    let bvh = relit::gpu::visibility::GpuBvh::build(&meshes);
+    let occ = Occluders::build(&[(&s.hands[i].coarse, r.posed(i), p.hands[i].facing)]);
     let dirs = VisDirections::new(&lg, 1);
-    let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+    let (mut bins, mut h) = gpu_hand(&g, k, &p, i);
+    bins.set(&g, &occ, &dirs).unwrap();
     h.poison(&g);
-    h.run(&g, k, r.posed(i), &sg, Vis::Trace { bvh: &bvh, dirs: &dirs, eps: p.hands[i].eps }, eye).unwrap();
+    h.run(&g, k, r.posed(i), &sg, Vis::Trace { bins: &bins, dirs: &dirs, eps: p.hands[i].eps }, eye).unwrap();
     let gc: Vec<f32> = h.read_colour(&g).unwrap().iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
     let cc: Vec<f32> = colour.concat();
     let cmax = cc.iter().fold(0.0f32, |a, b| a.max(b.abs()));
@@ -630,7 +652,7 @@ fn decoder_case(
     let env = procedural::random(0xdec0, 64);
     let (lg, sg) = grid(&env, 0.0, 2);
     let posed = posed_with(&s.hands[i].coarse, &pose.skinning_matrices(sk));
-    let mut h = GpuHand::new(g, k, p, i).unwrap();
+    let (_bins, mut h) = gpu_hand(g, k, p, i);
     h.poison(g);
     h.run(g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
     let planes = h.read_planes(g).unwrap();
@@ -888,7 +910,7 @@ fn batched_decoder_matches_the_cpu_decoder_per_hand() {
         let sk = &s.hands[i].skeleton;
         let pose = Pose::sample(&mut Rng::new(seed), sk);
         let (lg, sg) = grid(&procedural::random(env_seed, 64), 0.0, 2);
-        let mut h = GpuHand::new(&g, k, &p, i).unwrap();
+        let (_bins, mut h) = gpu_hand(&g, k, &p, i);
         let posed = posed_with(&s.hands[i].coarse, &pose.skinning_matrices(sk));
         h.run(&g, k, &posed, &sg, Vis::Off, Vec3A::new(0.0, 0.1, 0.5)).unwrap();
         let planes = h.read_planes(&g).unwrap();

@@ -1,6 +1,6 @@
-//! `relit bench`: per-stage medians for one and two hands at lite/256², raw obvhs occlusion
-//! throughput measured in the same run on the same rays, and each speed knob's latency
-//! against its error. A benchmark, never a test: nothing here gates CI.
+//! `relit bench`: per-stage medians for one and two hands at lite/256², visibility by
+//! projection against obvhs rays on the same rays (time and bits), and each speed knob's
+//! latency against its error. A benchmark, never a test: nothing here gates CI.
 
 use crate::camera::Camera;
 use crate::envmap::{procedural, LightGrid};
@@ -12,8 +12,6 @@ use crate::mvp::march::Image;
 use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
-use glam::Vec3A;
-use rayon::prelude::*;
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
@@ -70,9 +68,8 @@ struct Report {
     size: u32,
     frames: usize,
     stages: Vec<StageRow>,
-    obvhs_raw_mrays_per_s: f64,
-    ours_mrays_per_s: f64,
-    ours_over_raw: f64,
+    /// Visibility by projection against obvhs rays, per mode and scene.
+    visibility: Vec<VisRow>,
     knobs: Vec<KnobRow>,
     reference: Vec<RefRow>,
     networks: NetBench,
@@ -307,48 +304,104 @@ fn feature_err(a: &Renderer, b: &Renderer, hands: usize) -> f64 {
     (num / den.max(1e-30)).sqrt()
 }
 
-/// Raw obvhs occlusion throughput on exactly the rays visibility traces.
-fn raw_obvhs(prepared: &Prepared, scene: &[SceneHand], grid: &LightGrid) -> (f64, u64) {
+/// One visibility mode computed by projection (the frame's method) and ray by ray with
+/// obvhs (the reference), on the same scene and rays.
+#[derive(Serialize)]
+struct VisRow {
+    scene: String,
+    mode: String,
+    rays: u64,
+    /// Median ms of the frame's visibility (projection, both hands at once).
+    ours_ms: f64,
+    /// Best-of-5 ms of obvhs tracing the same rule ray by ray (`features::visibility::traced`).
+    traced_ms: f64,
+    /// Bits of ours that differ from the ray-traced ones.
+    bits_differ: u64,
+    bits: u64,
+}
+
+/// Visibility of `scene` in `mode` by projection and by obvhs rays: time and bit agreement.
+fn vis_against_rays(
+    prepared: &Prepared,
+    scene: &[SceneHand],
+    grid: &LightGrid,
+    mode: VisMode,
+    frames: usize,
+) -> VisRow {
+    use crate::features::visibility::{traced, HandRays, Tracer, Visibility};
     let subject = &prepared.subject;
-    let mut posed = crate::subject::mesh::Posed::default();
-    let hand = subject.hand(scene[0].side).expect("hand");
-    crate::subject::mesh::skin(&hand.coarse, &scene[0].pose.skinning_matrices(&hand.skeleton), &mut posed);
-    let bvh = SceneBvh::build(&[(&hand.coarse, &posed)]);
-    let dirs = VisDirections::new(grid, 1);
-    let eps = crate::features::visibility::EPS_REL * hand.skeleton.length();
-    let ht = &prepared.hands[subject.hands.iter().position(|h| h.side() == scene[0].side).unwrap()];
-    let mut rays: Vec<(Vec3A, Vec3A)> = Vec::new();
-    for (v, p) in posed.positions.iter().enumerate() {
-        if ht.dedup.dup_of[v] as usize != v {
-            continue;
-        }
-        let n = posed.normals[v];
-        for d in &dirs.dirs {
-            if n.dot(*d) > 0.0 {
-                rays.push((*p + n * eps, *d));
-            }
-        }
-    }
+    let idx = prepared.hand_indices(scene).expect("hands");
+    let posed: Vec<crate::subject::mesh::Posed> = scene
+        .iter()
+        .zip(&idx)
+        .map(|(h, &i)| {
+            let mut p = crate::subject::mesh::Posed::default();
+            let hand = &subject.hands[i];
+            crate::subject::mesh::skin(&hand.coarse, &h.pose.skinning_matrices(&hand.skeleton), &mut p);
+            p
+        })
+        .collect();
+    let hands: Vec<HandRays> = idx
+        .iter()
+        .zip(&posed)
+        .map(|(&i, p)| HandRays {
+            mesh: &subject.hands[i].coarse,
+            posed: p,
+            dedup: &prepared.hands[i].dedup,
+            facing: prepared.hands[i].facing,
+            eps: prepared.hands[i].eps,
+        })
+        .collect();
+    let f = mode.factor().expect("a traced mode");
+    let dirs = VisDirections::new(grid, f);
+    let fine = VisDirections::new(grid, 1);
+    let adaptive = matches!(mode, VisMode::Adaptive(_));
+    let mut tracer = Tracer::default();
+    let mut ours: Vec<Visibility> = hands.iter().map(|_| Visibility::default()).collect();
+    let mut rays = 0;
+    let mut ts: Vec<f64> = (0..frames.max(3) + 1)
+        .map(|_| {
+            let mut refs: Vec<&mut Visibility> = ours.iter_mut().collect();
+            let t0 = Instant::now();
+            rays = if adaptive {
+                tracer.compute_adaptive(&hands, &dirs, &fine, &mut refs)
+            } else {
+                tracer.compute(&hands, &dirs, &mut refs)
+            };
+            t0.elapsed().as_secs_f64()
+        })
+        .skip(1)
+        .collect();
+    let ours_ms = median(&mut ts) * 1e3;
+    let meshes: Vec<_> = hands.iter().map(|h| (h.mesh, h.posed)).collect();
+    let bvh = SceneBvh::build(&meshes);
+    let mut refv: Vec<Visibility> = hands.iter().map(|_| Visibility::default()).collect();
     let mut best = f64::INFINITY;
     for _ in 0..5 {
-        let t = Instant::now();
-        let escaped: u64 = rays
-            .par_chunks(512)
-            .map(|c| {
-                c.iter()
-                    .filter(|(o, d)| {
-                        bvh.bvh.ray_traverse_miss(obvhs::ray::Ray::new(*o, *d, 0.0, f32::INFINITY), |r, id| {
-                            bvh.tris[id].intersect(r)
-                        })
-                    })
-                    .count() as u64
-            })
-            .sum::<u64>();
-        // Keep the traversal from being optimised away.
-        std::hint::black_box(escaped);
-        best = best.min(t.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        for (h, v) in hands.iter().zip(refv.iter_mut()) {
+            if adaptive {
+                traced::compute_adaptive(&bvh, h.posed, &h.dedup.dup_of, &dirs, &fine, h.eps, v);
+            } else {
+                traced::compute(&bvh, h.posed, &h.dedup.dup_of, &dirs, h.eps, v);
+            }
+        }
+        best = best.min(t0.elapsed().as_secs_f64());
     }
-    (rays.len() as f64 / best / 1e6, rays.len() as u64)
+    let (mut differ, mut bits) = (0u64, 0u64);
+    for (a, b) in ours.iter().zip(&refv) {
+        differ += a.bits.iter().zip(&b.bits).map(|(x, y)| (x ^ y).count_ones() as u64).sum::<u64>();
+        bits += b.rays;
+    }
+    VisRow {
+        scene: if scene.len() == 1 { "one hand".into() } else { "two hands".into() },
+        mode: mode.name(),
+        rays,
+        ours_ms,
+        traced_ms: best * 1e3,
+        bits_differ: differ,
+        bits,
+    }
 }
 
 #[derive(clap::Subcommand, Debug)]
@@ -396,21 +449,13 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         size: a.size,
         frames,
         stages: Vec::new(),
-        obvhs_raw_mrays_per_s: 0.0,
-        ours_mrays_per_s: 0.0,
-        ours_over_raw: 0.0,
+        visibility: Vec::new(),
         knobs: Vec::new(),
         reference: Vec::new(),
         networks: NetBench::default(),
     };
-    let mut vis_time = 0.0;
-    let mut vis_rays = 0;
     for (label, scene, cam) in [("one hand", &one, &cam1), ("two hands", &two, &cam2)] {
         let (t, r, rays, _) = time_frames(&prepared, Knobs::default(), std::slice::from_ref(scene), cam, &st, frames);
-        if label == "one hand" {
-            vis_time = t.visibility;
-            vis_rays = rays;
-        }
         let mut row =
             StageRow { scene: label.into(), total_ms: t.total() * 1e3, rays_per_frame: rays, ..Default::default() };
         for s in Timings::STAGES {
@@ -449,11 +494,11 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         row.median_ms.insert("tonemap".into(), f64::NAN);
         report.stages.push(row);
     }
-    let (raw, raw_rays) = raw_obvhs(&prepared, &one, &st.grid);
-    report.obvhs_raw_mrays_per_s = raw;
-    report.ours_mrays_per_s = vis_rays as f64 / vis_time / 1e6;
-    report.ours_over_raw = report.ours_mrays_per_s / raw;
-    debug_assert_eq!(raw_rays, vis_rays);
+    for mode in [VisMode::Grid(1), VisMode::Adaptive(2), VisMode::Grid(2)] {
+        for scene in [&one, &two] {
+            report.visibility.push(vis_against_rays(&prepared, scene, &st.grid, mode, frames));
+        }
+    }
 
     // Knobs, one at a time from the default, on the one-hand scene.
     let (_, reference, _, _) = time_frames(
@@ -634,12 +679,24 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         }
         println!("{:>9.2}{:>12}", r.total_ms, r.rays_per_frame);
     }
+    println!("\nvisibility by projection (the frame's) against one obvhs ray per vertex and direction, same rays:");
     println!(
-        "\nocclusion rays: raw obvhs {:.2} Mrays/s, ours (visibility stage) {:.2} Mrays/s = {:.0}% of raw",
-        report.obvhs_raw_mrays_per_s,
-        report.ours_mrays_per_s,
-        report.ours_over_raw * 100.0
+        "{:<11}{:<12}{:>10}{:>11}{:>11}{:>9}{:>11}{:>10}",
+        "scene", "mode", "rays", "ours ms", "Mrays/s", "obvhs ms", "obvhs/ours", "bits diff"
     );
+    for v in &report.visibility {
+        println!(
+            "{:<11}{:<12}{:>10}{:>11.2}{:>11.1}{:>9.2}{:>11.1}{:>10}",
+            v.scene,
+            v.mode,
+            v.rays,
+            v.ours_ms,
+            v.rays as f64 / v.ours_ms / 1e3,
+            v.traced_ms,
+            v.traced_ms / v.ours_ms,
+            format!("{}/{}", v.bits_differ, v.bits)
+        );
+    }
     println!("\nknobs (one hand; error against full visibility, 4×4 specular, 0.25-voxel step):");
     println!(
         "{:<12}{:<16}{:>12}  {:<34}{:>14}{:>12}",

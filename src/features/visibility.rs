@@ -1,52 +1,57 @@
 //! Visibility bits h_im: does a ray from vertex i towards grid direction m escape every hand
-//! in the scene? Traced with obvhs (CwBvh, `ray_traverse_miss`) against the posed coarse
-//! meshes of all hands, so two hands shadow each other. Only directions in the upper
-//! hemisphere of the vertex normal are traced; the rest are marked visible (their cosine
-//! weight is zero anyway). Rays start `eps` along the normal, eps = 0.2 % of the hand length
-//! (≈ 0.4 mm for the default hand), enough to clear the vertex's own faces.
+//! in the scene? Rays are tested against the posed coarse meshes of all hands, so two hands
+//! shadow each other. Only directions in the upper hemisphere of the vertex normal are
+//! traced; the rest are marked visible (their cosine weight is zero anyway). Rays start
+//! `eps` along the normal, eps = 0.2 % of the hand length (≈ 0.4 mm for the default hand),
+//! enough to clear the vertex's own faces.
+//!
+//! **By projection, one direction at a time.** All rays of one grid direction d are parallel,
+//! so each direction is solved at once, like a shadow map of the coarse mesh but exact: in
+//! a frame (a, b, d) with a × b = d every scene vertex becomes (p·a, p·b, p·d), and the ray
+//! from origin o along d hits triangle ABC iff o's (x, y) lies inside the projected
+//! triangle and the triangle's depth there is at least o's. The rays' origins are binned in
+//! a uniform 2D grid (cells [`CELL_EDGES`] mean edges wide), and each triangle that can stop
+//! a ray is tested against the rays in the cells its bounds span. Each test is the
+//! triangle's bounds, three edge functions relative to the origin and one weighted depth,
+//! without a division; two triangles that share an edge evaluate it from the same two
+//! products, so no ray slips between them. The bounds test makes the bits independent of
+//! the binning: the GPU twin (`gpu/visibility.wgsl`) bins the triangles instead (one
+//! workgroup per direction) and gets the same bits.
+//!
+//! **Light-facing faces suffice on closed meshes.** A ray that hits anything leaves the last
+//! closed surface it crosses through a face whose outward normal faces along the ray (the
+//! light), whether it started outside every solid or inside one (a finger's base inside the
+//! palm). So for a hand whose coarse mesh is closed and consistently oriented ([`Facing`],
+//! checked once per subject: each part of the default hand is a closed tube), only its
+//! light-facing triangles are binned, half of them; an open mesh (an imported glTF) bins
+//! both sides.
+//!
+//! Against one obvhs ray per vertex and direction ([`traced`], the reference `relit bench`
+//! measures this against) the bits differ only where a ray grazes an edge; the bench prints
+//! how many.
+
+pub mod traced;
+
+pub use traced::SceneBvh;
 
 use crate::envmap::LightGrid;
 use crate::subject::mesh::{Mesh, Posed};
 use glam::{Quat, Vec3A};
-use obvhs::{cwbvh::CwBvh, ray::Ray, triangle::Triangle, BvhBuildParams};
 use rayon::prelude::*;
-use std::time::Duration;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// Relative ray-origin offset (fraction of the hand length).
 pub const EPS_REL: f32 = 0.002;
 
-/// BVH over the posed coarse triangles of every hand in the scene.
-pub struct SceneBvh {
-    pub bvh: CwBvh,
-    /// Triangles in BVH leaf order (direct indexing in traversal).
-    pub tris: Vec<Triangle>,
-}
+/// Width of a ray-binning cell in mean triangle edges: finer cells test fewer rays per
+/// triangle but visit more cells (0.3-0.5 measured best on the default hand).
+pub const CELL_EDGES: f32 = 0.4;
 
-impl SceneBvh {
-    pub fn build(hands: &[(&Mesh, &Posed)]) -> SceneBvh {
-        let mut tris = Vec::new();
-        for (mesh, posed) in hands {
-            tris.extend(mesh.triangles.iter().map(|t| Triangle {
-                v0: posed.positions[t[0] as usize],
-                v1: posed.positions[t[1] as usize],
-                v2: posed.positions[t[2] as usize],
-            }));
-        }
-        let mut dt = Duration::ZERO;
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut dt);
-        let tris = bvh.primitive_indices.iter().map(|&i| tris[i as usize]).collect();
-        SceneBvh { bvh, tris }
-    }
+/// Most cells along either axis of a direction's grid (bounds the counting-sort table).
+pub const MAX_CELLS_AXIS: usize = 256;
 
-    /// True if the ray reaches infinity without hitting a triangle.
-    #[inline]
-    pub fn escapes(&self, origin: Vec3A, dir: Vec3A) -> bool {
-        let ray = Ray::new(origin, dir, 0.0, f32::INFINITY);
-        self.bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
-    }
-}
-
-/// Which grid directions visibility is traced along: the shading grid itself (factor 1) or a
+/// Which directions visibility is traced along: the shading grid itself (factor 1) or a
 /// grid `factor` times coarser in each axis, whose bit then serves all the fine cells inside.
 #[derive(Clone, Debug)]
 pub struct VisDirections {
@@ -54,6 +59,9 @@ pub struct VisDirections {
     pub rows: usize,
     pub cols: usize,
     pub dirs: Vec<Vec3A>,
+    /// For each direction d: the unit vectors a, b with a × b = d that span the plane its
+    /// rays project onto (the same floats on the CPU and the GPU).
+    pub frames: Vec<[Vec3A; 2]>,
     /// For each shading cell: its visibility direction.
     pub of_cell: Vec<u16>,
     /// For each shading cell: that direction and its 8 neighbours on this grid (φ wraps, θ
@@ -74,6 +82,7 @@ impl VisDirections {
                 dirs.push((rot * crate::envmap::direction(theta, phi)).into());
             }
         }
+        let frames = dirs.iter().map(|&d| projection_frame(d)).collect();
         let of_cell: Vec<u16> =
             (0..grid.rows * grid.cols).map(|m| ((m / grid.cols) / f * cols + (m % grid.cols) / f) as u16).collect();
         let around = (0..grid.rows * grid.cols)
@@ -93,11 +102,18 @@ impl VisDirections {
                 a
             })
             .collect();
-        VisDirections { factor: f, rows, cols, dirs, of_cell, around }
+        VisDirections { factor: f, rows, cols, dirs, frames, of_cell, around }
     }
     pub fn words(&self) -> usize {
         self.dirs.len().div_ceil(64)
     }
+}
+
+/// Unit a, b perpendicular to the unit `d` with a × b = d.
+pub fn projection_frame(d: Vec3A) -> [Vec3A; 2] {
+    let up = if d.y.abs() < 0.9 { Vec3A::Y } else { Vec3A::X };
+    let a = up.cross(d).normalize();
+    [a, d.cross(a)]
 }
 
 /// Per-vertex visibility bitsets (bit set = light reaches the vertex).
@@ -123,122 +139,689 @@ impl Visibility {
     }
 }
 
-/// Trace visibility for every vertex of `posed` that is the first of its position
-/// (`dup_of`, see `VertexDedup`); duplicates copy its bits.
-pub fn compute(bvh: &SceneBvh, posed: &Posed, dup_of: &[u32], dirs: &VisDirections, eps: f32, out: &mut Visibility) {
-    let words = dirs.words();
-    let n = posed.positions.len();
-    out.words = words;
-    out.bits.resize(n * words, 0);
-    let rays: u64 = out
-        .bits
-        .par_chunks_mut(words)
-        .enumerate()
-        .map(|(v, w)| {
-            if dup_of[v] != v as u32 {
-                return 0;
-            }
-            let nrm = posed.normals[v];
-            trace_into(bvh, posed.positions[v] + nrm * eps, nrm, &dirs.dirs, w, None)
-        })
-        .sum();
-    copy_to_duplicates(out, dup_of);
-    out.rays = rays;
+/// Vertices that share a position (UV seams, cap poles) share visibility: trace the first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexDedup {
+    pub unique: Vec<u32>,
+    /// For every vertex the index of its first occurrence (≤ itself).
+    pub dup_of: Vec<u32>,
 }
 
-/// Adaptive visibility: trace the coarse grid `coarse` first, then a fine (shading-grid)
-/// direction only where the coarse bits around it disagree, i.e. near a shadow boundary or
-/// the horizon; elsewhere the fine bit copies the coarse one. The result has the fine grid's
-/// layout. It can miss an occluder that falls entirely between coarse directions and is
-/// surrounded by agreeing ones; `relit bench` measures what that costs.
-pub fn compute_adaptive(
-    bvh: &SceneBvh,
-    posed: &Posed,
-    dup_of: &[u32],
-    coarse: &VisDirections,
-    fine: &VisDirections,
-    eps: f32,
-    out: &mut Visibility,
-) {
-    let words = fine.words();
-    let n = posed.positions.len();
-    out.words = words;
-    out.bits.resize(n * words, 0);
-    assert!(coarse.dirs.len() <= 512, "adaptive visibility keeps the coarse bits on the stack");
-    let rays: u64 = out
-        .bits
-        .par_chunks_mut(words)
-        .enumerate()
-        .map(|(v, w)| {
-            if dup_of[v] != v as u32 {
-                return 0;
+impl VertexDedup {
+    pub fn new(mesh: &Mesh) -> VertexDedup {
+        let mut first = HashMap::new();
+        let mut dup_of = Vec::with_capacity(mesh.positions.len());
+        let mut unique = Vec::new();
+        for (i, p) in mesh.positions.iter().enumerate() {
+            let key = p.to_array().map(f32::to_bits);
+            let r = *first.entry(key).or_insert_with(|| {
+                unique.push(i as u32);
+                i as u32
+            });
+            dup_of.push(r);
+        }
+        VertexDedup { unique, dup_of }
+    }
+}
+
+/// Which faces of a hand's coarse mesh can stop a ray (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Facing {
+    /// Closed, triangles wound counter-clockwise seen from outside: only the faces whose
+    /// outward normal faces the light are binned.
+    Outward,
+    /// Closed, wound the other way: the same faces, found by the opposite sign.
+    Inward,
+    /// Not closed (a border edge, an edge of three triangles, or inconsistent winding): every
+    /// face, both sides.
+    Open,
+}
+
+impl Facing {
+    /// Classify `mesh`: closed when, over positions merged within 1e-5 of its size (seams
+    /// and cap poles repeat a point up to rounding), every directed edge of its
+    /// non-degenerate triangles appears once and its reverse once, but for holes of no
+    /// area (the slivers mesh generation drops: each border loop encloses under 1e-3 of a
+    /// mean triangle); then outward when the enclosed signed volume is positive.
+    pub fn of(mesh: &Mesh) -> Facing {
+        let id = merge_close(&mesh.positions, 1e-5);
+        let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+        let (mut volume, mut area) = (0.0f64, 0.0f64);
+        let mut faces = 0usize;
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|v| id[v as usize]);
+            if a == b || b == c || a == c {
+                continue;
             }
-            let p = posed.positions[v];
-            let nrm = posed.normals[v];
-            let o = p + nrm * eps;
-            let mut cb = [0u64; 8];
-            let mut traced = [0u64; 8];
-            let cw = coarse.words();
-            let mut count = trace_into(bvh, o, nrm, &coarse.dirs, &mut cb[..cw], Some(&mut traced[..cw]));
-            let bit = |c: u16| (cb[c as usize / 64] >> (c % 64)) & 1 == 1;
-            // Coarse directions below the horizon were not traced: they do not vote.
-            let was_traced = |c: u16| (traced[c as usize / 64] >> (c % 64)) & 1 == 1;
-            w.fill(0);
-            for (m, d) in fine.dirs.iter().enumerate() {
-                let visible = if nrm.dot(*d) <= 0.0 {
-                    true
-                } else {
-                    let a = &coarse.around[m];
-                    let mut votes = a.iter().filter(|&&c| was_traced(c)).map(|&c| bit(c));
-                    let first = votes.next();
-                    if let Some(b0) = first.filter(|&b0| votes.all(|b| b == b0)) {
-                        b0
-                    } else {
-                        count += 1;
-                        bvh.escapes(o, *d)
-                    }
-                };
-                if visible {
-                    w[m / 64] |= 1 << (m % 64);
+            for e in [(a, b), (b, c), (c, a)] {
+                *edges.entry(e).or_default() += 1;
+            }
+            let [p, q, r] = t.map(|i| mesh.positions[i as usize].as_dvec3());
+            volume += p.dot(q.cross(r));
+            area += 0.5 * (q - p).cross(r - p).length();
+            faces += 1;
+        }
+        if faces == 0 || edges.values().any(|&n| n != 1) {
+            return Facing::Open;
+        }
+        // Border edges, by their start: each border loop must enclose no area.
+        let mut next: HashMap<u32, u32> = HashMap::new();
+        for &(a, b) in edges.keys() {
+            if !edges.contains_key(&(b, a)) && next.insert(a, b).is_some() {
+                return Facing::Open; // two border edges leave one vertex: not a thin hole
+            }
+        }
+        let at = |v: u32| mesh.positions[v as usize].as_dvec3();
+        let tiny = 1e-3 * area / faces as f64;
+        while let Some((&start, _)) = next.iter().next() {
+            let (mut v, mut loop_area) = (start, glam::DVec3::ZERO);
+            for _ in 0..=next.len() {
+                let Some(w) = next.remove(&v) else { return Facing::Open };
+                loop_area += at(v).cross(at(w));
+                v = w;
+                if v == start {
+                    break;
                 }
             }
-            count
-        })
-        .sum();
-    copy_to_duplicates(out, dup_of);
-    out.rays = rays;
-}
-
-/// Trace `dirs` from origin `o` (normal `nrm`) into `bits`; directions below the horizon are
-/// not traced and count as visible (their bit in `traced` stays clear). Returns rays traced.
-fn trace_into(
-    bvh: &SceneBvh,
-    o: Vec3A,
-    nrm: Vec3A,
-    dirs: &[Vec3A],
-    bits: &mut [u64],
-    mut traced: Option<&mut [u64]>,
-) -> u64 {
-    let mut count = 0;
-    bits.fill(0);
-    if let Some(t) = traced.as_deref_mut() {
-        t.fill(0);
-    }
-    for (m, d) in dirs.iter().enumerate() {
-        let visible = if nrm.dot(*d) <= 0.0 {
-            true
-        } else {
-            count += 1;
-            if let Some(t) = traced.as_deref_mut() {
-                t[m / 64] |= 1 << (m % 64);
+            if v != start || 0.5 * loop_area.length() > tiny {
+                return Facing::Open;
             }
-            bvh.escapes(o, *d)
-        };
-        if visible {
-            bits[m / 64] |= 1 << (m % 64);
+        }
+        if volume > 0.0 {
+            Facing::Outward
+        } else {
+            Facing::Inward
         }
     }
-    count
+}
+
+/// For each point, the first point within `rel` of the points' extent of it (transitively):
+/// union-find over a hash grid of that cell size.
+fn merge_close(points: &[glam::Vec3], rel: f32) -> Vec<u32> {
+    let (lo, hi) = points.iter().fold((glam::Vec3::MAX, glam::Vec3::MIN), |(l, h), p| (l.min(*p), h.max(*p)));
+    let eps = (rel * (hi - lo).length()).max(f32::MIN_POSITIVE);
+    let cell = |p: glam::Vec3| (p / eps).floor().as_ivec3();
+    let mut grid: HashMap<glam::IVec3, Vec<u32>> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        grid.entry(cell(*p)).or_default().push(i as u32);
+    }
+    let mut parent: Vec<u32> = (0..points.len() as u32).collect();
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    for (i, p) in points.iter().enumerate() {
+        let c = cell(*p);
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    for &j in grid.get(&(c + glam::IVec3::new(dx, dy, dz))).into_iter().flatten() {
+                        if j < i as u32 && points[j as usize].distance(*p) <= eps {
+                            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
+                            // The smaller index is the root: each group's root is its first point.
+                            parent[a.max(b) as usize] = a.min(b);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    (0..points.len() as u32).map(|i| find(&mut parent, i)).collect()
+}
+
+/// One hand of the scene as visibility sees it: its mesh and pose (occluders) and the rays
+/// from its vertices.
+#[derive(Clone, Copy)]
+pub struct HandRays<'a> {
+    pub mesh: &'a Mesh,
+    pub posed: &'a Posed,
+    pub dedup: &'a VertexDedup,
+    pub facing: Facing,
+    /// Ray-origin offset along the normal (metres).
+    pub eps: f32,
+}
+
+/// Visibility of every hand of a scene, with the buffers reused from frame to frame.
+#[derive(Default)]
+pub struct Tracer {
+    /// Every hand's posed vertices, concatenated.
+    pos: Vec<Vec3A>,
+    /// Triangles indexing `pos`, hand after hand, and their (unnormalised) normals.
+    tris: Vec<[u32; 3]>,
+    normals: Vec<Vec3A>,
+    /// Each hand's triangle range and facing.
+    ranges: Vec<(std::ops::Range<usize>, Facing)>,
+    /// Width of a binning cell (metres).
+    cell: f32,
+    /// Direction-major bits: per direction, each hand's vertices as 64-bit words.
+    cols: Vec<u64>,
+    /// Adaptive mode: the coarse directions' bits and which of them were traced.
+    coarse: Vec<u64>,
+    coarse_traced: Vec<u64>,
+}
+
+/// One direction's work (per thread, reused): the scene projected, and the rays to trace
+/// binned by where their origins project.
+#[derive(Default)]
+struct DirScratch {
+    /// Projected scene vertices (x, y, depth).
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    /// The rays, as gathered: projected origin and the bit they decide (word · 64 + bit of
+    /// the direction's column).
+    rays: Vec<([f32; 3], u32)>,
+    /// The rays sorted by cell, and whether a triangle stops each.
+    sorted: Vec<[f32; 3]>,
+    slot: Vec<u32>,
+    hit: Vec<bool>,
+    /// Counting sort: first ray of each cell (cells + 1).
+    start: Vec<u32>,
+    cell_of: Vec<u32>,
+    /// Adaptive mode: the vertices a fine direction traces (direction-major words).
+    refine: Vec<u64>,
+    x0: f32,
+    y0: f32,
+    x1: f32,
+    y1: f32,
+    inv: f32,
+    nx: usize,
+    ny: usize,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<DirScratch> = RefCell::new(DirScratch::default());
+}
+
+#[inline(always)]
+fn dot(p: Vec3A, a: Vec3A) -> f32 {
+    // Spelled out (not glam's dot) so the sum runs in the order the WGSL twin uses.
+    p.x * a.x + p.y * a.y + p.z * a.z
+}
+
+/// (b − a) × (c − a), spelled out in the order the WGSL twin uses.
+#[inline(always)]
+fn face_normal(a: Vec3A, b: Vec3A, c: Vec3A) -> Vec3A {
+    let (u, v) = (b - a, c - a);
+    Vec3A::new(u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x)
+}
+
+/// `a.min(b)` and `a.max(b)` as one instruction each (the operands are finite: NaN
+/// handling, which `f32::min` spends instructions on, is not needed).
+#[inline(always)]
+fn lo(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+#[inline(always)]
+fn hi(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// A triangle projected along a direction: corners (x, y, depth) × 3 counter-clockwise in
+/// (a, b), its (x, y) bounds and its deepest corner.
+struct Projected {
+    c: [f32; 9],
+    lo: [f32; 2],
+    hi: [f32; 2],
+    top: f32,
+}
+
+impl Projected {
+    #[inline(always)]
+    fn new(c: [f32; 9]) -> Projected {
+        Projected {
+            c,
+            lo: [lo(lo(c[0], c[3]), c[6]), lo(lo(c[1], c[4]), c[7])],
+            hi: [hi(hi(c[0], c[3]), c[6]), hi(hi(c[1], c[4]), c[7])],
+            top: hi(hi(c[2], c[5]), c[8]),
+        }
+    }
+
+    /// Does the ray from projected origin `o` (x, y, depth) hit the triangle? Its bounds
+    /// first (a ray beyond its deepest corner or outside its (x, y) box cannot), so the
+    /// answer cannot depend on how the caller binned; then three edge functions relative to
+    /// the origin (two triangles sharing an edge compute it from the same two products,
+    /// negated, so no ray slips between them) and the triangle's depth at o against o's, all
+    /// without a division.
+    #[inline(always)]
+    fn hits(&self, o: &[f32; 3]) -> bool {
+        let (ox, oy, oz) = (o[0], o[1], o[2]);
+        if oz > self.top || ox < self.lo[0] || ox > self.hi[0] || oy < self.lo[1] || oy > self.hi[1] {
+            return false;
+        }
+        let t = &self.c;
+        let (ax, ay, bx, by, cx, cy) = (t[0] - ox, t[1] - oy, t[3] - ox, t[4] - oy, t[6] - ox, t[7] - oy);
+        let w0 = bx * cy - by * cx;
+        let w1 = cx * ay - cy * ax;
+        let w2 = ax * by - ay * bx;
+        if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+            return false;
+        }
+        // The triangle's depth at o, less o's, times twice its area.
+        w0 * (t[2] - oz) + w1 * (t[5] - oz) + w2 * (t[8] - oz) >= 0.0
+    }
+}
+
+impl DirScratch {
+    /// The cell (column, row) of a point; outside the grid, the nearest edge cell. `as`
+    /// saturates (NaN → 0) and truncation is monotonic, so binning stays conservative.
+    #[inline(always)]
+    fn cell(&self, x: f32, y: f32) -> (usize, usize) {
+        let i = (((x - self.x0) * self.inv) as i32).max(0) as usize;
+        let j = (((y - self.y0) * self.inv) as i32).max(0) as usize;
+        (i.min(self.nx - 1), j.min(self.ny - 1))
+    }
+
+    /// Trace the gathered `rays` along `d` (frame `f`): bin them by their projected origins,
+    /// then splat every triangle that can stop a ray over the rays in the cells its bounds
+    /// span. Afterwards `hit[k]` says whether sorted ray k (bit `slot[k]`) is stopped.
+    fn trace(&mut self, tr: &Tracer, f: &[Vec3A; 2], d: Vec3A) {
+        let n = self.rays.len();
+        self.sorted.clear();
+        self.slot.clear();
+        self.hit.clear();
+        if n == 0 {
+            return;
+        }
+        // The grid over the rays' origins: triangles beyond it stop nothing.
+        let (mut x0, mut x1, mut y0, mut y1) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+        for (o, _) in &self.rays {
+            x0 = lo(x0, o[0]);
+            x1 = hi(x1, o[0]);
+            y0 = lo(y0, o[1]);
+            y1 = hi(y1, o[1]);
+        }
+        let cell = tr.cell.max(1e-9);
+        (self.x0, self.y0, self.x1, self.y1) = (x0, y0, x1, y1);
+        self.inv = 1.0 / cell;
+        let axis = |w: f32| ((w / cell) as usize + 1).clamp(1, MAX_CELLS_AXIS);
+        self.nx = axis(x1 - x0);
+        self.ny = axis(y1 - y0);
+        if self.nx == MAX_CELLS_AXIS || self.ny == MAX_CELLS_AXIS {
+            self.inv = ((MAX_CELLS_AXIS as f32 - 1.0) / (x1 - x0).max(y1 - y0)).min(self.inv);
+        }
+        // Counting sort of the rays by cell: `start[c]` is cell c's first ray.
+        let cells = self.nx * self.ny;
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        self.cell_of.clear();
+        for (o, _) in &self.rays {
+            let (i, j) = self.cell(o[0], o[1]);
+            let c = j * self.nx + i;
+            self.cell_of.push(c as u32);
+            self.start[c] += 1;
+        }
+        let mut sum = 0;
+        for s in &mut self.start {
+            let here = *s;
+            *s = sum;
+            sum += here;
+        }
+        self.sorted.resize(n, [0.0; 3]);
+        self.slot.resize(n, 0);
+        self.hit.resize(n, false);
+        // Fill each cell from its end down, with `start[c + 1]` as the cursor: it ends at cell
+        // c's first ray, so the table is then `start` shifted by one.
+        for (k, &c) in self.cell_of.iter().enumerate().rev() {
+            let at = &mut self.start[c as usize + 1];
+            *at -= 1;
+            self.sorted[*at as usize] = self.rays[k].0;
+            self.slot[*at as usize] = self.rays[k].1;
+        }
+        self.start.rotate_left(1);
+        self.start[cells] = n as u32;
+        // The scene projected.
+        let [a, b] = *f;
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.x.extend(tr.pos.iter().map(|&p| dot(p, a)));
+        self.y.extend(tr.pos.iter().map(|&p| dot(p, b)));
+        self.z.extend(tr.pos.iter().map(|&p| dot(p, d)));
+        let (xs, ys, zs) = (&self.x[..], &self.y[..], &self.z[..]);
+        for (range, facing) in &tr.ranges {
+            for (t, nrm) in tr.tris[range.clone()].iter().zip(&tr.normals[range.clone()]) {
+                let s = dot(*nrm, d);
+                let keep = match facing {
+                    Facing::Outward => s > 0.0,
+                    Facing::Inward => s < 0.0,
+                    Facing::Open => s != 0.0,
+                };
+                if !keep {
+                    continue;
+                }
+                let [i, j, k] = t.map(|v| v as usize);
+                // Counter-clockwise in (a, b): the side the light sees first.
+                let (j, k) = if s > 0.0 { (j, k) } else { (k, j) };
+                let p = Projected::new([xs[i], ys[i], zs[i], xs[j], ys[j], zs[j], xs[k], ys[k], zs[k]]);
+                if p.hi[0] < self.x0 || p.lo[0] > self.x1 || p.hi[1] < self.y0 || p.lo[1] > self.y1 {
+                    continue;
+                }
+                let (i0, j0) = self.cell(p.lo[0], p.lo[1]);
+                let (i1, j1) = self.cell(p.hi[0], p.hi[1]);
+                for cj in j0..=j1 {
+                    let row = cj * self.nx;
+                    let (r0, r1) = (self.start[row + i0] as usize, self.start[row + i1 + 1] as usize);
+                    for (h, o) in self.hit[r0..r1].iter_mut().zip(&self.sorted[r0..r1]) {
+                        if !*h && p.hits(o) {
+                            *h = true;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Tracer {
+    /// Take the scene's occluders for this frame.
+    fn set_scene(&mut self, hands: &[HandRays]) {
+        self.pos.clear();
+        self.tris.clear();
+        self.normals.clear();
+        self.ranges.clear();
+        let (mut edge_sum, mut edges) = (0.0f64, 0usize);
+        for h in hands {
+            let base = self.pos.len() as u32;
+            let first = self.tris.len();
+            self.pos.extend_from_slice(&h.posed.positions);
+            self.tris.extend(h.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
+            self.ranges.push((first..self.tris.len(), h.facing));
+            for t in &h.mesh.triangles {
+                let [p, q, r] = t.map(|v| h.posed.positions[v as usize]);
+                self.normals.push(face_normal(p, q, r));
+                edge_sum += (p.distance(q) + q.distance(r) + r.distance(p)) as f64;
+                edges += 3;
+            }
+        }
+        self.cell = CELL_EDGES * (edge_sum / edges.max(1) as f64) as f32;
+    }
+
+    /// Words per direction in `cols`: each hand's vertices rounded up to 64.
+    fn col_words(hands: &[HandRays]) -> (Vec<usize>, usize) {
+        let mut off = Vec::with_capacity(hands.len());
+        let mut w = 0;
+        for h in hands {
+            off.push(w);
+            w += h.posed.positions.len().div_ceil(64);
+        }
+        (off, w)
+    }
+
+    /// Visibility of every hand along `dirs` into `out[i]` (hand i); returns rays traced.
+    pub fn compute(&mut self, hands: &[HandRays], dirs: &VisDirections, out: &mut [&mut Visibility]) -> u64 {
+        self.set_scene(hands);
+        let (off, stride) = Self::col_words(hands);
+        let mut cols = std::mem::take(&mut self.cols);
+        cols.clear();
+        cols.resize(dirs.dirs.len() * stride, 0);
+        let this = &*self;
+        let rays = cols
+            .par_chunks_mut(stride)
+            .enumerate()
+            .fold(
+                || vec![0u64; hands.len()],
+                |mut rays, (m, col)| {
+                    SCRATCH.with_borrow_mut(|s| this.trace_direction(s, hands, &off, dirs, m, None, col, &mut rays));
+                    rays
+                },
+            )
+            .reduce(|| vec![0u64; hands.len()], sum_counts);
+        scatter(&cols, stride, &off, hands, dirs.dirs.len(), out, &rays);
+        self.cols = cols;
+        rays.iter().sum()
+    }
+
+    /// Adaptive visibility: trace the coarse grid `coarse` first, then a fine (shading-grid)
+    /// direction only where the coarse bits around it disagree, i.e. near a shadow boundary
+    /// or the horizon; elsewhere the fine bit copies the coarse one. The result has the fine
+    /// grid's layout. It can miss an occluder that falls entirely between coarse directions
+    /// and is surrounded by agreeing ones; `relit bench` measures what that costs. Coarse
+    /// directions below a vertex's horizon were not traced there and do not vote; a fine
+    /// direction with no traced neighbour is traced. Returns rays traced.
+    pub fn compute_adaptive(
+        &mut self,
+        hands: &[HandRays],
+        coarse: &VisDirections,
+        fine: &VisDirections,
+        out: &mut [&mut Visibility],
+    ) -> u64 {
+        self.set_scene(hands);
+        let (off, stride) = Self::col_words(hands);
+        let mut cb = std::mem::take(&mut self.coarse);
+        let mut ct = std::mem::take(&mut self.coarse_traced);
+        let mut cols = std::mem::take(&mut self.cols);
+        for (buf, n) in [(&mut cb, coarse.dirs.len()), (&mut ct, coarse.dirs.len()), (&mut cols, fine.dirs.len())] {
+            buf.clear();
+            buf.resize(n * stride, 0);
+        }
+        let this = &*self;
+        let zero = || vec![0u64; hands.len()];
+        let coarse_rays = cb
+            .par_chunks_mut(stride)
+            .zip(ct.par_chunks_mut(stride))
+            .enumerate()
+            .fold(zero, |mut rays, (m, (col, traced))| {
+                SCRATCH
+                    .with_borrow_mut(|s| this.trace_direction(s, hands, &off, coarse, m, Some(traced), col, &mut rays));
+                rays
+            })
+            .reduce(zero, sum_counts);
+        let vote = Votes { cb: &cb, ct: &ct, stride, around: &coarse.around };
+        let fine_rays = cols
+            .par_chunks_mut(stride)
+            .enumerate()
+            .fold(zero, |mut rays, (m, col)| {
+                SCRATCH.with_borrow_mut(|s| this.refine_direction(s, hands, &off, fine, m, &vote, col, &mut rays));
+                rays
+            })
+            .reduce(zero, sum_counts);
+        let rays = sum_counts(coarse_rays, fine_rays);
+        scatter(&cols, stride, &off, hands, fine.dirs.len(), out, &rays);
+        self.cols = cols;
+        self.coarse = cb;
+        self.coarse_traced = ct;
+        rays.iter().sum()
+    }
+
+    /// One direction for every unique vertex: `col` gets each hand's bits (1: visible;
+    /// below the horizon counts as visible) and, with `traced`, which vertices were traced;
+    /// `rays[h]` counts hand h's rays.
+    #[allow(clippy::too_many_arguments)]
+    fn trace_direction(
+        &self,
+        s: &mut DirScratch,
+        hands: &[HandRays],
+        off: &[usize],
+        dirs: &VisDirections,
+        m: usize,
+        mut traced: Option<&mut [u64]>,
+        col: &mut [u64],
+        rays: &mut [u64],
+    ) {
+        let d = dirs.dirs[m];
+        let f = &dirs.frames[m];
+        s.rays.clear();
+        for ((h, &o), r) in hands.iter().zip(off).zip(rays.iter_mut()) {
+            let before = s.rays.len();
+            for &v in &h.dedup.unique {
+                let v = v as usize;
+                let n = h.posed.normals[v];
+                let (w, bit) = (o + v / 64, 1u64 << (v % 64));
+                if dot(n, d) <= 0.0 {
+                    col[w] |= bit;
+                    continue;
+                }
+                if let Some(t) = traced.as_deref_mut() {
+                    t[w] |= bit;
+                }
+                let p = h.posed.positions[v] + n * h.eps;
+                s.rays.push(([dot(p, f[0]), dot(p, f[1]), dot(p, d)], (w * 64 + v % 64) as u32));
+            }
+            *r += (s.rays.len() - before) as u64;
+        }
+        s.trace(self, f, d);
+        for (&slot, &hit) in s.slot.iter().zip(&s.hit) {
+            if !hit {
+                col[slot as usize / 64] |= 1 << (slot % 64);
+            }
+        }
+    }
+
+    /// One fine direction of adaptive visibility (see [`Tracer::compute_adaptive`]): the
+    /// vote of the traced coarse neighbours where they agree, a ray where they do not.
+    #[allow(clippy::too_many_arguments)]
+    fn refine_direction(
+        &self,
+        s: &mut DirScratch,
+        hands: &[HandRays],
+        off: &[usize],
+        fine: &VisDirections,
+        m: usize,
+        vote: &Votes,
+        col: &mut [u64],
+        rays: &mut [u64],
+    ) {
+        let d = fine.dirs[m];
+        let around = &vote.around[m];
+        // Above-horizon unique vertices first, into `col`.
+        for (h, &o) in hands.iter().zip(off) {
+            for &v in &h.dedup.unique {
+                let v = v as usize;
+                if dot(h.posed.normals[v], d) > 0.0 {
+                    col[o + v / 64] |= 1 << (v % 64);
+                }
+            }
+        }
+        s.refine.clear();
+        for (w, c) in col.iter_mut().enumerate() {
+            let (vis, decided) = vote.word(around, w);
+            let above = *c;
+            s.refine.push(above & !decided);
+            // Below the horizon: visible; decided: the vote; refined: traced below.
+            *c = !above | (decided & vis);
+        }
+        let f = &fine.frames[m];
+        s.rays.clear();
+        for ((h, &o), r) in hands.iter().zip(off).zip(rays.iter_mut()) {
+            let before = s.rays.len();
+            for &v in &h.dedup.unique {
+                let v = v as usize;
+                let w = o + v / 64;
+                if s.refine[w] & (1u64 << (v % 64)) == 0 {
+                    continue;
+                }
+                let n = h.posed.normals[v];
+                let p = h.posed.positions[v] + n * h.eps;
+                s.rays.push(([dot(p, f[0]), dot(p, f[1]), dot(p, d)], (w * 64 + v % 64) as u32));
+            }
+            *r += (s.rays.len() - before) as u64;
+        }
+        s.trace(self, f, d);
+        for (&slot, &hit) in s.slot.iter().zip(&s.hit) {
+            if !hit {
+                col[slot as usize / 64] |= 1 << (slot % 64);
+            }
+        }
+    }
+}
+
+/// The coarse pass of adaptive visibility, as votes for the fine directions.
+struct Votes<'a> {
+    /// Per coarse direction and word: visible bits, and which vertices were traced.
+    cb: &'a [u64],
+    ct: &'a [u64],
+    stride: usize,
+    /// Per fine direction: its coarse direction and that one's 8 neighbours.
+    around: &'a [[u16; 9]],
+}
+
+impl Votes<'_> {
+    /// For word `w` of a fine direction with coarse neighbourhood `around`: the agreed bit
+    /// (1: visible) and where the traced neighbours agree at all (none traced: undecided).
+    #[inline]
+    fn word(&self, around: &[u16; 9], w: usize) -> (u64, u64) {
+        let (mut all_vis, mut all_occ, mut any) = (!0u64, !0u64, 0u64);
+        for &c in around {
+            let i = c as usize * self.stride + w;
+            let (b, t) = (self.cb[i], self.ct[i]);
+            all_vis &= b | !t;
+            all_occ &= !b | !t;
+            any |= t;
+        }
+        (all_vis, any & (all_vis | all_occ))
+    }
+}
+
+fn sum_counts(mut a: Vec<u64>, b: Vec<u64>) -> Vec<u64> {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+    a
+}
+
+/// Direction-major columns into each hand's vertex-major bitsets (64×64 bit transposes),
+/// then seam duplicates take the bits of their first vertex.
+fn scatter(
+    cols: &[u64],
+    stride: usize,
+    off: &[usize],
+    hands: &[HandRays],
+    dirs: usize,
+    out: &mut [&mut Visibility],
+    rays: &[u64],
+) {
+    let words = dirs.div_ceil(64);
+    for (((h, &o), vis), &r) in hands.iter().zip(off).zip(out.iter_mut()).zip(rays) {
+        let n = h.posed.positions.len();
+        vis.words = words;
+        vis.bits.clear();
+        vis.bits.resize(n * words, 0);
+        let mut block = [0u64; 64];
+        for w in 0..words {
+            for vb in 0..n.div_ceil(64) {
+                for (b, x) in block.iter_mut().enumerate() {
+                    let m = w * 64 + b;
+                    *x = if m < dirs { cols[m * stride + o + vb] } else { 0 };
+                }
+                transpose64(&mut block);
+                for (j, &x) in block.iter().enumerate().take(n - vb * 64) {
+                    vis.bits[(vb * 64 + j) * words + w] = x;
+                }
+            }
+        }
+        copy_to_duplicates(vis, &h.dedup.dup_of);
+        vis.rays = r;
+    }
+}
+
+/// Transpose a 64×64 bit matrix in place: afterwards bit c of row r is what bit r of row c
+/// was (rows are u64s, bit 0 the least significant).
+fn transpose64(a: &mut [u64; 64]) {
+    let mut j = 32;
+    let mut m: u64 = 0x0000_0000_FFFF_FFFF;
+    while j != 0 {
+        let mut k = 0;
+        while k < 64 {
+            let t = ((a[k] >> j) ^ a[k + j]) & m;
+            a[k] ^= t << j;
+            a[k + j] ^= t;
+            k = (k + j + 1) & !j;
+        }
+        j >>= 1;
+        m ^= m << j;
+    }
 }
 
 /// Seam duplicates take the bits of the first vertex at their position.
@@ -252,27 +835,265 @@ fn copy_to_duplicates(out: &mut Visibility, dup_of: &[u32]) {
     }
 }
 
-/// Vertices that share a position (UV seams, cap poles) share visibility: trace the first.
-#[derive(Clone, Debug, PartialEq)]
-pub struct VertexDedup {
-    pub unique: Vec<u32>,
-    /// For every vertex the index of its first occurrence (≤ itself).
-    pub dup_of: Vec<u32>,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envmap::Envmap;
+    use crate::math::Side;
+    use crate::subject::mesh::skin;
+    use crate::subject::pose::Pose;
+    use crate::subject::Subject;
+    use glam::Vec3;
 
-impl VertexDedup {
-    pub fn new(mesh: &Mesh) -> VertexDedup {
-        let mut first = std::collections::HashMap::new();
-        let mut dup_of = Vec::with_capacity(mesh.positions.len());
-        let mut unique = Vec::new();
-        for (i, p) in mesh.positions.iter().enumerate() {
-            let key = p.to_array().map(f32::to_bits);
-            let r = *first.entry(key).or_insert_with(|| {
-                unique.push(i as u32);
-                i as u32
-            });
-            dup_of.push(r);
+    fn grid(yaw_deg: f32) -> LightGrid {
+        LightGrid::from_envmap_without_parts(&Envmap::new(64, 32, [1.0; 3]), 16, 32, yaw_deg, 1)
+    }
+
+    /// The scene of `poses` (the right hand, then the left beside it when two are given).
+    fn scene(s: &Subject, poses: &[&str]) -> (Vec<Posed>, Vec<VertexDedup>, Vec<Facing>) {
+        let mut out = (Vec::new(), Vec::new(), Vec::new());
+        for (k, name) in poses.iter().enumerate() {
+            let side = if k == 0 { Side::Right } else { Side::Left };
+            let h = s.hand(side).unwrap();
+            let mut pose = Pose::preset(name, side).unwrap();
+            // The second hand faces the first, a little in front of it, so they shadow each other.
+            if k == 1 {
+                pose.root.translation += Vec3::new(0.03, 0.04, 0.02);
+            }
+            let mut posed = Posed::default();
+            skin(&h.coarse, &pose.skinning_matrices(&h.skeleton), &mut posed);
+            let dedup = VertexDedup::new(&h.coarse);
+            out.2.push(Facing::of(&h.coarse));
+            out.0.push(posed);
+            out.1.push(dedup);
         }
-        VertexDedup { unique, dup_of }
+        out
+    }
+
+    fn rays<'a>(s: &'a Subject, posed: &'a [Posed], dedup: &'a [VertexDedup], facing: &[Facing]) -> Vec<HandRays<'a>> {
+        (0..posed.len())
+            .map(|k| {
+                let h = &s.hands[k];
+                HandRays {
+                    mesh: &h.coarse,
+                    posed: &posed[k],
+                    dedup: &dedup[k],
+                    facing: facing[k],
+                    eps: EPS_REL * h.skeleton.length(),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn transpose64_transposes() {
+        let mut a = [0u64; 64];
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for r in a.iter_mut() {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            *r = x;
+        }
+        let before = a;
+        transpose64(&mut a);
+        for r in 0..64 {
+            for c in 0..64 {
+                assert_eq!((a[r] >> c) & 1, (before[c] >> r) & 1, "({r}, {c})");
+            }
+        }
+    }
+
+    #[test]
+    fn default_hands_are_closed_and_outward() {
+        let s = Subject::default_subject();
+        for h in &s.hands {
+            assert_eq!(Facing::of(&h.coarse), Facing::Outward, "{:?}", h.side());
+        }
+        // Reversing every triangle turns it inward; dropping one opens it.
+        let mut m = s.hands[0].coarse.clone();
+        let d = VertexDedup::new(&m);
+        m.triangles.iter_mut().for_each(|t| t.swap(1, 2));
+        assert_eq!(Facing::of(&m), Facing::Inward);
+        let keep = m
+            .triangles
+            .iter()
+            .position(|t| t.iter().map(|&v| d.dup_of[v as usize]).collect::<std::collections::HashSet<_>>().len() == 3)
+            .unwrap();
+        m.triangles.remove(keep);
+        assert_eq!(Facing::of(&m), Facing::Open);
+    }
+
+    /// Bits traced by projection against bits traced ray by ray with obvhs: (differing
+    /// traced bits, traced bits).
+    fn against_rays(poses: &[&str], factor: usize, yaw: f32) -> (usize, usize) {
+        let s = Subject::default_subject();
+        let (posed, dedup, facing) = scene(&s, poses);
+        let hands = rays(&s, &posed, &dedup, &facing);
+        let dirs = VisDirections::new(&grid(yaw), factor);
+        let mut ours: Vec<Visibility> = (0..hands.len()).map(|_| Visibility::default()).collect();
+        let rays = Tracer::default().compute(&hands, &dirs, &mut ours.iter_mut().collect::<Vec<_>>());
+        let meshes: Vec<_> = hands.iter().map(|h| (h.mesh, h.posed)).collect();
+        let bvh = SceneBvh::build(&meshes);
+        let (mut diff, mut traced) = (0, 0);
+        for (k, h) in hands.iter().enumerate() {
+            let mut reference = Visibility::default();
+            traced::compute(&bvh, h.posed, &h.dedup.dup_of, &dirs, h.eps, &mut reference);
+            assert_eq!(ours[k].words, reference.words);
+            assert_eq!(ours[k].rays, reference.rays, "the same rays are traced");
+            traced += reference.rays as usize;
+            for v in 0..h.posed.positions.len() {
+                for m in 0..dirs.dirs.len() {
+                    if ours[k].get(v, m) != reference.get(v, m) {
+                        assert!(h.posed.normals[v].dot(dirs.dirs[m]) > 0.0, "an untraced bit differs");
+                        diff += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(rays as usize, traced);
+        (diff, traced)
+    }
+
+    // The two tracers round differently only where a ray passes within float rounding of a
+    // triangle's edge: a few bits in a million at most (none on these scenes). More than 1e-5 of the bits would be a
+    // systematic difference (a missed face class, a wrong depth test), not rounding.
+    #[test]
+    fn projection_gives_the_rays_bits() {
+        for (poses, factor, yaw) in [
+            (&["fist"][..], 1, 0.0),
+            (&["pinch"][..], 1, 37.0),
+            (&["relaxed", "open"][..], 1, 0.0),
+            (&["point"][..], 2, 0.0),
+        ] {
+            let (diff, traced) = against_rays(poses, factor, yaw);
+            eprintln!("{poses:?}, factor {factor}: {diff} of {traced} bits differ from the rays'");
+            assert!(traced > 100_000 / factor / factor, "{poses:?}: {traced} rays");
+            assert!((diff as f64) <= 1e-5 * traced as f64, "{poses:?}/{factor}: {diff} of {traced} bits differ");
+        }
+    }
+
+    #[test]
+    fn adaptive_by_projection_follows_the_ray_traced_rule() {
+        let s = Subject::default_subject();
+        let (posed, dedup, facing) = scene(&s, &["relaxed", "fist"]);
+        let hands = rays(&s, &posed, &dedup, &facing);
+        let g = grid(0.0);
+        let (coarse, fine) = (VisDirections::new(&g, 2), VisDirections::new(&g, 1));
+        let mut ours: Vec<Visibility> = (0..hands.len()).map(|_| Visibility::default()).collect();
+        Tracer::default().compute_adaptive(&hands, &coarse, &fine, &mut ours.iter_mut().collect::<Vec<_>>());
+        let meshes: Vec<_> = hands.iter().map(|h| (h.mesh, h.posed)).collect();
+        let bvh = SceneBvh::build(&meshes);
+        for (k, h) in hands.iter().enumerate() {
+            let mut reference = Visibility::default();
+            traced::compute_adaptive(&bvh, h.posed, &h.dedup.dup_of, &coarse, &fine, h.eps, &mut reference);
+            let diff = ours[k].bits.iter().zip(&reference.bits).map(|(a, b)| (a ^ b).count_ones() as u64).sum::<u64>();
+            // A coarse bit that rounds the other way changes which fine rays are traced, so
+            // allow a few more than the grid modes' rounding.
+            assert!(diff * 5_000 < reference.rays, "hand {k}: {diff} bits differ over {} rays", reference.rays);
+            let r = ours[k].rays as f64 / reference.rays as f64;
+            assert!((0.99..1.01).contains(&r), "hand {k}: {} rays against {}", ours[k].rays, reference.rays);
+        }
+    }
+
+    /// A unit square (two triangles) at height 1 above the origin, facing up or down.
+    fn square(up: bool) -> Mesh {
+        let mut m = Mesh {
+            positions: vec![
+                Vec3::new(-1.0, 1.0, -1.0),
+                Vec3::new(1.0, 1.0, -1.0),
+                Vec3::new(1.0, 1.0, 1.0),
+                Vec3::new(-1.0, 1.0, 1.0),
+            ],
+            triangles: if up { vec![[0, 2, 1], [0, 3, 2]] } else { vec![[0, 1, 2], [0, 2, 3]] },
+            ..Mesh::default()
+        };
+        m.normals = vec![Vec3::Y; 4];
+        m
+    }
+
+    fn one_vertex(p: Vec3, n: Vec3) -> (Mesh, Posed) {
+        let m = Mesh { positions: vec![p], normals: vec![n], ..Mesh::default() };
+        let posed = Posed { positions: vec![p.into()], normals: vec![n.into()] };
+        (m, posed)
+    }
+
+    #[test]
+    fn an_open_sheet_shadows_from_either_side() {
+        let g = grid(0.0);
+        let dirs = VisDirections::new(&g, 1);
+        let up = dirs.dirs.iter().position(|d| d.y > 0.99).unwrap();
+        for facing_up in [true, false] {
+            let sheet = square(facing_up);
+            let d = VertexDedup::new(&sheet);
+            assert_eq!(Facing::of(&sheet), Facing::Open);
+            let sp = Posed {
+                positions: sheet.positions.iter().map(|&p| p.into()).collect(),
+                normals: sheet.normals.iter().map(|&p| p.into()).collect(),
+            };
+            let (vm, vp) = one_vertex(Vec3::ZERO, Vec3::Y);
+            let vd = VertexDedup::new(&vm);
+            let hands = [
+                HandRays { mesh: &vm, posed: &vp, dedup: &vd, facing: Facing::Open, eps: 1e-3 },
+                HandRays { mesh: &sheet, posed: &sp, dedup: &d, facing: Facing::Open, eps: 1e-3 },
+            ];
+            let mut out = [Visibility::default(), Visibility::default()];
+            let [a, b] = &mut out;
+            Tracer::default().compute(&hands, &dirs, &mut [a, b]);
+            assert!(
+                !out[0].get(0, up),
+                "the sheet above (facing {}) casts no shadow",
+                if facing_up { "up" } else { "down" }
+            );
+            // Near the horizon the ray passes beside the sheet.
+            let low = dirs.dirs.iter().position(|d| d.y > 0.0 && d.y < 0.2).unwrap();
+            assert!(out[0].get(0, low));
+        }
+    }
+
+    #[test]
+    fn a_point_inside_a_closed_solid_sees_nothing() {
+        // A box (the default hand's palm would do; a box keeps the test readable) around a
+        // vertex: every direction above its horizon is blocked, by light-facing faces alone.
+        let mut m = Mesh::default();
+        let c = [-1.0f32, 1.0];
+        for x in c {
+            for y in c {
+                for z in c {
+                    m.positions.push(Vec3::new(x, y, z) * 0.05);
+                }
+            }
+        }
+        // Faces of the cube, counter-clockwise seen from outside.
+        let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
+        for q in quads {
+            m.triangles.push([q[0], q[1], q[2]]);
+            m.triangles.push([q[0], q[2], q[3]]);
+        }
+        m.normals = m.positions.iter().map(|p| p.normalize()).collect();
+        let d = VertexDedup::new(&m);
+        assert_eq!(Facing::of(&m), Facing::Outward);
+        let bp = Posed {
+            positions: m.positions.iter().map(|&p| p.into()).collect(),
+            normals: m.normals.iter().map(|&p| p.into()).collect(),
+        };
+        let (vm, vp) = one_vertex(Vec3::new(0.01, -0.02, 0.005), Vec3::new(0.3, 0.9, 0.1).normalize());
+        let vd = VertexDedup::new(&vm);
+        let dirs = VisDirections::new(&grid(10.0), 1);
+        let hands = [
+            HandRays { mesh: &vm, posed: &vp, dedup: &vd, facing: Facing::Open, eps: 1e-4 },
+            HandRays { mesh: &m, posed: &bp, dedup: &d, facing: Facing::Outward, eps: 1e-4 },
+        ];
+        let mut out = [Visibility::default(), Visibility::default()];
+        let [a, b] = &mut out;
+        let traced = Tracer::default().compute(&hands, &dirs, &mut [a, b]);
+        assert!(traced > 0);
+        let n: Vec3A = vp.normals[0];
+        for (m, d) in dirs.dirs.iter().enumerate() {
+            assert_eq!(out[0].get(0, m), n.dot(*d) <= 0.0, "direction {m}");
+        }
+        // A corner of the box sees out of it over its whole upper hemisphere (its normal is
+        // the diagonal, and any such direction leaves the box's octant).
+        assert!((0..dirs.dirs.len()).all(|k| out[1].get(7, k)), "corner (+, +, +) is shadowed somewhere");
     }
 }

@@ -12,7 +12,7 @@ use super::{
 use crate::camera::Camera;
 use crate::envmap::LightGrid;
 use crate::features::shading::{shade, ShadingGrid};
-use crate::features::visibility::{self, SceneBvh, Visibility};
+use crate::features::visibility::{HandRays, Tracer, Visibility};
 use crate::features::{projection, PLANES};
 use crate::mvp::march::{march, Image, MarchParams};
 use crate::subject::mesh::Posed;
@@ -28,28 +28,45 @@ struct HandScratch {
     colour: Vec<[f32; 3]>,
 }
 
-/// Trace the planned visibility of every hand in `plan` on the CPU (obvhs BVH over the
-/// scene's posed meshes, both hands shadow each other) into `out[i]` per prepared hand;
-/// returns the rays traced. Nothing is traced unless the plan says so. The GPU backend
-/// calls this for adaptive visibility, which has no device kernel.
-pub fn trace_visibility(state: &FrameState, plan: &FramePlan, out: &mut [Visibility], t: &mut Timings) -> u64 {
+/// Compute the planned visibility of every hand in `plan` on the CPU (by projection, both
+/// hands shadow each other; `features::visibility`) into `out[i]` per prepared hand; returns
+/// the rays traced. Nothing is computed unless the plan says so. The GPU backend calls this
+/// for adaptive visibility, which has no device kernel.
+pub fn trace_visibility(
+    state: &FrameState,
+    plan: &FramePlan,
+    tracer: &mut Tracer,
+    out: &mut [Visibility],
+    t: &mut Timings,
+) -> u64 {
     let VisStep::Trace { dirs, fine, .. } = &plan.vis else { return 0 };
     let p = &state.prepared;
-    let s1 = Instant::now();
-    let meshes: Vec<_> = plan.idx.iter().map(|&i| (&p.subject.hands[i].coarse, state.posed(i))).collect();
-    let bvh = SceneBvh::build(&meshes);
-    t.bvh = s1.elapsed().as_secs_f64();
     let s2 = Instant::now();
-    let mut rays = 0;
-    for &i in &plan.idx {
-        let ht = &p.hands[i];
-        let posed = state.posed(i);
-        match fine {
-            Some(fine) => visibility::compute_adaptive(&bvh, posed, &ht.dedup.dup_of, dirs, fine, ht.eps, &mut out[i]),
-            None => visibility::compute(&bvh, posed, &ht.dedup.dup_of, dirs, ht.eps, &mut out[i]),
-        }
-        rays += out[i].rays;
+    let hands: Vec<HandRays> = plan
+        .idx
+        .iter()
+        .map(|&i| {
+            let ht = &p.hands[i];
+            HandRays {
+                mesh: &p.subject.hands[i].coarse,
+                posed: state.posed(i),
+                dedup: &ht.dedup,
+                facing: ht.facing,
+                eps: ht.eps,
+            }
+        })
+        .collect();
+    // `out` is indexed by prepared hand; the tracer writes the scene's hands in order.
+    let mut taken: Vec<Visibility> = plan.idx.iter().map(|&i| std::mem::take(&mut out[i])).collect();
+    let mut refs: Vec<&mut Visibility> = taken.iter_mut().collect();
+    let rays = match fine {
+        Some(fine) => tracer.compute_adaptive(&hands, dirs, fine, &mut refs),
+        None => tracer.compute(&hands, dirs, &mut refs),
+    };
+    for (&i, v) in plan.idx.iter().zip(taken) {
+        out[i] = v;
     }
+    t.bvh = 0.0;
     t.visibility = s2.elapsed().as_secs_f64();
     rays
 }
@@ -62,6 +79,7 @@ pub struct Renderer {
     state: FrameState,
     scratch: Vec<HandScratch>,
     march: MarchBuffers,
+    tracer: Tracer,
     colour_buf: Vec<Vec<[f32; 3]>>,
     /// The last marched view.
     pub image: Image,
@@ -80,6 +98,7 @@ impl Renderer {
             model: None,
             scratch: (0..n).map(|_| HandScratch::default()).collect(),
             march: MarchBuffers::default(),
+            tracer: Tracer::default(),
             colour_buf: (0..n).map(|_| Vec::new()).collect(),
             image: Image::default(),
             more_views: Vec::new(),
@@ -113,7 +132,7 @@ impl Renderer {
         let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id())?;
         t.lbs = plan.lbs_s;
         let mut vis: Vec<Visibility> = self.scratch.iter_mut().map(|s| std::mem::take(&mut s.vis)).collect();
-        self.rays = trace_visibility(&self.state, &plan, &mut vis, t);
+        self.rays = trace_visibility(&self.state, &plan, &mut self.tracer, &mut vis, t);
         for (s, v) in self.scratch.iter_mut().zip(vis) {
             s.vis = v;
         }

@@ -2,7 +2,7 @@
 //! primitive layout, opacity volumes, materials per texel), and the physics-only colour stage
 //! that reads those materials.
 
-use crate::features::visibility::{self, VertexDedup};
+use crate::features::visibility::{self, Facing, VertexDedup};
 use crate::features::VIEW_COS;
 use crate::math::Side;
 use crate::mvp::volumes::OpacityVolumes;
@@ -20,6 +20,9 @@ pub struct HandTier {
     pub layout: Layout,
     pub volumes: OpacityVolumes,
     pub dedup: VertexDedup,
+    /// Which faces of the coarse mesh can stop a visibility ray (closed meshes: the
+    /// light-facing ones).
+    pub facing: Facing,
     /// Per texel: linear albedo.
     pub albedo: Vec<[f32; 3]>,
     /// Per texel, the blend of the α = 16, 32, 64 lobes that is as wide about the reflected
@@ -95,6 +98,7 @@ impl Prepared {
             .iter()
             .map(|h| {
                 let table = TexelTable::build(&h.coarse, spec.uv_res, 4);
+                let dedup = VertexDedup::new(&h.coarse);
                 let layout = Layout::build(&h.coarse, &table, spec.prims);
                 let volumes = OpacityVolumes::build(&layout, &h.coarse, &h.fine, spec.voxels, spec.uv_res);
                 let n = spec.uv_res * spec.uv_res;
@@ -117,7 +121,8 @@ impl Prepared {
                     table,
                     layout,
                     volumes,
-                    dedup: VertexDedup::new(&h.coarse),
+                    facing: Facing::of(&h.coarse),
+                    dedup,
                     albedo,
                     lobe,
                     spec_weight,

@@ -14,12 +14,13 @@ use super::march::{FillPass, GpuPrims, MarchPass};
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
 use super::shading::{ShadeCell, ShadePass};
-use super::visibility::{GpuBvh, VisPass};
+use super::visibility::{Occluders, SceneBins, VisPass};
 use super::{Gpu, GpuError, Kernel, Timer};
 use crate::camera::Camera;
 use crate::encode::ToneMap;
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
+use crate::features::visibility::Tracer;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::PLANES;
 use crate::frame::cpu::trace_visibility;
@@ -48,6 +49,8 @@ pub struct Kernels {
     pub physics_colour: Kernel,
     pub encode: Kernel,
     pub visibility: Kernel,
+    /// The visibility pass's binning entry (`bin` in visibility.wgsl).
+    pub visibility_bin: Kernel,
     pub fill: Kernel,
     pub march: Kernel,
     pub infer: super::infer::InferKernels,
@@ -59,8 +62,9 @@ pub enum Vis<'a> {
     Off,
     /// Bits traced on the CPU.
     Bits(&'a Visibility, &'a VisDirections),
-    /// Traced on the device against `bvh` along `dirs`, rays offset `eps` along the normal.
-    Trace { bvh: &'a GpuBvh, dirs: &'a VisDirections, eps: f32 },
+    /// Traced on the device against the scene's `bins` (set for this frame, along `dirs`),
+    /// rays offset `eps` along the normal.
+    Trace { bins: &'a SceneBins, dirs: &'a VisDirections, eps: f32 },
     /// The bits already resident (traced or uploaded in an earlier frame along `dirs`).
     Keep(&'a VisDirections),
 }
@@ -73,6 +77,7 @@ impl Kernels {
             physics_colour: gpu.kernel("physics_colour", super::physics_colour::SOURCE),
             encode: gpu.kernel("encode", super::encode::SOURCE),
             visibility: gpu.kernel("visibility", super::visibility::SOURCE),
+            visibility_bin: gpu.kernel_at("visibility bin", super::visibility::SOURCE, "bin"),
             fill: gpu.kernel("fill", super::march::FILL_SOURCE),
             march: gpu.kernel("march", super::march::SOURCE),
             infer: super::infer::InferKernels::new(gpu),
@@ -113,8 +118,15 @@ pub struct GpuHand {
 }
 
 impl GpuHand {
-    /// Upload hand `hand` of `prepared` (rest mesh, texel table, materials).
-    pub fn new(gpu: &Gpu, k: &Kernels, prepared: &Prepared, hand: usize) -> Result<GpuHand, GpuError> {
+    /// Upload hand `hand` of `prepared` (rest mesh, texel table, materials); its visibility
+    /// pass reads the scene's `bins`.
+    pub fn new(
+        gpu: &Gpu,
+        k: &Kernels,
+        prepared: &Prepared,
+        hand: usize,
+        bins: &SceneBins,
+    ) -> Result<GpuHand, GpuError> {
         gpu.checked(|| {
             let mesh = &prepared.subject.hands[hand].coarse;
             let ht = &prepared.hands[hand];
@@ -126,10 +138,7 @@ impl GpuHand {
             let vis_words_cap = MAX_CELLS.div_ceil(64) * 2;
             let vis = gpu.storage("visibility bits", (vertices * vis_words_cap * 4) as u64);
             let shade = ShadePass::new(gpu, &k.shading, vertices, &positions, &normals, &cells, &sub_dirs, &vis);
-            // Room for both hands' triangles: the BVH is the scene's.
-            let max_tris = prepared.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
-            let vis_pass =
-                VisPass::new(gpu, &k.visibility, &positions, &normals, &ht.dedup.dup_of, &vis, max_tris, MAX_CELLS);
+            let vis_pass = VisPass::new(gpu, &k.visibility, bins, &positions, &normals, &ht.dedup.dup_of, &vis);
             let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
             let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
             GpuHand {
@@ -202,14 +211,15 @@ impl GpuHand {
         self.features = true;
         self.colour_due = true;
         let mut words = 0;
-        if let Vis::Trace { bvh, dirs, eps } = &vis {
-            if dirs.dirs.len() > MAX_CELLS {
+        if let Vis::Trace { bins, dirs, eps } = &vis {
+            if dirs.dirs.len() != bins.scene.dirs as usize {
                 return Err(GpuError::Validation(format!(
-                    "{} visibility directions; the GPU path holds at most {MAX_CELLS}",
-                    dirs.dirs.len()
+                    "visibility along {} directions from bins of {}",
+                    dirs.dirs.len(),
+                    bins.scene.dirs
                 )));
             }
-            self.vis_pass.set(gpu, bvh, &dirs.dirs, *eps)?;
+            self.vis_pass.set(gpu, bins, *eps);
             self.trace = true;
             words = self.vis_pass.stride;
         }
@@ -297,8 +307,14 @@ impl GpuHand {
         vis: Vis<'_>,
         eye: Vec3A,
     ) -> Result<(), GpuError> {
+        let bins = if let Vis::Trace { bins, .. } = &vis { Some(*bins) } else { None };
         self.set_frame(gpu, posed, grid, vis, eye)?;
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        if let Some(b) = bins {
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bin"), timestamp_writes: None });
+            b.record(&k.visibility_bin, &mut pass);
+        }
         self.record(k, &mut enc, None);
         gpu.queue.submit([enc.finish()]);
         Ok(())
@@ -353,8 +369,13 @@ pub struct GpuFrame {
     pub march: MarchPass,
     /// Tone map per view.
     pub tones: Vec<TonePass>,
-    /// Visibility traced on the CPU (adaptive mode), per prepared hand.
+    /// The scene's binned triangles for visibility on the device, shared by the hands.
+    bins: SceneBins,
+    /// Whether this frame bins (some hand traces visibility on the device).
+    bin_due: bool,
+    /// Visibility traced on the CPU (adaptive mode), per prepared hand, and its tracer.
     cpu_vis: Vec<Visibility>,
+    tracer: Tracer,
     /// Which decoder colours frames (0 without one; keys the colour cache).
     model_id: u64,
     /// The student set by [`GpuFrame::set_student`] (batched decodes use its weights).
@@ -382,9 +403,21 @@ impl GpuFrame {
         max_pixels: usize,
     ) -> Result<GpuFrame, GpuError> {
         knobs.validate().map_err(|e| GpuError::Validation(e.to_string()))?;
+        // Room for every hand's triangles (the scene's) along the tier's light grid; a
+        // larger grid still fits, with less room per direction.
+        let max_tris = prepared.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
+        let bins = gpu.checked(|| {
+            SceneBins::new(
+                &gpu,
+                &kernels.visibility_bin,
+                max_tris,
+                MAX_CELLS,
+                prepared.spec.env[0] * prepared.spec.env[1],
+            )
+        })?;
         let mut hands = Vec::new();
         for i in 0..prepared.hands.len() {
-            hands.push(GpuHand::new(&gpu, &kernels, &prepared, i)?);
+            hands.push(GpuHand::new(&gpu, &kernels, &prepared, i, &bins)?);
         }
         let per = prepared.hands[0].volumes.per_prim();
         let hand_prims: Vec<usize> = prepared.hands.iter().map(|h| h.layout.slots.len()).collect();
@@ -405,6 +438,9 @@ impl GpuFrame {
             kernels,
             state: FrameState::new(prepared.clone(), knobs),
             cpu_vis: (0..hands.len()).map(|_| Visibility::default()).collect(),
+            tracer: Tracer::default(),
+            bins,
+            bin_due: false,
             prepared,
             decoders: (0..hands.len()).map(|_| None).collect(),
             hands,
@@ -504,23 +540,28 @@ impl GpuFrame {
         let gpu = self.gpu.clone();
         let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id)?;
         let mut t = Timings { lbs: plan.lbs_s, ..Timings::default() };
-        // Grid modes trace on the device; adaptive refinement runs on the CPU (no device
-        // kernel) and its bits go up; otherwise the resident bits are reused.
-        let bvh = match &plan.vis {
-            VisStep::Trace { fine: None, .. } if plan.features => {
+        // Grid modes trace on the device (the scene binned once, each hand's rays against
+        // it); adaptive refinement runs on the CPU (no device kernel) and its bits go up;
+        // otherwise the resident bits are reused.
+        self.bin_due = false;
+        match &plan.vis {
+            VisStep::Trace { fine: None, dirs, .. } if plan.features => {
                 let s1 = std::time::Instant::now();
-                let meshes: Vec<_> =
-                    plan.idx.iter().map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i))).collect();
-                let b = GpuBvh::build(&meshes);
+                let scene: Vec<_> = plan
+                    .idx
+                    .iter()
+                    .map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i), p.hands[i].facing))
+                    .collect();
+                let occ = Occluders::build(&scene);
+                self.bins.set(&gpu, &occ, dirs)?;
+                self.bin_due = true;
                 t.bvh = s1.elapsed().as_secs_f64();
-                Some(b)
             }
             VisStep::Trace { fine: Some(_), .. } => {
-                trace_visibility(&self.state, &plan, &mut self.cpu_vis, &mut t);
-                None
+                trace_visibility(&self.state, &plan, &mut self.tracer, &mut self.cpu_vis, &mut t);
             }
-            _ => None,
-        };
+            _ => {}
+        }
         let mut decode_in = Vec::new();
         for (k2, &i) in plan.idx.iter().enumerate() {
             if plan.features {
@@ -528,9 +569,7 @@ impl GpuFrame {
                     VisStep::Off => Vis::Off,
                     VisStep::Reuse { shade } => Vis::Keep(shade),
                     VisStep::Trace { fine: Some(_), shade, .. } => Vis::Bits(&self.cpu_vis[i], shade),
-                    VisStep::Trace { dirs, .. } => {
-                        Vis::Trace { bvh: bvh.as_ref().expect("built above"), dirs, eps: p.hands[i].eps }
-                    }
+                    VisStep::Trace { dirs, .. } => Vis::Trace { bins: &self.bins, dirs, eps: p.hands[i].eps },
                 };
                 self.hands[i].set_frame(&gpu, self.state.posed(i), sgrid, vis, eye)?;
             } else {
@@ -602,6 +641,12 @@ impl GpuFrame {
     /// (false when a batch decoder colours them, between this and [`GpuFrame::record_tail`]).
     pub fn record_features(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>, decode: bool) {
         let k = &self.kernels;
+        if self.bin_due {
+            let writes = timer.as_deref_mut().and_then(|t| t.pass("visibility"));
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bin"), timestamp_writes: writes });
+            self.bins.record(&k.visibility_bin, &mut pass);
+        }
         for &i in &self.idx {
             self.hands[i].record(k, enc, timer.as_deref_mut());
             if let (true, true, Some(d)) = (decode, self.hands[i].colour_due(), &self.decoders[i]) {

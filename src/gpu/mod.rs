@@ -248,6 +248,11 @@ impl Gpu {
     /// A compute pipeline from WGSL source, entry point `main`, with the layout the shader
     /// implies (bind group 0).
     pub fn kernel(&self, label: &str, source: &str) -> Kernel {
+        self.kernel_at(label, source, "main")
+    }
+
+    /// A compute pipeline for entry point `entry` of `source` (a pass with several entries).
+    pub fn kernel_at(&self, label: &str, source: &str, entry: &str) -> Kernel {
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -256,7 +261,7 @@ impl Gpu {
             label: Some(label),
             layout: None,
             module: &module,
-            entry_point: Some("main"),
+            entry_point: Some(entry),
             compilation_options: Default::default(),
             cache: None,
         });

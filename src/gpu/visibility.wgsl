@@ -1,112 +1,241 @@
-// Visibility bits h_im: does a ray from vertex i (offset eps along its normal) towards
-// direction m escape every triangle of the scene? The GPU mirror of
-// `features::visibility::compute`: the same Möller–Trumbore test and sign-bit rule as obvhs's
-// `Triangle::intersect`, any-hit traversal of a binary BVH built on the CPU by obvhs
-// (`Bvh2`: inner nodes point at their left child, the right one follows it). Directions
-// below the vertex's horizon count as visible, untraced. Seam duplicates trace from their
-// first vertex, which is what the CPU's copy gives. One invocation per (vertex, 32
-// directions), writing one u32 word.
+// Visibility bits h_im by projection, the GPU twin of `features::visibility` (its module docs
+// give the method): all rays of direction m are parallel, so the scene's triangles are
+// projected onto the plane (a, b) perpendicular to d = a × b and binned once per direction
+// (`bin`, one workgroup per direction); then a ray from vertex i's offset origin along d
+// tests only the triangles of its cell (`main`, one invocation per vertex and 32
+// directions, writing one u32 word). The per-triangle test is the CPU's, operation for
+// operation: light-facing faces only on closed hands (the first corner's w: 1 outward,
+// -1 inward, 0 open: both sides), counter-clockwise order, the (x, y) bounds, three edge
+// functions relative to the origin, the weighted depth. The grid here is the projected
+// bounding sphere in at most 32 × 32 cells (workgroup memory), not the CPU's; the bounds
+// test makes the bits independent of the cells. Directions below the vertex's horizon
+// count as visible, untraced. Seam duplicates trace from their first vertex.
 
 // Keep in sync with `VisParams` in visibility.rs.
 struct Params {
-    vertices: u32,
+    // Bounding sphere of the scene's posed vertices.
+    centre: vec3<f32>,
+    radius: f32,
+    // Binning cell width wanted (metres); the grid holds at most G_MAX per axis.
+    cell: f32,
+    tris: u32,
     dirs: u32,
+    // Entries per direction in `entries`; a direction that needs more tests every triangle.
+    cap: u32,
+    vertices: u32,
     // u32 words per vertex (2 × the CPU's u64 words).
     stride: u32,
     eps: f32,
+    pad: u32,
 }
 
-// obvhs `Bvh2Node` as uploaded (48 bytes, without obvhs's `small_bvh2_node` feature; the size
-// is asserted in visibility.rs). Keep in sync with that struct.
-struct Node {
-    lo: vec4<f32>,
-    hi: vec4<f32>,
-    prim_count: u32,
-    first_index: u32,
-    meta1: u32,
-    meta2: u32,
-}
+const G_MAX: u32 = 32u;
+const CELLS: u32 = 1024u;
+const OVERFLOW: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> normals: array<vec4<f32>>;
-@group(0) @binding(3) var<storage, read> dup_of: array<u32>;
-@group(0) @binding(4) var<storage, read> dirs: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read> nodes: array<Node>;
-// Triangles in BVH primitive order, three vec4 corners each.
-@group(0) @binding(6) var<storage, read> tris: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read_write> vis: array<u32>;
+// Per direction: a, b, d (xyz of three vec4s).
+@group(0) @binding(1) var<storage, read> dirs: array<vec4<f32>>;
+// Three corners per scene triangle (xyz; the first corner's w is the hand's facing).
+@group(0) @binding(2) var<storage, read> corners: array<vec4<f32>>;
+// Per direction: CELLS + 1 entry offsets (the last: the total, or OVERFLOW).
+@group(0) @binding(3) var<storage, read_write> start: array<u32>;
+// Per direction: `cap` triangle indices, cell after cell.
+@group(0) @binding(4) var<storage, read_write> entries: array<u32>;
+@group(0) @binding(5) var<storage, read> positions: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read> normals: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read> dup_of: array<u32>;
+@group(0) @binding(8) var<storage, read_write> vis: array<u32>;
 
 fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 
-fn cross3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(a.y * b.z - b.y * a.z, a.z * b.x - b.z * a.x, a.x * b.y - b.x * a.y);
+struct Grid {
+    x0: f32,
+    y0: f32,
+    inv: f32,
+    g: i32,
 }
 
-// Entry distance of the ray into the box, or a huge value when it misses (obvhs
-// `Aabb::intersect_ray`).
-fn box_entry(n: Node, o: vec3<f32>, inv_d: vec3<f32>) -> bool {
-    let t1 = (n.lo.xyz - o) * inv_d;
-    let t2 = (n.hi.xyz - o) * inv_d;
-    let tmin = min(t1, t2);
-    let tmax = max(t1, t2);
-    let tn = max(max(tmin.x, tmin.y), tmin.z);
-    let tf = min(min(tmax.x, tmax.y), tmax.z);
-    return tf >= tn && tf >= 0.0;
+fn grid_of(m: u32) -> Grid {
+    let a = dirs[3u * m].xyz;
+    let b = dirs[3u * m + 1u].xyz;
+    let r = max(params.radius, 1e-6);
+    let g = clamp(i32(ceil(2.0 * r / max(params.cell, 1e-9))), 1, i32(G_MAX));
+    return Grid(dot3(params.centre, a) - r, dot3(params.centre, b) - r, f32(g) / (2.0 * r), g);
 }
 
-fn hits_triangle(k: u32, o: vec3<f32>, d: vec3<f32>) -> bool {
-    let v0 = tris[3u * k].xyz;
-    let v1 = tris[3u * k + 1u].xyz;
-    let v2 = tris[3u * k + 2u].xyz;
-    let e1 = v0 - v1;
-    let e2 = v2 - v0;
-    let n = cross3(e1, e2);
-    let c = v0 - o;
-    let r = cross3(d, c);
-    let inv_det = 1.0 / dot3(n, d);
-    let u = dot3(r, e2) * inv_det;
-    let v = dot3(r, e1) * inv_det;
-    let w = 1.0 - u - v;
-    let signs = bitcast<u32>(u) | bitcast<u32>(v) | bitcast<u32>(w);
-    if inv_det == 0.0 || (signs & 0x80000000u) != 0u {
-        return false;
+fn cell_of(gr: Grid, x: f32, y: f32) -> vec2<u32> {
+    let i = clamp(i32((x - gr.x0) * gr.inv), 0, gr.g - 1);
+    let j = clamp(i32((y - gr.y0) * gr.inv), 0, gr.g - 1);
+    return vec2<u32>(u32(i), u32(j));
+}
+
+// Triangle t projected along direction m: corners counter-clockwise in (a, b) as (x, y,
+// depth), and whether it can stop a ray (`kept`).
+struct Projected {
+    p0: vec3<f32>,
+    p1: vec3<f32>,
+    p2: vec3<f32>,
+    kept: bool,
+}
+
+fn project(t: u32, m: u32) -> Projected {
+    let a = dirs[3u * m].xyz;
+    let b = dirs[3u * m + 1u].xyz;
+    let d = dirs[3u * m + 2u].xyz;
+    let c0 = corners[3u * t];
+    let c1 = corners[3u * t + 1u].xyz;
+    let c2 = corners[3u * t + 2u].xyz;
+    let p0 = vec3<f32>(dot3(c0.xyz, a), dot3(c0.xyz, b), dot3(c0.xyz, d));
+    let p1 = vec3<f32>(dot3(c1, a), dot3(c1, b), dot3(c1, d));
+    let p2 = vec3<f32>(dot3(c2, a), dot3(c2, b), dot3(c2, d));
+    let area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
+    var kept = area != 0.0;
+    if c0.w > 0.5 {
+        kept = area > 0.0;
+    } else if c0.w < -0.5 {
+        kept = area < 0.0;
     }
-    let t = dot3(n, c) * inv_det;
-    // t ≤ +∞ fails only for NaN.
-    return t >= 0.0 && t <= 3.4028235e38;
+    if area > 0.0 {
+        return Projected(p0, p1, p2, kept);
+    }
+    return Projected(p0, p2, p1, kept);
 }
 
-fn escapes(o: vec3<f32>, d: vec3<f32>) -> bool {
-    let inv_d = 1.0 / d;
-    var stack: array<u32, 96>;
-    var sp = 0u;
-    if !box_entry(nodes[0], o, inv_d) {
-        return true;
+var<workgroup> count: array<atomic<u32>, 1024>;
+var<workgroup> part: array<u32, 256>;
+
+// Bin every kept triangle of the scene for direction m into the cells its bounds span:
+// count, prefix-sum, fill. Within a cell the order is the atomics', which the any-hit
+// result does not depend on.
+@compute @workgroup_size(256)
+fn bin(
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(num_workgroups) nw: vec3<u32>,
+    @builtin(local_invocation_index) li: u32,
+) {
+    let m = wg.x + wg.y * nw.x;
+    if m >= params.dirs {
+        return;
     }
-    stack[0] = 0u;
-    sp = 1u;
-    while sp > 0u {
-        sp -= 1u;
-        let n = nodes[stack[sp]];
-        if n.prim_count > 0u {
-            for (var k = n.first_index; k < n.first_index + n.prim_count; k++) {
-                if hits_triangle(k, o, d) {
-                    return false;
-                }
-            }
+    let gr = grid_of(m);
+    for (var c = li; c < CELLS; c += 256u) {
+        atomicStore(&count[c], 0u);
+    }
+    workgroupBarrier();
+    for (var t = li; t < params.tris; t += 256u) {
+        let p = project(t, m);
+        if !p.kept {
             continue;
         }
-        let l = n.first_index;
-        if box_entry(nodes[l], o, inv_d) && sp < 96u {
-            stack[sp] = l;
-            sp += 1u;
+        let lo = cell_of(gr, min(min(p.p0.x, p.p1.x), p.p2.x), min(min(p.p0.y, p.p1.y), p.p2.y));
+        let hi = cell_of(gr, max(max(p.p0.x, p.p1.x), p.p2.x), max(max(p.p0.y, p.p1.y), p.p2.y));
+        for (var j = lo.y; j <= hi.y; j++) {
+            for (var i = lo.x; i <= hi.x; i++) {
+                atomicAdd(&count[j * u32(gr.g) + i], 1u);
+            }
         }
-        if box_entry(nodes[l + 1u], o, inv_d) && sp < 96u {
-            stack[sp] = l + 1u;
-            sp += 1u;
+    }
+    workgroupBarrier();
+    // Exclusive prefix over the cells: four per invocation, then a scan of the 256 sums.
+    let base = li * 4u;
+    var own = array<u32, 4>(0u, 0u, 0u, 0u);
+    var sum = 0u;
+    for (var k = 0u; k < 4u; k++) {
+        own[k] = atomicLoad(&count[base + k]);
+        sum += own[k];
+    }
+    part[li] = sum;
+    workgroupBarrier();
+    for (var off = 1u; off < 256u; off *= 2u) {
+        var v = 0u;
+        if li >= off {
+            v = part[li - off];
+        }
+        workgroupBarrier();
+        part[li] += v;
+        workgroupBarrier();
+    }
+    let total = workgroupUniformLoad(&part[255]);
+    let row = m * (CELLS + 1u);
+    var run = part[li] - sum;
+    for (var k = 0u; k < 4u; k++) {
+        start[row + base + k] = run;
+        atomicStore(&count[base + k], run);
+        run += own[k];
+    }
+    if li == 0u {
+        start[row + CELLS] = select(total, OVERFLOW, total > params.cap);
+    }
+    if total > params.cap {
+        return;
+    }
+    workgroupBarrier();
+    for (var t = li; t < params.tris; t += 256u) {
+        let p = project(t, m);
+        if !p.kept {
+            continue;
+        }
+        let lo = cell_of(gr, min(min(p.p0.x, p.p1.x), p.p2.x), min(min(p.p0.y, p.p1.y), p.p2.y));
+        let hi = cell_of(gr, max(max(p.p0.x, p.p1.x), p.p2.x), max(max(p.p0.y, p.p1.y), p.p2.y));
+        for (var j = lo.y; j <= hi.y; j++) {
+            for (var i = lo.x; i <= hi.x; i++) {
+                let slot = atomicAdd(&count[j * u32(gr.g) + i], 1u);
+                entries[m * params.cap + slot] = t;
+            }
+        }
+    }
+}
+
+// Does the ray from o (projected: x, y, depth) along direction m hit triangle t?
+fn hits(t: u32, m: u32, o: vec3<f32>) -> bool {
+    let p = project(t, m);
+    if !p.kept {
+        return false;
+    }
+    let lo = min(min(p.p0.xy, p.p1.xy), p.p2.xy);
+    let hi = max(max(p.p0.xy, p.p1.xy), p.p2.xy);
+    if o.x < lo.x || o.x > hi.x || o.y < lo.y || o.y > hi.y {
+        return false;
+    }
+    let ax = p.p0.x - o.x;
+    let ay = p.p0.y - o.y;
+    let bx = p.p1.x - o.x;
+    let by = p.p1.y - o.y;
+    let cx = p.p2.x - o.x;
+    let cy = p.p2.y - o.y;
+    let w0 = bx * cy - by * cx;
+    let w1 = cx * ay - cy * ax;
+    let w2 = ax * by - ay * bx;
+    if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+        return false;
+    }
+    return w0 * (p.p0.z - o.z) + w1 * (p.p1.z - o.z) + w2 * (p.p2.z - o.z) >= 0.0;
+}
+
+fn escapes(m: u32, origin: vec3<f32>) -> bool {
+    let o = vec3<f32>(
+        dot3(origin, dirs[3u * m].xyz),
+        dot3(origin, dirs[3u * m + 1u].xyz),
+        dot3(origin, dirs[3u * m + 2u].xyz),
+    );
+    let row = m * (CELLS + 1u);
+    if start[row + CELLS] == OVERFLOW {
+        for (var t = 0u; t < params.tris; t++) {
+            if hits(t, m, o) {
+                return false;
+            }
+        }
+        return true;
+    }
+    let gr = grid_of(m);
+    let c = cell_of(gr, o.x, o.y);
+    let cell = c.y * u32(gr.g) + c.x;
+    for (var e = start[row + cell]; e < start[row + cell + 1u]; e++) {
+        if hits(entries[m * params.cap + e], m, o) {
+            return false;
         }
     }
     return true;
@@ -129,8 +258,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
         if m >= params.dirs {
             break;
         }
-        let d = dirs[m].xyz;
-        if dot3(nrm, d) <= 0.0 || escapes(o, d) {
+        if dot3(nrm, dirs[3u * m + 2u].xyz) <= 0.0 || escapes(m, o) {
             bits |= 1u << b;
         }
     }
