@@ -45,8 +45,12 @@ use std::collections::HashMap;
 pub const EPS_REL: f32 = 0.002;
 
 /// Width of a ray-binning cell in mean triangle edges: finer cells test fewer rays per
-/// triangle but visit more cells (0.3-0.5 measured best on the default hand).
+/// triangle but visit more cells (0.3-1 measured alike on the default hand).
 pub const CELL_EDGES: f32 = 0.4;
+
+/// Height of a ray-binning cell in widths: a triangle's rays then lie in few rows of cells
+/// (each row a contiguous run of the sorted rays), each run narrow (2-4 measured alike).
+pub const CELL_ROWS: f32 = 3.0;
 
 /// Most cells along either axis of a direction's grid (bounds the counting-sort table).
 pub const MAX_CELLS_AXIS: usize = 256;
@@ -287,8 +291,11 @@ pub struct HandRays<'a> {
 /// Visibility of every hand of a scene, with the buffers reused from frame to frame.
 #[derive(Default)]
 pub struct Tracer {
-    /// Every hand's posed vertices, concatenated.
-    pos: Vec<Vec3A>,
+    /// Every hand's posed vertices, concatenated (x, y, z apart, so projecting them
+    /// vectorises).
+    px: Vec<f32>,
+    py: Vec<f32>,
+    pz: Vec<f32>,
     /// Triangles indexing `pos`, hand after hand, and their (unnormalised) normals.
     tris: Vec<[u32; 3]>,
     normals: Vec<Vec3A>,
@@ -307,17 +314,22 @@ pub struct Tracer {
 /// binned by where their origins project.
 #[derive(Default)]
 struct DirScratch {
-    /// Projected scene vertices (x, y, depth).
+    /// Projected scene vertices (x, y, depth), and the cell (column, row) each lies in.
     x: Vec<f32>,
     y: Vec<f32>,
     z: Vec<f32>,
+    gx: Vec<u16>,
+    gy: Vec<u16>,
     /// The rays, as gathered: projected origin and the bit they decide (word · 64 + bit of
     /// the direction's column).
     rays: Vec<([f32; 3], u32)>,
-    /// The rays sorted by cell, and whether a triangle stops each.
-    sorted: Vec<[f32; 3]>,
+    /// The rays sorted by cell (x, y, depth apart), and whether a triangle stops each.
+    sx: Vec<f32>,
+    sy: Vec<f32>,
+    sz: Vec<f32>,
     slot: Vec<u32>,
-    hit: Vec<bool>,
+    /// Per sorted ray: all ones once a triangle stops it (u32 lanes for the vector test).
+    hit: Vec<u32>,
     /// Counting sort: first ray of each cell (cells + 1).
     start: Vec<u32>,
     cell_of: Vec<u32>,
@@ -395,40 +407,27 @@ impl Projected {
     /// negated, so no ray slips between them) and the triangle's depth at o against o's, all
     /// without a division.
     #[inline(always)]
-    fn hits(&self, o: &[f32; 3]) -> bool {
-        let (ox, oy, oz) = (o[0], o[1], o[2]);
-        if oz > self.top || ox < self.lo[0] || ox > self.hi[0] || oy < self.lo[1] || oy > self.hi[1] {
-            return false;
-        }
+    fn hits(&self, ox: f32, oy: f32, oz: f32) -> bool {
+        // Every comparison is evaluated (`&`, not `&&`): no branch to mispredict.
+        let inside =
+            (oz <= self.top) & (ox >= self.lo[0]) & (ox <= self.hi[0]) & (oy >= self.lo[1]) & (oy <= self.hi[1]);
         let t = &self.c;
         let (ax, ay, bx, by, cx, cy) = (t[0] - ox, t[1] - oy, t[3] - ox, t[4] - oy, t[6] - ox, t[7] - oy);
         let w0 = bx * cy - by * cx;
         let w1 = cx * ay - cy * ax;
         let w2 = ax * by - ay * bx;
-        if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
-            return false;
-        }
         // The triangle's depth at o, less o's, times twice its area.
-        w0 * (t[2] - oz) + w1 * (t[5] - oz) + w2 * (t[8] - oz) >= 0.0
+        let depth = w0 * (t[2] - oz) + w1 * (t[5] - oz) + w2 * (t[8] - oz);
+        inside & (w0 >= 0.0) & (w1 >= 0.0) & (w2 >= 0.0) & (depth >= 0.0)
     }
 }
 
 impl DirScratch {
-    /// The cell (column, row) of a point; outside the grid, the nearest edge cell. `as`
-    /// saturates (NaN → 0) and truncation is monotonic, so binning stays conservative.
-    #[inline(always)]
-    fn cell(&self, x: f32, y: f32) -> (usize, usize) {
-        let i = (((x - self.x0) * self.inv) as i32).max(0) as usize;
-        let j = (((y - self.y0) * self.inv) as i32).max(0) as usize;
-        (i.min(self.nx - 1), j.min(self.ny - 1))
-    }
-
     /// Trace the gathered `rays` along `d` (frame `f`): bin them by their projected origins,
-    /// then splat every triangle that can stop a ray over the rays in the cells its bounds
-    /// span. Afterwards `hit[k]` says whether sorted ray k (bit `slot[k]`) is stopped.
+    /// then test every triangle that can stop a ray against the rays in the cells its
+    /// bounds span. Afterwards `hit[k]` says whether sorted ray k (bit `slot[k]`) is stopped.
     fn trace(&mut self, tr: &Tracer, f: &[Vec3A; 2], d: Vec3A) {
         let n = self.rays.len();
-        self.sorted.clear();
         self.slot.clear();
         self.hit.clear();
         if n == 0 {
@@ -444,20 +443,28 @@ impl DirScratch {
         }
         let cell = tr.cell.max(1e-9);
         (self.x0, self.y0, self.x1, self.y1) = (x0, y0, x1, y1);
-        self.inv = 1.0 / cell;
-        let axis = |w: f32| ((w / cell) as usize + 1).clamp(1, MAX_CELLS_AXIS);
-        self.nx = axis(x1 - x0);
-        self.ny = axis(y1 - y0);
-        if self.nx == MAX_CELLS_AXIS || self.ny == MAX_CELLS_AXIS {
-            self.inv = ((MAX_CELLS_AXIS as f32 - 1.0) / (x1 - x0).max(y1 - y0)).min(self.inv);
-        }
+        // Cells CELL_ROWS times taller than wide (see there).
+        let fit = |w: f32, inv: f32| {
+            if w * inv >= MAX_CELLS_AXIS as f32 - 1.0 {
+                (MAX_CELLS_AXIS as f32 - 1.0) / w
+            } else {
+                inv
+            }
+        };
+        let inv = fit(x1 - x0, 1.0 / cell);
+        let inv_y = fit(y1 - y0, 1.0 / (cell * CELL_ROWS));
+        self.inv = inv;
+        self.nx = ((x1 - x0) * inv) as usize + 1;
+        self.ny = ((y1 - y0) * inv_y) as usize + 1;
         // Counting sort of the rays by cell: `start[c]` is cell c's first ray.
         let cells = self.nx * self.ny;
         self.start.clear();
         self.start.resize(cells + 1, 0);
         self.cell_of.clear();
         for (o, _) in &self.rays {
-            let (i, j) = self.cell(o[0], o[1]);
+            let (mx, my) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
+            let i = ((o[0] - x0) * inv).max(0.0).min(mx) as usize;
+            let j = ((o[1] - y0) * inv_y).max(0.0).min(my) as usize;
             let c = j * self.nx + i;
             self.cell_of.push(c as u32);
             self.start[c] += 1;
@@ -468,30 +475,172 @@ impl DirScratch {
             *s = sum;
             sum += here;
         }
-        self.sorted.resize(n, [0.0; 3]);
+        for v in [&mut self.sx, &mut self.sy, &mut self.sz] {
+            v.clear();
+            v.resize(n + PAD, f32::NAN);
+        }
         self.slot.resize(n, 0);
-        self.hit.resize(n, false);
+        self.hit.resize(n + PAD, 0);
         // Fill each cell from its end down, with `start[c + 1]` as the cursor: it ends at cell
         // c's first ray, so the table is then `start` shifted by one.
         for (k, &c) in self.cell_of.iter().enumerate().rev() {
             let at = &mut self.start[c as usize + 1];
             *at -= 1;
-            self.sorted[*at as usize] = self.rays[k].0;
-            self.slot[*at as usize] = self.rays[k].1;
+            let (o, slot) = self.rays[k];
+            let a = *at as usize;
+            (self.sx[a], self.sy[a], self.sz[a], self.slot[a]) = (o[0], o[1], o[2], slot);
         }
         self.start.rotate_left(1);
         self.start[cells] = n as u32;
-        // The scene projected.
+        // The scene projected, and in cells.
         let [a, b] = *f;
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        self.x.extend(tr.pos.iter().map(|&p| dot(p, a)));
-        self.y.extend(tr.pos.iter().map(|&p| dot(p, b)));
-        self.z.extend(tr.pos.iter().map(|&p| dot(p, d)));
-        let (xs, ys, zs) = (&self.x[..], &self.y[..], &self.z[..]);
-        for (range, facing) in &tr.ranges {
-            for (t, nrm) in tr.tris[range.clone()].iter().zip(&tr.normals[range.clone()]) {
+        let proj = |out: &mut Vec<f32>, u: Vec3A| {
+            out.clear();
+            out.extend(tr.px.iter().zip(&tr.py).zip(&tr.pz).map(|((x, y), z)| x * u.x + y * u.y + z * u.z));
+        };
+        proj(&mut self.x, a);
+        proj(&mut self.y, b);
+        proj(&mut self.z, d);
+        // Each vertex's cell (clamped to the grid, then truncated: the same monotonic map as
+        // the rays', so a triangle's cells are the bounds of its corners' cells).
+        let (mx, my) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
+        self.gx.clear();
+        self.gx.extend(self.x.iter().map(|x| ((x - x0) * inv).max(0.0).min(mx) as u16));
+        self.gy.clear();
+        self.gy.extend(self.y.iter().map(|y| ((y - y0) * inv_y).max(0.0).min(my) as u16));
+        let splat = Splat {
+            tr,
+            d,
+            xs: &self.x,
+            ys: &self.y,
+            zs: &self.z,
+            gx: &self.gx,
+            gy: &self.gy,
+            sx: &self.sx,
+            sy: &self.sy,
+            sz: &self.sz,
+            start: &self.start,
+            nx: self.nx,
+            bounds: [x0, x1, y0, y1],
+        };
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { splat.run_avx2(&mut self.hit) };
+            return;
+        }
+        splat.run::<Scalar>(&mut self.hit);
+    }
+}
+
+/// One direction's triangle pass (see [`DirScratch::trace`]): its inputs, borrowed.
+struct Splat<'a> {
+    tr: &'a Tracer,
+    d: Vec3A,
+    xs: &'a [f32],
+    ys: &'a [f32],
+    zs: &'a [f32],
+    gx: &'a [u16],
+    gy: &'a [u16],
+    /// The rays sorted by cell, padded with [`PAD`] NaNs (a whole vector past the last ray
+    /// can be loaded).
+    sx: &'a [f32],
+    sy: &'a [f32],
+    sz: &'a [f32],
+    start: &'a [u32],
+    nx: usize,
+    /// The rays' (x, y) bounds: x0, x1, y0, y1.
+    bounds: [f32; 4],
+}
+
+/// Rays past the last one that the vector tests may load.
+const PAD: usize = 8;
+
+/// How a run of consecutive rays is tested against one triangle: the same operations in the
+/// same order either way, so both give the same bits.
+trait RowTest {
+    /// `hit[q] |= t.hits(ray q)` for q in r0..r1 (`hit` and the rays padded by [`PAD`]).
+    fn row(t: &Projected, sp: &Splat, hit: &mut [u32], r0: usize, r1: usize);
+}
+
+struct Scalar;
+
+impl RowTest for Scalar {
+    #[inline(always)]
+    fn row(t: &Projected, sp: &Splat, hit: &mut [u32], r0: usize, r1: usize) {
+        for q in r0..r1 {
+            hit[q] |= u32::from(t.hits(sp.sx[q], sp.sy[q], sp.sz[q])).wrapping_neg();
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+struct Avx2;
+
+#[cfg(target_arch = "x86_64")]
+impl RowTest for Avx2 {
+    /// Eight rays at a time. No FMA: each product is rounded on its own, as in
+    /// [`Projected::hits`], so the bits are the scalar test's.
+    #[inline(always)]
+    fn row(t: &Projected, sp: &Splat, hit: &mut [u32], r0: usize, r1: usize) {
+        use std::arch::x86_64::*;
+        assert!(r1 + PAD <= sp.sx.len() + 1 && r1 + PAD <= hit.len() + 1 && r0 <= r1);
+        // SAFETY: only called from `run_avx2` (AVX2 present); every load and store stays
+        // within the padded arrays (asserted above, r0 + 8 ≤ r1 + 7 < len + PAD).
+        unsafe {
+            let v = _mm256_set1_ps;
+            let (top, lx, hx, ly, hy) = (v(t.top), v(t.lo[0]), v(t.hi[0]), v(t.lo[1]), v(t.hi[1]));
+            let c = &t.c;
+            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let zero = _mm256_setzero_ps();
+            let mut q = r0;
+            while q < r1 {
+                let ox = _mm256_loadu_ps(sp.sx.as_ptr().add(q));
+                let oy = _mm256_loadu_ps(sp.sy.as_ptr().add(q));
+                let oz = _mm256_loadu_ps(sp.sz.as_ptr().add(q));
+                let inside = _mm256_and_ps(
+                    _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(oz, top), _mm256_cmp_ps::<_CMP_GE_OQ>(ox, lx)),
+                    _mm256_and_ps(
+                        _mm256_and_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(ox, hx), _mm256_cmp_ps::<_CMP_GE_OQ>(oy, ly)),
+                        _mm256_cmp_ps::<_CMP_LE_OQ>(oy, hy),
+                    ),
+                );
+                let (ax, ay) = (_mm256_sub_ps(v(c[0]), ox), _mm256_sub_ps(v(c[1]), oy));
+                let (bx, by) = (_mm256_sub_ps(v(c[3]), ox), _mm256_sub_ps(v(c[4]), oy));
+                let (cx, cy) = (_mm256_sub_ps(v(c[6]), ox), _mm256_sub_ps(v(c[7]), oy));
+                let w0 = _mm256_sub_ps(_mm256_mul_ps(bx, cy), _mm256_mul_ps(by, cx));
+                let w1 = _mm256_sub_ps(_mm256_mul_ps(cx, ay), _mm256_mul_ps(cy, ax));
+                let w2 = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
+                let depth = _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(w0, _mm256_sub_ps(v(c[2]), oz)),
+                        _mm256_mul_ps(w1, _mm256_sub_ps(v(c[5]), oz)),
+                    ),
+                    _mm256_mul_ps(w2, _mm256_sub_ps(v(c[8]), oz)),
+                );
+                let edges = _mm256_and_ps(
+                    _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(w0, zero), _mm256_cmp_ps::<_CMP_GE_OQ>(w1, zero)),
+                    _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(w2, zero), _mm256_cmp_ps::<_CMP_GE_OQ>(depth, zero)),
+                );
+                let valid = _mm256_cmpgt_epi32(_mm256_set1_epi32((r1 - q) as i32), lane);
+                let m = _mm256_and_si256(_mm256_castps_si256(_mm256_and_ps(inside, edges)), valid);
+                let h = hit.as_mut_ptr().add(q) as *mut __m256i;
+                _mm256_storeu_si256(h, _mm256_or_si256(_mm256_loadu_si256(h), m));
+                q += 8;
+            }
+        }
+    }
+}
+
+impl Splat<'_> {
+    /// Every triangle that can stop a ray, against the rays in the cells its bounds span.
+    #[inline(always)]
+    fn run<R: RowTest>(&self, hit: &mut [u32]) {
+        let (xs, ys, zs, gx, gy) = (self.xs, self.ys, self.zs, self.gx, self.gy);
+        let [x0, x1, y0, y1] = self.bounds;
+        let d = self.d;
+        for (range, facing) in &self.tr.ranges {
+            for (t, nrm) in self.tr.tris[range.clone()].iter().zip(&self.tr.normals[range.clone()]) {
                 let s = dot(*nrm, d);
                 let keep = match facing {
                     Facing::Outward => s > 0.0,
@@ -505,37 +654,44 @@ impl DirScratch {
                 // Counter-clockwise in (a, b): the side the light sees first.
                 let (j, k) = if s > 0.0 { (j, k) } else { (k, j) };
                 let p = Projected::new([xs[i], ys[i], zs[i], xs[j], ys[j], zs[j], xs[k], ys[k], zs[k]]);
-                if p.hi[0] < self.x0 || p.lo[0] > self.x1 || p.hi[1] < self.y0 || p.lo[1] > self.y1 {
+                if p.hi[0] < x0 || p.lo[0] > x1 || p.hi[1] < y0 || p.lo[1] > y1 {
                     continue;
                 }
-                let (i0, j0) = self.cell(p.lo[0], p.lo[1]);
-                let (i1, j1) = self.cell(p.hi[0], p.hi[1]);
+                let (i0, i1) = (gx[i].min(gx[j]).min(gx[k]) as usize, gx[i].max(gx[j]).max(gx[k]) as usize);
+                let (j0, j1) = (gy[i].min(gy[j]).min(gy[k]) as usize, gy[i].max(gy[j]).max(gy[k]) as usize);
                 for cj in j0..=j1 {
                     let row = cj * self.nx;
                     let (r0, r1) = (self.start[row + i0] as usize, self.start[row + i1 + 1] as usize);
-                    for (h, o) in self.hit[r0..r1].iter_mut().zip(&self.sorted[r0..r1]) {
-                        if !*h && p.hits(o) {
-                            *h = true;
-                        }
-                    }
+                    R::row(&p, self, hit, r0, r1);
                 }
             }
         }
+    }
+
+    /// [`Splat::run`] compiled for AVX2, eight rays a test.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&self, hit: &mut [u32]) {
+        self.run::<Avx2>(hit)
     }
 }
 
 impl Tracer {
     /// Take the scene's occluders for this frame.
     fn set_scene(&mut self, hands: &[HandRays]) {
-        self.pos.clear();
+        self.px.clear();
+        self.py.clear();
+        self.pz.clear();
         self.tris.clear();
         self.normals.clear();
         self.ranges.clear();
         let (mut edge_sum, mut edges) = (0.0f64, 0usize);
         for h in hands {
-            let base = self.pos.len() as u32;
+            let base = self.px.len() as u32;
             let first = self.tris.len();
-            self.pos.extend_from_slice(&h.posed.positions);
+            self.px.extend(h.posed.positions.iter().map(|p| p.x));
+            self.py.extend(h.posed.positions.iter().map(|p| p.y));
+            self.pz.extend(h.posed.positions.iter().map(|p| p.z));
             self.tris.extend(h.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
             self.ranges.push((first..self.tris.len(), h.facing));
             for t in &h.mesh.triangles {
@@ -673,7 +829,7 @@ impl Tracer {
         }
         s.trace(self, f, d);
         for (&slot, &hit) in s.slot.iter().zip(&s.hit) {
-            if !hit {
+            if hit == 0 {
                 col[slot as usize / 64] |= 1 << (slot % 64);
             }
         }
@@ -730,7 +886,7 @@ impl Tracer {
         }
         s.trace(self, f, d);
         for (&slot, &hit) in s.slot.iter().zip(&s.hit) {
-            if !hit {
+            if hit == 0 {
                 col[slot as usize / 64] |= 1 << (slot % 64);
             }
         }

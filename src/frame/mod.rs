@@ -63,6 +63,9 @@ pub struct SceneHand {
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Timings {
     pub lbs: f64,
+    /// Visibility's scene set-up outside its stage: the GPU backend's occluder build for
+    /// upload (the name, and the wire's `bvh_s`, are from when this built an obvhs BVH); 0 on
+    /// the CPU, whose tracer sets up inside `visibility`.
     pub bvh: f64,
     pub visibility: f64,
     pub shading: f64,

@@ -4,9 +4,10 @@
 // (`bin`, one workgroup per direction); then a ray from vertex i's offset origin along d
 // tests only the triangles of its cell (`main`, one invocation per vertex and 32
 // directions, writing one u32 word). The per-triangle test is the CPU's, operation for
-// operation: light-facing faces only on closed hands (the first corner's w: 1 outward,
-// -1 inward, 0 open: both sides), counter-clockwise order, the (x, y) bounds, three edge
-// functions relative to the origin, the weighted depth. The grid here is the projected
+// operation: light-facing faces only on closed hands (the face normal against d; the first
+// corner's w: 1 outward, -1 inward, 0 open: both sides), counter-clockwise order, the
+// deepest corner and (x, y) bounds, three edge functions relative to the origin, the
+// weighted depth. The grid here is the projected
 // bounding sphere in at most 32 × 32 cells (workgroup memory), not the CPU's; the bounds
 // test makes the bits independent of the cells. Directions below the vertex's horizon
 // count as visible, untraced. Seam duplicates trace from their first vertex.
@@ -88,17 +89,21 @@ fn project(t: u32, m: u32) -> Projected {
     let c0 = corners[3u * t];
     let c1 = corners[3u * t + 1u].xyz;
     let c2 = corners[3u * t + 2u].xyz;
+    // The face normal (b − a) × (c − a) against d, spelled out as the CPU's `face_normal`.
+    let u = c1 - c0.xyz;
+    let v = c2 - c0.xyz;
+    let n = vec3<f32>(u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x);
+    let s = dot3(n, d);
+    var kept = s != 0.0;
+    if c0.w > 0.5 {
+        kept = s > 0.0;
+    } else if c0.w < -0.5 {
+        kept = s < 0.0;
+    }
     let p0 = vec3<f32>(dot3(c0.xyz, a), dot3(c0.xyz, b), dot3(c0.xyz, d));
     let p1 = vec3<f32>(dot3(c1, a), dot3(c1, b), dot3(c1, d));
     let p2 = vec3<f32>(dot3(c2, a), dot3(c2, b), dot3(c2, d));
-    let area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
-    var kept = area != 0.0;
-    if c0.w > 0.5 {
-        kept = area > 0.0;
-    } else if c0.w < -0.5 {
-        kept = area < 0.0;
-    }
-    if area > 0.0 {
+    if s > 0.0 {
         return Projected(p0, p1, p2, kept);
     }
     return Projected(p0, p2, p1, kept);
@@ -197,7 +202,8 @@ fn hits(t: u32, m: u32, o: vec3<f32>) -> bool {
     }
     let lo = min(min(p.p0.xy, p.p1.xy), p.p2.xy);
     let hi = max(max(p.p0.xy, p.p1.xy), p.p2.xy);
-    if o.x < lo.x || o.x > hi.x || o.y < lo.y || o.y > hi.y {
+    let top = max(max(p.p0.z, p.p1.z), p.p2.z);
+    if o.z > top || o.x < lo.x || o.x > hi.x || o.y < lo.y || o.y > hi.y {
         return false;
     }
     let ax = p.p0.x - o.x;
