@@ -103,19 +103,28 @@ fn tonemap_channel(lin: f32, tm: ToneMap) -> u8 {
     (linear_to_srgb(v) * 255.0 + 0.5) as u8
 }
 
-/// Premultiplied linear RGBA → straight-alpha sRGB RGBA8.
+/// Premultiplied linear RGBA → straight-alpha sRGB RGBA8 (rows of pixels in parallel; an
+/// uncovered pixel's colour is the curve at 0, computed once).
 pub fn tonemap_rgba8(img: &Image, tm: ToneMap, out: &mut Vec<u8>) {
+    use rayon::prelude::*;
+    const CHUNK: usize = 4096;
     let k = 2f32.powf(tm.exposure);
+    let empty = tonemap_channel(0.0, tm);
     out.clear();
-    out.reserve(img.rgba.len() * 4);
-    for p in &img.rgba {
-        let a = p[3].clamp(0.0, 1.0);
-        for c in 0..3 {
-            let lin = if a > 1e-6 { (p[c] / a).max(0.0) * k } else { 0.0 };
-            out.push(tonemap_channel(lin, tm));
+    out.resize(img.rgba.len() * 4, 0);
+    out.par_chunks_mut(4 * CHUNK).zip(img.rgba.par_chunks(CHUNK)).for_each(|(o, px)| {
+        for (q, p) in o.chunks_exact_mut(4).zip(px) {
+            let a = p[3].clamp(0.0, 1.0);
+            if a > 1e-6 {
+                for c in 0..3 {
+                    q[c] = tonemap_channel((p[c] / a).max(0.0) * k, tm);
+                }
+            } else {
+                q[..3].fill(empty);
+            }
+            q[3] = (a * 255.0 + 0.5) as u8;
         }
-        out.push((a * 255.0 + 0.5) as u8);
-    }
+    });
 }
 
 /// Linear texel colours (a surface's radiance, as the march reads them) → sRGB RGBA8 through

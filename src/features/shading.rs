@@ -66,6 +66,50 @@ fn lobes(c: f32) -> [f32; 3] {
     [c16, c32, c32 * c32]
 }
 
+/// Add cell `m`'s diffuse and specular terms for a vertex of normal `nrm` whose reflected
+/// view is `refl` (the cell is visible from it).
+#[inline(always)]
+fn add_cell(grid: &ShadingGrid, m: usize, nrm: Vec3A, refl: Vec3A, d: &mut [f32; 3], s: &mut [[f32; 3]; 3]) {
+    let ns2 = grid.ns * grid.ns;
+    let dir = grid.dirs[m];
+    let cn = nrm.dot(dir);
+    let w = grid.weight[m];
+    if cn > 0.0 {
+        for c in 0..3 {
+            d[c] += w[c] * cn;
+        }
+    }
+    if grid.ns == 1 {
+        let cr = refl.dot(dir);
+        if cn > 0.0 && cr > 0.0 {
+            let l = lobes(cr);
+            for a in 0..3 {
+                for c in 0..3 {
+                    s[a][c] += w[c] * l[a];
+                }
+            }
+        }
+    } else if refl.dot(dir) > grid.reach_cos {
+        let subs = &grid.sub_dirs[m * ns2..(m + 1) * ns2];
+        let shares = &grid.sub_share[m * ns2..(m + 1) * ns2];
+        let mut acc = [0.0f32; 3];
+        for (sd, &share) in subs.iter().zip(shares) {
+            let cr = refl.dot(*sd);
+            if cr > 0.0 && nrm.dot(*sd) > 0.0 {
+                let l = lobes(cr);
+                for a in 0..3 {
+                    acc[a] += l[a] * share;
+                }
+            }
+        }
+        for a in 0..3 {
+            for c in 0..3 {
+                s[a][c] += w[c] * acc[a];
+            }
+        }
+    }
+}
+
 /// Shade every vertex for a viewer at `eye`. `vis = None` means visibility off (h = 1).
 pub fn shade(
     posed: &Posed,
@@ -77,59 +121,49 @@ pub fn shade(
     let n = posed.positions.len();
     out.resize(n, [0.0; PLANES]);
     let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);
-    let ns2 = grid.ns * grid.ns;
+    let cells = grid.dirs.len();
+    let words = cells.div_ceil(64);
+    // The last word's bits that are cells (a grid need not fill it).
+    let last = if cells.is_multiple_of(64) { u64::MAX } else { (1u64 << (cells % 64)) - 1 };
+    // Where every cell is its own visibility direction the vertex's bits are its cell mask.
+    let direct = vis.is_some_and(|(vb, vd)| {
+        vb.words == words && vd.of_cell.len() == cells && vd.of_cell.iter().enumerate().all(|(m, &c)| c as usize == m)
+    });
     out.par_chunks_mut(128).enumerate().for_each(|(chunk, o)| {
+        // The cells each vertex sees (h = 1), one bit per cell: the sums below run over the
+        // set bits only, in ascending order, so they add the same terms in the same order as
+        // a pass over every cell that skips the hidden ones.
+        let mut mask = vec![0u64; words];
         for (k, f) in o.iter_mut().enumerate() {
             let i = chunk * 128 + k;
+            match vis {
+                None => {
+                    mask.fill(u64::MAX);
+                    mask[words - 1] = last;
+                }
+                Some((vb, _)) if direct => {
+                    mask.copy_from_slice(&vb.bits[i * words..(i + 1) * words]);
+                    mask[words - 1] &= last;
+                }
+                Some((vb, vd)) => {
+                    mask.fill(0);
+                    for (m, &c) in vd.of_cell.iter().enumerate() {
+                        mask[m / 64] |= (vb.get(i, c as usize) as u64) << (m % 64);
+                    }
+                }
+            }
             let p = posed.positions[i];
             let nrm = posed.normals[i];
             let v = (eye - p).normalize_or(nrm);
             let refl = nrm * (2.0 * nrm.dot(v)) - v;
             let mut d = [0.0f32; 3];
             let mut s = [[0.0f32; 3]; 3];
-            for (m, dir) in grid.dirs.iter().enumerate() {
-                let cn = nrm.dot(*dir);
-                let h = match vis {
-                    None => true,
-                    Some((vb, vd)) => vb.get(i, vd.of_cell[m] as usize),
-                };
-                if !h {
-                    continue;
-                }
-                let w = grid.weight[m];
-                if cn > 0.0 {
-                    for c in 0..3 {
-                        d[c] += w[c] * cn;
-                    }
-                }
-                if grid.ns == 1 {
-                    let cr = refl.dot(*dir);
-                    if cn > 0.0 && cr > 0.0 {
-                        let l = lobes(cr);
-                        for a in 0..3 {
-                            for c in 0..3 {
-                                s[a][c] += w[c] * l[a];
-                            }
-                        }
-                    }
-                } else if refl.dot(*dir) > grid.reach_cos {
-                    let subs = &grid.sub_dirs[m * ns2..(m + 1) * ns2];
-                    let shares = &grid.sub_share[m * ns2..(m + 1) * ns2];
-                    let mut acc = [0.0f32; 3];
-                    for (sd, &share) in subs.iter().zip(shares) {
-                        let cr = refl.dot(*sd);
-                        if cr > 0.0 && nrm.dot(*sd) > 0.0 {
-                            let l = lobes(cr);
-                            for a in 0..3 {
-                                acc[a] += l[a] * share;
-                            }
-                        }
-                    }
-                    for a in 0..3 {
-                        for c in 0..3 {
-                            s[a][c] += w[c] * acc[a];
-                        }
-                    }
+            for (wi, &word) in mask.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let m = wi * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    add_cell(grid, m, nrm, refl, &mut d, &mut s);
                 }
             }
             f[..3].copy_from_slice(&d);
@@ -147,6 +181,69 @@ pub fn shade(
 mod tests {
     use super::*;
     use crate::envmap::{procedural, Envmap};
+
+    /// The sums over a vertex's visible cells, taken from its visibility bits a word at a
+    /// time, are the sums over every cell that skip the hidden ones, to the bit: on random
+    /// bits, with each cell its own direction and with cells sharing directions (grid/2),
+    /// with and without specular sub-cells, with visibility off, and on a grid whose cell
+    /// count is not a multiple of 64 (whose last word has padding bits set).
+    #[test]
+    fn visible_cells_by_their_bits_add_what_every_cell_adds() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let env = procedural::from_name("studio").unwrap();
+        let n = 300;
+        let mut unit = || {
+            let mut c = || (next() % 2001) as f32 / 1000.0 - 1.0;
+            Vec3A::new(c(), c(), c()).normalize_or(Vec3A::Z)
+        };
+        let posed =
+            Posed { positions: (0..n).map(|_| unit() * 0.05).collect(), normals: (0..n).map(|_| unit()).collect() };
+        let eye = Vec3A::new(0.1, 0.2, 0.6);
+        for (rows, cols, factor, ns) in [(16, 32, 1, 1), (16, 32, 1, 2), (16, 32, 2, 2), (10, 20, 1, 2), (10, 20, 2, 1)]
+        {
+            let g = LightGrid::from_envmap(&env, rows, cols, 0.3, ns);
+            let grid = ShadingGrid::new(&g);
+            let dirs = VisDirections::new(&g, factor);
+            let words = dirs.dirs.len().div_ceil(64);
+            let random = Visibility { words, bits: (0..n * words).map(|_| next() & next()).collect(), rays: 0 };
+            let mut all = Visibility::default();
+            all.all_visible(n, dirs.dirs.len());
+            for vis in [Some(&random), Some(&all), None] {
+                let mut got = Vec::new();
+                shade(&posed, &grid, vis.map(|v| (v, &dirs)), eye, &mut got);
+                let norm = SHININESS.map(|a| (a + 1.0) / std::f32::consts::TAU);
+                for (i, f) in got.iter().enumerate() {
+                    let (nrm, v) = (posed.normals[i], (eye - posed.positions[i]).normalize_or(posed.normals[i]));
+                    let refl = nrm * (2.0 * nrm.dot(v)) - v;
+                    let (mut d, mut s) = ([0.0f32; 3], [[0.0f32; 3]; 3]);
+                    for m in 0..grid.dirs.len() {
+                        if vis.is_none_or(|vb| vb.get(i, dirs.of_cell[m] as usize)) {
+                            add_cell(&grid, m, nrm, refl, &mut d, &mut s);
+                        }
+                    }
+                    let mut want = [0.0f32; PLANES];
+                    want[..3].copy_from_slice(&d);
+                    for a in 0..3 {
+                        for c in 0..3 {
+                            want[3 + 3 * a + c] = s[a][c] * norm[a];
+                        }
+                    }
+                    want[VIEW_COS] = nrm.dot(v);
+                    assert_eq!(
+                        f.map(f32::to_bits),
+                        want.map(f32::to_bits),
+                        "{rows}×{cols}, grid/{factor}, {ns}×{ns}, vertex {i}"
+                    );
+                }
+            }
+        }
+    }
 
     /// s(α) of one vertex at the origin summed over every envmap texel: the value the grid's
     /// sums approximate.
