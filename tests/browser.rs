@@ -10,15 +10,20 @@ use std::os::unix::process::CommandExt;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-fn chromium() -> std::path::PathBuf {
+/// The Chromium binary on PATH; None (after saying why) where there is none, which fails
+/// instead under `RELIT_REQUIRE_BROWSER=1` (set by `.ci/run`, which installs it).
+fn chromium() -> Option<std::path::PathBuf> {
     for c in ["chromium", "chromium-browser", "google-chrome"] {
         if let Ok(out) = std::process::Command::new("which").arg(c).output() {
             if out.status.success() {
-                return String::from_utf8_lossy(&out.stdout).trim().into();
+                return Some(String::from_utf8_lossy(&out.stdout).trim().into());
             }
         }
     }
-    panic!("no Chromium on PATH: `.ci/run` installs Debian's `chromium` package (apt-get install -y chromium)");
+    let why = "no Chromium on PATH (chromium, chromium-browser or google-chrome; Debian: apt-get install -y chromium)";
+    assert!(std::env::var("RELIT_REQUIRE_BROWSER").map_or(true, |v| v != "1"), "RELIT_REQUIRE_BROWSER=1 but {why}");
+    eprintln!("skipping browser test: {why}");
+    None
 }
 
 /// A DevTools session over the pipe.
@@ -33,7 +38,7 @@ struct Cdp {
 }
 
 impl Cdp {
-    fn launch(url: &str) -> Cdp {
+    fn launch(browser: &std::path::Path, url: &str) -> Cdp {
         let (mut a, mut b) = ([0 as RawFd; 2], [0 as RawFd; 2]);
         // SAFETY: two fresh pipes; the child gets their ends as fds 3 (its input) and 4.
         unsafe {
@@ -42,7 +47,7 @@ impl Cdp {
         }
         let (child_in, child_out) = (a[0], b[1]);
         let profile = std::env::temp_dir().join(format!("relit-chromium-{}", std::process::id()));
-        let mut cmd = std::process::Command::new(chromium());
+        let mut cmd = std::process::Command::new(browser);
         cmd.args([
             "--headless=new",
             "--remote-debugging-pipe",
@@ -174,13 +179,14 @@ fn start(rt: &tokio::runtime::Runtime) -> (String, tokio::sync::oneshot::Sender<
 /// update received, nothing fails, and the screenshot shows a lit hand on the background.
 #[test]
 fn the_viewer_draws_relit_hands_in_a_real_browser() {
+    let Some(browser) = chromium() else { return };
     let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
     let (url, _stop) = start(&rt);
     // The page is served before the subject is ready; the viewer reconnects until then.
     // Poses at 8 Hz by default: page, SwiftShader and server share this machine's cores, and
     // the page must be seen drawing faster than it receives. RELIT_BROWSER_HZ measures others.
     let hz: u32 = std::env::var("RELIT_BROWSER_HZ").ok().and_then(|v| v.parse().ok()).unwrap_or(8);
-    let mut cdp = Cdp::launch(&format!("{url}/?mode=texture&hands=right&hz={hz}"));
+    let mut cdp = Cdp::launch(&browser, &format!("{url}/?mode=texture&hands=right&hz={hz}"));
     cdp.attach();
     let deadline = Instant::now() + Duration::from_secs(120);
     let stats = loop {
