@@ -22,6 +22,7 @@
 # Which command writes which figure:
 #   results/bench.txt              relit bench
 #   results/geometry/              relit bench iou (silhouette IoU, depth offsets, overlays)
+#   results/scale/                 relit bench scale (frame time per stage against the work)
 #   results/table2.md, .csv,
 #   results/error_breakdown.md,
 #   results/per_image.csv,
@@ -73,6 +74,7 @@ gt() { # gt DIR HANDS [envgt args...]
 }
 
 $relit bench >results/bench.txt
+$relit bench scale
 $relit bench iou --out results/geometry
 
 for h in right left both; do gt "$work/gt-$h" "$h"; done

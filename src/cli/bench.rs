@@ -70,6 +70,8 @@ struct Report {
     stages: Vec<StageRow>,
     /// Visibility by projection against obvhs rays, per mode and scene.
     visibility: Vec<VisRow>,
+    /// Whole frames (student colour, tone map) at the default knobs and each preset.
+    whole: Vec<FrameRow>,
     knobs: Vec<KnobRow>,
     reference: Vec<RefRow>,
     networks: NetBench,
@@ -205,7 +207,7 @@ struct RefRow {
     msamples_per_s: f64,
 }
 
-fn median(v: &mut [f64]) -> f64 {
+pub(crate) fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
         0.0
@@ -302,6 +304,55 @@ fn feature_err(a: &Renderer, b: &Renderer, hands: usize) -> f64 {
         }
     }
     (num / den.max(1e-30)).sqrt()
+}
+
+/// A whole frame as a session renders it: the shipped student's colour and the tone map,
+/// on a moving hand (8 frames from relaxed towards a fist, as the update-rate rows), so
+/// `vis_every` counts.
+#[derive(Serialize)]
+struct FrameRow {
+    scene: String,
+    knobs: String,
+    /// Mean per frame over the sequence (ms): all stages, the decode and the tone map.
+    frame_ms: f64,
+    /// The slowest frame of the sequence (ms).
+    max_ms: f64,
+    /// Mean visibility (and its scene set-up) per frame (ms).
+    visibility_ms: f64,
+    decode_ms: f64,
+}
+
+fn frame_row(prepared: &Arc<Prepared>, name: &str, knobs: Knobs, seq: &[Vec<SceneHand>], cam: &Camera) -> FrameRow {
+    let st = setup(knobs.spec_sub);
+    let mut r = Renderer::new(prepared.clone(), knobs);
+    r.model = crate::nn::shipped::student(prepared).map(|m| m as Arc<dyn crate::frame::ColourModel>);
+    let mut px = Vec::new();
+    // One pass to warm up, then the timed one.
+    let (mut total, mut max, mut vis, mut dec) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for pass in 0..2 {
+        r.clear_caches();
+        for scene in seq {
+            let t0 = Instant::now();
+            let t = r.render(scene, &st.grid, &st.sgrid, cam).expect("render");
+            crate::encode::tonemap_rgba8(&r.image, crate::encode::ToneMap::default(), &mut px);
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            if pass == 1 {
+                total += ms;
+                max = max.max(ms);
+                vis += (t.bvh + t.visibility) * 1e3;
+                dec += t.colour * 1e3;
+            }
+        }
+    }
+    let n = seq.len() as f64;
+    FrameRow {
+        scene: if seq[0].len() == 1 { "one hand".into() } else { "two hands".into() },
+        knobs: name.into(),
+        frame_ms: total / n,
+        max_ms: max,
+        visibility_ms: vis / n,
+        decode_ms: dec / n,
+    }
 }
 
 /// One visibility mode computed by projection (the frame's method) and ray by ray with
@@ -412,12 +463,16 @@ pub enum BenchCmd {
     /// Silhouette IoU of the primitives against the true hand, per tier and hands, on held-out
     /// poses (the presets, extreme ones included, and seeded random poses).
     Iou(crate::cli::iou::IouArgs),
+    /// A cold frame's time per stage against resolution, hands, envmap grid and tier, one axis
+    /// at a time, as a table and a stacked-bar plot.
+    Scale(crate::cli::scale::ScaleArgs),
 }
 
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     match &a.sub {
         Some(BenchCmd::Trade(t)) => return crate::cli::trade::run(t),
         Some(BenchCmd::Iou(i)) => return crate::cli::iou::run(i),
+        Some(BenchCmd::Scale(s)) => return crate::cli::scale::run(s),
         None => {}
     }
     let on_gpu = match crate::frame::DeviceChoice::parse(&a.device)? {
@@ -450,6 +505,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         frames,
         stages: Vec::new(),
         visibility: Vec::new(),
+        whole: Vec::new(),
         knobs: Vec::new(),
         reference: Vec::new(),
         networks: NetBench::default(),
@@ -499,6 +555,29 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             report.visibility.push(vis_against_rays(&prepared, scene, &st.grid, mode, frames));
         }
     }
+    // Whole frames at the default knobs and the presets, on a moving hand (one and two).
+    let moving = |base: &[SceneHand]| -> Vec<Vec<SceneHand>> {
+        (0..8)
+            .map(|k| {
+                base.iter()
+                    .map(|h| {
+                        let fist = Pose::preset("fist", h.side).expect("preset");
+                        let mut pose = h.pose.lerp(&fist, k as f32 / 24.0);
+                        pose.root = h.pose.root;
+                        SceneHand { side: h.side, pose }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let (seq1, seq2) = (moving(&one), moving(&two));
+    let mut points = vec![("default", Knobs::default())];
+    points.extend(crate::frame::PRESETS.iter().map(|p| (p.name, p.knobs)));
+    for (seq, cam) in [(&seq1, &cam1), (&seq2, &cam2)] {
+        for (name, knobs) in &points {
+            report.whole.push(frame_row(&prepared, name, *knobs, seq, cam));
+        }
+    }
 
     // Knobs, one at a time from the default, on the one-hand scene.
     let (_, reference, _, _) = time_frames(
@@ -529,9 +608,15 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         });
     };
     let vs = ["bvh", "visibility", "shading"];
-    for vis in
-        [VisMode::Grid(1), VisMode::Adaptive(2), VisMode::Adaptive(4), VisMode::Grid(2), VisMode::Grid(4), VisMode::Off]
-    {
+    for vis in [
+        VisMode::Grid(1),
+        VisMode::Adaptive(2),
+        VisMode::Adaptive(4),
+        VisMode::Grid(2),
+        VisMode::Grid(3),
+        VisMode::Grid(4),
+        VisMode::Off,
+    ] {
         add(
             "visibility",
             vis.name(),
@@ -695,6 +780,26 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             v.traced_ms,
             v.traced_ms / v.ours_ms,
             format!("{}/{}", v.bits_differ, v.bits)
+        );
+    }
+    println!(
+        "\nwhole frames, shipped student, {}², a moving hand (mean of 8 frames; visibility and decode within it):",
+        a.size
+    );
+    println!(
+        "{:<11}{:<10}{:>10}{:>10}{:>14}{:>12}{:>11}",
+        "scene", "knobs", "frame ms", "max ms", "visibility ms", "share", "decode ms"
+    );
+    for f in &report.whole {
+        println!(
+            "{:<11}{:<10}{:>10.1}{:>10.1}{:>14.1}{:>11.0}%{:>11.1}",
+            f.scene,
+            f.knobs,
+            f.frame_ms,
+            f.max_ms,
+            f.visibility_ms,
+            100.0 * f.visibility_ms / f.frame_ms,
+            f.decode_ms
         );
     }
     println!("\nknobs (one hand; error against full visibility, 4×4 specular, 0.25-voxel step):");

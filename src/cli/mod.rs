@@ -5,6 +5,7 @@ pub mod bench;
 pub mod client;
 pub mod gpu_bench;
 pub mod iou;
+pub mod scale;
 pub mod trade;
 
 use crate::envmap::{procedural, Envmap, LightGrid};

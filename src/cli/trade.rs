@@ -217,7 +217,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         layout: None,
     };
     let mut configs = vec![base("default", "lite, student, full visibility")];
-    for v in ["adaptive/2", "grid/2", "grid/4", "off"] {
+    for v in ["adaptive/2", "adaptive/4", "grid/2", "grid/3", "grid/4", "off"] {
         let mut c = base("visibility", v);
         c.knobs.visibility = VisMode::parse(v).map_err(anyhow::Error::msg)?;
         configs.push(c);
@@ -303,9 +303,32 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.student = student;
         configs.push(c);
     }
+    // Operating points the presets were picked from (presets are for sessions: a moving hand,
+    // so the update rate counts, as in the update_rate rows).
+    for (setting, vis, spec_sub, step, every) in [
+        ("grid/2, 1×1, 1 voxel", "grid/2", 1usize, 1.0f32, 1u32),
+        ("grid/2, 1×1, 1 voxel, every 2nd frame", "grid/2", 1, 1.0, 2),
+        ("grid/2, 1×1, 1 voxel, every 4th frame", "grid/2", 1, 1.0, 4),
+        ("grid/2, every 2nd frame", "grid/2", 2, 0.5, 2),
+        ("full, 1×1, 1 voxel, every 2nd frame", "full", 1, 1.0, 2),
+        ("full, 0.25 voxel, every 2nd frame", "full", 2, 0.25, 2),
+        ("full, every 3rd frame", "full", 2, 0.5, 3),
+    ] {
+        let mut c = base("candidate", setting);
+        c.knobs = Knobs {
+            visibility: VisMode::parse(vis).map_err(anyhow::Error::msg)?,
+            spec_sub,
+            step,
+            vis_every: every,
+            ..d
+        };
+        c.approach = 3;
+        configs.push(c);
+    }
     for p in PRESETS {
         let mut c = base("preset", p.name);
         c.knobs = p.knobs;
+        c.approach = 3;
         configs.push(c);
     }
 
@@ -347,8 +370,14 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let (mut mt, mut mg) = (Vec::new(), Vec::new());
         let mut culled = 0.0f64;
         let mut march = Vec::new();
+        // With an update rate of N, the measured frame is traced or reuses bits 1..N−1
+        // frames old depending on where it falls in the schedule: every such phase is run
+        // (approaches of `approach` to `approach + N − 1` frames), and errors and latencies
+        // are their means.
+        let phases = if c.approach > 0 { c.knobs.vis_every.max(1) as usize } else { 1 };
         for rep in 0..a.repeats + 1 {
-            for case in &cases {
+            for (case, phase) in cases.iter().flat_map(|k| (0..phases).map(move |p| (k, p))) {
+                let approach = if c.approach > 0 { c.approach + phase } else { 0 };
                 let cam = if c.close {
                     case.close.0
                 } else {
@@ -360,12 +389,12 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let grid_ms = tg.elapsed().as_secs_f64() * 1e3;
                 let mut ms = if c.grid_per_frame { grid_ms } else { 0.0 };
                 r.clear_caches();
-                if c.approach > 0 {
-                    // A fresh renderer per case, so the update rate's phase is the same.
+                if approach > 0 {
+                    // A fresh renderer per case and phase, so the update rate's phase is set.
                     let model = r.model.take();
                     r = Renderer::new(r.prepared.clone(), c.knobs);
                     r.model = model;
-                    for j in (1..=c.approach).rev() {
+                    for j in (1..=approach).rev() {
                         let t0 = Instant::now();
                         r.render(&approach_scene(&case.scene, j), &grid, &sgrid, &cam)?;
                         ms += t0.elapsed().as_secs_f64() * 1e3;
@@ -394,12 +423,12 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                             if c.close { (&case.close.2, &case.close.1) } else { (&case.teacher[v], &case.gt[v]) };
                         mt.push(compare(&img, teacher, s, false));
                         mg.push(compare(&img, gt, s, true));
-                        culled += r.culled() as f64 / (cases.len() * views.len()) as f64;
+                        culled += r.culled() as f64 / (cases.len() * phases * views.len()) as f64;
                     }
                 }
                 if rep > 0 {
                     // Per frame: the approach frames and the measured one share the cost.
-                    lat.push(ms / (c.approach + 1) as f64);
+                    lat.push(ms / (approach + 1) as f64);
                 }
             }
         }
@@ -754,7 +783,7 @@ const FONTS: [&str; 2] = [
     "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
 ];
 
-fn register_font() -> Result<(), PlotError> {
+pub(crate) fn register_font() -> Result<(), PlotError> {
     use std::sync::OnceLock;
     // Registered once per process; a failure is remembered as its message.
     static DONE: OnceLock<Option<String>> = OnceLock::new();

@@ -130,13 +130,21 @@ pub struct Preset {
     pub knobs: Knobs,
 }
 
-/// The presets, picked from the trade table (README, "Speed against accuracy").
+/// The presets, picked from the trade table (README, "Speed against accuracy"; presets are
+/// for sessions, so `relit bench trade` measures them on a moving hand, like its update_rate
+/// rows, averaged over the update schedule's phases). Visibility by projection made full
+/// visibility cheaper than adaptive refinement was, and adaptive/2 no longer cheaper than
+/// full (each fine direction projects the scene again), so the presets trade the grid
+/// factor and the update rate.
 pub const PRESETS: [Preset; 3] = [
+    // At least as accurate as physics-only colour at full visibility (grid/4, the previous
+    // fast, was not): the light grid's directions two cells at a time, retraced every
+    // fourth frame, one specular sample per cell and the coarse march step.
     Preset {
         name: "fast",
         knobs: Knobs {
-            visibility: VisMode::Grid(4),
-            vis_every: 1,
+            visibility: VisMode::Grid(2),
+            vis_every: 4,
             spec_sub: 1,
             step: 1.0,
             t_min: 1e-3,
@@ -144,11 +152,13 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
+    // The default's knobs, visibility retraced every fourth frame: about halfway between
+    // `fast` and `quality` in both error and time.
     Preset {
         name: "balanced",
         knobs: Knobs {
-            visibility: VisMode::Grid(2),
-            vis_every: 1,
+            visibility: VisMode::Grid(1),
+            vis_every: 4,
             spec_sub: 2,
             step: 0.5,
             t_min: 1e-3,
@@ -156,16 +166,12 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
-    // Re-picked from `relit bench trade`: adaptive/2 visibility had full visibility's error
-    // (7.54 MSE×10³ against GT) at 0.60× its latency (82.1 against 136.5 ms, one run), and
-    // 3×3 specular sub-samples changed nothing (7.54 against 7.54); the finer march step is
-    // kept (7.53 against 7.54, +0.5 ms of march). The next run put it on the front (7.53 at
-    // 81.2 ms against the default's 7.54 at 122.5 ms).
+    // The default's visibility, retraced every second frame, and the finer march step.
     Preset {
         name: "quality",
         knobs: Knobs {
-            visibility: VisMode::Adaptive(2),
-            vis_every: 1,
+            visibility: VisMode::Grid(1),
+            vis_every: 2,
             spec_sub: 2,
             step: 0.25,
             t_min: 1e-3,
