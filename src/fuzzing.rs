@@ -13,19 +13,22 @@ use prost::Message;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-/// Envmap decoding: the bytes as EXR, and as an image (Radiance .hdr, PNG, JPEG, chosen by
-/// their magic bytes as the upload path chooses by name). A decoded map is lat-long and every
-/// texel finite, non-negative and within the radiance bound.
+/// Envmap decoding as the service decodes uploads (its default budget and kept size): the
+/// bytes as EXR (any part layout), and as an image (Radiance .hdr, PNG, JPEG, chosen by their
+/// magic bytes as the upload path chooses by name). A decoded map is lat-long, at most the
+/// kept size, and every texel finite, non-negative and within the radiance bound.
 pub fn envmap(data: &[u8]) {
+    let limits = crate::envmap::DecodeLimits::upload(512 << 20);
     let check = |e: &Envmap| {
         assert!(e.width == 2 * e.height && e.width > 0, "{}×{} accepted", e.width, e.height);
+        assert!(e.width <= crate::envmap::DecodeLimits::UPLOAD_KEPT_WIDTH, "kept at {}×{}", e.width, e.height);
         assert_eq!(e.data.len(), e.width * e.height);
         assert!(e.data.iter().flatten().all(|v| v.is_finite() && (0.0..=MAX_RADIANCE).contains(v)));
     };
-    if let Ok((e, _)) = Envmap::from_exr_bytes(data, Path::new("fuzz.exr")) {
+    if let Ok((e, _)) = Envmap::from_exr_bytes_within(data, Path::new("fuzz.exr"), &limits) {
         check(&e);
     }
-    if let Ok((e, _)) = Envmap::from_image_bytes(data, Path::new("fuzz.img")) {
+    if let Ok((e, _)) = Envmap::from_image_bytes_within(data, Path::new("fuzz.img"), &limits) {
         check(&e);
     }
 }

@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use relit::envmap::{Envmap, EnvmapError};
+use relit::envmap::{DecodeLimits, Envmap, EnvmapError};
 use relit::math::Side;
 use relit::subject::bundle::{self, BundleError};
 use relit::subject::gltf::{self, GltfError};
@@ -345,4 +345,119 @@ fn bundle_content_is_checked_beyond_hashes() {
     replace_in_bundle(&dir, "right.coarse.safetensors", &bytes);
     let err = bundle::load(&dir).unwrap_err();
     assert!(err.to_string().contains("triangle 5 indexes"), "{err}");
+}
+
+/// A legal 16384×8192 greyscale PNG (a decompression bomb: a few hundred KiB on the wire)
+/// decodes within the upload budget to a 1024×512 map, holding the decoder's 128 MiB and
+/// never the 1.5 GiB a full-size RGB float copy would take; a budget below the decoder's
+/// buffer is refused before decoding, naming both numbers.
+#[test]
+fn a_huge_upload_is_kept_small_and_refused_past_the_budget() {
+    let (w, h) = (16384u32, 8192u32);
+    let grey = image::GrayImage::from_fn(w, h, |x, _| image::Luma([if x < w / 2 { 188 } else { 0 }]));
+    let mut png = Vec::new();
+    grey.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    drop(grey);
+    assert!(png.len() < 4 << 20, "the bomb is {} bytes", png.len());
+    let limits = DecodeLimits::upload(512 << 20);
+    let (e, rep) = Envmap::from_image_bytes_within(&png, Path::new("bomb.png"), &limits).unwrap();
+    assert!(rep.is_clean());
+    assert_eq!((e.width, e.height), (1024, 512));
+    // Each kept texel averages a 16×16 block: the left half sRGB 188 (≈ 0.5 linear), the right 0.
+    let v = relit::math::srgb_to_linear(188.0 / 255.0);
+    assert!((e.data[0][0] - v).abs() < 1e-6 && e.data[1023][1] == 0.0, "{:?} {:?}", e.data[0], e.data[1023]);
+    // 128 MiB of decoder buffer does not fit 100 MiB: refused from the header.
+    let err =
+        Envmap::from_image_bytes_within(&png, Path::new("bomb.png"), &DecodeLimits::upload(100 << 20)).unwrap_err();
+    match &err {
+        EnvmapError::Budget { need, budget, .. } => {
+            assert!(*need >= (w * h) as usize && *budget == 100 << 20, "{err}")
+        }
+        e => panic!("unexpected {e}"),
+    }
+    assert!(err.to_string().contains("decode budget"), "{err}");
+}
+
+/// Area averaging keeps every light grid's cell means (the kept size divides them) and the
+/// map's energy at a ratio that is not an integer, and is the identity at the kept size.
+#[test]
+fn kept_maps_average_areas_and_keep_the_energy() {
+    let d = tmp("shrink");
+    let mut rng = 1u64;
+    let mut next = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (rng >> 40) as f32 / (1u64 << 24) as f32 * 4.0
+    };
+    for (w, kept) in [(2048usize, 1024usize), (1500, 1024), (1024, 1024), (512, 512)] {
+        let mut e = Envmap::new(w, w / 2, [0.0; 3]);
+        for t in e.data.iter_mut() {
+            *t = [next(), next(), next()];
+        }
+        let p = d.join(format!("m{w}.exr"));
+        e.write_exr(&p).unwrap();
+        let (k, _) = Envmap::load_within(&p, &DecodeLimits::upload(512 << 20)).unwrap();
+        assert_eq!((k.width, k.height), (kept, kept / 2), "{w}");
+        if w == kept {
+            assert_eq!(k.data, e.data, "the identity at {w}");
+            continue;
+        }
+        // The mean over the map (in lat-long parameter space, what averaging keeps).
+        let mean = |m: &Envmap| m.data.iter().map(|t| t[0] as f64).sum::<f64>() / m.data.len() as f64;
+        assert!((mean(&k) - mean(&e)).abs() < 1e-5 * mean(&e), "{w}: {} vs {}", mean(&k), mean(&e));
+        if w % kept == 0 {
+            let f = w / kept;
+            for (r, c) in [(0usize, 0usize), (100, 777), (511, 1023)] {
+                let mut s = 0.0f64;
+                for y in 0..f {
+                    for x in 0..f {
+                        s += e.data[(r * f + y) * w + c * f + x][2] as f64;
+                    }
+                }
+                let want = (s / (f * f) as f64) as f32;
+                assert!((k.data[r * kept + c][2] - want).abs() < 1e-5, "{w} ({r}, {c})");
+            }
+        }
+    }
+}
+
+/// A multi-part EXR whose first part is tiny and has no RGB: the size and budget checks are
+/// made on the part that will be decoded (the first with R, G and B), not the first.
+#[test]
+fn multi_part_exr_is_checked_on_the_part_decoded() {
+    use exr::prelude::*;
+    let d = tmp("multipart");
+    let small = Layer::new(
+        (2, 1),
+        LayerAttributes::named("mask"),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(SmallVec::from_vec(vec![AnyChannel::new("Y", FlatSamples::F32(vec![1.0, 2.0]))])),
+    );
+    let (w, h) = (2048usize, 1024usize);
+    let big = Layer::new(
+        (w, h),
+        LayerAttributes::named("beauty"),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(SmallVec::from_vec(vec![
+            AnyChannel::new("R", FlatSamples::F32(vec![0.5; w * h])),
+            AnyChannel::new("G", FlatSamples::F32(vec![0.25; w * h])),
+            AnyChannel::new("B", FlatSamples::F32(vec![2.0; w * h])),
+        ])),
+    );
+    let p = d.join("two.exr");
+    Image::from_layers(
+        ImageAttributes::new(IntegerBounds::from_dimensions((w, h))),
+        SmallVec::from_vec(vec![small, big]),
+    )
+    .write()
+    .to_file(&p)
+    .unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    // Full resolution kept: 2048×1024 × 36 bytes is more than 16 MiB.
+    let tight = DecodeLimits { budget_bytes: 16 << 20, max_kept_width: None };
+    let err = Envmap::from_exr_bytes_within(&bytes, &p, &tight).unwrap_err();
+    assert!(matches!(err, EnvmapError::Budget { need, .. } if need == w * h * 36), "{err}");
+    // Within the upload limits it decodes the RGB part, kept at 1024×512.
+    let (e, _) = Envmap::from_exr_bytes_within(&bytes, &p, &DecodeLimits::upload(64 << 20)).unwrap();
+    assert_eq!((e.width, e.height), (1024, 512));
+    assert_eq!(e.data[77], [0.5, 0.25, 2.0]);
 }

@@ -798,10 +798,28 @@ async fn idle_streams_expire_and_free_their_slot() {
     // While it holds the only slot, a second session is refused.
     let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
     assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
-    let e = quiet.message().await.unwrap_err();
+    // Empty messages every idle/4 do not keep it open: only frames count.
+    let chatter = {
+        let tx = tx.clone();
+        tokio::spawn(async move {
+            while tx.send(StreamRequest { msg: None }).await.is_ok() {
+                tokio::time::sleep(idle / 4).await;
+            }
+        })
+    };
+    let e = loop {
+        match quiet.message().await {
+            // Each empty message is answered with its error.
+            Ok(Some(r)) => assert!(r.error.is_some(), "{r:?}"),
+            Ok(None) => panic!("the stream ended without a status"),
+            Err(e) => break e,
+        }
+    };
+    chatter.abort();
     assert_eq!(e.code(), Code::DeadlineExceeded, "{}", e.message());
     assert!(e.message().contains("idle-timeout"), "{}", e.message());
     assert!(t0.elapsed() >= idle, "closed after the timeout, not before");
+    assert!(t0.elapsed() < idle * 5, "closed near the timeout however much it chatters: {:?}", t0.elapsed());
     // The slot is free again (the session task lets go of it once the stream has closed).
     let mut ok = None;
     for _ in 0..50 {
@@ -826,7 +844,7 @@ async fn job_limits_and_retention() {
     let dir = std::env::temp_dir().join(format!("relit-job-limits-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let subj = Subject::default_subject();
-    let limits = JobLimits { max_jobs: 1, retention: std::time::Duration::from_millis(300) };
+    let limits = JobLimits { max_jobs: 1, retention: std::time::Duration::from_millis(300), ..Default::default() };
     let s = start(Config { job_dir: Some(dir.clone()), job_limits: limits, ..config() }).await;
     let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
     let a = c.submit(job_request(&subj, 4096)).await.unwrap().into_inner();
@@ -849,6 +867,45 @@ async fn job_limits_and_retention() {
     }
     assert!(gone, "expired job folders are removed");
     assert_eq!(c.get(proto::JobRef { id: b.id.clone() }).await.unwrap_err().code(), Code::NotFound);
+}
+
+/// A flood of submit-and-cancel pairs leaves at most `retention_count` ended jobs on disk;
+/// a job.json whose id is not its folder's (or not one the store makes) is skipped at start,
+/// and nothing outside the job directory is touched.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_job_store_is_bounded_and_trusts_no_id_on_disk() {
+    use relit::server::jobs::{valid_id, JobLimits};
+    let root = std::env::temp_dir().join(format!("relit-job-flood-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let dir = root.join("jobs");
+    // A planted record naming a folder outside the store, already past any retention.
+    let victim = root.join("victim");
+    std::fs::create_dir_all(&victim).unwrap();
+    std::fs::write(victim.join("keep.txt"), b"mine").unwrap();
+    let planted = dir.join("job-1-1");
+    std::fs::create_dir_all(&planted).unwrap();
+    let rec = serde_json::json!({"id": "../victim", "state": "cancelled", "progress": 0.0, "error": "",
+        "created_ms": 1, "result_bytes": 0, "model": "reference", "finished_ms": 1});
+    std::fs::write(planted.join("job.json"), rec.to_string()).unwrap();
+    assert!(!valid_id("../victim") && !valid_id("job-1/2") && valid_id("job-1-1"));
+    let subj = Subject::default_subject();
+    let limits = JobLimits { max_jobs: 4, retention_count: 3, ..Default::default() };
+    let s = start(Config { job_dir: Some(dir.clone()), job_limits: limits, ..config() }).await;
+    let mut c = proto::jobs_client::JobsClient::connect(s.addr.clone()).await.unwrap();
+    for _ in 0..12 {
+        let j = c.submit(job_request(&subj, 4096)).await.unwrap().into_inner();
+        c.cancel(proto::JobRef { id: j.id }).await.unwrap();
+    }
+    let jobs: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("job-") && n != "job-1-1")
+        .collect();
+    assert!(jobs.len() <= 3, "{} ended jobs kept: {jobs:?}", jobs.len());
+    assert_eq!(std::fs::read(victim.join("keep.txt")).unwrap(), b"mine", "nothing outside the store is removed");
+    let e = c.get(proto::JobRef { id: "../victim".into() }).await.unwrap_err();
+    assert_eq!(e.code(), Code::NotFound);
+    let _ = std::fs::remove_dir_all(&root);
 }
 
 /// The Prometheus text: every family has HELP from the start, refusals the handlers never

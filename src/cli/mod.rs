@@ -580,6 +580,17 @@ pub struct ServeArgs {
     /// frame fit this share of the workers; beyond it `open` gets RESOURCE_EXHAUSTED.
     #[arg(long, env = "RELIT_MAX_LOAD", default_value_t = 0.85)]
     pub max_load: f64,
+    /// Most memory one envmap upload's decode may hold (the decoder's buffer plus the kept
+    /// map, checked from the header before anything is allocated), MiB.
+    #[arg(long, env = "RELIT_DECODE_BUDGET_MIB", default_value_t = 512)]
+    pub decode_budget_mib: usize,
+    /// Envmap decodes running at once; more uploads wait up to 10 s for a turn, then get
+    /// RESOURCE_EXHAUSTED.
+    #[arg(long, env = "RELIT_MAX_DECODES", default_value_t = 2)]
+    pub max_decodes: usize,
+    /// Most memory the uploaded envmaps kept for sessions may hold (oldest evicted first), MiB.
+    #[arg(long, env = "RELIT_UPLOAD_CACHE_MIB", default_value_t = 256)]
+    pub upload_cache_mib: usize,
     /// Subject bundles to serve besides the embedded default (directories).
     #[arg(long)]
     pub subject: Vec<PathBuf>,
@@ -598,6 +609,12 @@ pub struct ServeArgs {
     /// Remove finished, failed and cancelled jobs' folders this long after they end.
     #[arg(long, env = "RELIT_JOB_RETENTION_S", default_value_t = 604_800.0)]
     pub job_retention_s: f64,
+    /// Keep at most this many ended jobs (the oldest ended are removed first).
+    #[arg(long, env = "RELIT_JOB_RETENTION_COUNT", default_value_t = 256)]
+    pub job_retention_count: usize,
+    /// Keep at most this many MiB of ended jobs' results (the oldest ended are removed first).
+    #[arg(long, env = "RELIT_JOB_RETENTION_MIB", default_value_t = 4096)]
+    pub job_retention_mib: u64,
     /// TLS certificate chain (PEM); with --tls-key the server speaks TLS.
     #[arg(long, env = "RELIT_TLS_CERT", requires = "tls_key")]
     pub tls_cert: Option<PathBuf>,
@@ -1233,7 +1250,19 @@ pub fn run(cli: Cli) -> Result<()> {
             if !(a.max_load > 0.0 && a.max_load <= 16.0) {
                 bail!("`max-load` must be in (0, 16] (a share of the workers), got {}", a.max_load);
             }
+            if !(1..=65_536).contains(&a.decode_budget_mib) {
+                bail!("`decode-budget-mib` must be in 1..=65536, got {}", a.decode_budget_mib);
+            }
+            if !(1..=64).contains(&a.max_decodes) {
+                bail!("`max-decodes` must be in 1..=64, got {}", a.max_decodes);
+            }
+            if !(1..=65_536).contains(&a.upload_cache_mib) {
+                bail!("`upload-cache-mib` must be in 1..=65536, got {}", a.upload_cache_mib);
+            }
             let config = crate::server::Config {
+                decode_budget_bytes: a.decode_budget_mib << 20,
+                max_decodes: a.max_decodes,
+                upload_cache_bytes: a.upload_cache_mib << 20,
                 idle_timeout: std::time::Duration::from_secs_f64(a.idle_timeout_s),
                 max_load: a.max_load,
                 max_sessions: a.max_sessions,
@@ -1242,6 +1271,8 @@ pub fn run(cli: Cli) -> Result<()> {
                 job_limits: crate::server::jobs::JobLimits {
                     max_jobs: a.max_jobs,
                     retention: std::time::Duration::from_secs_f64(a.job_retention_s),
+                    retention_count: a.job_retention_count,
+                    retention_bytes: a.job_retention_mib << 20,
                 },
                 tls,
                 pool: crate::server::pool::PoolConfig {

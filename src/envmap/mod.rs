@@ -13,7 +13,7 @@ pub mod procedural;
 pub mod sets;
 
 pub use grid::LightGrid;
-pub use io::{EnvmapError, LoadReport, MAX_RADIANCE};
+pub use io::{DecodeLimits, EnvmapError, LoadReport, MAX_RADIANCE};
 
 use glam::Vec3;
 use std::f32::consts::{PI, TAU};

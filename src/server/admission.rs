@@ -15,11 +15,53 @@
 //!   session at a time is admitted (slow start: a burst of opens on a cold server gets one
 //!   in and refuses the rest until its frames have taught the cost; clients retry). One
 //!   session is always admitted, however dear, so that the service stays usable.
+//! - A session holds the slow start only while it is being measured: from its admission
+//!   for [`FIRST_FRAME_GRACE`], then only while it has a frame submitted and not yet timed.
+//!   A session that sends no frame cannot keep others out.
+//! - A session's rate is the larger of what it asked and what it sends: the rate of its
+//!   rendered frames (an exponentially weighted mean of their intervals, from its third
+//!   frame), so that asking 0.001 fps and sending 72 does not hide its load.
 //!
 //! Refusals are RESOURCE_EXHAUSTED naming the numbers and the limit.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// How long a newly admitted session of an unmeasured kind keeps others of unmeasured kinds
+/// waiting before its first frame arrives.
+pub const FIRST_FRAME_GRACE: Duration = Duration::from_secs(1);
+
+/// One admitted session.
+struct Admitted {
+    kind: Kind,
+    /// Frames per second it asked for.
+    fps: f64,
+    admitted_at: Instant,
+    /// A frame submitted and not yet timed.
+    in_flight: bool,
+    /// Rendered frames: count, when the last was timed, and the mean interval (EWMA).
+    frames: u64,
+    last_at: Option<Instant>,
+    mean_interval_s: f64,
+}
+
+impl Admitted {
+    /// The rate its load is counted at: the larger of the one asked and the one measured.
+    fn rate(&self) -> f64 {
+        if self.frames >= 3 && self.mean_interval_s > 0.0 {
+            self.fps.max(1.0 / self.mean_interval_s)
+        } else {
+            self.fps
+        }
+    }
+
+    /// Still being measured, so that it holds the slow start.
+    fn measuring(&self, s: &State, now: Instant) -> bool {
+        !s.measured.contains_key(&self.kind)
+            && (self.in_flight || now.duration_since(self.admitted_at) < FIRST_FRAME_GRACE)
+    }
+}
 
 /// What makes two sessions cost the same per frame.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -35,8 +77,8 @@ pub struct Kind {
 
 #[derive(Default)]
 struct State {
-    /// Admitted sessions: id → (kind, requested frames per second).
-    sessions: HashMap<u64, (Kind, f64)>,
+    /// Admitted sessions by id.
+    sessions: HashMap<u64, Admitted>,
     /// Seconds of worker time per frame, per kind (EWMA): measured, or the estimate an
     /// admitted session of an unmeasured kind was costed at.
     cost: HashMap<Kind, f64>,
@@ -67,12 +109,31 @@ impl Drop for Ticket {
 }
 
 impl Ticket {
-    /// Record a frame's measured worker time for this session's kind.
+    /// A frame of this session was handed to the pool (until [`Ticket::observe`] times it,
+    /// an unmeasured session holds the slow start).
+    pub fn submitted(&self) {
+        if let Some(a) = self.admission.state.lock().expect("lock").sessions.get_mut(&self.id) {
+            a.in_flight = true;
+        }
+    }
+
+    /// Record a frame's measured worker time for this session's kind, and the frame's
+    /// arrival for the session's measured rate.
     pub fn observe(&self, seconds: f64) {
+        let mut s = self.admission.state.lock().expect("lock");
+        if let Some(a) = s.sessions.get_mut(&self.id) {
+            a.in_flight = false;
+            let now = Instant::now();
+            if let Some(last) = a.last_at {
+                let dt = now.duration_since(last).as_secs_f64();
+                a.mean_interval_s = if a.frames <= 1 { dt } else { a.mean_interval_s + 0.2 * (dt - a.mean_interval_s) };
+            }
+            a.frames += 1;
+            a.last_at = Some(now);
+        }
         if !(seconds.is_finite() && seconds > 0.0) {
             return;
         }
-        let mut s = self.admission.state.lock().expect("lock");
         let first = !s.measured.contains_key(&self.kind);
         *s.measured.entry(self.kind.clone()).or_default() += 1;
         let c = s.cost.entry(self.kind.clone()).or_insert(seconds);
@@ -87,7 +148,7 @@ impl Ticket {
 }
 
 fn load(s: &State) -> f64 {
-    s.sessions.values().map(|(k, fps)| fps * s.cost.get(k).copied().unwrap_or(0.0)).sum()
+    s.sessions.values().map(|a| a.rate() * s.cost.get(&a.kind).copied().unwrap_or(0.0)).sum()
 }
 
 /// Why a session was refused, for the status message and the metric.
@@ -107,7 +168,7 @@ impl std::fmt::Display for Refusal {
             return write!(
                 f,
                 "the pool is still measuring what a session like this costs (one is admitted at a time until its \
-                 frames have been timed); retry in a moment"
+                 first frame has been timed); retry in a moment"
             );
         }
         write!(
@@ -163,7 +224,7 @@ impl Admission {
             }
             // Until its kind is measured, the session's load is costed at the estimate.
             s.cost.entry(kind.clone()).or_insert(cost);
-        } else if s.sessions.values().any(|(k, _)| !s.measured.contains_key(k)) {
+        } else if s.sessions.values().any(|a| a.measuring(&s, Instant::now())) {
             return Err(Refusal {
                 asked: f64::NAN,
                 admitted,
@@ -175,7 +236,18 @@ impl Admission {
         }
         s.next += 1;
         let id = s.next;
-        s.sessions.insert(id, (kind.clone(), fps));
+        s.sessions.insert(
+            id,
+            Admitted {
+                kind: kind.clone(),
+                fps,
+                admitted_at: Instant::now(),
+                in_flight: false,
+                frames: 0,
+                last_at: None,
+                mean_interval_s: 0.0,
+            },
+        );
         metrics::gauge!("relit_admitted_load").set(load(&s) / self.capacity);
         Ok(Ticket { id, kind, admission: self.clone() })
     }
@@ -202,7 +274,15 @@ mod tests {
         let first = a.admit(kind("lite", 1000), 30.0).unwrap();
         let wait = a.admit(kind("lite", 1000), 30.0).err().expect("slow start");
         assert!(wait.to_string().contains("still measuring"), "{wait}");
+        first.submitted();
         for _ in 0..100 {
+            first.observe(0.010);
+        }
+        // 100 frames timed back to back: measured far above the 30 fps asked; counted at
+        // what it asked again once it slows (frames 40 ms apart here).
+        assert!(a.load() > 0.3, "{}", a.load());
+        for _ in 0..40 {
+            std::thread::sleep(Duration::from_millis(40));
             first.observe(0.010);
         }
         assert!((a.load() - 0.3).abs() < 1e-6, "{}", a.load());
@@ -230,5 +310,36 @@ mod tests {
         assert!(a.admit(kind("paper", 1 << 20), 1.0).is_err());
         drop(lone);
         assert!(a.admit(kind("paper", 1 << 20), 240.0).is_ok());
+    }
+
+    /// A session that sends no frame holds the slow start only for the grace; one with a
+    /// frame in flight holds it until that frame is timed.
+    #[test]
+    fn a_session_without_frames_does_not_hold_the_slow_start() {
+        let a = Admission::new(1, 0.85);
+        let silent = a.admit(kind("lite", 1000), 0.001).unwrap();
+        assert!(a.admit(kind("lite", 1000), 30.0).is_err(), "within the grace");
+        std::thread::sleep(FIRST_FRAME_GRACE + Duration::from_millis(50));
+        let honest = a.admit(kind("lite", 1000), 30.0).expect("the silent session no longer holds the door");
+        honest.submitted();
+        std::thread::sleep(FIRST_FRAME_GRACE + Duration::from_millis(50));
+        assert!(a.admit(kind("lite", 1000), 30.0).is_err(), "a frame in flight is being measured");
+        honest.observe(0.01);
+        assert!(a.admit(kind("lite", 1000), 10.0).is_ok(), "measured: admitted by cost");
+        drop(silent);
+    }
+
+    /// A session is counted at the rate it sends when that is more than it asked.
+    #[test]
+    fn load_counts_the_rate_sent_not_only_the_rate_asked() {
+        let a = Admission::new(1, 0.85);
+        let t = a.admit(kind("lite", 1000), 0.001).unwrap();
+        for _ in 0..8 {
+            std::thread::sleep(Duration::from_millis(20));
+            t.observe(0.01);
+        }
+        // About 50 frames/s × 10 ms = 0.5 workers, not 0.001 × 10 ms.
+        let l = a.load();
+        assert!(l > 0.2 && l < 0.6, "{l}");
     }
 }

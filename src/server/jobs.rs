@@ -172,12 +172,33 @@ pub struct JobLimits {
     pub max_jobs: usize,
     /// Finished, failed and cancelled jobs' folders are removed this long after they end.
     pub retention: std::time::Duration,
+    /// At most this many ended jobs are kept (the oldest ended go first).
+    pub retention_count: usize,
+    /// ... and at most this many bytes of their results.
+    pub retention_bytes: u64,
 }
 
 impl Default for JobLimits {
     fn default() -> Self {
-        JobLimits { max_jobs: 64, retention: std::time::Duration::from_secs(7 * 24 * 3600) }
+        JobLimits {
+            max_jobs: 64,
+            retention: std::time::Duration::from_secs(7 * 24 * 3600),
+            retention_count: 256,
+            retention_bytes: 4 << 30,
+        }
     }
+}
+
+/// Whether `id` may name a job folder: `job-` then 1 to 76 ASCII letters, digits, `_` or
+/// `-` (what this store makes is `job-<ms>-<n>`): no separator, no dot, nothing a path could
+/// climb out of the job directory with. The only ids whose folders the store reads, writes
+/// or removes.
+pub fn valid_id(id: &str) -> bool {
+    id.strip_prefix("job-").is_some_and(|rest| {
+        !rest.is_empty()
+            && rest.len() <= 76
+            && rest.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+    })
 }
 
 fn now_ms() -> u64 {
@@ -208,6 +229,13 @@ impl Jobs {
             let p = e?.path();
             let Ok(bytes) = std::fs::read(p.join("job.json")) else { continue };
             let Ok(mut rec) = serde_json::from_slice::<Record>(&bytes) else { continue };
+            // The record's id names folders later written and removed: it must be one this
+            // store makes and the folder it was found in.
+            let folder = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if !valid_id(&rec.id) || rec.id != folder {
+                tracing::warn!("skipping {}: its job.json names id {:?}", p.display(), rec.id);
+                continue;
+            }
             if rec.state == State::Done && !p.join("result.exr").is_file() {
                 rec.state = State::Queued; // the result was lost: render again
             }
@@ -240,19 +268,32 @@ impl Jobs {
         Ok(jobs)
     }
 
-    /// Remove the folders (and entries) of jobs that ended more than the retention ago.
+    /// Remove the folders (and entries) of jobs that ended more than the retention ago, and
+    /// of the oldest ended jobs beyond the retention count or bytes.
     fn sweep(&self) {
         let now = now_ms();
         let keep = self.limits.retention.as_millis() as u64;
         let old: Vec<String> = {
             let entries = self.entries.lock().expect("lock");
-            entries
+            // Ended jobs, newest first: (finished, id, result bytes).
+            let mut ended: Vec<(u64, String, u64)> = entries
                 .iter()
-                .filter(|(_, e)| {
+                .filter_map(|(id, e)| {
                     let r = e.tx.borrow();
-                    r.state.terminal() && r.finished_ms > 0 && now.saturating_sub(r.finished_ms) >= keep
+                    r.state.terminal().then(|| (r.finished_ms, id.clone(), r.result_bytes))
                 })
-                .map(|(id, _)| id.clone())
+                .collect();
+            ended.sort_unstable_by(|a, b| b.cmp(a));
+            let mut bytes = 0u64;
+            ended
+                .into_iter()
+                .enumerate()
+                .filter_map(|(i, (finished, id, b))| {
+                    bytes = bytes.saturating_add(b);
+                    let expired = finished > 0 && now.saturating_sub(finished) >= keep;
+                    let over = i >= self.limits.retention_count || bytes > self.limits.retention_bytes;
+                    (expired || over).then_some(id)
+                })
                 .collect()
         };
         for id in old {
@@ -298,7 +339,11 @@ impl Jobs {
         }
         metrics::counter!("relit_teacher_jobs_total", "state" => format!("{:?}", rec.state).to_lowercase())
             .increment(1);
+        let ended = rec.state.terminal();
         e.tx.send_replace(rec);
+        if ended {
+            self.sweep();
+        }
         let (mut queued, mut running) = (0, 0);
         for e in self.entries.lock().expect("lock").values() {
             match e.tx.borrow().state {
@@ -324,9 +369,14 @@ impl Jobs {
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let id = format!("job-{}-{n}", now_ms());
         let dir = self.job_dir(&id);
-        std::fs::create_dir_all(&dir).map_err(|e| Status::internal(e.to_string()))?;
-        crate::encode::write_atomic(&dir.join("request.pb"), &req.encode_to_vec())
-            .map_err(|e| Status::internal(e.to_string()))?;
+        // A submit that fails leaves nothing behind (and names no server path).
+        let made = std::fs::create_dir(&dir)
+            .and_then(|()| crate::encode::write_atomic(&dir.join("request.pb"), &req.encode_to_vec()));
+        if let Err(e) = made {
+            let _ = std::fs::remove_dir_all(&dir);
+            tracing::error!("creating job {id} in {}: {e}", dir.display());
+            return Err(Status::internal(format!("the job store could not take the job: {}", e.kind())));
+        }
         let rec = Record {
             id: id.clone(),
             state: State::Queued,

@@ -54,6 +54,12 @@ pub struct Config {
     /// Admission: streams are admitted while their frame rates × measured frame costs stay
     /// within this share of the pool's workers (`admission`).
     pub max_load: f64,
+    /// Most bytes one envmap upload's decode may hold (`envmap::DecodeLimits`).
+    pub decode_budget_bytes: usize,
+    /// Envmap decodes at once.
+    pub max_decodes: usize,
+    /// Most bytes the kept uploads may hold.
+    pub upload_cache_bytes: usize,
 }
 
 impl Default for Config {
@@ -68,7 +74,21 @@ impl Default for Config {
             pool: pool::PoolConfig::default(),
             idle_timeout: std::time::Duration::from_secs(10),
             max_load: 0.85,
+            decode_budget_bytes: 512 << 20,
+            max_decodes: 2,
+            upload_cache_bytes: 256 << 20,
         }
+    }
+}
+
+/// The reply to an upload: the kept map's size and what loading repaired.
+fn envmap_ref(sha256: String, env: &crate::envmap::Envmap, rep: &crate::envmap::LoadReport) -> proto::EnvmapRef {
+    proto::EnvmapRef {
+        sha256,
+        width: env.width as u32,
+        height: env.height as u32,
+        clamped_negative: rep.clamped_negative as u64,
+        non_finite: rep.non_finite as u64,
     }
 }
 
@@ -82,6 +102,8 @@ pub struct State {
     /// Becomes true when the server starts shutting down.
     stopping: tokio::sync::watch::Receiver<bool>,
     pub uploads: validate::Uploads,
+    /// Turns for envmap decodes (`Config::max_decodes`).
+    decodes: Arc<tokio::sync::Semaphore>,
     /// Subscribed sessions' request channels by id (`Push` sends their frames there).
     pushed: Mutex<HashMap<String, mpsc::Sender<Result<proto::StreamRequest, Status>>>>,
     pub pool: Arc<pool::Pool>,
@@ -96,6 +118,8 @@ impl State {
     ) -> Result<Arc<State>, pool::PoolError> {
         let pool = Arc::new(pool::Pool::new(config.pool.clone())?);
         let admission = admission::Admission::new(pool.workers(), config.max_load);
+        let uploads = validate::Uploads::new(config.upload_cache_bytes);
+        let decodes = Arc::new(tokio::sync::Semaphore::new(config.max_decodes));
         Ok(Arc::new(State {
             admission,
             subjects,
@@ -103,40 +127,70 @@ impl State {
             sessions: AtomicUsize::new(0),
             config,
             stopping,
-            uploads: Default::default(),
+            uploads,
+            decodes,
             pushed: Default::default(),
             pool,
         }))
     }
 
-    /// Decode an uploaded envmap (`format`: exr, hdr, png or jpg) off the async threads and
-    /// keep it under the SHA-256 of its bytes.
+    /// Decode an uploaded envmap (`format`: exr, hdr, png or jpg) off the async threads,
+    /// within the decode budget and at most `max_decodes` at once, and keep it (at most
+    /// 1024×512, area-averaged) under the SHA-256 of its bytes. Bytes already kept are not
+    /// decoded again.
     pub async fn upload(&self, format: String, bytes: Vec<u8>) -> Result<proto::EnvmapRef, Status> {
+        let format = match format.as_str() {
+            "exr" | "hdr" | "png" | "jpg" | "jpeg" => format,
+            f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
+        };
+        let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        if let Some((env, rep)) = self.uploads.get_with_report(&sha) {
+            metrics::counter!("relit_envmap_uploads_total", "result" => "cached").increment(1);
+            return Ok(envmap_ref(sha, &env, &rep));
+        }
+        const WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+        let Ok(Ok(turn)) = tokio::time::timeout(WAIT, self.decodes.clone().acquire_owned()).await else {
+            metrics::counter!("relit_envmap_uploads_total", "result" => "busy").increment(1);
+            return Err(Status::resource_exhausted(format!(
+                "{} envmap decodes are running (the limit, `--max-decodes`) and none finished within {} s",
+                self.config.max_decodes,
+                WAIT.as_secs()
+            )));
+        };
+        // The same bytes may have been decoded while this one waited for its turn.
+        if let Some((env, rep)) = self.uploads.get_with_report(&sha) {
+            metrics::counter!("relit_envmap_uploads_total", "result" => "cached").increment(1);
+            return Ok(envmap_ref(sha, &env, &rep));
+        }
+        let limits = crate::envmap::DecodeLimits::upload(self.config.decode_budget_bytes);
         let name = std::path::PathBuf::from(format!("upload.{format}"));
         let decoded = tokio::task::spawn_blocking(move || {
-            let r = match format.as_str() {
-                "exr" => crate::envmap::Envmap::from_exr_bytes(&bytes, &name),
-                "hdr" | "png" | "jpg" | "jpeg" => crate::envmap::Envmap::from_image_bytes(&bytes, &name),
-                f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
-            };
-            let (env, rep) = r.map_err(|e| Status::invalid_argument(e.to_string()))?;
-            let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect();
-            Ok((env, rep, sha))
+            let _turn = turn;
+            match format.as_str() {
+                "exr" => crate::envmap::Envmap::from_exr_bytes_within(&bytes, &name, &limits),
+                _ => crate::envmap::Envmap::from_image_bytes_within(&bytes, &name, &limits),
+            }
         })
         .await
-        .map_err(|e| Status::internal(e.to_string()))??;
-        let (env, rep, sha) = decoded;
-        let reply = proto::EnvmapRef {
-            sha256: sha.clone(),
-            width: env.width as u32,
-            height: env.height as u32,
-            clamped_negative: rep.clamped_negative as u64,
-            non_finite: rep.non_finite as u64,
+        .map_err(|e| Status::internal(format!("the envmap decode stopped: {e}")))?;
+        let (env, rep) = match decoded {
+            Ok(d) => d,
+            Err(e) => {
+                let kind = e.kind();
+                metrics::counter!("relit_envmap_uploads_total", "result" => kind).increment(1);
+                return Err(if kind == "budget" {
+                    Status::resource_exhausted(e.to_string())
+                } else {
+                    Status::invalid_argument(e.to_string())
+                });
+            }
         };
-        self.uploads.insert(sha, env);
+        metrics::counter!("relit_envmap_uploads_total", "result" => "decoded").increment(1);
+        let reply = envmap_ref(sha.clone(), &env, &rep);
+        self.uploads.insert(sha, env, rep);
         Ok(reply)
     }
 
@@ -231,14 +285,18 @@ impl Service {
             tokio::spawn(async move {
                 // The last tracked pose of each hand (untracked hands are drawn there).
                 let mut last: Vec<crate::frame::SceneHand> = Vec::new();
+                // Only a valid frame keeps the session open: empty or invalid messages do not
+                // move the deadline.
+                let mut deadline = tokio::time::Instant::now() + idle;
                 loop {
-                    let msg = match tokio::time::timeout(idle, tokio_stream::StreamExt::next(&mut inbound)).await {
+                    let msg = match tokio::time::timeout_at(deadline, tokio_stream::StreamExt::next(&mut inbound)).await
+                    {
                         Ok(Some(Ok(m))) => m,
                         Ok(None | Some(Err(_))) => break,
                         Err(_) => {
                             metrics::counter!("relit_sessions_expired_total").increment(1);
                             let why = format!(
-                                "no message for {:.1} s (the server's --idle-timeout-s): the session is closed and its slot freed",
+                                "no valid frame for {:.1} s (the server's --idle-timeout-s; other messages do not count): the session is closed and its slot freed",
                                 idle.as_secs_f64()
                             );
                             let _ = tx.send(Err(Status::deadline_exceeded(why))).await;
@@ -276,6 +334,7 @@ impl Service {
                     };
                     match res {
                         Ok(vf) => {
+                            deadline = tokio::time::Instant::now() + idle;
                             if latest.lock().expect("lock").replace((vf, Instant::now())).is_some() {
                                 skipped.fetch_add(1, Ordering::Relaxed);
                                 metrics::counter!("relit_frames_dropped_total", "reason" => "superseded").increment(1);
@@ -320,6 +379,7 @@ impl Service {
                 };
                 let s = session.take().expect("session");
                 let (seq, client_time_us) = (frame.seq, frame.client_time_us);
+                ticket.submitted();
                 let done = match state.pool.submit(&seat, s, frame, arrived) {
                     Ok(rx) => rx.await,
                     Err(refused) => {
@@ -370,8 +430,19 @@ impl Service {
                         e.reply(seq, client_time_us)
                     }
                 };
-                if tx.send(Ok(reply)).await.is_err() {
-                    break; // the client left
+                // A client that stops reading its replies is closed after the idle timeout
+                // (its unread replies fill the stream's buffer and then the transport's window).
+                match tokio::time::timeout(state.config.idle_timeout, tx.send(Ok(reply))).await {
+                    Ok(Ok(())) => {}
+                    Ok(Err(_)) => break, // the client left
+                    Err(_) => {
+                        metrics::counter!("relit_sessions_stalled_total").increment(1);
+                        tracing::info!(
+                            "closed a session whose client read no reply for {:.1} s",
+                            state.config.idle_timeout.as_secs_f64()
+                        );
+                        break;
+                    }
                 }
                 // End to end: receipt of the frame to its reply handed to the transport.
                 metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
@@ -379,6 +450,17 @@ impl Service {
         });
         Ok(rx)
     }
+}
+
+/// Whether an `authorization` header value is `Bearer <token>`, compared in time that does
+/// not depend on where the two differ: both sides are hashed (SHA-256) and the digests
+/// compared with every byte read, so neither the token's length nor a matching prefix shows
+/// in the timing.
+pub fn bearer_matches(header: &[u8], token: &str) -> bool {
+    use sha2::Digest;
+    let want = sha2::Sha256::new().chain_update(b"Bearer ").chain_update(token.as_bytes()).finalize();
+    let got = sha2::Sha256::digest(header);
+    want.iter().zip(got.iter()).fold(0u8, |d, (a, b)| d | (a ^ b)) == 0
 }
 
 /// A fresh id for a subscribed session: 128 bits hashed from the process's random hash
@@ -627,11 +709,7 @@ pub async fn serve_on_with_web(
     let token = config.token.clone();
     let auth = move |req: Request<()>| {
         if let Some(t) = &token {
-            let ok = req
-                .metadata()
-                .get("authorization")
-                .and_then(|v| v.to_str().ok())
-                .is_some_and(|v| v == format!("Bearer {t}"));
+            let ok = req.metadata().get("authorization").is_some_and(|v| bearer_matches(v.as_bytes(), t));
             if !ok {
                 return Err(Status::unauthenticated("missing or wrong `authorization: Bearer` token"));
             }
@@ -807,6 +885,19 @@ pub async fn serve(
         Err(_) => {
             println!("grace period over: closing the remaining streams");
             Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bearer_matches;
+
+    #[test]
+    fn bearer_tokens_match_exactly() {
+        assert!(bearer_matches(b"Bearer s3cret", "s3cret"));
+        for wrong in [&b"Bearer s3cre"[..], b"Bearer s3cret ", b"bearer s3cret", b"s3cret", b"", b"Bearer S3cret"] {
+            assert!(!bearer_matches(wrong, "s3cret"), "{:?}", String::from_utf8_lossy(wrong));
         }
     }
 }

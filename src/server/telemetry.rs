@@ -16,7 +16,9 @@ pub const COUNTERS: &[(&str, &str)] = &[
     ("relit_requests_total", "gRPC calls by method and the status code they ended with at the transport."),
     ("relit_requests_refused_total", "gRPC calls refused (non-OK status) by method and code."),
     ("relit_sessions_refused_total", "Sessions refused at open, by reason (max_sessions, capacity)."),
-    ("relit_sessions_expired_total", "Streams closed after the idle timeout."),
+    ("relit_sessions_expired_total", "Streams closed after the idle timeout without a valid frame."),
+    ("relit_sessions_stalled_total", "Streams closed because their client read no reply for the idle timeout."),
+    ("relit_envmap_uploads_total", "Envmap uploads by result (decoded, cached, busy, or the decode error's kind)."),
     ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
     ("relit_teacher_jobs_total", "Job state changes, by the state entered."),
     (
@@ -114,23 +116,63 @@ pub fn code_name(code: i32) -> &'static str {
     }
 }
 
-/// The method label of a gRPC path: "/relit.v1.Relit/Stream" → "Relit/Stream".
-pub fn method_name(path: &str) -> String {
-    let p = path.trim_start_matches('/');
-    match p.split_once('/') {
-        Some((svc, m)) => format!("{}/{m}", svc.rsplit('.').next().unwrap_or(svc)),
-        None => p.to_string(),
-    }
+/// Label of every call to a path no service or page route answers: one series however many
+/// unknown paths clients try (no label value comes from a client string).
+pub const UNKNOWN_METHOD: &str = "unknown";
+
+/// The method label of a request path: "/relit.v1.Relit/Stream" → "Relit/Stream" for every
+/// method the served descriptor sets declare (relit.v1, health, reflection v1 and v1alpha),
+/// "web/…" for the viewer's own routes, and [`UNKNOWN_METHOD`] for anything else.
+pub fn method_name(path: &str) -> &'static str {
+    known_methods().get(path).copied().unwrap_or_else(|| match path {
+        "/" => "web/index",
+        "/viewer.js" => "web/viewer.js",
+        "/scene.json" => "web/scene.json",
+        p if p.strip_prefix("/envmap/").is_some_and(|f| !f.is_empty() && !f.contains('/')) => "web/envmap",
+        _ => UNKNOWN_METHOD,
+    })
+}
+
+/// "/pkg.Service/Method" → "Service/Method" for every method of the descriptor sets the
+/// server registers with reflection, built once.
+fn known_methods() -> &'static std::collections::HashMap<String, &'static str> {
+    use prost::Message;
+    static KNOWN: std::sync::OnceLock<std::collections::HashMap<String, &'static str>> = std::sync::OnceLock::new();
+    KNOWN.get_or_init(|| {
+        let sets = [
+            super::proto::DESCRIPTOR,
+            tonic_health::pb::FILE_DESCRIPTOR_SET,
+            tonic_reflection::pb::v1::FILE_DESCRIPTOR_SET,
+            tonic_reflection::pb::v1alpha::FILE_DESCRIPTOR_SET,
+        ];
+        let mut known = std::collections::HashMap::new();
+        for bytes in sets {
+            // The sets are compiled into the binary; one that does not decode declares nothing.
+            let Ok(set) = prost_types::FileDescriptorSet::decode(bytes) else { continue };
+            for file in &set.file {
+                let pkg = file.package();
+                for svc in &file.service {
+                    for m in &svc.method {
+                        let full =
+                            if pkg.is_empty() { svc.name().to_string() } else { format!("{pkg}.{}", svc.name()) };
+                        let label: &'static str = Box::leak(format!("{}/{}", svc.name(), m.name()).into_boxed_str());
+                        known.insert(format!("/{full}/{}", m.name()), label);
+                    }
+                }
+            }
+        }
+        known
+    })
 }
 
 /// Count one call: `grpc_status` from the response headers (a call refused before any
 /// message carries its status there; a stream that started counts as OK here, and its end
 /// is counted where it ends).
-pub fn count(method: &str, grpc_status: Option<i32>) {
+pub fn count(method: &'static str, grpc_status: Option<i32>) {
     let code = code_name(grpc_status.unwrap_or(0));
-    metrics::counter!("relit_requests_total", "method" => method.to_string(), "code" => code).increment(1);
+    metrics::counter!("relit_requests_total", "method" => method, "code" => code).increment(1);
     if code != "ok" {
-        metrics::counter!("relit_requests_refused_total", "method" => method.to_string(), "code" => code).increment(1);
+        metrics::counter!("relit_requests_refused_total", "method" => method, "code" => code).increment(1);
     }
 }
 
@@ -170,7 +212,7 @@ where
             let res = fut.await;
             if let Ok(r) = &res {
                 let status = r.headers().get("grpc-status").and_then(|v| v.to_str().ok()).and_then(|v| v.parse().ok());
-                count(&method, status);
+                count(method, status);
             }
             res
         })
@@ -185,6 +227,17 @@ mod tests {
     fn methods_and_codes_are_named() {
         assert_eq!(method_name("/relit.v1.Relit/Stream"), "Relit/Stream");
         assert_eq!(method_name("/grpc.health.v1.Health/Check"), "Health/Check");
+        assert_eq!(method_name("/relit.v1.Jobs/Submit"), "Jobs/Submit");
+        assert_eq!(
+            method_name("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo"),
+            "ServerReflection/ServerReflectionInfo"
+        );
+        assert_eq!(method_name("/envmap/png"), "web/envmap");
+        assert_eq!(method_name("/viewer.js"), "web/viewer.js");
+        // Whatever a client makes up shares one label.
+        for p in ["/relit.v1.Relit/Nope", "/x.y/z", "/envmap/a/b", "/..", "", "/Relit/Stream", "/relit.v1.Relit"] {
+            assert_eq!(method_name(p), UNKNOWN_METHOD, "{p:?}");
+        }
         assert_eq!(code_name(8), "resource_exhausted");
         assert_eq!(code_name(16), "unauthenticated");
         assert_eq!(code_name(99), "other");

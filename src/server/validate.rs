@@ -292,30 +292,68 @@ fn side(field: &str, s: i32) -> Result<Side, Invalid> {
     }
 }
 
-/// Uploaded envmaps by SHA-256 (the most recent `CAPACITY`).
-/// Envmaps by SHA-256, and their arrival order for eviction.
-type UploadMap = (std::collections::HashMap<String, std::sync::Arc<Envmap>>, std::collections::VecDeque<String>);
-
-#[derive(Default)]
+/// Uploaded envmaps by SHA-256: the most recent `CAPACITY`, and at most `max_bytes` of texels
+/// (oldest evicted first; a session that resolved a map keeps its own reference).
 pub struct Uploads {
     inner: std::sync::Mutex<UploadMap>,
+    max_bytes: usize,
+}
+
+#[derive(Default)]
+struct UploadMap {
+    maps: std::collections::HashMap<String, (std::sync::Arc<Envmap>, crate::envmap::LoadReport)>,
+    order: std::collections::VecDeque<String>,
+    bytes: usize,
+}
+
+fn map_bytes(e: &Envmap) -> usize {
+    e.data.len() * std::mem::size_of::<[f32; 3]>()
+}
+
+impl Default for Uploads {
+    fn default() -> Self {
+        Uploads::new(256 << 20)
+    }
 }
 
 impl Uploads {
     pub const CAPACITY: usize = 64;
-    pub fn insert(&self, sha256: String, env: Envmap) {
+
+    pub fn new(max_bytes: usize) -> Uploads {
+        Uploads { inner: Default::default(), max_bytes }
+    }
+
+    /// Keep `env` under `sha256`, evicting the oldest until both bounds hold (a map larger
+    /// than the whole byte bound is kept alone).
+    pub fn insert(&self, sha256: String, env: Envmap, report: crate::envmap::LoadReport) {
         let mut g = self.inner.lock().expect("lock");
-        if g.0.insert(sha256.clone(), std::sync::Arc::new(env)).is_none() {
-            g.1.push_back(sha256);
-            while g.1.len() > Self::CAPACITY {
-                if let Some(old) = g.1.pop_front() {
-                    g.0.remove(&old);
-                }
+        let n = map_bytes(&env);
+        if g.maps.insert(sha256.clone(), (std::sync::Arc::new(env), report)).is_some() {
+            return;
+        }
+        g.order.push_back(sha256);
+        g.bytes += n;
+        while g.order.len() > Self::CAPACITY || (g.bytes > self.max_bytes && g.order.len() > 1) {
+            let Some(old) = g.order.pop_front() else { break };
+            if let Some((e, _)) = g.maps.remove(&old) {
+                g.bytes -= map_bytes(&e);
             }
         }
     }
+
     pub fn get(&self, sha256: &str) -> Option<std::sync::Arc<Envmap>> {
-        self.inner.lock().expect("lock").0.get(sha256).cloned()
+        self.get_with_report(sha256).map(|(e, _)| e)
+    }
+
+    /// The kept map and what its decode repaired.
+    pub fn get_with_report(&self, sha256: &str) -> Option<(std::sync::Arc<Envmap>, crate::envmap::LoadReport)> {
+        self.inner.lock().expect("lock").maps.get(sha256).cloned()
+    }
+
+    /// Maps kept and the bytes their texels hold.
+    pub fn usage(&self) -> (usize, usize) {
+        let g = self.inner.lock().expect("lock");
+        (g.order.len(), g.bytes)
     }
 }
 

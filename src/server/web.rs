@@ -74,7 +74,12 @@ pub fn routes(routes: tonic::service::Routes, state: Arc<State>, token: Option<S
                             serde_json::json!({"sha256": r.sha256, "width": r.width, "height": r.height}).to_string(),
                         ),
                         Err(s) => {
-                            (StatusCode::BAD_REQUEST, json, serde_json::json!({"error": s.message()}).to_string())
+                            let code = match s.code() {
+                                tonic::Code::ResourceExhausted => StatusCode::TOO_MANY_REQUESTS,
+                                tonic::Code::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+                                _ => StatusCode::BAD_REQUEST,
+                            };
+                            (code, json, serde_json::json!({"error": s.message()}).to_string())
                         }
                     }
                 }
@@ -87,9 +92,7 @@ pub fn routes(routes: tonic::service::Routes, state: Arc<State>, token: Option<S
 fn authorised(h: &HeaderMap, token: &Option<String>) -> bool {
     match token {
         None => true,
-        Some(t) => {
-            h.get(header::AUTHORIZATION).and_then(|v| v.to_str().ok()).is_some_and(|v| v == format!("Bearer {t}"))
-        }
+        Some(t) => h.get(header::AUTHORIZATION).is_some_and(|v| super::bearer_matches(v.as_bytes(), t)),
     }
 }
 
