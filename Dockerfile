@@ -21,6 +21,7 @@ COPY --from=build /src/target/release/relit /usr/local/bin/relit
 RUN useradd --system --uid 10001 relit
 USER 10001
 EXPOSE 50051 9464
+# Serving 0.0.0.0 needs RELIT_TOKEN (or RELIT_ALLOW_UNAUTHENTICATED=true, for a trusted network).
 ENV RELIT_LISTEN=0.0.0.0:50051 RELIT_METRICS_LISTEN=0.0.0.0:9464
 ENTRYPOINT ["relit"]
 CMD ["serve"]

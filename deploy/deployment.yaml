@@ -34,9 +34,11 @@ spec:
             # Teacher jobs persist here; the emptyDir outlives container restarts (kill -9,
             # OOM) but not the pod: bind a PersistentVolumeClaim to keep jobs across pods.
             - {name: RELIT_JOB_DIR, value: /var/lib/relit/jobs}
+            # Required: the server refuses to serve 0.0.0.0 without a token (create it with
+            # `kubectl create secret generic relit-auth --from-literal=token=...`).
             - name: RELIT_TOKEN
               valueFrom:
-                secretKeyRef: {name: relit-auth, key: token, optional: true}
+                secretKeyRef: {name: relit-auth, key: token}
           volumeMounts:
             - {name: jobs, mountPath: /var/lib/relit/jobs}
           ports:

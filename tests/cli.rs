@@ -63,3 +63,22 @@ fn envgt_refuses_a_bad_envmap_file_before_writing_anything() {
     assert!(!out.join("capture.json").exists(), "no manifest of a capture that could not run");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `relit serve` on a non-loopback address without a token is refused, naming the flag and
+/// the way out; an empty RELIT_TOKEN counts as none.
+#[test]
+fn serving_the_network_without_a_token_is_refused() {
+    for (args, field) in [
+        (vec!["serve", "--listen", "0.0.0.0:0", "--metrics-listen", "off"], "`listen` 0.0.0.0:0"),
+        (
+            vec!["serve", "--listen", "127.0.0.1:0", "--web-listen", "0.0.0.0:0", "--metrics-listen", "off"],
+            "`web-listen` 0.0.0.0:0",
+        ),
+    ] {
+        let out =
+            relit().args(&args).env("RELIT_TOKEN", "").env_remove("RELIT_ALLOW_UNAUTHENTICATED").output().unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(field) && err.contains("--allow-unauthenticated"), "{err}");
+    }
+}

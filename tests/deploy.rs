@@ -56,6 +56,13 @@ fn manifests_are_valid_and_consistent() {
             "deployment sets {name}, which `relit serve` does not read: {known:?}"
         );
     }
+    // The server binds 0.0.0.0 there, so it needs its token: the secret is required, never
+    // optional (a missing secret must stop the pod, not serve without auth).
+    let token = env.iter().find(|e| e["name"] == "RELIT_TOKEN").expect("RELIT_TOKEN is set");
+    let secret = &token["valueFrom"]["secretKeyRef"];
+    assert_eq!(secret["name"], "relit-auth");
+    assert!(secret["optional"].as_bool() != Some(true), "the token secret is required: {secret:?}");
+    assert!(env.iter().all(|e| e["name"] != "RELIT_ALLOW_UNAUTHENTICATED"), "the Deployment serves with auth");
     let mounts = c["volumeMounts"].as_sequence().unwrap();
     let job_dir = env.iter().find(|e| e["name"] == "RELIT_JOB_DIR").unwrap()["value"].as_str().unwrap();
     assert!(mounts.iter().any(|m| m["mountPath"] == job_dir), "the job dir is a mounted volume");

@@ -869,6 +869,48 @@ async fn job_limits_and_retention() {
     assert_eq!(c.get(proto::JobRef { id: b.id.clone() }).await.unwrap_err().code(), Code::NotFound);
 }
 
+/// A panic inside a worker batch (injected) answers that frame with an INTERNAL error reply;
+/// the stream stays open, the next frame renders, and the panic is counted.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_panicking_batch_costs_its_frame_not_the_worker() {
+    use relit::server::pool::PoolConfig;
+    let faults = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let pool = PoolConfig { inject_panics: Some(faults.clone()), ..PoolConfig::default() };
+    let s = start(Config { pool, ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    let mut stream = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    let panics = || {
+        let text = relit::server::metrics_handle().render();
+        text.lines()
+            .find(|l| l.starts_with("relit_worker_panics_total "))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    let before = panics();
+    let mut replies = Vec::new();
+    for k in 0..3u64 {
+        if k == 1 {
+            faults.store(1, std::sync::atomic::Ordering::SeqCst);
+        }
+        tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, k))) }).await.unwrap();
+        replies.push(stream.message().await.unwrap().expect("a reply"));
+    }
+    assert!(replies[0].error.is_none() && !replies[0].views.is_empty(), "{:?}", replies[0].error);
+    let e = replies[1].error.as_ref().expect("the panicked frame's reply carries an error");
+    assert_eq!(e.code, "INTERNAL", "{e:?}");
+    assert!(e.message.contains("worker failed"), "{e:?}");
+    assert!(
+        replies[2].error.is_none() && !replies[2].views.is_empty(),
+        "the next frame renders: {:?}",
+        replies[2].error
+    );
+    assert!(panics() >= before + 1.0, "counted");
+    drop(tx);
+}
+
 /// A flood of submit-and-cancel pairs leaves at most `retention_count` ended jobs on disk;
 /// a job.json whose id is not its folder's (or not one the store makes) is skipped at start,
 /// and nothing outside the job directory is touched.

@@ -600,6 +600,10 @@ pub struct ServeArgs {
     /// Require `authorization: Bearer TOKEN`.
     #[arg(long, env = "RELIT_TOKEN")]
     pub token: Option<String>,
+    /// Serve without a token on a non-loopback address (refused otherwise: anyone who can
+    /// reach the port could use the service).
+    #[arg(long, env = "RELIT_ALLOW_UNAUTHENTICATED")]
+    pub allow_unauthenticated: bool,
     /// Where render jobs and results persist (default: <temp dir>/relit-jobs).
     #[arg(long, env = "RELIT_JOB_DIR")]
     pub job_dir: Option<PathBuf>,
@@ -1250,6 +1254,18 @@ pub fn run(cli: Cli) -> Result<()> {
             if !(a.max_load > 0.0 && a.max_load <= 16.0) {
                 bail!("`max-load` must be in (0, 16] (a share of the workers), got {}", a.max_load);
             }
+            if a.token.as_deref().is_none_or(str::is_empty) && !a.allow_unauthenticated {
+                let open = [("listen", Some(a.listen)), ("web-listen", a.web_listen)];
+                if let Some((field, addr)) =
+                    open.iter().find_map(|(f, x)| x.filter(|x| !x.ip().is_loopback()).map(|x| (f, x)))
+                {
+                    bail!(
+                        "`{field}` {addr} is not a loopback address and no `--token` (RELIT_TOKEN) is set: anyone who \
+                         reaches it could use the service; set a token, or pass --allow-unauthenticated \
+                         (RELIT_ALLOW_UNAUTHENTICATED=true) to serve without one"
+                    );
+                }
+            }
             if !(1..=65_536).contains(&a.decode_budget_mib) {
                 bail!("`decode-budget-mib` must be in 1..=65536, got {}", a.decode_budget_mib);
             }
@@ -1282,6 +1298,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     max_queue_delay: std::time::Duration::from_secs_f64(a.max_queue_delay_ms / 1000.0),
                     max_queue: a.max_queue,
                     device: a.device.clone(),
+                    inject_panics: None,
                 },
                 ..Default::default()
             };

@@ -57,6 +57,19 @@ impl JobError {
         }
     }
 
+    /// What a client is told (`Job.error`): the error without server paths (a file is named
+    /// by its name in the job's folder). The full error goes to the log.
+    pub fn client_message(&self) -> String {
+        match self {
+            JobError::Io { path, source } => {
+                let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+                format!("{name}: {}", source.kind())
+            }
+            JobError::Encode(e) => format!("writing the result failed ({})", e.kind()),
+            e => e.to_string(),
+        }
+    }
+
     fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobError + '_ {
         move |source| JobError::Io { path: path.to_path_buf(), source }
     }
@@ -461,7 +474,7 @@ impl Jobs {
                     tracing::warn!(job = %id, kind = err.kind(), "job failed: {err}");
                     self.update(&e, |r| {
                         r.state = State::Failed;
-                        r.error = err.to_string();
+                        r.error = err.client_message();
                     })
                 }
             }
@@ -853,7 +866,10 @@ impl proto::jobs_server::Jobs for JobService {
         let data = tokio::task::spawn_blocking(move || std::fs::read(p))
             .await
             .map_err(|e| Status::internal(e.to_string()))?
-            .map_err(|e| Status::internal(format!("{}: {e}", path.display())))?;
+            .map_err(|e| {
+                tracing::error!("reading {}: {e}", path.display());
+                Status::internal(format!("the job's result could not be read: {}", e.kind()))
+            })?;
         let total = data.len() as u64;
         let chunks: Vec<Result<proto::ResultChunk, Status>> = data
             .chunks(64 * 1024)

@@ -360,6 +360,7 @@ impl Service {
             let _permit = permit;
             let ticket = ticket;
             let seat = state.pool.seat();
+            let fresh = (prepared.clone(), valid.clone(), model.clone());
             let mut session = Some(Box::new(session::Session::new(prepared, valid, model)));
             loop {
                 if *stopping.borrow() {
@@ -408,9 +409,19 @@ impl Service {
                         ticket.observe(d.service_s);
                         (d.session, d.reply)
                     }
-                    Err(e) => {
-                        let _ = tx.send(Err(Status::internal(format!("the worker dropped the frame: {e}")))).await;
-                        break;
+                    Err(_) => {
+                        // The worker lost this frame (its batch panicked, counted in
+                        // relit_worker_panics_total) and the session state with it: the frame
+                        // gets an INTERNAL reply and the session starts afresh.
+                        session =
+                            Some(Box::new(session::Session::new(fresh.0.clone(), fresh.1.clone(), fresh.2.clone())));
+                        let e = validate::FrameError::Worker("its batch panicked; the session goes on".into());
+                        metrics::counter!("relit_frame_errors_total", "kind" => e.kind()).increment(1);
+                        let reply = e.reply(seq, client_time_us);
+                        if tx.send(Ok(reply)).await.is_err() {
+                            break;
+                        }
+                        continue;
                     }
                 };
                 session = Some(s);

@@ -39,6 +39,11 @@ pub struct PoolConfig {
     /// `cpu`, `gpu` (a GPU worker per adapter, an error if none opens) or `auto` (a hardware
     /// GPU where one opens, CPU workers otherwise). The adapter comes from `RELIT_ADAPTER`.
     pub device: String,
+    /// Fault injection for tests: while this holds n > 0, the next n batches panic inside
+    /// the worker (each takes one off). Only in-process configuration can set it; the CLI
+    /// never does.
+    #[doc(hidden)]
+    pub inject_panics: Option<Arc<AtomicUsize>>,
 }
 
 impl Default for PoolConfig {
@@ -50,6 +55,7 @@ impl Default for PoolConfig {
             max_queue_delay: Duration::from_millis(2),
             max_queue: 64,
             device: "cpu".into(),
+            inject_panics: None,
         }
     }
 }
@@ -374,10 +380,38 @@ impl WorkerCtx {
                 metrics::histogram!("relit_queue_wait_seconds").record((start - t.arrived).as_secs_f64());
             }
             let tasks = std::mem::take(&mut batch);
-            let done = self.rayon.install(|| match &self.dev {
-                Some(d) => run_batch_gpu(tasks, start, d),
-                None => run_batch(tasks, start),
-            });
+            let inject = self
+                .config
+                .inject_panics
+                .as_ref()
+                .is_some_and(|n| n.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |k| k.checked_sub(1)).is_ok());
+            // A panic in a batch loses that batch's frames (their reply senders drop, and
+            // each session answers its frame with INTERNAL and goes on), never the worker.
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                self.rayon.install(|| {
+                    if inject {
+                        panic!("injected fault (PoolConfig::inject_panics)");
+                    }
+                    match &self.dev {
+                        Some(d) => run_batch_gpu(tasks, start, d),
+                        None => run_batch(tasks, start),
+                    }
+                })
+            }));
+            let done = match run {
+                Ok(done) => done,
+                Err(panic) => {
+                    let why = panic
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| panic.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "a non-string panic".into());
+                    tracing::error!(frames = n, "a worker batch panicked: {why}; the worker goes on");
+                    metrics::counter!("relit_worker_panics_total").increment(1);
+                    self.busy.add(-(taken as isize));
+                    continue;
+                }
+            };
             let per_frame = start.elapsed().as_secs_f64() / n.max(1) as f64;
             for (reply, mut d) in done {
                 d.service_s = per_frame;

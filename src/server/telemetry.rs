@@ -18,6 +18,7 @@ pub const COUNTERS: &[(&str, &str)] = &[
     ("relit_sessions_refused_total", "Sessions refused at open, by reason (max_sessions, capacity)."),
     ("relit_sessions_expired_total", "Streams closed after the idle timeout without a valid frame."),
     ("relit_sessions_stalled_total", "Streams closed because their client read no reply for the idle timeout."),
+    ("relit_worker_panics_total", "Worker batches that panicked (their frames answered INTERNAL; the worker goes on)."),
     ("relit_envmap_uploads_total", "Envmap uploads by result (decoded, cached, busy, or the decode error's kind)."),
     ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
     ("relit_teacher_jobs_total", "Job state changes, by the state entered."),

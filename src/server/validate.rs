@@ -57,6 +57,9 @@ pub enum FrameError {
     Invalid(#[from] Invalid),
     #[error("the device failed: {0}")]
     Device(String),
+    /// The worker lost the frame (its batch panicked); the session goes on.
+    #[error("the worker failed on this frame: {0}")]
+    Worker(String),
 }
 
 impl FrameError {
@@ -65,6 +68,7 @@ impl FrameError {
         match self {
             FrameError::Invalid(i) => i.kind(),
             FrameError::Device(_) => "device",
+            FrameError::Worker(_) => "worker",
         }
     }
 }
@@ -96,6 +100,7 @@ impl FrameError {
         let (code, field, message) = match self {
             FrameError::Invalid(i) => ("INVALID_ARGUMENT", i.field.clone(), i.msg.clone()),
             FrameError::Device(m) => ("INTERNAL", String::new(), format!("the device failed: {m}")),
+            FrameError::Worker(m) => ("INTERNAL", String::new(), format!("the worker failed on this frame: {m}")),
         };
         let error = super::proto::FrameError { code: code.into(), field, message };
         super::proto::StreamReply { seq, client_time_us, error: Some(error), ..Default::default() }
@@ -107,6 +112,7 @@ impl From<FrameError> for Status {
         match e {
             FrameError::Invalid(i) => i.into(),
             FrameError::Device(m) => Status::internal(format!("the device failed: {m}")),
+            FrameError::Worker(m) => Status::internal(format!("the worker failed on this frame: {m}")),
         }
     }
 }
@@ -532,7 +538,11 @@ pub fn colour_model(
     Registry::global().colour(prepared, &open.model).map_err(|e| match e {
         ModelError::Unknown { .. } => Invalid::new("model", e.to_string()).into(),
         ModelError::NoStudent { .. } => Status::failed_precondition(format!("`model`: {e}")),
-        ModelError::Load { .. } => Status::internal(e.to_string()),
+        ModelError::Load { .. } => {
+            // The weights' path is the server's business: logged, not told.
+            tracing::error!("{e}");
+            Status::internal("the colour model's weights could not be loaded (see the server log)")
+        }
     })
 }
 
