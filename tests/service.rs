@@ -911,6 +911,31 @@ async fn a_panicking_batch_costs_its_frame_not_the_worker() {
     drop(tx);
 }
 
+/// A session whose replies could exceed the reply limit is refused at `open`, naming the
+/// bytes and the flag; a stream that never sends `open` is closed after the idle timeout.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn replies_are_bounded_and_open_has_a_deadline() {
+    let idle = std::time::Duration::from_millis(400);
+    let s = start(Config { max_reply_bytes: 8 << 20, idle_timeout: idle, ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut big = default_open(2048);
+    big.tier = "tiny".into();
+    big.encoding = proto::Encoding::Raw as i32;
+    let e = session(&s.addr, big, vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    assert!(e.message().contains("--max-reply-mib") && e.message().contains("2048×2048"), "{}", e.message());
+    // Within the limit it streams.
+    assert_eq!(session(&s.addr, open(), vec![moving_frame(&subj, 1)], None).await.unwrap().len(), 1);
+    // No `open` at all: DEADLINE_EXCEEDED after the idle timeout.
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel::<StreamRequest>(1);
+    let t0 = std::time::Instant::now();
+    let e = client.stream(ReceiverStream::new(rx)).await.unwrap_err();
+    assert_eq!(e.code(), Code::DeadlineExceeded, "{}", e.message());
+    assert!(e.message().contains("`open`") && t0.elapsed() >= idle, "{}", e.message());
+    drop(tx);
+}
+
 /// A flood of submit-and-cancel pairs leaves at most `retention_count` ended jobs on disk;
 /// a job.json whose id is not its folder's (or not one the store makes) is skipped at start,
 /// and nothing outside the job directory is touched.

@@ -591,6 +591,23 @@ pub struct ServeArgs {
     /// Most memory the uploaded envmaps kept for sessions may hold (oldest evicted first), MiB.
     #[arg(long, env = "RELIT_UPLOAD_CACHE_MIB", default_value_t = 256)]
     pub upload_cache_mib: usize,
+    /// Most MiB one reply may carry: a session whose views (or texture) could exceed it is
+    /// refused at `open` with RESOURCE_EXHAUSTED.
+    #[arg(long, env = "RELIT_MAX_REPLY_MIB", default_value_t = 64)]
+    pub max_reply_mib: usize,
+    /// Concurrent HTTP/2 streams per connection.
+    #[arg(long, env = "RELIT_MAX_STREAMS_PER_CONNECTION", default_value_t = 32)]
+    pub max_streams_per_connection: u32,
+    /// Connections open at once per listener (more wait in the listen backlog).
+    #[arg(long, env = "RELIT_MAX_CONNECTIONS", default_value_t = 256)]
+    pub max_connections: usize,
+    /// HTTP/2 and TCP keep-alive interval, seconds (a peer that does not answer a ping
+    /// within 20 s is dropped).
+    #[arg(long, env = "RELIT_KEEPALIVE_S", default_value_t = 30.0)]
+    pub keepalive_s: f64,
+    /// Deadline of a call's handler (a unary call's whole run; a stream's open), seconds.
+    #[arg(long, env = "RELIT_REQUEST_TIMEOUT_S", default_value_t = 60.0)]
+    pub request_timeout_s: f64,
     /// Subject bundles to serve besides the embedded default (directories).
     #[arg(long)]
     pub subject: Vec<PathBuf>,
@@ -1275,7 +1292,27 @@ pub fn run(cli: Cli) -> Result<()> {
             if !(1..=65_536).contains(&a.upload_cache_mib) {
                 bail!("`upload-cache-mib` must be in 1..=65536, got {}", a.upload_cache_mib);
             }
+            if !(1..=4096).contains(&a.max_reply_mib) {
+                bail!("`max-reply-mib` must be in 1..=4096, got {}", a.max_reply_mib);
+            }
+            if !(1..=10_000).contains(&a.max_streams_per_connection) || !(1..=100_000).contains(&a.max_connections) {
+                bail!(
+                    "`max-streams-per-connection` must be in 1..=10000 and `max-connections` in 1..=100000, got {} and {}",
+                    a.max_streams_per_connection,
+                    a.max_connections
+                );
+            }
+            for (field, v) in [("keepalive-s", a.keepalive_s), ("request-timeout-s", a.request_timeout_s)] {
+                if !(1.0..=86_400.0).contains(&v) {
+                    bail!("`{field}` must be in 1..=86400 seconds, got {v}");
+                }
+            }
             let config = crate::server::Config {
+                max_reply_bytes: a.max_reply_mib << 20,
+                max_streams_per_connection: a.max_streams_per_connection,
+                max_connections: a.max_connections,
+                keepalive: std::time::Duration::from_secs_f64(a.keepalive_s),
+                request_timeout: std::time::Duration::from_secs_f64(a.request_timeout_s),
                 decode_budget_bytes: a.decode_budget_mib << 20,
                 max_decodes: a.max_decodes,
                 upload_cache_bytes: a.upload_cache_mib << 20,

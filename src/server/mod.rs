@@ -60,6 +60,16 @@ pub struct Config {
     pub max_decodes: usize,
     /// Most bytes the kept uploads may hold.
     pub upload_cache_bytes: usize,
+    /// Most bytes one reply may carry: a session whose views (or texture) could exceed it is
+    /// refused at `open`.
+    pub max_reply_bytes: usize,
+    /// Transport: HTTP/2 streams per connection, connections at once (more wait in the
+    /// listen backlog), keep-alive ping interval (a peer that does not answer within
+    /// 20 s is dropped) and the deadline of a unary call.
+    pub max_streams_per_connection: u32,
+    pub max_connections: usize,
+    pub keepalive: std::time::Duration,
+    pub request_timeout: std::time::Duration,
 }
 
 impl Default for Config {
@@ -77,6 +87,11 @@ impl Default for Config {
             decode_budget_bytes: 512 << 20,
             max_decodes: 2,
             upload_cache_bytes: 256 << 20,
+            max_reply_bytes: 64 << 20,
+            max_streams_per_connection: 32,
+            max_connections: 256,
+            keepalive: std::time::Duration::from_secs(30),
+            request_timeout: std::time::Duration::from_secs(60),
         }
     }
 }
@@ -253,6 +268,7 @@ impl Service {
         mut inbound: impl Stream<Item = Result<proto::StreamRequest, Status>> + Send + Unpin + 'static,
     ) -> Result<mpsc::Receiver<Result<proto::StreamReply, Status>>, Status> {
         let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
+        check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         // Loaded once per (subject, tier, weights) per process; later sessions share it.
@@ -463,6 +479,128 @@ impl Service {
     }
 }
 
+/// The transport limits every listener gets (`Config::max_streams_per_connection`, keep-alive,
+/// request timeout).
+fn transport(config: &Config) -> tonic::transport::Server {
+    tonic::transport::Server::builder()
+        .max_concurrent_streams(Some(config.max_streams_per_connection))
+        .http2_keepalive_interval(Some(config.keepalive))
+        .http2_keepalive_timeout(Some(std::time::Duration::from_secs(20)))
+        .tcp_keepalive(Some(config.keepalive))
+        .timeout(config.request_timeout)
+}
+
+/// Accepted connections, at most `max` open at once: the next is not accepted (it waits in
+/// the listen backlog) until one closes.
+fn capped(
+    listener: tokio::net::TcpListener,
+    max: usize,
+) -> impl Stream<Item = std::io::Result<CappedConn>> + Send + 'static {
+    let turns = Arc::new(tokio::sync::Semaphore::new(max.max(1)));
+    let (tx, rx) = mpsc::channel(1);
+    tokio::spawn(async move {
+        loop {
+            let Ok(permit) = turns.clone().acquire_owned().await else { break };
+            let r = listener.accept().await.map(|(tcp, _)| {
+                let _ = tcp.set_nodelay(true);
+                CappedConn { tcp, _permit: permit }
+            });
+            if tx.send(r).await.is_err() {
+                break; // the server stopped
+            }
+        }
+    });
+    tokio_stream::wrappers::ReceiverStream::new(rx)
+}
+
+/// A connection holding one of the listener's turns until it closes.
+pub struct CappedConn {
+    tcp: tokio::net::TcpStream,
+    _permit: tokio::sync::OwnedSemaphorePermit,
+}
+
+impl tonic::transport::server::Connected for CappedConn {
+    type ConnectInfo = tonic::transport::server::TcpConnectInfo;
+    fn connect_info(&self) -> Self::ConnectInfo {
+        self.tcp.connect_info()
+    }
+}
+
+impl tokio::io::AsyncRead for CappedConn {
+    fn poll_read(
+        mut self: Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &mut tokio::io::ReadBuf<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        Pin::new(&mut self.tcp).poll_read(cx, buf)
+    }
+}
+
+impl tokio::io::AsyncWrite for CappedConn {
+    fn poll_write(
+        mut self: Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        buf: &[u8],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        Pin::new(&mut self.tcp).poll_write(cx, buf)
+    }
+    fn poll_flush(mut self: Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<std::io::Result<()>> {
+        Pin::new(&mut self.tcp).poll_flush(cx)
+    }
+    fn poll_shutdown(
+        mut self: Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
+        Pin::new(&mut self.tcp).poll_shutdown(cx)
+    }
+    fn poll_write_vectored(
+        mut self: Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+        bufs: &[std::io::IoSlice<'_>],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        Pin::new(&mut self.tcp).poll_write_vectored(cx, bufs)
+    }
+    fn is_write_vectored(&self) -> bool {
+        self.tcp.is_write_vectored()
+    }
+}
+
+/// The most bytes one reply of a session opened as `v` can carry: per view RGBA8 (PNG and
+/// QOI at worst a little over the raw bytes) plus 16-bit depth when asked, or a texture per
+/// hand; 64 KiB for the rest of the message.
+pub fn reply_bytes(v: &validate::ValidOpen) -> usize {
+    let image = |w: usize, h: usize| w * h * 4 + (w * h * 4) / 64 + 1024;
+    let body: usize = if v.texture {
+        let r = v.tier.spec().uv_res;
+        v.sides.len() * image(r, r)
+    } else {
+        v.views
+            .iter()
+            .map(|x| {
+                let (w, h) = (x.width as usize, x.height as usize);
+                image(w, h) + if v.depth { w * h * 2 } else { 0 }
+            })
+            .sum()
+    };
+    body + (64 << 10)
+}
+
+/// Refuse at `open` a session whose replies could exceed `max` bytes.
+fn check_reply_size(v: &validate::ValidOpen, max: usize) -> Result<(), Status> {
+    let need = reply_bytes(v);
+    if need > max {
+        metrics::counter!("relit_sessions_refused_total", "reason" => "reply_size").increment(1);
+        return Err(Status::resource_exhausted(format!(
+            "`views`: a reply could carry {need} bytes ({} view(s), {}, depth {}), more than the server's \
+             limit of {max} (`relit serve --max-reply-mib`); ask smaller views, or the server for more",
+            v.views.len(),
+            v.views.iter().map(|x| format!("{}×{}", x.width, x.height)).collect::<Vec<_>>().join(" + "),
+            v.depth
+        )));
+    }
+    Ok(())
+}
+
 /// Whether an `authorization` header value is `Bearer <token>`, compared in time that does
 /// not depend on where the two differ: both sides are hashed (SHA-256) and the digests
 /// compared with every byte read, so neither the token's length nor a matching prefix shows
@@ -504,8 +642,18 @@ impl Relit for Service {
 
     async fn stream(&self, req: Request<Streaming<proto::StreamRequest>>) -> Result<Response<ReplyStream>, Status> {
         let mut inbound = req.into_inner();
-        let first =
-            inbound.message().await?.ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
+        // The first message must come within the idle timeout too.
+        let idle = self.state.config.idle_timeout;
+        let first = tokio::time::timeout(idle, inbound.message())
+            .await
+            .map_err(|_| {
+                metrics::counter!("relit_sessions_expired_total").increment(1);
+                Status::deadline_exceeded(format!(
+                    "no `open` within {:.1} s of the stream's start (the server's --idle-timeout-s)",
+                    idle.as_secs_f64()
+                ))
+            })??
+            .ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
         let Some(Msg::Open(open)) = first.msg else {
             return Err(Status::invalid_argument("the first message must be `open`"));
         };
@@ -547,6 +695,7 @@ impl Relit for Service {
         let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
         let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
         let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
+        check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let _permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
@@ -727,7 +876,10 @@ pub async fn serve_on_with_web(
         }
         Ok(req)
     };
-    let svc = RelitServer::with_interceptor(Service { state: state.clone() }, auth.clone());
+    let svc = tonic::service::interceptor::InterceptedService::new(
+        RelitServer::new(Service { state: state.clone() }).max_encoding_message_size(config.max_reply_bytes),
+        auth.clone(),
+    );
     let job_svc = match &config.job_dir {
         Some(d) => Some(proto::jobs_server::JobsServer::with_interceptor(
             jobs::JobService {
@@ -770,10 +922,11 @@ pub async fn serve_on_with_web(
             routes = routes.add_service(gw.layer(j.clone()));
         }
         let routes = web::routes(routes, state.clone(), config.token.clone());
+        let (web_transport, web_connections) = (transport(&config), config.max_connections);
         let stop = stop_rx.clone();
         tokio::spawn(async move {
-            let incoming = tokio_stream::wrappers::TcpListenerStream::new(web);
-            let r = tonic::transport::Server::builder()
+            let incoming = capped(web, web_connections);
+            let r = web_transport
                 .accept_http1(true)
                 .layer(telemetry::CountLayer)
                 .add_routes(routes)
@@ -787,8 +940,8 @@ pub async fn serve_on_with_web(
             }
         });
     }
-    let incoming = tokio_stream::wrappers::TcpListenerStream::new(listener);
-    let mut builder = tonic::transport::Server::builder();
+    let incoming = capped(listener, config.max_connections);
+    let mut builder = transport(&config);
     if let Some((cert, key)) = &config.tls {
         let identity = tonic::transport::Identity::from_pem(cert, key);
         builder = builder.tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))?;
