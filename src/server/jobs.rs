@@ -622,7 +622,7 @@ impl Jobs {
             .collect();
         let scene = RefScene::new(&hands);
         let (env, yaw) = open.envmap.resolve().map_err(|e| JobError::Invalid(e.to_string()))?;
-        let env = if yaw != 0.0 { env.rotate_yaw(yaw) } else { env };
+        let env = if yaw != 0.0 { env.rotate_yaw(yaw) } else { (*env).clone() };
         let lights = [Light::Env(Arc::new(EnvSampler::new(env)))];
         let settings = Settings {
             spp: if req.spp == 0 { 64 } else { req.spp },

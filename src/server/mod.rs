@@ -119,6 +119,8 @@ pub struct State {
     pub uploads: validate::Uploads,
     /// Turns for envmap decodes (`Config::max_decodes`).
     decodes: Arc<tokio::sync::Semaphore>,
+    /// Turns for `open` validations ([`State::VALIDATIONS`]).
+    validations: tokio::sync::Semaphore,
     /// Subscribed sessions' request channels by id (`Push` sends their frames there).
     pushed: Mutex<HashMap<String, mpsc::Sender<Result<proto::StreamRequest, Status>>>>,
     pub pool: Arc<pool::Pool>,
@@ -144,6 +146,7 @@ impl State {
             stopping,
             uploads,
             decodes,
+            validations: tokio::sync::Semaphore::new(State::VALIDATIONS),
             pushed: Default::default(),
             pool,
         }))
@@ -209,6 +212,20 @@ impl State {
         Ok(reply)
     }
 
+    /// [`validate::open`] on the blocking pool, at most [`State::VALIDATIONS`] at once (an
+    /// `open` may name a procedural envmap preset that takes a while to build the first
+    /// time), so the async threads stay free for health checks and streams.
+    pub async fn validate_open(self: &Arc<Self>, open: &proto::OpenSession) -> Result<validate::ValidOpen, Status> {
+        let _turn = self.validations.acquire().await.map_err(|_| Status::unavailable("the server is stopping"))?;
+        let (state, open) = (self.clone(), open.clone());
+        tokio::task::spawn_blocking(move || validate::open(&open, &state.subjects, &state.uploads))
+            .await
+            .map_err(|e| Status::internal(format!("validating `open` stopped: {e}")))?
+    }
+
+    /// Validations of `open` running at once.
+    pub const VALIDATIONS: usize = 2;
+
     /// The subject prepared for a tier, built once (off the async threads) and shared.
     pub async fn prepared(&self, subject: &str, tier: Tier) -> Result<Arc<Prepared>, Status> {
         let s = self
@@ -267,7 +284,7 @@ impl Service {
         open: proto::OpenSession,
         mut inbound: impl Stream<Item = Result<proto::StreamRequest, Status>> + Send + Unpin + 'static,
     ) -> Result<mpsc::Receiver<Result<proto::StreamReply, Status>>, Status> {
-        let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
+        let valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
@@ -694,7 +711,7 @@ impl Relit for Service {
         let r = req.into_inner();
         let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
         let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
-        let valid = validate::open(&open, &self.state.subjects, &self.state.uploads)?;
+        let valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let _permit = self.state.acquire()?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;

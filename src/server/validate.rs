@@ -178,14 +178,14 @@ impl ValidEnv {
         h
     }
 
-    /// The lat-long map and yaw.
-    pub fn resolve(&self) -> Result<(Envmap, f32), Invalid> {
+    /// The lat-long map and yaw (a preset is built once per spec and shared: [`preset`]).
+    pub fn resolve(&self) -> Result<(std::sync::Arc<Envmap>, f32), Invalid> {
         match self {
-            ValidEnv::Preset { spec, yaw_deg } => crate::envmap::procedural::from_name(spec)
-                .map(|e| (e, *yaw_deg))
-                .map_err(|e| Invalid::new("envmap.preset", e.to_string())),
-            ValidEnv::Grid { env, yaw_deg } => Ok((env.clone(), *yaw_deg)),
-            ValidEnv::Uploaded { env, yaw_deg, .. } => Ok(((**env).clone(), *yaw_deg)),
+            ValidEnv::Preset { spec, yaw_deg } => {
+                preset(spec).map(|e| (e, *yaw_deg)).map_err(|e| Invalid::new("envmap.preset", e.to_string()))
+            }
+            ValidEnv::Grid { env, yaw_deg } => Ok((std::sync::Arc::new(env.clone()), *yaw_deg)),
+            ValidEnv::Uploaded { env, yaw_deg, .. } => Ok((env.clone(), *yaw_deg)),
         }
     }
 }
@@ -297,6 +297,37 @@ fn side(field: &str, s: i32) -> Result<Side, Invalid> {
         _ => Err(Invalid::new(field, format!("must be SIDE_RIGHT or SIDE_LEFT, got {s}"))),
     }
 }
+
+/// A procedural envmap preset by its spec, built once and shared: the most recent
+/// [`PRESET_CACHE`] specs within [`PRESET_CACHE_BYTES`] (a session, a frame and a job naming the same spec share one map;
+/// a flood of distinct specs evicts the oldest).
+pub fn preset(spec: &str) -> Result<std::sync::Arc<Envmap>, crate::envmap::EnvmapError> {
+    type Cache = (std::collections::HashMap<String, std::sync::Arc<Envmap>>, std::collections::VecDeque<String>, usize);
+    static CACHE: std::sync::OnceLock<std::sync::Mutex<Cache>> = std::sync::OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(e) = cache.lock().expect("lock").0.get(spec) {
+        metrics::counter!("relit_cache_lookups_total", "cache" => "preset", "result" => "hit").increment(1);
+        return Ok(e.clone());
+    }
+    metrics::counter!("relit_cache_lookups_total", "cache" => "preset", "result" => "miss").increment(1);
+    let e = std::sync::Arc::new(crate::envmap::procedural::from_name(spec)?);
+    let mut g = cache.lock().expect("lock");
+    if g.0.insert(spec.to_string(), e.clone()).is_none() {
+        g.1.push_back(spec.to_string());
+        g.2 += map_bytes(&e);
+        while g.1.len() > PRESET_CACHE || (g.2 > PRESET_CACHE_BYTES && g.1.len() > 1) {
+            let Some(old) = g.1.pop_front() else { break };
+            if let Some(m) = g.0.remove(&old) {
+                g.2 -= map_bytes(&m);
+            }
+        }
+    }
+    Ok(e)
+}
+
+/// Presets kept by [`preset`]: at most this many, and this many bytes of texels.
+pub const PRESET_CACHE: usize = 16;
+pub const PRESET_CACHE_BYTES: usize = 256 << 20;
 
 /// Uploaded envmaps by SHA-256: the most recent `CAPACITY`, and at most `max_bytes` of texels
 /// (oldest evicted first; a session that resolved a map keeps its own reference).
@@ -657,6 +688,21 @@ mod frame_error_tests {
 #[cfg(test)]
 mod envmap_tests {
     use super::*;
+
+    /// A preset is built once per spec and shared; the cache keeps its bounds.
+    #[test]
+    fn presets_are_built_once_and_bounded() {
+        let a = preset("sky:res=64,elev=33").unwrap();
+        let b = preset("sky:res=64,elev=33").unwrap();
+        assert!(std::sync::Arc::ptr_eq(&a, &b), "one map per spec");
+        for k in 0..PRESET_CACHE + 4 {
+            preset(&format!("random:seed={k},res=16")).unwrap();
+        }
+        let c = preset("sky:res=64,elev=33").unwrap();
+        assert!(!std::sync::Arc::ptr_eq(&a, &c), "evicted after PRESET_CACHE newer specs");
+        assert_eq!(*a, *c, "and rebuilt the same");
+        assert!(preset("sky:res=7").is_err());
+    }
 
     /// A grid holds the envmap bound every other spelling holds: 1e-30 to 1e9 pass as
     /// given, 1e20 and 3e38 are refused naming the field, the bound and the value.
