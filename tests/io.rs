@@ -263,6 +263,38 @@ fn gltf_errors_name_the_problem() {
     let mut j = json.clone();
     j["meshes"][0]["primitives"][0]["mode"] = 0.into();
     assert!(matches!(gltf::import_bytes(&join_glb(&j, &bin), None, None), Err(GltfError::Invalid(_))));
+    // Accessors a reader would trust: checked first, each refusal naming what is wrong.
+    let pos = j_index(&json, "POSITION");
+    let ibm = json["skins"][0]["inverseBindMatrices"].as_u64().unwrap() as usize;
+    let view_of = |j: &serde_json::Value, a: usize| j["accessors"][a]["bufferView"].as_u64().unwrap() as usize;
+    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+        (Box::new(move |j| j["accessors"][pos]["count"] = 0.into()), "count must be at least 1"),
+        (Box::new(move |j| j["accessors"][pos]["count"] = 1_000_000_000u64.into()), "do not fit"),
+        (
+            Box::new(move |j| {
+                let v = view_of(j, pos);
+                j["bufferViews"][v]["byteStride"] = 4.into();
+            }),
+            "byteStride must be at least its element size 12",
+        ),
+        (Box::new(move |j| j["accessors"][ibm]["type"] = "MAT3".into()), "skin inverseBindMatrices"),
+        (
+            Box::new(move |j| {
+                j["accessors"][pos]["sparse"] = serde_json::json!({"count": 1,
+                    "indices": {"bufferView": 0, "componentType": 5125}, "values": {"bufferView": 0}})
+            }),
+            "sparse",
+        ),
+    ];
+    for (edit, want) in cases {
+        let mut j = json.clone();
+        edit(&mut j);
+        match gltf::import_bytes(&join_glb(&j, &bin), None, None) {
+            Err(GltfError::Invalid(m)) => assert!(m.contains(want), "{m} (wanted {want:?})"),
+            Err(e) => assert!(e.to_string().contains(want), "{e} (wanted {want:?})"),
+            Ok(_) => panic!("imported with {want:?}"),
+        }
+    }
     // WebXR names import too (no palm joint: it is synthesised).
     let mut j = json;
     let webxr = ["wrist", "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip"];
@@ -271,6 +303,11 @@ fn gltf_errors_name_the_problem() {
     }
     j["nodes"][1]["name"] = "something-else".into();
     gltf::import_bytes(&join_glb(&j, &bin), None, None).unwrap();
+}
+
+/// The accessor index of the first primitive's `attr`.
+fn j_index(json: &serde_json::Value, attr: &str) -> usize {
+    json["meshes"][0]["primitives"][0]["attributes"][attr].as_u64().unwrap() as usize
 }
 
 /// Replace a bundle file and fix its hash in the manifest, so the content checks are reached.

@@ -167,6 +167,10 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
             Side::Right
         }
     });
+    if let Some(a) = skin.inverse_bind_matrices() {
+        use gltf::accessor::{DataType as D, Dimensions as N};
+        check_accessor(&a, "skin inverseBindMatrices", &[D::F32], N::Mat4)?;
+    }
     let reader = skin.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
     let ibms: Vec<Mat4> = match reader.read_inverse_bind_matrices() {
         Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
@@ -258,23 +262,11 @@ pub fn import_bytes(bytes: &[u8], base: Option<&Path>, side: Option<Side>) -> Re
             ];
             for (sem, name, types, dims) in allowed {
                 if let Some(a) = prim.get(&sem) {
-                    if !types.contains(&a.data_type()) || a.dimensions() != dims {
-                        return Err(GltfError::Invalid(format!(
-                            "mesh primitive {pi}: {name} must be {dims:?} of {types:?}, got {:?} of {:?}",
-                            a.dimensions(),
-                            a.data_type()
-                        )));
-                    }
+                    check_accessor(&a, &format!("mesh primitive {pi}: {name}"), types, dims)?;
                 }
             }
             if let Some(a) = prim.indices() {
-                if ![D::U8, D::U16, D::U32].contains(&a.data_type()) || a.dimensions() != N::Scalar {
-                    return Err(GltfError::Invalid(format!(
-                        "mesh primitive {pi}: indices must be scalar U8, U16 or U32, got {:?} of {:?}",
-                        a.dimensions(),
-                        a.data_type()
-                    )));
-                }
+                check_accessor(&a, &format!("mesh primitive {pi}: indices"), &[D::U8, D::U16, D::U32], N::Scalar)?;
             }
         }
         let rd = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
@@ -509,4 +501,42 @@ pub fn export_glb(hand: &HandModel) -> Vec<u8> {
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
     out
+}
+
+/// Check an accessor before any of the gltf crate's readers iterates it (they assume, with
+/// debug assertions only, what a hostile file need not hold): its component type and
+/// dimensions are among those `what` allows, it is dense (no sparse storage), it has at least
+/// one element and a buffer view, the view's stride holds an element, and every element it
+/// reads lies inside the view.
+fn check_accessor(
+    a: &gltf::Accessor,
+    what: &str,
+    types: &[gltf::accessor::DataType],
+    dims: gltf::accessor::Dimensions,
+) -> Result<(), GltfError> {
+    let bad = |msg: String| Err(GltfError::Invalid(format!("{what}: {msg}")));
+    if !types.contains(&a.data_type()) || a.dimensions() != dims {
+        return bad(format!("must be {dims:?} of {types:?}, got {:?} of {:?}", a.dimensions(), a.data_type()));
+    }
+    if a.sparse().is_some() {
+        return bad("sparse accessors are not supported".into());
+    }
+    let (count, size) = (a.count(), a.size());
+    if count == 0 {
+        return bad("count must be at least 1, got 0".into());
+    }
+    let Some(view) = a.view() else { return bad("has no buffer view".into()) };
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return bad(format!("byteStride must be at least its element size {size}, got {stride}"));
+    }
+    let end = stride.checked_mul(count - 1).and_then(|x| x.checked_add(size)).and_then(|x| x.checked_add(a.offset()));
+    match end {
+        Some(end) if end <= view.length() => Ok(()),
+        _ => bad(format!(
+            "{count} elements of {size} bytes every {stride} from byte {} do not fit its {}-byte buffer view",
+            a.offset(),
+            view.length()
+        )),
+    }
 }
