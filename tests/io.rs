@@ -267,7 +267,8 @@ fn gltf_errors_name_the_problem() {
     let pos = j_index(&json, "POSITION");
     let ibm = json["skins"][0]["inverseBindMatrices"].as_u64().unwrap() as usize;
     let view_of = |j: &serde_json::Value, a: usize| j["accessors"][a]["bufferView"].as_u64().unwrap() as usize;
-    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(move |j| j["accessors"][pos]["count"] = 0.into()), "count must be at least 1"),
         (Box::new(move |j| j["accessors"][pos]["count"] = 1_000_000_000u64.into()), "do not fit"),
         (

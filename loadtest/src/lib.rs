@@ -21,7 +21,12 @@ use std::time::{Duration, Instant};
 pub struct Config {
     pub server: String,
     pub sessions: usize,
+    /// How often each session sends a pose.
     pub rate_hz: f64,
+    /// The frame rate each session asks for at open (`OpenSession.fps`: what admission
+    /// costs it by); None asks for `rate_hz`. An XR client sends poses at its display rate
+    /// (72 Hz) and asks for the texture rate it needs (30 Hz, say).
+    pub fps_hz: Option<f64>,
     pub seconds: f64,
     pub size: u32,
     pub tier: String,
@@ -100,7 +105,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
     };
     let mut open = demo::open(cfg.size);
     open.tier = cfg.tier.clone();
-    open.fps = cfg.rate_hz as f32;
+    open.fps = cfg.fps_hz.unwrap_or(cfg.rate_hz) as f32;
     if !cfg.visibility.is_empty() || !cfg.preset.is_empty() {
         open.knobs = Some(relit_client::proto::Knobs {
             visibility: cfg.visibility.clone(),

@@ -7,8 +7,13 @@ struct Args {
     server: String,
     #[arg(long, default_value_t = 4)]
     sessions: usize,
+    /// Poses per second each session sends.
     #[arg(long, default_value_t = 72.0)]
     rate: f64,
+    /// The frame rate each session asks for at open (`OpenSession.fps`, what admission costs
+    /// it by); default: --rate.
+    #[arg(long)]
+    fps: Option<f64>,
     #[arg(long, default_value_t = 10.0)]
     seconds: f64,
     #[arg(long, default_value_t = 256)]
@@ -79,10 +84,14 @@ async fn main() -> anyhow::Result<()> {
     if !ok {
         anyhow::bail!("`sessions` must be in 1..=1000, `seconds` in (0, 3600], `rate` in (0, 1000]");
     }
+    if let Some(f) = a.fps.filter(|f| !(*f > 0.0 && *f <= 1000.0)) {
+        anyhow::bail!("`fps` must be in (0, 1000], got {f}");
+    }
     let cfg = relit_loadtest::Config {
         server: a.server,
         sessions: a.sessions,
         rate_hz: a.rate,
+        fps_hz: a.fps,
         seconds: a.seconds,
         size: a.size,
         tier: a.tier,
@@ -161,10 +170,11 @@ async fn main() -> anyhow::Result<()> {
         serde_json::to_string_pretty(&runs)?
     } else if let Some(table) = &a.delivery_table {
         let mut md = format!(
-            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
+            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz ({} Hz asked at open) for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
             cfg.tier,
             if cfg.preset.is_empty() { "default" } else { &cfg.preset },
             cfg.rate_hz,
+            cfg.fps_hz.unwrap_or(cfg.rate_hz),
             cfg.seconds,
             cfg.size
         );
