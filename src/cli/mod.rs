@@ -570,6 +570,10 @@ pub struct ServeArgs {
     /// gRPC-Web (README, "See it in a browser"). Off unless given.
     #[arg(long, env = "RELIT_WEB_LISTEN")]
     pub web_listen: Option<std::net::SocketAddr>,
+    /// A `Host` name (or host:port) the web listener answers to besides its own address
+    /// (repeatable; requests naming any other are refused, against DNS rebinding).
+    #[arg(long)]
+    pub web_allowed_host: Vec<String>,
     #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
     pub max_sessions: usize,
     /// Close a stream that sends no message for this many seconds (DEADLINE_EXCEEDED),
@@ -1308,6 +1312,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 }
             }
             let config = crate::server::Config {
+                web_allowed_hosts: a.web_allowed_host.clone(),
                 max_reply_bytes: a.max_reply_mib << 20,
                 max_streams_per_connection: a.max_streams_per_connection,
                 max_connections: a.max_connections,

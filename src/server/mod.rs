@@ -70,6 +70,8 @@ pub struct Config {
     pub max_connections: usize,
     pub keepalive: std::time::Duration,
     pub request_timeout: std::time::Duration,
+    /// Host names (or host:port) the web listener answers to besides its own address.
+    pub web_allowed_hosts: Vec<String>,
 }
 
 impl Default for Config {
@@ -92,6 +94,7 @@ impl Default for Config {
             max_connections: 256,
             keepalive: std::time::Duration::from_secs(30),
             request_timeout: std::time::Duration::from_secs(60),
+            web_allowed_hosts: Vec::new(),
         }
     }
 }
@@ -938,7 +941,8 @@ pub async fn serve_on_with_web(
         if let Some(j) = &job_svc {
             routes = routes.add_service(gw.layer(j.clone()));
         }
-        let routes = web::routes(routes, state.clone(), config.token.clone());
+        let hosts = web::allowed_hosts(web.local_addr()?, &config.web_allowed_hosts);
+        let routes = web::routes(routes, state.clone(), config.token.clone(), hosts);
         let (web_transport, web_connections) = (transport(&config), config.max_connections);
         let stop = stop_rx.clone();
         tokio::spawn(async move {

@@ -14,7 +14,10 @@
 //!   streams with `Subscribe` and sends poses with `Push`.
 //!
 //! Where the server has a token, every route but the page and its script needs it
-//! (`authorization: Bearer`); the page reads it from its URL (`/?token=…`).
+//! (`authorization: Bearer`); the page asks for it once and keeps it in the tab's
+//! sessionStorage (never in the URL). `POST /envmap/*` also needs the header
+//! `x-relit-upload` (no cross-site form can send it), and every route checks the `Host`
+//! header against the names the listener answers to (DNS rebinding).
 
 use super::State;
 use crate::math::Side;
@@ -37,8 +40,52 @@ const MAX_UPLOAD: usize = 64 << 20;
 /// Pixels per side of the views `/scene.json` describes.
 const VIEW_SIZE: u32 = 256;
 
-/// `routes` (the gRPC services) with the page's own routes added.
-pub fn routes(routes: tonic::service::Routes, state: Arc<State>, token: Option<String>) -> tonic::service::Routes {
+/// The `Host` values a web listener on `addr` answers to: on a loopback address its own
+/// `ip:port`, `localhost:port`, `127.0.0.1:port` and `[::1]:port`, plus `extra` (host or
+/// host:port, `--web-allowed-host`); on any other address only `extra` and `addr` itself,
+/// and nothing is checked when that leaves only an unspecified address (0.0.0.0: a token is
+/// required there instead).
+pub fn allowed_hosts(addr: std::net::SocketAddr, extra: &[String]) -> Vec<String> {
+    let port = addr.port();
+    let mut v: Vec<String> = extra.iter().map(|h| h.to_ascii_lowercase()).collect();
+    if addr.ip().is_loopback() {
+        v.extend([addr.to_string(), format!("localhost:{port}"), format!("127.0.0.1:{port}"), format!("[::1]:{port}")]);
+    } else if !addr.ip().is_unspecified() {
+        v.push(addr.to_string());
+    } else if v.is_empty() {
+        return Vec::new();
+    }
+    v
+}
+
+/// Refuse a request whose `Host` is not one the listener answers to (421), where there is a
+/// list to check against.
+async fn check_host(
+    axum::extract::State(allowed): axum::extract::State<Arc<Vec<String>>>,
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    use axum::response::IntoResponse;
+    if !allowed.is_empty() {
+        let host = req.headers().get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("").to_ascii_lowercase();
+        let bare = host.rsplit_once(':').map_or(host.as_str(), |(h, _)| h);
+        if !allowed.iter().any(|a| *a == host || *a == bare) {
+            let msg = format!(
+                "`Host` {host:?} is not a name this server answers to (`relit serve --web-allowed-host` adds one)"
+            );
+            return (StatusCode::MISDIRECTED_REQUEST, [(header::CONTENT_TYPE, "text/plain")], msg).into_response();
+        }
+    }
+    next.run(req).await
+}
+
+/// `routes` (the gRPC services) with the page's own routes added, behind the `Host` check.
+pub fn routes(
+    routes: tonic::service::Routes,
+    state: Arc<State>,
+    token: Option<String>,
+    hosts: Vec<String>,
+) -> tonic::service::Routes {
     let scene = scene_json(&state);
     let (t1, t2) = (token.clone(), token);
     let router = routes
@@ -61,11 +108,16 @@ pub fn routes(routes: tonic::service::Routes, state: Arc<State>, token: Option<S
             "/envmap/{format}",
             post(move |Path(format): Path<String>, h: HeaderMap, body: Bytes| {
                 let (state, ok) = (state.clone(), authorised(&h, &t2));
+                let marked = h.contains_key("x-relit-upload");
                 async move {
                     let json = [(header::CONTENT_TYPE, "application/json")];
                     if !ok {
                         let e = serde_json::json!({"error": "missing or wrong `authorization: Bearer` token"});
                         return (StatusCode::UNAUTHORIZED, json, e.to_string());
+                    }
+                    if !marked {
+                        let e = serde_json::json!({"error": "POST /envmap needs the header `x-relit-upload: 1` (no cross-site form can send it)"});
+                        return (StatusCode::FORBIDDEN, json, e.to_string());
                     }
                     match state.upload(format.to_ascii_lowercase(), body.to_vec()).await {
                         Ok(r) => (
@@ -85,7 +137,8 @@ pub fn routes(routes: tonic::service::Routes, state: Arc<State>, token: Option<S
                 }
             }),
         )
-        .layer(DefaultBodyLimit::max(MAX_UPLOAD));
+        .layer(DefaultBodyLimit::max(MAX_UPLOAD))
+        .layer(axum::middleware::from_fn_with_state(Arc::new(hosts), check_host));
     tonic::service::Routes::from(router)
 }
 
@@ -150,4 +203,24 @@ fn scene_json(state: &State) -> String {
         "knob_presets": ["fast", "balanced", "quality"],
     })
     .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::allowed_hosts;
+
+    #[test]
+    fn a_loopback_listener_answers_to_its_local_names_only() {
+        let a: std::net::SocketAddr = "127.0.0.1:8080".parse().unwrap();
+        let h = allowed_hosts(a, &[]);
+        for ok in ["127.0.0.1:8080", "localhost:8080", "[::1]:8080"] {
+            assert!(h.iter().any(|x| x == ok), "{ok} in {h:?}");
+        }
+        assert!(!h.iter().any(|x| x.contains("evil")));
+        let h = allowed_hosts(a, &["Viewer.Example".into()]);
+        assert!(h.iter().any(|x| x == "viewer.example"), "{h:?}");
+        // 0.0.0.0 without names: no list (a token is required there).
+        assert!(allowed_hosts("0.0.0.0:8080".parse().unwrap(), &[]).is_empty());
+        assert_eq!(allowed_hosts("0.0.0.0:8080".parse().unwrap(), &["relit.example".into()]), vec!["relit.example"]);
+    }
 }

@@ -17,7 +17,15 @@
 'use strict';
 
 const params = new URLSearchParams(location.search);
-const token = params.get('token');
+// The server's bearer token, where it has one: asked for once (a prompt) and kept for this
+// tab in sessionStorage, never read from or put in the URL.
+let token = sessionStorage.getItem('relit-token');
+function askToken() {
+  const t = window.prompt('This relit server needs its access token:');
+  if (t) sessionStorage.setItem('relit-token', t);
+  token = t;
+  return !!t;
+}
 const stats = {
   received: 0, displayed: 0, errors: 0, lastError: '', bytes: 0,
   latencyMs: { p50: 0, p99: 0 }, ups: 0, fps: 0, mode: 'texture', sessionId: '', model: '', xr: false,
@@ -447,7 +455,11 @@ function fail(e) {
 }
 
 async function main() {
-  const scene = await (await fetch('/scene.json', { headers: token ? { authorization: 'Bearer ' + token } : {} })).json();
+  let r = await fetch('/scene.json', { headers: token ? { authorization: 'Bearer ' + token } : {} });
+  while (r.status === 401 && askToken()) {
+    r = await fetch('/scene.json', { headers: { authorization: 'Bearer ' + token } });
+  }
+  const scene = await r.json();
   for (const e of scene.envmaps) $('envmap').add(new Option(e, e));
   for (const p of Object.keys(scene.presets.right)) $('preset').add(new Option(p, p));
   $('preset').value = 'fist';
@@ -680,7 +692,11 @@ async function main() {
     if (!f) return;
     const ext = f.name.split('.').pop().toLowerCase();
     try {
-      const r = await fetch('/envmap/' + ext, { method: 'POST', body: await f.arrayBuffer(), headers: token ? { authorization: 'Bearer ' + token } : {} });
+      // x-relit-upload: a header no cross-site form can send (the server refuses the upload
+      // without it).
+      const h = { 'x-relit-upload': '1' };
+      if (token) h.authorization = 'Bearer ' + token;
+      const r = await fetch('/envmap/' + ext, { method: 'POST', body: await f.arrayBuffer(), headers: h });
       const j = await r.json();
       if (!r.ok) throw new Error(j.error);
       session.env = { uploaded: j.sha256 };
