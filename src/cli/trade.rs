@@ -312,6 +312,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         ("grid/2, every 2nd frame", "grid/2", 2, 0.5, 2),
         ("full, 1×1, 1 voxel, every 2nd frame", "full", 1, 1.0, 2),
         ("full, 0.25 voxel, every 2nd frame", "full", 2, 0.25, 2),
+        ("full, 1 voxel, every 2nd frame", "full", 2, 1.0, 2),
         ("full, every 3rd frame", "full", 2, 0.5, 3),
     ] {
         let mut c = base("candidate", setting);

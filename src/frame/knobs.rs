@@ -166,14 +166,17 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
-    // The default's visibility, retraced every second frame, and the finer march step.
+    // The default's visibility and specular sub-samples, retraced every second frame, with
+    // the coarse march step: the march step costs the least error per millisecond saved of
+    // any knob (1 voxel against 0.25: +0.01 MSE×10³ at 128², while at 256² the march drops
+    // from about 43 to 25 ms), so quality spends its time on visibility instead.
     Preset {
         name: "quality",
         knobs: Knobs {
             visibility: VisMode::Grid(1),
             vis_every: 2,
             spec_sub: 2,
-            step: 0.25,
+            step: 1.0,
             t_min: 1e-3,
             vis_tolerance: 0.0,
             cull: true,
