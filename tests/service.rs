@@ -911,6 +911,83 @@ async fn a_panicking_batch_costs_its_frame_not_the_worker() {
     drop(tx);
 }
 
+/// A panic in a worker's batching loop, outside a batch's guard (injected): the frame in hand
+/// gets an INTERNAL reply and the loop restarts (the next frame renders); a worker that keeps
+/// failing gives up after `MAX_RESTARTS`, its stream ends UNAVAILABLE instead of waiting on a
+/// dead queue, and health turns NOT_SERVING once no worker runs.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failing_worker_restarts_and_health_says_when_none_is_left() {
+    use relit::server::pool::{PoolConfig, MAX_RESTARTS};
+    use tonic_health::pb::health_check_response::ServingStatus;
+    let exits = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let pool = PoolConfig { inject_worker_exit: Some(exits.clone()), ..PoolConfig::default() };
+    let s = start(Config { pool, ..config() }).await;
+    let subj = Subject::default_subject();
+    let ch = tonic::transport::Channel::from_shared(s.addr.clone()).unwrap().connect().await.unwrap();
+    let mut health = tonic_health::pb::health_client::HealthClient::new(ch);
+    let check = tonic_health::pb::HealthCheckRequest { service: "relit.v1.Relit".into() };
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    let mut stream = client.stream(ReceiverStream::new(rx)).await.unwrap().into_inner();
+    let restarts = || {
+        let text = relit::server::metrics_handle().render();
+        text.lines()
+            .find(|l| l.starts_with("relit_worker_restarts_total "))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    let before = restarts();
+    // One fault: that frame is lost, the loop restarts, the next frame renders.
+    let mut codes = Vec::new();
+    for k in 0..3u64 {
+        if k == 1 {
+            exits.store(1, std::sync::atomic::Ordering::SeqCst);
+        }
+        tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, k))) }).await.unwrap();
+        let r = stream.message().await.unwrap().expect("a reply");
+        codes.push(r.error.map(|e| e.code).unwrap_or_default());
+    }
+    assert_eq!(codes, ["", "INTERNAL", ""], "lost, then rendered again");
+    assert!(restarts() >= before + 1.0, "the restart is counted");
+    let r = health.check(check.clone()).await.unwrap().into_inner();
+    assert_eq!(r.status, ServingStatus::Serving as i32, "a restarted worker still serves");
+    // Faults past the restart budget: the worker gives up, the stream ends UNAVAILABLE.
+    exits.store(MAX_RESTARTS + 1, std::sync::atomic::Ordering::SeqCst);
+    let mut end = None;
+    for k in 3..3 + 2 * MAX_RESTARTS as u64 + 4 {
+        if tx.send(StreamRequest { msg: Some(Msg::Frame(moving_frame(&subj, k))) }).await.is_err() {
+            break;
+        }
+        match stream.message().await {
+            Ok(Some(r)) => {
+                let code = r.error.map(|e| e.code).unwrap_or_default();
+                assert_eq!(code, "INTERNAL", "frame {k} rendered on a worker that is failing");
+            }
+            Ok(None) => {
+                end = Some("end of stream".to_string());
+                break;
+            }
+            Err(st) => {
+                end = Some(format!("{:?}", st.code()));
+                break;
+            }
+        }
+    }
+    assert_eq!(end.as_deref(), Some("Unavailable"), "the stream ends once no worker can run it");
+    let mut serving = true;
+    for _ in 0..40 {
+        let r = health.check(check.clone()).await.unwrap().into_inner();
+        if r.status == ServingStatus::NotServing as i32 {
+            serving = false;
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    }
+    assert!(!serving, "health still SERVING with no worker running");
+    drop(tx);
+}
+
 /// A session whose replies could exceed the reply limit is refused at `open`, naming the
 /// bytes and the flag; a stream that never sends `open` is closed after the idle timeout.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -1341,6 +1341,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     max_queue: a.max_queue,
                     device: a.device.clone(),
                     inject_panics: None,
+                    inject_worker_exit: None,
                 },
                 ..Default::default()
             };

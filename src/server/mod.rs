@@ -421,8 +421,14 @@ impl Service {
                     Ok(rx) => rx.await,
                     Err(refused) => {
                         // The pool's queue is full: wait for a worker to take frames off it
-                        // (or for shutdown), then try again with the newest frame.
+                        // (or for shutdown), then try again with the newest frame. A stopped
+                        // worker ends the stream instead.
                         let pool::Refused { session: s, frame, status } = *refused;
+                        if status.code() == tonic::Code::Unavailable {
+                            // The session's worker has stopped: no retry can render it.
+                            let _ = tx.send(Err(status)).await;
+                            break;
+                        }
                         session = Some(s);
                         tracing::debug!("{}", status.message());
                         {
@@ -917,6 +923,7 @@ pub async fn serve_on_with_web(
     {
         let state = state.clone();
         let tiers = config.warm_tiers.clone();
+        let stop = stop_rx.clone();
         tokio::spawn(async move {
             for s in state.subjects.clone() {
                 for &t in &tiers {
@@ -930,6 +937,21 @@ pub async fn serve_on_with_web(
             }
             reporter.set_serving::<RelitServer<Service>>().await;
             tracing::info!("subjects loaded: serving");
+            // Every worker thread gone (a fault outside a batch's guard): frames can no
+            // longer render, so health says so instead of SERVING over a dead queue.
+            let mut stop = stop;
+            let mut tick = tokio::time::interval(std::time::Duration::from_millis(250));
+            loop {
+                tokio::select! {
+                    _ = tick.tick() => {}
+                    _ = stop.changed() => return,
+                }
+                if state.pool.live_workers() == 0 {
+                    tracing::error!("no worker thread runs: health NOT_SERVING");
+                    reporter.set_not_serving::<RelitServer<Service>>().await;
+                    return;
+                }
+            }
         });
     }
     if let Some(web) = web {

@@ -17,7 +17,7 @@ pub use super::session::GpuDevice;
 use super::session::{InFlight, Session};
 use super::validate::{FrameError, ValidFrame};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
@@ -44,6 +44,12 @@ pub struct PoolConfig {
     /// never does.
     #[doc(hidden)]
     pub inject_panics: Option<Arc<AtomicUsize>>,
+    /// Fault injection for tests: while this holds n > 0, the next n batches panic outside
+    /// the batch's guard (what a bug in the batching itself would do): the worker's loop
+    /// restarts, until [`MAX_RESTARTS`] within [`RESTART_WINDOW`] end its thread. In-process
+    /// only, like `inject_panics`.
+    #[doc(hidden)]
+    pub inject_worker_exit: Option<Arc<AtomicUsize>>,
 }
 
 impl Default for PoolConfig {
@@ -56,6 +62,7 @@ impl Default for PoolConfig {
             max_queue: 64,
             device: "cpu".into(),
             inject_panics: None,
+            inject_worker_exit: None,
         }
     }
 }
@@ -141,6 +148,50 @@ struct Worker {
     tx: mpsc::SyncSender<Task>,
     /// Sessions seated here (streams and in-flight unary renders).
     seated: Arc<AtomicUsize>,
+    /// False once the worker's thread has ended (see [`Alive`]).
+    alive: Arc<AtomicBool>,
+}
+
+/// Held by a worker's thread for as long as it runs: dropped, on any exit, unwinding
+/// included, it marks the worker dead, so the pool seats no one there and health turns
+/// NOT_SERVING when none is left.
+struct Alive {
+    worker: usize,
+    flag: Arc<AtomicBool>,
+    live: Arc<AtomicUsize>,
+    /// The pool closed the queue (a shutdown, not a failure).
+    closed: bool,
+}
+
+impl Drop for Alive {
+    fn drop(&mut self) {
+        self.flag.store(false, Ordering::SeqCst);
+        let left = self.live.fetch_sub(1, Ordering::SeqCst) - 1;
+        metrics::gauge!("relit_workers_live").set(left as f64);
+        if self.closed {
+            tracing::debug!(worker = self.worker, left, "a worker thread ended: its queue closed");
+        } else {
+            tracing::error!(worker = self.worker, left, "a worker thread ended");
+        }
+    }
+}
+
+/// Restarts of a worker's loop within [`RESTART_WINDOW`] after which it gives up.
+pub const MAX_RESTARTS: usize = 5;
+pub const RESTART_WINDOW: Duration = Duration::from_secs(60);
+
+/// What a caught panic said.
+fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a non-string panic".into())
+}
+
+/// Take one from a fault-injection counter (true when it held n > 0).
+fn take_fault(c: &Option<Arc<AtomicUsize>>) -> bool {
+    c.as_ref().is_some_and(|n| n.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |k| k.checked_sub(1)).is_ok())
 }
 
 /// Frames queued or running, with a condition variable for low-priority work to wait on.
@@ -173,6 +224,8 @@ pub struct Pool {
     space: Arc<tokio::sync::Notify>,
     /// Frames dropped unrun because their client had gone (its reply receiver closed).
     gone: Arc<AtomicU64>,
+    /// Worker threads still running.
+    live: Arc<AtomicUsize>,
 }
 
 /// A session's place at one worker; dropping it frees the seat.
@@ -197,6 +250,7 @@ impl Pool {
         let space = Arc::new(tokio::sync::Notify::new());
         let busy = Arc::new(Busy::default());
         let gone = Arc::new(AtomicU64::new(0));
+        let live = Arc::new(AtomicUsize::new(0));
         let mut workers = Vec::new();
         let choice = crate::frame::DeviceChoice::parse(&config.device)?;
         let dev = crate::gpu::open(choice)?.map(|(g, k)| Arc::new(GpuDevice::new(Arc::new(g), Arc::new(k))));
@@ -206,6 +260,7 @@ impl Pool {
         for w in 0..count {
             let (tx, rx) = mpsc::sync_channel::<Task>(config.max_queue);
             let seated = Arc::new(AtomicUsize::new(0));
+            let alive = Arc::new(AtomicBool::new(true));
             let rayon = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .thread_name(move |i| format!("relit-w{w}-{i}"))
@@ -221,13 +276,16 @@ impl Pool {
                 dev: dev.clone(),
                 space: space.clone(),
                 gone: gone.clone(),
+                alive: Alive { worker: w, flag: alive.clone(), live: live.clone(), closed: false },
             };
+            live.fetch_add(1, Ordering::SeqCst);
             std::thread::Builder::new()
                 .name(format!("relit-worker-{w}"))
                 .spawn(move || ctx.run())
                 .map_err(|source| PoolError::Thread { worker: w, source })?;
-            workers.push(Worker { tx, seated });
+            workers.push(Worker { tx, seated, alive });
         }
+        metrics::gauge!("relit_workers_live").set(count as f64);
         tracing::info!(
             workers = count,
             threads,
@@ -235,7 +293,7 @@ impl Pool {
             device = gpu_name.as_deref().unwrap_or("cpu"),
             "worker pool started"
         );
-        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy, space, gone })
+        Ok(Pool { workers, gpu: gpu_name, dev, config, queued, busy, space, gone, live })
     }
 
     /// The GPU the workers run on (teacher jobs use it too), if any.
@@ -257,10 +315,20 @@ impl Pool {
         self.workers.len()
     }
 
-    /// Seat a session at the worker with the fewest sessions.
+    /// Worker threads still running (health is NOT_SERVING at 0).
+    pub fn live_workers(&self) -> usize {
+        self.live.load(Ordering::SeqCst)
+    }
+
+    /// Seat a session at the running worker with the fewest sessions (at a dead one only
+    /// when none runs: its frames are then refused UNAVAILABLE).
     pub fn seat(&self) -> Seat {
-        let (worker, w) =
-            self.workers.iter().enumerate().min_by_key(|(_, w)| w.seated.load(Ordering::SeqCst)).expect("workers");
+        let (worker, w) = self
+            .workers
+            .iter()
+            .enumerate()
+            .min_by_key(|(_, w)| (!w.alive.load(Ordering::SeqCst), w.seated.load(Ordering::SeqCst)))
+            .expect("workers");
         w.seated.fetch_add(1, Ordering::SeqCst);
         Seat { worker, seated: w.seated.clone() }
     }
@@ -332,10 +400,43 @@ struct WorkerCtx {
     dev: Option<Arc<GpuDevice>>,
     space: Arc<tokio::sync::Notify>,
     gone: Arc<AtomicU64>,
+    /// Marks the worker dead when the thread ends, however it ends.
+    alive: Alive,
 }
 
 impl WorkerCtx {
-    fn run(self) {
+    /// The worker thread: [`WorkerCtx::serve`] under a supervisor. A panic outside a batch's
+    /// own guard (in the batching itself) loses the frames in hand and restarts the loop on
+    /// the same queue; after [`MAX_RESTARTS`] within [`RESTART_WINDOW`] the worker gives up
+    /// and its thread ends (the pool then seats no one there, and health turns NOT_SERVING
+    /// when no worker is left). Returns when the pool is dropped.
+    fn run(mut self) {
+        let mut restarts: std::collections::VecDeque<Instant> = std::collections::VecDeque::new();
+        loop {
+            let holding = std::cell::Cell::new(0usize);
+            let Err(panic) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.serve(&holding))) else {
+                self.alive.closed = true;
+                return;
+            };
+            self.busy.add(-(holding.get() as isize));
+            let now = Instant::now();
+            restarts.retain(|t| now.duration_since(*t) < RESTART_WINDOW);
+            let why = panic_text(&panic);
+            if restarts.len() >= MAX_RESTARTS {
+                tracing::error!(
+                    "a worker loop panicked: {why}; {MAX_RESTARTS} restarts within {RESTART_WINDOW:?}, giving up"
+                );
+                return;
+            }
+            restarts.push_back(now);
+            metrics::counter!("relit_worker_restarts_total").increment(1);
+            tracing::error!("a worker loop panicked: {why}; restarted");
+        }
+    }
+
+    /// Take batches off the queue and run them until the pool drops its sender. `holding`:
+    /// the frames taken and counted busy, for the supervisor to release after a panic.
+    fn serve(&self, holding: &std::cell::Cell<usize>) {
         let mut batch: Vec<Task> = Vec::with_capacity(self.config.max_batch);
         while let Ok(first) = self.rx.recv() {
             batch.push(first);
@@ -359,6 +460,7 @@ impl WorkerCtx {
             }
             let taken = batch.len();
             self.queued.fetch_sub(taken, Ordering::SeqCst);
+            holding.set(taken);
             self.space.notify_waiters();
             // A frame whose client has gone (its stream ended, its receiver dropped) is not
             // worth rendering: dropped here and counted.
@@ -371,6 +473,7 @@ impl WorkerCtx {
             let n = batch.len();
             if n == 0 {
                 self.busy.add(-(taken as isize));
+                holding.set(0);
                 continue;
             }
             metrics::gauge!("relit_queue_depth").set(self.queued.load(Ordering::SeqCst) as f64);
@@ -379,12 +482,12 @@ impl WorkerCtx {
             for t in &batch {
                 metrics::histogram!("relit_queue_wait_seconds").record((start - t.arrived).as_secs_f64());
             }
+            if take_fault(&self.config.inject_worker_exit) {
+                panic!("injected worker exit (PoolConfig::inject_worker_exit)");
+            }
             let tasks = std::mem::take(&mut batch);
-            let inject = self
-                .config
-                .inject_panics
-                .as_ref()
-                .is_some_and(|n| n.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |k| k.checked_sub(1)).is_ok());
+            let inject = take_fault(&self.config.inject_panics);
+            let dev = &self.dev;
             // A panic in a batch loses that batch's frames (their reply senders drop, and
             // each session answers its frame with INTERNAL and goes on), never the worker.
             let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -392,7 +495,7 @@ impl WorkerCtx {
                     if inject {
                         panic!("injected fault (PoolConfig::inject_panics)");
                     }
-                    match &self.dev {
+                    match dev {
                         Some(d) => run_batch_gpu(tasks, start, d),
                         None => run_batch(tasks, start),
                     }
@@ -401,14 +504,11 @@ impl WorkerCtx {
             let done = match run {
                 Ok(done) => done,
                 Err(panic) => {
-                    let why = panic
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| panic.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "a non-string panic".into());
+                    let why = panic_text(&panic);
                     tracing::error!(frames = n, "a worker batch panicked: {why}; the worker goes on");
                     metrics::counter!("relit_worker_panics_total").increment(1);
                     self.busy.add(-(taken as isize));
+                    holding.set(0);
                     continue;
                 }
             };
@@ -418,6 +518,7 @@ impl WorkerCtx {
                 let _ = reply.send(d); // a session that left drops its receiver
             }
             self.busy.add(-(taken as isize));
+            holding.set(0);
         }
     }
 }

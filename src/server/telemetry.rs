@@ -19,6 +19,10 @@ pub const COUNTERS: &[(&str, &str)] = &[
     ("relit_sessions_expired_total", "Streams closed after the idle timeout without a valid frame."),
     ("relit_sessions_stalled_total", "Streams closed because their client read no reply for the idle timeout."),
     ("relit_worker_panics_total", "Worker batches that panicked (their frames answered INTERNAL; the worker goes on)."),
+    (
+        "relit_worker_restarts_total",
+        "Worker loops restarted after a panic outside a batch (the frames in hand answered INTERNAL).",
+    ),
     ("relit_envmap_uploads_total", "Envmap uploads by result (decoded, cached, busy, or the decode error's kind)."),
     ("relit_cache_lookups_total", "Per-session cache lookups by cache and result."),
     ("relit_teacher_jobs_total", "Job state changes, by the state entered."),
@@ -31,6 +35,7 @@ pub const COUNTERS: &[(&str, &str)] = &[
 
 /// Gauges: (name, help).
 pub const GAUGES: &[(&str, &str)] = &[
+    ("relit_workers_live", "Worker threads running (health is NOT_SERVING at 0)."),
     ("relit_sessions_active", "Streams holding a session slot."),
     ("relit_queue_depth", "Frames queued on the worker pool."),
     ("relit_admitted_load", "Admitted streams' fps x measured frame cost, as a share of the workers."),
