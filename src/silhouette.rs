@@ -146,7 +146,7 @@ pub fn masks(
     // Alpha does not depend on the light: a black envmap gives the march's coverage.
     let env = crate::envmap::Envmap::new(32, 16, [0.0; 3]);
     let spec = renderer.prepared.spec;
-    let grid = crate::envmap::LightGrid::from_envmap(&env, spec.env[0], spec.env[1], 0.0, 1);
+    let grid = crate::envmap::LightGrid::from_envmap(&env, spec.env[0], spec.env[1], 0.0, renderer.knobs().spec_sub);
     let sgrid = crate::features::shading::ShadingGrid::new(&grid);
     renderer.render(scene, &grid, &sgrid, cam)?;
     let march: Vec<bool> = renderer.image.rgba.iter().map(|p| p[3] > 0.5).collect();

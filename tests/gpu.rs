@@ -508,7 +508,7 @@ fn every_knob_means_the_same_on_both_backends() {
     let s = subject();
     let env = procedural::random(0x6a0b, 64);
     let base = Knobs::default();
-    let settings: [(&str, Knobs); 11] = [
+    let settings: [(&str, Knobs); 12] = [
         ("default", base),
         ("visibility off", Knobs { visibility: VisMode::Off, ..base }),
         ("visibility grid/2", Knobs { visibility: VisMode::Grid(2), ..base }),
@@ -517,10 +517,29 @@ fn every_knob_means_the_same_on_both_backends() {
         ("spec_sub 1", Knobs { spec_sub: 1, ..base }),
         ("spec_sub 3", Knobs { spec_sub: 3, ..base }),
         ("step 1", Knobs { step: 1.0, ..base }),
+        ("t_min 0.2", Knobs { t_min: 0.2, ..base }),
         ("vis_every 3", Knobs { vis_every: 3, ..base }),
         ("vis_tolerance 2 mm", Knobs { vis_tolerance: 0.002, ..base }),
         ("cull off", Knobs { cull: false, ..base }),
     ];
+    // Every knob is varied by some setting. The pattern names every field (no `..`), so a new
+    // knob does not compile here until it has a setting above and a line below.
+    let varied = |k: &Knobs| -> [(&str, bool); 7] {
+        let Knobs { visibility, vis_every, spec_sub, step, t_min, vis_tolerance, cull } = *k;
+        [
+            ("visibility", visibility != base.visibility),
+            ("vis_every", vis_every != base.vis_every),
+            ("spec_sub", spec_sub != base.spec_sub),
+            ("step", step != base.step),
+            ("t_min", t_min != base.t_min),
+            ("vis_tolerance", vis_tolerance != base.vis_tolerance),
+            ("cull", cull != base.cull),
+        ]
+    };
+    for (f, _) in varied(&base) {
+        let by = settings.iter().filter(|(_, k)| varied(k).contains(&(f, true))).count();
+        assert!(by > 0, "no setting varies knob {f}");
+    }
     let hands = [
         (Side::Right, Pose::sample(&mut Rng::new(4242), &s.hand(Side::Right).unwrap().skeleton)),
         (Side::Left, Pose::sample(&mut Rng::new(4243), &s.hand(Side::Left).unwrap().skeleton)),

@@ -224,7 +224,7 @@ fn gltf_round_trip() {
         0.0,
     );
     let cam = relit::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
-    let (g, sg) = grid(&relit::envmap::procedural::from_name("sky").unwrap(), 0.0, 1);
+    let (g, sg) = grid(&relit::envmap::procedural::from_name("sky").unwrap(), 0.0, 2);
     let mut r = relit::frame::Renderer::new(prepared, relit::frame::Knobs::default());
     r.render(&scene, &g, &sg, &cam).unwrap();
     assert!(r.image.rgba.iter().filter(|p| p[3] > 0.5).count() > 50);

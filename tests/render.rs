@@ -192,8 +192,13 @@ fn render_errors_name_the_problem() {
     let s = subject();
     let scene = default_scene("relaxed");
     let cam = camera_preset("front", &s, &scene, 16, 16).unwrap();
-    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 2);
     let p = prepared(Tier::Tiny);
+    // The light grid must be built with the knobs' specular sub-cells.
+    let (g1, sg1) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let e = Renderer::new(p.clone(), Knobs::default()).render(&scene, &g1, &sg1, &cam).unwrap_err();
+    assert_eq!(e, relit::frame::RenderError::GridMismatch { knob: 2, grid: 1, shading: 1 });
+    assert!(e.to_string().contains("`knobs.spec_sub` is 2, but the light grid was built with 1"), "{e}");
     let twice = vec![scene[0].clone(), scene[0].clone()];
     let e = Renderer::new(p.clone(), Knobs::default()).render(&twice, &g, &sg, &cam).unwrap_err();
     assert_eq!(e, relit::frame::RenderError::DuplicateHand("right"));
@@ -220,7 +225,7 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     let s = subject();
     let scene = default_scene("relaxed");
     let cam = camera_preset("front", &s, &scene, 24, 24).unwrap();
-    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 2);
     let mut r = Renderer::new(prepared(Tier::Tiny), Knobs::default());
     r.render(&scene, &g, &sg, &cam).unwrap();
     let first = r.image.clone();
@@ -239,7 +244,7 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     assert_eq!(t.visibility, 0.0, "a static pose traces no rays");
     assert_eq!(r.image, first);
     // A new light invalidates the features but not the pose.
-    let (g2, sg2) = grid(&procedural::from_name("studio").unwrap(), 0.0, 1);
+    let (g2, sg2) = grid(&procedural::from_name("studio").unwrap(), 0.0, 2);
     r.render(&scene, &g2, &sg2, &cam).unwrap();
     assert_eq!((r.cache().pose_hits, r.cache().feature_misses), (2, 2));
     // A moved hand invalidates both, and the result matches a fresh renderer.
@@ -255,7 +260,7 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
 fn visibility_is_reused_within_the_movement_tolerance() {
     let s = subject();
     let cam = camera_preset("front", &s, &default_scene("relaxed"), 24, 24).unwrap();
-    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 1);
+    let (g, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 2);
     let knobs = Knobs { vis_tolerance: 0.005, ..Knobs::default() };
     let mut r = Renderer::new(prepared(Tier::Tiny), knobs);
     let at = |dx: f32| vec![hand(Side::Right, "relaxed", Quat::IDENTITY, Vec3::new(dx, 0.0, 0.0))];

@@ -10,7 +10,7 @@
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::frame::{ColourModel, Knobs, Prepared, Renderer, SceneHand, VisMode, PRESETS};
+use crate::frame::{Backend, ColourModel, FrameInput, Knobs, Prepared, Renderer, SceneHand, VisMode, PRESETS};
 use crate::math::{Rng, Side};
 use crate::mvp::march::Image;
 use crate::nn::eval::{metrics, Metrics};
@@ -136,6 +136,19 @@ fn right_eye(cam: &crate::camera::Camera) -> crate::camera::Camera {
     let mut c = *cam;
     c.world_from_cam.translation += c.world_from_cam.matrix3.x_axis * 0.064;
     c
+}
+
+/// The frames (views, and the eye their features are shaded for) that render what one
+/// measurement sees: `cam` alone; a stereo pair as one frame per eye (`Some(false)`); or one
+/// frame of both eyes sharing the features at the centre eye (`Some(true)`). The CPU and the
+/// GPU columns render the same frames, through [`Backend::render`].
+fn passes(cam: &crate::camera::Camera, stereo: Option<bool>) -> Vec<(Vec<crate::camera::Camera>, glam::Vec3A)> {
+    let right = right_eye(cam);
+    match stereo {
+        None => vec![(vec![*cam], cam.position())],
+        Some(false) => vec![(vec![*cam], cam.position()), (vec![right], right.position())],
+        Some(true) => vec![(vec![*cam, right], (cam.position() + right.position()) * 0.5)],
+    }
 }
 
 const CAMERAS: [&str; 3] = ["front", "three-quarter", "side"];
@@ -371,6 +384,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let (mut mt, mut mg) = (Vec::new(), Vec::new());
         let mut culled = 0.0f64;
         let mut march = Vec::new();
+        let mut view_img = Image::default();
         // With an update rate of N, the measured frame is traced or reuses bits 1..N−1
         // frames old depending on where it falls in the schedule: every such phase is run
         // (approaches of `approach` to `approach + N − 1` frames), and errors and latencies
@@ -401,30 +415,28 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                         ms += t0.elapsed().as_secs_f64() * 1e3;
                     }
                 }
-                let views = match c.stereo {
-                    None => vec![(cam, cam.position())],
-                    Some(shared) => {
-                        let right = right_eye(&cam);
-                        let centre = (cam.position() + right.position()) * 0.5;
-                        let eye = |v: &crate::camera::Camera| if shared { centre } else { v.position() };
-                        vec![(cam, eye(&cam)), (right, eye(&right))]
-                    }
-                };
-                for (v, (view, eye)) in views.iter().enumerate() {
+                let frames = passes(&cam, c.stereo);
+                let mut v = 0;
+                for (views, eye) in &frames {
+                    let input = FrameInput { scene: &case.scene, grid: &grid, sgrid: &sgrid, views, eye: *eye };
                     let t0 = Instant::now();
-                    let tm = r.render_with_eye(&case.scene, &grid, &sgrid, view, *eye)?;
+                    let tm = Backend::render(&mut r, &input)?;
                     ms += t0.elapsed().as_secs_f64() * 1e3;
                     if rep > 0 {
-                        march.push(tm.march * 1e3);
+                        march.push(tm.march * 1e3 / views.len() as f64);
                     }
                     if rep == 0 {
                         // The first pass warms up and measures the error.
-                        let img = resample(&r.image, s);
-                        let (teacher, gt) =
-                            if c.close { (&case.close.2, &case.close.1) } else { (&case.teacher[v], &case.gt[v]) };
-                        mt.push(compare(&img, teacher, s, false));
-                        mg.push(compare(&img, gt, s, true));
-                        culled += r.culled() as f64 / (cases.len() * phases * views.len()) as f64;
+                        culled += r.culled() as f64 / (cases.len() * phases * frames.len()) as f64;
+                        for k in 0..views.len() {
+                            Backend::read_view(&r, k, &mut view_img)?;
+                            let img = resample(&view_img, s);
+                            let (teacher, gt) =
+                                if c.close { (&case.close.2, &case.close.1) } else { (&case.teacher[v], &case.gt[v]) };
+                            mt.push(compare(&img, teacher, s, false));
+                            mg.push(compare(&img, gt, s, true));
+                            v += 1;
+                        }
                     }
                 }
                 if rep > 0 {
@@ -693,20 +705,12 @@ fn gpu_latency(
             let t0 = Instant::now();
             let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
             let sgrid = ShadingGrid::new(&grid);
-            let views = match c.stereo {
-                Some(_) => {
-                    let right = right_eye(&cam);
-                    vec![cam, right]
+            for (views, eye) in passes(&cam, c.stereo) {
+                let input = FrameInput { scene: &case.scene, grid: &grid, sgrid: &sgrid, views: &views, eye };
+                Backend::render(&mut f, &input)?;
+                for v in 0..views.len() {
+                    f.read_rgba8_view(v)?;
                 }
-                None => vec![cam],
-            };
-            let eye = views.iter().map(|v| v.position()).sum::<glam::Vec3A>() / views.len() as f32;
-            f.prepare(&case.scene, &grid, &sgrid, &views, eye, crate::encode::ToneMap::default())?;
-            let mut enc = g.device.create_command_encoder(&Default::default());
-            f.record(&mut enc, None)?;
-            g.queue.submit([enc.finish()]);
-            for v in 0..views.len() {
-                f.read_rgba8_view(v)?;
             }
             if rep > 0 {
                 lat.push(t0.elapsed().as_secs_f64() * 1e3);

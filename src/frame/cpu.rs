@@ -4,7 +4,7 @@
 //! ray march. What a frame computes is planned by [`FrameState`]; the renderer owns the
 //! host buffers that hold what the plan reuses.
 
-use super::state::{FramePlan, FrameState, VisStep};
+use super::state::{FramePlan, FrameState, MarchInputs, Op};
 use super::{
     fill_march_scene, physics_colour, Backend, CacheStats, ColourIn, ColourModel, FrameInput, Knobs, MarchBuffers,
     Prepared, RenderError, SceneHand, Timings,
@@ -12,7 +12,7 @@ use super::{
 use crate::camera::Camera;
 use crate::envmap::LightGrid;
 use crate::features::shading::{shade, ShadingGrid};
-use crate::features::visibility::{HandRays, Tracer, Visibility};
+use crate::features::visibility::{HandRays, Tracer, VisDirections, Visibility};
 use crate::features::{projection, PLANES};
 use crate::mvp::march::{march, Image, MarchParams};
 use crate::subject::mesh::Posed;
@@ -28,22 +28,24 @@ struct HandScratch {
     colour: Vec<[f32; 3]>,
 }
 
-/// Compute the planned visibility of every hand in `plan` on the CPU (by projection, both
-/// hands shadow each other; `features::visibility`) into `out[i]` per prepared hand; returns
-/// the rays traced. Nothing is computed unless the plan says so. The GPU backend calls this
-/// for adaptive visibility, which has no device kernel.
+/// Execute an [`Op::Trace`] on the CPU: the visibility of the scene's hands (prepared
+/// indices `idx`; by projection, each shadows the others, `features::visibility`) along
+/// `dirs`, refined to `fine` in adaptive mode, into `out[i]` per prepared hand; returns the
+/// rays traced. The GPU backend calls this for adaptive visibility, which has no device
+/// kernel.
+#[allow(clippy::too_many_arguments)]
 pub fn trace_visibility(
     state: &FrameState,
-    plan: &FramePlan,
+    idx: &[usize],
+    dirs: &VisDirections,
+    fine: Option<&VisDirections>,
     tracer: &mut Tracer,
     out: &mut [Visibility],
     t: &mut Timings,
 ) -> u64 {
-    let VisStep::Trace { dirs, fine, .. } = &plan.vis else { return 0 };
     let p = &state.prepared;
     let s2 = Instant::now();
-    let hands: Vec<HandRays> = plan
-        .idx
+    let hands: Vec<HandRays> = idx
         .iter()
         .map(|&i| {
             let ht = &p.hands[i];
@@ -57,13 +59,13 @@ pub fn trace_visibility(
         })
         .collect();
     // `out` is indexed by prepared hand; the tracer writes the scene's hands in order.
-    let mut taken: Vec<Visibility> = plan.idx.iter().map(|&i| std::mem::take(&mut out[i])).collect();
+    let mut taken: Vec<Visibility> = idx.iter().map(|&i| std::mem::take(&mut out[i])).collect();
     let mut refs: Vec<&mut Visibility> = taken.iter_mut().collect();
     let rays = match fine {
         Some(fine) => tracer.compute_adaptive(&hands, dirs, fine, &mut refs),
         None => tracer.compute(&hands, dirs, &mut refs),
     };
-    for (&i, v) in plan.idx.iter().zip(taken) {
+    for (&i, v) in idx.iter().zip(taken) {
         out[i] = v;
     }
     t.bvh = 0.0;
@@ -119,8 +121,9 @@ impl Renderer {
         self.model.as_ref().map_or(0, |m| Arc::as_ptr(m) as *const () as u64)
     }
 
-    /// Features of one frame (LBS → visibility → shading → projection) without colour or
-    /// marching; the UV planes are then in `uv_features(i)`. Returns the plan.
+    /// Plan a frame and execute its feature operations (visibility → shading → projection;
+    /// the hands skinned by the plan), without colour or marching; the UV planes are then in
+    /// `uv_features(i)`. Returns the plan.
     pub fn features(
         &mut self,
         scene: &[SceneHand],
@@ -131,33 +134,45 @@ impl Renderer {
     ) -> Result<FramePlan, RenderError> {
         let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id())?;
         t.lbs = plan.lbs_s;
-        let mut vis: Vec<Visibility> = self.scratch.iter_mut().map(|s| std::mem::take(&mut s.vis)).collect();
-        self.rays = trace_visibility(&self.state, &plan, &mut self.tracer, &mut vis, t);
-        for (s, v) in self.scratch.iter_mut().zip(vis) {
-            s.vis = v;
+        self.rays = 0;
+        for op in &plan.ops {
+            match op {
+                Op::Trace { dirs, fine } => {
+                    let mut vis: Vec<Visibility> =
+                        self.scratch.iter_mut().map(|s| std::mem::take(&mut s.vis)).collect();
+                    self.rays =
+                        trace_visibility(&self.state, &plan.idx, dirs, fine.as_deref(), &mut self.tracer, &mut vis, t);
+                    for (s, v) in self.scratch.iter_mut().zip(vis) {
+                        s.vis = v;
+                    }
+                }
+                // The plan checked that `sgrid` holds the `spec_sub` sub-cells it names.
+                Op::Shade { vis, eye, spec_sub: _ } => {
+                    let s3 = Instant::now();
+                    for &i in &plan.idx {
+                        let sc = &mut self.scratch[i];
+                        let bits = vis.as_ref().map(|d| (&sc.vis, &**d));
+                        shade(self.state.posed(i), sgrid, bits, *eye, &mut sc.features);
+                    }
+                    t.shading = s3.elapsed().as_secs_f64();
+                }
+                Op::Project => {
+                    let s4 = Instant::now();
+                    for &i in &plan.idx {
+                        let sc = &mut self.scratch[i];
+                        projection::project(
+                            &self.prepared.subject.hands[i].coarse,
+                            &self.prepared.hands[i].table,
+                            &sc.features,
+                            &mut sc.uv,
+                        );
+                    }
+                    t.projection = s4.elapsed().as_secs_f64();
+                }
+                // The colour and the march halves: `stage_features`, the decode, `stage_march`.
+                Op::Colour { .. } | Op::Fill { .. } | Op::March { .. } => {}
+            }
         }
-        if !plan.features {
-            return Ok(plan);
-        }
-        let s3 = Instant::now();
-        let dirs = plan.vis.shade_dirs();
-        for &i in &plan.idx {
-            let sc = &mut self.scratch[i];
-            let vis = dirs.map(|d| (&sc.vis, &**d));
-            shade(self.state.posed(i), sgrid, vis, eye, &mut sc.features);
-        }
-        t.shading = s3.elapsed().as_secs_f64();
-        let s4 = Instant::now();
-        for &i in &plan.idx {
-            let sc = &mut self.scratch[i];
-            projection::project(
-                &self.prepared.subject.hands[i].coarse,
-                &self.prepared.hands[i].table,
-                &sc.features,
-                &mut sc.uv,
-            );
-        }
-        t.projection = s4.elapsed().as_secs_f64();
         Ok(plan)
     }
 
@@ -244,21 +259,24 @@ impl Renderer {
     ) -> Result<Staged, RenderError> {
         let mut t = Timings::default();
         let plan = self.features(scene, grid, sgrid, eye, &mut t)?;
-        let mut st = Staged { idx: plan.idx, t, energy: plan.energy, decode: false };
-        if !plan.colour {
-            return Ok(st);
-        }
-        if self.model.is_some() {
-            st.decode = true;
-        } else {
-            let s5 = Instant::now();
-            let plane = self.prepared.spec.uv_res * self.prepared.spec.uv_res;
-            for &i in &st.idx {
-                let sc = &mut self.scratch[i];
-                sc.colour.resize(plane, [0.0; 3]);
-                physics_colour(&self.prepared.hands[i], &sc.uv, &mut sc.colour);
+        let march = plan.march();
+        let mut st = Staged { idx: plan.idx.clone(), t, energy: 0.0, decode: false, march };
+        for op in &plan.ops {
+            let Op::Colour { learned, energy } = op else { continue };
+            st.energy = *energy;
+            if *learned {
+                // The decoder runs here (`decode`) or in the worker pool's batch.
+                st.decode = true;
+            } else {
+                let s5 = Instant::now();
+                let plane = self.prepared.spec.uv_res * self.prepared.spec.uv_res;
+                for &i in &st.idx {
+                    let sc = &mut self.scratch[i];
+                    sc.colour.resize(plane, [0.0; 3]);
+                    physics_colour(&self.prepared.hands[i], &sc.uv, &mut sc.colour);
+                }
+                st.t.colour = s5.elapsed().as_secs_f64();
             }
-            st.t.colour = s5.elapsed().as_secs_f64();
         }
         Ok(st)
     }
@@ -314,13 +332,13 @@ impl Renderer {
     fn march_view(&mut self, st: &Staged, camera: &Camera, out: &mut Image) -> Timings {
         assert!(!st.decode, "stage_march before the staged frame's colours were decoded");
         let mut t = st.t;
-        let knobs = self.state.knobs;
+        let m = st.march;
         let s6 = Instant::now();
         let posed: Vec<&Posed> = st.idx.iter().map(|&i| self.state.posed(i)).collect();
         let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
-        let views: &[Camera] = if knobs.cull { std::slice::from_ref(camera) } else { &[] };
+        let views: &[Camera] = if m.cull { std::slice::from_ref(camera) } else { &[] };
         let voxel_size = fill_march_scene(&self.prepared, &st.idx, &posed, &colour, views, &mut self.march);
-        let params = MarchParams { step: knobs.step * voxel_size, t_min: knobs.t_min };
+        let params = MarchParams { step: m.step * voxel_size, t_min: m.t_min };
         march(&self.march.scene, camera, &params, out);
         t.march = s6.elapsed().as_secs_f64();
         t
@@ -379,6 +397,8 @@ pub struct Staged {
     t: Timings,
     energy: f32,
     decode: bool,
+    /// The plan's fill and march.
+    march: MarchInputs,
 }
 
 impl Staged {

@@ -131,6 +131,13 @@ pub enum RenderError {
     DuplicateHand(&'static str),
     #[error("`knobs.{field}` must be {bound}, got {value}")]
     Knob { field: &'static str, bound: &'static str, value: String },
+    /// The light grid (or its shading layout) was built for other specular sub-cells than
+    /// the knobs ask: the caller must build it with `knobs.spec_sub`.
+    #[error(
+        "`knobs.spec_sub` is {knob}, but the light grid was built with {grid} sub-cells per axis \
+         (its shading layout with {shading}); build both with the knobs' spec_sub"
+    )]
+    GridMismatch { knob: usize, grid: usize, shading: usize },
     /// A view the last frame did not render.
     #[error("`view` must be below the last frame's {views} views, got {view}")]
     NoView { view: usize, views: usize },
@@ -147,6 +154,7 @@ impl RenderError {
             RenderError::MissingHand { .. } => "missing_hand",
             RenderError::DuplicateHand { .. } => "duplicate_hand",
             RenderError::Knob { .. } => "knob",
+            RenderError::GridMismatch { .. } => "grid_mismatch",
             RenderError::NoView { .. } => "no_view",
             RenderError::Device { .. } => "device",
         }

@@ -1,9 +1,10 @@
 //! The per-session frame state both backends plan frames with: it skins the hands once per
 //! pose, decides when visibility is retraced (`visibility`, `vis_every`, `vis_tolerance`),
 //! holds the visibility direction tables, and keys the feature and colour caches. A backend
-//! asks [`FrameState::plan`] what this frame must compute and computes exactly that; what
-//! the plan says is still valid stays in the backend's buffers (host memory on the CPU,
-//! resident device buffers on the GPU).
+//! asks [`FrameState::plan`] what this frame must compute, a list of stage operations
+//! ([`Op`]) with their inputs, and executes exactly that; what the plan leaves out stays
+//! valid in the backend's buffers (host memory on the CPU, resident device buffers on the
+//! GPU). Every knob reaches the stages through the operations.
 
 use super::{CacheStats, Knobs, Prepared, RenderError, SceneHand, VisMode};
 use crate::envmap::LightGrid;
@@ -19,9 +20,10 @@ type DirsKey = (usize, usize, u32, usize);
 
 const FNV: u64 = 0x100_0000_01b3;
 
-/// What the visibility stage does in a planned frame.
+/// What the visibility stage does in a planned frame (how [`FrameState::plan`] decides its
+/// [`Op`]s).
 #[derive(Clone, Debug)]
-pub enum VisStep {
+enum VisStep {
     /// Visibility off: every direction visible.
     Off,
     /// The bits traced in an earlier frame still hold (same hands, mode and light
@@ -34,7 +36,7 @@ pub enum VisStep {
 
 impl VisStep {
     /// The directions the shading reads visibility bits along (None: visibility off).
-    pub fn shade_dirs(&self) -> Option<&Arc<VisDirections>> {
+    fn shade_dirs(&self) -> Option<&Arc<VisDirections>> {
         match self {
             VisStep::Off => None,
             VisStep::Reuse { shade } | VisStep::Trace { shade, .. } => Some(shade),
@@ -42,22 +44,88 @@ impl VisStep {
     }
 }
 
-/// What one frame must compute (from [`FrameState::plan`]).
+/// One stage operation of a planned frame, with every input the plan decides (the knobs reach
+/// the stages only through these). Both backends execute a plan's operations in order and
+/// compute nothing else; what a frame leaves out, the backend's buffers still hold from the
+/// frame that last computed it. The scene's hands are skinned by the plan itself (the CPU
+/// does it for both backends: the occluders and the placement need the posed meshes there).
+#[derive(Clone, Debug)]
+pub enum Op {
+    /// Visibility bits of every scene hand (each shadows the others) along `dirs`, refined
+    /// to `fine` where neighbouring coarse bits disagree (adaptive mode). The bits are kept
+    /// for the frames that reuse them.
+    Trace { dirs: Arc<VisDirections>, fine: Option<Arc<VisDirections>> },
+    /// Per-vertex diffuse and specular features for a viewer at `eye`, over the light grid's
+    /// `spec_sub`² sub-cells per cell; the visibility bits are read along `vis` (those traced
+    /// this frame, or kept from the last trace), every direction visible when `None`.
+    Shade { vis: Option<Arc<VisDirections>>, eye: Vec3A, spec_sub: usize },
+    /// Each hand's per-vertex features into its UV feature planes.
+    Project,
+    /// Texel colours from the UV planes: the learned model's decode when `learned`, physics
+    /// colour otherwise; `energy` is the light's energy s (the networks' normalisation).
+    Colour { learned: bool, energy: f32 },
+    /// Primitive placement (left out where outside every view, with `cull`) and the voxel
+    /// fill from the texel colours.
+    Fill { cull: bool },
+    /// The ray march of each view: `step` voxels between samples, early termination below
+    /// transmittance `t_min`.
+    March { step: f32, t_min: f32 },
+}
+
+/// What one frame must compute (from [`FrameState::plan`]): the scene's hands and the
+/// operations, in order.
 #[derive(Clone, Debug)]
 pub struct FramePlan {
     /// Prepared-hand index of each scene hand, in scene order.
     pub idx: Vec<usize>,
     /// The hands were re-skinned this frame (the posed meshes changed).
     pub posed_changed: bool,
-    pub vis: VisStep,
-    /// Shading and projection must run (false: the last frame's UV features still hold).
-    pub features: bool,
-    /// The colour stage must run (false: the last frame's texel colours still hold).
-    pub colour: bool,
-    /// The light's energy s (the networks' normalisation).
-    pub energy: f32,
+    pub ops: Vec<Op>,
     /// Wall time of the skinning, seconds.
     pub lbs_s: f64,
+}
+
+impl FramePlan {
+    /// The frame's visibility trace, if it has one.
+    pub fn trace(&self) -> Option<(&Arc<VisDirections>, Option<&Arc<VisDirections>>)> {
+        self.ops.iter().find_map(|op| match op {
+            Op::Trace { dirs, fine } => Some((dirs, fine.as_ref())),
+            _ => None,
+        })
+    }
+    /// The light's energy of the frame's colour operation (None: the colours are kept).
+    pub fn colour(&self) -> Option<f32> {
+        self.ops.iter().find_map(|op| match op {
+            Op::Colour { energy, .. } => Some(*energy),
+            _ => None,
+        })
+    }
+    /// The march half's inputs, read off its operations.
+    pub fn march(&self) -> MarchInputs {
+        march_inputs(&self.ops).expect("FrameState::plan ends every plan with the fill and the march")
+    }
+}
+
+/// What the fill and the march of a frame read (from its [`Op::Fill`] and [`Op::March`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchInputs {
+    pub cull: bool,
+    /// Voxels between samples.
+    pub step: f32,
+    pub t_min: f32,
+}
+
+/// The march inputs of `ops`: None unless they hold both the fill and the march.
+pub fn march_inputs(ops: &[Op]) -> Option<MarchInputs> {
+    let cull = ops.iter().find_map(|op| match op {
+        Op::Fill { cull } => Some(*cull),
+        _ => None,
+    })?;
+    let (step, t_min) = ops.iter().find_map(|op| match op {
+        Op::March { step, t_min } => Some((*step, *t_min)),
+        _ => None,
+    })?;
+    Some(MarchInputs { cull, step, t_min })
 }
 
 /// Per-session state shared by the CPU and the GPU backend: posed meshes and the keys of
@@ -140,6 +208,11 @@ impl FrameState {
         model_id: u64,
     ) -> Result<FramePlan, RenderError> {
         self.knobs.validate()?;
+        // The shading reads the sub-cells the light grid was built with: the knob is the
+        // grid's, so a grid built for another spec_sub is refused, not shaded silently.
+        if grid.ns != self.knobs.spec_sub || sgrid.ns != grid.ns {
+            return Err(RenderError::GridMismatch { knob: self.knobs.spec_sub, grid: grid.ns, shading: sgrid.ns });
+        }
         let s0 = Instant::now();
         let (idx, pose_key, posed_changed) = self.pose(scene)?;
         let lbs_s = s0.elapsed().as_secs_f64();
@@ -162,7 +235,9 @@ impl FrameState {
             }
         }
         fkey ^= (sgrid.ns as u64) << 40 ^ (self.knobs.visibility.shading_factor().unwrap_or(0) as u64) << 48;
-        let features = self.last_features != Some(fkey);
+        // Bits traced this frame are shaded this frame (a retrace at the same pose, after the
+        // mode changed, keys the same features).
+        let features = self.last_features != Some(fkey) || matches!(vis, VisStep::Trace { .. });
         if features {
             self.cache.feature_misses += 1;
         } else {
@@ -179,7 +254,26 @@ impl FrameState {
             self.cache.colour_hits += 1;
         }
         self.colour_key = Some(ckey);
-        Ok(FramePlan { idx, posed_changed, vis, features, colour, energy, lbs_s })
+        let k = self.knobs;
+        let mut ops = Vec::with_capacity(6);
+        if let VisStep::Trace { dirs, fine, .. } = &vis {
+            ops.push(Op::Trace { dirs: dirs.clone(), fine: fine.clone() });
+        }
+        if features {
+            ops.push(Op::Shade { vis: vis.shade_dirs().cloned(), eye, spec_sub: k.spec_sub });
+            ops.push(Op::Project);
+        }
+        if colour {
+            ops.push(Op::Colour { learned: model_id != 0, energy });
+        }
+        ops.extend(self.march_ops());
+        Ok(FramePlan { idx, posed_changed, ops, lbs_s })
+    }
+
+    /// The march half of every plan, from the knobs: the fill and the march. (A caller that
+    /// colours the texels itself, the teacher, marches with these too.)
+    pub fn march_ops(&self) -> [Op; 2] {
+        [Op::Fill { cull: self.knobs.cull }, Op::March { step: self.knobs.step, t_min: self.knobs.t_min }]
     }
 
     /// Visibility is traced when the hands, the mode or the light grid's orientation changed,

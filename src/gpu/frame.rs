@@ -24,7 +24,7 @@ use crate::features::visibility::Tracer;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::PLANES;
 use crate::frame::cpu::trace_visibility;
-use crate::frame::state::VisStep;
+use crate::frame::state::{march_inputs, MarchInputs, Op};
 use crate::frame::{
     place_march_prims, Backend, FrameInput, FrameState, Knobs, MarchBuffers, Prepared, RenderError, SceneHand, Timings,
 };
@@ -35,7 +35,6 @@ use crate::subject::mesh::Posed;
 use glam::Vec3A;
 use std::sync::Arc;
 
-type RecordFn<'a> = dyn Fn(&mut wgpu::ComputePass<'_>) + 'a;
 type Vec4 = [f32; 4];
 
 /// Most light-grid cells (64×64) and specular sub-directions per cell (8×8) a frame may use.
@@ -82,6 +81,28 @@ impl Kernels {
             march: gpu.kernel("march", super::march::SOURCE),
             infer: super::infer::InferKernels::new(gpu),
         })
+    }
+}
+
+/// The per-hand passes of a frame, in recording order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum HandPass {
+    Visibility,
+    Shading,
+    Projection,
+    Colour,
+}
+
+impl HandPass {
+    const ALL: [HandPass; 4] = [HandPass::Visibility, HandPass::Shading, HandPass::Projection, HandPass::Colour];
+    /// The stage's name (its timer's label, `Timings`' field).
+    fn name(self) -> &'static str {
+        match self {
+            HandPass::Visibility => "visibility",
+            HandPass::Shading => "shading",
+            HandPass::Projection => "projection",
+            HandPass::Colour => "colour",
+        }
     }
 }
 
@@ -261,27 +282,34 @@ impl GpuHand {
         self.colour_due
     }
 
+    /// Whether this frame runs `pass` of this hand (what [`GpuHand::set_frame`] or
+    /// [`GpuHand::keep_features`] queued from the plan).
+    fn due(&self, pass: HandPass) -> bool {
+        match pass {
+            HandPass::Visibility => self.trace && self.features,
+            HandPass::Shading | HandPass::Projection => self.features,
+            HandPass::Colour => self.physics && self.colour_due,
+        }
+    }
+
     /// Record the passes this frame needs; with a timer, each in its own timed compute pass.
     pub fn record(&self, k: &Kernels, enc: &mut wgpu::CommandEncoder, timer: Option<&mut Timer>) {
-        let all: [(&'static str, &RecordFn); 4] = [
-            ("visibility", &|p| self.vis_pass.record(&k.visibility, p)),
-            ("shading", &|p| self.shade.record(&k.shading, p)),
-            ("projection", &|p| self.project.record(&k.projection, p)),
-            ("colour", &|p| self.colour.record(&k.physics_colour, p)),
-        ];
-        let stages = all.iter().filter(|(n, _)| match *n {
-            "visibility" => self.trace && self.features,
-            "colour" => self.physics && self.colour_due,
-            _ => self.features,
-        });
+        let record = |pass: HandPass, p: &mut wgpu::ComputePass<'_>| match pass {
+            HandPass::Visibility => self.vis_pass.record(&k.visibility, p),
+            HandPass::Shading => self.shade.record(&k.shading, p),
+            HandPass::Projection => self.project.record(&k.projection, p),
+            HandPass::Colour => self.colour.record(&k.physics_colour, p),
+        };
+        let stages = HandPass::ALL.into_iter().filter(|&p| self.due(p));
         match timer {
             Some(t) => {
-                for &(name, f) in stages {
+                for pass_of in stages {
+                    let name = pass_of.name();
                     let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                         label: Some(name),
                         timestamp_writes: t.pass(name),
                     });
-                    f(&mut pass);
+                    record(pass_of, &mut pass);
                 }
             }
             None => {
@@ -290,8 +318,8 @@ impl GpuHand {
                     label: Some("features"),
                     timestamp_writes: None,
                 });
-                for (_, f) in stages {
-                    f(&mut pass);
+                for pass_of in stages {
+                    record(pass_of, &mut pass);
                 }
             }
         }
@@ -540,51 +568,84 @@ impl GpuFrame {
         let gpu = self.gpu.clone();
         let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id)?;
         let mut t = Timings { lbs: plan.lbs_s, ..Timings::default() };
-        // Grid modes trace on the device (the scene binned once, each hand's rays against
-        // it); adaptive refinement runs on the CPU (no device kernel) and its bits go up;
-        // otherwise the resident bits are reused.
         self.bin_due = false;
-        match &plan.vis {
-            VisStep::Trace { fine: None, dirs, .. } if plan.features => {
-                let s1 = std::time::Instant::now();
-                let scene: Vec<_> = plan
-                    .idx
-                    .iter()
-                    .map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i), p.hands[i].facing))
-                    .collect();
-                let occ = Occluders::build(&scene);
-                self.bins.set(&gpu, &occ, dirs)?;
-                self.bin_due = true;
-                t.bvh = s1.elapsed().as_secs_f64();
-            }
-            VisStep::Trace { fine: Some(_), .. } => {
-                trace_visibility(&self.state, &plan, &mut self.tracer, &mut self.cpu_vis, &mut t);
-            }
-            _ => {}
-        }
+        // Where this frame's bits come from: traced on the device along these directions,
+        // traced on the CPU (adaptive), or, with neither, the resident ones.
+        let mut device_trace: Option<Arc<VisDirections>> = None;
+        let mut cpu_trace = false;
+        let mut shaded = false;
+        let mut colour = false;
         let mut decode_in = Vec::new();
-        for (k2, &i) in plan.idx.iter().enumerate() {
-            if plan.features {
-                let vis = match &plan.vis {
-                    VisStep::Off => Vis::Off,
-                    VisStep::Reuse { shade } => Vis::Keep(shade),
-                    VisStep::Trace { fine: Some(_), shade, .. } => Vis::Bits(&self.cpu_vis[i], shade),
-                    VisStep::Trace { dirs, .. } => Vis::Trace { bins: &self.bins, dirs, eps: p.hands[i].eps },
-                };
-                self.hands[i].set_frame(&gpu, self.state.posed(i), sgrid, vis, eye)?;
-            } else {
-                self.hands[i].keep_features(plan.colour);
-            }
-            if let (true, Some(d)) = (plan.colour, &mut self.decoders[i]) {
-                let jf = joint_features(p.hands[i].side, &scene[k2].pose);
-                d.set(&gpu, plan.energy, &jf);
-                decode_in.push((i, plan.energy, jf));
+        for op in &plan.ops {
+            match op {
+                // Grid modes trace on the device: the scene binned once per direction, each
+                // hand's rays against the bins (recorded with the hands' passes).
+                Op::Trace { dirs, fine: None } => {
+                    let s1 = std::time::Instant::now();
+                    let scene: Vec<_> = plan
+                        .idx
+                        .iter()
+                        .map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i), p.hands[i].facing))
+                        .collect();
+                    let occ = Occluders::build(&scene);
+                    self.bins.set(&gpu, &occ, dirs)?;
+                    self.bin_due = true;
+                    device_trace = Some(dirs.clone());
+                    t.bvh = s1.elapsed().as_secs_f64();
+                }
+                // Adaptive refinement has no device kernel: traced on the CPU, the bits go up.
+                Op::Trace { dirs, fine: Some(fine) } => {
+                    trace_visibility(
+                        &self.state,
+                        &plan.idx,
+                        dirs,
+                        Some(fine),
+                        &mut self.tracer,
+                        &mut self.cpu_vis,
+                        &mut t,
+                    );
+                    cpu_trace = true;
+                }
+                // The plan checked that `sgrid` holds the `spec_sub` sub-cells it names. The
+                // shading and projection passes are queued together (`GpuHand::set_frame`).
+                Op::Shade { vis, eye, spec_sub: _ } => {
+                    for &i in &plan.idx {
+                        let v = match (vis, &device_trace) {
+                            (None, _) => Vis::Off,
+                            (Some(_), Some(dirs)) => Vis::Trace { bins: &self.bins, dirs, eps: p.hands[i].eps },
+                            (Some(d), None) if cpu_trace => Vis::Bits(&self.cpu_vis[i], d),
+                            (Some(d), None) => Vis::Keep(d),
+                        };
+                        self.hands[i].set_frame(&gpu, self.state.posed(i), sgrid, v, *eye)?;
+                    }
+                    shaded = true;
+                }
+                Op::Project => {}
+                Op::Colour { learned: _, energy } => {
+                    colour = true;
+                    // With a student the decoders colour the texels, else the physics pass.
+                    for (k2, &i) in plan.idx.iter().enumerate() {
+                        if let Some(d) = &mut self.decoders[i] {
+                            let jf = joint_features(p.hands[i].side, &scene[k2].pose);
+                            d.set(&gpu, *energy, &jf);
+                            decode_in.push((i, *energy, jf));
+                        }
+                    }
+                }
+                // The march half: `prepare_march`.
+                Op::Fill { .. } | Op::March { .. } => {}
             }
         }
+        if !shaded {
+            for &i in &plan.idx {
+                self.hands[i].keep_features(colour);
+            }
+        }
+        let march = plan.march();
         self.idx = plan.idx;
         self.decode_in = decode_in;
         self.timings = t;
-        self.prepare_march(cameras, tm)
+        self.prepare_march(cameras, tm, march)
     }
 
     /// The prepared frame's decoder inputs per hand: (prepared hand, energy, per-joint
@@ -595,13 +656,12 @@ impl GpuFrame {
 
     /// Queue the march half of a frame whose hands are skinned (`self.posed`, `self.idx`)
     /// and whose colour buffers will be written before the fill.
-    fn prepare_march(&mut self, cameras: &[Camera], tm: ToneMap) -> Result<(), GpuError> {
+    fn prepare_march(&mut self, cameras: &[Camera], tm: ToneMap, m: MarchInputs) -> Result<(), GpuError> {
         let p = self.prepared.clone();
         let gpu = self.gpu.clone();
         let idx = self.idx.clone();
         let posed_refs: Vec<&Posed> = idx.iter().map(|&i| self.state.posed(i)).collect();
-        let knobs = self.state.knobs;
-        let views: &[Camera] = if knobs.cull { cameras } else { &[] };
+        let views: &[Camera] = if m.cull { cameras } else { &[] };
         let voxel_size = place_march_prims(&p, &idx, &posed_refs, views, &mut self.buf);
         self.culled = self.buf.culled;
         let prims = GpuPrims::build(&self.buf, &idx);
@@ -609,7 +669,7 @@ impl GpuFrame {
         for (k2, &i) in idx.iter().enumerate() {
             self.fills[i].set(&gpu, &prims.kept[k2], per, 0);
         }
-        self.march.set(&gpu, &prims, cameras, knobs.step * voxel_size, knobs.t_min, p.spec.voxels)?;
+        self.march.set(&gpu, &prims, cameras, m.step * voxel_size, m.t_min, p.spec.voxels)?;
         for (t, c) in self.tones.iter_mut().zip(cameras) {
             t.set(&gpu, tm, c.width as usize * c.height as usize);
         }
@@ -627,7 +687,8 @@ impl GpuFrame {
     ) -> Result<(), GpuError> {
         let (idx, _, _) = self.state.pose(scene)?;
         self.idx = idx;
-        self.prepare_march(cameras, tm)
+        let march = march_inputs(&self.state.march_ops()).expect("march_ops holds the fill and the march");
+        self.prepare_march(cameras, tm, march)
     }
 
     /// Record the prepared frame into `enc` (several frames may share one encoder: a batch

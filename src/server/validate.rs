@@ -86,6 +86,8 @@ impl From<crate::frame::RenderError> for FrameError {
     fn from(e: crate::frame::RenderError) -> FrameError {
         match e {
             crate::frame::RenderError::Device(m) => FrameError::Device(m),
+            // The server built the light grid for its own knobs: a mismatch is ours (INTERNAL).
+            e @ crate::frame::RenderError::GridMismatch { .. } => FrameError::Worker(e.to_string()),
             crate::frame::RenderError::Knob { field, bound, value } => {
                 FrameError::Invalid(Invalid::new(format!("knobs.{field}"), format!("must be {bound}, got {value}")))
             }
