@@ -498,8 +498,11 @@ fn assert_frames_agree(what: &str, got: &relit::mvp::march::Image, want: &relit:
 /// render the same moving sequence through the [`Backend`] trait (a repeated frame hits the
 /// feature and colour caches, small steps stay inside `vis_tolerance`, `vis_every` reuses
 /// visibility between traces), the images agree frame by frame, and the caches hit and miss
-/// alike. Each setting must also change the picture or the work against the defaults,
-/// so a backend that ignored it would fail.
+/// alike. Each setting must also change the picture or the work against the base, so a
+/// backend that ignored it would fail. The base is the defaults at grid/2 visibility: full
+/// visibility is one of the settings, and every other knob varies from a base whose device
+/// trace is a quarter of the directions (on llvmpipe a full trace of the two hands costs
+/// seconds a frame; the knobs act on the stages after it alike at any grid).
 #[test]
 fn every_knob_means_the_same_on_both_backends() {
     use relit::frame::{Backend, FrameInput, VisMode};
@@ -507,11 +510,11 @@ fn every_knob_means_the_same_on_both_backends() {
     let p = prepared(Tier::Lite);
     let s = subject();
     let env = procedural::random(0x6a0b, 64);
-    let base = Knobs::default();
+    let base = Knobs { visibility: VisMode::Grid(2), ..Knobs::default() };
     let settings: [(&str, Knobs); 12] = [
-        ("default", base),
+        ("base (grid/2)", base),
         ("visibility off", Knobs { visibility: VisMode::Off, ..base }),
-        ("visibility grid/2", Knobs { visibility: VisMode::Grid(2), ..base }),
+        ("visibility full", Knobs { visibility: VisMode::Grid(1), ..base }),
         ("visibility grid/4", Knobs { visibility: VisMode::Grid(4), ..base }),
         ("visibility adaptive/2", Knobs { visibility: VisMode::Adaptive(2), ..base }),
         ("spec_sub 1", Knobs { spec_sub: 1, ..base }),
@@ -551,6 +554,7 @@ fn every_knob_means_the_same_on_both_backends() {
     // changes the shadows against the fixed light; sliding alone would not.
     let turns = [0.0f32, 0.0, 0.006, 0.012, 0.018, 0.08];
     let mut reference: Vec<relit::mvp::march::Image> = Vec::new();
+    let base_name = settings[0].0;
     for (name, knobs) in settings {
         let (lg, sg) = grid(&env, 20.0, knobs.spec_sub);
         let mut cpu = Renderer::new(p.clone(), knobs);
@@ -570,7 +574,7 @@ fn every_knob_means_the_same_on_both_backends() {
                 bk.read_view(0, out).unwrap();
             }
             assert_frames_agree(&format!("{name}, frame {j}"), &b, &a);
-            if name == "default" {
+            if name == base_name {
                 reference.push(a.clone());
             } else {
                 changed |= a.rgba != reference[j].rgba;
@@ -580,7 +584,7 @@ fn every_knob_means_the_same_on_both_backends() {
         let c = Backend::cache(&cpu);
         assert_eq!((c.pose_hits, c.feature_hits, c.colour_hits), (1, 1, 1), "{name}: the repeat hits every cache");
         // cull only saves work (its image is the same by design); the rest change the picture.
-        assert!(changed || name == "default" || name == "cull off", "{name}: the knob changed nothing");
+        assert!(changed || name == base_name || name == "cull off", "{name}: the knob changed nothing");
         eprintln!("{name}: both backends agree over {} frames", turns.len());
     }
 }
