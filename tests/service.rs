@@ -212,6 +212,47 @@ async fn overload_and_auth() {
     drop(tx);
 }
 
+/// One client (one peer address) may hold at most `max_sessions_per_client` sessions: the next
+/// is refused RESOURCE_EXHAUSTED naming the flag, while the server has room for others; once
+/// the client closes one, it may open another.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn one_client_holds_at_most_its_share_of_sessions() {
+    let s = start(Config { max_sessions_per_client: 1, ..config() }).await;
+    let subj = Subject::default_subject();
+    let mut client = RelitClient::connect(s.addr.clone()).await.unwrap();
+    let (tx, rx) = tokio::sync::mpsc::channel(4);
+    tx.send(StreamRequest { msg: Some(Msg::Open(open())) }).await.unwrap();
+    let held = client.stream(ReceiverStream::new(rx)).await.unwrap();
+    let e = session(&s.addr, open(), vec![moving_frame(&subj, 0)], None).await.unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    assert!(e.message().contains("--max-sessions-per-client") && e.message().contains("is 1"), "{}", e.message());
+    let text = relit::server::metrics_handle().render();
+    assert!(text.contains("reason=\"per_client\""), "the refusal is counted");
+    // The unary Render counts against the same share.
+    let e = client
+        .render(proto::RenderRequest { open: Some(open()), frame: Some(moving_frame(&subj, 1)) })
+        .await
+        .unwrap_err();
+    assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+    // Closing the held session frees the client's share.
+    drop(tx);
+    drop(held);
+    let mut ok = None;
+    for _ in 0..100 {
+        match session(&s.addr, open(), vec![moving_frame(&subj, 2)], None).await {
+            Ok(r) => {
+                ok = Some(r);
+                break;
+            }
+            Err(e) => {
+                assert_eq!(e.code(), Code::ResourceExhausted, "{}", e.message());
+                tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+            }
+        }
+    }
+    assert_eq!(ok.expect("admitted once the first session closed").len(), 1);
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn unary_render_and_subject_list() {
     let s = start(config()).await;

@@ -332,6 +332,9 @@ impl Spawned {
             .args(["serve", "--listen", &format!("127.0.0.1:{port}"), "--metrics-listen", "off"])
             .args(["--workers", &o.workers.to_string(), "--max-batch", &o.max_batch.to_string()])
             .args(["--max-queue-delay-ms", &o.max_queue_delay_ms.to_string()])
+            // Every simulated client connects from this host: the per-client share is the
+            // server-wide cap here, so sessions are limited as distinct clients would be.
+            .args(["--max-sessions-per-client", "16"])
             .args(o.max_load.map(|l| ["--max-load".to_string(), l.to_string()]).into_iter().flatten())
             .env("RELIT_LOG", std::env::var("RELIT_LOG").unwrap_or_else(|_| "warn".into()))
             .stdin(std::process::Stdio::null())

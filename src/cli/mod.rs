@@ -576,6 +576,11 @@ pub struct ServeArgs {
     pub web_allowed_host: Vec<String>,
     #[arg(long, env = "RELIT_MAX_SESSIONS", default_value_t = 16)]
     pub max_sessions: usize,
+    /// Most sessions one client (peer address) may hold open at once; more are refused
+    /// RESOURCE_EXHAUSTED.
+    #[arg(long, env = "RELIT_MAX_SESSIONS_PER_CLIENT", default_value_t = 8,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_sessions_per_client: u32,
     /// Close a stream that sends no message for this many seconds (DEADLINE_EXCEEDED),
     /// freeing its session slot.
     #[arg(long, env = "RELIT_IDLE_TIMEOUT_S", default_value_t = 10.0)]
@@ -1324,6 +1329,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 idle_timeout: std::time::Duration::from_secs_f64(a.idle_timeout_s),
                 max_load: a.max_load,
                 max_sessions: a.max_sessions,
+                max_sessions_per_client: a.max_sessions_per_client as usize,
                 token: a.token.clone(),
                 job_dir: Some(job_dir),
                 job_limits: crate::server::jobs::JobLimits {

@@ -36,6 +36,9 @@ use tonic::{Request, Response, Status, Streaming};
 #[derive(Clone, Debug)]
 pub struct Config {
     pub max_sessions: usize,
+    /// Most sessions open at once from one client (its peer address: every token holder
+    /// shares the one token, so the address is what tells clients apart).
+    pub max_sessions_per_client: usize,
     /// Require `authorization: Bearer <token>` when set.
     pub token: Option<String>,
     /// Tiers prepared before the server reports SERVING.
@@ -78,6 +81,7 @@ impl Default for Config {
     fn default() -> Self {
         Config {
             max_sessions: 16,
+            max_sessions_per_client: 8,
             token: None,
             warm_tiers: vec![Tier::Lite],
             job_dir: None,
@@ -116,6 +120,9 @@ pub struct State {
     pub subjects: Vec<Arc<Subject>>,
     prepared: Mutex<HashMap<(String, Tier), PreparedCell>>,
     sessions: AtomicUsize,
+    /// Open sessions per client address (entries leave at 0, so it holds at most
+    /// `max_sessions` addresses).
+    per_client: Mutex<HashMap<std::net::IpAddr, usize>>,
     config: Config,
     /// Becomes true when the server starts shutting down.
     stopping: tokio::sync::watch::Receiver<bool>,
@@ -145,6 +152,7 @@ impl State {
             subjects,
             prepared: Mutex::new(HashMap::new()),
             sessions: AtomicUsize::new(0),
+            per_client: Default::default(),
             config,
             stopping,
             uploads,
@@ -247,10 +255,35 @@ impl State {
         .cloned()
     }
 
-    fn acquire(self: &Arc<Self>) -> Result<SessionPermit, Status> {
+    /// A session slot for a client at `peer` (None: the transport did not say, and only the
+    /// server-wide cap applies): within `max_sessions` and `max_sessions_per_client`.
+    fn acquire(self: &Arc<Self>, peer: Option<std::net::IpAddr>) -> Result<SessionPermit, Status> {
+        if let Some(ip) = peer {
+            let mut per = self.per_client.lock().expect("lock");
+            let n = per.entry(ip).or_insert(0);
+            if *n >= self.config.max_sessions_per_client {
+                let open = *n;
+                if open == 0 {
+                    per.remove(&ip);
+                }
+                metrics::counter!("relit_sessions_refused_total", "reason" => "per_client").increment(1);
+                return Err(Status::resource_exhausted(format!(
+                    "{open} sessions are open from this client ({ip}), the most one client may hold \
+                     (--max-sessions-per-client) is {}",
+                    self.config.max_sessions_per_client
+                )));
+            }
+            *n += 1;
+        }
+        let release = |state: &State| {
+            if let Some(ip) = peer {
+                state.release_client(ip);
+            }
+        };
         let n = self.sessions.fetch_add(1, Ordering::SeqCst);
         if n >= self.config.max_sessions {
             self.sessions.fetch_sub(1, Ordering::SeqCst);
+            release(self);
             metrics::counter!("relit_sessions_refused_total", "reason" => "max_sessions").increment(1);
             return Err(Status::resource_exhausted(format!(
                 "{} sessions are open, the maximum is {}",
@@ -258,17 +291,30 @@ impl State {
             )));
         }
         metrics::gauge!("relit_sessions_active").set((n + 1) as f64);
-        Ok(SessionPermit(self.clone()))
+        Ok(SessionPermit(self.clone(), peer))
+    }
+
+    fn release_client(&self, ip: std::net::IpAddr) {
+        let mut per = self.per_client.lock().expect("lock");
+        if let Some(n) = per.get_mut(&ip) {
+            *n = n.saturating_sub(1);
+            if *n == 0 {
+                per.remove(&ip);
+            }
+        }
     }
 }
 
-/// Counts an open session; dropping it closes the session.
-struct SessionPermit(Arc<State>);
+/// Counts an open session (and its client's); dropping it closes the session.
+struct SessionPermit(Arc<State>, Option<std::net::IpAddr>);
 
 impl Drop for SessionPermit {
     fn drop(&mut self) {
         let n = self.0.sessions.fetch_sub(1, Ordering::SeqCst) - 1;
         metrics::gauge!("relit_sessions_active").set(n as f64);
+        if let Some(ip) = self.1 {
+            self.0.release_client(ip);
+        }
     }
 }
 
@@ -285,11 +331,12 @@ impl Service {
     async fn session(
         &self,
         open: proto::OpenSession,
+        peer: Option<std::net::IpAddr>,
         mut inbound: impl Stream<Item = Result<proto::StreamRequest, Status>> + Send + Unpin + 'static,
     ) -> Result<mpsc::Receiver<Result<proto::StreamReply, Status>>, Status> {
         let valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
-        let permit = self.state.acquire()?;
+        let permit = self.state.acquire(peer)?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         // Loaded once per (subject, tier, weights) per process; later sessions share it.
         let model = validate::colour_model(&valid, &prepared)?;
@@ -667,6 +714,7 @@ impl Relit for Service {
     type StreamStream = ReplyStream;
 
     async fn stream(&self, req: Request<Streaming<proto::StreamRequest>>) -> Result<Response<ReplyStream>, Status> {
+        let peer = req.remote_addr().map(|a| a.ip());
         let mut inbound = req.into_inner();
         // The first message must come within the idle timeout too.
         let idle = self.state.config.idle_timeout;
@@ -683,7 +731,7 @@ impl Relit for Service {
         let Some(Msg::Open(open)) = first.msg else {
             return Err(Status::invalid_argument("the first message must be `open`"));
         };
-        let rx = self.session(open, inbound).await?;
+        let rx = self.session(open, peer, inbound).await?;
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
     }
 
@@ -691,7 +739,8 @@ impl Relit for Service {
 
     async fn subscribe(&self, req: Request<proto::OpenSession>) -> Result<Response<ReplyStream>, Status> {
         let (tx, rx) = mpsc::channel::<Result<proto::StreamRequest, Status>>(8);
-        let replies = self.session(req.into_inner(), tokio_stream::wrappers::ReceiverStream::new(rx)).await?;
+        let peer = req.remote_addr().map(|a| a.ip());
+        let replies = self.session(req.into_inner(), peer, tokio_stream::wrappers::ReceiverStream::new(rx)).await?;
         let id = web_session_id();
         self.state.pushed.lock().expect("lock").insert(id.clone(), tx);
         // The id leaves the table when the reply stream is dropped (the session's end).
@@ -717,12 +766,13 @@ impl Relit for Service {
         Ok(Response::new(proto::PushReply {}))
     }
     async fn render(&self, req: Request<proto::RenderRequest>) -> Result<Response<proto::StreamReply>, Status> {
+        let peer = req.remote_addr().map(|a| a.ip());
         let r = req.into_inner();
         let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
         let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
         let valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
-        let _permit = self.state.acquire()?;
+        let _permit = self.state.acquire(peer)?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
         let model = validate::colour_model(&valid, &prepared)?;
