@@ -303,10 +303,14 @@ async fn fetch(addr: &str, id: &str) -> Vec<u8> {
     let mut c = proto::jobs_client::JobsClient::connect(addr.to_string()).await.unwrap();
     let mut s = c.fetch(proto::JobRef { id: id.into() }).await.unwrap().into_inner();
     let mut out = Vec::new();
+    let mut total = None;
     while let Some(ch) = s.message().await.unwrap() {
         assert_eq!(ch.offset as usize, out.len());
+        assert!(ch.data.len() <= relit::server::jobs::FETCH_CHUNK && !ch.data.is_empty(), "{} bytes", ch.data.len());
+        assert_eq!(*total.get_or_insert(ch.total), ch.total, "every chunk names the same total");
         out.extend(ch.data);
     }
+    assert_eq!(Some(out.len() as u64), total, "the chunks add up to the total");
     out
 }
 

@@ -828,6 +828,9 @@ pub struct JobService {
 }
 
 type JobStream = std::pin::Pin<Box<dyn tokio_stream::Stream<Item = Result<proto::Job, Status>> + Send>>;
+/// Bytes per Fetch chunk.
+pub const FETCH_CHUNK: usize = 64 * 1024;
+
 type ChunkStream = std::pin::Pin<Box<dyn tokio_stream::Stream<Item = Result<proto::ResultChunk, Status>> + Send>>;
 
 #[tonic::async_trait]
@@ -860,22 +863,54 @@ impl proto::jobs_server::Jobs for JobService {
         });
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(out))))
     }
+    /// The result, streamed from disk in chunks of [`FETCH_CHUNK`] bytes: at most a few
+    /// chunks are in memory per call (the channel's capacity), however large the result. The
+    /// open file stays readable if the job is swept meanwhile (results are replaced by
+    /// rename, never rewritten in place).
     async fn fetch(&self, req: Request<proto::JobRef>) -> Result<Response<ChunkStream>, Status> {
         let path = self.jobs.result_path(&req.into_inner().id)?;
+        let unreadable = |path: &Path, e: std::io::Error| {
+            tracing::error!("reading {}: {e}", path.display());
+            Status::internal(format!("the job's result could not be read: {}", e.kind()))
+        };
         let p = path.clone();
-        let data = tokio::task::spawn_blocking(move || std::fs::read(p))
-            .await
-            .map_err(|e| Status::internal(e.to_string()))?
-            .map_err(|e| {
-                tracing::error!("reading {}: {e}", path.display());
-                Status::internal(format!("the job's result could not be read: {}", e.kind()))
-            })?;
-        let total = data.len() as u64;
-        let chunks: Vec<Result<proto::ResultChunk, Status>> = data
-            .chunks(64 * 1024)
-            .enumerate()
-            .map(|(i, c)| Ok(proto::ResultChunk { offset: (i * 64 * 1024) as u64, total, data: c.to_vec() }))
-            .collect();
-        Ok(Response::new(Box::pin(tokio_stream::iter(chunks))))
+        let opened = tokio::task::spawn_blocking(move || {
+            let f = std::fs::File::open(&p)?;
+            let total = f.metadata()?.len();
+            Ok::<_, std::io::Error>((f, total))
+        })
+        .await
+        .map_err(|e| Status::internal(e.to_string()))?;
+        let (file, total) = opened.map_err(|e| unreadable(&path, e))?;
+        let (tx, rx) = tokio::sync::mpsc::channel::<Result<proto::ResultChunk, Status>>(4);
+        tokio::spawn(async move {
+            let mut file = Some(file);
+            let mut offset = 0u64;
+            while offset < total {
+                let want = FETCH_CHUNK.min((total - offset) as usize);
+                // Each chunk read on the blocking pool; no thread waits on a slow client.
+                let mut f = file.take().expect("the file is handed back after each read");
+                let read = tokio::task::spawn_blocking(move || {
+                    let mut data = vec![0u8; want];
+                    let r = std::io::Read::read_exact(&mut f, &mut data);
+                    (f, r.map(|_| data))
+                })
+                .await;
+                let chunk = match read {
+                    Ok((f, Ok(data))) => {
+                        file = Some(f);
+                        Ok(proto::ResultChunk { offset, total, data })
+                    }
+                    Ok((_, Err(e))) => Err(unreadable(&path, e)),
+                    Err(e) => Err(Status::internal(e.to_string())),
+                };
+                let failed = chunk.is_err();
+                if tx.send(chunk).await.is_err() || failed {
+                    return; // the client left, or the read failed (and was sent)
+                }
+                offset += want as u64;
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
     }
 }
