@@ -234,6 +234,26 @@ impl State {
             .map_err(|e| Status::internal(format!("validating `open` stopped: {e}")))?
     }
 
+    /// [`validate::frame`] for a stream's frame: on the calling task when the frame keeps
+    /// the session's envmap (cheap), on the blocking pool with the `open` validations' turns
+    /// when it carries one (a preset's first build takes a while).
+    async fn validate_frame(
+        self: &Arc<Self>,
+        f: &proto::Frame,
+        open: &validate::ValidOpen,
+        subject: &Arc<Subject>,
+    ) -> Result<(validate::ValidFrame, Vec<String>), validate::Invalid> {
+        if f.envmap.is_none() {
+            return validate::frame(f, open, subject, &self.uploads);
+        }
+        let stopping = || validate::Invalid::new("frame", "was not validated: the server is stopping");
+        let _turn = self.validations.acquire().await.map_err(|_| stopping())?;
+        let (state, f, open, subject) = (self.clone(), f.clone(), open.clone(), subject.clone());
+        tokio::task::spawn_blocking(move || validate::frame(&f, &open, &subject, &state.uploads))
+            .await
+            .map_err(|_| stopping())?
+    }
+
     /// Validations of `open` running at once.
     pub const VALIDATIONS: usize = 2;
 
@@ -388,7 +408,7 @@ impl Service {
                     };
                     // A bad frame gets a reply carrying its error; the stream goes on.
                     let res = match msg.msg {
-                        Some(Msg::Frame(f)) => match validate::frame(&f, &open, &subject, &state.uploads) {
+                        Some(Msg::Frame(f)) => match state.validate_frame(&f, &open, &subject).await {
                             Ok((mut vf, clamped)) => {
                                 if !clamped.is_empty() {
                                     tracing::debug!(seq = vf.seq, "clamped: {}", clamped.join("; "));
