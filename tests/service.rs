@@ -466,31 +466,56 @@ async fn tls_serves_clients_that_trust_the_certificate() {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let port = listener.local_addr().unwrap().port();
     let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    // The web viewer's listener serves TLS too when the service does.
+    let web = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let web_port = web.local_addr().unwrap().port();
     let cfg = Config { tls: Some((cert_pem.clone().into_bytes(), key_pem.into_bytes())), ..config() };
-    tokio::spawn(serve_on(listener, vec![Arc::new(Subject::default_subject())], cfg, async {
-        let _ = rx.await;
-    }));
-    let tls = tonic::transport::ClientTlsConfig::new()
-        .ca_certificate(tonic::transport::Certificate::from_pem(cert_pem))
-        .domain_name("localhost");
-    let endpoint =
-        tonic::transport::Channel::from_shared(format!("https://127.0.0.1:{port}")).unwrap().tls_config(tls).unwrap();
-    let mut channel = None;
-    for _ in 0..100 {
-        if let Ok(c) = endpoint.connect().await {
-            channel = Some(c);
-            break;
+    tokio::spawn(relit::server::serve_on_with_web(
+        listener,
+        Some(web),
+        vec![Arc::new(Subject::default_subject())],
+        cfg,
+        async {
+            let _ = rx.await;
+        },
+    ));
+    for p in [port, web_port] {
+        let tls = tonic::transport::ClientTlsConfig::new()
+            .ca_certificate(tonic::transport::Certificate::from_pem(cert_pem.clone()))
+            .domain_name("localhost");
+        let endpoint =
+            tonic::transport::Channel::from_shared(format!("https://127.0.0.1:{p}")).unwrap().tls_config(tls).unwrap();
+        let mut channel = None;
+        for _ in 0..100 {
+            if let Ok(c) = endpoint.connect().await {
+                channel = Some(c);
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(20)).await;
         }
-        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+        let mut client = RelitClient::new(channel.expect("TLS connection"));
+        let l = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap().into_inner();
+        assert_eq!(l.subjects[0].name, "default", "port {p}");
+        // A plaintext client is refused.
+        let plain = tonic::transport::Channel::from_shared(format!("http://127.0.0.1:{p}")).unwrap().connect().await;
+        if let Ok(ch) = plain {
+            assert!(RelitClient::new(ch).list_subjects(proto::ListSubjectsRequest {}).await.is_err(), "port {p}");
+        }
     }
-    let mut client = RelitClient::new(channel.expect("TLS connection"));
-    let l = client.list_subjects(proto::ListSubjectsRequest {}).await.unwrap().into_inner();
-    assert_eq!(l.subjects[0].name, "default");
-    // A plaintext client is refused.
-    let plain = tonic::transport::Channel::from_shared(format!("http://127.0.0.1:{port}")).unwrap().connect().await;
-    if let Ok(ch) = plain {
-        assert!(RelitClient::new(ch).list_subjects(proto::ListSubjectsRequest {}).await.is_err());
-    }
+    // Over HTTP/2 the web listener checks `:authority` as it checks `Host` over HTTP/1.1.
+    let tls = tonic::transport::ClientTlsConfig::new()
+        .ca_certificate(tonic::transport::Certificate::from_pem(cert_pem.clone()))
+        .domain_name("localhost");
+    let rebound = tonic::transport::Channel::from_shared(format!("https://127.0.0.1:{web_port}"))
+        .unwrap()
+        .origin(format!("https://evil.example:{web_port}").parse().unwrap())
+        .tls_config(tls)
+        .unwrap()
+        .connect()
+        .await
+        .unwrap();
+    let e = RelitClient::new(rebound).list_subjects(proto::ListSubjectsRequest {}).await.unwrap_err();
+    assert!(e.message().contains("421"), "{e:?}");
     drop(stop);
 }
 

@@ -645,7 +645,8 @@ pub struct ServeArgs {
     /// Keep at most this many MiB of ended jobs' results (the oldest ended are removed first).
     #[arg(long, env = "RELIT_JOB_RETENTION_MIB", default_value_t = 4096)]
     pub job_retention_mib: u64,
-    /// TLS certificate chain (PEM); with --tls-key the server speaks TLS.
+    /// TLS certificate chain (PEM); with --tls-key the server speaks TLS (on the gRPC
+    /// listener and the web viewer's).
     #[arg(long, env = "RELIT_TLS_CERT", requires = "tls_key")]
     pub tls_cert: Option<PathBuf>,
     /// TLS private key (PEM).

@@ -574,13 +574,22 @@ impl Service {
 
 /// The transport limits every listener gets (`Config::max_streams_per_connection`, keep-alive,
 /// request timeout).
-fn transport(config: &Config) -> tonic::transport::Server {
-    tonic::transport::Server::builder()
+/// Every listener's transport: its limits, and TLS when the server has a certificate (the
+/// gRPC listener and the web viewer's alike).
+fn transport(config: &Config) -> Result<tonic::transport::Server, tonic::transport::Error> {
+    let builder = tonic::transport::Server::builder()
         .max_concurrent_streams(Some(config.max_streams_per_connection))
         .http2_keepalive_interval(Some(config.keepalive))
         .http2_keepalive_timeout(Some(std::time::Duration::from_secs(20)))
         .tcp_keepalive(Some(config.keepalive))
-        .timeout(config.request_timeout)
+        .timeout(config.request_timeout);
+    match &config.tls {
+        Some((cert, key)) => {
+            let identity = tonic::transport::Identity::from_pem(cert, key);
+            builder.tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))
+        }
+        None => Ok(builder),
+    }
 }
 
 /// Accepted connections, at most `max` open at once: the next is not accepted (it waits in
@@ -1035,7 +1044,7 @@ pub async fn serve_on_with_web(
         }
         let hosts = web::allowed_hosts(web.local_addr()?, &config.web_allowed_hosts);
         let routes = web::routes(routes, state.clone(), config.token.clone(), hosts);
-        let (web_transport, web_connections) = (transport(&config), config.max_connections);
+        let (web_transport, web_connections) = (transport(&config)?, config.max_connections);
         let stop = stop_rx.clone();
         tokio::spawn(async move {
             let incoming = capped(web, web_connections);
@@ -1054,12 +1063,7 @@ pub async fn serve_on_with_web(
         });
     }
     let incoming = capped(listener, config.max_connections);
-    let mut builder = transport(&config);
-    if let Some((cert, key)) = &config.tls {
-        let identity = tonic::transport::Identity::from_pem(cert, key);
-        builder = builder.tls_config(tonic::transport::ServerTlsConfig::new().identity(identity))?;
-    }
-    builder
+    transport(&config)?
         .layer(telemetry::CountLayer)
         .add_service(health)
         .add_service(reflection)
@@ -1143,7 +1147,8 @@ pub async fn serve(
     let web = match web_addr {
         Some(a) => {
             let (l, at) = bind("web-listen", a).await?;
-            println!("browser viewer on http://{at}/ (gRPC-Web beside it)");
+            let scheme = if config.tls.is_some() { "https" } else { "http" };
+            println!("browser viewer on {scheme}://{at}/ (gRPC-Web beside it)");
             Some(l)
         }
         None => None,

@@ -58,8 +58,8 @@ pub fn allowed_hosts(addr: std::net::SocketAddr, extra: &[String]) -> Vec<String
     v
 }
 
-/// Refuse a request whose `Host` is not one the listener answers to (421), where there is a
-/// list to check against.
+/// Refuse a request whose `Host` (or HTTP/2 `:authority`) is not one the listener answers to
+/// (421), where there is a list to check against.
 async fn check_host(
     axum::extract::State(allowed): axum::extract::State<Arc<Vec<String>>>,
     req: axum::extract::Request,
@@ -67,7 +67,15 @@ async fn check_host(
 ) -> axum::response::Response {
     use axum::response::IntoResponse;
     if !allowed.is_empty() {
-        let host = req.headers().get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("").to_ascii_lowercase();
+        // HTTP/1.1 names the host in `Host`; HTTP/2 (a browser over TLS) in `:authority`,
+        // which arrives as the URI's authority.
+        let host = req
+            .headers()
+            .get(header::HOST)
+            .and_then(|h| h.to_str().ok())
+            .or_else(|| req.uri().authority().map(|a| a.as_str()))
+            .unwrap_or("")
+            .to_ascii_lowercase();
         let bare = host.rsplit_once(':').map_or(host.as_str(), |(h, _)| h);
         if !allowed.iter().any(|a| *a == host || *a == bare) {
             let msg = format!(
