@@ -22,7 +22,6 @@ pub mod gpu;
 pub mod math;
 pub mod mvp;
 pub mod nn;
-pub mod scene;
 pub mod server;
 pub mod silhouette;
 pub mod subject;

@@ -23,7 +23,7 @@ use relit::envmap::procedural;
 use relit::features::visibility::{HandRays, Tracer, VisDirections, Visibility};
 use relit::features::PLANES;
 use relit::frame::{physics_colour, Knobs, Renderer};
-use relit::gpu::frame::{GpuHand, Kernels, Vis};
+use relit::gpu::backend::{GpuHand, Kernels, Vis};
 use relit::gpu::visibility::{Occluders, SceneBins};
 use relit::gpu::{Gpu, POISON};
 use relit::math::{Rng, Side};
@@ -52,7 +52,7 @@ fn gpu() -> Option<(Arc<Gpu>, &'static Arc<Kernels>)> {
 /// hands' triangles).
 fn gpu_hand(g: &Gpu, k: &Kernels, p: &relit::frame::Prepared, i: usize) -> (SceneBins, GpuHand) {
     let max_tris = p.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
-    let bins = SceneBins::new(g, &k.visibility_bin, max_tris, relit::gpu::frame::MAX_CELLS, 512);
+    let bins = SceneBins::new(g, &k.visibility_bin, max_tris, relit::gpu::backend::MAX_CELLS, 512);
     let h = GpuHand::new(g, k, p, i, &bins).unwrap();
     (bins, h)
 }
@@ -178,7 +178,7 @@ fn gpu_features_match_the_renderer_frame() {
     let s = subject();
     let sk = &s.hand(Side::Right).unwrap().skeleton;
     let pose = Pose::sample(&mut Rng::new(77), sk);
-    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], 20.0);
+    let scene = relit::frame::scene::arrange(&s, &[(Side::Right, pose)], 20.0);
     let env = procedural::from_name("sky").unwrap();
     let (lg, sg) = grid(&env, 0.0, 2);
     let eye = Vec3A::new(0.05, 0.1, 0.45);
@@ -285,7 +285,7 @@ fn visibility_matches_cpu() {
             })
             .collect();
         let _ = sk;
-        let scene = relit::scene::arrange(&s, &hands, 0.0);
+        let scene = relit::frame::scene::arrange(&s, &hands, 0.0);
         // Interpenetrating when two: pull them together.
         let mut scene = scene;
         if scene.len() == 2 {
@@ -368,7 +368,7 @@ fn whole_frame_colour_with_gpu_visibility_matches_cpu() {
     let s = subject();
     let sk = &s.hand(Side::Right).unwrap().skeleton;
     let pose = Pose::sample(&mut Rng::new(91), sk);
-    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], -30.0);
+    let scene = relit::frame::scene::arrange(&s, &[(Side::Right, pose)], -30.0);
     let env = procedural::random(0xf00d, 64);
     let (lg, sg) = grid(&env, 0.0, 2);
     let eye = Vec3A::new(-0.1, 0.05, 0.5);
@@ -430,13 +430,13 @@ fn whole_frame_on_the_device_matches_the_cpu_render() {
                 (side, Pose::sample(&mut Rng::new(900 + case * 3 + side as u64), &s.hand(side).unwrap().skeleton))
             })
             .collect();
-        let scene = relit::scene::arrange(&s, &hands, 0.0);
-        let cam = relit::scene::camera_preset(cam_name, &s, &scene, 83, 61).unwrap();
+        let scene = relit::frame::scene::arrange(&s, &hands, 0.0);
+        let cam = relit::frame::scene::camera_preset(cam_name, &s, &scene, 83, 61).unwrap();
         let knobs = Knobs { cull, ..Knobs::default() };
         let mut r = Renderer::new(p.clone(), knobs);
         r.render(&scene, &lg, &sg, &cam).unwrap();
         let want = r.image.clone();
-        let mut f = relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 128 * 128).unwrap();
+        let mut f = relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 128 * 128).unwrap();
         f.poison();
         let tm = relit::encode::ToneMap::default();
         f.render(&scene, &lg, &sg, &cam, cam.position(), tm, None).unwrap();
@@ -547,8 +547,8 @@ fn every_knob_means_the_same_on_both_backends() {
         (Side::Right, Pose::sample(&mut Rng::new(4242), &s.hand(Side::Right).unwrap().skeleton)),
         (Side::Left, Pose::sample(&mut Rng::new(4243), &s.hand(Side::Left).unwrap().skeleton)),
     ];
-    let start = relit::scene::arrange(&s, &hands, 15.0);
-    let cam = relit::scene::camera_preset("front", &s, &start, 72, 56).unwrap();
+    let start = relit::frame::scene::arrange(&s, &hands, 15.0);
+    let cam = relit::frame::scene::camera_preset("front", &s, &start, 72, 56).unwrap();
     // Frames: a start, a repeat (caches hit), then the right hand turning by small steps
     // (≤ ~1 mm at the fingertips each) and one large one; the left hand slides. Turning
     // changes the shadows against the fixed light; sliding alone would not.
@@ -558,7 +558,7 @@ fn every_knob_means_the_same_on_both_backends() {
     for (name, knobs) in settings {
         let (lg, sg) = grid(&env, 20.0, knobs.spec_sub);
         let mut cpu = Renderer::new(p.clone(), knobs);
-        let mut gpu = relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 72 * 56).unwrap();
+        let mut gpu = relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 72 * 56).unwrap();
         gpu.poison();
         let (mut a, mut b) = (relit::mvp::march::Image::default(), relit::mvp::march::Image::default());
         let mut changed = false;
@@ -600,10 +600,11 @@ fn gpu_visibility_reuse_follows_the_schedule() {
     let s = subject();
     let (lg, sg) = grid(&procedural::from_name("sky").unwrap(), 0.0, 2);
     let hands = [(Side::Right, Pose::preset("fist", Side::Right).unwrap())];
-    let start = relit::scene::arrange(&s, &hands, 0.0);
-    let cam = relit::scene::camera_preset("three-quarter", &s, &start, 64, 64).unwrap();
+    let start = relit::frame::scene::arrange(&s, &hands, 0.0);
+    let cam = relit::frame::scene::camera_preset("three-quarter", &s, &start, 64, 64).unwrap();
     let knobs = Knobs { vis_every: 4, ..Knobs::default() };
-    let new_gpu = |knobs| relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 64 * 64).unwrap();
+    let new_gpu =
+        |knobs| relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 64 * 64).unwrap();
     let mut cpu = Renderer::new(p.clone(), knobs);
     let (mut gpu, mut exact) = (new_gpu(knobs), new_gpu(Knobs::default()));
     let (mut a, mut b, mut e) = Default::default();
@@ -726,13 +727,13 @@ fn whole_student_frame_on_the_device_matches_the_cpu_render() {
         .iter()
         .map(|&side| (side, Pose::sample(&mut Rng::new(1234 + side as u64), &s.hand(side).unwrap().skeleton)))
         .collect();
-    let scene = relit::scene::arrange(&s, &hands, 15.0);
-    let cam = relit::scene::camera_preset("front", &s, &scene, 72, 72).unwrap();
+    let scene = relit::frame::scene::arrange(&s, &hands, 15.0);
+    let cam = relit::frame::scene::camera_preset("front", &s, &scene, 72, 72).unwrap();
     let mut r = Renderer::new(p.clone(), Knobs::default());
     r.model = Some(student.clone() as Arc<dyn relit::frame::ColourModel>);
     r.render(&scene, &lg, &sg, &cam).unwrap();
     let mut f =
-        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 72 * 72).unwrap();
+        relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 72 * 72).unwrap();
     f.set_student(Some(student.clone())).unwrap();
     f.poison();
     f.render(&scene, &lg, &sg, &cam, cam.position(), relit::encode::ToneMap::default(), None).unwrap();
@@ -761,22 +762,22 @@ fn stereo_and_batched_frames_match_the_cpu() {
     let env = procedural::random(0x57e0, 64);
     let (lg, sg) = grid(&env, 0.0, 2);
     let pose = Pose::sample(&mut Rng::new(31), &s.hand(Side::Right).unwrap().skeleton);
-    let scene = relit::scene::arrange(&s, &[(Side::Right, pose)], 0.0);
-    let left = relit::scene::camera_preset("three-quarter", &s, &scene, 48, 40).unwrap();
+    let scene = relit::frame::scene::arrange(&s, &[(Side::Right, pose)], 0.0);
+    let left = relit::frame::scene::camera_preset("three-quarter", &s, &scene, 48, 40).unwrap();
     let mut right = left;
     right.world_from_cam.translation += right.world_from_cam.matrix3.x_axis * 0.064;
     let eye = (left.position() + right.position()) * 0.5;
     let tm = relit::encode::ToneMap::default();
     let mut f =
-        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
+        relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
     f.poison();
     f.prepare(&scene, &lg, &sg, &[left, right], eye, tm).unwrap();
     // A second session's frame, physics colour of the left hand, batched with the first.
     let pose2 = Pose::sample(&mut Rng::new(32), &s.hand(Side::Left).unwrap().skeleton);
-    let scene2 = relit::scene::arrange(&s, &[(Side::Left, pose2)], 0.0);
-    let cam2 = relit::scene::camera_preset("front", &s, &scene2, 40, 48).unwrap();
+    let scene2 = relit::frame::scene::arrange(&s, &[(Side::Left, pose2)], 0.0);
+    let cam2 = relit::frame::scene::camera_preset("front", &s, &scene2, 40, 48).unwrap();
     let mut f2 =
-        relit::gpu::frame::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
+        relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
     f2.poison();
     f2.prepare(&scene2, &lg, &sg, &[cam2], cam2.position(), tm).unwrap();
     let mut enc = g.device.create_command_encoder(&Default::default());
@@ -820,7 +821,7 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
         .iter()
         .map(|&side| (side, Pose::sample(&mut Rng::new(77 + side as u64), &s.hand(side).unwrap().skeleton)))
         .collect();
-    let mut scene = relit::scene::arrange(&s, &hands, 0.0);
+    let mut scene = relit::frame::scene::arrange(&s, &hands, 0.0);
     for h in &mut scene {
         h.pose.root.translation.x *= 0.5;
     }
@@ -828,7 +829,7 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     // light loop.
     let env = procedural::uniform([0.5, 0.55, 0.6], 64);
     let lg = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, 1);
-    let cam = relit::scene::camera_preset("front", &s, &scene, 48, 48).unwrap();
+    let cam = relit::frame::scene::camera_preset("front", &s, &scene, 48, 48).unwrap();
     let share = 0.12;
     let mut gt = relit::gpu::teacher::GpuTeacher::new(g.clone(), (*k).clone(), p.clone(), &teacher, 48 * 48).unwrap();
     gt.frame.poison();
@@ -841,8 +842,8 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
         r.cells
     );
     // CPU: texel colours and the image.
-    let geoms = relit::nn::frame::Geoms::new(&p);
-    let fg = relit::nn::frame::FrameGeom::new(&p, &geoms, &scene).unwrap();
+    let geoms = relit::nn::geom::Geoms::new(&p);
+    let fg = relit::nn::geom::FrameGeom::new(&p, &geoms, &scene).unwrap();
     let (cells, _) = relit::nn::teacher::budget_cells(&lg, share);
     let lights = relit::nn::teacher::grid_lights(&lg, &cells);
     for (kk, &i) in fg.hands.iter().enumerate() {

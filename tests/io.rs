@@ -218,12 +218,12 @@ fn gltf_round_trip() {
     let back = bundle::load(&d.join("imported")).unwrap();
     let prepared =
         std::sync::Arc::new(relit::frame::Prepared::new(std::sync::Arc::new(back), relit::subject::Tier::Tiny));
-    let scene = relit::scene::arrange(
+    let scene = relit::frame::scene::arrange(
         &prepared.subject,
         &[(Side::Right, relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap())],
         0.0,
     );
-    let cam = relit::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
+    let cam = relit::frame::scene::camera_preset("front", &prepared.subject, &scene, 32, 32).unwrap();
     let (g, sg) = grid(&relit::envmap::procedural::from_name("sky").unwrap(), 0.0, 2);
     let mut r = relit::frame::Renderer::new(prepared, relit::frame::Knobs::default());
     r.render(&scene, &g, &sg, &cam).unwrap();

@@ -11,7 +11,7 @@ use relit::envmap::{procedural, LightGrid};
 use relit::frame::{fill_march_scene, MarchBuffers, SceneHand};
 use relit::math::{Rng, Side};
 use relit::mvp::march::{march, MarchParams};
-use relit::nn::frame::{FrameGeom, Geoms, LinearView};
+use relit::nn::geom::{FrameGeom, Geoms, LinearView};
 use relit::nn::inputs::{joint_input, upsample, upsample_adjoint, Light, JOINT_IN};
 use relit::nn::net::Net;
 use relit::nn::student::{inputs, Student, Variant};
@@ -27,7 +27,7 @@ fn dev() -> burn::tensor::Device {
 }
 
 fn two_hands() -> Vec<SceneHand> {
-    relit::scene::arrange(
+    relit::frame::scene::arrange(
         &subject(),
         &[
             (Side::Right, Pose::preset("relaxed", Side::Right).unwrap()),
@@ -48,7 +48,7 @@ fn linear_view_is_the_march_and_its_adjoint_is_its_transpose() {
     let geoms = Geoms::new(&p);
     let scene = two_hands();
     let fg = FrameGeom::new(&p, &geoms, &scene).unwrap();
-    let cam = relit::scene::camera_preset("front", &subject(), &scene, 48, 48).unwrap();
+    let cam = relit::frame::scene::camera_preset("front", &subject(), &scene, 48, 48).unwrap();
     let lv = LinearView::build(&fg, &p, &cam, 0.5);
     let n = p.spec.uv_res * p.spec.uv_res;
     let colour = random_colours(2 * n, 7);
@@ -707,8 +707,9 @@ fn shipped_networks_colour_the_default_subject() {
     let t = relit::nn::shipped::teacher(&p).expect("shipped teacher");
     assert_eq!(t.spec, teacher::spec(p.spec.uv_res));
     let model = relit::nn::shipped::student(&p).expect("shipped student");
-    let scene = relit::scene::arrange(&subject(), &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
-    let cam = relit::scene::camera_preset("front", &subject(), &scene, 64, 64).unwrap();
+    let scene =
+        relit::frame::scene::arrange(&subject(), &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::frame::scene::camera_preset("front", &subject(), &scene, 64, 64).unwrap();
     let env = procedural::from_name("sky").unwrap();
     let (g, sg) = grid(&env, 0.0, 2);
     let mut phys = relit::frame::Renderer::new(p.clone(), relit::frame::Knobs::default());
@@ -735,7 +736,7 @@ fn fast_decoder_matches_burn() {
     use relit::frame::ColourModel;
     let p = prepared(Tier::Lite);
     // Real inputs: both hands' features under a sky, one pose each.
-    let scene = relit::scene::arrange(
+    let scene = relit::frame::scene::arrange(
         &subject(),
         &[
             (Side::Right, Pose::preset("relaxed", Side::Right).unwrap()),

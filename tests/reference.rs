@@ -201,8 +201,8 @@ fn two_hands_three_quarter(size: u32) -> (RefScene, Camera) {
         .iter()
         .map(|&sd| (sd, Pose::sample(&mut relit::math::Rng::new(70 + sd as u64), &s.hand(sd).unwrap().skeleton)))
         .collect();
-    let scene = relit::scene::arrange(&s, &hands, 0.0);
-    let cam = relit::scene::camera_preset("three-quarter", &s, &scene, size, size).unwrap();
+    let scene = relit::frame::scene::arrange(&s, &hands, 0.0);
+    let cam = relit::frame::scene::camera_preset("three-quarter", &s, &scene, size, size).unwrap();
     let rh: Vec<_> = scene.iter().map(|h| (Arc::new(s.hand(h.side).unwrap().clone()), h.pose.clone())).collect();
     (RefScene::new(&rh), cam)
 }

@@ -1253,7 +1253,7 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
     let p = Arc::new(relit::frame::Prepared::new(Arc::new(Subject::default_subject()), Tier::Lite));
     let t = relit::nn::shipped::teacher(&p).unwrap();
     let s = &p.subject;
-    let hands = relit::scene::arrange(
+    let hands = relit::frame::scene::arrange(
         s,
         &[
             (Side::Right, relit::subject::pose::Pose::preset("relaxed", Side::Right).unwrap()),
@@ -1261,7 +1261,7 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
         ],
         10.0,
     );
-    let cam = relit::scene::camera_preset("front", s, &hands, 24, 24).unwrap();
+    let cam = relit::frame::scene::camera_preset("front", s, &hands, 24, 24).unwrap();
     let env = relit::envmap::procedural::from_name("sky:elev=30,azim=40").unwrap();
     let grid = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 15.0, 1);
     let render = |sums: &mut Vec<HandSums>, stop_after: usize, seen: &mut Vec<usize>| {

@@ -199,8 +199,8 @@ fn non_finite_and_negative_envmap_texels_are_clamped_and_counted() {
     let g = LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, 2);
     let sg = ShadingGrid::new(&g);
     let s = subject();
-    let hands = relit::scene::arrange(&s, &[(Side::Right, Pose::preset("open", Side::Right).unwrap())], 0.0);
-    let cam = relit::scene::camera_preset("front", &s, &hands, 24, 24).unwrap();
+    let hands = relit::frame::scene::arrange(&s, &[(Side::Right, Pose::preset("open", Side::Right).unwrap())], 0.0);
+    let cam = relit::frame::scene::camera_preset("front", &s, &hands, 24, 24).unwrap();
     let mut r = Renderer::new(p, Knobs::default());
     r.render(&hands, &g, &sg, &cam).unwrap();
     assert!(r.image.rgba.iter().flatten().all(|v| v.is_finite()));
@@ -212,8 +212,8 @@ fn non_finite_and_negative_envmap_texels_are_clamped_and_counted() {
 fn shipped_networks_are_scale_equivariant_in_whole_frames() {
     let p = prepared(Tier::Lite);
     let s = subject();
-    let hands = relit::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
-    let cam = relit::scene::camera_preset("three-quarter", &s, &hands, 32, 32).unwrap();
+    let hands = relit::frame::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::frame::scene::camera_preset("three-quarter", &s, &hands, 32, 32).unwrap();
     let env = procedural::from_name("sky:elev=25,azim=200").unwrap();
     let teacher = relit::nn::shipped::teacher(&p).unwrap();
     let mut r = Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(2), ..Knobs::default() });
@@ -283,8 +283,8 @@ fn envmaps_scale_or_are_refused_from_1e_minus_30_to_3e38() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = prepared(Tier::Lite);
     let s = subject();
-    let hands = relit::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
-    let cam = relit::scene::camera_preset("front", &s, &hands, 24, 24).unwrap();
+    let hands = relit::frame::scene::arrange(&s, &[(Side::Right, Pose::preset("relaxed", Side::Right).unwrap())], 0.0);
+    let cam = relit::frame::scene::camera_preset("front", &s, &hands, 24, 24).unwrap();
     let mut phys = Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(4), ..Knobs::default() });
     let mut student =
         Renderer::new(p.clone(), Knobs { visibility: relit::frame::VisMode::Grid(4), ..Knobs::default() });

@@ -6,10 +6,10 @@ use crate::camera::Camera;
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::{SceneBvh, VisDirections};
+use crate::frame::scene::{arrange, camera_preset};
 use crate::frame::{Knobs, Prepared, Renderer, SceneHand, Timings, VisMode};
 use crate::math::Side;
 use crate::mvp::march::Image;
-use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use serde::Serialize;
@@ -97,7 +97,7 @@ struct NetBench {
 /// change the time, so freshly initialised nets of the shipped architectures are timed.
 fn net_bench(prepared: &Prepared, scene: &[SceneHand], frames: usize) -> anyhow::Result<NetBench> {
     use crate::nn::{
-        frame::{FrameGeom, Geoms},
+        geom::{FrameGeom, Geoms},
         net::Net,
         student::{Inputs, Student, Variant},
         teacher,

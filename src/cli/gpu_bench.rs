@@ -6,11 +6,11 @@
 use crate::encode::ToneMap;
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
+use crate::frame::scene::{arrange, camera_preset};
 use crate::frame::{ColourModel, Knobs, Prepared, Renderer};
-use crate::gpu::frame::{GpuFrame, Kernels};
+use crate::gpu::backend::{GpuFrame, Kernels};
 use crate::gpu::{AdapterChoice, Gpu, Timer};
 use crate::math::Side;
-use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use serde::Serialize;
@@ -72,7 +72,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         (Tier::Paper, "paper, two hands", &two, 1, 1),
     ];
     let mut prepared: BTreeMap<&str, Arc<Prepared>> = BTreeMap::new();
-    let decoders = crate::gpu::frame::BatchDecoders::default();
+    let decoders = crate::gpu::backend::BatchDecoders::default();
     for (tier, label, scene, views, batch) in configs {
         let p = prepared.entry(tier.name()).or_insert_with(|| Arc::new(Prepared::new(subject.clone(), tier))).clone();
         let grid = LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, Knobs::default().spec_sub);

@@ -24,9 +24,9 @@ pub fn measure(tiers: &[Tier], random: usize, size: u32) -> anyhow::Result<(Vec<
             let first = cases.len();
             for (pname, pose) in &poses {
                 let hands: Vec<(Side, Pose)> = sides.iter().map(|&s| (s, pose(&subject, s))).collect();
-                let scene = crate::scene::arrange(&subject, &hands, 0.0);
+                let scene = crate::frame::scene::arrange(&subject, &hands, 0.0);
                 for camera in ["front", "three-quarter", "side"] {
-                    let cam = crate::scene::camera_preset(camera, &subject, &scene, size, size)?;
+                    let cam = crate::frame::scene::camera_preset(camera, &subject, &scene, size, size)?;
                     let Masks { march, truth, depth_offset: mut dz } = masks(&mut r, &subject, &scene, &cam)?;
                     let depth_mm = if dz.is_empty() {
                         0.0
@@ -127,8 +127,8 @@ pub fn run(a: &IouArgs) -> anyhow::Result<()> {
             };
             let pose = &poses(a.random).into_iter().find(|(n, _)| *n == worst.pose).expect("the pose").1;
             let hands: Vec<(Side, Pose)> = sides.iter().map(|&sd| (sd, pose(&subject, sd))).collect();
-            let scene = crate::scene::arrange(&subject, &hands, 0.0);
-            let cam = crate::scene::camera_preset(&worst.camera, &subject, &scene, a.size, a.size)?;
+            let scene = crate::frame::scene::arrange(&subject, &hands, 0.0);
+            let cam = crate::frame::scene::camera_preset(&worst.camera, &subject, &scene, a.size, a.size)?;
             let prepared = Arc::new(Prepared::new(Arc::new(subject.clone()), tier));
             let mut r = Renderer::new(prepared, Knobs { visibility: VisMode::Off, ..Knobs::default() });
             let Masks { march, truth, .. } = masks(&mut r, &subject, &scene, &cam)?;

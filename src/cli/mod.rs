@@ -10,9 +10,9 @@ pub mod trade;
 
 use crate::envmap::{procedural, Envmap, LightGrid};
 use crate::features::shading::ShadingGrid;
+use crate::frame::scene::{arrange, camera_preset, Hands};
 use crate::frame::{Prepared, Renderer, Timings};
 use crate::math::Side;
-use crate::scene::{arrange, camera_preset, Hands};
 use crate::subject::pose::{Pose, PoseFile};
 use crate::subject::{Subject, Tier};
 use anyhow::{bail, Context, Result};
@@ -1102,7 +1102,7 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
         }
         Some((g, k)) => {
             let px = (a.width * a.height) as usize;
-            let mut f = crate::gpu::frame::GpuFrame::new(Arc::new(g), Arc::new(k), prepared.clone(), knobs, px)?;
+            let mut f = crate::gpu::backend::GpuFrame::new(Arc::new(g), Arc::new(k), prepared.clone(), knobs, px)?;
             f.set_student(model.clone())?;
             Box::new(f)
         }

@@ -5,9 +5,9 @@
 
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
+use crate::frame::scene::{arrange, camera_preset};
 use crate::frame::{Knobs, Prepared, Renderer, SceneHand, Timings};
 use crate::math::Side;
-use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use anyhow::Result;

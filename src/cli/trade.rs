@@ -123,8 +123,8 @@ struct Case {
 /// A front view from half the framing distance: the fingertips and wrist leave the image,
 /// so frustum culling has primitives to leave out.
 fn close_up(subject: &Subject, scene: &[SceneHand], size: u32) -> Result<crate::camera::Camera> {
-    let mut cam = crate::scene::camera_preset("front", subject, scene, size, size)?;
-    let (lo, hi) = crate::scene::posed_bounds(subject, &scene[0]);
+    let mut cam = crate::frame::scene::camera_preset("front", subject, scene, size, size)?;
+    let (lo, hi) = crate::frame::scene::posed_bounds(subject, &scene[0]);
     let centre = glam::Vec3A::from((lo + hi) * 0.5);
     let fwd = -cam.world_from_cam.matrix3.z_axis;
     cam.world_from_cam.translation += fwd * (0.5 * cam.view_depth(centre));
@@ -178,9 +178,9 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     for (i, e) in test.iter().enumerate() {
         let (env, _) = crate::envmap::sets::from_spec(&e.spec)?;
         let pose = Pose::sample(&mut Rng::new(0x7a4d_e000 + i as u64), sk);
-        let scene = crate::scene::arrange(&subject, &[(Side::Right, pose.clone())], 0.0);
+        let scene = crate::frame::scene::arrange(&subject, &[(Side::Right, pose.clone())], 0.0);
         let camera = CAMERAS[i % CAMERAS.len()];
-        let cam = crate::scene::camera_preset(camera, &subject, &scene, a.size, a.size)?;
+        let cam = crate::frame::scene::camera_preset(camera, &subject, &scene, a.size, a.size)?;
         let hands = [(Arc::new(subject.hand(Side::Right).expect("right").clone()), scene[0].pose.clone())];
         let rs = RefScene::new(&hands);
         let lights = [Light::Env(Arc::new(EnvSampler::new(env.clone())))];
@@ -351,7 +351,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     let mut paper: Option<Arc<Prepared>> = None;
     let gpu = if a.gpu {
         let g = Arc::new(crate::gpu::Gpu::new(&crate::gpu::AdapterChoice::from_env()?)?);
-        let k = Arc::new(crate::gpu::frame::Kernels::new(&g)?);
+        let k = Arc::new(crate::gpu::backend::Kernels::new(&g)?);
         if !a.quiet {
             eprintln!(
                 "GPU column on {}{}",
@@ -396,7 +396,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let cam = if c.close {
                     case.close.0
                 } else {
-                    crate::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?
+                    crate::frame::scene::camera_preset(case.camera, &subject, &case.scene, c.size, c.size)?
                 };
                 let tg = Instant::now();
                 let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
@@ -472,7 +472,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let (mut lat, mut mt, mut mg, mut frame_mse) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for rep in 0..a.repeats + 1 {
             for case in &cases {
-                let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
+                let cam = crate::frame::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
                 let grid = LightGrid::from_envmap(&case.env, lite_env[0], lite_env[1], 0.0, knobs.spec_sub);
                 let sgrid = ShadingGrid::new(&grid);
                 r.clear_caches();
@@ -518,7 +518,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let mut lat = Vec::new();
         let (mut mt, mut mg) = (Vec::new(), Vec::new());
         for case in &cases {
-            let cam = crate::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
+            let cam = crate::frame::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
             let grid = LightGrid::from_envmap(&case.env, lite.spec.env[0], lite.spec.env[1], 0.0, 1);
             let mut img = Image::default();
             let t0 = Instant::now();
@@ -681,7 +681,7 @@ fn point(knob: &str, setting: &str, lat: &mut [f64], mt: &[Option<Metrics>], mg:
 #[allow(clippy::too_many_arguments)]
 fn gpu_latency(
     g: &Arc<crate::gpu::Gpu>,
-    k: &Arc<crate::gpu::frame::Kernels>,
+    k: &Arc<crate::gpu::backend::Kernels>,
     c: &Config,
     prepared: &Arc<Prepared>,
     student: Option<&Arc<crate::nn::infer::FastStudentModel>>,
@@ -690,7 +690,7 @@ fn gpu_latency(
     repeats: usize,
 ) -> Result<f64> {
     let px = (c.size * c.size) as usize;
-    let mut f = crate::gpu::frame::GpuFrame::new(g.clone(), k.clone(), prepared.clone(), c.knobs, px)?;
+    let mut f = crate::gpu::backend::GpuFrame::new(g.clone(), k.clone(), prepared.clone(), c.knobs, px)?;
     if c.student {
         f.set_student(student.cloned())?;
     }
@@ -700,7 +700,7 @@ fn gpu_latency(
             let cam = if c.close {
                 case.close.0
             } else {
-                crate::scene::camera_preset(case.camera, subject, &case.scene, c.size, c.size)?
+                crate::frame::scene::camera_preset(case.camera, subject, &case.scene, c.size, c.size)?
             };
             let t0 = Instant::now();
             let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);

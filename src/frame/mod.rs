@@ -8,7 +8,7 @@
 //!   (`vis_every`, `vis_tolerance`), visibility directions, feature and colour keys;
 //! - primitive placement and voxel fill ([`place`]);
 //! - the [`Backend`] trait, implemented by the CPU reference ([`cpu::Renderer`]) and by the
-//!   GPU frame (`crate::gpu::frame::GpuFrame`).
+//!   GPU frame (`crate::gpu::backend::GpuFrame`).
 //!
 //! Both backends plan each frame with the same [`state::FrameState`], so every knob means
 //! the same on both by construction; `docs/architecture.md` describes the data flow.
@@ -17,6 +17,7 @@ pub mod cpu;
 pub mod knobs;
 pub mod place;
 pub mod raster;
+pub mod scene;
 pub mod state;
 pub mod tier;
 

@@ -8,8 +8,8 @@
 //! `RELIT_ADAPTER` says otherwise (`discrete`, `integrated`, `software`, or part of the
 //! adapter's name); the backends are wgpu's (`WGPU_BACKEND=vulkan` narrows them).
 
+pub mod backend;
 pub mod encode;
-pub mod frame;
 pub mod infer;
 pub mod march;
 pub mod physics_colour;
@@ -85,13 +85,13 @@ impl GpuError {
 /// The device `--device` asks for: `Ok(None)` means render on the CPU (`cpu`, or `auto` when
 /// no hardware adapter opens: a software adapter is slower than the CPU path); `gpu` fails
 /// when no adapter opens. The adapter is the one `RELIT_ADAPTER` picks.
-pub fn open(choice: crate::frame::DeviceChoice) -> Result<Option<(Gpu, frame::Kernels)>, GpuError> {
+pub fn open(choice: crate::frame::DeviceChoice) -> Result<Option<(Gpu, backend::Kernels)>, GpuError> {
     use crate::frame::DeviceChoice;
     if choice == DeviceChoice::Cpu {
         return Ok(None);
     }
     let opened =
-        AdapterChoice::from_env().and_then(|c| Gpu::new(&c)).and_then(|g| frame::Kernels::new(&g).map(|k| (g, k)));
+        AdapterChoice::from_env().and_then(|c| Gpu::new(&c)).and_then(|g| backend::Kernels::new(&g).map(|k| (g, k)));
     match (choice, opened) {
         (DeviceChoice::Auto, Ok((g, _))) if g.is_software() => {
             tracing::info!(adapter = %g.describe(), "only a software GPU adapter: the CPU renders");

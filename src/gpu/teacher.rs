@@ -3,10 +3,10 @@
 //! per light and texel the light/view directions and transmittance, the network, the
 //! irradiance-weighted sum over the lights (Eq. 2), upsampled to the tier's texels, then the
 //! same fill, march and tone map as a student frame. The scene's opacity volumes and the
-//! texel frames are built on the CPU (`nn::frame::FrameGeom`) and uploaded once per render;
+//! texel frames are built on the CPU (`nn::geom::FrameGeom`) and uploaded once per render;
 //! lights go in chunks, one submission each, so a job can report progress and yield.
 
-use super::frame::{GpuFrame, Kernels};
+use super::backend::{GpuFrame, Kernels};
 use super::infer::GpuDecoder;
 use super::march::{GpuPrim, MarchCamera};
 use super::{bind_entry as e, groups, Gpu, GpuError};
@@ -15,7 +15,7 @@ use crate::envmap::grid::PARTS;
 use crate::envmap::LightGrid;
 use crate::frame::{Knobs, Prepared, SceneHand};
 use crate::mvp::march::{Image, MarchPrim};
-use crate::nn::frame::{FrameGeom, Geoms};
+use crate::nn::geom::{FrameGeom, Geoms};
 use crate::nn::infer::FastStudent;
 use crate::nn::inputs::{joint_features, Light, SHADOW_OFFSET_VOXELS};
 use crate::nn::teacher::{budget_cells, grid_lights, Teacher, TeacherRender};

@@ -10,7 +10,7 @@
 //! in brightness; this keeps every image's error on one scale). MSE is reported ×10³, PSNR
 //! against a peak of 1, SSIM on luminance with 7×7 box windows centred on hand pixels.
 
-use super::frame::{FrameGeom, Geoms, LinearView};
+use super::geom::{FrameGeom, Geoms, LinearView};
 use super::student::{inputs, Student, Variant};
 use super::teacher::Teacher;
 use crate::capture::format::{Capture, Lit};

@@ -774,7 +774,7 @@ fn two(acts: &mut [Act], a: usize, b: usize) -> (&Act, &mut Act) {
 pub struct FastStudentModel {
     pub fast: FastStudent,
     pub name: &'static str,
-    pub geoms: super::frame::Geoms,
+    pub geoms: super::geom::Geoms,
 }
 
 impl FastStudentModel {
@@ -787,7 +787,7 @@ impl FastStudentModel {
         Ok(FastStudentModel {
             fast: FastStudent::new(&student.spec, &student.net)?,
             name: student.variant.name(),
-            geoms: super::frame::Geoms::new(prepared),
+            geoms: super::geom::Geoms::new(prepared),
         })
     }
 }

@@ -2,7 +2,7 @@
 //! baseline, their inputs, weights, training and evaluation. See [`net`] for the architecture.
 
 pub mod eval;
-pub mod frame;
+pub mod geom;
 pub mod infer;
 pub mod inputs;
 pub mod net;

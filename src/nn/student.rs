@@ -13,7 +13,7 @@
 //! defined per side, and DRAM sees the light grid and root rotation mirrored too, so one set
 //! of weights serves both hands.
 
-use super::frame::FrameGeom;
+use super::geom::FrameGeom;
 use super::inputs::{view_input, JOINT_IN, VIEW_IN};
 use super::net::{tensor4, to_vec};
 use super::net::{Net, NetKind, NetSpec};
@@ -243,13 +243,13 @@ impl Student {
 /// subject's texel geometry, every hand of a frame decoded in one batch.
 pub struct StudentModel {
     pub student: Student,
-    pub geoms: super::frame::Geoms,
+    pub geoms: super::geom::Geoms,
 }
 
 impl StudentModel {
     pub fn new(student: Student, prepared: &crate::frame::Prepared) -> Result<StudentModel, super::NnError> {
         Self::check(&student, prepared)?;
-        Ok(StudentModel { student, geoms: super::frame::Geoms::new(prepared) })
+        Ok(StudentModel { student, geoms: super::geom::Geoms::new(prepared) })
     }
 
     /// Whether `student` can colour `prepared`'s frames: a variant that needs only the

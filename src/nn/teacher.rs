@@ -3,7 +3,7 @@
 //! under many lights is the irradiance-weighted sum over its lights (Eq. 2), and an envmap is
 //! its M grid cells as directional lights, optionally cut to a light budget.
 
-use super::frame::FrameGeom;
+use super::geom::FrameGeom;
 use super::inputs::{light_input, light_physics, subsample, upsample, Light, JOINT_IN, TEACHER_IN};
 use super::net::{Net, NetKind, NetSpec};
 use crate::envmap::LightGrid;
@@ -386,7 +386,7 @@ pub fn render_image_resume(
     }
     let (cells, kept) = budget_cells(grid, share);
     let lights = grid_lights(grid, &cells);
-    let geoms = super::frame::Geoms::new(prepared);
+    let geoms = super::geom::Geoms::new(prepared);
     let fg = FrameGeom::new(prepared, &geoms, scene)?;
     let total = lights.len() * fg.hands.len();
     sums.resize(fg.hands.len(), HandSums::default());

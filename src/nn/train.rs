@@ -4,7 +4,7 @@
 //! moments, so a resumed run equals an uninterrupted one), with a progress bar, a loss CSV and
 //! a loss PNG beside the weights.
 
-use super::frame::{FrameGeom, Geoms, LinearView};
+use super::geom::{FrameGeom, Geoms, LinearView};
 use super::inputs::{upsample, upsample_adjoint, Light};
 use super::net::{tensor4, to_vec};
 use super::net::{Net, NetSpec};

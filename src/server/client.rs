@@ -3,8 +3,8 @@
 //! `relit-client` crate's recording are built from them).
 
 use super::proto;
+use crate::frame::scene::{arrange, camera_preset};
 use crate::math::Side;
-use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::Pose;
 use crate::subject::Subject;
 use glam::{Quat, Vec3};

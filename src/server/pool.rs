@@ -615,9 +615,9 @@ fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(toki
 }
 
 /// Record a GPU batch: every frame the device took, their student decodes sharing one
-/// dispatch per layer ([`crate::gpu::frame::BatchDecoders`]).
+/// dispatch per layer ([`crate::gpu::backend::BatchDecoders`]).
 fn record_gpu_batch(items: &[GpuItem], dev: &GpuDevice, enc: &mut wgpu::CommandEncoder) -> Result<(), FrameError> {
-    let frames: Vec<&crate::gpu::frame::GpuFrame> =
+    let frames: Vec<&crate::gpu::backend::GpuFrame> =
         items.iter().filter(|i| i.3).filter_map(|i| i.0.gpu_frame()).collect();
     let hands = dev.batch.record(&dev.gpu, &dev.kernels, &frames, enc, None).map_err(FrameError::from)?;
     if hands > 0 {

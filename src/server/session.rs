@@ -12,13 +12,13 @@ use std::time::Instant;
 /// A GPU worker's device: the context and every compiled pass.
 pub struct GpuDevice {
     pub gpu: Arc<crate::gpu::Gpu>,
-    pub kernels: Arc<crate::gpu::frame::Kernels>,
+    pub kernels: Arc<crate::gpu::backend::Kernels>,
     /// Batch decoders of the shipped student, built on the first batch that needs one.
-    pub(super) batch: crate::gpu::frame::BatchDecoders,
+    pub(super) batch: crate::gpu::backend::BatchDecoders,
 }
 
 impl GpuDevice {
-    pub fn new(gpu: Arc<crate::gpu::Gpu>, kernels: Arc<crate::gpu::frame::Kernels>) -> GpuDevice {
+    pub fn new(gpu: Arc<crate::gpu::Gpu>, kernels: Arc<crate::gpu::backend::Kernels>) -> GpuDevice {
         GpuDevice { gpu, kernels, batch: Default::default() }
     }
 }
@@ -29,7 +29,7 @@ pub struct Session {
     /// The student colouring this session's frames (None: physics colour), on either device.
     student: Option<Arc<crate::nn::infer::FastStudentModel>>,
     /// This session's frame on a GPU worker's device (created there on its first frame).
-    gpu: Option<crate::gpu::frame::GpuFrame>,
+    gpu: Option<crate::gpu::backend::GpuFrame>,
     device: String,
     env: ValidEnv,
     grid: Option<(u64, LightGrid, ShadingGrid)>,
@@ -262,7 +262,7 @@ impl Session {
         if self.gpu.is_none() {
             let p = self.renderer.prepared.clone();
             let max_pixels = views.iter().map(|c| (c.width * c.height) as usize).max().unwrap_or(1);
-            let mut f = crate::gpu::frame::GpuFrame::new(
+            let mut f = crate::gpu::backend::GpuFrame::new(
                 dev.gpu.clone(),
                 dev.kernels.clone(),
                 p.clone(),
@@ -288,7 +288,7 @@ impl Session {
     }
 
     /// This session's device frame (after [`Session::gpu_prepare`]), and its subject/tier.
-    pub fn gpu_frame(&self) -> Option<&crate::gpu::frame::GpuFrame> {
+    pub fn gpu_frame(&self) -> Option<&crate::gpu::backend::GpuFrame> {
         self.gpu.as_ref()
     }
 

@@ -20,8 +20,8 @@
 //! header against the names the listener answers to (DNS rebinding).
 
 use super::State;
+use crate::frame::scene::{arrange, camera_preset};
 use crate::math::Side;
-use crate::scene::{arrange, camera_preset};
 use crate::subject::pose::{Pose, PRESETS};
 use axum::body::Bytes;
 use axum::extract::{DefaultBodyLimit, Path};
