@@ -11,16 +11,22 @@
 //! - The pool's **capacity** is its worker count (each worker runs one batch at a time):
 //!   load is admitted up to `max_load` × capacity (`--max-load`, default 0.85).
 //! - A kind never measured is costed at the dearest kind measured at its tier (else any
-//!   tier), scaled up by its pixels where it has more. With nothing measured yet, one such
+//!   tier), scaled up by its pixels where it has more. Where that estimate does not fit but
+//!   the pool has room, the session is admitted on trial, one at a time, as in the slow start
+//!   below: a cheap kind is not kept out by a dear kind's cost (the abuse soak found a `fast`
+//!   session refused for good beside one default-knob session). With nothing measured yet, one such
 //!   session at a time is admitted (slow start: a burst of opens on a cold server gets one
-//!   in and refuses the rest until its frames have taught the cost; clients retry). One
-//!   session is always admitted, however dear, so that the service stays usable.
+//!   in and refuses the rest until its frames have taught the cost; clients retry). A pool
+//!   carrying no load ([`IDLE_LOAD`]) always admits one session, however dear, so that the
+//!   service stays usable: sessions that send nothing cannot keep it out.
 //! - A session holds the slow start only while it is being measured: from its admission
 //!   for [`FIRST_FRAME_GRACE`], then only while it has a frame submitted and not yet timed.
 //!   A session that sends no frame cannot keep others out.
 //! - A session's rate is the larger of what it asked and what it sends: the rate of its
 //!   rendered frames (an exponentially weighted mean of their intervals, from its third
-//!   frame), so that asking 0.001 fps and sending 72 does not hide its load.
+//!   frame), so that asking 0.001 fps and sending 72 does not hide its load; the measured
+//!   interval is at least the time since its last frame, so a session that stops sending
+//!   (or whose client stops reading) sheds the load it measured.
 //!
 //! Refusals are RESOURCE_EXHAUSTED naming the numbers and the limit.
 
@@ -47,12 +53,16 @@ struct Admitted {
 }
 
 impl Admitted {
-    /// The rate its load is counted at: the larger of the one asked and the one measured.
-    fn rate(&self) -> f64 {
-        if self.frames >= 3 && self.mean_interval_s > 0.0 {
-            self.fps.max(1.0 / self.mean_interval_s)
-        } else {
-            self.fps
+    /// The rate its load is counted at: the larger of the one asked and the one measured,
+    /// where the measured interval is at least the time since its last frame (a session
+    /// that stops sending, or whose client stops reading, sheds its measured load).
+    fn rate(&self, now: Instant) -> f64 {
+        match self.last_at {
+            Some(last) if self.frames >= 3 && self.mean_interval_s > 0.0 => {
+                let interval = self.mean_interval_s.max(now.duration_since(last).as_secs_f64());
+                self.fps.max(1.0 / interval)
+            }
+            _ => self.fps,
         }
     }
 
@@ -148,8 +158,14 @@ impl Ticket {
 }
 
 fn load(s: &State) -> f64 {
-    s.sessions.values().map(|a| a.rate() * s.cost.get(&a.kind).copied().unwrap_or(0.0)).sum()
+    let now = Instant::now();
+    s.sessions.values().map(|a| a.rate(now) * s.cost.get(&a.kind).copied().unwrap_or(0.0)).sum()
 }
+
+/// Admitted load below this share of the pool counts as an idle pool, which admits one
+/// session however dear: sessions that ask near-zero rates and send nothing cannot keep a
+/// dear session out for good.
+pub const IDLE_LOAD: f64 = 0.02;
 
 /// Why a session was refused, for the status message and the metric.
 #[derive(Debug, Clone, PartialEq)]
@@ -210,9 +226,15 @@ impl Admission {
     pub fn admit(self: &Arc<Self>, kind: Kind, fps: f64) -> Result<Ticket, Refusal> {
         let mut s = self.state.lock().expect("lock");
         let admitted = load(&s);
+        let now = Instant::now();
+        let trial_held = s.sessions.values().any(|a| a.measuring(&s, now));
         if let Some(cost) = Self::estimate(&s, &kind) {
             let asked = fps * cost;
-            if !s.sessions.is_empty() && admitted + asked > self.max_load * self.capacity {
+            let fits = admitted <= IDLE_LOAD * self.capacity || admitted + asked <= self.max_load * self.capacity;
+            // An unmeasured kind whose estimate (a dearer kind's cost) does not fit is tried:
+            // one at a time, while the pool has room, until its first frame is timed.
+            let trial = !s.measured.contains_key(&kind) && !trial_held && admitted < self.max_load * self.capacity;
+            if !fits && !trial {
                 return Err(Refusal {
                     asked,
                     admitted,
@@ -224,7 +246,7 @@ impl Admission {
             }
             // Until its kind is measured, the session's load is costed at the estimate.
             s.cost.entry(kind.clone()).or_insert(cost);
-        } else if s.sessions.values().any(|a| a.measuring(&s, Instant::now())) {
+        } else if trial_held {
             return Err(Refusal {
                 asked: f64::NAN,
                 admitted,
@@ -293,18 +315,19 @@ mod tests {
         assert!((r.asked - 0.3).abs() < 1e-6 && (r.admitted - 1.5).abs() < 1e-6, "{r:?}");
         let msg = r.to_string();
         assert!(msg.contains("--max-load") && msg.contains("1.60") && msg.contains("30 fps"), "{msg}");
-        // A lower rate fits; an unmeasured kind at the tier is costed at the dearest there,
-        // scaled by its pixels (4× the pixels: 40 ms).
-        assert!(a.admit(kind("lite", 4000), 3.0).is_err(), "3 × 40 ms = 0.12 does not fit in 0.1");
+        // An unmeasured kind at the tier is costed at the dearest there, scaled by its pixels
+        // (4× the pixels: 40 ms): 2 × 40 ms fits in the 0.1 left.
         let slow = a.admit(kind("lite", 4000), 2.0).unwrap();
         assert!((a.load() - 1.58).abs() < 1e-6, "{}", a.load());
+        // While it is unmeasured, another of its kind is costed at the estimate.
+        assert!(a.admit(kind("lite", 4000), 3.0).is_err(), "3 × 40 ms = 0.12 does not fit in 0.02");
         drop(slow);
         // Closing sessions frees their load.
         drop(more);
         assert!((a.load() - 0.3).abs() < 1e-6);
         drop(first);
         assert_eq!(a.load(), 0.0);
-        // One session is always admitted, however dear.
+        // An idle pool always admits one session, however dear.
         let lone = a.admit(kind("paper", 1 << 20), 240.0).unwrap();
         lone.observe(1.0);
         assert!(a.admit(kind("paper", 1 << 20), 1.0).is_err());
@@ -327,6 +350,68 @@ mod tests {
         honest.observe(0.01);
         assert!(a.admit(kind("lite", 1000), 10.0).is_ok(), "measured: admitted by cost");
         drop(silent);
+    }
+
+    /// Sessions that ask near-zero rates and send nothing do not keep out a session dearer
+    /// than the pool: an idle pool admits one however dear (the abuse soak found the door
+    /// locked for good by four such sessions, once a dear kind was measured).
+    #[test]
+    fn sessions_that_send_nothing_do_not_keep_a_dear_session_out() {
+        let a = Admission::new(1, 0.85);
+        let measured = a.admit(kind("lite", 1000), 1.0).unwrap();
+        measured.observe(0.05);
+        drop(measured);
+        let silent: Vec<Ticket> = (0..4).map(|_| a.admit(kind("lite", 1000), 0.001).unwrap()).collect();
+        assert!(a.load() < IDLE_LOAD);
+        // 30 fps × 50 ms = 1.5 workers: more than the pool, admitted because it is idle.
+        let dear = a.admit(kind("lite", 1000), 30.0).expect("an idle pool admits one session");
+        assert!(a.admit(kind("lite", 1000), 30.0).is_err(), "the pool now carries the dear one");
+        drop((dear, silent));
+    }
+
+    /// An unmeasured kind whose estimate (the dearest kind's cost) does not fit is tried,
+    /// one at a time while the pool has room, and then admitted by what it really costs.
+    #[test]
+    fn an_unmeasured_kind_that_looks_too_dear_is_tried() {
+        let a = Admission::new(1, 0.85);
+        let dear = a.admit(kind("lite", 1000), 10.0).unwrap();
+        dear.observe(0.05);
+        assert!((a.load() - 0.5).abs() < 1e-6);
+        let mut cheap = kind("lite", 1000);
+        cheap.knobs = "fast".into();
+        // Estimated at 50 ms: 30 fps is 1.5 workers, but the pool has room: on trial.
+        let first = a.admit(cheap.clone(), 30.0).expect("tried");
+        assert!(a.admit(cheap.clone(), 30.0).is_err(), "one trial at a time");
+        first.submitted();
+        first.observe(0.005);
+        // Measured at 5 ms: 30 × 5 ms = 0.15 each; 0.5 + 0.15 + 0.15 = 0.8 fits in 0.85.
+        let second = a.admit(cheap.clone(), 30.0).expect("admitted by its measured cost");
+        assert!(a.admit(cheap, 30.0).is_err(), "0.95 does not fit");
+        drop((dear, first, second));
+        // No trial without room: a dear session alone fills the pool (20 × 50 ms).
+        let full = a.admit(kind("lite", 1000), 20.0).unwrap();
+        assert!(a.load() > 0.85);
+        let mut other = kind("lite", 1000);
+        other.knobs = "other".into();
+        assert!(a.admit(other, 1.0).is_err(), "a full pool tries nothing");
+        drop(full);
+    }
+
+    /// A session that stops sending frames (or whose client stops reading, so that nothing
+    /// more renders) sheds the rate it measured, down to what it asked.
+    #[test]
+    fn a_session_that_stops_sending_sheds_its_measured_load() {
+        let a = Admission::new(1, 0.85);
+        let t = a.admit(kind("lite", 1000), 1.0).unwrap();
+        for _ in 0..6 {
+            std::thread::sleep(Duration::from_millis(20));
+            t.observe(0.01);
+        }
+        let busy = a.load();
+        assert!(busy > 0.2, "about 50 frames/s × 10 ms: {busy}");
+        std::thread::sleep(Duration::from_millis(400));
+        let later = a.load();
+        assert!(later < 0.03 && later >= 0.01 - 1e-9, "at most 1 / 0.4 s, at least the 1 fps asked: {later}");
     }
 
     /// A session is counted at the rate it sends when that is more than it asked.
