@@ -148,6 +148,16 @@ fn num(
     }
 }
 
+/// The width a preset's spec asks for (its `res`, or the default); None where `res` is not
+/// a number (building it reports that).
+pub fn width(spec: &str) -> Option<usize> {
+    let (_, p, _) = params(spec);
+    match p.get("res") {
+        None => Some(DEFAULT_RES),
+        Some(v) => v.parse::<f32>().ok().filter(|r| r.is_finite() && *r >= 0.0).map(|r| r as usize / 2 * 2),
+    }
+}
+
 /// Names usable from the CLI.
 pub const PRESETS: [&str; 5] = ["sky", "studio", "random", "uniform", "black"];
 

@@ -413,11 +413,15 @@ impl Jobs {
     /// Cancel a job and reply with the state it is in once the cancel took: CANCELLED (or
     /// DONE / FAILED when it ended first). A running job stops at its next slice, within
     /// `wait`; only if it has not by then does the reply say RUNNING.
-    pub async fn cancel(&self, id: &str, wait: std::time::Duration) -> Result<proto::Job, Status> {
+    pub async fn cancel(self: &Arc<Self>, id: &str, wait: std::time::Duration) -> Result<proto::Job, Status> {
         let e = self.entry(id)?;
         e.cancel.store(true, Ordering::SeqCst);
         if e.tx.borrow().state == State::Queued {
-            self.update(&e, |r| r.state = State::Cancelled);
+            // The record's write is fsynced: on the blocking pool.
+            let (me, e) = (self.clone(), e.clone());
+            tokio::task::spawn_blocking(move || me.update(&e, |r| r.state = State::Cancelled))
+                .await
+                .map_err(|_| Status::internal("the job store's cancel stopped"))?;
         }
         let mut rx = e.tx.subscribe();
         let _ = tokio::time::timeout(wait, async {
@@ -450,10 +454,10 @@ impl Jobs {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .thread_name(|_| "relit-job-render".into())
-            .start_handler(|_| nice())
+            .start_handler(|_| super::nice())
             .build()
             .expect("pool");
-        nice();
+        super::nice();
         while let Ok(id) = rx.recv() {
             let Ok(e) = self.entry(&id) else { continue };
             if e.tx.borrow().state != State::Queued || e.cancel.load(Ordering::SeqCst) {
@@ -755,15 +759,6 @@ fn read_partial(path: &Path, img: &mut Image) -> Option<usize> {
     Some(rows)
 }
 
-/// Lower the calling thread's scheduling priority (Linux nice is per thread).
-fn nice() {
-    #[cfg(target_os = "linux")]
-    // SAFETY: setpriority with `who` = 0 changes only the calling thread; no memory involved.
-    unsafe {
-        libc::setpriority(libc::PRIO_PROCESS, 0, 10);
-    }
-}
-
 /// Validate a submission as `Submit` does, without queueing it (the fuzz target's entry).
 pub fn validate_request(req: &proto::SubmitJobRequest, subjects: &[Arc<Subject>]) -> Result<(), Status> {
     validate_job(req, subjects).map(|_| ())
@@ -839,7 +834,13 @@ impl proto::jobs_server::Jobs for JobService {
     type FetchStream = ChunkStream;
 
     async fn submit(&self, req: Request<proto::SubmitJobRequest>) -> Result<Response<proto::Job>, Status> {
-        Ok(Response::new(self.jobs.submit(req.into_inner())?))
+        // The store's writes are fsynced: on the blocking pool, not the async threads that
+        // carry every stream's frames.
+        let (jobs, req) = (self.jobs.clone(), req.into_inner());
+        let job = tokio::task::spawn_blocking(move || jobs.submit(req))
+            .await
+            .map_err(|_| Status::internal("the job store's submit stopped"))??;
+        Ok(Response::new(job))
     }
     async fn get(&self, req: Request<proto::JobRef>) -> Result<Response<proto::Job>, Status> {
         Ok(Response::new(self.jobs.get(&req.into_inner().id)?))

@@ -196,15 +196,14 @@ impl State {
         }
         let limits = crate::envmap::DecodeLimits::upload(self.config.decode_budget_bytes);
         let name = std::path::PathBuf::from(format!("upload.{format}"));
-        let decoded = tokio::task::spawn_blocking(move || {
+        let decoded = background("the envmap decode", move || {
             let _turn = turn;
             match format.as_str() {
                 "exr" => crate::envmap::Envmap::from_exr_bytes_within(&bytes, &name, &limits),
                 _ => crate::envmap::Envmap::from_image_bytes_within(&bytes, &name, &limits),
             }
         })
-        .await
-        .map_err(|e| Status::internal(format!("the envmap decode stopped: {e}")))?;
+        .await?;
         let (env, rep) = match decoded {
             Ok(d) => d,
             Err(e) => {
@@ -223,19 +222,17 @@ impl State {
         Ok(reply)
     }
 
-    /// [`validate::open`] on the blocking pool, at most [`State::VALIDATIONS`] at once (an
-    /// `open` may name a procedural envmap preset that takes a while to build the first
-    /// time), so the async threads stay free for health checks and streams.
+    /// [`validate::open`] off the async threads at low priority ([`background`]), at most
+    /// [`State::VALIDATIONS`] at once (an `open` may name a procedural envmap preset that
+    /// takes a while to build the first time), so health checks and streams stay fast.
     pub async fn validate_open(self: &Arc<Self>, open: &proto::OpenSession) -> Result<validate::ValidOpen, Status> {
         let _turn = self.validations.acquire().await.map_err(|_| Status::unavailable("the server is stopping"))?;
         let (state, open) = (self.clone(), open.clone());
-        tokio::task::spawn_blocking(move || validate::open(&open, &state.subjects, &state.uploads))
-            .await
-            .map_err(|e| Status::internal(format!("validating `open` stopped: {e}")))?
+        background("validating `open`", move || validate::open(&open, &state.subjects, &state.uploads)).await?
     }
 
     /// [`validate::frame`] for a stream's frame: on the calling task when the frame keeps
-    /// the session's envmap (cheap), on the blocking pool with the `open` validations' turns
+    /// the session's envmap (cheap), in the [`background`] with the `open` validations' turns
     /// when it carries one (a preset's first build takes a while).
     async fn validate_frame(
         self: &Arc<Self>,
@@ -249,7 +246,7 @@ impl State {
         let stopping = || validate::Invalid::new("frame", "was not validated: the server is stopping");
         let _turn = self.validations.acquire().await.map_err(|_| stopping())?;
         let (state, f, open, subject) = (self.clone(), f.clone(), open.clone(), subject.clone());
-        tokio::task::spawn_blocking(move || validate::frame(&f, &open, &subject, &state.uploads))
+        background("validating a frame", move || validate::frame(&f, &open, &subject, &state.uploads))
             .await
             .map_err(|_| stopping())?
     }
@@ -341,6 +338,40 @@ impl Drop for SessionPermit {
 pub struct Service {
     pub state: Arc<State>,
 }
+
+/// Lower the calling thread's scheduling priority (Linux nice is per thread).
+fn nice() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority with `who` = 0 changes only the calling thread; no memory involved.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+    }
+}
+
+/// Run `f`, work no frame waits for (an envmap upload's decode, a procedural envmap built for
+/// `open`), on a thread of its own at lower priority (nice 10, as the job renders run), so
+/// that under a flood of such requests the render workers keep the cores; the callers bound
+/// how many run at once. `what` names the work in the error should `f` panic.
+async fn background<T: Send + 'static>(
+    what: &'static str,
+    f: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, Status> {
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    std::thread::Builder::new()
+        .name("relit-background".into())
+        .spawn(move || {
+            nice();
+            let _ = tx.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+        })
+        .map_err(|e| Status::unavailable(format!("{what}: no thread to run it on ({e}); retry")))?;
+    match rx.await {
+        Ok(Ok(v)) => Ok(v),
+        _ => Err(Status::internal(format!("{what} stopped"))),
+    }
+}
+
+/// How long the reason a stalled stream was closed waits behind its unread replies.
+const STALLED_STATUS_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
 
 type ReplyStream = Pin<Box<dyn Stream<Item = Result<proto::StreamReply, Status>> + Send>>;
 
@@ -557,10 +588,17 @@ impl Service {
                     Ok(Err(_)) => break, // the client left
                     Err(_) => {
                         metrics::counter!("relit_sessions_stalled_total").increment(1);
-                        tracing::info!(
-                            "closed a session whose client read no reply for {:.1} s",
-                            state.config.idle_timeout.as_secs_f64()
-                        );
+                        let idle = state.config.idle_timeout.as_secs_f64();
+                        tracing::info!("closed a session whose client read no reply for {idle:.1} s");
+                        // The session's slot and worker are freed now; the reason waits
+                        // behind the unread replies for a client that reads again, for
+                        // STALLED_STATUS_WAIT at most (then the stream ends without it).
+                        let status = Status::deadline_exceeded(format!(
+                            "no reply was read for {idle:.1} s (the server's --idle-timeout-s): the session is closed and its slot freed"
+                        ));
+                        tokio::spawn(async move {
+                            let _ = tokio::time::timeout(STALLED_STATUS_WAIT, tx.send(Err(status))).await;
+                        });
                         break;
                     }
                 }

@@ -410,6 +410,15 @@ fn envmap(field: &str, e: &proto::Envmap, uploads: &Uploads) -> Result<ValidEnv,
                     format!("must be at most 256 bytes, got {}", s.len()),
                 ));
             }
+            // Built no larger than uploads are kept: the light grids, the teacher and the
+            // viewer read nothing finer, and a wider one costs a client one string.
+            let most = crate::envmap::DecodeLimits::UPLOAD_KEPT_WIDTH;
+            if let Some(w) = crate::envmap::procedural::width(s).filter(|&w| w > most) {
+                return Err(Invalid::new(
+                    format!("{field}.preset"),
+                    format!("`res` must be at most {most} on the wire (the width uploads are kept at), got {w}"),
+                ));
+            }
             let v = ValidEnv::Preset { spec: s.clone(), yaw_deg };
             v.resolve().map_err(|e| Invalid::new(format!("{field}.preset"), e.msg))?;
             Ok(v)

@@ -145,6 +145,21 @@ pub fn routes(
                 }
             }),
         )
+        // An unknown path: UNIMPLEMENTED for a gRPC(-Web) call, as tonic answers it, and a plain
+        // 404 for anything else (tonic's own fallback answers every request as gRPC, so a
+        // browser asking for a missing page got 200 with an empty body).
+        .fallback(|h: HeaderMap| async move {
+            let grpc = h
+                .get(header::CONTENT_TYPE)
+                .and_then(|v| v.to_str().ok())
+                .is_some_and(|c| c.starts_with("application/grpc"));
+            use axum::response::IntoResponse;
+            if grpc {
+                tonic::Status::unimplemented("no such method").into_http::<axum::body::Body>()
+            } else {
+                (StatusCode::NOT_FOUND, [(header::CONTENT_TYPE, "text/plain")], "not found").into_response()
+            }
+        })
         .layer(DefaultBodyLimit::max(MAX_UPLOAD))
         .layer(axum::middleware::from_fn_with_state(Arc::new(hosts), check_host));
     tonic::service::Routes::from(router)
