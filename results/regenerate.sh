@@ -33,8 +33,11 @@
 #   results/trade/                 relit bench trade (the presets are read off its front)
 #   results/gpu_llvmpipe.txt       relit bench --device gpu on the software adapter (RELIT_GPU=1)
 #   results/service.md, soak.md,
-#   results/loadtest_admission.*   relit-loadtest --service-table, --soak (10 min) and
-#                                  --admission against a relit serve child (RELIT_LOAD=1)
+#   results/abuse.md,
+#   results/loadtest_admission.*   relit-loadtest --service-table, --soak (10 min), --abuse
+#                                  (10 min; its verdict is in abuse.md, so a bound that does
+#                                  not hold does not stop the script) and --admission
+#                                  against a relit serve child (RELIT_LOAD=1)
 #   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test readme
 #
 # Ground truth is cached in WORK: delete it to render it again.
@@ -116,6 +119,7 @@ if [ "${RELIT_LOAD:-0}" = 1 ]; then
     $load --service-table results/service.md --json results/service.json --seconds 10 >/dev/null
     $load --admission --sessions 12 --rate 30 --size 64 --seconds 10 --json results/loadtest_admission.json >/dev/null
     $load --soak --sessions 6 --rate 30 --size 128 --seconds 600 --json results/soak.json >/dev/null
+    $load --abuse --sessions 1 --rate 72 --fps 30 --size 128 --preset fast --seconds 600 --json results/abuse.json >/dev/null || true
 fi
 
 RELIT_UPDATE_README=1 cargo test --release --test readme

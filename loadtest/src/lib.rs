@@ -8,6 +8,8 @@
 //! ([`Spawned`]) start the `relit` binary as a child process, so resource samples are the
 //! server's alone.
 
+pub mod abuse;
+
 use anyhow::{bail, Context};
 use relit_client::demo;
 use relit_client::proto::{relit_client::RelitClient, stream_request::Msg, StreamRequest};
@@ -40,7 +42,7 @@ pub struct Config {
     pub preset: String,
 }
 
-#[derive(Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct Report {
     pub sessions: usize,
     pub rate_hz: f64,
@@ -52,6 +54,8 @@ pub struct Report {
     /// Opens the server refused for capacity (RESOURCE_EXHAUSTED); each is retried after
     /// 200 ms until the run ends, as a client would.
     pub refused_opens: u64,
+    /// The message of the last refused open, if any.
+    pub last_refusal: String,
     /// Sessions the server admitted.
     pub admitted: usize,
     pub sessions_with_frames: usize,
@@ -75,6 +79,7 @@ pub struct Report {
 
 struct SessionResult {
     refused: u64,
+    last_refusal: String,
     admitted: bool,
     sent: u64,
     received: u64,
@@ -89,6 +94,7 @@ struct SessionResult {
 async fn one(cfg: Config, id: usize) -> SessionResult {
     let mut res = SessionResult {
         refused: 0,
+        last_refusal: String::new(),
         admitted: false,
         sent: 0,
         received: 0,
@@ -132,6 +138,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
             Ok(resp) => break (tx, resp.into_inner()),
             Err(s) if s.code() == tonic::Code::ResourceExhausted && Instant::now() < run_end => {
                 res.refused += 1;
+                res.last_refusal = s.message().to_string();
                 tokio::time::sleep(Duration::from_millis(200)).await;
             }
             Err(s) if s.code() == tonic::Code::ResourceExhausted => {
@@ -203,27 +210,67 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
 }
 
 pub async fn run(cfg: &Config) -> Report {
-    let t0 = Instant::now();
-    let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), i))).collect();
-    let mut hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
-    let mut rep = Report { sessions: cfg.sessions, rate_hz: cfg.rate_hz, ..Report::default() };
-    let (mut batch_sum, mut bytes) = (0u64, 0u64);
-    rep.delivery = if cfg.texture { "texture" } else { "frames" }.into();
-    for t in tasks {
-        let r = t.await.unwrap_or(SessionResult {
-            refused: 0,
-            admitted: false,
-            sent: 0,
-            received: 0,
-            skipped: 0,
-            error: true,
-            latencies_us: Vec::new(),
-            batch_sum: 0,
-            models: Vec::new(),
-            bytes: 0,
-        });
-        batch_sum += r.batch_sum;
-        bytes += r.bytes;
+    let mut acc = Tally::new(cfg);
+    acc.add(cfg).await;
+    acc.report()
+}
+
+/// Sessions' results gathered over one or more runs of the same configuration (the soak
+/// under abuse reopens its honest sessions every minute), and the report over all of them.
+pub struct Tally {
+    rep: Report,
+    hist: hdrhistogram::Histogram<u64>,
+    batch_sum: u64,
+    bytes: u64,
+    /// Session-seconds of the runs: replies per session-second is the update rate.
+    with_seconds: f64,
+}
+
+impl Tally {
+    pub fn new(cfg: &Config) -> Tally {
+        let rep = Report {
+            sessions: cfg.sessions,
+            rate_hz: cfg.rate_hz,
+            delivery: if cfg.texture { "texture" } else { "frames" }.into(),
+            ..Report::default()
+        };
+        let hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
+        Tally { rep, hist, batch_sum: 0, bytes: 0, with_seconds: 0.0 }
+    }
+
+    /// Run `cfg`'s sessions once (until `cfg.seconds` end) and add what they measured.
+    pub async fn add(&mut self, cfg: &Config) {
+        let t0 = Instant::now();
+        let tasks: Vec<_> = (0..cfg.sessions).map(|i| tokio::spawn(one(cfg.clone(), i))).collect();
+        let mut with = 0usize;
+        for t in tasks {
+            let r = t.await.unwrap_or(SessionResult {
+                refused: 0,
+                last_refusal: String::new(),
+                admitted: false,
+                sent: 0,
+                received: 0,
+                skipped: 0,
+                error: true,
+                latencies_us: Vec::new(),
+                batch_sum: 0,
+                models: Vec::new(),
+                bytes: 0,
+            });
+            with += (r.received > 0) as usize;
+            self.take(r);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        self.rep.seconds += dt;
+        self.with_seconds += with as f64 * dt;
+        // Sessions that got frames in any run, counted once per session slot.
+        self.rep.sessions_with_frames = self.rep.sessions_with_frames.max(with);
+    }
+
+    fn take(&mut self, r: SessionResult) {
+        let rep = &mut self.rep;
+        self.batch_sum += r.batch_sum;
+        self.bytes += r.bytes;
         for m in r.models {
             if !rep.models.contains(&m) {
                 rep.models.push(m);
@@ -234,24 +281,30 @@ pub async fn run(cfg: &Config) -> Report {
         rep.skipped_by_server += r.skipped;
         rep.errors += r.error as u64;
         rep.refused_opens += r.refused;
+        if !r.last_refusal.is_empty() {
+            rep.last_refusal = r.last_refusal;
+        }
         rep.admitted += r.admitted as usize;
-        rep.sessions_with_frames += (r.received > 0) as usize;
         for l in r.latencies_us {
-            let _ = hist.record(l.max(1));
+            let _ = self.hist.record(l.max(1));
         }
     }
-    rep.seconds = t0.elapsed().as_secs_f64();
-    rep.throughput_fps = rep.received as f64 / rep.seconds;
-    rep.mean_batch = batch_sum as f64 / rep.received.max(1) as f64;
-    let with = rep.sessions_with_frames.max(1) as f64;
-    rep.bytes_per_s_per_session = bytes as f64 / rep.seconds / with;
-    rep.updates_per_s_per_session = rep.received as f64 / rep.seconds / with;
-    let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
-    rep.latency_ms_p50 = ms(0.5);
-    rep.latency_ms_p90 = ms(0.9);
-    rep.latency_ms_p99 = ms(0.99);
-    rep.latency_ms_max = hist.max() as f64 / 1000.0;
-    rep
+
+    pub fn report(&self) -> Report {
+        let mut rep = self.rep.clone();
+        let hist = &self.hist;
+        rep.throughput_fps = rep.received as f64 / rep.seconds.max(1e-9);
+        rep.mean_batch = self.batch_sum as f64 / rep.received.max(1) as f64;
+        let session_s = self.with_seconds.max(1e-9);
+        rep.bytes_per_s_per_session = self.bytes as f64 / session_s;
+        rep.updates_per_s_per_session = rep.received as f64 / session_s;
+        let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
+        rep.latency_ms_p50 = ms(0.5);
+        rep.latency_ms_p90 = ms(0.9);
+        rep.latency_ms_p99 = ms(0.99);
+        rep.latency_ms_max = hist.max() as f64 / 1000.0;
+        rep
+    }
 }
 
 /// Wait until the server at `addr` reports SERVING on the standard health service.
@@ -285,6 +338,11 @@ pub struct ServerOptions {
     /// `--max-load` of the server (None: its default, 0.85). The service table's batching
     /// rows lift it so that every session is admitted and their frames can share batches.
     pub max_load: Option<f64>,
+    /// Also serve Prometheus metrics and the web viewer, each on a free local port
+    /// ([`Spawned::metrics_addr`], [`Spawned::web_addr`]); off otherwise.
+    pub metrics_and_web: bool,
+    /// Further `relit serve` flags, as given.
+    pub extra: Vec<String>,
 }
 
 impl ServerOptions {
@@ -295,7 +353,15 @@ impl ServerOptions {
         if !(0.0..=1000.0).contains(&max_queue_delay_ms) {
             bail!("`max-queue-delay-ms` must be in 0..=1000, got {max_queue_delay_ms}");
         }
-        Ok(ServerOptions { bin: relit_bin(), workers, max_batch, max_queue_delay_ms, max_load: None })
+        Ok(ServerOptions {
+            bin: relit_bin(),
+            workers,
+            max_batch,
+            max_queue_delay_ms,
+            max_load: None,
+            metrics_and_web: false,
+            extra: Vec::new(),
+        })
     }
 }
 
@@ -320,6 +386,9 @@ pub fn relit_bin() -> PathBuf {
 pub struct Spawned {
     child: std::process::Child,
     pub addr: String,
+    /// host:port of its metrics and web listeners, with [`ServerOptions::metrics_and_web`].
+    pub metrics_addr: Option<String>,
+    pub web_addr: Option<String>,
 }
 
 impl Spawned {
@@ -327,22 +396,29 @@ impl Spawned {
     /// it reports SERVING.
     pub async fn start(o: &ServerOptions) -> anyhow::Result<Spawned> {
         // A free port: bound, then released for the child (a race only with other binders).
-        let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+        let free = || -> std::io::Result<String> {
+            Ok(format!("127.0.0.1:{}", std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port()))
+        };
+        let listen = free()?;
+        let (metrics_addr, web_addr) = if o.metrics_and_web { (Some(free()?), Some(free()?)) } else { (None, None) };
         let child = std::process::Command::new(&o.bin)
-            .args(["serve", "--listen", &format!("127.0.0.1:{port}"), "--metrics-listen", "off"])
+            .args(["serve", "--listen", &listen])
+            .args(["--metrics-listen", metrics_addr.as_deref().unwrap_or("off")])
+            .args(web_addr.iter().flat_map(|w| ["--web-listen", w.as_str()]))
             .args(["--workers", &o.workers.to_string(), "--max-batch", &o.max_batch.to_string()])
             .args(["--max-queue-delay-ms", &o.max_queue_delay_ms.to_string()])
             // Every simulated client connects from this host: the per-client share is the
             // server-wide cap here, so sessions are limited as distinct clients would be.
             .args(["--max-sessions-per-client", "16"])
             .args(o.max_load.map(|l| ["--max-load".to_string(), l.to_string()]).into_iter().flatten())
+            .args(&o.extra)
             .env("RELIT_LOG", std::env::var("RELIT_LOG").unwrap_or_else(|_| "warn".into()))
             .stdin(std::process::Stdio::null())
             .spawn()
             .with_context(|| {
                 format!("starting {} (set RELIT_BIN, or build it: cargo build --release)", o.bin.display())
             })?;
-        let mut s = Spawned { child, addr: format!("http://127.0.0.1:{port}") };
+        let mut s = Spawned { child, addr: format!("http://{listen}"), metrics_addr, web_addr };
         let ready = wait_serving(&s.addr, Duration::from_secs(120)).await;
         if let Ok(Some(status)) = s.child.try_wait() {
             bail!("{} serve exited with {status}", o.bin.display());
@@ -352,6 +428,11 @@ impl Spawned {
 
     pub fn pid(&self) -> u32 {
         self.child.id()
+    }
+
+    /// How the process ended, if it has.
+    pub fn exited(&mut self) -> Option<std::process::ExitStatus> {
+        self.child.try_wait().ok().flatten()
     }
 }
 

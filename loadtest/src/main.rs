@@ -71,6 +71,18 @@ struct Args {
     /// `--seconds`), written as Markdown to this path (and the reports as JSON with --json).
     #[arg(long)]
     service_table: Option<std::path::PathBuf>,
+    /// Soak under abuse on its own server: the honest load (the flags above) alone for 30 s,
+    /// then for `--seconds` beside clients that try to buy big costs with small requests
+    /// (`relit_loadtest::abuse`); JSON (with --json) and its Markdown (PATH.md). Exits
+    /// non-zero when a bound did not hold.
+    #[arg(long)]
+    abuse: bool,
+    /// With --abuse: the resident memory the server must stay under, MiB.
+    #[arg(long, default_value_t = 1024.0)]
+    rss_bound_mib: f64,
+    /// With --abuse: the honest sessions' p99 may be at most this many times the lone run's.
+    #[arg(long, default_value_t = 1.5)]
+    p99_bound: f64,
     /// Write the Markdown summary (PATH.md) of a soak JSON written earlier, and exit.
     #[arg(long)]
     soak_markdown: Option<std::path::PathBuf>,
@@ -205,6 +217,27 @@ async fn main() -> anyhow::Result<()> {
         }
         write_atomic(table, md.as_bytes())?;
         serde_json::to_string_pretty(&runs)?
+    } else if a.abuse {
+        let ac = relit_loadtest::abuse::AbuseConfig {
+            seconds: a.seconds,
+            rss_bound_mib: a.rss_bound_mib,
+            p99_bound: a.p99_bound,
+            ..Default::default()
+        };
+        let rep = relit_loadtest::abuse::abuse_spawned(&cfg, &own, &ac).await?;
+        let md = relit_loadtest::abuse::markdown(&rep, &cfg);
+        eprintln!("{md}");
+        if let Some(p) = &a.json {
+            write_atomic(&p.with_extension("md"), md.as_bytes())?;
+        }
+        let json = serde_json::to_string_pretty(&rep)?;
+        if let Some(p) = &a.json {
+            write_atomic(p, json.as_bytes())?;
+        }
+        if !rep.held {
+            anyhow::bail!("under abuse: {}", rep.broken.join("; "));
+        }
+        json
     } else if a.soak {
         let every = std::time::Duration::from_secs(5);
         let (rep, samples) = relit_loadtest::soak_spawned(&cfg, &own, every).await?;

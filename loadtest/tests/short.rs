@@ -94,3 +94,58 @@ async fn a_spawned_server_serves_and_its_process_is_sampled() {
     let svg = relit_loadtest::svg_panels("t", &[("rss", &[(0.0, 1.0), (5.0, 2.0)])]);
     assert!(svg.starts_with("<svg") && svg.contains("<polyline") && svg.trim_end().ends_with("</svg>"));
 }
+
+/// `--abuse`, shortened: every abuser runs against a spawned server beside an honest
+/// session, and each is answered as the limits say (bombs kept small, unknown names
+/// UNIMPLEMENTED / 404, silent sessions and non-readers closed DEADLINE_EXCEEDED by the idle
+/// timeout, jobs submitted and cancelled); the server lives, its memory stays bounded, no
+/// health probe fails, the honest session gets frames. Latency is reported, not gated.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn abuse_is_answered_as_the_limits_say() {
+    use relit_loadtest::abuse::{abuse_spawned, markdown, refusals, series, AbuseConfig};
+    let mut o = relit_loadtest::ServerOptions::new(1, 8, 2.0).unwrap();
+    o.extra = vec!["--idle-timeout-s".into(), "2".into()];
+    let honest = relit_loadtest::Config {
+        server: String::new(),
+        sessions: 1,
+        rate_hz: 20.0,
+        fps_hz: None,
+        seconds: 0.0,
+        size: 32,
+        tier: "tiny".into(),
+        visibility: String::new(),
+        token: None,
+        static_pose: false,
+        texture: false,
+        preset: "fast".into(),
+    };
+    let a = AbuseConfig {
+        seconds: 14.0,
+        lone_s: 2.0,
+        segment_s: 4.0,
+        bomb_every_s: 8.0,
+        unknown_every_ms: 250.0,
+        silent_sessions: 2,
+        slow_read_s: 9.0,
+        slow_reader_size: 256,
+        preset_every_s: 3.0,
+        job_every_s: 2.0,
+        ..AbuseConfig::default()
+    };
+    let r = abuse_spawned(&honest, &o, &a).await.unwrap();
+    let md = markdown(&r, &honest);
+    let timing = |b: &String| b.starts_with("honest p99");
+    let broken: Vec<&String> = r.broken.iter().filter(|b| !timing(b)).collect();
+    assert!(broken.is_empty(), "{broken:?}\n{md}");
+    for name in ["bomb upload", "unknown gRPC method", "silent session", "slow reader", "job submit + cancel"] {
+        assert!(r.abusers[name].attempts > 0, "{name}: {md}");
+    }
+    assert!(r.abusers["silent session"].by_outcome.contains_key("DeadlineExceeded"), "{md}");
+    assert!(r.abusers["slow reader"].by_outcome.contains_key("DeadlineExceeded"), "{md}");
+    assert!(r.metric_series[0] > 0 && r.samples.len() >= 2 && r.honest.received > 0, "{md}");
+    assert!(md.contains("| bomb upload |") && md.contains("health p50"), "{md}");
+    assert_eq!(series("# HELP a b\n# TYPE a counter\na{x=\"1\"} 2\na{x=\"2\"} 3\n\n"), 2);
+    let page =
+        "relit_sessions_refused_total{reason=\"capacity\"} 3\nrelit_sessions_refused_total{reason=\"per_client\"} 1\n";
+    assert_eq!(refusals(page).into_iter().collect::<Vec<_>>(), [("capacity".into(), 3), ("per_client".into(), 1)]);
+}
