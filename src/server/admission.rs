@@ -411,7 +411,7 @@ mod tests {
         assert!(busy > 0.2, "about 50 frames/s × 10 ms: {busy}");
         std::thread::sleep(Duration::from_millis(400));
         let later = a.load();
-        assert!(later < 0.03 && later >= 0.01 - 1e-9, "at most 1 / 0.4 s, at least the 1 fps asked: {later}");
+        assert!((0.01 - 1e-9..0.03).contains(&later), "at most 1 / 0.4 s, at least the 1 fps asked: {later}");
     }
 
     /// A session is counted at the rate it sends when that is more than it asked.
