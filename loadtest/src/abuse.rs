@@ -84,6 +84,39 @@ impl Default for AbuseConfig {
     }
 }
 
+impl AbuseConfig {
+    /// The abusers' names, as `only` takes them.
+    pub const NAMES: [&'static str; 6] = ["bomb", "unknown", "silent", "slow", "preset", "job"];
+
+    /// This configuration with only the named abusers left in (each of [`Self::NAMES`], or
+    /// `none`: the honest load alone, twice).
+    pub fn only(mut self, names: &[String]) -> anyhow::Result<AbuseConfig> {
+        if let Some(bad) = names.iter().find(|n| *n != "none" && !Self::NAMES.contains(&n.as_str())) {
+            anyhow::bail!("`abusers` must name only none or {}, got {bad:?}", Self::NAMES.join(", "));
+        }
+        let on = |n: &str| names.iter().any(|m| m == n);
+        if !on("bomb") {
+            self.bomb_every_s = 0.0;
+        }
+        if !on("unknown") {
+            self.unknown_every_ms = 0.0;
+        }
+        if !on("silent") {
+            self.silent_sessions = 0;
+        }
+        if !on("slow") {
+            self.slow_readers = 0;
+        }
+        if !on("preset") {
+            self.preset_every_s = 0.0;
+        }
+        if !on("job") {
+            self.job_every_s = 0.0;
+        }
+        Ok(self)
+    }
+}
+
 /// Outcomes of one abuser: each attempt counted under its gRPC code (or HTTP status, or
 /// what else ended it).
 #[derive(Clone, Debug, Default, Serialize)]

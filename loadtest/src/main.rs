@@ -83,6 +83,10 @@ struct Args {
     /// With --abuse: the honest sessions' p99 may be at most this many times the lone run's.
     #[arg(long, default_value_t = 1.5)]
     p99_bound: f64,
+    /// With --abuse: which abusers run, comma-separated, of bomb, unknown, silent, slow,
+    /// preset, job, or none (default: all of them).
+    #[arg(long, value_delimiter = ',')]
+    abusers: Option<Vec<String>>,
     /// Write the Markdown summary (PATH.md) of a soak JSON written earlier, and exit.
     #[arg(long)]
     soak_markdown: Option<std::path::PathBuf>,
@@ -218,12 +222,15 @@ async fn main() -> anyhow::Result<()> {
         write_atomic(table, md.as_bytes())?;
         serde_json::to_string_pretty(&runs)?
     } else if a.abuse {
-        let ac = relit_loadtest::abuse::AbuseConfig {
+        let mut ac = relit_loadtest::abuse::AbuseConfig {
             seconds: a.seconds,
             rss_bound_mib: a.rss_bound_mib,
             p99_bound: a.p99_bound,
             ..Default::default()
         };
+        if let Some(only) = &a.abusers {
+            ac = ac.only(only)?;
+        }
         let rep = relit_loadtest::abuse::abuse_spawned(&cfg, &own, &ac).await?;
         let md = relit_loadtest::abuse::markdown(&rep, &cfg);
         eprintln!("{md}");
