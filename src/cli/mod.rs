@@ -600,6 +600,11 @@ pub struct ServeArgs {
     /// Most memory the uploaded envmaps kept for sessions may hold (oldest evicted first), MiB.
     #[arg(long, env = "RELIT_UPLOAD_CACHE_MIB", default_value_t = 256)]
     pub upload_cache_mib: usize,
+    /// Texels per second one client's envmap uploads may decode: each client may decode one
+    /// largest map (16384×8192) at once, then this many texels a second (a map already kept
+    /// costs nothing); beyond it an upload gets RESOURCE_EXHAUSTED saying when to retry.
+    #[arg(long, env = "RELIT_UPLOAD_TEXELS_PER_S", default_value_t = 1e6)]
+    pub upload_texels_per_s: f64,
     /// Most MiB one reply may carry: a session whose views (or texture) could exceed it is
     /// refused at `open` with RESOURCE_EXHAUSTED.
     #[arg(long, env = "RELIT_MAX_REPLY_MIB", default_value_t = 64)]
@@ -1302,6 +1307,9 @@ pub fn run(cli: Cli) -> Result<()> {
             if !(1..=65_536).contains(&a.upload_cache_mib) {
                 bail!("`upload-cache-mib` must be in 1..=65536, got {}", a.upload_cache_mib);
             }
+            if !(1e3..=1e12).contains(&a.upload_texels_per_s) {
+                bail!("`upload-texels-per-s` must be in 1e3..=1e12, got {}", a.upload_texels_per_s);
+            }
             if !(1..=4096).contains(&a.max_reply_mib) {
                 bail!("`max-reply-mib` must be in 1..=4096, got {}", a.max_reply_mib);
             }
@@ -1327,6 +1335,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 decode_budget_bytes: a.decode_budget_mib << 20,
                 max_decodes: a.max_decodes,
                 upload_cache_bytes: a.upload_cache_mib << 20,
+                upload_texels_per_s: a.upload_texels_per_s,
                 idle_timeout: std::time::Duration::from_secs_f64(a.idle_timeout_s),
                 max_load: a.max_load,
                 max_sessions: a.max_sessions,

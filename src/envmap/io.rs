@@ -97,6 +97,15 @@ fn check_size(path: &Path, w: usize, h: usize) -> Result<(), EnvmapError> {
 const STRIP_ROWS: usize = 64;
 
 /// Bytes a kept map of `w`×`h` needs while it is built (f64 sums) and once done (f32 RGB).
+/// The EXR part `first_valid_layer` picks: the first flat one with R, G and B.
+fn rgb_part<'m>(meta: &'m exr::meta::MetaData, path: &Path) -> Result<&'m exr::meta::header::Header, EnvmapError> {
+    let has = |h: &exr::meta::header::Header, c: &str| h.channels.list.iter().any(|ch| ch.name.eq(c));
+    meta.headers
+        .iter()
+        .find(|h| !h.deep && has(h, "R") && has(h, "G") && has(h, "B"))
+        .ok_or_else(|| EnvmapError::Decode { path: path.into(), msg: "no flat part with R, G and B channels".into() })
+}
+
 fn kept_bytes(w: usize, h: usize) -> usize {
     w * h * (24 + 12)
 }
@@ -304,6 +313,28 @@ impl Envmap {
         }
     }
 
+    /// The texels the decode of `bytes` (an upload in `format`: exr, hdr, png or jpg) will
+    /// read, from its header alone: the part an EXR decode picks, the whole image otherwise.
+    /// What a decode costs in time grows with this (the service rates uploads by it).
+    pub fn header_texels(bytes: &[u8], format: &str, path: &Path) -> Result<usize, EnvmapError> {
+        let dec = |msg: String| EnvmapError::Decode { path: path.into(), msg };
+        let (w, h) = if format == "exr" {
+            let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+                .map_err(|e| dec(e.to_string()))?;
+            let part = rgb_part(&meta, path)?;
+            (part.layer_size.width(), part.layer_size.height())
+        } else {
+            let (w, h) = image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|source| EnvmapError::Io { path: path.into(), source })?
+                .into_dimensions()
+                .map_err(|e| dec(e.to_string()))?;
+            (w as usize, h as usize)
+        };
+        check_size(path, w, h)?;
+        Ok(w * h)
+    }
+
     /// Decode an EXR held in memory (`path` only names it in errors), within
     /// [`DecodeLimits::FILES`].
     pub fn from_exr_bytes(bytes: &[u8], path: &Path) -> Result<(Envmap, LoadReport), EnvmapError> {
@@ -322,13 +353,7 @@ impl Envmap {
         let dec = |msg: String| EnvmapError::Decode { path: path.into(), msg };
         let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
             .map_err(|e| dec(e.to_string()))?;
-        // The part `first_valid_layer` will pick: the first flat one with R, G and B.
-        let has = |h: &exr::meta::header::Header, c: &str| h.channels.list.iter().any(|ch| ch.name.eq(c));
-        let part = meta
-            .headers
-            .iter()
-            .find(|h| !h.deep && has(h, "R") && has(h, "G") && has(h, "B"))
-            .ok_or_else(|| dec("no flat part with R, G and B channels".into()))?;
+        let part = rgb_part(&meta, path)?;
         let (w, h) = (part.layer_size.width(), part.layer_size.height());
         check_size(path, w, h)?;
         let (kw, kh) = limits.kept_size(w, h);

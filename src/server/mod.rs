@@ -63,6 +63,9 @@ pub struct Config {
     pub max_decodes: usize,
     /// Most bytes the kept uploads may hold.
     pub upload_cache_bytes: usize,
+    /// Texels per second one client's envmap uploads may decode (a bucket that holds one
+    /// largest map, 16384×8192, and refills at this rate); uploads already kept cost nothing.
+    pub upload_texels_per_s: f64,
     /// Most bytes one reply may carry: a session whose views (or texture) could exceed it is
     /// refused at `open`.
     pub max_reply_bytes: usize,
@@ -93,6 +96,7 @@ impl Default for Config {
             decode_budget_bytes: 512 << 20,
             max_decodes: 2,
             upload_cache_bytes: 256 << 20,
+            upload_texels_per_s: 1e6,
             max_reply_bytes: 64 << 20,
             max_streams_per_connection: 32,
             max_connections: 256,
@@ -129,6 +133,9 @@ pub struct State {
     pub uploads: validate::Uploads,
     /// Turns for envmap decodes (`Config::max_decodes`).
     decodes: Arc<tokio::sync::Semaphore>,
+    /// Each uploading client's decode allowance: (texels left, when), refilled at
+    /// `Config::upload_texels_per_s` ([`State::charge_upload`]).
+    upload_rate: Mutex<HashMap<std::net::IpAddr, (f64, Instant)>>,
     /// Turns for `open` validations ([`State::VALIDATIONS`]).
     validations: tokio::sync::Semaphore,
     /// Subscribed sessions' request channels by id (`Push` sends their frames there).
@@ -153,6 +160,7 @@ impl State {
             prepared: Mutex::new(HashMap::new()),
             sessions: AtomicUsize::new(0),
             per_client: Default::default(),
+            upload_rate: Default::default(),
             config,
             stopping,
             uploads,
@@ -167,7 +175,12 @@ impl State {
     /// within the decode budget and at most `max_decodes` at once, and keep it (at most
     /// 1024×512, area-averaged) under the SHA-256 of its bytes. Bytes already kept are not
     /// decoded again.
-    pub async fn upload(&self, format: String, bytes: Vec<u8>) -> Result<proto::EnvmapRef, Status> {
+    pub async fn upload(
+        &self,
+        format: String,
+        bytes: Vec<u8>,
+        client: Option<std::net::IpAddr>,
+    ) -> Result<proto::EnvmapRef, Status> {
         let format = match format.as_str() {
             "exr" | "hdr" | "png" | "jpg" | "jpeg" => format,
             f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
@@ -180,6 +193,19 @@ impl State {
             metrics::counter!("relit_envmap_uploads_total", "result" => "cached").increment(1);
             return Ok(envmap_ref(sha, &env, &rep));
         }
+        let name = std::path::PathBuf::from(format!("upload.{format}"));
+        let (texels, bytes, format) = {
+            let name = name.clone();
+            background("reading the envmap's header", move || {
+                (crate::envmap::Envmap::header_texels(&bytes, &format, &name), bytes, format)
+            })
+            .await?
+        };
+        let texels = texels.map_err(|e| {
+            metrics::counter!("relit_envmap_uploads_total", "result" => e.kind()).increment(1);
+            Status::invalid_argument(e.to_string())
+        })?;
+        self.charge_upload(client, texels)?;
         const WAIT: std::time::Duration = std::time::Duration::from_secs(10);
         let Ok(Ok(turn)) = tokio::time::timeout(WAIT, self.decodes.clone().acquire_owned()).await else {
             metrics::counter!("relit_envmap_uploads_total", "result" => "busy").increment(1);
@@ -195,7 +221,6 @@ impl State {
             return Ok(envmap_ref(sha, &env, &rep));
         }
         let limits = crate::envmap::DecodeLimits::upload(self.config.decode_budget_bytes);
-        let name = std::path::PathBuf::from(format!("upload.{format}"));
         let decoded = background("the envmap decode", move || {
             let _turn = turn;
             match format.as_str() {
@@ -220,6 +245,40 @@ impl State {
         let reply = envmap_ref(sha.clone(), &env, &rep);
         self.uploads.insert(sha, env, rep);
         Ok(reply)
+    }
+
+    /// Charge an upload's decode of `texels` to `client`'s allowance
+    /// (`Config::upload_texels_per_s`); RESOURCE_EXHAUSTED when it has not that many left.
+    /// Without a peer address (the transport did not say) nothing is charged.
+    fn charge_upload(&self, client: Option<std::net::IpAddr>, texels: usize) -> Result<(), Status> {
+        const MOST_CLIENTS: usize = 65_536;
+        let Some(ip) = client else { return Ok(()) };
+        let (rate, full) = (self.config.upload_texels_per_s, UPLOAD_BURST_TEXELS as f64);
+        let now = Instant::now();
+        let left = |(t, at): (f64, Instant)| (t + rate * now.duration_since(at).as_secs_f64()).min(full);
+        let mut m = self.upload_rate.lock().expect("lock");
+        if m.len() >= MOST_CLIENTS / 2 {
+            // A client whose allowance has refilled is as one never seen.
+            m.retain(|_, e| left(*e) < full);
+        }
+        if m.len() >= MOST_CLIENTS && !m.contains_key(&ip) {
+            metrics::counter!("relit_envmap_uploads_total", "result" => "rate").increment(1);
+            return Err(Status::resource_exhausted(format!(
+                "{MOST_CLIENTS} clients have spent their upload allowance (--upload-texels-per-s); retry in a moment"
+            )));
+        }
+        let have = m.get(&ip).map_or(full, |e| left(*e));
+        let need = texels as f64;
+        if need > have {
+            metrics::counter!("relit_envmap_uploads_total", "result" => "rate").increment(1);
+            return Err(Status::resource_exhausted(format!(
+                "this client's uploads may decode at most {rate} texels/s (--upload-texels-per-s; bursts up to \
+                 {UPLOAD_BURST_TEXELS}), this one has {texels}: allowed again in {:.1} s",
+                (need - have) / rate
+            )));
+        }
+        m.insert(ip, (have - need, now));
+        Ok(())
     }
 
     /// [`validate::open`] off the async threads at low priority ([`background`]), at most
@@ -369,6 +428,10 @@ async fn background<T: Send + 'static>(
         _ => Err(Status::internal(format!("{what} stopped"))),
     }
 }
+
+/// The most texels one client's uploads may decode at once before the rate applies: one
+/// largest map.
+pub const UPLOAD_BURST_TEXELS: usize = crate::envmap::io::MAX_WIDTH * crate::envmap::io::MAX_HEIGHT;
 
 /// How long the reason a stalled stream was closed waits behind its unread replies.
 const STALLED_STATUS_WAIT: std::time::Duration = std::time::Duration::from_secs(60);
@@ -857,6 +920,7 @@ impl Relit for Service {
         req: Request<Streaming<proto::EnvmapChunk>>,
     ) -> Result<Response<proto::EnvmapRef>, Status> {
         const MAX: usize = 64 << 20;
+        let peer = req.remote_addr().map(|a| a.ip());
         let mut inbound = req.into_inner();
         let mut bytes = Vec::new();
         let mut format = String::new();
@@ -872,7 +936,7 @@ impl Relit for Service {
             }
             bytes.extend_from_slice(&c.data);
         }
-        Ok(Response::new(self.state.upload(format, bytes).await?))
+        Ok(Response::new(self.state.upload(format, bytes, peer).await?))
     }
 
     async fn list_subjects(
@@ -1211,7 +1275,32 @@ pub async fn serve(
 
 #[cfg(test)]
 mod tests {
-    use super::bearer_matches;
+    use super::{bearer_matches, Config, State, UPLOAD_BURST_TEXELS};
+    use std::net::IpAddr;
+
+    /// Each client decodes one largest map at once, then at the configured rate; another
+    /// client is not charged for it.
+    #[test]
+    fn a_client_that_spent_its_upload_allowance_waits_for_it() {
+        let (_stop, stopping) = tokio::sync::watch::channel(false);
+        let state = State::new(Vec::new(), Config { upload_texels_per_s: 1e4, ..Config::default() }, stopping).unwrap();
+        let (a, b): (IpAddr, IpAddr) = ("10.0.0.1".parse().unwrap(), "10.0.0.2".parse().unwrap());
+        state.charge_upload(Some(a), UPLOAD_BURST_TEXELS).unwrap();
+        // 2048×1024 texels need 210 s of the rate: refused, naming the flag, the rate, the
+        // upload's texels and the wait.
+        let e = state.charge_upload(Some(a), 2048 * 1024).unwrap_err();
+        assert_eq!(e.code(), tonic::Code::ResourceExhausted);
+        for part in ["--upload-texels-per-s", "10000 texels/s", "this one has 2097152", "allowed again in 209."] {
+            assert!(e.message().contains(part), "{part:?} in {}", e.message());
+        }
+        state.charge_upload(Some(b), 2048 * 1024).unwrap();
+        // A transport that names no peer: only the server-wide limits apply.
+        state.charge_upload(None, UPLOAD_BURST_TEXELS).unwrap();
+        // The allowance refills: 200 ms hold 2000 texels.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        state.charge_upload(Some(a), 1500).unwrap();
+        assert!(state.charge_upload(Some(a), 10_000).is_err(), "1 s of the rate is not back yet");
+    }
 
     #[test]
     fn bearer_tokens_match_exactly() {

@@ -114,8 +114,9 @@ pub fn routes(
         )
         .route(
             "/envmap/{format}",
-            post(move |Path(format): Path<String>, h: HeaderMap, body: Bytes| {
+            post(move |Path(format): Path<String>, h: HeaderMap, ext: axum::http::Extensions, body: Bytes| {
                 let (state, ok) = (state.clone(), authorised(&h, &t2));
+                let peer = peer_ip(&ext);
                 let marked = h.contains_key("x-relit-upload");
                 async move {
                     let json = [(header::CONTENT_TYPE, "application/json")];
@@ -127,7 +128,7 @@ pub fn routes(
                         let e = serde_json::json!({"error": "POST /envmap needs the header `x-relit-upload: 1` (no cross-site form can send it)"});
                         return (StatusCode::FORBIDDEN, json, e.to_string());
                     }
-                    match state.upload(format.to_ascii_lowercase(), body.to_vec()).await {
+                    match state.upload(format.to_ascii_lowercase(), body.to_vec(), peer).await {
                         Ok(r) => (
                             StatusCode::OK,
                             json,
@@ -226,6 +227,16 @@ fn scene_json(state: &State) -> String {
         "knob_presets": ["fast", "balanced", "quality"],
     })
     .to_string()
+}
+
+/// The client's address as the transport recorded it (plain or TLS), for the per-client
+/// limits the gRPC routes apply by `remote_addr`.
+fn peer_ip(ext: &axum::http::Extensions) -> Option<std::net::IpAddr> {
+    use tonic::transport::server::{TcpConnectInfo, TlsConnectInfo};
+    ext.get::<TcpConnectInfo>()
+        .and_then(|i| i.remote_addr())
+        .or_else(|| ext.get::<TlsConnectInfo<TcpConnectInfo>>().and_then(|i| i.get_ref().remote_addr()))
+        .map(|a| a.ip())
 }
 
 #[cfg(test)]
