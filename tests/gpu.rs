@@ -752,10 +752,13 @@ fn whole_student_frame_on_the_device_matches_the_cpu_render() {
     assert!(off * 500 <= got.len(), "{off} of {} pixels differ", got.len());
 }
 
-/// A stereo pair in one submission (features once, for the centre eye) and a batch of two
-/// frames in one command buffer, each against the CPU renderer.
+/// One batch through each backend's `render_batch` (one submission on the device): a stereo
+/// pair shaded once at the centre eye, a second session's frame of the left hand, and a third
+/// session's textures (no march), each against the CPU backend's batch of the same inputs.
+/// The device's texture frame leaves its views unread (`read_view` refuses them).
 #[test]
-fn stereo_and_batched_frames_match_the_cpu() {
+fn stereo_texture_and_batched_frames_match_the_cpu() {
+    use relit::frame::{Backend, BatchFrame, FrameInput, Output};
     let Some((g, k)) = gpu() else { return };
     let p = prepared(Tier::Lite);
     let s = subject();
@@ -767,42 +770,74 @@ fn stereo_and_batched_frames_match_the_cpu() {
     let mut right = left;
     right.world_from_cam.translation += right.world_from_cam.matrix3.x_axis * 0.064;
     let eye = (left.position() + right.position()) * 0.5;
-    let tm = relit::encode::ToneMap::default();
-    let mut f =
-        relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
-    f.poison();
-    f.prepare(&scene, &lg, &sg, &[left, right], eye, tm).unwrap();
-    // A second session's frame, physics colour of the left hand, batched with the first.
     let pose2 = Pose::sample(&mut Rng::new(32), &s.hand(Side::Left).unwrap().skeleton);
     let scene2 = relit::frame::scene::arrange(&s, &[(Side::Left, pose2)], 0.0);
     let cam2 = relit::frame::scene::camera_preset("front", &s, &scene2, 40, 48).unwrap();
-    let mut f2 =
-        relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap();
-    f2.poison();
-    f2.prepare(&scene2, &lg, &sg, &[cam2], cam2.position(), tm).unwrap();
-    let mut enc = g.device.create_command_encoder(&Default::default());
-    f.record(&mut enc, None).unwrap();
-    f2.record(&mut enc, None).unwrap();
-    g.queue.submit([enc.finish()]);
-    let check =
-        |got: Vec<[f32; 4]>, sc: &[relit::frame::SceneHand], cam: &relit::camera::Camera, eye: Vec3A, what: &str| {
-            let mut r = Renderer::new(p.clone(), Knobs::default());
-            r.render_with_eye(sc, &lg, &sg, cam, eye).unwrap();
-            let want = &r.image.rgba;
-            let vmax = want.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
-            assert!(vmax > 0.0 && want.iter().filter(|p| p[3] > 0.5).count() > 100, "{what}: the hand is in view");
-            let mut off = 0;
-            for (i, (a, b)) in got.iter().zip(want).enumerate() {
-                let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
-                assert!(d.is_finite() && d <= 0.05, "{what}: pixel {i}: GPU {a:?} vs CPU {b:?}");
-                off += (d > 1e-4) as usize;
-            }
-            assert!(off * 500 <= got.len(), "{what}: {off} of {} pixels differ", got.len());
-        };
-    check(f.read_rgba_view(0).unwrap(), &scene, &left, eye, "left eye");
-    check(f.read_rgba_view(1).unwrap(), &scene, &right, eye, "right eye");
-    check(f2.read_rgba().unwrap(), &scene2, &cam2, cam2.position(), "batched second session");
-    assert_eq!(f.read_rgba8_view(1).unwrap().len(), 48 * 40 * 4);
+    let pair = [left, right];
+    let inputs = [
+        FrameInput { views: &pair, eye: Some(eye), ..FrameInput::single(&scene, &lg, &sg, &left) },
+        FrameInput::single(&scene2, &lg, &sg, &cam2),
+        FrameInput { output: Output::Textures, ..FrameInput::single(&scene, &lg, &sg, &cam2) },
+    ];
+    let mut gpus: Vec<relit::gpu::backend::GpuFrame> = (0..3)
+        .map(|_| {
+            relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), Knobs::default(), 48 * 40).unwrap()
+        })
+        .collect();
+    let mut cpus: Vec<Renderer> = (0..3).map(|_| Renderer::new(p.clone(), Knobs::default())).collect();
+    for f in &gpus {
+        f.poison();
+        assert!(f.takes(&inputs[0]) && f.takes(&inputs[2]));
+        assert!(!f.takes(&FrameInput { eye: None, ..inputs[0] }), "a pair shaded per eye is the CPU's");
+    }
+    {
+        let mut batch: Vec<BatchFrame<'_, _>> =
+            gpus.iter_mut().zip(inputs).map(|(f, i)| BatchFrame::new(f, i)).collect();
+        relit::gpu::backend::GpuFrame::render_batch(&mut batch);
+        for f in batch {
+            assert!(f.result.unwrap().gpu > 0.0, "the device's wall time");
+        }
+        let mut batch: Vec<BatchFrame<'_, _>> =
+            cpus.iter_mut().zip(inputs).map(|(f, i)| BatchFrame::new(f, i)).collect();
+        Renderer::render_batch(&mut batch);
+        for f in batch {
+            f.result.unwrap();
+        }
+    }
+    let check = |got: &[[f32; 4]], want: &[[f32; 4]], what: &str| {
+        let vmax = want.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+        assert!(vmax > 0.0 && want.iter().filter(|p| p[3] > 0.5).count() > 100, "{what}: the hand is in view");
+        assert_eq!(got.len(), want.len(), "{what}");
+        let mut off = 0;
+        for (i, (a, b)) in got.iter().zip(want).enumerate() {
+            let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+            assert!(d.is_finite() && d <= 0.05, "{what}: {i}: GPU {a:?} vs CPU {b:?}");
+            off += (d > 1e-4) as usize;
+        }
+        assert!(off * 500 <= got.len(), "{what}: {off} of {} differ", got.len());
+    };
+    let (mut a, mut b) = (relit::mvp::march::Image::default(), relit::mvp::march::Image::default());
+    for (f, v, what) in [(0, 0, "left eye"), (0, 1, "right eye"), (1, 0, "batched second session")] {
+        gpus[f].read_view(v, &mut a).unwrap();
+        cpus[f].read_view(v, &mut b).unwrap();
+        check(&a.rgba, &b.rgba, what);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        Backend::read_rgba8(&gpus[f], v, &mut x).unwrap();
+        Backend::read_rgba8(&cpus[f], v, &mut y).unwrap();
+        assert_eq!(x.len(), y.len(), "{what}: RGBA8");
+    }
+    assert!(gpus[2].read_view(0, &mut a).is_err() && cpus[2].read_view(0, &mut b).is_err(), "textures only");
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    gpus[2].read_texture(0, &mut x).unwrap();
+    cpus[2].read_texture(0, &mut y).unwrap();
+    // The texture is the colours the march samples: those of the stereo frame's hand at the
+    // same pose, light and eye (the second camera's position).
+    let rgba = |t: &[[f32; 3]]| -> Vec<[f32; 4]> { t.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect() };
+    let (gx, cy) = (rgba(&x), rgba(&y));
+    let covered = &p.hands[p.hand_indices(&scene).unwrap()[0]].table.covered;
+    let on =
+        |v: &[[f32; 4]]| -> Vec<[f32; 4]> { v.iter().zip(covered).filter(|(_, c)| **c).map(|(t, _)| *t).collect() };
+    check(&on(&gx), &on(&cy), "texture");
 }
 
 /// The teacher on the device (per-light inputs with shadow transmittance, its network, the

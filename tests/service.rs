@@ -1406,12 +1406,20 @@ async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
         let img = image::load_from_memory(&t.image).unwrap().to_rgba8();
         assert_eq!(img.dimensions(), (32, 32));
         let (vf, _) = relit::server::validate::frame(f, &v, &subj, &uploads).unwrap();
-        let st = r.stage_features(&vf.hands, &grid, &sgrid, eye).unwrap();
-        let colours = r.staged_colours(&st);
+        let cam = v.views[0].camera();
+        let input = relit::frame::FrameInput {
+            eye: Some(eye),
+            output: relit::frame::Output::Textures,
+            ..relit::frame::FrameInput::single(&vf.hands, &grid, &sgrid, &cam)
+        };
+        let t = relit::frame::Backend::render(&mut r, &input).unwrap();
+        assert_eq!(t.march, 0.0, "a texture frame marches nothing");
+        let mut texels = Vec::new();
+        relit::frame::Backend::read_texture(&r, 0, &mut texels).unwrap();
         // Off-chart texels take their nearest chart texel's colour.
         let near = prepared.hands[0].table.nearest_covered();
         assert!(near.iter().enumerate().all(|(t, &c)| covered[c as usize] && (covered[t] == (c as usize == t))));
-        let filled: Vec<[f32; 3]> = near.iter().map(|&c| colours[0].1[c as usize]).collect();
+        let filled: Vec<[f32; 3]> = near.iter().map(|&c| texels[c as usize]).collect();
         let mut want = Vec::new();
         relit::encode::tonemap_texels_rgba8(&filled, covered, relit::encode::ToneMap::default(), &mut want);
         assert_eq!(img.as_raw(), &want, "frame {}: the texture is not the renderer's texels", f.seq);

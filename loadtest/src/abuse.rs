@@ -667,8 +667,29 @@ pub async fn abuse_spawned(honest: &Config, o: &ServerOptions, a: &AbuseConfig) 
 /// The report as a Markdown paragraph and tables.
 pub fn markdown(r: &AbuseReport, honest: &Config) -> String {
     let a = &r.config;
+    let mut beside = Vec::new();
+    if a.bomb_every_s > 0.0 {
+        beside.push(format!("a decompression-bomb upload every {} s", a.bomb_every_s));
+    }
+    if a.unknown_every_ms > 0.0 {
+        beside.push(format!("an unknown gRPC method and an unknown web path every {} ms", a.unknown_every_ms));
+    }
+    if a.silent_sessions > 0 {
+        beside.push(format!("{} sessions at fps 0.001 sending only empty messages", a.silent_sessions));
+    }
+    if a.slow_readers > 0 {
+        beside.push(format!("{} client(s) that never read", a.slow_readers));
+    }
+    if a.preset_every_s > 0.0 {
+        beside.push(format!("an open asking for a new sky, 4096 and 1024 wide in turn, every {} s", a.preset_every_s));
+    }
+    if a.job_every_s > 0.0 {
+        beside.push(format!("a job submitted and cancelled every {} s", a.job_every_s));
+    }
+    let beside =
+        if beside.is_empty() { "no abuser (the honest load alone, twice)".to_string() } else { beside.join(", ") };
     let mut md = format!(
-        "Soak under abuse: `relit-loadtest --abuse` against its own `relit serve` (clients and server share the machine's cores) for {:.0} s. Honest load: {} session(s), {} tier, `{}` knobs, {}², poses at {} Hz, {} delivery, reopened every {:.0} s. Beside it: a decompression-bomb upload every {} s, an unknown gRPC method and an unknown web path every {} ms, {} sessions at fps 0.001 sending only empty messages, {} client(s) that never read, an open asking for a new sky, 4096 and 1024 wide in turn, every {} s, a job submitted and cancelled every {} s; health checked every 250 ms.\n\n| measure | alone | under abuse | bound |\n|---|---|---|---|\n",
+        "Soak under abuse: `relit-loadtest --abuse` against its own `relit serve` (clients and server share the machine's cores) for {:.0} s. Honest load: {} session(s), {} tier, `{}` knobs, {}², poses at {} Hz, {} delivery, reopened every {:.0} s. Beside it: {beside}; health checked every 250 ms.\n\n| measure | alone | under abuse | bound |\n|---|---|---|---|\n",
         r.honest.seconds,
         honest.sessions,
         honest.tier,
@@ -677,12 +698,6 @@ pub fn markdown(r: &AbuseReport, honest: &Config) -> String {
         honest.rate_hz,
         if honest.texture { "texture" } else { "frame" },
         a.segment_s,
-        a.bomb_every_s,
-        a.unknown_every_ms,
-        a.silent_sessions,
-        a.slow_readers,
-        a.preset_every_s,
-        a.job_every_s,
     );
     md.push_str(&format!(
         "| honest p50 / p99 | {:.1} / {:.1} ms | {:.1} / {:.1} ms ({:.2}×) | p99 ≤ {}× alone |\n",

@@ -7,7 +7,7 @@ use crate::encode::ToneMap;
 use crate::envmap::{procedural, LightGrid};
 use crate::features::shading::ShadingGrid;
 use crate::frame::scene::{arrange, camera_preset};
-use crate::frame::{ColourModel, Knobs, Prepared, Renderer};
+use crate::frame::{Backend, BatchFrame, ColourModel, FrameInput, Knobs, Output, Prepared, Renderer};
 use crate::gpu::backend::{GpuFrame, Kernels};
 use crate::gpu::{AdapterChoice, Gpu, Timer};
 use crate::math::Side;
@@ -72,7 +72,6 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         (Tier::Paper, "paper, two hands", &two, 1, 1),
     ];
     let mut prepared: BTreeMap<&str, Arc<Prepared>> = BTreeMap::new();
-    let decoders = crate::gpu::backend::BatchDecoders::default();
     for (tier, label, scene, views, batch) in configs {
         let p = prepared.entry(tier.name()).or_insert_with(|| Arc::new(Prepared::new(subject.clone(), tier))).clone();
         let grid = LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, Knobs::default().spec_sub);
@@ -96,21 +95,31 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
         let n = if tier == Tier::Paper { frames.min(5) } else { frames };
         let mut wall = Vec::new();
         let mut stages: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+        let input = FrameInput {
+            scene,
+            grid: &grid,
+            sgrid: &sgrid,
+            views: &cams,
+            eye: Some(eye),
+            output: Output::Views,
+            tone: ToneMap::default(),
+        };
         for it in 0..n + 1 {
             let t0 = Instant::now();
-            let mut enc = gpu.device.create_command_encoder(&Default::default());
-            for f in &mut gf {
-                // Cold caches each frame, as the CPU renderer below: every stage runs.
-                f.state.clear_caches();
-                f.prepare(scene, &grid, &sgrid, &cams, eye, ToneMap::default())?;
+            // Cold caches each frame, as the CPU renderer below: every stage runs. As a GPU
+            // worker does: the batch in one submission, its student decodes in one dispatch
+            // per layer.
+            let mut frames: Vec<BatchFrame<'_, GpuFrame>> = gf
+                .iter_mut()
+                .map(|f| {
+                    f.state.clear_caches();
+                    BatchFrame::new(f, input)
+                })
+                .collect();
+            GpuFrame::render_batch_timed(&mut frames, timer.as_mut());
+            for f in frames {
+                f.result?;
             }
-            // As a GPU worker does: the batch's student decodes in one dispatch per layer.
-            let refs: Vec<&GpuFrame> = gf.iter().collect();
-            decoders.record(&gpu, &kernels, &refs, &mut enc, timer.as_mut())?;
-            if let Some(t) = &timer {
-                t.resolve(&mut enc);
-            }
-            gpu.queue.submit([enc.finish()]);
             for f in &gf {
                 for v in 0..views {
                     f.read_rgba8_view(v)?;
@@ -141,9 +150,7 @@ pub fn run(choice: &AdapterChoice, frames: usize, size: u32, json: bool) -> anyh
             let t0 = Instant::now();
             for _ in 0..batch {
                 r.clear_caches();
-                for c in &cams {
-                    r.render_with_eye(scene, &grid, &sgrid, c, eye)?;
-                }
+                Backend::render(&mut r, &input)?;
             }
             if it > 0 {
                 cpu.push(t0.elapsed().as_secs_f64() * 1e3 / batch as f64);

@@ -10,7 +10,7 @@
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::frame::{Backend, ColourModel, FrameInput, Knobs, Prepared, Renderer, SceneHand, VisMode, PRESETS};
+use crate::frame::{Backend, ColourModel, FrameInput, Knobs, Output, Prepared, Renderer, SceneHand, VisMode, PRESETS};
 use crate::math::{Rng, Side};
 use crate::mvp::march::Image;
 use crate::nn::eval::{metrics, Metrics};
@@ -418,7 +418,15 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let frames = passes(&cam, c.stereo);
                 let mut v = 0;
                 for (views, eye) in &frames {
-                    let input = FrameInput { scene: &case.scene, grid: &grid, sgrid: &sgrid, views, eye: *eye };
+                    let input = FrameInput {
+                        scene: &case.scene,
+                        grid: &grid,
+                        sgrid: &sgrid,
+                        views,
+                        eye: Some(*eye),
+                        output: Output::Views,
+                        tone: Default::default(),
+                    };
                     let t0 = Instant::now();
                     let tm = Backend::render(&mut r, &input)?;
                     ms += t0.elapsed().as_secs_f64() * 1e3;
@@ -470,6 +478,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         let mut r = Renderer::new(lite.clone(), knobs);
         r.model = Some(student.clone() as Arc<dyn ColourModel>);
         let (mut lat, mut mt, mut mg, mut frame_mse) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut texels = Vec::new();
         for rep in 0..a.repeats + 1 {
             for case in &cases {
                 let cam = crate::frame::scene::camera_preset(case.camera, &subject, &case.scene, a.size, a.size)?;
@@ -477,13 +486,15 @@ pub fn run(a: &TradeArgs) -> Result<()> {
                 let sgrid = ShadingGrid::new(&grid);
                 r.clear_caches();
                 let t0 = Instant::now();
-                let mut st = r.stage_features(&case.scene, &grid, &sgrid, cam.position())?;
-                r.decode(&mut st, &case.scene);
-                let textures: Vec<(usize, Vec<[f32; 3]>)> = r
-                    .staged_colours(&st)
-                    .into_iter()
-                    .map(|(i, c)| (i, fills[i].iter().map(|&t| c[t as usize]).collect()))
-                    .collect();
+                let input =
+                    FrameInput { output: Output::Textures, ..FrameInput::single(&case.scene, &grid, &sgrid, &cam) };
+                Backend::render(&mut r, &input)?;
+                let idx = lite.hand_indices(&case.scene)?;
+                let mut textures: Vec<(usize, Vec<[f32; 3]>)> = Vec::with_capacity(idx.len());
+                for (k, &i) in idx.iter().enumerate() {
+                    Backend::read_texture(&r, k, &mut texels)?;
+                    textures.push((i, fills[i].iter().map(|&t| texels[t as usize]).collect()));
+                }
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
                 if rep > 0 {
                     lat.push(ms);
@@ -706,7 +717,15 @@ fn gpu_latency(
             let grid = LightGrid::from_envmap(&case.env, c.env[0], c.env[1], 0.0, c.knobs.spec_sub);
             let sgrid = ShadingGrid::new(&grid);
             for (views, eye) in passes(&cam, c.stereo) {
-                let input = FrameInput { scene: &case.scene, grid: &grid, sgrid: &sgrid, views: &views, eye };
+                let input = FrameInput {
+                    scene: &case.scene,
+                    grid: &grid,
+                    sgrid: &sgrid,
+                    views: &views,
+                    eye: Some(eye),
+                    output: Output::Views,
+                    tone: Default::default(),
+                };
                 Backend::render(&mut f, &input)?;
                 for v in 0..views.len() {
                     f.read_rgba8_view(v)?;

@@ -6,8 +6,8 @@
 
 use super::state::{FramePlan, FrameState, MarchInputs, Op};
 use super::{
-    fill_march_scene, physics_colour, Backend, CacheStats, ColourIn, ColourModel, FrameInput, Knobs, MarchBuffers,
-    Prepared, RenderError, SceneHand, Timings,
+    fill_march_scene, physics_colour, Backend, BatchFrame, CacheStats, ColourIn, ColourModel, FrameInput, Knobs,
+    MarchBuffers, Output, Prepared, RenderError, SceneHand, Timings,
 };
 use crate::camera::Camera;
 use crate::envmap::LightGrid;
@@ -85,8 +85,13 @@ pub struct Renderer {
     colour_buf: Vec<Vec<[f32; 3]>>,
     /// The last marched view.
     pub image: Image,
-    /// Views after the first of the last multi-view frame (the [`Backend`] path).
+    /// Views after the first of the last multi-view frame.
     more_views: Vec<Image>,
+    /// How many views the last frame marched (0 for a texture frame).
+    views_marched: usize,
+    /// The last frame's prepared hands in scene order, and its tone map.
+    last_idx: Vec<usize>,
+    tone: crate::encode::ToneMap,
     /// Rays traced in the last frame.
     pub rays: u64,
 }
@@ -104,6 +109,9 @@ impl Renderer {
             colour_buf: (0..n).map(|_| Vec::new()).collect(),
             image: Image::default(),
             more_views: Vec::new(),
+            views_marched: 0,
+            last_idx: Vec::new(),
+            tone: Default::default(),
             rays: 0,
         }
     }
@@ -132,7 +140,19 @@ impl Renderer {
         eye: glam::Vec3A,
         t: &mut Timings,
     ) -> Result<FramePlan, RenderError> {
-        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id())?;
+        self.plan_features(scene, grid, sgrid, eye, Output::Views, t)
+    }
+
+    fn plan_features(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        eye: glam::Vec3A,
+        output: Output,
+        t: &mut Timings,
+    ) -> Result<FramePlan, RenderError> {
+        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id(), output)?;
         t.lbs = plan.lbs_s;
         self.rays = 0;
         for op in &plan.ops {
@@ -169,8 +189,8 @@ impl Renderer {
                     }
                     t.projection = s4.elapsed().as_secs_f64();
                 }
-                // The colour and the march halves: `stage_features`, the decode, `stage_march`.
-                Op::Colour { .. } | Op::Fill { .. } | Op::March { .. } => {}
+                // The colour and the march halves: `stage`, the decode, `finish`.
+                Op::Colour { .. } | Op::Fill { .. } | Op::March { .. } | Op::Texture => {}
             }
         }
         Ok(plan)
@@ -207,7 +227,8 @@ impl Renderer {
         self.model.as_ref().map_or("physics", |m| m.name())
     }
 
-    /// Render one frame (colour from `model`, physics-only without one).
+    /// Render one frame (colour from `model`, physics-only without one): [`Backend::render`]
+    /// of one view.
     pub fn render(
         &mut self,
         scene: &[SceneHand],
@@ -215,7 +236,7 @@ impl Renderer {
         sgrid: &ShadingGrid,
         camera: &Camera,
     ) -> Result<Timings, RenderError> {
-        self.render_with_eye(scene, grid, sgrid, camera, camera.position())
+        Backend::render(self, &FrameInput::single(scene, grid, sgrid, camera))
     }
 
     /// Render with the view-dependent features computed for `eye` instead of the camera's
@@ -229,43 +250,36 @@ impl Renderer {
         camera: &Camera,
         eye: glam::Vec3A,
     ) -> Result<Timings, RenderError> {
-        let mut st = self.stage_features(scene, grid, sgrid, eye)?;
-        self.decode(&mut st, scene);
-        Ok(self.stage_march(st, camera))
+        let input = FrameInput { eye: Some(eye), ..FrameInput::single(scene, grid, sgrid, camera) };
+        Backend::render(self, &input)
     }
 
-    /// Decode a staged frame's colours on this thread if it needs the decoder (the worker
-    /// pool instead batches many sessions' decodes).
-    pub fn decode(&mut self, st: &mut Staged, scene: &[SceneHand]) {
-        if !st.needs_decode() {
+    /// Decode a staged frame's colours on this thread if it needs the decoder.
+    fn decode(&mut self, st: &mut Staged, scene: &[SceneHand]) {
+        if !st.decode {
             return;
         }
         let s5 = Instant::now();
-        let model = self.model.clone().expect("needs_decode implies a model");
+        let model = self.model.clone().expect("a learned colour op implies a model");
         let mut outs = self.take_colour_buffers(st);
         model.colour(&self.colour_inputs(st, scene), &mut outs);
         self.put_colours(st, outs, s5.elapsed().as_secs_f64());
     }
 
-    /// First half of a frame: the features, and the colour too when it needs no decoder
-    /// (physics-only, or the colour cache holds this frame's colours). The worker pool batches
-    /// the decode of many sessions' staged frames between this and [`Renderer::stage_march`].
-    pub fn stage_features(
-        &mut self,
-        scene: &[SceneHand],
-        grid: &LightGrid,
-        sgrid: &ShadingGrid,
-        eye: glam::Vec3A,
-    ) -> Result<Staged, RenderError> {
+    /// Feature pass `k` of `input` ([`FrameInput::passes`]): the plan's features, and the
+    /// colour too when it needs no decoder (physics-only, or the colour cache holds this
+    /// frame's colours).
+    fn stage(&mut self, input: &FrameInput, k: usize) -> Result<Staged, RenderError> {
         let mut t = Timings::default();
-        let plan = self.features(scene, grid, sgrid, eye, &mut t)?;
+        let eye = input.pass_eye(k);
+        let plan = self.plan_features(input.scene, input.grid, input.sgrid, eye, input.output, &mut t)?;
         let march = plan.march();
         let mut st = Staged { idx: plan.idx.clone(), t, energy: 0.0, decode: false, march };
         for op in &plan.ops {
             let Op::Colour { learned, energy } = op else { continue };
             st.energy = *energy;
             if *learned {
-                // The decoder runs here (`decode`) or in the worker pool's batch.
+                // The decoder runs in `decode`, or once for a whole batch (`render_batch`).
                 st.decode = true;
             } else {
                 let s5 = Instant::now();
@@ -281,9 +295,8 @@ impl Renderer {
         Ok(st)
     }
 
-    /// The decoder's inputs for a staged frame, one per hand (`scene` as given to
-    /// [`Renderer::stage_features`]).
-    pub fn colour_inputs<'a>(&'a self, st: &Staged, scene: &'a [SceneHand]) -> Vec<ColourIn<'a>> {
+    /// The decoder's inputs for a staged frame, one per hand.
+    fn colour_inputs<'a>(&'a self, st: &Staged, scene: &'a [SceneHand]) -> Vec<ColourIn<'a>> {
         st.idx
             .iter()
             .zip(scene)
@@ -297,21 +310,14 @@ impl Renderer {
             .collect()
     }
 
-    /// A staged frame's texel colours once decoded, per scene hand: its prepared hand index
-    /// and `uv_res²` linear colours (what the march samples).
-    pub fn staged_colours(&self, st: &Staged) -> Vec<(usize, &[[f32; 3]])> {
-        assert!(!st.decode, "staged_colours before the staged frame's colours were decoded");
-        st.idx.iter().map(|&i| (i, &self.scratch[i].colour[..])).collect()
-    }
-
     /// The reusable output buffers for a staged frame's decode, one per hand.
-    pub fn take_colour_buffers(&mut self, st: &Staged) -> Vec<Vec<[f32; 3]>> {
+    fn take_colour_buffers(&mut self, st: &Staged) -> Vec<Vec<[f32; 3]>> {
         st.idx.iter().map(|&i| std::mem::take(&mut self.colour_buf[i])).collect()
     }
 
-    /// Hand the decoded colours (from [`Renderer::take_colour_buffers`]) back; `seconds` is the
-    /// decode's wall time charged to this frame.
-    pub fn put_colours(&mut self, st: &mut Staged, outs: Vec<Vec<[f32; 3]>>, seconds: f64) {
+    /// Hand the decoded colours (from `take_colour_buffers`) back; `seconds` is the decode's
+    /// wall time charged to this frame.
+    fn put_colours(&mut self, st: &mut Staged, outs: Vec<Vec<[f32; 3]>>, seconds: f64) {
         for (&i, o) in st.idx.iter().zip(outs) {
             self.colour_buf[i] = o;
             std::mem::swap(&mut self.scratch[i].colour, &mut self.colour_buf[i]);
@@ -320,28 +326,96 @@ impl Renderer {
         st.t.colour = seconds;
     }
 
-    /// Second half of a frame: march the coloured primitives into `image`.
-    pub fn stage_march(&mut self, st: Staged, camera: &Camera) -> Timings {
-        let mut image = std::mem::take(&mut self.image);
-        let t = self.march_view(&st, camera, &mut image);
-        self.image = image;
-        t
+    /// The rest of feature pass `k`: march its views ([`FrameInput::pass_views`]); the
+    /// pass's stage times are added to `total`.
+    fn finish(&mut self, st: &Staged, input: &FrameInput, k: usize, total: &mut Timings) {
+        assert!(!st.decode, "finish before the staged frame's colours were decoded");
+        let t = st.t;
+        total.lbs += t.lbs;
+        total.visibility += t.visibility;
+        total.shading += t.shading;
+        total.projection += t.projection;
+        total.colour += t.colour;
+        self.last_idx.clone_from(&st.idx);
+        self.tone = input.tone;
+        let Some(m) = st.march else { return };
+        if k == 0 {
+            self.views_marched = 0;
+        }
+        let views = input.pass_views(k);
+        self.more_views.resize_with(input.views.len().saturating_sub(1), Image::default);
+        for v in views {
+            let s6 = Instant::now();
+            let mut out =
+                if v == 0 { std::mem::take(&mut self.image) } else { std::mem::take(&mut self.more_views[v - 1]) };
+            let camera = &input.views[v];
+            let posed: Vec<&Posed> = st.idx.iter().map(|&i| self.state.posed(i)).collect();
+            let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
+            let cull: &[Camera] = if m.cull { std::slice::from_ref(camera) } else { &[] };
+            let voxel_size = fill_march_scene(&self.prepared, &st.idx, &posed, &colour, cull, &mut self.march);
+            let params = MarchParams { step: m.step * voxel_size, t_min: m.t_min };
+            march(&self.march.scene, camera, &params, &mut out);
+            if v == 0 {
+                self.image = out;
+            } else {
+                self.more_views[v - 1] = out;
+            }
+            self.views_marched = self.views_marched.max(v + 1);
+            total.march += s6.elapsed().as_secs_f64();
+        }
     }
 
-    /// March the staged frame seen by `camera` into `out` (the stage timings, march included).
-    fn march_view(&mut self, st: &Staged, camera: &Camera, out: &mut Image) -> Timings {
-        assert!(!st.decode, "stage_march before the staged frame's colours were decoded");
-        let mut t = st.t;
-        let m = st.march;
-        let s6 = Instant::now();
-        let posed: Vec<&Posed> = st.idx.iter().map(|&i| self.state.posed(i)).collect();
-        let colour: Vec<Option<&[[f32; 3]]>> = st.idx.iter().map(|&i| Some(&self.scratch[i].colour[..])).collect();
-        let views: &[Camera] = if m.cull { std::slice::from_ref(camera) } else { &[] };
-        let voxel_size = fill_march_scene(&self.prepared, &st.idx, &posed, &colour, views, &mut self.march);
-        let params = MarchParams { step: m.step * voxel_size, t_min: m.t_min };
-        march(&self.march.scene, camera, &params, out);
-        t.march = s6.elapsed().as_secs_f64();
-        t
+    /// The marched image of view `v` of the last frame.
+    fn view(&self, v: usize) -> Result<&Image, RenderError> {
+        let img = if v == 0 { Some(&self.image) } else { self.more_views.get(v - 1) };
+        match img {
+            Some(img) if v < self.views_marched => Ok(img),
+            _ => Err(RenderError::NoView { view: v, views: self.views_marched }),
+        }
+    }
+}
+
+/// One decoder pass per distinct model over every staged frame of `frames` that needs it
+/// (their hands in one batch); each frame is charged the pass's wall time.
+fn decode_shared(frames: &mut [BatchFrame<'_, Renderer>], staged: &mut [Option<Staged>]) {
+    loop {
+        let Some(model) = frames.iter().zip(staged.iter()).find_map(|(f, st)| match st {
+            Some(st) if st.decode => f.backend.model.clone(),
+            _ => None,
+        }) else {
+            return;
+        };
+        let members: Vec<usize> = (0..frames.len())
+            .filter(|&i| {
+                staged[i].as_ref().is_some_and(|st| st.decode)
+                    && frames[i].backend.model.as_ref().is_some_and(|m| Arc::ptr_eq(m, &model))
+            })
+            .collect();
+        let t0 = Instant::now();
+        let mut outs: Vec<Vec<[f32; 3]>> = Vec::new();
+        let mut counts = Vec::with_capacity(members.len());
+        for &i in &members {
+            let o = frames[i].backend.take_colour_buffers(staged[i].as_ref().expect("a member"));
+            counts.push(o.len());
+            outs.extend(o);
+        }
+        {
+            let ins: Vec<ColourIn> = members
+                .iter()
+                .flat_map(|&i| {
+                    let f = &frames[i];
+                    f.backend.colour_inputs(staged[i].as_ref().expect("a member"), f.input.scene)
+                })
+                .collect();
+            model.colour(&ins, &mut outs);
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        metrics::histogram!("relit_decode_batch_hands").record(outs.len() as f64);
+        let mut rest = outs.into_iter();
+        for (&i, c) in members.iter().zip(counts) {
+            let st = staged[i].as_mut().expect("a member");
+            frames[i].backend.put_colours(st, rest.by_ref().take(c).collect(), secs);
+        }
     }
 }
 
@@ -354,30 +428,64 @@ impl Backend for Renderer {
         Renderer::model_name(self)
     }
 
-    /// Features once for `input.eye`, then each view marched (its march time added).
+    /// Each feature pass ([`FrameInput::passes`]), its decode, and its views marched.
     fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError> {
-        let mut st = self.stage_features(input.scene, input.grid, input.sgrid, input.eye)?;
-        self.decode(&mut st, input.scene);
-        self.more_views.resize_with(input.views.len().saturating_sub(1), Image::default);
-        let mut total = st.t;
-        for (v, cam) in input.views.iter().enumerate() {
-            let mut out =
-                if v == 0 { std::mem::take(&mut self.image) } else { std::mem::take(&mut self.more_views[v - 1]) };
-            let t = self.march_view(&st, cam, &mut out);
-            total.march += t.march;
-            if v == 0 {
-                self.image = out;
-            } else {
-                self.more_views[v - 1] = out;
-            }
+        let mut total = Timings::default();
+        for k in 0..input.passes() {
+            let mut st = self.stage(input, k)?;
+            self.decode(&mut st, input.scene);
+            self.finish(&st, input, k, &mut total);
         }
         Ok(total)
     }
 
+    /// Pass by pass: every frame's features in parallel, one decode per model over all of
+    /// them, every frame's views marched in parallel.
+    fn render_batch(frames: &mut [BatchFrame<'_, Self>]) {
+        use rayon::prelude::*;
+        let mut staged: Vec<Option<Staged>> = frames.iter().map(|_| None).collect();
+        for f in frames.iter_mut() {
+            f.result = Ok(Timings::default());
+        }
+        let rounds = frames.iter().map(|f| f.input.passes()).max().unwrap_or(0);
+        for k in 0..rounds {
+            frames.par_iter_mut().zip(staged.par_iter_mut()).for_each(|(f, st)| {
+                *st = None;
+                if f.result.is_ok() && k < f.input.passes() {
+                    match f.backend.stage(&f.input, k) {
+                        Ok(s) => *st = Some(s),
+                        Err(e) => f.result = Err(e),
+                    }
+                }
+            });
+            decode_shared(frames, &mut staged);
+            frames.par_iter_mut().zip(staged.par_iter_mut()).for_each(|(f, st)| {
+                if let (Some(s), Ok(total)) = (st.take(), &mut f.result) {
+                    let input = f.input;
+                    f.backend.finish(&s, &input, k, total);
+                }
+            });
+        }
+    }
+
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
-        let img = if v == 0 { Some(&self.image) } else { self.more_views.get(v - 1) };
-        let img = img.ok_or(RenderError::NoView { view: v, views: 1 + self.more_views.len() })?;
-        out.clone_from(img);
+        out.clone_from(self.view(v)?);
+        Ok(())
+    }
+
+    fn read_rgba8(&self, v: usize, out: &mut Vec<u8>) -> Result<(), RenderError> {
+        crate::encode::tonemap_rgba8(self.view(v)?, self.tone, out);
+        Ok(())
+    }
+
+    fn read_depth(&self, v: usize, out: &mut Vec<f32>) -> Result<(), RenderError> {
+        out.clone_from(&self.view(v)?.depth);
+        Ok(())
+    }
+
+    fn read_texture(&self, k: usize, out: &mut Vec<[f32; 3]>) -> Result<(), RenderError> {
+        let &i = self.last_idx.get(k).ok_or(RenderError::NoView { view: k, views: self.last_idx.len() })?;
+        out.clone_from(&self.scratch[i].colour);
         Ok(())
     }
 
@@ -390,28 +498,14 @@ impl Backend for Renderer {
     }
 }
 
-/// A frame between [`Renderer::stage_features`] and [`Renderer::stage_march`].
+/// A feature pass between its features and its march: the hands, the stage times so far,
+/// and whether the colours still need the decoder.
 #[derive(Debug)]
-pub struct Staged {
+struct Staged {
     idx: Vec<usize>,
     t: Timings,
     energy: f32,
     decode: bool,
-    /// The plan's fill and march.
-    march: MarchInputs,
-}
-
-impl Staged {
-    /// The stage timings so far (no march yet).
-    pub fn timings(&self) -> Timings {
-        self.t
-    }
-    /// Whether the colours still need the decoder (no colour-cache hit, a model present).
-    pub fn needs_decode(&self) -> bool {
-        self.decode
-    }
-    /// Hands in this frame (the decoder's batch grows by this many).
-    pub fn hands(&self) -> usize {
-        self.idx.len()
-    }
+    /// The plan's fill and march (None: a texture frame).
+    march: Option<MarchInputs>,
 }

@@ -21,7 +21,7 @@ pub mod scene;
 pub mod state;
 pub mod tier;
 
-pub use cpu::{Renderer, Staged};
+pub use cpu::Renderer;
 pub use knobs::{preset, KnobOverrides, Knobs, Preset, VisMode, PRESETS};
 pub use place::{fill_march_scene, occupied_world_bounds, place_march_prims, MarchBuffers};
 pub use state::{FramePlan, FrameState};
@@ -191,40 +191,134 @@ impl DeviceChoice {
     }
 }
 
-/// One frame's inputs: the hands, the light, the views, and where the view-dependent
-/// features are computed (one feature pass serves every view: a stereo pair shades at the
-/// centre eye).
+/// What a frame delivers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Output {
+    /// Each view marched (premultiplied linear RGBA and depth, and tone-mapped RGBA8).
+    #[default]
+    Views,
+    /// Each hand's relit texture: the texel colours the march would sample, no fill and no
+    /// march (texture delivery; the client draws the mesh).
+    Textures,
+}
+
+/// One frame's inputs: the hands, the light, the views, where the view-dependent features
+/// are computed, what the frame delivers and its tone map.
+#[derive(Clone, Copy)]
 pub struct FrameInput<'a> {
     pub scene: &'a [SceneHand],
     pub grid: &'a LightGrid,
     pub sgrid: &'a ShadingGrid,
     pub views: &'a [Camera],
-    pub eye: glam::Vec3A,
+    /// The viewer the features are shaded for: one feature pass serves every view (a stereo
+    /// pair shaded at the centre eye, a texture lit for the views' centre). `None`: each view
+    /// shaded at its own position, a feature pass per view.
+    pub eye: Option<glam::Vec3A>,
+    pub output: Output,
+    /// How [`Backend::read_rgba8`] maps the views to display pixels.
+    pub tone: crate::encode::ToneMap,
 }
 
 impl<'a> FrameInput<'a> {
-    /// One view, shaded for its own eye.
+    /// One view, shaded for its own eye, marched.
     pub fn single(scene: &'a [SceneHand], grid: &'a LightGrid, sgrid: &'a ShadingGrid, view: &'a Camera) -> Self {
-        FrameInput { scene, grid, sgrid, views: std::slice::from_ref(view), eye: view.position() }
+        FrameInput {
+            scene,
+            grid,
+            sgrid,
+            views: std::slice::from_ref(view),
+            eye: Some(view.position()),
+            output: Output::Views,
+            tone: Default::default(),
+        }
+    }
+
+    /// The feature passes this frame takes: one per view when each is shaded at its own
+    /// eye, else one.
+    pub fn passes(&self) -> usize {
+        match self.eye {
+            None => self.views.len().max(1),
+            Some(_) => 1,
+        }
+    }
+
+    /// The eye of feature pass `k` (see [`FrameInput::passes`]).
+    pub fn pass_eye(&self, k: usize) -> glam::Vec3A {
+        match self.eye {
+            Some(e) => e,
+            None => self.views[k].position(),
+        }
+    }
+
+    /// The views marched after feature pass `k`.
+    pub fn pass_views(&self, k: usize) -> std::ops::Range<usize> {
+        match (self.output, self.eye) {
+            (Output::Textures, _) => 0..0,
+            (Output::Views, None) => k..k + 1,
+            (Output::Views, Some(_)) => 0..self.views.len(),
+        }
+    }
+}
+
+/// One frame of a batch ([`Backend::render_batch`]): a session's backend, its input, and
+/// what came of it.
+pub struct BatchFrame<'a, B> {
+    pub backend: &'a mut B,
+    pub input: FrameInput<'a>,
+    pub result: Result<Timings, RenderError>,
+}
+
+impl<'a, B> BatchFrame<'a, B> {
+    pub fn new(backend: &'a mut B, input: FrameInput<'a>) -> Self {
+        BatchFrame { backend, input, result: Ok(Timings::default()) }
     }
 }
 
 /// A frame backend: the CPU reference or the GPU. Both plan frames with a
 /// [`state::FrameState`] built from the same [`Knobs`], cache what that plan says may be
 /// reused, and produce the same images (tested on a software adapter, `tests/gpu.rs`).
+/// Batching is the backend's: the server, `relit bench` and the CLI render one frame with
+/// [`Backend::render`], many sessions' frames with [`Backend::render_batch`].
 pub trait Backend {
     /// Where frames run ("cpu", or "gpu: ADAPTER").
     fn device(&self) -> String;
     /// Which colour stage colours frames ("physics", or the model's name).
     fn model_name(&self) -> &'static str;
-    /// Render every view of `input`; the stages' wall time (on the GPU, what the CPU spent
-    /// planning, and the submission's wall time in `gpu`).
+    /// Render `input`; the stages' wall time (on the GPU, what the CPU spent planning, and
+    /// the submission's wall time in `gpu`).
     fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError>;
+    /// Whether this backend renders `input` (the GPU marches at most a stereo pair and
+    /// shades a pair at one eye); a caller renders the others elsewhere.
+    fn takes(&self, input: &FrameInput) -> bool {
+        let _ = input;
+        true
+    }
     /// View `v` of the last frame: premultiplied linear RGBA and depth into `out`.
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError>;
+    /// View `v` of the last frame, tone-mapped with its input's `tone`: straight-alpha sRGB
+    /// RGBA8 into `out`.
+    fn read_rgba8(&self, v: usize, out: &mut Vec<u8>) -> Result<(), RenderError>;
+    /// View `v`'s depth along each pixel's ray, metres (0 where nothing was hit).
+    fn read_depth(&self, v: usize, out: &mut Vec<f32>) -> Result<(), RenderError>;
+    /// Linear texel colours (`uv_res²`) of scene hand `k` of the last frame (either output).
+    fn read_texture(&self, k: usize, out: &mut Vec<[f32; 3]>) -> Result<(), RenderError>;
     /// The plan and caches this backend renders with.
     fn state(&self) -> &FrameState;
     fn state_mut(&mut self) -> &mut FrameState;
+
+    /// Render a batch of frames, each on its own backend (a session's caches), sharing what
+    /// the device can share among them: on the CPU every frame's stages run in parallel and
+    /// the learned decode is one pass per model over every hand; on the GPU every frame is
+    /// recorded into one submission, the decode one dispatch per layer. Each frame's result
+    /// goes into its `result`.
+    fn render_batch(frames: &mut [BatchFrame<'_, Self>])
+    where
+        Self: Sized,
+    {
+        for f in frames {
+            f.result = f.backend.render(&f.input);
+        }
+    }
 
     /// The knobs frames are planned with.
     fn knobs(&self) -> Knobs {

@@ -6,7 +6,7 @@
 //! valid in the backend's buffers (host memory on the CPU, resident device buffers on the
 //! GPU). Every knob reaches the stages through the operations.
 
-use super::{CacheStats, Knobs, Prepared, RenderError, SceneHand, VisMode};
+use super::{CacheStats, Knobs, Output, Prepared, RenderError, SceneHand, VisMode};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
 use crate::features::visibility::VisDirections;
@@ -70,6 +70,8 @@ pub enum Op {
     /// The ray march of each view: `step` voxels between samples, early termination below
     /// transmittance `t_min`.
     March { step: f32, t_min: f32 },
+    /// The texel colours are the frame's output (texture delivery): no fill, no march.
+    Texture,
 }
 
 /// What one frame must compute (from [`FrameState::plan`]): the scene's hands and the
@@ -100,9 +102,9 @@ impl FramePlan {
             _ => None,
         })
     }
-    /// The march half's inputs, read off its operations.
-    pub fn march(&self) -> MarchInputs {
-        march_inputs(&self.ops).expect("FrameState::plan ends every plan with the fill and the march")
+    /// The march half's inputs, read off its operations (None: a texture frame).
+    pub fn march(&self) -> Option<MarchInputs> {
+        march_inputs(&self.ops)
     }
 }
 
@@ -198,7 +200,8 @@ impl FrameState {
 
     /// Plan a frame: skin, decide the visibility step and which caches hold. The state then
     /// assumes the backend computes what the plan asks; a backend that fails part-way calls
-    /// [`FrameState::clear_caches`]. `model_id` tells colour models apart (0: physics).
+    /// [`FrameState::clear_caches`]. `model_id` tells colour models apart (0: physics);
+    /// `output` says whether the plan ends in the fill and the march, or in the texels.
     pub fn plan(
         &mut self,
         scene: &[SceneHand],
@@ -206,6 +209,7 @@ impl FrameState {
         sgrid: &ShadingGrid,
         eye: Vec3A,
         model_id: u64,
+        output: Output,
     ) -> Result<FramePlan, RenderError> {
         self.knobs.validate()?;
         // The shading reads the sub-cells the light grid was built with: the knob is the
@@ -266,7 +270,10 @@ impl FrameState {
         if colour {
             ops.push(Op::Colour { learned: model_id != 0, energy });
         }
-        ops.extend(self.march_ops());
+        match output {
+            Output::Views => ops.extend(self.march_ops()),
+            Output::Textures => ops.push(Op::Texture),
+        }
         Ok(FramePlan { idx, posed_changed, ops, lbs_s })
     }
 

@@ -26,7 +26,8 @@ use crate::features::PLANES;
 use crate::frame::cpu::trace_visibility;
 use crate::frame::state::{march_inputs, MarchInputs, Op};
 use crate::frame::{
-    place_march_prims, Backend, FrameInput, FrameState, Knobs, MarchBuffers, Prepared, RenderError, SceneHand, Timings,
+    place_march_prims, Backend, BatchFrame, FrameInput, FrameState, Knobs, MarchBuffers, Output, Prepared, RenderError,
+    SceneHand, Timings,
 };
 use crate::mvp::march::Image;
 use crate::nn::infer::FastStudentModel;
@@ -53,6 +54,9 @@ pub struct Kernels {
     pub fill: Kernel,
     pub march: Kernel,
     pub infer: super::infer::InferKernels,
+    /// The batch decoders of the frames recorded together on this device
+    /// ([`GpuFrame::render_batch`]), built on the first batch that needs one.
+    pub batch: BatchDecoders,
 }
 
 /// Where a frame's visibility comes from.
@@ -80,6 +84,7 @@ impl Kernels {
             fill: gpu.kernel("fill", super::march::FILL_SOURCE),
             march: gpu.kernel("march", super::march::SOURCE),
             infer: super::infer::InferKernels::new(gpu),
+            batch: BatchDecoders::default(),
         })
     }
 }
@@ -419,6 +424,9 @@ pub struct GpuFrame {
     decode_in: Vec<(usize, f32, Vec<[f32; crate::nn::inputs::JOINT_IN]>)>,
     /// Primitives the last frame culled.
     pub culled: usize,
+    /// Whether the prepared frame fills and marches (false: a texture frame, the texel
+    /// colours are its output).
+    marching: bool,
 }
 
 impl GpuFrame {
@@ -483,6 +491,7 @@ impl GpuFrame {
             idx: Vec::new(),
             decode_in: Vec::new(),
             culled: 0,
+            marching: false,
         })
     }
 
@@ -547,7 +556,22 @@ impl GpuFrame {
         eye: Vec3A,
         tm: ToneMap,
     ) -> Result<(), GpuError> {
-        let r = self.prepare_planned(scene, grid, sgrid, cameras, eye, tm);
+        self.prepare_output(scene, grid, sgrid, cameras, eye, tm, Output::Views)
+    }
+
+    /// [`GpuFrame::prepare`] for either output: a texture frame ends at the texel colours.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prepare_output(
+        &mut self,
+        scene: &[SceneHand],
+        grid: &LightGrid,
+        sgrid: &ShadingGrid,
+        cameras: &[Camera],
+        eye: Vec3A,
+        tm: ToneMap,
+        output: Output,
+    ) -> Result<(), GpuError> {
+        let r = self.prepare_planned(scene, grid, sgrid, cameras, eye, tm, output);
         if r.is_err() {
             // The plan assumed this frame's passes would run: recompute everything next time.
             self.state.clear_caches();
@@ -555,6 +579,7 @@ impl GpuFrame {
         r
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn prepare_planned(
         &mut self,
         scene: &[SceneHand],
@@ -563,10 +588,11 @@ impl GpuFrame {
         cameras: &[Camera],
         eye: Vec3A,
         tm: ToneMap,
+        output: Output,
     ) -> Result<(), GpuError> {
         let p = self.prepared.clone();
         let gpu = self.gpu.clone();
-        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id)?;
+        let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id, output)?;
         let mut t = Timings { lbs: plan.lbs_s, ..Timings::default() };
         self.bin_due = false;
         // Where this frame's bits come from: traced on the device along these directions,
@@ -632,8 +658,8 @@ impl GpuFrame {
                         }
                     }
                 }
-                // The march half: `prepare_march`.
-                Op::Fill { .. } | Op::March { .. } => {}
+                // The march half: `prepare_march`; a texture frame has none.
+                Op::Fill { .. } | Op::March { .. } | Op::Texture => {}
             }
         }
         if !shaded {
@@ -645,7 +671,11 @@ impl GpuFrame {
         self.idx = plan.idx;
         self.decode_in = decode_in;
         self.timings = t;
-        self.prepare_march(cameras, tm, march)
+        self.marching = march.is_some();
+        match march {
+            Some(m) => self.prepare_march(cameras, tm, m),
+            None => Ok(()),
+        }
     }
 
     /// The prepared frame's decoder inputs per hand: (prepared hand, energy, per-joint
@@ -687,6 +717,7 @@ impl GpuFrame {
     ) -> Result<(), GpuError> {
         let (idx, _, _) = self.state.pose(scene)?;
         self.idx = idx;
+        self.marching = true;
         let march = march_inputs(&self.state.march_ops()).expect("march_ops holds the fill and the march");
         self.prepare_march(cameras, tm, march)
     }
@@ -721,9 +752,12 @@ impl GpuFrame {
         }
     }
 
-    /// Record the fill, march and tone map of the prepared frame.
+    /// Record the fill, march and tone map of the prepared frame (none for a texture frame).
     pub fn record_tail(&self, enc: &mut wgpu::CommandEncoder, mut timer: Option<&mut Timer>) -> Result<(), GpuError> {
         let k = &self.kernels;
+        if !self.marching {
+            return Ok(());
+        }
         {
             let writes = timer.as_deref_mut().and_then(|t| t.pass("fill"));
             let mut pass =
@@ -795,6 +829,78 @@ impl GpuFrame {
     }
 }
 
+/// A device failure as the frame's error (a frame error the plan found stays itself).
+fn device_error(e: GpuError) -> RenderError {
+    match e {
+        GpuError::Frame(e) => e,
+        e => RenderError::Device(e.to_string()),
+    }
+}
+
+impl GpuFrame {
+    /// Render `frames` (all on one device) in one submission: each prepared, then recorded
+    /// with their student decodes sharing one dispatch per layer ([`BatchDecoders`]); `timer`
+    /// times each pass (the caller resolves and reads it). Each frame's `gpu` time is the
+    /// submission's wall time; a frame whose inputs the device refused gets that error and
+    /// is left out of the submission.
+    pub fn render_batch_timed(frames: &mut [BatchFrame<'_, GpuFrame>], mut timer: Option<&mut Timer>) {
+        let Some(first) = frames.first() else { return };
+        let (gpu, kernels) = (first.backend.gpu.clone(), first.backend.kernels.clone());
+        for f in frames.iter_mut() {
+            f.result = if !Arc::ptr_eq(&f.backend.gpu, &gpu) {
+                Err(RenderError::Device("a batch's frames must share one device".into()))
+            } else if !f.backend.takes(&f.input) {
+                Err(RenderError::Device(format!(
+                    "the GPU path marches at most {} views and shades a pair at one eye; got {} views{}",
+                    super::march::MAX_VIEWS,
+                    f.input.views.len(),
+                    if f.input.eye.is_none() { " each at its own eye" } else { "" }
+                )))
+            } else {
+                let i = f.input;
+                f.backend
+                    .prepare_output(i.scene, i.grid, i.sgrid, i.views, i.pass_eye(0), i.tone, i.output)
+                    .map(|()| f.backend.timings)
+                    .map_err(device_error)
+            };
+        }
+        let t0 = std::time::Instant::now();
+        let run = gpu.checked(|| {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("batch") });
+            let refs: Vec<&GpuFrame> = frames.iter().filter(|f| f.result.is_ok()).map(|f| &*f.backend).collect();
+            let hands = kernels.batch.record(&gpu, &kernels, &refs, &mut enc, timer.as_deref_mut())?;
+            if let Some(t) = timer {
+                t.resolve(&mut enc);
+            }
+            gpu.queue.submit([enc.finish()]);
+            gpu.wait()?;
+            Ok::<usize, GpuError>(hands)
+        });
+        let secs = t0.elapsed().as_secs_f64();
+        match run.and_then(|r| r) {
+            Ok(hands) => {
+                if hands > 0 {
+                    metrics::histogram!("relit_decode_batch_hands").record(hands as f64);
+                }
+                for f in frames.iter_mut() {
+                    if let Ok(t) = &mut f.result {
+                        t.gpu = secs;
+                    }
+                }
+            }
+            Err(e) => {
+                for f in frames.iter_mut() {
+                    if f.result.is_ok() {
+                        // The plan assumed the passes ran: recompute everything next time.
+                        f.backend.state.clear_caches();
+                        f.result = Err(RenderError::Device(e.to_string()));
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl Backend for GpuFrame {
     fn device(&self) -> String {
         format!("gpu: {}", self.gpu.info.name)
@@ -806,38 +912,23 @@ impl Backend for GpuFrame {
 
     /// One submission for every view; the device's wall time (submission to idle) is `gpu`.
     fn render(&mut self, input: &FrameInput) -> Result<Timings, RenderError> {
-        let dev = |e: GpuError| match e {
-            GpuError::Frame(e) => e,
-            e => RenderError::Device(e.to_string()),
-        };
-        if input.views.len() > super::march::MAX_VIEWS {
-            return Err(RenderError::Device(format!(
-                "{} views in one frame; the GPU path marches at most {}",
-                input.views.len(),
-                super::march::MAX_VIEWS
-            )));
-        }
-        self.prepare(input.scene, input.grid, input.sgrid, input.views, input.eye, ToneMap::default()).map_err(dev)?;
-        let t0 = std::time::Instant::now();
-        let gpu = self.gpu.clone();
-        gpu.checked(|| {
-            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-            self.record(&mut enc, None)?;
-            gpu.queue.submit([enc.finish()]);
-            gpu.wait()
-        })
-        .and_then(|r| r)
-        .map_err(|e| {
-            self.state.clear_caches();
-            dev(e)
-        })?;
-        Ok(Timings { gpu: t0.elapsed().as_secs_f64(), ..self.timings })
+        let mut one = [BatchFrame::new(self, *input)];
+        Self::render_batch(&mut one);
+        let [f] = one;
+        f.result
+    }
+
+    /// At most a stereo pair, shaded at one eye (a single view at its own).
+    fn takes(&self, input: &FrameInput) -> bool {
+        input.views.len() <= super::march::MAX_VIEWS && (input.eye.is_some() || input.views.len() <= 1)
+    }
+
+    fn render_batch(frames: &mut [BatchFrame<'_, Self>]) {
+        Self::render_batch_timed(frames, None);
     }
 
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
-        if v >= self.march.active {
-            return Err(RenderError::NoView { view: v, views: self.march.active });
-        }
+        self.check_view(v)?;
         let dev = |e: GpuError| RenderError::Device(e.to_string());
         let (w, h) = self.march.views[v].size;
         out.width = w as usize;
@@ -847,12 +938,43 @@ impl Backend for GpuFrame {
         Ok(())
     }
 
+    fn read_rgba8(&self, v: usize, out: &mut Vec<u8>) -> Result<(), RenderError> {
+        self.check_view(v)?;
+        *out = self.read_rgba8_view(v).map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(())
+    }
+
+    fn read_depth(&self, v: usize, out: &mut Vec<f32>) -> Result<(), RenderError> {
+        self.check_view(v)?;
+        *out = self.read_depth_view(v).map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(())
+    }
+
+    fn read_texture(&self, k: usize, out: &mut Vec<[f32; 3]>) -> Result<(), RenderError> {
+        let &i = self.idx.get(k).ok_or(RenderError::NoView { view: k, views: self.idx.len() })?;
+        let c = self.hands[i].read_colour(&self.gpu).map_err(|e| RenderError::Device(e.to_string()))?;
+        out.clear();
+        out.extend(c.iter().map(|c| [c[0], c[1], c[2]]));
+        Ok(())
+    }
+
     fn state(&self) -> &FrameState {
         &self.state
     }
 
     fn state_mut(&mut self) -> &mut FrameState {
         &mut self.state
+    }
+}
+
+impl GpuFrame {
+    /// View `v` was marched by the last frame.
+    fn check_view(&self, v: usize) -> Result<(), RenderError> {
+        let views = if self.marching { self.march.active } else { 0 };
+        if v >= views {
+            return Err(RenderError::NoView { view: v, views });
+        }
+        Ok(())
     }
 }
 

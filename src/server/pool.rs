@@ -16,6 +16,8 @@ use super::proto;
 pub use super::session::GpuDevice;
 use super::session::{InFlight, Session};
 use super::validate::{FrameError, ValidFrame};
+use crate::frame::{Backend, BatchFrame, RenderError, Renderer, Timings};
+use crate::gpu::backend::GpuFrame;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -523,9 +525,25 @@ impl WorkerCtx {
     }
 }
 
-/// One batch, stage by stage; frames of different models, tiers or view counts are fine
-/// together (each decoder pass takes only the frames that share its model).
+/// One batch on the CPU: every frame started, rendered through the CPU backend's batch
+/// ([`Backend::render_batch`]: stages in parallel, one decode per model), then read back and
+/// encoded. Frames of different models, tiers or view counts are fine together.
 fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
+    run_batch_on(tasks, start, None)
+}
+
+/// One batch on a GPU worker: the frames the device takes ([`Backend::takes`]) in one
+/// submission, their student decodes sharing one dispatch per layer; the others (texture
+/// sessions, per-eye pairs) through the CPU backend's batch on the worker's threads.
+fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
+    run_batch_on(tasks, start, Some(dev))
+}
+
+fn run_batch_on(
+    tasks: Vec<Task>,
+    start: Instant,
+    dev: Option<&GpuDevice>,
+) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
     let n = tasks.len();
     let mut items: Vec<Item> = tasks
         .into_iter()
@@ -536,138 +554,73 @@ fn run_batch(tasks: Vec<Task>, start: Instant) -> Vec<(tokio::sync::oneshot::Sen
             (s, fl, t.reply)
         })
         .collect();
-    let rounds = items.iter().map(|(s, ..)| s.view_count()).max().unwrap_or(0);
-    for v in 0..rounds {
-        // Features (and physics or cached colour) of every frame in parallel.
-        items.par_iter_mut().for_each(|(s, fl, _)| {
-            if let Ok(f) = fl {
-                if v < s.view_count() {
-                    if let Err(e) = s.stage(f, v) {
-                        *fl = Err(e);
-                    }
+    // Which backend renders each started frame, and what came of it.
+    let mut results: Vec<Option<(Result<Timings, RenderError>, bool)>> = items.iter().map(|_| None).collect();
+    {
+        let mut cpu: Vec<(usize, BatchFrame<'_, Renderer>)> = Vec::new();
+        let mut gpu: Vec<(usize, BatchFrame<'_, GpuFrame>)> = Vec::new();
+        let mut refused: Vec<(usize, FrameError)> = Vec::new();
+        for (k, (s, fl, _)) in items.iter_mut().enumerate() {
+            let Ok(f) = fl else { continue };
+            let Some(d) = dev else {
+                cpu.push((k, s.cpu(f)));
+                continue;
+            };
+            // Borrowck: try the device, and fall back to the CPU when it does not take it.
+            let s: &mut Session = s;
+            let takes = match s.gpu(f, d) {
+                Ok(Some(_)) => true,
+                Ok(None) => false,
+                Err(e) => {
+                    refused.push((k, e));
+                    continue;
                 }
+            };
+            if takes {
+                let Ok(Some(b)) = s.gpu(f, d) else { unreachable!("the device took it above") };
+                gpu.push((k, b));
+            } else {
+                cpu.push((k, s.cpu(f)));
             }
-        });
-        decode_shared(&mut items);
-        items.par_iter_mut().for_each(|(s, fl, _)| {
-            if let Ok(f) = fl {
-                if v < s.view_count() {
-                    s.finish_view(f, v);
-                }
+        }
+        if !gpu.is_empty() {
+            let mut frames: Vec<BatchFrame<'_, GpuFrame>> = Vec::with_capacity(gpu.len());
+            let mut at = Vec::with_capacity(gpu.len());
+            for (k, b) in gpu {
+                at.push(k);
+                frames.push(b);
             }
-        });
+            GpuFrame::render_batch(&mut frames);
+            for (k, f) in at.into_iter().zip(frames) {
+                results[k] = Some((f.result, true));
+            }
+        }
+        if !cpu.is_empty() {
+            let mut frames: Vec<BatchFrame<'_, Renderer>> = Vec::with_capacity(cpu.len());
+            let mut at = Vec::with_capacity(cpu.len());
+            for (k, b) in cpu {
+                at.push(k);
+                frames.push(b);
+            }
+            Renderer::render_batch(&mut frames);
+            for (k, f) in at.into_iter().zip(frames) {
+                results[k] = Some((f.result, false));
+            }
+        }
+        for (k, e) in refused {
+            items[k].1 = Err(e);
+        }
     }
     items
-        .into_iter()
-        .map(|(mut s, fl, reply)| {
-            let r = fl.map(|f| s.finish(f));
+        .into_par_iter()
+        .zip(results)
+        .map(|((mut s, fl, reply), r)| {
+            let r = match (fl, r) {
+                (Ok(f), Some((t, on_gpu))) => s.done(f, t, on_gpu),
+                (Ok(_), None) => unreachable!("every started frame was rendered"),
+                (Err(e), _) => Err(e),
+            };
             (reply, Done { session: s, reply: r, service_s: 0.0 })
         })
         .collect()
-}
-
-/// A frame of a GPU batch: session, progress, reply, and whether the device took it.
-type GpuItem = (Box<Session>, Result<InFlight, FrameError>, tokio::sync::oneshot::Sender<Done>, bool);
-
-/// One batch on a GPU worker: every frame's inputs queued, all recorded into one command
-/// buffer and one submission, then each read back and encoded. Frames the GPU path cannot
-/// take (see [`Session::gpu_prepare`]) render on the worker's CPU threads.
-fn run_batch_gpu(tasks: Vec<Task>, start: Instant, dev: &GpuDevice) -> Vec<(tokio::sync::oneshot::Sender<Done>, Done)> {
-    let n = tasks.len();
-    let mut items: Vec<GpuItem> = tasks
-        .into_iter()
-        .map(|t| {
-            let queued = (start - t.arrived).as_secs_f64();
-            let mut s = t.session;
-            let fl = s.start(t.frame, queued, n);
-            (s, fl, t.reply, false)
-        })
-        .collect();
-    let t0 = Instant::now();
-    for (s, fl, _, on_gpu) in &mut items {
-        if let Ok(f) = fl {
-            match s.gpu_prepare(f, dev) {
-                Ok(ok) => *on_gpu = ok,
-                Err(e) => *fl = Err(e),
-            }
-        }
-    }
-    let mut enc = dev.gpu.device.create_command_encoder(&Default::default());
-    if let Err(e) = record_gpu_batch(&items, dev, &mut enc) {
-        for it in &mut items {
-            if it.3 {
-                it.1 = Err(e.clone());
-                it.3 = false;
-            }
-        }
-    }
-    dev.gpu.queue.submit([enc.finish()]);
-    let _ = dev.gpu.device.poll(wgpu::PollType::wait_indefinitely());
-    let gpu_s = t0.elapsed().as_secs_f64();
-    let on = items.iter().filter(|i| i.3).count();
-    items
-        .into_iter()
-        .map(|(mut s, fl, reply, on_gpu)| {
-            let r = fl.and_then(|f| if on_gpu { s.gpu_finish(f, gpu_s, on) } else { s.render_in_flight(f) });
-            (reply, Done { session: s, reply: r, service_s: 0.0 })
-        })
-        .collect()
-}
-
-/// Record a GPU batch: every frame the device took, their student decodes sharing one
-/// dispatch per layer ([`crate::gpu::backend::BatchDecoders`]).
-fn record_gpu_batch(items: &[GpuItem], dev: &GpuDevice, enc: &mut wgpu::CommandEncoder) -> Result<(), FrameError> {
-    let frames: Vec<&crate::gpu::backend::GpuFrame> =
-        items.iter().filter(|i| i.3).filter_map(|i| i.0.gpu_frame()).collect();
-    let hands = dev.batch.record(&dev.gpu, &dev.kernels, &frames, enc, None).map_err(FrameError::from)?;
-    if hands > 0 {
-        metrics::histogram!("relit_decode_batch_hands").record(hands as f64);
-    }
-    Ok(())
-}
-
-/// One decoder pass per distinct model over every staged frame that needs it.
-fn decode_shared(items: &mut [Item]) {
-    loop {
-        let Some(model) = items.iter().find_map(|(s, fl, _)| match fl {
-            Ok(f) if f.needs_decode() => s.model(),
-            _ => None,
-        }) else {
-            return;
-        };
-        let members: Vec<usize> = items
-            .iter()
-            .enumerate()
-            .filter(|(_, (s, fl, _))| {
-                matches!(fl, Ok(f) if f.needs_decode()) && s.model().is_some_and(|m| Arc::ptr_eq(&m, &model))
-            })
-            .map(|(i, _)| i)
-            .collect();
-        let t0 = Instant::now();
-        let mut outs: Vec<Vec<[f32; 3]>> = Vec::new();
-        let mut counts = Vec::with_capacity(members.len());
-        for &i in &members {
-            let (s, Ok(f), _) = &mut items[i] else { unreachable!("filtered") };
-            let o = s.take_colour_buffers(f);
-            counts.push(o.len());
-            outs.extend(o);
-        }
-        {
-            let ins: Vec<crate::frame::ColourIn> = members
-                .iter()
-                .flat_map(|&i| {
-                    let (s, Ok(f), _) = &items[i] else { unreachable!("filtered") };
-                    s.colour_inputs(f)
-                })
-                .collect();
-            model.colour(&ins, &mut outs);
-        }
-        let secs = t0.elapsed().as_secs_f64();
-        metrics::histogram!("relit_decode_batch_hands").record(outs.len() as f64);
-        let mut rest = outs.into_iter();
-        for (&i, c) in members.iter().zip(counts) {
-            let (s, Ok(f), _) = &mut items[i] else { unreachable!("filtered") };
-            s.put_colours(f, rest.by_ref().take(c).collect(), secs, members.len());
-        }
-    }
 }

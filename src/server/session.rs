@@ -3,23 +3,24 @@
 
 use super::proto;
 use super::validate::{FrameError, ValidEnv, ValidFrame, ValidOpen};
+use crate::encode::ToneMap;
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
-use crate::frame::{Prepared, Renderer, Staged, Timings};
+use crate::frame::{Backend, BatchFrame, FrameInput, Output, Prepared, Renderer, Timings};
+use crate::gpu::backend::GpuFrame;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// A GPU worker's device: the context and every compiled pass.
+/// A GPU worker's device: the context and every compiled pass (its batch decoders with
+/// them).
 pub struct GpuDevice {
     pub gpu: Arc<crate::gpu::Gpu>,
     pub kernels: Arc<crate::gpu::backend::Kernels>,
-    /// Batch decoders of the shipped student, built on the first batch that needs one.
-    pub(super) batch: crate::gpu::backend::BatchDecoders,
 }
 
 impl GpuDevice {
     pub fn new(gpu: Arc<crate::gpu::Gpu>, kernels: Arc<crate::gpu::backend::Kernels>) -> GpuDevice {
-        GpuDevice { gpu, kernels, batch: Default::default() }
+        GpuDevice { gpu, kernels }
     }
 }
 
@@ -29,15 +30,25 @@ pub struct Session {
     /// The student colouring this session's frames (None: physics colour), on either device.
     student: Option<Arc<crate::nn::infer::FastStudentModel>>,
     /// This session's frame on a GPU worker's device (created there on its first frame).
-    gpu: Option<crate::gpu::backend::GpuFrame>,
+    gpu: Option<GpuFrame>,
     device: String,
     env: ValidEnv,
     grid: Option<(u64, LightGrid, ShadingGrid)>,
-    pixels: Vec<u8>,
+    /// The views' cameras at this frame's view poses.
+    cameras: Vec<crate::camera::Camera>,
+    out: Out,
     cache_seen: crate::frame::CacheStats,
+}
+
+/// A session's buffers for reading a frame back and encoding it.
+#[derive(Default)]
+struct Out {
+    pixels: Vec<u8>,
+    depth: Vec<f32>,
     /// Texture sessions: per prepared hand, each texel's nearest chart texel (off-chart
     /// texels take its colour; the colour stage leaves them unconstrained), built on first use.
     fill: Vec<Vec<u32>>,
+    colours: Vec<[f32; 3]>,
     texels: Vec<[f32; 3]>,
 }
 
@@ -59,40 +70,22 @@ impl Session {
             device: "cpu".into(),
             env,
             grid: None,
+            cameras: Vec::new(),
             open,
-            pixels: Vec::new(),
+            out: Out::default(),
             cache_seen: Default::default(),
-            fill: Vec::new(),
-            texels: Vec::new(),
         }
     }
 
-    /// Render and encode one frame on the calling thread (unbatched); `queued` is how long
-    /// it waited.
+    /// Render and encode one frame on the calling thread (unbatched, on the CPU); `queued`
+    /// is how long it waited.
     pub fn render(&mut self, f: ValidFrame, queued: f64) -> Result<proto::StreamReply, FrameError> {
-        let mut fl = self.start(f, queued, 1)?;
-        for v in 0..self.view_count() {
-            self.stage(&mut fl, v)?;
-            if fl.needs_decode() {
-                let t0 = Instant::now();
-                let model = self.model().expect("needs_decode implies a model");
-                let mut outs = self.take_colour_buffers(&fl);
-                model.colour(&self.colour_inputs(&fl), &mut outs);
-                self.put_colours(&mut fl, outs, t0.elapsed().as_secs_f64(), 1);
-            }
-            self.finish_view(&mut fl, v);
-        }
-        Ok(self.finish(fl))
-    }
-
-    /// The feature passes a frame takes: one per view, or one for a texture session (its
-    /// textures are lit for the views' centre).
-    pub fn view_count(&self) -> usize {
-        if self.open.texture {
-            1
-        } else {
-            self.open.views.len()
-        }
+        let fl = self.start(f, queued, 1)?;
+        let mut one = [self.cpu(&fl)];
+        Renderer::render_batch(&mut one);
+        let [done] = one;
+        let r = done.result;
+        self.done(fl, r, false)
     }
 
     /// The learned colour stage, if this session has one.
@@ -101,7 +94,7 @@ impl Session {
     }
 
     /// Begin a frame: apply its envmap and view updates, rebuild the light grid only when the
-    /// envmap's content changed. `batch` is how many frames share its decode pass.
+    /// envmap's content changed. `batch` is how many frames share its batch.
     pub fn start(&mut self, f: ValidFrame, queued: f64, batch: usize) -> Result<InFlight, FrameError> {
         let span = tracing::debug_span!("frame", seq = f.seq, hands = f.hands.len(), views = self.open.views.len());
         let _e = span.enter();
@@ -113,6 +106,8 @@ impl Session {
                 v.pose = *p;
             }
         }
+        self.cameras.clear();
+        self.cameras.extend(self.open.views.iter().map(|v| v.camera()));
         let key = self.env.key();
         let spec = self.renderer.prepared.spec;
         let hit = self.grid.as_ref().is_some_and(|(k, ..)| *k == key);
@@ -124,208 +119,120 @@ impl Session {
             self.grid = Some((key, g, s));
         }
         let centre = self.open.views.iter().map(|v| v.pose.0).sum::<glam::Vec3>() / self.open.views.len() as f32;
-        Ok(InFlight {
-            span: span.clone(),
-            frame: f,
-            queued,
-            batch,
-            total: Timings::default(),
-            views: Vec::with_capacity(self.open.views.len()),
-            textures: Vec::new(),
-            encode_s: 0.0,
-            staged: None,
-            centre,
-            gpu_s: 0.0,
-        })
+        Ok(InFlight { span: span.clone(), frame: f, queued, batch, centre })
     }
 
-    /// Features of view `v` (and its colour unless that needs the decoder).
-    pub fn stage(&mut self, fl: &mut InFlight, v: usize) -> Result<(), FrameError> {
-        let _e = fl.span.enter();
-        let view = &self.open.views[v];
-        let cam = view.camera();
-        let eye = if self.open.stereo_shared || self.open.texture { fl.centre.into() } else { cam.position() };
-        let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
-        let st = self.renderer.stage_features(&fl.frame.hands, grid, sgrid, eye).map_err(FrameError::from)?;
-        fl.staged = Some(st);
-        Ok(())
-    }
-
-    pub fn take_colour_buffers(&mut self, fl: &InFlight) -> Vec<Vec<[f32; 3]>> {
-        self.renderer.take_colour_buffers(fl.staged.as_ref().expect("staged"))
-    }
-
-    pub fn colour_inputs<'a>(&'a self, fl: &'a InFlight) -> Vec<crate::frame::ColourIn<'a>> {
-        self.renderer.colour_inputs(fl.staged.as_ref().expect("staged"), &fl.frame.hands)
-    }
-
-    /// Take the decoded colours; `secs` is the decode pass's wall time, `frames` how many
-    /// frames it served.
-    pub fn put_colours(&mut self, fl: &mut InFlight, outs: Vec<Vec<[f32; 3]>>, secs: f64, frames: usize) {
-        self.renderer.put_colours(fl.staged.as_mut().expect("staged"), outs, secs);
-        fl.batch = fl.batch.max(frames);
-    }
-
-    /// March view `v` and encode it; for a texture session, encode each hand's texture.
-    pub fn finish_view(&mut self, fl: &mut InFlight, v: usize) {
-        if self.open.texture {
-            let span = fl.span.clone();
-            let _e = span.enter();
-            self.finish_textures(fl);
-            return;
+    /// The frame's input to a backend: a texture session's textures are lit for the views'
+    /// centre, a shared stereo pair is shaded there, other views each at their own eye.
+    fn input<'a>(
+        open: &ValidOpen,
+        grid: &'a Option<(u64, LightGrid, ShadingGrid)>,
+        cameras: &'a [crate::camera::Camera],
+        fl: &'a InFlight,
+    ) -> FrameInput<'a> {
+        let (_, grid, sgrid) = grid.as_ref().expect("start built the grid");
+        let shared = open.stereo_shared || open.texture;
+        FrameInput {
+            scene: &fl.frame.hands,
+            grid,
+            sgrid,
+            views: cameras,
+            eye: shared.then_some(fl.centre.into()),
+            output: if open.texture { Output::Textures } else { Output::Views },
+            tone: ToneMap { exposure: open.exposure, filmic: true },
         }
-        let _e = fl.span.enter();
-        let view = self.open.views[v].clone();
-        let st = fl.staged.take().expect("staged");
-        let t = self.renderer.stage_march(st, &view.camera());
-        let total = &mut fl.total;
-        total.lbs += t.lbs;
-        total.bvh += t.bvh;
-        total.visibility += t.visibility;
-        total.shading += t.shading;
-        total.projection += t.projection;
-        total.colour += t.colour;
-        total.march += t.march;
-        let e0 = Instant::now();
-        fl.views.push(self.encode(view.width, view.height));
-        fl.encode_s += e0.elapsed().as_secs_f64();
     }
 
-    /// A texture session's frame: every hand's decoded texel colours, tone-mapped as the
-    /// frames' pixels would be and encoded (no march).
-    fn finish_textures(&mut self, fl: &mut InFlight) {
-        let st = fl.staged.take().expect("staged");
-        let t = st.timings();
-        let total = &mut fl.total;
-        total.lbs += t.lbs;
-        total.bvh += t.bvh;
-        total.visibility += t.visibility;
-        total.shading += t.shading;
-        total.projection += t.projection;
-        total.colour += t.colour;
-        let e0 = Instant::now();
-        let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
-        let res = self.renderer.prepared.spec.uv_res as u32;
-        let mut px = std::mem::take(&mut self.pixels);
-        if self.fill.is_empty() {
-            self.fill = self.renderer.prepared.hands.iter().map(|h| h.table.nearest_covered()).collect();
-        }
-        for (i, colour) in self.renderer.staged_colours(&st) {
-            let prepared = &self.renderer.prepared;
-            self.texels.clear();
-            self.texels.extend(self.fill[i].iter().map(|&t| colour[t as usize]));
-            crate::encode::tonemap_texels_rgba8(&self.texels, &prepared.hands[i].table.covered, tm, &mut px);
-            let (encoding, image) = encode_rgba8(self.open.encoding, res, res, &px);
-            let side = super::validate::proto_side(prepared.subject.hands[i].side());
-            fl.textures.push(proto::HandTexture {
-                side: side as i32,
-                encoding: encoding as i32,
-                width: res,
-                height: res,
-                image,
-                exposure: self.open.exposure,
-                color_space: "srgb".into(),
-                seq: fl.frame.seq,
-            });
-        }
-        self.pixels = px;
-        fl.encode_s += e0.elapsed().as_secs_f64();
+    /// This started frame on the session's CPU renderer, for [`Backend::render_batch`].
+    pub fn cpu<'a>(&'a mut self, fl: &'a InFlight) -> BatchFrame<'a, Renderer> {
+        let input = Self::input(&self.open, &self.grid, &self.cameras, fl);
+        BatchFrame::new(&mut self.renderer, input)
     }
 
-    /// Finish the remaining views of a started frame on the CPU (the unbatched path).
-    pub fn render_in_flight(&mut self, mut fl: InFlight) -> Result<proto::StreamReply, FrameError> {
-        for v in 0..self.view_count() {
-            self.stage(&mut fl, v)?;
-            if fl.needs_decode() {
-                let t0 = Instant::now();
-                let model = self.model().expect("needs_decode implies a model");
-                let mut outs = self.take_colour_buffers(&fl);
-                model.colour(&self.colour_inputs(&fl), &mut outs);
-                self.put_colours(&mut fl, outs, t0.elapsed().as_secs_f64(), 1);
-            }
-            self.finish_view(&mut fl, v);
-        }
-        Ok(self.finish(fl))
-    }
-
-    /// On a GPU worker: queue this frame's inputs on the device (its buffers stay resident
-    /// with the session). False when the GPU path cannot take it (more views than a stereo
-    /// pair, or a pair shaded per eye): the worker then renders it on the CPU.
-    pub fn gpu_prepare(&mut self, fl: &mut InFlight, dev: &GpuDevice) -> Result<bool, FrameError> {
-        let views: Vec<crate::camera::Camera> = self.open.views.iter().map(|v| v.camera()).collect();
-        if views.len() > crate::gpu::march::MAX_VIEWS
-            || (views.len() == 2 && !self.open.stereo_shared)
-            || self.open.texture
-        {
-            return Ok(false); // texture sessions run on the worker's CPU threads
-        }
+    /// This started frame on a GPU worker's device (the session's device frame is made there
+    /// on its first frame); None when the GPU backend does not take it
+    /// ([`Backend::takes`]): the worker then renders it on the CPU.
+    pub fn gpu<'a>(
+        &'a mut self,
+        fl: &'a InFlight,
+        dev: &GpuDevice,
+    ) -> Result<Option<BatchFrame<'a, GpuFrame>>, FrameError> {
         if self.gpu.is_none() {
             let p = self.renderer.prepared.clone();
-            let max_pixels = views.iter().map(|c| (c.width * c.height) as usize).max().unwrap_or(1);
-            let mut f = crate::gpu::backend::GpuFrame::new(
-                dev.gpu.clone(),
-                dev.kernels.clone(),
-                p.clone(),
-                self.open.knobs,
-                max_pixels,
-            )
-            .map_err(FrameError::from)?;
+            let max_pixels = self.cameras.iter().map(|c| (c.width * c.height) as usize).max().unwrap_or(1);
+            let mut f = GpuFrame::new(dev.gpu.clone(), dev.kernels.clone(), p, self.open.knobs, max_pixels)
+                .map_err(FrameError::from)?;
             f.set_student(self.student.clone()).map_err(FrameError::from)?;
             self.gpu = Some(f);
-            self.device = format!("gpu: {}", dev.gpu.info.name);
         }
-        // A stereo pair shares its features (one feature pass for the centre eye); a pair
-        // shaded per eye is a CPU-path feature.
-        let eye: glam::Vec3A = match views.len() {
-            1 if !self.open.stereo_shared => views[0].position(),
-            _ => fl.centre.into(),
-        };
-        let (_, grid, sgrid) = self.grid.as_ref().expect("start built the grid");
-        let tm = crate::encode::ToneMap { exposure: self.open.exposure, filmic: true };
+        let input = Self::input(&self.open, &self.grid, &self.cameras, fl);
         let f = self.gpu.as_mut().expect("made above");
-        f.prepare(&fl.frame.hands, grid, sgrid, &views, eye, tm).map_err(FrameError::from)?;
-        Ok(true)
+        Ok(f.takes(&input).then(|| BatchFrame::new(f, input)))
     }
 
-    /// This session's device frame (after [`Session::gpu_prepare`]), and its subject/tier.
-    pub fn gpu_frame(&self) -> Option<&crate::gpu::backend::GpuFrame> {
-        self.gpu.as_ref()
-    }
-
-    /// After the batch's submission: read the images back, encode them, reply. `gpu_s` is
-    /// the batch's device time, `frames` its size.
-    pub fn gpu_finish(
+    /// After the batch: read the rendered frame back from the backend that rendered it
+    /// (`on_gpu`), encode each view or each hand's texture, reply.
+    pub fn done(
         &mut self,
-        mut fl: InFlight,
-        gpu_s: f64,
-        frames: usize,
+        fl: InFlight,
+        result: Result<Timings, crate::frame::RenderError>,
+        on_gpu: bool,
     ) -> Result<proto::StreamReply, FrameError> {
-        let f = self.gpu.as_ref().expect("gpu_prepare first");
+        let span = fl.span.clone();
+        let _e = span.enter();
+        let total = result.map_err(FrameError::from)?;
         let e0 = Instant::now();
-        for (v, view) in self.open.views.clone().iter().enumerate() {
-            let f = self.gpu.as_ref().expect("gpu_prepare first");
-            self.pixels = f.read_rgba8_view(v).map_err(FrameError::from)?;
-            let depth = if self.open.depth { Some(f.read_depth_view(v).map_err(FrameError::from)?) } else { None };
-            fl.views.push(self.encode_pixels(view.width, view.height, depth.as_deref()));
+        let mut views = Vec::new();
+        let mut textures = Vec::new();
+        {
+            let backend: &dyn Backend = match (&self.gpu, on_gpu) {
+                (Some(g), true) => g,
+                _ => &self.renderer,
+            };
+            if on_gpu {
+                self.device = backend.device();
+            } else {
+                self.device = "cpu".into();
+            }
+            let o = &mut self.out;
+            if self.open.texture {
+                let prepared = &self.renderer.prepared;
+                o.textures(backend, prepared, &self.open, &fl, &mut textures).map_err(FrameError::from)?;
+            } else {
+                for (v, view) in self.open.views.iter().enumerate() {
+                    backend.read_rgba8(v, &mut o.pixels).map_err(FrameError::from)?;
+                    if self.open.depth {
+                        backend.read_depth(v, &mut o.depth).map_err(FrameError::from)?;
+                    }
+                    let depth = self.open.depth.then_some(&o.depth[..]);
+                    views.push(encode_view(self.open.encoding, view.width, view.height, &o.pixels, depth));
+                }
+            }
         }
-        let _ = f;
-        fl.encode_s += e0.elapsed().as_secs_f64();
-        fl.gpu_s = gpu_s;
-        fl.batch = fl.batch.max(frames);
-        metrics::histogram!("relit_stage_seconds", "stage" => "gpu").record(gpu_s);
-        Ok(self.finish(fl))
+        let encode_s = e0.elapsed().as_secs_f64();
+        if total.gpu > 0.0 {
+            metrics::histogram!("relit_stage_seconds", "stage" => "gpu").record(total.gpu);
+        }
+        Ok(self.finish(fl, total, views, textures, encode_s))
     }
 
     /// The reply for a finished frame.
-    pub fn finish(&mut self, fl: InFlight) -> proto::StreamReply {
+    fn finish(
+        &mut self,
+        fl: InFlight,
+        total: Timings,
+        views: Vec<proto::EncodedView>,
+        textures: Vec<proto::HandTexture>,
+        encode_s: f64,
+    ) -> proto::StreamReply {
         // One sample per stage per frame, summed over its views (a stereo pair's second eye
         // reuses the first eye's visibility: a per-view sample would be a ~0 ms outlier).
-        if fl.gpu_s == 0.0 {
+        if total.gpu == 0.0 {
             for s in Timings::STAGES {
-                metrics::histogram!("relit_stage_seconds", "stage" => s).record(fl.total.get(s));
+                metrics::histogram!("relit_stage_seconds", "stage" => s).record(total.get(s));
             }
         }
-        metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(fl.encode_s);
+        metrics::histogram!("relit_stage_seconds", "stage" => "encode").record(encode_s);
         let gpu = self.gpu.as_ref().map(|f| f.state.cache).unwrap_or_default();
         let (c, p) = (self.renderer.cache().plus(gpu), self.cache_seen);
         for (cache, result, n) in [
@@ -339,11 +246,10 @@ impl Session {
             metrics::counter!("relit_cache_lookups_total", "cache" => cache, "result" => result).increment(n);
         }
         self.cache_seen = c;
-        let total = fl.total;
         proto::StreamReply {
             seq: fl.frame.seq,
             client_time_us: fl.frame.client_time_us,
-            views: fl.views,
+            views,
             timings: Some(proto::StageTimings {
                 lbs_s: total.lbs,
                 bvh_s: total.bvh,
@@ -352,9 +258,9 @@ impl Session {
                 projection_s: total.projection,
                 colour_s: total.colour,
                 march_s: total.march,
-                encode_s: fl.encode_s,
+                encode_s,
                 queue_s: fl.queued,
-                gpu_s: fl.gpu_s,
+                gpu_s: total.gpu,
             }),
             model: self.renderer.model_name().into(),
             skipped: 0,
@@ -362,38 +268,64 @@ impl Session {
             preset: self.open.preset.clone(),
             device: self.device.clone(),
             error: None,
-            textures: fl.textures,
+            textures,
         }
     }
+}
 
-    fn encode(&mut self, w: u32, h: u32) -> proto::EncodedView {
-        crate::encode::tonemap_rgba8(
-            &self.renderer.image,
-            crate::encode::ToneMap { exposure: self.open.exposure, filmic: true },
-            &mut self.pixels,
-        );
-        let depth = std::mem::take(&mut self.renderer.image.depth);
-        let out = self.encode_pixels(w, h, self.open.depth.then_some(&depth[..]));
-        self.renderer.image.depth = depth;
-        out
+impl Out {
+    /// A texture session's frame: every hand's texel colours, off-chart texels filled from
+    /// their nearest chart texel, tone-mapped as the frames' pixels would be and encoded.
+    fn textures(
+        &mut self,
+        backend: &dyn Backend,
+        prepared: &Prepared,
+        open: &ValidOpen,
+        fl: &InFlight,
+        out: &mut Vec<proto::HandTexture>,
+    ) -> Result<(), crate::frame::RenderError> {
+        let tm = ToneMap { exposure: open.exposure, filmic: true };
+        let res = prepared.spec.uv_res as u32;
+        if self.fill.is_empty() {
+            self.fill = prepared.hands.iter().map(|h| h.table.nearest_covered()).collect();
+        }
+        let idx = prepared.hand_indices(&fl.frame.hands)?;
+        for (k, &i) in idx.iter().enumerate() {
+            backend.read_texture(k, &mut self.colours)?;
+            self.texels.clear();
+            self.texels.extend(self.fill[i].iter().map(|&t| self.colours[t as usize]));
+            crate::encode::tonemap_texels_rgba8(&self.texels, &prepared.hands[i].table.covered, tm, &mut self.pixels);
+            let (encoding, image) = encode_rgba8(open.encoding, res, res, &self.pixels);
+            let side = super::validate::proto_side(prepared.subject.hands[i].side());
+            out.push(proto::HandTexture {
+                side: side as i32,
+                encoding: encoding as i32,
+                width: res,
+                height: res,
+                image,
+                exposure: open.exposure,
+                color_space: "srgb".into(),
+                seq: fl.frame.seq,
+            });
+        }
+        Ok(())
     }
+}
 
-    /// Encode `self.pixels` (straight-alpha sRGB RGBA8) and the view depth if given.
-    fn encode_pixels(&self, w: u32, h: u32, depth: Option<&[f32]>) -> proto::EncodedView {
-        let (encoding, image) = encode_rgba8(self.open.encoding, w, h, &self.pixels);
-        let depth_mm = if let Some(depth) = depth {
-            depth
-                .iter()
-                .flat_map(|d| {
-                    (if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 })
-                        .to_le_bytes()
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        proto::EncodedView { encoding: encoding as i32, width: w, height: h, image, depth_mm }
-    }
+/// One view: `px` (straight-alpha sRGB RGBA8) in `enc`, and its depth in millimetres if given.
+fn encode_view(enc: proto::Encoding, w: u32, h: u32, px: &[u8], depth: Option<&[f32]>) -> proto::EncodedView {
+    let (encoding, image) = encode_rgba8(enc, w, h, px);
+    let depth_mm = match depth {
+        Some(depth) => depth
+            .iter()
+            .flat_map(|d| {
+                (if d.is_finite() && *d > 0.0 { (d * 1000.0).round().clamp(1.0, 65535.0) as u16 } else { 0 })
+                    .to_le_bytes()
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    proto::EncodedView { encoding: encoding as i32, width: w, height: h, image, depth_mm }
 }
 
 /// Straight-alpha sRGB RGBA8 pixels in `enc` (unspecified: PNG), and the encoding used.
@@ -419,25 +351,12 @@ fn encode_rgba8(enc: proto::Encoding, w: u32, h: u32, px: &[u8]) -> (proto::Enco
     (if enc == proto::Encoding::Unspecified { proto::Encoding::Png } else { enc }, image)
 }
 
-/// A frame between its stages (the pool runs them; `server/pool.rs`).
+/// A started frame: its input and where it was shaded, between [`Session::start`] and
+/// [`Session::done`] (the pool batches what lies between; `server/pool.rs`).
 pub struct InFlight {
     span: tracing::Span,
     frame: ValidFrame,
     queued: f64,
     batch: usize,
-    total: Timings,
-    views: Vec<proto::EncodedView>,
-    /// A texture session's textures, one per hand.
-    textures: Vec<proto::HandTexture>,
-    encode_s: f64,
-    staged: Option<Staged>,
     centre: glam::Vec3,
-    gpu_s: f64,
-}
-
-impl InFlight {
-    /// Whether the staged view still needs the decoder.
-    pub fn needs_decode(&self) -> bool {
-        self.staged.as_ref().is_some_and(|s| s.needs_decode())
-    }
 }
