@@ -124,7 +124,7 @@ impl CacheStats {
 }
 
 /// Why a frame could not be rendered.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum RenderError {
     #[error("the subject has no {0} hand")]
     MissingHand(&'static str),
@@ -142,10 +142,46 @@ pub enum RenderError {
     /// A view the last frame did not render.
     #[error("`view` must be below the last frame's {views} views, got {view}")]
     NoView { view: usize, views: usize },
-    /// The device failed or cannot hold the frame (the GPU backend's error, as text: the
-    /// frame sits below `gpu` in the module order).
+    /// The device failed or cannot hold the frame: the GPU backend's own error, kept as
+    /// itself (its type erased: the frame sits below `gpu` in the module order).
     #[error("device: {0}")]
-    Device(String),
+    Device(#[source] DeviceFailure),
+    /// This backend does not render such a frame ([`Backend::takes`]); another can.
+    #[error("the {backend} backend does not render {what}")]
+    NotTaken { backend: &'static str, what: String },
+}
+
+/// A device's error as a [`RenderError`] carries it: the error itself (shared, so the frame's
+/// error stays `Clone`), its `kind()` label, and its source chain intact.
+#[derive(Clone, Debug)]
+pub struct DeviceFailure {
+    pub kind: &'static str,
+    pub error: std::sync::Arc<dyn std::error::Error + Send + Sync>,
+}
+
+impl DeviceFailure {
+    pub fn new(kind: &'static str, error: impl std::error::Error + Send + Sync + 'static) -> DeviceFailure {
+        DeviceFailure { kind, error: std::sync::Arc::new(error) }
+    }
+}
+
+impl std::fmt::Display for DeviceFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+impl std::error::Error for DeviceFailure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.error)
+    }
+}
+
+/// Two failures are the same failure (the one error, shared).
+impl PartialEq for DeviceFailure {
+    fn eq(&self, o: &DeviceFailure) -> bool {
+        std::sync::Arc::ptr_eq(&self.error, &o.error)
+    }
 }
 
 impl RenderError {
@@ -158,6 +194,7 @@ impl RenderError {
             RenderError::GridMismatch { .. } => "grid_mismatch",
             RenderError::NoView { .. } => "no_view",
             RenderError::Device { .. } => "device",
+            RenderError::NotTaken { .. } => "not_taken",
         }
     }
 }

@@ -833,7 +833,7 @@ impl GpuFrame {
 fn device_error(e: GpuError) -> RenderError {
     match e {
         GpuError::Frame(e) => e,
-        e => RenderError::Device(e.to_string()),
+        e => RenderError::Device(e.into()),
     }
 }
 
@@ -848,14 +848,17 @@ impl GpuFrame {
         let (gpu, kernels) = (first.backend.gpu.clone(), first.backend.kernels.clone());
         for f in frames.iter_mut() {
             f.result = if !Arc::ptr_eq(&f.backend.gpu, &gpu) {
-                Err(RenderError::Device("a batch's frames must share one device".into()))
+                Err(RenderError::NotTaken { backend: "gpu", what: "a batch whose frames are on another device".into() })
             } else if !f.backend.takes(&f.input) {
-                Err(RenderError::Device(format!(
-                    "the GPU path marches at most {} views and shades a pair at one eye; got {} views{}",
-                    super::march::MAX_VIEWS,
-                    f.input.views.len(),
-                    if f.input.eye.is_none() { " each at its own eye" } else { "" }
-                )))
+                Err(RenderError::NotTaken {
+                    backend: "gpu",
+                    what: format!(
+                        "{} views{} (at most {}, shaded at one eye)",
+                        f.input.views.len(),
+                        if f.input.eye.is_none() { " each at its own eye" } else { "" },
+                        super::march::MAX_VIEWS
+                    ),
+                })
             } else {
                 let i = f.input;
                 f.backend
@@ -877,7 +880,7 @@ impl GpuFrame {
             Ok::<usize, GpuError>(hands)
         });
         let secs = t0.elapsed().as_secs_f64();
-        match run.and_then(|r| r) {
+        match run.and_then(|r| r).map_err(|e| RenderError::Device(e.into())) {
             Ok(hands) => {
                 if hands > 0 {
                     metrics::histogram!("relit_decode_batch_hands").record(hands as f64);
@@ -893,7 +896,7 @@ impl GpuFrame {
                     if f.result.is_ok() {
                         // The plan assumed the passes ran: recompute everything next time.
                         f.backend.state.clear_caches();
-                        f.result = Err(RenderError::Device(e.to_string()));
+                        f.result = Err(e.clone());
                     }
                 }
             }
@@ -929,7 +932,7 @@ impl Backend for GpuFrame {
 
     fn read_view(&self, v: usize, out: &mut Image) -> Result<(), RenderError> {
         self.check_view(v)?;
-        let dev = |e: GpuError| RenderError::Device(e.to_string());
+        let dev = |e: GpuError| RenderError::Device(e.into());
         let (w, h) = self.march.views[v].size;
         out.width = w as usize;
         out.height = h as usize;
@@ -940,19 +943,19 @@ impl Backend for GpuFrame {
 
     fn read_rgba8(&self, v: usize, out: &mut Vec<u8>) -> Result<(), RenderError> {
         self.check_view(v)?;
-        *out = self.read_rgba8_view(v).map_err(|e| RenderError::Device(e.to_string()))?;
+        *out = self.read_rgba8_view(v).map_err(|e| RenderError::Device(e.into()))?;
         Ok(())
     }
 
     fn read_depth(&self, v: usize, out: &mut Vec<f32>) -> Result<(), RenderError> {
         self.check_view(v)?;
-        *out = self.read_depth_view(v).map_err(|e| RenderError::Device(e.to_string()))?;
+        *out = self.read_depth_view(v).map_err(|e| RenderError::Device(e.into()))?;
         Ok(())
     }
 
     fn read_texture(&self, k: usize, out: &mut Vec<[f32; 3]>) -> Result<(), RenderError> {
         let &i = self.idx.get(k).ok_or(RenderError::NoView { view: k, views: self.idx.len() })?;
-        let c = self.hands[i].read_colour(&self.gpu).map_err(|e| RenderError::Device(e.to_string()))?;
+        let c = self.hands[i].read_colour(&self.gpu).map_err(|e| RenderError::Device(e.into()))?;
         out.clear();
         out.extend(c.iter().map(|c| [c[0], c[1], c[2]]));
         Ok(())

@@ -66,6 +66,13 @@ pub enum GpuError {
     Unavailable(String),
 }
 
+/// A GPU error inside a frame's error, kept whole (`RenderError::Device`).
+impl From<GpuError> for crate::frame::DeviceFailure {
+    fn from(e: GpuError) -> Self {
+        crate::frame::DeviceFailure::new(e.kind(), e)
+    }
+}
+
 impl GpuError {
     pub fn kind(&self) -> &'static str {
         match self {

@@ -56,7 +56,7 @@ pub enum FrameError {
     #[error(transparent)]
     Invalid(#[from] Invalid),
     #[error("the device failed: {0}")]
-    Device(String),
+    Device(#[source] crate::frame::DeviceFailure),
     /// The worker lost the frame (its batch panicked); the session goes on.
     #[error("the worker failed on this frame: {0}")]
     Worker(String),
@@ -77,7 +77,7 @@ impl From<crate::gpu::GpuError> for FrameError {
     fn from(e: crate::gpu::GpuError) -> FrameError {
         match e {
             crate::gpu::GpuError::Frame(e) => FrameError::from(e),
-            e => FrameError::Device(e.to_string()),
+            e => FrameError::Device(e.into()),
         }
     }
 }
@@ -86,6 +86,8 @@ impl From<crate::frame::RenderError> for FrameError {
     fn from(e: crate::frame::RenderError) -> FrameError {
         match e {
             crate::frame::RenderError::Device(m) => FrameError::Device(m),
+            // The worker routes each frame to a backend that takes it: one that did not is ours.
+            e @ crate::frame::RenderError::NotTaken { .. } => FrameError::Worker(e.to_string()),
             // The server built the light grid for its own knobs: a mismatch is ours (INTERNAL).
             e @ crate::frame::RenderError::GridMismatch { .. } => FrameError::Worker(e.to_string()),
             crate::frame::RenderError::Knob { field, bound, value } => {
@@ -677,11 +679,17 @@ mod frame_error_tests {
 
     #[test]
     fn device_failures_are_internal_and_bad_input_invalid_argument() {
-        let dev: Status = FrameError::from(RenderError::Device("lost".into())).into();
+        let lost = crate::gpu::GpuError::Readback("lost".into());
+        let dev: Status = FrameError::from(RenderError::Device(lost.into())).into();
         assert_eq!(dev.code(), Code::Internal);
         assert!(dev.message().contains("lost"), "{}", dev.message());
         let gpu: FrameError = crate::gpu::GpuError::Readback("mapping failed".into()).into();
         assert_eq!(gpu.kind(), "device");
+        // The device's error is kept as itself, its kind and source chain intact.
+        let FrameError::Device(d) = &gpu else { panic!("{gpu:?}") };
+        assert_eq!(d.kind, "readback");
+        let source = std::error::Error::source(&gpu).and_then(|e| e.source()).expect("the GpuError");
+        assert!(source.downcast_ref::<crate::gpu::GpuError>().is_some(), "{source}");
         assert_eq!(Status::from(gpu).code(), Code::Internal);
         // A frame error the GPU backend reports for the client's input stays INVALID_ARGUMENT.
         let hand: FrameError = crate::gpu::GpuError::Frame(RenderError::MissingHand("left")).into();
