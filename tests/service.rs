@@ -526,7 +526,18 @@ fn lite_session(
     envmap: &str,
     size: u32,
 ) -> (relit::server::session::Session, relit::server::validate::ValidOpen) {
+    lite_session_delivering(subj, prepared, envmap, size, proto::Delivery::Frames)
+}
+
+fn lite_session_delivering(
+    subj: &Arc<Subject>,
+    prepared: &Arc<relit::frame::Prepared>,
+    envmap: &str,
+    size: u32,
+    delivery: proto::Delivery,
+) -> (relit::server::session::Session, relit::server::validate::ValidOpen) {
     let mut o = default_open(size);
+    o.delivery = delivery as i32;
     o.encoding = proto::Encoding::Raw as i32;
     o.knobs = Some(proto::Knobs { visibility: "grid/4".into(), ..Default::default() });
     o.envmap = Some(proto::Envmap { source: Some(proto::envmap::Source::Preset(envmap.into())), yaw_deg: 0.0 });
@@ -710,9 +721,10 @@ async fn presets_are_named_in_replies_and_bad_ones_refused() {
 }
 
 /// A GPU worker (`device` gpu, on whatever adapter the machine has: llvmpipe in CI) batches
-/// sessions into one submission; its frames equal the CPU's to one 8-bit step at nearly every
-/// pixel (the differential tests in `tests/gpu.rs` bound the floats), and replies name the
-/// device and the device time. Skips, saying why, only where no adapter exists at all.
+/// sessions into one submission, a texture session's among them; its frames and textures
+/// equal the CPU's to one 8-bit step at nearly every pixel (the differential tests in
+/// `tests/gpu.rs` bound the floats), and replies name the device and the device time. Skips,
+/// saying why, only where no adapter exists at all.
 #[test]
 fn gpu_worker_frames_match_cpu_frames() {
     use relit::server::pool::{Pool, PoolConfig};
@@ -732,25 +744,40 @@ fn gpu_worker_frames_match_cpu_frames() {
     })
     .unwrap();
     assert!(pool.gpu.is_some(), "a GPU worker");
-    let cases = [("sky", 5u64), ("studio", 21)];
+    let (frames, texture) = (proto::Delivery::Frames, proto::Delivery::Texture);
+    let cases = [("sky", 5u64, frames), ("studio", 21, frames), ("sky", 9, texture)];
     let seats: Vec<_> = cases.iter().map(|_| pool.seat()).collect();
     let mut expected = Vec::new();
-    let mut rxs = Vec::new();
-    for ((env, k), seat) in cases.iter().zip(&seats) {
-        let (mut alone, v) = lite_session(&subj, &prepared, env, 40);
+    let mut queued = Vec::new();
+    for (env, k, delivery) in &cases {
+        let (mut alone, v) = lite_session_delivering(&subj, &prepared, env, 40, *delivery);
         let (f, _) = relit::server::validate::frame(&moving_frame(&subj, *k), &v, &subj, &uploads).unwrap();
         expected.push(alone.render(f.clone(), 0.0).unwrap());
-        let (s, _) = lite_session(&subj, &prepared, env, 40);
-        rxs.push(pool.submit(seat, Box::new(s), f, std::time::Instant::now()).map_err(|e| e.status).unwrap());
+        queued.push((lite_session_delivering(&subj, &prepared, env, 40, *delivery).0, f));
     }
+    // Submitted together, once every reference is rendered: one batch.
+    let rxs: Vec<_> = queued
+        .into_iter()
+        .zip(&seats)
+        .map(|((s, f), seat)| {
+            pool.submit(seat, Box::new(s), f, std::time::Instant::now()).map_err(|e| e.status).unwrap()
+        })
+        .collect();
     for (rx, want) in rxs.into_iter().zip(expected) {
         let got = rx.blocking_recv().unwrap().reply.unwrap();
         assert!(got.device.starts_with("gpu: "), "device {:?}", got.device);
         assert_eq!(want.device, "cpu");
-        assert_eq!(got.batch, 2, "both frames shared one submission");
+        assert_eq!(got.batch, 3, "the three frames shared one submission");
         assert_eq!(got.model, "student");
         assert!(got.timings.as_ref().unwrap().gpu_s > 0.0);
-        let (a, b) = (&got.views[0].image, &want.views[0].image);
+        let (a, b) = match (got.views.first(), want.views.first()) {
+            (Some(a), Some(b)) => (&a.image, &b.image),
+            _ => {
+                assert!(got.views.is_empty() && want.views.is_empty(), "a texture session gets no views");
+                assert_eq!((got.textures.len(), want.textures.len()), (1, 1), "one texture per hand");
+                (&got.textures[0].image, &want.textures[0].image)
+            }
+        };
         assert_eq!(a.len(), b.len());
         assert!(b.chunks(4).any(|p| p[3] > 128), "no hand in the frame");
         let off = a.iter().zip(b.iter()).filter(|(x, y)| x.abs_diff(**y) > 1).count();
