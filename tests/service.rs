@@ -1421,7 +1421,7 @@ async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
     let grid = LightGrid::from_envmap(&env, rows, cols, yaw, v.knobs.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
     let eye = v.views[0].camera().position();
-    let covered = &prepared.hands[0].table.covered;
+    let covered = &prepared.hands[0].table.surface;
     for (reply, f) in replies.iter().zip(&frames) {
         assert!(reply.error.is_none(), "{:?}", reply.error);
         assert!(reply.views.is_empty(), "a texture session gets no views");
@@ -1443,8 +1443,8 @@ async fn texture_sessions_stream_uv_maps_that_get_subject_meshes_take() {
         assert_eq!(t.march, 0.0, "a texture frame marches nothing");
         let mut texels = Vec::new();
         relit::frame::Backend::read_texture(&r, 0, &mut texels).unwrap();
-        // Off-chart texels take their nearest chart texel's colour.
-        let near = prepared.hands[0].table.nearest_covered();
+        // Off-surface texels take their source texel's colour, a surface texel.
+        let near = &prepared.hands[0].table.source;
         assert!(near.iter().enumerate().all(|(t, &c)| covered[c as usize] && (covered[t] == (c as usize == t))));
         let filled: Vec<[f32; 3]> = near.iter().map(|&c| texels[c as usize]).collect();
         let mut want = Vec::new();

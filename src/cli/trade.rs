@@ -472,7 +472,7 @@ pub fn run(a: &TradeArgs) -> Result<()> {
     // reference) against the teacher and GT, and against the full frame at the same pose.
     let charts: Vec<Vec<[f32; 4]>> =
         lite.subject.hands.iter().map(|h| crate::subject::gltf::chart_rects(&h.coarse)).collect();
-    let fills: Vec<Vec<u32>> = lite.hands.iter().map(|h| h.table.nearest_covered()).collect();
+    let fills: Vec<&[u32]> = lite.hands.iter().map(|h| &h.table.source[..]).collect();
     let fast = PRESETS.iter().find(|p| p.name == "fast").context("the fast preset")?.knobs;
     for (name, knobs) in [("texture, default knobs", d), ("texture, fast preset", fast)] {
         let mut r = Renderer::new(lite.clone(), knobs);

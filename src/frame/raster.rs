@@ -23,7 +23,7 @@ pub struct Textured<'a> {
 
 impl Textured<'_> {
     /// Bilinear lookup at `uv`, clamped half a texel inside `chart`.
-    fn sample(&self, uv: [f32; 2], chart: [f32; 4]) -> [f32; 3] {
+    pub fn sample(&self, uv: [f32; 2], chart: [f32; 4]) -> [f32; 3] {
         let r = self.res as f32;
         let h = 0.5 / r;
         let u = uv[0].clamp(chart[0] + h, (chart[2] - h).max(chart[0] + h));
@@ -142,5 +142,61 @@ mod tests {
         assert!(close(at(0.0, 0.0), [0.5, 0.5, 0.5, 1.0]), "{:?}", at(0.0, 0.0));
         assert_eq!(img.rgba[0], [0.0; 4], "a corner pixel off the quad");
         assert!(img.depth[0].is_infinite() && (at(0.0, 0.0)[3] - 1.0).abs() < 1e-6);
+    }
+
+    /// Texture delivery draws the coarse mesh with a texel map of its features: a field that
+    /// is linear on every triangle, mapped to texels through the tier's table and read back
+    /// with the client's lookup, must give the field itself at every point of the surface, up
+    /// to the bilinear filter's blur over a texel. Cap poles (a row of the chart for one
+    /// point) and the charts' wrap-around seams are where it did not: the worst points here
+    /// are what the viewer shows as dark stars and seam lines at the fingertips.
+    #[test]
+    fn a_texture_of_a_linear_field_reads_back_the_field_at_the_poles_and_seams() {
+        use crate::subject::atlas::TexelTable;
+        use crate::subject::{Subject, Tier};
+        let subject = Subject::default_subject();
+        let mesh = &subject.hands[0].coarse;
+        let res = Tier::Lite.spec().uv_res;
+        let table = TexelTable::build(mesh, res, 4);
+        // A field that turns quickly with the normal, as shading does around a fingertip.
+        let dirs = [Vec3::new(0.3, 0.9, 0.3).normalize(), Vec3::new(-0.8, 0.1, 0.6).normalize(), Vec3::Z];
+        let field: Vec<[f32; 3]> = mesh.normals.iter().map(|n| dirs.map(|d| n.dot(d).max(0.0))).collect();
+        let mut planes = Vec::new();
+        crate::features::projection::project(mesh, &table, &field, &mut planes);
+        let plane = res * res;
+        let fill = &table.source;
+        let texture: Vec<[f32; 3]> =
+            fill.iter().map(|&t| std::array::from_fn(|c| planes[c * plane + t as usize])).collect();
+        let charts = crate::subject::gltf::chart_rects(mesh);
+        let posed = Posed { positions: Vec::new(), normals: Vec::new() };
+        let tex = Textured { mesh, posed: &posed, charts: &charts, texture: &texture, res };
+        let mut err = Vec::new();
+        for t in &mesh.triangles {
+            let p = t.map(|i| mesh.positions[i as usize]);
+            if (p[1] - p[0]).cross(p[2] - p[0]).length_squared() < 1e-18 {
+                continue;
+            }
+            for b in [[1.0 / 3.0; 3], [0.8, 0.1, 0.1], [0.1, 0.8, 0.1], [0.1, 0.1, 0.8]] {
+                let uv = t.iter().zip(b).map(|(&i, w)| mesh.uvs[i as usize] * w).sum::<Vec2>();
+                let want: [f32; 3] =
+                    std::array::from_fn(|c| t.iter().zip(b).map(|(&i, w)| field[i as usize][c] * w).sum::<f32>());
+                let got = tex.sample(uv.to_array(), charts[t[0] as usize]);
+                let e = (0..3).map(|c| (got[c] - want[c]).abs()).fold(0.0f32, f32::max);
+                err.push(e);
+            }
+        }
+        err.sort_by(f32::total_cmp);
+        let q = |f: f64| err[((err.len() - 1) as f64 * f) as usize];
+        eprintln!(
+            "linear field read back through the lite texture: median {:.4}, 99 % {:.4}, 99.9 % {:.4}, max {:.4} over {} points",
+            q(0.5),
+            q(0.99),
+            q(0.999),
+            err[err.len() - 1],
+            err.len()
+        );
+        // Before folds and gutters: 99.9 % 0.28, max 0.74 (the pole rows' halves of no area
+        // copied a neighbour texel's point; off-seam texels the other chart's colour).
+        assert!(q(0.999) < 0.2 && err[err.len() - 1] < 0.25, "the texture misreads the surface");
     }
 }

@@ -45,9 +45,6 @@ pub struct Session {
 struct Out {
     pixels: Vec<u8>,
     depth: Vec<f32>,
-    /// Texture sessions: per prepared hand, each texel's nearest chart texel (off-chart
-    /// texels take its colour; the colour stage leaves them unconstrained), built on first use.
-    fill: Vec<Vec<u32>>,
     colours: Vec<[f32; 3]>,
     texels: Vec<[f32; 3]>,
 }
@@ -274,8 +271,10 @@ impl Session {
 }
 
 impl Out {
-    /// A texture session's frame: every hand's texel colours, off-chart texels filled from
-    /// their nearest chart texel, tone-mapped as the frames' pixels would be and encoded.
+    /// A texture session's frame: every hand's texel colours, each off-surface texel taking
+    /// its source texel's (`TexelTable::source`: across a seam, the other side's; the colour
+    /// stage leaves texels off the surface unconstrained), tone-mapped as the frames' pixels
+    /// would be and encoded.
     fn textures(
         &mut self,
         backend: &dyn Backend,
@@ -286,15 +285,12 @@ impl Out {
     ) -> Result<(), crate::frame::RenderError> {
         let tm = ToneMap { exposure: open.exposure, filmic: true };
         let res = prepared.spec.uv_res as u32;
-        if self.fill.is_empty() {
-            self.fill = prepared.hands.iter().map(|h| h.table.nearest_covered()).collect();
-        }
         let idx = prepared.hand_indices(&fl.frame.hands)?;
         for (k, &i) in idx.iter().enumerate() {
             backend.read_texture(k, &mut self.colours)?;
             self.texels.clear();
-            self.texels.extend(self.fill[i].iter().map(|&t| self.colours[t as usize]));
-            crate::encode::tonemap_texels_rgba8(&self.texels, &prepared.hands[i].table.covered, tm, &mut self.pixels);
+            self.texels.extend(prepared.hands[i].table.source.iter().map(|&t| self.colours[t as usize]));
+            crate::encode::tonemap_texels_rgba8(&self.texels, &prepared.hands[i].table.surface, tm, &mut self.pixels);
             let (encoding, image) = encode_rgba8(open.encoding, res, res, &self.pixels);
             let side = super::validate::proto_side(prepared.subject.hands[i].side());
             out.push(proto::HandTexture {

@@ -537,8 +537,10 @@ async function main() {
       const s = [...latencies].sort((a, b) => a - b);
       stats.latencyMs = { p50: s[Math.floor(s.length * 0.5)], p99: s[Math.min(s.length - 1, Math.floor(s.length * 0.99))] };
     }
+    // Off-surface texels have alpha 0 but carry the colour bilinear lookups at chart borders
+    // blend in: decoded premultiplied, they would turn black (dark rims and stars at poles).
     const upload = async (tex, bytes) => {
-      const bmp = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
+      const bmp = await createImageBitmap(new Blob([bytes], { type: 'image/png' }), { premultiplyAlpha: 'none', colorSpaceConversion: 'none' });
       gl.bindTexture(gl.TEXTURE_2D, tex);
       gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, bmp);
     };
