@@ -23,6 +23,9 @@
 #   results/bench.txt              relit bench
 #   results/geometry/              relit bench iou (silhouette IoU, depth offsets, overlays)
 #   results/scale/                 relit bench scale (frame time per stage against the work)
+#   results/texture/               relit bench texture (texture delivery against the truth and
+#                                  the frame, the worst texels and pixels, fingertip close-ups;
+#                                  fingertips_before_after.png's top row is an earlier build's)
 #   results/table2.md, .csv,
 #   results/error_breakdown.md,
 #   results/per_image.csv,
@@ -79,6 +82,7 @@ gt() { # gt DIR HANDS [envgt args...]
 $relit bench >results/bench.txt
 $relit bench scale
 $relit bench iou --out results/geometry
+$relit bench texture --out results/texture
 
 for h in right left both; do gt "$work/gt-$h" "$h"; done
 $relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \

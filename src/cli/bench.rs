@@ -466,12 +466,16 @@ pub enum BenchCmd {
     /// A cold frame's time per stage against resolution, hands, envmap grid and tier, one axis
     /// at a time, as a table and a stacked-bar plot.
     Scale(crate::cli::scale::ScaleArgs),
+    /// Texture delivery's draw against ground truth and the frame on every pose preset, the
+    /// atlas texels that differ most from the frame, and fingertip close-ups.
+    Texture(crate::cli::texture::TextureArgs),
 }
 
 pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     match &a.sub {
         Some(BenchCmd::Trade(t)) => return crate::cli::trade::run(t),
         Some(BenchCmd::Iou(i)) => return crate::cli::iou::run(i),
+        Some(BenchCmd::Texture(t)) => return crate::cli::texture::run(t),
         Some(BenchCmd::Scale(s)) => return crate::cli::scale::run(s),
         None => {}
     }

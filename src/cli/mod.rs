@@ -6,6 +6,7 @@ pub mod client;
 pub mod gpu_bench;
 pub mod iou;
 pub mod scale;
+pub mod texture;
 pub mod trade;
 
 use crate::envmap::{procedural, Envmap, LightGrid};

@@ -45,12 +45,30 @@ impl Textured<'_> {
 /// along the view axis, +inf elsewhere). Triangles are drawn from both sides; a vertex behind
 /// the camera drops its triangle (no near-plane clipping: the hands are in front).
 pub fn raster(meshes: &[Textured], cam: &Camera, out: &mut Image) {
+    raster_seen(meshes, cam, out, None);
+}
+
+/// What a pixel of [`raster_seen`] shows: the mesh (index into its `meshes`), the triangle
+/// and the UV it looks the texture up at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Seen {
+    pub mesh: usize,
+    pub tri: u32,
+    pub uv: [f32; 2],
+}
+
+/// [`raster`], and where `seen` is given, what every pixel shows (`None` off the meshes).
+pub fn raster_seen(meshes: &[Textured], cam: &Camera, out: &mut Image, mut seen: Option<&mut Vec<Option<Seen>>>) {
     let (w, h) = (cam.width as usize, cam.height as usize);
+    if let Some(s) = seen.as_deref_mut() {
+        s.clear();
+        s.resize(w * h, None);
+    }
     out.resize(w, h);
     out.rgba.iter_mut().for_each(|p| *p = [0.0; 4]);
     out.depth.iter_mut().for_each(|d| *d = f32::INFINITY);
     let inv = cam.world_from_cam.inverse();
-    for m in meshes {
+    for (mi, m) in meshes.iter().enumerate() {
         let proj: Vec<Option<(f32, f32, f32)>> = m
             .posed
             .positions
@@ -60,7 +78,7 @@ pub fn raster(meshes: &[Textured], cam: &Camera, out: &mut Image) {
                 (c.z < -1e-6).then(|| (cam.cx + cam.fx * c.x / -c.z, cam.cy - cam.fy * c.y / -c.z, -c.z))
             })
             .collect();
-        for t in &m.mesh.triangles {
+        for (ti, t) in m.mesh.triangles.iter().enumerate() {
             let (Some(a), Some(b), Some(c)) = (proj[t[0] as usize], proj[t[1] as usize], proj[t[2] as usize]) else {
                 continue;
             };
@@ -96,6 +114,9 @@ pub fn raster(meshes: &[Textured], cam: &Camera, out: &mut Image) {
                     let col = m.sample([u, v], chart);
                     out.depth[i] = z;
                     out.rgba[i] = [col[0], col[1], col[2], 1.0];
+                    if let Some(s) = seen.as_deref_mut() {
+                        s[i] = Some(Seen { mesh: mi, tri: ti as u32, uv: [u, v] });
+                    }
                 }
             }
         }
@@ -142,6 +163,17 @@ mod tests {
         assert!(close(at(0.0, 0.0), [0.5, 0.5, 0.5, 1.0]), "{:?}", at(0.0, 0.0));
         assert_eq!(img.rgba[0], [0.0; 4], "a corner pixel off the quad");
         assert!(img.depth[0].is_infinite() && (at(0.0, 0.0)[3] - 1.0).abs() < 1e-6);
+        // What each pixel shows: the triangle under it and the UV it looks up.
+        let mut seen = Vec::new();
+        let mut again = Image::default();
+        let t = Textured { mesh: &mesh, posed: &posed, charts: &charts, texture: &texture, res: 2 };
+        raster_seen(&[t], &cam, &mut again, Some(&mut seen));
+        assert_eq!(again.rgba, img.rgba, "the same draw");
+        let (px, py, _) = cam.project(Vec3A::new(0.5, -0.5, 0.0)).unwrap();
+        let s = seen[py as usize * 64 + px as usize].expect("the quad is under it");
+        assert_eq!((s.mesh, s.tri), (0, 0));
+        assert!((s.uv[0] - 0.75).abs() < 0.03 && (s.uv[1] - 0.75).abs() < 0.03, "{:?}", s.uv);
+        assert_eq!(seen[0], None);
     }
 
     /// Texture delivery draws the coarse mesh with a texel map of its features: a field that
@@ -195,8 +227,9 @@ mod tests {
             err[err.len() - 1],
             err.len()
         );
-        // Before folds and gutters: 99.9 % 0.28, max 0.74 (the pole rows' halves of no area
-        // copied a neighbour texel's point; off-seam texels the other chart's colour).
-        assert!(q(0.999) < 0.2 && err[err.len() - 1] < 0.25, "the texture misreads the surface");
+        // Before folds and gutters: 99 % 0.097, 99.9 % 0.28, max 0.74 (the pole rows' halves of
+        // no area copied a neighbour texel's point; off-seam texels the other chart's colour).
+        // What is left is mostly where two charts lie one texel apart and share a gutter.
+        assert!(q(0.99) < 0.075 && q(0.999) < 0.15 && err[err.len() - 1] < 0.25, "the texture misreads the surface");
     }
 }

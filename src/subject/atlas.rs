@@ -266,8 +266,9 @@ impl TexelTable {
                 }
             }
         }
-        // Each texel's surface texel: where its point of the surface lies, else the nearest.
+        // Each texel's surface texel: the one nearest where its point of the surface lies.
         let nearest = nearest_surface(&surface, res);
+        let charts = super::gltf::chart_rects(mesh);
         let source = (0..n)
             .map(|i| {
                 if surface[i] || tri[i] == NO_TRIANGLE {
@@ -275,14 +276,11 @@ impl TexelTable {
                 }
                 let idx = mesh.triangles[tri[i] as usize];
                 let uv = (0..3).map(|k| mesh.uvs[idx[k] as usize] * bary[i][k]).sum::<Vec2>() * r;
-                let (x, y) = (uv.x.floor() as isize, uv.y.floor() as isize);
-                let inside = (0..res as isize).contains(&x) && (0..res as isize).contains(&y);
-                let j = (y.max(0) as usize * res + x.max(0) as usize).min(n - 1);
-                if inside && surface[j] {
-                    j as u32
-                } else {
-                    nearest[i]
-                }
+                // Half a texel inside the point's chart, as lookups are kept.
+                let c = charts[idx[0] as usize].map(|e| e * r);
+                let x = uv.x.clamp(c[0] + 0.5, (c[2] - 0.5).max(c[0] + 0.5)).floor().clamp(0.0, r - 1.0);
+                let y = uv.y.clamp(c[1] + 0.5, (c[3] - 0.5).max(c[1] + 0.5)).floor().clamp(0.0, r - 1.0);
+                nearest[y as usize * res + x as usize]
             })
             .collect();
         TexelTable { res, tri, bary, covered, surface, source }
