@@ -2,7 +2,7 @@
 //! `BundleError`, `EnvmapError`, `CaptureError`, `RenderError`, `GpuError`, `EncodeError`,
 //! `WeightsError`, `ModelError`, `NnError`, `PoolError` and the service's `FrameError`. Every
 //! variant has a stable `kind()`, a snake_case label that metrics use and that the service
-//! maps to a gRPC status in one place (`server::validate`). `anyhow` is for `main` and the
+//! maps to a gRPC status in one place (`server::refusal`). `anyhow` is for `main` and the
 //! command line only.
 
 /// A value outside what a field accepts: the field, what it accepts, and the value given.

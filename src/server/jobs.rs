@@ -18,6 +18,7 @@
 //! retention are removed.
 
 use super::proto;
+use super::refusal::Refusal;
 use super::validate;
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
 use crate::mvp::march::Image;
@@ -329,7 +330,12 @@ impl Jobs {
     }
 
     fn entry(&self, id: &str) -> Result<Arc<Entry>, Status> {
-        self.entries.lock().expect("lock").get(id).cloned().ok_or_else(|| Status::not_found(format!("job {id:?}")))
+        self.entries
+            .lock()
+            .expect("lock")
+            .get(id)
+            .cloned()
+            .ok_or_else(|| Refusal::NotFound.status(format!("job {id:?}")))
     }
 
     fn job_dir(&self, id: &str) -> PathBuf {
@@ -374,7 +380,7 @@ impl Jobs {
         let (_, _, model) = validate_job(&req, &self.subjects)?;
         let active = self.active();
         if active >= self.limits.max_jobs {
-            return Err(Status::resource_exhausted(format!(
+            return Err(Refusal::JobsFull.status(format!(
                 "{active} jobs are queued or running, the most the server takes (--max-jobs {}); retry later",
                 self.limits.max_jobs
             )));
@@ -388,7 +394,7 @@ impl Jobs {
         if let Err(e) = made {
             let _ = std::fs::remove_dir_all(&dir);
             tracing::error!("creating job {id} in {}: {e}", dir.display());
-            return Err(Status::internal(format!("the job store could not take the job: {}", e.kind())));
+            return Err(Refusal::Internal.status(format!("the job store could not take the job: {}", e.kind())));
         }
         let rec = Record {
             id: id.clone(),
@@ -402,7 +408,7 @@ impl Jobs {
         };
         let e = self.insert(rec.clone());
         self.update(&e, |_| {});
-        self.queue.send(id).map_err(|_| Status::unavailable("the job worker stopped"))?;
+        self.queue.send(id).map_err(|_| Refusal::Unavailable.status("the job worker stopped"))?;
         Ok(rec.proto())
     }
 
@@ -421,7 +427,7 @@ impl Jobs {
             let (me, e) = (self.clone(), e.clone());
             tokio::task::spawn_blocking(move || me.update(&e, |r| r.state = State::Cancelled))
                 .await
-                .map_err(|_| Status::internal("the job store's cancel stopped"))?;
+                .map_err(|_| Refusal::Internal.status("the job store's cancel stopped"))?;
         }
         let mut rx = e.tx.subscribe();
         let _ = tokio::time::timeout(wait, async {
@@ -444,7 +450,9 @@ impl Jobs {
         let e = self.entry(id)?;
         let rec = e.tx.borrow().clone();
         if rec.state != State::Done {
-            return Err(Status::failed_precondition(format!("job {id:?} is {:?}, not done", rec.state).to_lowercase()));
+            return Err(
+                Refusal::FailedPrecondition.status(format!("job {id:?} is {:?}, not done", rec.state).to_lowercase())
+            );
         }
         Ok(self.job_dir(id).join("result.exr"))
     }
@@ -768,13 +776,13 @@ fn validate_job(
     req: &proto::SubmitJobRequest,
     subjects: &[Arc<Subject>],
 ) -> Result<(validate::ValidOpen, validate::ValidFrame, Model), Status> {
-    let open = req.open.as_ref().ok_or_else(|| Status::invalid_argument("`open` is required"))?;
-    let frame = req.frame.as_ref().ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+    let open = req.open.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`open` is required"))?;
+    let frame = req.frame.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
     if req.spp > 4096 {
-        return Err(Status::invalid_argument(format!("`spp` must be in 1..=4096, got {}", req.spp)));
+        return Err(Refusal::InvalidArgument.status(format!("`spp` must be in 1..=4096, got {}", req.spp)));
     }
     if let Some(b) = req.bounces.filter(|b| *b > 8) {
-        return Err(Status::invalid_argument(format!("`bounces` must be in 0..=8, got {b}")));
+        return Err(Refusal::InvalidArgument.status(format!("`bounces` must be in 0..=8, got {b}")));
     }
     // Jobs outlive the in-memory upload store (they resume after restarts), so they take
     // preset or grid envmaps only.
@@ -788,31 +796,33 @@ fn validate_job(
         "" | "reference" => Model::Reference,
         "teacher" if teacher_ok => Model::Teacher,
         "teacher" => {
-            return Err(Status::invalid_argument(format!(
+            return Err(Refusal::InvalidArgument.status(format!(
                 "`model` \"teacher\" has weights for the default subject at the lite tier only, not {:?} at {}; use \"reference\"",
                 v.subject,
                 v.tier.name()
             )))
         }
-        m => return Err(Status::invalid_argument(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
+        m => return Err(Refusal::InvalidArgument.status(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
     };
     // Fields the chosen model would ignore are refused, not dropped silently.
     if model == Model::Teacher && (req.spp != 0 || req.bounces.is_some()) {
-        return Err(Status::invalid_argument(
+        return Err(Refusal::InvalidArgument.status(
             "`spp` and `bounces` apply to model \"reference\" (the path tracer); a teacher job takes `share`",
         ));
     }
     if model == Model::Reference && req.share != 0.0 {
-        return Err(Status::invalid_argument("`share` applies to model \"teacher\"; a reference job takes `spp`"));
+        return Err(
+            Refusal::InvalidArgument.status("`share` applies to model \"teacher\"; a reference job takes `spp`")
+        );
     }
     if v.views.len() != 1 {
-        return Err(Status::invalid_argument(format!(
+        return Err(Refusal::InvalidArgument.status(format!(
             "`open.views` must hold exactly 1 view for a job (it renders one image), got {}",
             v.views.len()
         )));
     }
     if !(req.share == 0.0 || (req.share > 0.0 && req.share <= 1.0)) {
-        return Err(Status::invalid_argument(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
+        return Err(Refusal::InvalidArgument.status(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
     }
     Ok((v, f, model))
 }
@@ -839,7 +849,7 @@ impl proto::jobs_server::Jobs for JobService {
         let (jobs, req) = (self.jobs.clone(), req.into_inner());
         let job = tokio::task::spawn_blocking(move || jobs.submit(req))
             .await
-            .map_err(|_| Status::internal("the job store's submit stopped"))??;
+            .map_err(|_| Refusal::Internal.status("the job store's submit stopped"))??;
         Ok(Response::new(job))
     }
     async fn get(&self, req: Request<proto::JobRef>) -> Result<Response<proto::Job>, Status> {
@@ -872,7 +882,7 @@ impl proto::jobs_server::Jobs for JobService {
         let path = self.jobs.result_path(&req.into_inner().id)?;
         let unreadable = |path: &Path, e: std::io::Error| {
             tracing::error!("reading {}: {e}", path.display());
-            Status::internal(format!("the job's result could not be read: {}", e.kind()))
+            Refusal::Internal.status(format!("the job's result could not be read: {}", e.kind()))
         };
         let p = path.clone();
         let opened = tokio::task::spawn_blocking(move || {
@@ -881,7 +891,7 @@ impl proto::jobs_server::Jobs for JobService {
             Ok::<_, std::io::Error>((f, total))
         })
         .await
-        .map_err(|e| Status::internal(e.to_string()))?;
+        .map_err(|e| Refusal::Internal.status(e.to_string()))?;
         let (file, total) = opened.map_err(|e| unreadable(&path, e))?;
         let (tx, rx) = tokio::sync::mpsc::channel::<Result<proto::ResultChunk, Status>>(4);
         tokio::spawn(async move {
@@ -903,7 +913,7 @@ impl proto::jobs_server::Jobs for JobService {
                         Ok(proto::ResultChunk { offset, total, data })
                     }
                     Ok((_, Err(e))) => Err(unreadable(&path, e)),
-                    Err(e) => Err(Status::internal(e.to_string())),
+                    Err(e) => Err(Refusal::Internal.status(e.to_string())),
                 };
                 let failed = chunk.is_err();
                 if tx.send(chunk).await.is_err() || failed {

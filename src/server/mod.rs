@@ -9,6 +9,7 @@ pub mod admission;
 pub mod client;
 pub mod jobs;
 pub mod pool;
+pub mod refusal;
 pub mod session;
 pub mod telemetry;
 pub mod validate;
@@ -22,6 +23,7 @@ use crate::frame::Prepared;
 use crate::subject::{Subject, Tier};
 use proto::relit_server::{Relit, RelitServer};
 use proto::stream_request::Msg;
+use refusal::Refusal;
 use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::pin::Pin;
@@ -183,7 +185,9 @@ impl State {
     ) -> Result<proto::EnvmapRef, Status> {
         let format = match format.as_str() {
             "exr" | "hdr" | "png" | "jpg" | "jpeg" => format,
-            f => return Err(Status::invalid_argument(format!("`format` must be exr, hdr, png or jpg, got {f:?}"))),
+            f => {
+                return Err(Refusal::InvalidArgument.status(format!("`format` must be exr, hdr, png or jpg, got {f:?}")))
+            }
         };
         let sha: String = sha2::Digest::finalize(<sha2::Sha256 as sha2::Digest>::new_with_prefix(&bytes))
             .iter()
@@ -203,13 +207,13 @@ impl State {
         };
         let texels = texels.map_err(|e| {
             metrics::counter!("relit_envmap_uploads_total", "result" => e.kind()).increment(1);
-            Status::invalid_argument(e.to_string())
+            Refusal::InvalidArgument.status(e.to_string())
         })?;
         self.charge_upload(client, texels)?;
         const WAIT: std::time::Duration = std::time::Duration::from_secs(10);
         let Ok(Ok(turn)) = tokio::time::timeout(WAIT, self.decodes.clone().acquire_owned()).await else {
-            metrics::counter!("relit_envmap_uploads_total", "result" => "busy").increment(1);
-            return Err(Status::resource_exhausted(format!(
+            metrics::counter!("relit_envmap_uploads_total", "result" => Refusal::DecodeBusy.label()).increment(1);
+            return Err(Refusal::DecodeBusy.status(format!(
                 "{} envmap decodes are running (the limit, `--max-decodes`) and none finished within {} s",
                 self.config.max_decodes,
                 WAIT.as_secs()
@@ -232,13 +236,8 @@ impl State {
         let (env, rep) = match decoded {
             Ok(d) => d,
             Err(e) => {
-                let kind = e.kind();
-                metrics::counter!("relit_envmap_uploads_total", "result" => kind).increment(1);
-                return Err(if kind == "budget" {
-                    Status::resource_exhausted(e.to_string())
-                } else {
-                    Status::invalid_argument(e.to_string())
-                });
+                metrics::counter!("relit_envmap_uploads_total", "result" => e.kind()).increment(1);
+                return Err(Refusal::from(&e).status(e.to_string()));
             }
         };
         metrics::counter!("relit_envmap_uploads_total", "result" => "decoded").increment(1);
@@ -262,16 +261,16 @@ impl State {
             m.retain(|_, e| left(*e) < full);
         }
         if m.len() >= MOST_CLIENTS && !m.contains_key(&ip) {
-            metrics::counter!("relit_envmap_uploads_total", "result" => "rate").increment(1);
-            return Err(Status::resource_exhausted(format!(
+            metrics::counter!("relit_envmap_uploads_total", "result" => Refusal::UploadRate.label()).increment(1);
+            return Err(Refusal::UploadRate.status(format!(
                 "{MOST_CLIENTS} clients have spent their upload allowance (--upload-texels-per-s); retry in a moment"
             )));
         }
         let have = m.get(&ip).map_or(full, |e| left(*e));
         let need = texels as f64;
         if need > have {
-            metrics::counter!("relit_envmap_uploads_total", "result" => "rate").increment(1);
-            return Err(Status::resource_exhausted(format!(
+            metrics::counter!("relit_envmap_uploads_total", "result" => Refusal::UploadRate.label()).increment(1);
+            return Err(Refusal::UploadRate.status(format!(
                 "this client's uploads may decode at most {rate} texels/s (--upload-texels-per-s; bursts up to \
                  {UPLOAD_BURST_TEXELS}), this one has {texels}: allowed again in {:.1} s",
                 (need - have) / rate
@@ -285,7 +284,8 @@ impl State {
     /// [`State::VALIDATIONS`] at once (an `open` may name a procedural envmap preset that
     /// takes a while to build the first time), so health checks and streams stay fast.
     pub async fn validate_open(self: &Arc<Self>, open: &proto::OpenSession) -> Result<validate::ValidOpen, Status> {
-        let _turn = self.validations.acquire().await.map_err(|_| Status::unavailable("the server is stopping"))?;
+        let _turn =
+            self.validations.acquire().await.map_err(|_| Refusal::Unavailable.status("the server is stopping"))?;
         let (state, open) = (self.clone(), open.clone());
         background("validating `open`", move || validate::open(&open, &state.subjects, &state.uploads)).await?
     }
@@ -320,12 +320,12 @@ impl State {
             .iter()
             .find(|s| s.name == subject)
             .cloned()
-            .ok_or_else(|| Status::not_found(format!("subject {subject:?}")))?;
+            .ok_or_else(|| Refusal::NotFound.status(format!("subject {subject:?}")))?;
         let cell = self.prepared.lock().expect("lock").entry((subject.to_string(), tier)).or_default().clone();
         cell.get_or_try_init(|| async move {
             tokio::task::spawn_blocking(move || Arc::new(Prepared::new(s, tier)))
                 .await
-                .map_err(|e| Status::internal(e.to_string()))
+                .map_err(|e| Refusal::Internal.status(e.to_string()))
         })
         .await
         .cloned()
@@ -342,8 +342,8 @@ impl State {
                 if open == 0 {
                     per.remove(&ip);
                 }
-                metrics::counter!("relit_sessions_refused_total", "reason" => "per_client").increment(1);
-                return Err(Status::resource_exhausted(format!(
+                metrics::counter!("relit_sessions_refused_total", "reason" => Refusal::PerClient.label()).increment(1);
+                return Err(Refusal::PerClient.status(format!(
                     "{open} sessions are open from this client ({ip}), the most one client may hold \
                      (--max-sessions-per-client) is {}",
                     self.config.max_sessions_per_client
@@ -360,11 +360,9 @@ impl State {
         if n >= self.config.max_sessions {
             self.sessions.fetch_sub(1, Ordering::SeqCst);
             release(self);
-            metrics::counter!("relit_sessions_refused_total", "reason" => "max_sessions").increment(1);
-            return Err(Status::resource_exhausted(format!(
-                "{} sessions are open, the maximum is {}",
-                n, self.config.max_sessions
-            )));
+            metrics::counter!("relit_sessions_refused_total", "reason" => Refusal::MaxSessions.label()).increment(1);
+            return Err(Refusal::MaxSessions
+                .status(format!("{} sessions are open, the maximum is {}", n, self.config.max_sessions)));
         }
         metrics::gauge!("relit_sessions_active").set((n + 1) as f64);
         Ok(SessionPermit(self.clone(), peer))
@@ -422,10 +420,10 @@ async fn background<T: Send + 'static>(
             nice();
             let _ = tx.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
         })
-        .map_err(|e| Status::unavailable(format!("{what}: no thread to run it on ({e}); retry")))?;
+        .map_err(|e| Refusal::Unavailable.status(format!("{what}: no thread to run it on ({e}); retry")))?;
     match rx.await {
         Ok(Ok(v)) => Ok(v),
-        _ => Err(Status::internal(format!("{what} stopped"))),
+        _ => Err(Refusal::Internal.status(format!("{what} stopped"))),
     }
 }
 
@@ -463,8 +461,8 @@ impl Service {
             hands: valid.sides.len(),
         };
         let ticket = self.state.admission.admit(kind, valid.fps).map_err(|r| {
-            metrics::counter!("relit_sessions_refused_total", "reason" => "capacity").increment(1);
-            Status::resource_exhausted(r.to_string())
+            metrics::counter!("relit_sessions_refused_total", "reason" => Refusal::Capacity.label()).increment(1);
+            Refusal::Capacity.status(r.to_string())
         })?;
         let subject = prepared.subject.clone();
         let (tx, rx) = mpsc::channel::<Result<proto::StreamReply, Status>>(4);
@@ -496,7 +494,7 @@ impl Service {
                                 "no valid frame for {:.1} s (the server's --idle-timeout-s; other messages do not count): the session is closed and its slot freed",
                                 idle.as_secs_f64()
                             );
-                            let _ = tx.send(Err(Status::deadline_exceeded(why))).await;
+                            let _ = tx.send(Err(Refusal::Idle.status(why))).await;
                             break;
                         }
                     };
@@ -540,7 +538,8 @@ impl Service {
                         }
                         Err(reply) => {
                             metrics::counter!("relit_requests_invalid_total").increment(1);
-                            metrics::counter!("relit_frame_errors_total", "kind" => "invalid_argument").increment(1);
+                            metrics::counter!("relit_frame_errors_total", "kind" => Refusal::InvalidArgument.label())
+                                .increment(1);
                             if tx.send(Ok(reply)).await.is_err() {
                                 break;
                             }
@@ -561,7 +560,7 @@ impl Service {
             let mut session = Some(Box::new(session::Session::new(prepared, valid, model)));
             loop {
                 if *stopping.borrow() {
-                    let _ = tx.send(Err(Status::unavailable("the server is shutting down; reconnect"))).await;
+                    let _ = tx.send(Err(Refusal::Unavailable.status("the server is shutting down; reconnect"))).await;
                     break;
                 }
                 let item = latest.lock().expect("lock").take();
@@ -656,7 +655,7 @@ impl Service {
                         // The session's slot and worker are freed now; the reason waits
                         // behind the unread replies for a client that reads again, for
                         // STALLED_STATUS_WAIT at most (then the stream ends without it).
-                        let status = Status::deadline_exceeded(format!(
+                        let status = Refusal::Idle.status(format!(
                             "no reply was read for {idle:.1} s (the server's --idle-timeout-s): the session is closed and its slot freed"
                         ));
                         tokio::spawn(async move {
@@ -792,8 +791,8 @@ pub fn reply_bytes(v: &validate::ValidOpen) -> usize {
 fn check_reply_size(v: &validate::ValidOpen, max: usize) -> Result<(), Status> {
     let need = reply_bytes(v);
     if need > max {
-        metrics::counter!("relit_sessions_refused_total", "reason" => "reply_size").increment(1);
-        return Err(Status::resource_exhausted(format!(
+        metrics::counter!("relit_sessions_refused_total", "reason" => Refusal::ReplySize.label()).increment(1);
+        return Err(Refusal::ReplySize.status(format!(
             "`views`: a reply could carry {need} bytes ({} view(s), {}, depth {}), more than the server's \
              limit of {max} (`relit serve --max-reply-mib`); ask smaller views, or the server for more",
             v.views.len(),
@@ -852,14 +851,14 @@ impl Relit for Service {
             .await
             .map_err(|_| {
                 metrics::counter!("relit_sessions_expired_total").increment(1);
-                Status::deadline_exceeded(format!(
+                Refusal::Idle.status(format!(
                     "no `open` within {:.1} s of the stream's start (the server's --idle-timeout-s)",
                     idle.as_secs_f64()
                 ))
             })??
-            .ok_or_else(|| Status::invalid_argument("the stream closed before `open`"))?;
+            .ok_or_else(|| Refusal::InvalidArgument.status("the stream closed before `open`"))?;
         let Some(Msg::Open(open)) = first.msg else {
-            return Err(Status::invalid_argument("the first message must be `open`"));
+            return Err(Refusal::InvalidArgument.status("the first message must be `open`"));
         };
         let rx = self.session(open, peer, inbound).await?;
         Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
@@ -886,20 +885,21 @@ impl Relit for Service {
 
     async fn push(&self, req: Request<proto::PushRequest>) -> Result<Response<proto::PushReply>, Status> {
         let r = req.into_inner();
-        let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+        let frame = r.frame.ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
         let tx = self.state.pushed.lock().expect("lock").get(&r.session).cloned();
-        let tx =
-            tx.ok_or_else(|| Status::not_found(format!("`session` {:?} is not open (see Subscribe)", r.session)))?;
+        let tx = tx.ok_or_else(|| {
+            Refusal::NotFound.status(format!("`session` {:?} is not open (see Subscribe)", r.session))
+        })?;
         tx.send(Ok(proto::StreamRequest { msg: Some(Msg::Frame(frame)) }))
             .await
-            .map_err(|_| Status::not_found(format!("`session` {:?} has ended", r.session)))?;
+            .map_err(|_| Refusal::NotFound.status(format!("`session` {:?} has ended", r.session)))?;
         Ok(Response::new(proto::PushReply {}))
     }
     async fn render(&self, req: Request<proto::RenderRequest>) -> Result<Response<proto::StreamReply>, Status> {
         let peer = req.remote_addr().map(|a| a.ip());
         let r = req.into_inner();
-        let open = r.open.ok_or_else(|| Status::invalid_argument("`open` is required"))?;
-        let frame = r.frame.ok_or_else(|| Status::invalid_argument("`frame` is required"))?;
+        let open = r.open.ok_or_else(|| Refusal::InvalidArgument.status("`open` is required"))?;
+        let frame = r.frame.ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
         let valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let _permit = self.state.acquire(peer)?;
@@ -910,7 +910,7 @@ impl Relit for Service {
         let session = Box::new(session::Session::new(prepared, valid, model));
         let arrived = Instant::now();
         let rx = self.state.pool.submit(&seat, session, vf, arrived).map_err(|r| r.status)?;
-        let done = rx.await.map_err(|e| Status::internal(format!("the worker dropped the frame: {e}")))?;
+        let done = rx.await.map_err(|e| Refusal::Internal.status(format!("the worker dropped the frame: {e}")))?;
         metrics::histogram!("relit_frame_seconds").record(arrived.elapsed().as_secs_f64());
         Ok(Response::new(done.reply?))
     }
@@ -929,7 +929,7 @@ impl Relit for Service {
                 format = c.format.to_ascii_lowercase();
             }
             if bytes.len() + c.data.len() > MAX {
-                return Err(Status::invalid_argument(format!(
+                return Err(Refusal::InvalidArgument.status(format!(
                     "the envmap must be at most {MAX} bytes, got more than {}",
                     bytes.len() + c.data.len()
                 )));
@@ -966,10 +966,10 @@ impl Relit for Service {
         let tier = if r.tier.is_empty() {
             Tier::Lite
         } else {
-            Tier::parse(&r.tier).map_err(|e| Status::invalid_argument(format!("`tier`: {e}")))?
+            Tier::parse(&r.tier).map_err(|e| Refusal::InvalidArgument.status(format!("`tier`: {e}")))?
         };
         let Some(s) = self.state.subjects.iter().find(|s| s.name == name).cloned() else {
-            return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
+            return Err(Refusal::NotFound.status(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
         };
         let size = tier.spec().uv_res as u32;
         // A few hundred kB per hand: built off the async threads.
@@ -987,7 +987,7 @@ impl Relit for Service {
                 .collect(),
         })
         .await
-        .map_err(|e| Status::internal(e.to_string()))?;
+        .map_err(|e| Refusal::Internal.status(e.to_string()))?;
         Ok(Response::new(asset))
     }
 }
@@ -1078,7 +1078,7 @@ pub async fn serve_on_with_web(
         if let Some(t) = &token {
             let ok = req.metadata().get("authorization").is_some_and(|v| bearer_matches(v.as_bytes(), t));
             if !ok {
-                return Err(Status::unauthenticated("missing or wrong `authorization: Bearer` token"));
+                return Err(Refusal::Unauthenticated.status("missing or wrong `authorization: Bearer` token"));
             }
         }
         Ok(req)

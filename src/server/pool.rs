@@ -13,6 +13,7 @@
 //! time frames are queued or running, up to a bound so jobs are never starved outright.
 
 use super::proto;
+use super::refusal::Refusal;
 pub use super::session::GpuDevice;
 use super::session::{InFlight, Session};
 use super::validate::{FrameError, ValidFrame};
@@ -346,9 +347,9 @@ impl Pool {
         let q = self.queued.fetch_add(1, Ordering::SeqCst);
         if q >= self.config.max_queue {
             self.queued.fetch_sub(1, Ordering::SeqCst);
-            metrics::counter!("relit_frames_dropped_total", "reason" => "queue_full").increment(1);
+            metrics::counter!("relit_frames_dropped_total", "reason" => Refusal::QueueFull.label()).increment(1);
             let msg = format!("{q} frames are queued, the maximum (`max_queue`) is {}", self.config.max_queue);
-            return Err(Box::new(Refused { session, frame, status: Status::resource_exhausted(msg) }));
+            return Err(Box::new(Refused { session, frame, status: Refusal::QueueFull.status(msg) }));
         }
         metrics::gauge!("relit_queue_depth").set((q + 1) as f64);
         self.busy.add(1);
@@ -359,12 +360,13 @@ impl Pool {
             self.busy.add(-1);
             let (t, status) = match e {
                 mpsc::TrySendError::Full(t) => {
-                    metrics::counter!("relit_frames_dropped_total", "reason" => "queue_full").increment(1);
+                    metrics::counter!("relit_frames_dropped_total", "reason" => Refusal::QueueFull.label())
+                        .increment(1);
                     let msg =
                         format!("the worker's queue holds its maximum (`max_queue`) of {}", self.config.max_queue);
-                    (t, Status::resource_exhausted(msg))
+                    (t, Refusal::QueueFull.status(msg))
                 }
-                mpsc::TrySendError::Disconnected(t) => (t, Status::unavailable("the worker stopped")),
+                mpsc::TrySendError::Disconnected(t) => (t, Refusal::Unavailable.status("the worker stopped")),
             };
             return Err(Box::new(Refused { session: t.session, frame: t.frame, status }));
         }

@@ -2,6 +2,7 @@
 //! queued; every error names the field, the bound and the value given.
 
 use super::proto;
+use super::refusal::Refusal;
 use crate::camera::{Camera, Fov};
 use crate::envmap::Envmap;
 use crate::frame::{KnobOverrides, Knobs, RenderError, SceneHand};
@@ -29,9 +30,9 @@ impl Invalid {
         Invalid { field: field.into(), msg: msg.into() }
     }
 
-    /// The metric label and status of every request the validation refuses.
+    /// The metric label of every request the validation refuses.
     pub fn kind(&self) -> &'static str {
-        "invalid_argument"
+        Refusal::InvalidArgument.label()
     }
 }
 
@@ -45,7 +46,7 @@ impl std::error::Error for Invalid {}
 
 impl From<Invalid> for Status {
     fn from(e: Invalid) -> Status {
-        Status::invalid_argument(e.to_string())
+        Refusal::InvalidArgument.status(e.to_string())
     }
 }
 
@@ -63,13 +64,9 @@ pub enum FrameError {
 }
 
 impl FrameError {
-    /// Stable snake_case kind (the metric label).
+    /// Stable snake_case kind (the metric label, [`Refusal::label`]).
     pub fn kind(&self) -> &'static str {
-        match self {
-            FrameError::Invalid(i) => i.kind(),
-            FrameError::Device(_) => "device",
-            FrameError::Worker(_) => "worker",
-        }
+        Refusal::from(self).label()
     }
 }
 
@@ -101,12 +98,12 @@ impl From<crate::frame::RenderError> for FrameError {
 impl FrameError {
     /// The reply that carries this error for frame `seq` of a stream (no views).
     pub fn reply(&self, seq: u64, client_time_us: i64) -> super::proto::StreamReply {
-        let (code, field, message) = match self {
-            FrameError::Invalid(i) => ("INVALID_ARGUMENT", i.field.clone(), i.msg.clone()),
-            FrameError::Device(m) => ("INTERNAL", String::new(), format!("the device failed: {m}")),
-            FrameError::Worker(m) => ("INTERNAL", String::new(), format!("the worker failed on this frame: {m}")),
+        let (field, message) = match self {
+            FrameError::Invalid(i) => (i.field.clone(), i.msg.clone()),
+            e => (String::new(), e.to_string()),
         };
-        let error = super::proto::FrameError { code: code.into(), field, message };
+        let code = Refusal::from(self).code_name().into();
+        let error = super::proto::FrameError { code, field, message };
         super::proto::StreamReply { seq, client_time_us, error: Some(error), ..Default::default() }
     }
 }
@@ -115,8 +112,7 @@ impl From<FrameError> for Status {
     fn from(e: FrameError) -> Status {
         match e {
             FrameError::Invalid(i) => i.into(),
-            FrameError::Device(m) => Status::internal(format!("the device failed: {m}")),
-            FrameError::Worker(m) => Status::internal(format!("the worker failed on this frame: {m}")),
+            e => Refusal::from(&e).status(e.to_string()),
         }
     }
 }
@@ -489,12 +485,12 @@ pub fn open(
 ) -> Result<ValidOpen, Status> {
     let name = if o.subject.is_empty() { "default".to_string() } else { o.subject.clone() };
     let Some(subject) = subjects.iter().find(|s| s.name == name) else {
-        return Err(Status::not_found(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
+        return Err(Refusal::NotFound.status(format!("`subject` {name:?} is not loaded (see ListSubjects)")));
     };
     let tier = if o.tier.is_empty() {
         Tier::Lite
     } else {
-        Tier::parse(&o.tier).map_err(|e| Status::invalid_argument(e.to_string()))?
+        Tier::parse(&o.tier).map_err(|e| Refusal::InvalidArgument.status(e.to_string()))?
     };
     if o.hands.is_empty() || o.hands.len() > 2 {
         return Err(Invalid::new("hands", format!("must name 1 or 2 hands, got {}", o.hands.len())).into());
@@ -506,7 +502,7 @@ pub fn open(
             return Err(Invalid::new(format!("hands[{i}]"), format!("names the {} hand twice", s.name())).into());
         }
         if subject.hand(s).is_none() {
-            return Err(Status::not_found(format!("`hands[{i}]`: subject {name:?} has no {} hand", s.name())));
+            return Err(Refusal::NotFound.status(format!("`hands[{i}]`: subject {name:?} has no {} hand", s.name())));
         }
         sides.push(s);
     }
@@ -581,11 +577,11 @@ pub fn colour_model(
     use crate::nn::registry::{ModelError, Registry};
     Registry::global().colour(prepared, &open.model).map_err(|e| match e {
         ModelError::Unknown { .. } => Invalid::new("model", e.to_string()).into(),
-        ModelError::NoStudent { .. } => Status::failed_precondition(format!("`model`: {e}")),
+        ModelError::NoStudent { .. } => Refusal::from(&e).status(format!("`model`: {e}")),
         ModelError::Load { .. } => {
             // The weights' path is the server's business: logged, not told.
             tracing::error!("{e}");
-            Status::internal("the colour model's weights could not be loaded (see the server log)")
+            Refusal::from(&e).status("the colour model's weights could not be loaded (see the server log)")
         }
     })
 }

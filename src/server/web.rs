@@ -19,6 +19,7 @@
 //! `x-relit-upload` (no cross-site form can send it), and every route checks the `Host`
 //! header against the names the listener answers to (DNS rebinding).
 
+use super::refusal::Refusal;
 use super::State;
 use crate::frame::scene::{arrange, camera_preset};
 use crate::math::Side;
@@ -156,7 +157,7 @@ pub fn routes(
                 .is_some_and(|c| c.starts_with("application/grpc"));
             use axum::response::IntoResponse;
             if grpc {
-                tonic::Status::unimplemented("no such method").into_http::<axum::body::Body>()
+                Refusal::Unimplemented.status("no such method").into_http::<axum::body::Body>()
             } else {
                 (StatusCode::NOT_FOUND, [(header::CONTENT_TYPE, "text/plain")], "not found").into_response()
             }
