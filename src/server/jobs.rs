@@ -20,6 +20,7 @@
 use super::proto;
 use super::refusal::Refusal;
 use super::validate;
+use super::validate::JobModel;
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
 use crate::mvp::march::Image;
 use crate::subject::Subject;
@@ -88,24 +89,8 @@ pub const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs
 /// Longest a job slice waits for the real-time frames to drain.
 pub const YIELD_MOST: std::time::Duration = std::time::Duration::from_millis(500);
 
-/// Which renderer a job runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Model {
-    Teacher,
-    Reference,
-}
-
-impl Model {
-    pub fn name(self) -> &'static str {
-        match self {
-            Model::Teacher => "teacher",
-            Model::Reference => "reference",
-        }
-    }
-}
-
 fn default_model() -> String {
-    Model::Reference.name().into()
+    JobModel::Reference.name().into()
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -377,7 +362,7 @@ impl Jobs {
 
     /// Validate and queue a request; returns the new job.
     pub fn submit(&self, req: proto::SubmitJobRequest) -> Result<proto::Job, Status> {
-        let (_, _, model) = validate_job(&req, &self.subjects)?;
+        let model = validate::job(&req, &self.subjects)?.model;
         let active = self.active();
         if active >= self.limits.max_jobs {
             return Err(Refusal::JobsFull.status(format!(
@@ -507,12 +492,12 @@ impl Jobs {
         let request = dir.join("request.pb");
         let bytes = std::fs::read(&request).map_err(JobError::io(&request))?;
         let req = proto::SubmitJobRequest::decode(bytes.as_slice())?;
-        let (open, frame, model) =
-            validate_job(&req, &self.subjects).map_err(|s| JobError::Invalid(s.message().to_string()))?;
+        let validate::ValidJob { open, frame, model } =
+            validate::job(&req, &self.subjects).map_err(|s| JobError::Invalid(s.message().to_string()))?;
         let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
         let cam = open.views[0].camera();
         let mut img = Image::default();
-        if model == Model::Teacher {
+        if model == JobModel::Teacher {
             let prepared = crate::frame::Prepared::new(subject.clone(), open.tier);
             let teacher = crate::nn::shipped::teacher(&prepared).ok_or(JobError::NoTeacher)?;
             let (env, yaw) = open.envmap.resolve().map_err(|e| JobError::Invalid(e.to_string()))?;
@@ -769,62 +754,7 @@ fn read_partial(path: &Path, img: &mut Image) -> Option<usize> {
 
 /// Validate a submission as `Submit` does, without queueing it (the fuzz target's entry).
 pub fn validate_request(req: &proto::SubmitJobRequest, subjects: &[Arc<Subject>]) -> Result<(), Status> {
-    validate_job(req, subjects).map(|_| ())
-}
-
-fn validate_job(
-    req: &proto::SubmitJobRequest,
-    subjects: &[Arc<Subject>],
-) -> Result<(validate::ValidOpen, validate::ValidFrame, Model), Status> {
-    let open = req.open.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`open` is required"))?;
-    let frame = req.frame.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
-    if req.spp > 4096 {
-        return Err(Refusal::InvalidArgument.status(format!("`spp` must be in 1..=4096, got {}", req.spp)));
-    }
-    if let Some(b) = req.bounces.filter(|b| *b > 8) {
-        return Err(Refusal::InvalidArgument.status(format!("`bounces` must be in 0..=8, got {b}")));
-    }
-    // Jobs outlive the in-memory upload store (they resume after restarts), so they take
-    // preset or grid envmaps only.
-    let none = validate::Uploads::default();
-    let v = validate::open(open, subjects, &none)?;
-    let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
-    let (f, _) = validate::frame(frame, &v, subject, &none)?;
-    let teacher_ok = crate::nn::shipped::applies_to(subject, v.tier);
-    let model = match req.model.as_str() {
-        "" if teacher_ok => Model::Teacher,
-        "" | "reference" => Model::Reference,
-        "teacher" if teacher_ok => Model::Teacher,
-        "teacher" => {
-            return Err(Refusal::InvalidArgument.status(format!(
-                "`model` \"teacher\" has weights for the default subject at the lite tier only, not {:?} at {}; use \"reference\"",
-                v.subject,
-                v.tier.name()
-            )))
-        }
-        m => return Err(Refusal::InvalidArgument.status(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
-    };
-    // Fields the chosen model would ignore are refused, not dropped silently.
-    if model == Model::Teacher && (req.spp != 0 || req.bounces.is_some()) {
-        return Err(Refusal::InvalidArgument.status(
-            "`spp` and `bounces` apply to model \"reference\" (the path tracer); a teacher job takes `share`",
-        ));
-    }
-    if model == Model::Reference && req.share != 0.0 {
-        return Err(
-            Refusal::InvalidArgument.status("`share` applies to model \"teacher\"; a reference job takes `spp`")
-        );
-    }
-    if v.views.len() != 1 {
-        return Err(Refusal::InvalidArgument.status(format!(
-            "`open.views` must hold exactly 1 view for a job (it renders one image), got {}",
-            v.views.len()
-        )));
-    }
-    if !(req.share == 0.0 || (req.share > 0.0 && req.share <= 1.0)) {
-        return Err(Refusal::InvalidArgument.status(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
-    }
-    Ok((v, f, model))
+    validate::job(req, subjects).map(|_| ())
 }
 
 /// The gRPC face of the job store.

@@ -667,6 +667,85 @@ pub fn frame(
     Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, untracked, view_poses, envmap }, clamped))
 }
 
+/// Which renderer a job runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JobModel {
+    Teacher,
+    Reference,
+}
+
+impl JobModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            JobModel::Teacher => "teacher",
+            JobModel::Reference => "reference",
+        }
+    }
+}
+
+/// A teacher-render job's request, validated as `SubmitJob` takes it: its open (one view),
+/// its frame and the renderer it asks for.
+#[derive(Clone, Debug)]
+pub struct ValidJob {
+    pub open: ValidOpen,
+    pub frame: ValidFrame,
+    pub model: JobModel,
+}
+
+/// Validate a `SubmitJob` request: the open and frame as a session's (preset or grid
+/// envmaps only: jobs outlive the upload store), one view, and the model's own fields only.
+pub fn job(req: &proto::SubmitJobRequest, subjects: &[std::sync::Arc<Subject>]) -> Result<ValidJob, Status> {
+    let o = req.open.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`open` is required"))?;
+    let fr = req.frame.as_ref().ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
+    if req.spp > 4096 {
+        return Err(Refusal::InvalidArgument.status(format!("`spp` must be in 1..=4096, got {}", req.spp)));
+    }
+    if let Some(b) = req.bounces.filter(|b| *b > 8) {
+        return Err(Refusal::InvalidArgument.status(format!("`bounces` must be in 0..=8, got {b}")));
+    }
+    // Jobs outlive the in-memory upload store (they resume after restarts), so they take
+    // preset or grid envmaps only.
+    let none = Uploads::default();
+    let v = open(o, subjects, &none)?;
+    let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
+    let (f, _) = frame(fr, &v, subject, &none)?;
+    let teacher_ok = crate::nn::shipped::applies_to(subject, v.tier);
+    let model = match req.model.as_str() {
+        "" if teacher_ok => JobModel::Teacher,
+        "" | "reference" => JobModel::Reference,
+        "teacher" if teacher_ok => JobModel::Teacher,
+        "teacher" => {
+            return Err(Refusal::InvalidArgument.status(format!(
+                "`model` \"teacher\" has weights for the default subject at the lite tier only, not {:?} at {}; use \"reference\"",
+                v.subject,
+                v.tier.name()
+            )))
+        }
+        m => return Err(Refusal::InvalidArgument.status(format!("`model` must be \"teacher\" or \"reference\", got {m:?}"))),
+    };
+    // Fields the chosen model would ignore are refused, not dropped silently.
+    if model == JobModel::Teacher && (req.spp != 0 || req.bounces.is_some()) {
+        return Err(Refusal::InvalidArgument.status(
+            "`spp` and `bounces` apply to model \"reference\" (the path tracer); a teacher job takes `share`",
+        ));
+    }
+    if model == JobModel::Reference && req.share != 0.0 {
+        return Err(
+            Refusal::InvalidArgument.status("`share` applies to model \"teacher\"; a reference job takes `spp`")
+        );
+    }
+    if v.views.len() != 1 {
+        return Err(Refusal::InvalidArgument.status(format!(
+            "`open.views` must hold exactly 1 view for a job (it renders one image), got {}",
+            v.views.len()
+        )));
+    }
+    if !(req.share == 0.0 || (req.share > 0.0 && req.share <= 1.0)) {
+        return Err(Refusal::InvalidArgument.status(format!("`share` must be in (0, 1] (0: 1), got {}", req.share)));
+    }
+    Ok(ValidJob { open: v, frame: f, model })
+}
+
 #[cfg(test)]
 mod frame_error_tests {
     use super::*;
