@@ -23,5 +23,4 @@ pub mod math;
 pub mod mvp;
 pub mod nn;
 pub mod server;
-pub mod silhouette;
 pub mod subject;

@@ -4,7 +4,7 @@
 
 use crate::frame::{Knobs, Prepared, Renderer, VisMode};
 use crate::math::Side;
-use crate::silhouette::{iou, masks, overlay, poses, Case, Masks, Summary};
+use crate::nn::eval::silhouette::{iou, masks, overlay, poses, Case, Masks, Summary};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use std::sync::Arc;

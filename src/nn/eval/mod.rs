@@ -10,6 +10,8 @@
 //! in brightness; this keeps every image's error on one scale). MSE is reported ×10³, PSNR
 //! against a peak of 1, SSIM on luminance with 7×7 box windows centred on hand pixels.
 
+pub mod silhouette;
+
 use super::geom::{FrameGeom, Geoms, LinearView};
 use super::student::{inputs, Student, Variant};
 use super::teacher::Teacher;
@@ -121,7 +123,7 @@ pub fn breakdown(
     let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
     let peak = *vals.select_nth_unstable_by(k, f32::total_cmp).1;
     let s = if peak > 0.0 { 1.0 / peak as f64 } else { 1.0 };
-    let band = crate::silhouette::band(march, truth, w, h, 2);
+    let band = silhouette::band(march, truth, w, h, 2);
     // Gain per channel over pixels both cover.
     let mut gain = [1.0f64; 3];
     for (c, g) in gain.iter_mut().enumerate() {
