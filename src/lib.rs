@@ -17,6 +17,7 @@ pub mod envmap;
 pub mod error;
 pub mod features;
 pub mod frame;
+#[cfg(any(test, feature = "fuzzing"))]
 pub mod fuzzing;
 pub mod gpu;
 pub mod math;
