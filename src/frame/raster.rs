@@ -228,8 +228,12 @@ mod tests {
             err.len()
         );
         // Before folds and gutters: 99 % 0.097, 99.9 % 0.28, max 0.74 (the pole rows' halves of
-        // no area copied a neighbour texel's point; off-seam texels the other chart's colour).
-        // What is left is mostly where two charts lie one texel apart and share a gutter.
-        assert!(q(0.99) < 0.075 && q(0.999) < 0.15 && err[err.len() - 1] < 0.25, "the texture misreads the surface");
+        // no area copied a neighbour texel's point; off-seam texels held the other chart's
+        // colour). Now 0.057, 0.11, 0.19: what is left is mostly where two charts lie a texel
+        // apart and share the texels between them. (Stopping lookups at the outermost texel
+        // centres inside the chart reads 0.054, 0.097, 0.16 here but loses the gutters'
+        // continuation across wrap-around seams: the draws' error against the truth and the
+        // frame in `relit bench texture` was 1-4 % worse.)
+        assert!(q(0.99) < 0.07 && q(0.999) < 0.13 && err[err.len() - 1] < 0.25, "the texture misreads the surface");
     }
 }
