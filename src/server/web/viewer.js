@@ -498,6 +498,13 @@ async function main() {
   let haveFrame = false;
 
   let session = null; // { id, abort, seq, inflight, layout, env }
+  // The light the user chose (a preset or an upload's sha256), kept when a session reopens
+  // for other hands, knobs or mode; null: the envmap selector's preset.
+  let light = null;
+  function setLight(env) {
+    light = env;
+    if (session) { session.env = env; session.envChanged = true; }
+  }
   const latencies = [];
   let seq = 0;
   let xr = null; // { session, refSpace, viewPose }
@@ -509,7 +516,7 @@ async function main() {
     stats.mode = mode;
     haveFrame = false;
     for (const h of Object.values(hands)) h.lit = false;
-    const env = session && session.env ? session.env : { preset: $('envmap').value };
+    const env = light || { preset: $('envmap').value };
     const o = {
       hands: layout.hands.map((h) => h.side), knobs: $('knobs').value, view: layout.view, envmap: env, fps: PUSH_HZ,
       delivery: mode === 'texture' ? DELIVERY_TEXTURE : DELIVERY_FRAMES, model: params.get('model') || '',
@@ -683,12 +690,8 @@ async function main() {
   }
 
   for (const id of ['mode', 'hands', 'knobs']) $(id).onchange = open;
-  $('preset').onchange = () => {};
-  $('envmap').onchange = () => {
-    if (!session) return;
-    session.env = { preset: $('envmap').value };
-    session.envChanged = true;
-  };
+  // The motion's target pose ('preset') is read every animation frame (currentHands).
+  $('envmap').onchange = () => setLight({ preset: $('envmap').value });
   $('file').onchange = async () => {
     const f = $('file').files[0];
     if (!f) return;
@@ -701,8 +704,7 @@ async function main() {
       const r = await fetch('/envmap/' + ext, { method: 'POST', body: await f.arrayBuffer(), headers: h });
       const j = await r.json();
       if (!r.ok) throw new Error(j.error);
-      session.env = { uploaded: j.sha256 };
-      session.envChanged = true;
+      setLight({ uploaded: j.sha256 });
     } catch (e) { fail(e); }
   };
   open();
