@@ -28,8 +28,9 @@ use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::pin::Pin;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
+pub use telemetry::metrics_handle;
 use tokio::sync::{mpsc, Notify, OnceCell};
 use tokio_stream::Stream;
 use tonic::{Request, Response, Status, Streaming};
@@ -992,48 +993,6 @@ impl Relit for Service {
     }
 }
 
-/// Install the Prometheus recorder once per process (buckets in seconds) and return it.
-pub fn metrics_handle() -> metrics_exporter_prometheus::PrometheusHandle {
-    static H: OnceLock<metrics_exporter_prometheus::PrometheusHandle> = OnceLock::new();
-    H.get_or_init(|| {
-        let buckets = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.033, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0];
-        // Counts (frames per batch, hands per decoder pass) get count buckets, not seconds.
-        let counts = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
-        let count_metric = |name: &str| metrics_exporter_prometheus::Matcher::Full(name.to_string());
-        let recorder = metrics_exporter_prometheus::PrometheusBuilder::new()
-            .set_buckets(&buckets)
-            .expect("buckets")
-            .set_buckets_for_metric(count_metric("relit_batch_size"), &counts)
-            .expect("buckets")
-            .set_buckets_for_metric(count_metric("relit_decode_batch_hands"), &counts)
-            .expect("buckets")
-            .build_recorder();
-        let handle = recorder.handle();
-        let _ = metrics::set_global_recorder(recorder);
-        handle
-    })
-    .clone()
-}
-
-/// Serve Prometheus text on `listener` (any path; HTTP/1.0-style single response).
-pub async fn serve_metrics(listener: tokio::net::TcpListener) {
-    use tokio::io::{AsyncReadExt, AsyncWriteExt};
-    let handle = metrics_handle();
-    loop {
-        let Ok((mut sock, _)) = listener.accept().await else { continue };
-        let handle = handle.clone();
-        tokio::spawn(async move {
-            let mut buf = [0u8; 2048];
-            let _ = tokio::time::timeout(std::time::Duration::from_secs(2), sock.read(&mut buf)).await;
-            telemetry::sample_process();
-            let body = handle.render();
-            let head = format!("HTTP/1.1 200 OK\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
-            let _ = sock.write_all(head.as_bytes()).await;
-            let _ = sock.write_all(body.as_bytes()).await;
-        });
-    }
-}
-
 /// Run the service on `listener` until `shutdown` resolves: prepares the warm tiers, then
 /// reports SERVING on the standard health service.
 pub async fn serve_on(
@@ -1240,7 +1199,7 @@ pub async fn serve(
     if let Some(m) = metrics_addr {
         let (ml, at) = bind("metrics-listen", m).await?;
         println!("metrics on http://{at}/metrics");
-        tokio::spawn(serve_metrics(ml));
+        tokio::spawn(telemetry::serve_metrics(ml));
     }
     // Graceful shutdown within a bound: on SIGINT or SIGTERM stop accepting, let open streams
     // finish for `grace`, then close them.

@@ -225,6 +225,49 @@ where
     }
 }
 
+/// Install the Prometheus recorder once per process (buckets in seconds) and return it.
+pub fn metrics_handle() -> metrics_exporter_prometheus::PrometheusHandle {
+    static H: std::sync::OnceLock<metrics_exporter_prometheus::PrometheusHandle> = std::sync::OnceLock::new();
+    H.get_or_init(|| {
+        let buckets = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.033, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0];
+        // Counts (frames per batch, hands per decoder pass) get count buckets, not seconds.
+        let counts = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
+        let count_metric = |name: &str| metrics_exporter_prometheus::Matcher::Full(name.to_string());
+        let recorder = metrics_exporter_prometheus::PrometheusBuilder::new()
+            .set_buckets(&buckets)
+            .expect("buckets")
+            .set_buckets_for_metric(count_metric("relit_batch_size"), &counts)
+            .expect("buckets")
+            .set_buckets_for_metric(count_metric("relit_decode_batch_hands"), &counts)
+            .expect("buckets")
+            .build_recorder();
+        let handle = recorder.handle();
+        let _ = metrics::set_global_recorder(recorder);
+        handle
+    })
+    .clone()
+}
+
+/// Serve Prometheus text on `listener` (`relit serve --metrics-listen`): any request, one
+/// response, the connection closed.
+pub async fn serve_metrics(listener: tokio::net::TcpListener) {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let handle = metrics_handle();
+    loop {
+        let Ok((mut sock, _)) = listener.accept().await else { continue };
+        let handle = handle.clone();
+        tokio::spawn(async move {
+            let mut buf = [0u8; 2048];
+            let _ = tokio::time::timeout(std::time::Duration::from_secs(2), sock.read(&mut buf)).await;
+            sample_process();
+            let body = handle.render();
+            let head = format!("HTTP/1.1 200 OK\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+            let _ = sock.write_all(head.as_bytes()).await;
+            let _ = sock.write_all(body.as_bytes()).await;
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
