@@ -98,10 +98,8 @@ impl Session {
         if let Some(e) = &f.envmap {
             self.env = e.clone();
         }
-        if let Some(poses) = &f.view_poses {
-            for (v, p) in self.open.views.iter_mut().zip(poses) {
-                v.pose = *p;
-            }
+        if let Some(views) = &f.views {
+            self.open.views.clone_from(views);
         }
         self.cameras.clear();
         self.cameras.extend(self.open.views.iter().map(|v| v.camera()));

@@ -117,17 +117,26 @@ impl From<FrameError> for Status {
     }
 }
 
+/// A view as validated: its field of view, size and pose, and the camera they resolve to.
 #[derive(Clone, Debug)]
 pub struct ValidView {
     pub fov: Fov,
     pub width: u32,
     pub height: u32,
     pub pose: (Vec3, Quat),
+    camera: Camera,
 }
 
 impl ValidView {
+    /// Resolve a view; `field` names it in the error.
+    fn new(field: &str, fov: Fov, width: u32, height: u32, pose: (Vec3, Quat)) -> Result<ValidView, Invalid> {
+        let camera =
+            Camera::from_openxr(pose.0, pose.1, fov, width, height).map_err(|e| Invalid::new(field, e.to_string()))?;
+        Ok(ValidView { fov, width, height, pose, camera })
+    }
+
     pub fn camera(&self) -> Camera {
-        Camera::from_openxr(self.pose.0, self.pose.1, self.fov, self.width, self.height).expect("validated view")
+        self.camera
     }
 }
 
@@ -220,7 +229,8 @@ pub struct ValidFrame {
     /// Hands the client marked untracked (their poses unread): the stream draws them at
     /// their last tracked pose, or leaves them out ([`hold_untracked`]).
     pub untracked: Vec<Side>,
-    pub view_poses: Option<Vec<(Vec3, Quat)>>,
+    /// The open's views at the poses this frame moves them to, resolved (`frame.view_poses`).
+    pub views: Option<Vec<ValidView>>,
     pub envmap: Option<ValidEnv>,
 }
 
@@ -523,9 +533,7 @@ pub fn open(
         let fov = v.fov.as_ref().ok_or_else(|| Invalid::new(format!("views[{i}].fov"), "is required"))?;
         let fov = Fov { left: fov.angle_left, right: fov.angle_right, up: fov.angle_up, down: fov.angle_down };
         let p = pose(&format!("views[{i}].pose"), &v.pose)?;
-        Camera::from_openxr(p.0, p.1, fov, v.width, v.height)
-            .map_err(|e| Invalid::new(format!("views[{i}]"), e.to_string()))?;
-        views.push(ValidView { fov, width: v.width, height: v.height, pose: p });
+        views.push(ValidView::new(&format!("views[{i}]"), fov, v.width, v.height, p)?);
     }
     let encoding = proto::Encoding::try_from(o.encoding)
         .map_err(|_| Invalid::new("encoding", format!("unknown value {}", o.encoding)))?;
@@ -646,7 +654,7 @@ pub fn frame(
         }
         hands.push(SceneHand { side: s, pose: p });
     }
-    let view_poses = if f.view_poses.is_empty() {
+    let views = if f.view_poses.is_empty() {
         None
     } else {
         if f.view_poses.len() != open.views.len() {
@@ -659,12 +667,16 @@ pub fn frame(
             f.view_poses
                 .iter()
                 .enumerate()
-                .map(|(i, p)| pose(&format!("frame.view_poses[{i}]"), &Some(*p)))
+                .zip(&open.views)
+                .map(|((i, p), v)| {
+                    let field = format!("frame.view_poses[{i}]");
+                    ValidView::new(&field, v.fov, v.width, v.height, pose(&field, &Some(*p))?)
+                })
                 .collect::<Result<_, _>>()?,
         )
     };
     let envmap = f.envmap.as_ref().map(|e| envmap("frame.envmap", e, uploads)).transpose()?;
-    Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, untracked, view_poses, envmap }, clamped))
+    Ok((ValidFrame { seq: f.seq, client_time_us: f.client_time_us, hands, untracked, views, envmap }, clamped))
 }
 
 /// Which renderer a job runs.
@@ -776,6 +788,40 @@ mod frame_error_tests {
             FrameError::from(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: "9".into() })
                 .into();
         assert!(knob.message().contains("`knobs.step` must be in 0.05..=4 voxels, got 9"), "{}", knob.message());
+    }
+}
+
+#[cfg(test)]
+mod view_tests {
+    use super::*;
+
+    /// A frame's view poses arrive as resolved views: the open's field of view and size at
+    /// the new pose, its camera there; a pose that resolves to no camera is refused by field.
+    #[test]
+    fn a_frames_view_poses_resolve_to_cameras_at_those_poses() {
+        let subject = std::sync::Arc::new(Subject::default_subject());
+        let uploads = Uploads::default();
+        let o = super::super::client::default_open(32);
+        let v = open(&o, std::slice::from_ref(&subject), &uploads).unwrap();
+        let mut f = super::super::client::moving_frame(&subject, 0);
+        let mut moved = o.views[0].pose.unwrap();
+        let at = moved.position.as_mut().unwrap();
+        at.x += 0.25;
+        f.view_poses = vec![moved];
+        let (vf, _) = frame(&f, &v, &subject, &uploads).unwrap();
+        let views = vf.views.expect("the frame moves its view");
+        assert_eq!((views[0].width, views[0].height), (v.views[0].width, v.views[0].height));
+        let (was, now) = (v.views[0].camera().position(), views[0].camera().position());
+        assert!(((now - was).x - 0.25).abs() < 1e-5 && (now - was).y.abs() < 1e-6, "{was} -> {now}");
+        // Without view poses the open's views stand.
+        f.view_poses.clear();
+        assert!(frame(&f, &v, &subject, &uploads).unwrap().0.views.is_none());
+        // A pose that is not one is refused, naming the frame's field.
+        let mut bad = moved;
+        bad.orientation = Some(proto::Quat { x: 0.0, y: 0.0, z: 0.0, w: 0.0 });
+        f.view_poses = vec![bad];
+        let e = frame(&f, &v, &subject, &uploads).unwrap_err();
+        assert!(e.field.starts_with("frame.view_poses[0]"), "{e}");
     }
 }
 
