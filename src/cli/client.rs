@@ -4,6 +4,8 @@
 use crate::server::client::{default_open, moving_frame};
 use crate::server::proto::{self, relit_client::RelitClient};
 use crate::subject::Subject;
+use clap::Args;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 pub async fn run(a: &super::ClientArgs) -> anyhow::Result<()> {
@@ -62,4 +64,28 @@ pub async fn run(a: &super::ClientArgs) -> anyhow::Result<()> {
         last_skipped
     );
     Ok(())
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ClientArgs {
+    #[arg(long, env = "RELIT_SERVER", default_value = "http://127.0.0.1:50051")]
+    pub server: String,
+    #[arg(long, default_value_t = 30)]
+    pub frames: u64,
+    /// Frames per second to send.
+    #[arg(long, default_value_t = 72.0)]
+    pub rate: f64,
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Directory for the received frames (PNG); none = do not save.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long, env = "RELIT_TOKEN")]
+    pub token: Option<String>,
+    /// Speak TLS, trusting this CA certificate (PEM); use an https:// server address.
+    #[arg(long, env = "RELIT_CA_CERT")]
+    pub ca_cert: Option<PathBuf>,
+    /// Server name to verify the certificate against (default: the address's host).
+    #[arg(long)]
+    pub tls_domain: Option<String>,
 }
