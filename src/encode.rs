@@ -1,10 +1,9 @@
-//! Tone mapping and image output. Files are written atomically: to a temporary file in the
-//! same directory, flushed, then renamed over the target, so a crash never leaves a
-//! half-written file under the final name.
+//! Tone mapping and image output. Files are written atomically ([`crate::files`]): to a
+//! temporary file in the same directory, flushed, then renamed over the target, so a crash
+//! never leaves a half-written file under the final name.
 
 use crate::math::linear_to_srgb;
 use crate::mvp::march::Image;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Why an image was not encoded, decoded or written.
@@ -38,57 +37,12 @@ impl EncodeError {
     }
 }
 
-/// A temporary name beside `path`, unique per writer: the process id and a per-process
-/// counter, so that two writers of the same file (threads or processes) never share one.
-fn temp_path(path: &Path) -> PathBuf {
-    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
-}
+pub use crate::files::write_atomic;
 
-/// Make a rename in `path`'s directory durable (on Unix, fsync of the directory; elsewhere
-/// the rename is as durable as the platform makes it).
-fn sync_parent(path: &Path) -> std::io::Result<()> {
-    #[cfg(unix)]
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::File::open(dir)?.sync_all()?;
-    }
-    #[cfg(not(unix))]
-    let _ = path;
-    Ok(())
-}
-
-/// Write `bytes` to `path` atomically and durably: a unique temporary file, fsynced, renamed
-/// into place, then the directory fsynced (a kill or power loss leaves the old file or the
-/// new one, never a part).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temp_path(path);
-    let res = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        sync_parent(path)
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
-}
-
-/// Let `write` produce the file at a temporary path, then rename it into place.
+/// Let `write` produce the file at a temporary path, then rename it into place
+/// ([`crate::files::write_atomic_with`]).
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<(), EncodeError>) -> Result<(), EncodeError> {
-    let tmp = temp_path(path);
-    let res = write(&tmp).and_then(|_| {
-        std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(EncodeError::io(path))?;
-        std::fs::rename(&tmp, path).map_err(EncodeError::io(path))?;
-        sync_parent(path).map_err(EncodeError::io(path))
-    });
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res
+    crate::files::write_atomic_with(path, write, |source| EncodeError::Io { path: path.to_path_buf(), source })
 }
 
 /// Tone-mapping settings: exposure in stops and the curve.

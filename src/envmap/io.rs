@@ -497,13 +497,17 @@ impl Envmap {
     /// Write as an RGB float EXR, atomically (temp file + rename).
     pub fn write_exr(&self, path: &Path) -> Result<(), EnvmapError> {
         let w = self.width;
-        crate::encode::write_atomic_with(path, |tmp| {
-            exr::prelude::write_rgb_file(tmp, self.width, self.height, |x, y| {
-                let p = self.data[y * w + x];
-                (p[0], p[1], p[2])
-            })
-            .map_err(|e| crate::encode::EncodeError::Codec { format: "exr", msg: e.to_string() })
-        })
-        .map_err(|e| EnvmapError::Write { path: path.into(), msg: e.to_string() })
+        let failed = |msg: String| EnvmapError::Write { path: path.into(), msg };
+        crate::files::write_atomic_with(
+            path,
+            |tmp| {
+                exr::prelude::write_rgb_file(tmp, self.width, self.height, |x, y| {
+                    let p = self.data[y * w + x];
+                    (p[0], p[1], p[2])
+                })
+                .map_err(|e| failed(format!("exr: {e}")))
+            },
+            |e| failed(e.to_string()),
+        )
     }
 }
