@@ -47,9 +47,13 @@ pub struct TexelGeom {
     pub lobe: Vec<[f32; 3]>,
     pub spec_weight: Vec<[f32; 3]>,
     pub specular_albedo: std::sync::Arc<crate::subject::material::SpecularAlbedo>,
-    /// Per texel: GGX roughness; the material's F0 (the teacher's physics base).
+    /// Per texel: GGX roughness; the material's F0.
     pub roughness: Vec<f32>,
     pub f0: f32,
+    /// Per texel: the roughness the teacher's physics base shades with, the material's
+    /// widened by how far the normal turns over the texel
+    /// ([`footprint_roughness`](crate::subject::material::footprint_roughness)).
+    pub base_roughness: Vec<f32>,
 }
 
 impl TexelGeom {
@@ -136,6 +140,13 @@ impl TexelGeom {
             specular_albedo: ht.specular_albedo.clone(),
             roughness: ht.roughness.clone(),
             f0: ht.f0,
+            base_roughness: ht
+                .table
+                .normal_spread(mesh)
+                .iter()
+                .zip(&ht.roughness)
+                .map(|(&s, &r)| crate::subject::material::footprint_roughness(r, s))
+                .collect(),
         }
     }
 }
@@ -192,7 +203,8 @@ pub struct TexelFrames {
     pub nrm: Vec<Vec3A>,
     pub to_local: Vec<Mat3A>,
     pub ok: Vec<bool>,
-    /// The material per texel (albedo, GGX roughness) and its F0: the teacher's physics base.
+    /// The material per texel (albedo, the GGX roughness of [`TexelGeom::base_roughness`])
+    /// and its F0: the teacher's physics base.
     pub albedo: Vec<[f32; 3]>,
     pub roughness: Vec<f32>,
     pub f0: f32,
@@ -212,7 +224,7 @@ pub fn texel_frames(
     out.to_local.resize(n, Mat3A::IDENTITY);
     out.ok.resize(n, false);
     out.albedo.clone_from(&geom.albedo);
-    out.roughness.clone_from(&geom.roughness);
+    out.roughness.clone_from(&geom.base_roughness);
     out.f0 = geom.f0;
     let flip =
         if geom.side == Side::Left { Mat3A::from_diagonal(glam::Vec3::new(1.0, -1.0, 1.0)) } else { Mat3A::IDENTITY };

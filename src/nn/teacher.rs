@@ -75,9 +75,10 @@ pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
 
 /// How the teacher lights an envmap, named for whatever keeps its renders or light sums
 /// across runs (the students' target cache, teacher jobs' checkpoints): its lights sit at
-/// their cells' energy centroids and its physics base shades each cell's parts. Renders or
-/// sums made another way are not read as these.
-pub const ENVMAP_LIGHTING: &str = "lights-at-centroids/base-over-cell-parts";
+/// their cells' energy centroids and its physics base shades each cell's parts, with each
+/// texel's lobe widened by how far the normal turns over it. Renders or sums made another way
+/// are not read as these.
+pub const ENVMAP_LIGHTING: &str = "lights-at-centroids/base-over-cell-parts/footprint-roughness";
 
 /// The key of a teacher's renders: the SHA-256 of its weight file and [`ENVMAP_LIGHTING`].
 pub fn renders_key(weights: &[u8]) -> String {

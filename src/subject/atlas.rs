@@ -290,6 +290,48 @@ impl TexelTable {
     pub fn coverage(&self) -> f32 {
         self.covered.iter().filter(|&&c| c).count() as f32 / self.covered.len() as f32
     }
+
+    /// Per texel: how far the surface normal turns across the texel, as the variance of its
+    /// direction over the texel's square (rad², both axes summed; 0 where the texel has no
+    /// triangle). The normal is the one `mesh`'s vertex normals interpolate over the texel's
+    /// triangle, whose gradient in UV is constant; a linear change of `g` radians across a
+    /// texel has variance `g² / 12`. On a fingertip at this atlas's resolution the normal turns
+    /// 20-30° from one texel to the next, more than a nail's specular lobe is wide, so a
+    /// texel's centre alone is no measure of the light its square reflects.
+    pub fn normal_spread(&self, mesh: &Mesh) -> Vec<f32> {
+        let r = self.res as f32;
+        self.tri
+            .iter()
+            .zip(&self.bary)
+            .map(|(&t, b)| {
+                if t == NO_TRIANGLE {
+                    return 0.0;
+                }
+                let idx = mesh.triangles[t as usize];
+                let [u0, u1, u2] = idx.map(|i| mesh.uvs[i as usize] * r);
+                let (e1, e2) = (u1 - u0, u2 - u0);
+                let det = e1.perp_dot(e2);
+                if det.abs() < 1e-12 {
+                    return 0.0;
+                }
+                // ∂b/∂x and ∂b/∂y (texel units) of the barycentrics, then of the normal.
+                let db1 = Vec2::new(e2.y, -e2.x) / det;
+                let db2 = Vec2::new(-e1.y, e1.x) / det;
+                let db = [-(db1 + db2), db1, db2];
+                let nv = idx.map(|i| mesh.normals[i as usize]);
+                let m: glam::Vec3 = nv.iter().zip(b).map(|(n, w)| *n * *w).sum();
+                let len = m.length();
+                if len < 1e-6 {
+                    return 0.0;
+                }
+                let u = m / len;
+                let turn = |d: glam::Vec3| (d - u * u.dot(d)) / len;
+                let dx: glam::Vec3 = nv.iter().zip(&db).map(|(n, g)| *n * g.x).sum();
+                let dy: glam::Vec3 = nv.iter().zip(&db).map(|(n, g)| *n * g.y).sum();
+                (turn(dx).length_squared() + turn(dy).length_squared()) / 12.0
+            })
+            .collect()
+    }
 }
 
 /// For every texel, the nearest surface texel (itself where on the surface), by breadth-first
@@ -321,4 +363,50 @@ fn nearest_surface(surface: &[bool], res: usize) -> Vec<u32> {
         front = next;
     }
     near
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use std::f32::consts::TAU;
+
+    /// A cylinder around z, `segments` quads around, its chart u = `width` · angle / 2π and
+    /// v ∈ [0.25, 0.75], of radius `width` (z = 2π v, so texels are square on the surface),
+    /// with radial vertex normals.
+    fn cylinder(segments: usize, width: f32) -> Mesh {
+        let (mut positions, mut normals, mut uvs) = (Vec::new(), Vec::new(), Vec::new());
+        for v in [0.25f32, 0.75] {
+            for j in 0..=segments {
+                let a = j as f32 / segments as f32;
+                let (s, c) = (a * TAU).sin_cos();
+                positions.push(Vec3::new(c * width, s * width, v * TAU));
+                normals.push(Vec3::new(c, s, 0.0));
+                uvs.push(Vec2::new(a * width, v));
+            }
+        }
+        let row = segments as u32 + 1;
+        let triangles =
+            (0..segments as u32).flat_map(|j| [[j, j + 1, j + 1 + row], [j, j + 1 + row, j + row]]).collect();
+        Mesh { positions, normals, uvs, triangles, ..Mesh::default() }
+    }
+
+    /// Around a cylinder the normal turns 2π over the map's width, so 2π / res radians per
+    /// texel across it and none along it: a variance of (2π / res)² / 12 at every texel.
+    #[test]
+    fn the_normal_spread_of_a_cylinder_is_its_turn_per_texel() {
+        let (res, mesh) = (64, cylinder(24, 1.0));
+        let table = TexelTable::build(&mesh, res, 2);
+        let spread = table.normal_spread(&mesh);
+        let expect = (TAU / res as f32).powi(2) / 12.0;
+        let mut seen = 0;
+        for (i, s) in spread.iter().enumerate() {
+            if table.covered[i] {
+                seen += 1;
+                // The chord between vertex normals turns a little faster mid-segment.
+                assert!((s / expect - 1.0).abs() < 0.03, "texel {i}: {s:.3e} against {expect:.3e}");
+            }
+        }
+        assert!(seen > res * res / 3, "{seen} covered texels");
+    }
 }

@@ -146,6 +146,28 @@ pub fn ggx(n: Vec3A, wo: Vec3A, wi: Vec3A, roughness: f32, f0: f32) -> f32 {
     d * g * schlick(f0, wo.dot(h)) / (4.0 * nl * nv)
 }
 
+/// How much of a texel's normal spread ([`TexelTable::normal_spread`](super::atlas::TexelTable::normal_spread))
+/// widens its lobe in [`footprint_roughness`], and the most it may add to α². The form is
+/// geometric specular anti-aliasing's (Kaplanyan, Hoffman & Lambert, "Filtering distributions
+/// of normals for shading antialiasing", HPG 2016; their clamp). The gain is measured: against
+/// the mean over each texel's square of 8 × 8 point samples, on a patch turning 22.5° per texel
+/// and on the lite hands' texels under the studio map, skin's error is least at 1.5 on both
+/// (0.024 relative RMS on the hands, from 0.157 point-sampled; 2 gives 0.039, 1 gives 0.034).
+pub const FOOTPRINT_GAIN: f32 = 1.5;
+pub const FOOTPRINT_CLAMP: f32 = 0.18;
+
+/// The GGX roughness whose lobe at a texel's centre reflects about what the lobe of
+/// `roughness` reflects on average over the texel, where the normal turns over the texel
+/// with variance `spread` (rad²): α'² = α² + min(1.5 · spread, 0.18), α = roughness². Where the
+/// normal turns by more than the lobe is wide (a nail on a fingertip), a point sample at the
+/// centre catches a small light's glint at full strength or misses it, by chance; the widened
+/// lobe reflects the light the texel's square does. Smooth skin keeps its roughness.
+#[inline]
+pub fn footprint_roughness(roughness: f32, spread: f32) -> f32 {
+    let a = roughness * roughness;
+    (a * a + (FOOTPRINT_GAIN * spread.max(0.0)).min(FOOTPRINT_CLAMP)).sqrt().sqrt()
+}
+
 /// The specular lobe as the path tracer shades it: [`ggx`], with BRDF · cos θ capped at
 /// `cap` / π where `cap` is set ([`SPECULAR_CAP`]).
 #[inline]
@@ -254,6 +276,49 @@ impl SpecularAlbedo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A patch of texels whose normal turns 22.5° from one texel to the next along both axes,
+    /// as a fingertip's does in the lite atlas, a distant viewer, and a distant light at 81
+    /// directions a degree and a half apart (so the glint falls anywhere within a texel),
+    /// shaded by the skin's specular lobe. A nail's lobe (roughness 0.15) is a glint a few
+    /// degrees wide: point samples at texel centres miss the texels' mean (8 × 8 samples over
+    /// each texel's square) by more than it is, the footprint roughness by a fraction of that;
+    /// skin (0.45), whose lobe is wider than a texel's turn, is left about as it was.
+    #[test]
+    fn the_footprint_roughness_reflects_a_texels_mean_light() {
+        let (f0, turn) = (0.028f32, 22.5f32.to_radians());
+        let spread = 2.0 * turn * turn / 12.0;
+        let normal = |x: f32, y: f32| Vec3A::new((x * turn).sin(), (y * turn).sin(), 1.0).normalize();
+        let wo = Vec3A::new(0.2, -0.1, 1.0).normalize();
+        // Measured: nails 8.6 point-sampled, 0.51 widened; skin 0.45 and 0.14. The widening is
+        // isotropic: where the normal turns along one axis only (a cylinder), it spreads the
+        // lobe across the other too.
+        for (rough, point_over, widened_under) in [(0.15f32, 5.0, 0.6), (0.45, 0.3, 0.17)] {
+            let (mut t2, mut ep, mut ew) = (0.0f64, 0.0f64, 0.0f64);
+            for (a, b) in (0..81).map(|k| (k % 9, k / 9)) {
+                // Light directions whose mirror normals sweep the patch's middle texels.
+                let m = normal(-0.5 + a as f32 * 0.066, -0.5 + b as f32 * 0.066);
+                let wi = (2.0 * m.dot(wo) * m - wo).normalize();
+                let shade = |n: Vec3A, r: f32| reflect_cos(n, wo, wi, [0.0; 3], r, f0)[0] as f64;
+                for (x, y) in (0..25).map(|t| ((t % 5) as f32 - 2.0, (t / 5) as f32 - 2.0)) {
+                    let mut mean = 0.0f64;
+                    for (i, j) in (0..64).map(|s| ((s % 8) as f32, (s / 8) as f32)) {
+                        mean += shade(normal(x + (i + 0.5) / 8.0 - 0.5, y + (j + 0.5) / 8.0 - 0.5), rough) / 64.0;
+                    }
+                    let point = shade(normal(x, y), rough);
+                    let widened = shade(normal(x, y), footprint_roughness(rough, spread));
+                    t2 += mean * mean;
+                    ep += (point - mean).powi(2);
+                    ew += (widened - mean).powi(2);
+                }
+            }
+            let (ep, ew) = ((ep / t2).sqrt(), (ew / t2).sqrt());
+            assert!(ep > point_over, "roughness {rough}: point samples {ep:.3} from the texels' mean");
+            assert!(ew < widened_under, "roughness {rough}: widened {ew:.3}, point samples {ep:.3}");
+        }
+        assert_eq!(footprint_roughness(0.3, 0.0), 0.3, "a flat texel keeps its roughness");
+        assert!(footprint_roughness(0.15, 10.0) < 0.66, "the widening is bounded");
+    }
 
     /// E(μ, r) by brute force: a midpoint grid over the hemisphere in (cos θ, φ), fine enough
     /// for a broad lobe.
