@@ -315,13 +315,9 @@ impl State {
     pub const VALIDATIONS: usize = 2;
 
     /// The subject prepared for a tier, built once (off the async threads) and shared.
-    pub async fn prepared(&self, subject: &str, tier: Tier) -> Result<Arc<Prepared>, Status> {
-        let s = self
-            .subjects
-            .iter()
-            .find(|s| s.name == subject)
-            .cloned()
-            .ok_or_else(|| Refusal::NotFound.status(format!("subject {subject:?}")))?;
+    pub async fn prepared(&self, subject: &Arc<Subject>, tier: Tier) -> Result<Arc<Prepared>, Status> {
+        let s = subject.clone();
+        let subject = subject.name.as_str();
         let cell = self.prepared.lock().expect("lock").entry((subject.to_string(), tier)).or_default().clone();
         cell.get_or_try_init(|| async move {
             tokio::task::spawn_blocking(move || Arc::new(Prepared::new(s, tier)))
@@ -1067,7 +1063,7 @@ pub async fn serve_on_with_web(
         tokio::spawn(async move {
             for s in state.subjects.clone() {
                 for &t in &tiers {
-                    if state.prepared(&s.name, t).await.is_err() {
+                    if state.prepared(&s, t).await.is_err() {
                         return;
                     }
                 }

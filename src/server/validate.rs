@@ -201,7 +201,8 @@ impl ValidEnv {
 
 #[derive(Clone, Debug)]
 pub struct ValidOpen {
-    pub subject: String,
+    /// The loaded subject the open names (resolved once: nothing looks it up again).
+    pub subject: std::sync::Arc<Subject>,
     pub sides: Vec<Side>,
     pub tier: Tier,
     pub knobs: Knobs,
@@ -559,7 +560,7 @@ pub fn open(
         return Err(Invalid::new("depth", "must be false with DELIVERY_TEXTURE (textures have no depth)").into());
     }
     Ok(ValidOpen {
-        subject: name,
+        subject: subject.clone(),
         sides,
         tier,
         knobs: kn,
@@ -719,9 +720,9 @@ pub fn job(req: &proto::SubmitJobRequest, subjects: &[std::sync::Arc<Subject>]) 
     // preset or grid envmaps only.
     let none = Uploads::default();
     let v = open(o, subjects, &none)?;
-    let subject = subjects.iter().find(|s| s.name == v.subject).expect("validated");
-    let (f, _) = frame(fr, &v, subject, &none)?;
-    let teacher_ok = crate::nn::shipped::applies_to(subject, v.tier);
+    let subject = v.subject.clone();
+    let (f, _) = frame(fr, &v, &subject, &none)?;
+    let teacher_ok = crate::nn::shipped::applies_to(&subject, v.tier);
     let model = match req.model.as_str() {
         "" if teacher_ok => JobModel::Teacher,
         "" | "reference" => JobModel::Reference,
@@ -729,7 +730,7 @@ pub fn job(req: &proto::SubmitJobRequest, subjects: &[std::sync::Arc<Subject>]) 
         "teacher" => {
             return Err(Refusal::InvalidArgument.status(format!(
                 "`model` \"teacher\" has weights for the default subject at the lite tier only, not {:?} at {}; use \"reference\"",
-                v.subject,
+                v.subject.name,
                 v.tier.name()
             )))
         }

@@ -41,7 +41,7 @@ impl Jobs {
     fn teacher(&self, job: &Job, img: &mut Image) -> Result<bool, JobError> {
         let Job { id, entry: e, dir, req, valid } = *job;
         let (open, frame) = (&valid.open, &valid.frame);
-        let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
+        let subject = &open.subject;
         let cam = open.views[0].camera();
         let prepared = crate::frame::Prepared::new(subject.clone(), open.tier);
         let teacher = crate::nn::shipped::teacher(&prepared).ok_or(JobError::NoTeacher)?;
@@ -158,7 +158,7 @@ impl Jobs {
     fn reference(&self, job: &Job, img: &mut Image) -> Result<bool, JobError> {
         let Job { id, entry: e, dir, req, valid } = *job;
         let (open, frame) = (&valid.open, &valid.frame);
-        let subject = self.subjects.iter().find(|s| s.name == open.subject).expect("validated");
+        let subject = &open.subject;
         let cam = open.views[0].camera();
         let hands: Vec<_> = frame
             .hands
