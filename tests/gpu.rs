@@ -499,9 +499,9 @@ fn assert_frames_agree(what: &str, got: &relit::mvp::march::Image, want: &relit:
 /// feature and colour caches, small steps stay inside `vis_tolerance`, `vis_every` reuses
 /// visibility between traces), the images agree frame by frame, and the caches hit and miss
 /// alike. Each setting must also change the picture or the work against the base, so a
-/// backend that ignored it would fail. The base is the defaults at grid/2 visibility: full
-/// visibility is one of the settings, and every other knob varies from a base whose device
-/// trace is a quarter of the directions (on llvmpipe a full trace of the two hands costs
+/// backend that ignored it would fail. The base is the defaults at grid/4 visibility: full
+/// and grid/2 visibility are settings, and every other knob varies from a base whose device
+/// trace is a sixteenth of the directions (on llvmpipe a full trace of the two hands costs
 /// seconds a frame; the knobs act on the stages after it alike at any grid).
 #[test]
 fn every_knob_means_the_same_on_both_backends() {
@@ -510,12 +510,12 @@ fn every_knob_means_the_same_on_both_backends() {
     let p = prepared(Tier::Lite);
     let s = subject();
     let env = procedural::random(0x6a0b, 64);
-    let base = Knobs { visibility: VisMode::Grid(2), ..Knobs::default() };
+    let base = Knobs { visibility: VisMode::Grid(4), ..Knobs::default() };
     let settings: [(&str, Knobs); 12] = [
-        ("base (grid/2)", base),
+        ("base (grid/4)", base),
         ("visibility off", Knobs { visibility: VisMode::Off, ..base }),
         ("visibility full", Knobs { visibility: VisMode::Grid(1), ..base }),
-        ("visibility grid/4", Knobs { visibility: VisMode::Grid(4), ..base }),
+        ("visibility grid/2", Knobs { visibility: VisMode::Grid(2), ..base }),
         ("visibility adaptive/2", Knobs { visibility: VisMode::Adaptive(2), ..base }),
         ("spec_sub 1", Knobs { spec_sub: 1, ..base }),
         ("spec_sub 3", Knobs { spec_sub: 3, ..base }),
@@ -591,10 +591,12 @@ fn every_knob_means_the_same_on_both_backends() {
 
 /// The GPU frame reuses visibility exactly when the CPU one does: under `vis_every` a frame
 /// that keeps the old bits is far closer to the CPU frame that kept them than to a GPU frame
-/// that retraced (so the reuse is real on the device, not a retrace within tolerance).
+/// that retraced (so the reuse is real on the device, not a retrace within tolerance). At
+/// grid/2 visibility, as the schedule is the same at any grid (a full trace of every frame
+/// on llvmpipe costs seconds).
 #[test]
 fn gpu_visibility_reuse_follows_the_schedule() {
-    use relit::frame::{Backend, FrameInput};
+    use relit::frame::{Backend, FrameInput, VisMode};
     let Some((g, k)) = gpu() else { return };
     let p = prepared(Tier::Lite);
     let s = subject();
@@ -602,11 +604,12 @@ fn gpu_visibility_reuse_follows_the_schedule() {
     let hands = [(Side::Right, Pose::preset("fist", Side::Right).unwrap())];
     let start = relit::frame::scene::arrange(&s, &hands, 0.0);
     let cam = relit::frame::scene::camera_preset("three-quarter", &s, &start, 64, 64).unwrap();
-    let knobs = Knobs { vis_every: 4, ..Knobs::default() };
+    let every = Knobs { visibility: VisMode::Grid(2), ..Knobs::default() };
+    let knobs = Knobs { vis_every: 4, ..every };
     let new_gpu =
         |knobs| relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 64 * 64).unwrap();
     let mut cpu = Renderer::new(p.clone(), knobs);
-    let (mut gpu, mut exact) = (new_gpu(knobs), new_gpu(Knobs::default()));
+    let (mut gpu, mut exact) = (new_gpu(knobs), new_gpu(every));
     let (mut a, mut b, mut e) = Default::default();
     let diff = |x: &relit::mvp::march::Image, y: &relit::mvp::march::Image| -> f64 {
         x.rgba.iter().zip(&y.rgba).map(|(p, q)| (0..3).map(|c| (p[c] - q[c]).abs() as f64).sum::<f64>()).sum()
@@ -860,19 +863,26 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     for h in &mut scene {
         h.pose.root.translation.x *= 0.5;
     }
-    // A uniform sky: a budget of 12 % of it is enough lights for two chunks of the device's
-    // light loop.
+    // A uniform sky: a budget of 2 % of it is 7 lights, four chunks of two (first, middle and
+    // a short last submission; on llvmpipe each light costs a second or more).
     let env = procedural::uniform([0.5, 0.55, 0.6], 64);
     let lg = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, 1);
     let cam = relit::frame::scene::camera_preset("front", &s, &scene, 48, 48).unwrap();
-    let share = 0.12;
+    let share = 0.02;
     let mut gt = relit::gpu::teacher::GpuTeacher::new(g.clone(), (*k).clone(), p.clone(), &teacher, 48 * 48).unwrap();
+    assert_eq!(gt.chunk(), relit::gpu::teacher::CHUNK);
+    for bad in [0, relit::gpu::teacher::CHUNK + 1] {
+        let e = gt.set_chunk(bad).expect_err("a chunk out of range").to_string();
+        assert!(e.contains("chunk") && e.contains(&bad.to_string()), "{e}");
+    }
+    let chunk = 2;
+    gt.set_chunk(chunk).unwrap();
     gt.frame.poison();
     let mut img = relit::mvp::march::Image::default();
     let r = gt.render_image(&scene, &lg, share, &cam, 0.5, &mut img, &mut |_, _| true).unwrap().unwrap();
     assert!(
-        r.lights > relit::gpu::teacher::CHUNK && r.lights < r.cells,
-        "a budgeted light set over more than one chunk: {} of {}",
+        r.lights > 2 * chunk && r.lights < r.cells,
+        "a budgeted light set over at least three chunks: {} of {}",
         r.lights,
         r.cells
     );
@@ -922,8 +932,8 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
         .unwrap();
     assert!(stopped.is_none(), "cancelled after the first chunk");
     let saved = saved.unwrap();
-    let chunks = r.lights.div_ceil(relit::gpu::teacher::CHUNK);
-    assert_eq!((saved.chunks, saved.total, saved.hands.len()), (1, chunks, 2));
+    let chunks = r.lights.div_ceil(chunk);
+    assert_eq!((saved.chunks, saved.total, saved.chunk, saved.hands.len()), (1, chunks, chunk, 2));
     let key = relit::nn::teacher::renders_key(b"these weights");
     let bytes = saved.to_bytes(&key);
     assert_eq!(GpuSums::from_bytes(&bytes, &key).as_ref(), Some(&saved));
@@ -938,11 +948,21 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     .unwrap()
     .unwrap();
     assert_eq!(seen.len(), chunks - 1, "only the remaining chunks run");
-    assert!(seen[0].0 > relit::gpu::teacher::CHUNK * 2, "done counts the resumed lights: {seen:?}");
+    assert_eq!(seen[0].0, 2 * chunk * 2, "done counts the resumed lights: {seen:?}");
     assert_eq!(seen.last().map(|s| s.0 == s.1), Some(true));
     for (kk, &i) in fg.hands.iter().enumerate() {
         assert_eq!(gt.read_colour(i).unwrap(), straight[kk], "hand {kk}: resumed against straight");
     }
+    // Sums saved at another chunk are not resumed: the render starts over (its first
+    // submission is the new chunk's first lights, not the rest after the saved ones).
+    gt.set_chunk(chunk + 1).unwrap();
+    let mut first = None;
+    gt.colour_resume(&scene, &lg, share, cam.position(), Some(&saved), &mut |d, _, _| {
+        first = Some(d);
+        false
+    })
+    .unwrap();
+    assert_eq!(first, Some((chunk + 1) * 2), "a checkpoint of {chunk}-light chunks resumed at {}", chunk + 1);
 }
 
 /// Three hands (both sides, different poses and light) decoded in one dispatch per layer

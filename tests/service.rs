@@ -1272,7 +1272,8 @@ async fn a_session_names_its_colour_model() {
 
 /// A teacher job's checkpoint: the light sums of a render stopped partway (during its second
 /// hand), written and read back as a job does, resume to an image bit for bit the straight
-/// render's, and the progress it reports starts where the checkpoint left off.
+/// render's, and the progress it reports starts where the checkpoint left off. The lights
+/// of 70 % of a sunny sky (41 cells, six batches a hand).
 #[test]
 fn teacher_renders_resume_from_checkpointed_light_sums() {
     use relit::math::Side;
@@ -1294,17 +1295,16 @@ fn teacher_renders_resume_from_checkpointed_light_sums() {
     let render = |sums: &mut Vec<HandSums>, stop_after: usize, seen: &mut Vec<usize>| {
         let mut img = relit::mvp::march::Image::default();
         let mut ckpt = None;
-        let r =
-            render_image_resume(&t, &p, &hands, &grid, 0.97, &cam, 0.5, &mut img, sums, &mut |d, n, before, cur| {
-                seen.push(d);
-                assert!(d <= n);
-                if seen.len() == stop_after {
-                    ckpt = Some((before.to_vec(), cur.clone()));
-                    return false;
-                }
-                true
-            })
-            .unwrap();
+        let r = render_image_resume(&t, &p, &hands, &grid, 0.7, &cam, 0.5, &mut img, sums, &mut |d, n, before, cur| {
+            seen.push(d);
+            assert!(d <= n);
+            if seen.len() == stop_after {
+                ckpt = Some((before.to_vec(), cur.clone()));
+                return false;
+            }
+            true
+        })
+        .unwrap();
         (r.is_some(), img, ckpt)
     };
     let (mut straight_seen, mut none) = (Vec::new(), Vec::new());

@@ -94,7 +94,8 @@ pub fn gpu_parts(lights: &[Light]) -> Vec<[f32; 4]> {
     out
 }
 
-/// Lights per submission (`light_list`'s length in teacher.wgsl).
+/// Lights per submission at most (`light_list`'s length in teacher.wgsl), and the default: a
+/// chunk is also a job's checkpoint step ([`GpuTeacher::set_chunk`] makes it finer).
 pub const CHUNK: usize = 32;
 const _: () = assert!(CHUNK * PARTS * 32 <= 16 << 10, "light_parts fits a downlevel uniform binding");
 
@@ -127,6 +128,8 @@ pub struct GpuTeacher {
     phys: Vec<wgpu::Buffer>,
     res: usize,
     full: usize,
+    /// Lights per submission (1..=[`CHUNK`]).
+    chunk: usize,
 }
 
 /// The device teacher's light sums part way through a frame, per frame hand: what a job
@@ -137,18 +140,20 @@ pub struct GpuSums {
     /// Chunks of lights summed so far, of `total`.
     pub chunks: usize,
     pub total: usize,
+    /// Lights per chunk ([`GpuTeacher::set_chunk`]): a resume at another chunk starts over.
+    pub chunk: usize,
     /// Per frame hand: its low-resolution light sum and its physics sum (empty for a teacher
     /// without a physics base).
     pub hands: Vec<(Vec<f32>, Vec<f32>)>,
 }
 
 impl GpuSums {
-    /// A JSON header line (`chunks`, `total`, each hand's two lengths, and `key`, the
+    /// A JSON header line (`chunks`, `total`, `chunk`, each hand's two lengths, and `key`, the
     /// teacher's [`crate::nn::teacher::renders_key`]), then the floats.
     pub fn to_bytes(&self, key: &str) -> Vec<u8> {
         let lens: Vec<[usize; 2]> = self.hands.iter().map(|(l, p)| [l.len(), p.len()]).collect();
         let head = serde_json::json!({
-            "gpu_teacher": { "chunks": self.chunks, "total": self.total, "hands": lens },
+            "gpu_teacher": { "chunks": self.chunks, "total": self.total, "chunk": self.chunk, "hands": lens },
             "key": key,
         });
         let mut out = serde_json::to_vec(&head).expect("header");
@@ -171,6 +176,8 @@ impl GpuSums {
         }
         let h = &head["gpu_teacher"];
         let (chunks, total) = (h["chunks"].as_u64()? as usize, h["total"].as_u64()? as usize);
+        // Checkpoints from before the chunk was recorded were made at the default.
+        let chunk = h.get("chunk").map_or(Some(CHUNK as u64), |c| c.as_u64())? as usize;
         let mut f = bytes[nl + 1..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
         let mut hands = Vec::new();
         let mut want = 0usize;
@@ -181,8 +188,9 @@ impl GpuSums {
         }
         let ok = bytes.len() - nl - 1 == 4 * want
             && hands.iter().all(|(l, p)| l.iter().chain(p).all(|v| v.is_finite()))
-            && chunks < total;
-        ok.then_some(GpuSums { chunks, total, hands })
+            && chunks < total
+            && (1..=CHUNK).contains(&chunk);
+        ok.then_some(GpuSums { chunks, total, chunk, hands })
     }
 }
 
@@ -322,8 +330,25 @@ impl GpuTeacher {
                 phys: phys_sums,
                 res: r,
                 full,
+                chunk: CHUNK,
             })
         })?
+    }
+
+    /// Lights per submission, and so per checkpoint offered to a render's progress: 1 to
+    /// [`CHUNK`] (the default). The sums are those of the same lights in the same order at
+    /// any chunk; a resume continues at the chunk its sums were saved with.
+    pub fn set_chunk(&mut self, lights: usize) -> Result<(), GpuError> {
+        if !(1..=CHUNK).contains(&lights) {
+            return Err(crate::error::InvalidValue::new("chunk", format!("1 to {CHUNK} lights"), lights).into());
+        }
+        self.chunk = lights;
+        Ok(())
+    }
+
+    /// Lights per submission ([`GpuTeacher::set_chunk`]).
+    pub fn chunk(&self) -> usize {
+        self.chunk
     }
 
     /// The texel colours of every scene hand under the lights carrying `share` of `grid`'s
@@ -342,7 +367,7 @@ impl GpuTeacher {
 
     /// The light sums of the frame hands `hands` (prepared indices) after `chunks` of `total`.
     fn sums(&self, hands: &[usize], chunks: usize, total: usize) -> Result<GpuSums, GpuError> {
-        let mut out = GpuSums { chunks, total, hands: Vec::new() };
+        let mut out = GpuSums { chunks, total, chunk: self.chunk, hands: Vec::new() };
         for &i in hands {
             let (at, len) = self.decoders[i].teacher_sum();
             let low = self.gpu.read_at::<f32>(&self.decoders[i].acts, (at * 4) as u64, len)?;
@@ -428,10 +453,11 @@ impl GpuTeacher {
         let n = self.res * self.res;
         let total = lights.len() * fg.hands.len();
         let mut done = 0;
-        let chunks: Vec<&[Light]> = lights.chunks(CHUNK).collect();
+        let chunks: Vec<&[Light]> = lights.chunks(self.chunk).collect();
         // Resume: the saved sums go back where the light loop keeps them.
         let fits = |s: &GpuSums| {
             s.total == chunks.len()
+                && s.chunk == self.chunk
                 && s.chunks > 0
                 && s.chunks < chunks.len()
                 && s.hands.len() == fg.hands.len()
