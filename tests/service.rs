@@ -1181,6 +1181,30 @@ async fn metrics_describe_every_family_and_count_refusals() {
     assert!(n >= 1.0, "{refused}");
     let rss = text.lines().find(|l| l.starts_with("relit_process_resident_bytes ")).expect("rss");
     assert!(rss.rsplit(' ').next().unwrap().parse::<f64>().unwrap() > 1e6, "{rss}");
+    // The same page over the metrics port, as a scraper reads it; nothing else is served.
+    let l = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let at = l.local_addr().unwrap();
+    tokio::spawn(relit::server::telemetry::serve_metrics(l));
+    let (code, head, page) = http(at, "GET", "/metrics").await;
+    assert_eq!(code, 200, "{head}");
+    assert!(head.to_ascii_lowercase().contains("content-type: text/plain; version=0.0.4"), "{head}");
+    assert!(page.contains("# HELP relit_frames_total ") && page.contains(refused.split(' ').next().unwrap()), "{page}");
+    assert_eq!(http(at, "GET", "/").await.0, 404);
+    assert_eq!(http(at, "POST", "/metrics").await.0, 405);
+}
+
+/// One HTTP/1.1 request with `Connection: close`: the status, the head and the body.
+async fn http(at: std::net::SocketAddr, method: &str, path: &str) -> (u16, String, String) {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let mut s = tokio::net::TcpStream::connect(at).await.unwrap();
+    let req = format!("{method} {path} HTTP/1.1\r\nHost: {at}\r\nConnection: close\r\nContent-Length: 0\r\n\r\n");
+    s.write_all(req.as_bytes()).await.unwrap();
+    let mut buf = Vec::new();
+    tokio::time::timeout(std::time::Duration::from_secs(10), s.read_to_end(&mut buf)).await.unwrap().unwrap();
+    let text = String::from_utf8(buf).unwrap();
+    let (head, body) = text.split_once("\r\n\r\n").unwrap();
+    let code = head.split_whitespace().nth(1).unwrap().parse().unwrap();
+    (code, head.to_string(), body.to_string())
 }
 
 /// Reflection answers in v1alpha (Python's default client, older grpcurl) as in v1, and

@@ -248,23 +248,36 @@ pub fn metrics_handle() -> metrics_exporter_prometheus::PrometheusHandle {
     .clone()
 }
 
-/// Serve Prometheus text on `listener` (`relit serve --metrics-listen`): any request, one
-/// response, the connection closed.
-pub async fn serve_metrics(listener: tokio::net::TcpListener) {
-    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+/// The metrics port's routes: `GET /metrics` (and HEAD) answers the Prometheus text
+/// exposition, sampling the process's own resources first; any other path is 404 and any
+/// other method 405.
+pub fn metrics_routes() -> axum::Router {
+    use axum::http::header;
     let handle = metrics_handle();
-    loop {
-        let Ok((mut sock, _)) = listener.accept().await else { continue };
-        let handle = handle.clone();
-        tokio::spawn(async move {
-            let mut buf = [0u8; 2048];
-            let _ = tokio::time::timeout(std::time::Duration::from_secs(2), sock.read(&mut buf)).await;
-            sample_process();
-            let body = handle.render();
-            let head = format!("HTTP/1.1 200 OK\r\nContent-Type: text/plain; version=0.0.4\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
-            let _ = sock.write_all(head.as_bytes()).await;
-            let _ = sock.write_all(body.as_bytes()).await;
-        });
+    axum::Router::new().route(
+        "/metrics",
+        axum::routing::get(move || {
+            let handle = handle.clone();
+            async move {
+                sample_process();
+                ([(header::CONTENT_TYPE, "text/plain; version=0.0.4")], handle.render())
+            }
+        }),
+    )
+}
+
+/// Serve [`metrics_routes`] on `listener` (`relit serve --metrics-listen`) over HTTP/1.1, on
+/// the same transport as the service and the viewer's port (tonic's, which runs an axum
+/// router), until the process ends.
+pub async fn serve_metrics(listener: tokio::net::TcpListener) {
+    let r = tonic::transport::Server::builder()
+        .accept_http1(true)
+        .timeout(std::time::Duration::from_secs(10))
+        .add_routes(tonic::service::Routes::from(metrics_routes()))
+        .serve_with_incoming(tonic::transport::server::TcpIncoming::from(listener))
+        .await;
+    if let Err(e) = r {
+        tracing::error!("the metrics server stopped: {e}");
     }
 }
 
