@@ -102,6 +102,20 @@ fn adapter_is_described() {
     eprintln!("GPU tests run on {d}; software: {}", g.is_software());
 }
 
+/// A knob the device frame cannot take is refused as the CPU refuses it (the frame's knob
+/// error, by field), not as a device failure.
+#[test]
+fn a_bad_knob_is_the_same_error_on_the_device() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let bad = Knobs { step: 9.0, ..Knobs::default() };
+    let cpu = bad.validate().unwrap_err();
+    let e = relit::gpu::backend::GpuFrame::new(g, (*k).clone(), p, bad, 64).err().expect("refused");
+    let relit::gpu::GpuError::Frame(f) = &e else { panic!("{e:?}") };
+    assert_eq!(f.to_string(), cpu.to_string());
+    assert_eq!(e.kind(), cpu.kind());
+}
+
 #[test]
 fn bad_adapter_choices_are_refused_by_name() {
     let e = relit::gpu::AdapterChoice::parse("x").unwrap_err().to_string();

@@ -205,17 +205,16 @@ impl GpuHand {
     ) -> Result<(), GpuError> {
         let cells = grid.dirs.len();
         let ns2 = grid.ns * grid.ns;
-        if cells > MAX_CELLS || ns2 > MAX_SUB_PER_CELL {
-            return Err(GpuError::Validation(format!(
-                "light grid of {cells} cells × {ns2} sub-directions; the GPU path holds at most {MAX_CELLS} × {MAX_SUB_PER_CELL}"
-            )));
+        if cells > MAX_CELLS {
+            return Err(GpuError::Capacity { pass: "shading", what: "light grid cells", most: MAX_CELLS, got: cells });
+        }
+        if ns2 > MAX_SUB_PER_CELL {
+            let what = "sub-directions per cell";
+            return Err(GpuError::Capacity { pass: "shading", what, most: MAX_SUB_PER_CELL, got: ns2 });
         }
         if posed.positions.len() != self.vertices {
-            return Err(GpuError::Validation(format!(
-                "a posed mesh of {} vertices for a hand of {}",
-                posed.positions.len(),
-                self.vertices
-            )));
+            let got = posed.positions.len();
+            return Err(GpuError::Mismatch { what: "posed mesh vertices", expected: self.vertices, got });
         }
         for (buf, v, w) in [(&self.positions, &posed.positions, 1.0), (&self.normals, &posed.normals, 0.0)] {
             self.staging.clear();
@@ -239,11 +238,8 @@ impl GpuHand {
         let mut words = 0;
         if let Vis::Trace { bins, dirs, eps } = &vis {
             if dirs.dirs.len() != bins.scene.dirs as usize {
-                return Err(GpuError::Validation(format!(
-                    "visibility along {} directions from bins of {}",
-                    dirs.dirs.len(),
-                    bins.scene.dirs
-                )));
+                let (expected, got) = (bins.scene.dirs as usize, dirs.dirs.len());
+                return Err(GpuError::Mismatch { what: "visibility directions against the bins'", expected, got });
             }
             self.vis_pass.set(gpu, bins, *eps);
             self.trace = true;
@@ -251,21 +247,20 @@ impl GpuHand {
         }
         if let Vis::Bits(v, _) = &vis {
             words = 2 * v.words;
-            if v.words * 2 > self.vis_words_cap || v.bits.len() != v.words * self.vertices {
-                return Err(GpuError::Validation(format!(
-                    "visibility of {} words for {} vertices; expected {} vertices and at most {} words",
-                    v.words,
-                    v.bits.len() / v.words.max(1),
-                    self.vertices,
-                    self.vis_words_cap / 2
-                )));
+            if v.words * 2 > self.vis_words_cap {
+                let most = self.vis_words_cap / 2;
+                return Err(GpuError::Capacity { pass: "shading", what: "visibility words", most, got: v.words });
+            }
+            if v.bits.len() != v.words * self.vertices {
+                let expected = v.words * self.vertices;
+                return Err(GpuError::Mismatch { what: "visibility bits", expected, got: v.bits.len() });
             }
             super::shading::vis_words(v, &mut self.vis_buf);
             gpu.queue.write_buffer(&self.vis, 0, bytemuck::cast_slice(&self.vis_buf));
         }
         if let Vis::Keep(_) = &vis {
             if self.vis_words == 0 {
-                return Err(GpuError::Validation("visibility kept before any was traced".into()));
+                return Err(GpuError::KeptUntraced);
             }
             words = self.vis_words;
         }
@@ -438,7 +433,7 @@ impl GpuFrame {
         knobs: Knobs,
         max_pixels: usize,
     ) -> Result<GpuFrame, GpuError> {
-        knobs.validate().map_err(|e| GpuError::Validation(e.to_string()))?;
+        knobs.validate()?;
         // Room for every hand's triangles (the scene's) along the tier's light grid; a
         // larger grid still fits, with less room per direction.
         let max_tris = prepared.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();

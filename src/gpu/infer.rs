@@ -221,10 +221,11 @@ impl GpuDecoder {
         colour: &wgpu::Buffer,
     ) -> Result<GpuDecoder, GpuError> {
         if geom.res != fast.spec.res {
-            return Err(GpuError::Validation(format!(
-                "decoder res {} but the hand's UV res is {}",
-                fast.spec.res, geom.res
-            )));
+            return Err(GpuError::Mismatch {
+                what: "decoder res against the hand's UV res",
+                expected: geom.res,
+                got: fast.spec.res,
+            });
         }
         let inf = geom.skin.clone();
         Self::build(gpu, k, fast, &[(geom, &inf)], Some((planes, colour)), 1, 0)
@@ -240,8 +241,12 @@ impl GpuDecoder {
         geoms: &[TexelGeom],
         capacity: usize,
     ) -> Result<GpuDecoder, GpuError> {
-        if geoms.iter().any(|g| g.res != fast.spec.res) {
-            return Err(GpuError::Validation(format!("decoder res {} but a hand's UV res differs", fast.spec.res)));
+        if let Some(g) = geoms.iter().find(|g| g.res != fast.spec.res) {
+            return Err(GpuError::Mismatch {
+                what: "decoder res against a hand's UV res",
+                expected: g.res,
+                got: fast.spec.res,
+            });
         }
         let hands: Vec<HandInputs> = geoms.iter().map(|g| (g, &g.skin[..])).collect();
         Self::build(gpu, k, fast, &hands, None, capacity.max(1), 0)
@@ -261,8 +266,9 @@ impl GpuDecoder {
         max_lights: usize,
     ) -> Result<GpuDecoder, GpuError> {
         let r = fast.spec.res;
-        if !geom.res.is_multiple_of(r) {
-            return Err(GpuError::Validation(format!("teacher res {r} does not divide the UV res {}", geom.res)));
+        if r == 0 || !geom.res.is_multiple_of(r) {
+            let divides = format!("a divisor of the UV res {}", geom.res);
+            return Err(crate::error::InvalidValue::new("teacher res", divides, r).into());
         }
         let stride = geom.res / r;
         // The teacher reads every stride-th texel's joint features (`nn::inputs::subsample`).
@@ -407,8 +413,19 @@ impl GpuDecoder {
             lut_base: fast.tex.len() as u32,
             pad: 0,
         };
-        if fast.shapes[JOINT].1 != JOINT_IN || fast.shapes[OUTPUT].1 != 3 {
-            return Err(GpuError::Validation("decoder program: unexpected joint or output shape".into()));
+        if fast.shapes[JOINT].1 != JOINT_IN {
+            return Err(GpuError::Mismatch {
+                what: "decoder joint channels",
+                expected: JOINT_IN,
+                got: fast.shapes[JOINT].1,
+            });
+        }
+        if fast.shapes[OUTPUT].1 != 3 {
+            return Err(GpuError::Mismatch {
+                what: "decoder output channels",
+                expected: 3,
+                got: fast.shapes[OUTPUT].1,
+            });
         }
         gpu.checked(|| {
             let opbuf = gpu.device.create_buffer(&wgpu::BufferDescriptor {

@@ -199,17 +199,20 @@ impl MarchPass {
         voxels: [usize; 3],
     ) -> Result<(), GpuError> {
         if cameras.is_empty() || cameras.len() > MAX_VIEWS {
-            return Err(GpuError::Validation(format!("`views` must be 1..={MAX_VIEWS}, got {}", cameras.len())));
+            return Err(crate::error::InvalidValue::new("views", format!("1..={MAX_VIEWS}"), cameras.len()).into());
+        }
+        if prims.prims.len() > self.max_prims {
+            return Err(GpuError::Capacity {
+                pass: "march",
+                what: "primitives",
+                most: self.max_prims,
+                got: prims.prims.len(),
+            });
         }
         for camera in cameras {
             let pixels = camera.width as usize * camera.height as usize;
-            if prims.prims.len() > self.max_prims || pixels > self.max_pixels {
-                return Err(GpuError::Validation(format!(
-                    "{} primitives and {pixels} pixels; the march pass holds {} and {}",
-                    prims.prims.len(),
-                    self.max_prims,
-                    self.max_pixels
-                )));
+            if pixels > self.max_pixels {
+                return Err(GpuError::Capacity { pass: "march", what: "pixels", most: self.max_pixels, got: pixels });
             }
         }
         for (view, camera) in self.views.iter_mut().zip(cameras) {

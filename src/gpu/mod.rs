@@ -46,12 +46,35 @@ pub enum GpuError {
     NoAdapter { asked: String, found: String },
     #[error("`adapter` must be auto, discrete, integrated, software or part of an adapter's name, got {0:?}")]
     BadChoice(String),
-    #[error("the adapter {adapter} cannot open a device with relit's limits: {msg}")]
-    Device { adapter: String, msg: String },
-    #[error("GPU readback failed: {0}")]
-    Readback(String),
-    #[error("GPU validation: {0}")]
-    Validation(String),
+    #[error("the adapter {adapter} cannot open a device with relit's limits: {source}")]
+    Device {
+        adapter: String,
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// Waiting for the queue failed (a lost device, a timeout).
+    #[error("waiting on the GPU failed: {0}")]
+    Poll(#[from] wgpu::PollError),
+    /// A readback buffer did not map.
+    #[error("mapping a GPU readback failed: {0}")]
+    Map(#[from] wgpu::BufferAsyncError),
+    /// A mapped readback's range could not be viewed.
+    #[error("reading a mapped GPU buffer failed: {0}")]
+    MapRange(#[from] wgpu::MapRangeError),
+    /// The device refused recorded work: an error scope caught wgpu's error (a validation
+    /// error is a bug in relit's passes, never the client's input).
+    #[error("the GPU refused the work: {0}")]
+    Refused(#[source] wgpu::Error),
+    /// An input larger than the device buffers were made for (the pass, the quantity, the
+    /// most it holds and what came).
+    #[error("{pass}: {what} {got}, but it holds at most {most}")]
+    Capacity { pass: &'static str, what: &'static str, most: usize, got: usize },
+    /// Two inputs that must agree do not (a mismatch in relit's own wiring between stages).
+    #[error("{what}: {got}, expected {expected}")]
+    Mismatch { what: &'static str, expected: usize, got: usize },
+    /// A frame asked to keep the visibility of one before it, and none was traced yet.
+    #[error("visibility kept before any was traced")]
+    KeptUntraced,
     /// The frame itself is wrong (a hand the subject lacks, a bad knob): the same error the
     /// CPU backend gives.
     #[error(transparent)]
@@ -61,9 +84,9 @@ pub enum GpuError {
     Nn(#[from] crate::nn::NnError),
     #[error(transparent)]
     Invalid(#[from] crate::error::InvalidValue),
-    /// No process-wide device ([`Gpu::shared`]): why none opened.
+    /// No process-wide device ([`Gpu::shared`]): why none opened, as it failed then.
     #[error("no GPU: {0}")]
-    Unavailable(String),
+    Unavailable(#[source] Arc<GpuError>),
 }
 
 /// A GPU error inside a frame's error, kept whole (`RenderError::Device`).
@@ -79,8 +102,12 @@ impl GpuError {
             GpuError::NoAdapter { .. } => "no_adapter",
             GpuError::BadChoice(_) => "bad_choice",
             GpuError::Device { .. } => "device",
-            GpuError::Readback(_) => "readback",
-            GpuError::Validation(_) => "validation",
+            GpuError::Poll(_) => "poll",
+            GpuError::Map(_) | GpuError::MapRange(_) => "readback",
+            GpuError::Refused(_) => "refused",
+            GpuError::Capacity { .. } => "capacity",
+            GpuError::Mismatch { .. } => "mismatch",
+            GpuError::KeptUntraced => "kept_untraced",
             GpuError::Frame(e) => e.kind(),
             GpuError::Nn(e) => e.kind(),
             GpuError::Invalid(e) => e.kind(),
@@ -213,7 +240,7 @@ impl Gpu {
             required_limits: limits.clone(),
             ..Default::default()
         }))
-        .map_err(|e| GpuError::Device { adapter: info.name.clone(), msg: e.to_string() })?;
+        .map_err(|source| GpuError::Device { adapter: info.name.clone(), source })?;
         let gpu = Gpu { device, queue, info, limits, timestamps };
         tracing::info!(
             adapter = %gpu.describe(),
@@ -238,18 +265,11 @@ impl Gpu {
     /// One process-wide device for tests and tools (the choice from `RELIT_ADAPTER`); None,
     /// with the reason, when no adapter exists at all.
     pub fn shared() -> Result<Arc<Gpu>, GpuError> {
-        // Opened once per process; a failure is kept as its message.
-        static GPU: OnceLock<Option<Arc<Gpu>>> = OnceLock::new();
-        static WHY: OnceLock<String> = OnceLock::new();
-        GPU.get_or_init(|| match AdapterChoice::from_env().and_then(|c| Gpu::new(&c)) {
-            Ok(g) => Some(Arc::new(g)),
-            Err(e) => {
-                let _ = WHY.set(e.to_string());
-                None
-            }
-        })
-        .clone()
-        .ok_or_else(|| GpuError::Unavailable(WHY.get().cloned().unwrap_or_default()))
+        // Opened once per process; a failure is kept as itself.
+        static GPU: OnceLock<Result<Arc<Gpu>, Arc<GpuError>>> = OnceLock::new();
+        GPU.get_or_init(|| AdapterChoice::from_env().and_then(|c| Gpu::new(&c)).map(Arc::new).map_err(Arc::new))
+            .clone()
+            .map_err(GpuError::Unavailable)
     }
 
     /// A compute pipeline from WGSL source, entry point `main`, with the layout the shader
@@ -344,10 +364,11 @@ impl Gpu {
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
         });
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        // The callback has run once the wait returns; a dropped sender is a map that never ended.
+        rx.recv().unwrap_or(Err(wgpu::BufferAsyncError))?;
         let out = {
-            let view = staging.get_mapped_range(..).map_err(|e| GpuError::Readback(format!("{e:?}")))?;
+            let view = staging.get_mapped_range(..)?;
             bytemuck::cast_slice::<u8, T>(&view[..bytes as usize]).to_vec()
         };
         staging.unmap();
@@ -356,7 +377,8 @@ impl Gpu {
 
     /// Wait until the queue is idle (the submitted work has run).
     pub fn wait(&self) -> Result<(), GpuError> {
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| GpuError::Readback(e.to_string()))
+        self.device.poll(wgpu::PollType::wait_indefinitely())?;
+        Ok(())
     }
 
     /// Run `record` inside a validation error scope and report what it caught.
@@ -364,7 +386,7 @@ impl Gpu {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let r = record();
         match pollster::block_on(scope.pop()) {
-            Some(e) => Err(GpuError::Validation(e.to_string())),
+            Some(e) => Err(GpuError::Refused(e)),
             None => Ok(r),
         }
     }

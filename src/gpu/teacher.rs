@@ -529,7 +529,7 @@ impl GpuTeacher {
                 }
                 gpu.queue.submit([enc.finish()]);
             })?;
-            gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| GpuError::Readback(e.to_string()))?;
+            gpu.device.poll(wgpu::PollType::wait_indefinitely())?;
             done += chunk.len() * fg.hands.len();
             let sums = || self.sums(&fg.hands, c + 1, chunks.len());
             if !progress(done, total, &sums) {

@@ -131,11 +131,19 @@ impl SceneBins {
     /// Queue this frame's occluders and directions.
     pub fn set(&mut self, gpu: &Gpu, occ: &Occluders, dirs: &VisDirections) -> Result<(), GpuError> {
         let (t, d) = (occ.tris(), dirs.dirs.len());
-        if t > self.max_tris || d > self.max_dirs || d == 0 {
-            return Err(GpuError::Validation(format!(
-                "{t} scene triangles and {d} visibility directions; the visibility pass holds at most {} and 1..={}",
-                self.max_tris, self.max_dirs
-            )));
+        if t > self.max_tris {
+            return Err(GpuError::Capacity {
+                pass: "visibility",
+                what: "scene triangles",
+                most: self.max_tris,
+                got: t,
+            });
+        }
+        if d > self.max_dirs {
+            return Err(GpuError::Capacity { pass: "visibility", what: "directions", most: self.max_dirs, got: d });
+        }
+        if d == 0 {
+            return Err(crate::error::InvalidValue::new("visibility directions", "at least 1", d).into());
         }
         self.scene = VisParams {
             centre: occ.centre,

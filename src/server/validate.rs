@@ -767,11 +767,11 @@ mod frame_error_tests {
 
     #[test]
     fn device_failures_are_internal_and_bad_input_invalid_argument() {
-        let lost = crate::gpu::GpuError::Readback("lost".into());
+        let lost = crate::gpu::GpuError::Map(wgpu::BufferAsyncError);
         let dev: Status = FrameError::from(RenderError::Device(lost.into())).into();
         assert_eq!(dev.code(), Code::Internal);
-        assert!(dev.message().contains("lost"), "{}", dev.message());
-        let gpu: FrameError = crate::gpu::GpuError::Readback("mapping failed".into()).into();
+        assert!(dev.message().contains("mapping a GPU readback failed"), "{}", dev.message());
+        let gpu: FrameError = crate::gpu::GpuError::Map(wgpu::BufferAsyncError).into();
         assert_eq!(gpu.kind(), "device");
         // The device's error is kept as itself, its kind and source chain intact.
         let FrameError::Device(d) = &gpu else { panic!("{gpu:?}") };
@@ -789,6 +789,11 @@ mod frame_error_tests {
             FrameError::from(RenderError::Knob { field: "step", bound: "in 0.05..=4 voxels", value: "9".into() })
                 .into();
         assert!(knob.message().contains("`knobs.step` must be in 0.05..=4 voxels, got 9"), "{}", knob.message());
+        // A knob the device frame refuses is the CPU's knob error, not a device failure.
+        let bad = crate::frame::Knobs { step: 9.0, ..Default::default() }.validate().unwrap_err();
+        let on_gpu = Status::from(FrameError::from(crate::gpu::GpuError::from(bad)));
+        assert_eq!(on_gpu.code(), Code::InvalidArgument, "{}", on_gpu.message());
+        assert!(on_gpu.message().contains("`knobs.step`"), "{}", on_gpu.message());
     }
 }
 
