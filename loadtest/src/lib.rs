@@ -506,6 +506,12 @@ pub async fn soak_spawned(
 /// Lines over time as an SVG, one panel per series (each on its own scale, its range
 /// printed), for the soak's resource samples.
 pub fn svg_panels(title: &str, series: &[(&str, &[(f64, f64)])]) -> String {
+    svg_panels_over(title, "s", series)
+}
+
+/// [`svg_panels`] over another x quantity: `x_unit` names it in each panel's caption (the
+/// x axis runs from 0 to the largest x).
+pub fn svg_panels_over(title: &str, x_unit: &str, series: &[(&str, &[(f64, f64)])]) -> String {
     let (w, ph, pad) = (720.0, 150.0, 50.0);
     let h = pad + series.len() as f64 * (ph + 30.0);
     let t_end = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).fold(1e-9, f64::max);
@@ -519,8 +525,18 @@ pub fn svg_panels(title: &str, series: &[(&str, &[(f64, f64)])]) -> String {
         let x = |t: f64| pad + t / t_end * (w - 2.0 * pad);
         let y = |v: f64| top + ph - (v - lo) / (hi - lo) * ph;
         let line: Vec<String> = pts.iter().map(|p| format!("{:.1},{:.1}", x(p.0), y(p.1))).collect();
+        // A few points (a sweep, not a time series) get marks.
+        if pts.len() <= 16 {
+            for p in pts.iter() {
+                svg.push_str(&format!(
+                    "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#b03030\"/>\n",
+                    x(p.0),
+                    y(p.1)
+                ));
+            }
+        }
         svg.push_str(&format!(
-            "<rect x=\"{pad}\" y=\"{top}\" width=\"{}\" height=\"{ph}\" fill=\"none\" stroke=\"#999\"/>\n<polyline fill=\"none\" stroke=\"#b03030\" stroke-width=\"1.5\" points=\"{}\"/>\n<text x=\"{}\" y=\"{}\">{name}: {lo:.0} to {hi:.0} (axis), over {t_end:.0} s</text>\n",
+            "<rect x=\"{pad}\" y=\"{top}\" width=\"{}\" height=\"{ph}\" fill=\"none\" stroke=\"#999\"/>\n<polyline fill=\"none\" stroke=\"#b03030\" stroke-width=\"1.5\" points=\"{}\"/>\n<text x=\"{}\" y=\"{}\">{name}: {lo:.0} to {hi:.0} (axis), over 0 to {t_end:.0} {x_unit}</text>\n",
             w - 2.0 * pad,
             line.join(" "),
             pad,

@@ -61,11 +61,15 @@ struct Args {
     /// descriptors and threads every 5 s; JSON (with --json) and a plot (PATH.svg beside it).
     #[arg(long)]
     soak: bool,
-    /// On its own server: texture delivery against frames for 1, 2 and 4 sessions (each run
-    /// `--seconds`, the other flags as given), written as a Markdown table to this path
-    /// (and the reports as JSON with --json).
+    /// On its own server: texture delivery against frames for each of `--delivery-sessions`
+    /// concurrent sessions (each run `--seconds`, the other flags as given), written as a
+    /// Markdown table to this path, a plot beside it (PATH.svg: updates/s against sessions)
+    /// and the reports as JSON with --json.
     #[arg(long)]
     delivery_table: Option<std::path::PathBuf>,
+    /// With --delivery-table: the session counts, one pair of runs (texture, frames) each.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8")]
+    delivery_sessions: Vec<usize>,
     /// On its own server: the README's service table (8 sessions batching off and on at
     /// `grid/4`, one moving session, one static one, one at full visibility and 5 Hz; each
     /// `--seconds`), written as Markdown to this path (and the reports as JSON with --json).
@@ -185,8 +189,11 @@ async fn main() -> anyhow::Result<()> {
         write_atomic(table, md.as_bytes())?;
         serde_json::to_string_pretty(&runs)?
     } else if let Some(table) = &a.delivery_table {
+        if a.delivery_sessions.is_empty() || a.delivery_sessions.contains(&0) {
+            anyhow::bail!("`delivery-sessions` must be session counts of 1 or more, got {:?}", a.delivery_sessions);
+        }
         let mut md = format!(
-            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz ({} Hz asked at open) for {} s, views {}², the default subject's moving right hand.\n\n| sessions | delivery | updates/s per session | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|\n",
+            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz ({} Hz asked at open) for {} s, views {}², the default subject's moving right hand. Sessions the server refuses at open (admission by measured capacity) retry every 200 ms; *admitted* counts those that streamed, and the rates are per admitted session and over all of them.\n\n| sessions | delivery | admitted | updates/s per admitted session | updates/s, all sessions | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|---|---|\n",
             cfg.tier,
             if cfg.preset.is_empty() { "default" } else { &cfg.preset },
             cfg.rate_hz,
@@ -195,30 +202,49 @@ async fn main() -> anyhow::Result<()> {
             cfg.size
         );
         let mut runs = Vec::new();
-        for n in [1usize, 2, 4] {
-            for texture in [true, false] {
+        // Per delivery: (sessions, per admitted session), (sessions, all sessions).
+        let mut curves: [[Vec<(f64, f64)>; 2]; 2] = Default::default();
+        for &n in &a.delivery_sessions {
+            for (k, texture) in [true, false].into_iter().enumerate() {
                 let c = relit_loadtest::Config { sessions: n, texture, ..cfg.clone() };
                 let rep = relit_loadtest::run_spawned(&c, &own).await?;
                 eprintln!(
-                    "{n} sessions, {}: {:.1} updates/s each, p50 {:.1} / p99 {:.1} ms, {:.0} KiB/s each",
+                    "{n} sessions, {}: {} admitted, {:.1} updates/s each, {:.1} in all, p50 {:.1} / p99 {:.1} ms, {:.0} KiB/s each",
                     rep.delivery,
+                    rep.admitted,
                     rep.updates_per_s_per_session,
+                    rep.throughput_fps,
                     rep.latency_ms_p50,
                     rep.latency_ms_p99,
                     rep.bytes_per_s_per_session / 1024.0
                 );
                 md.push_str(&format!(
-                    "| {n} | {} | {:.1} | {:.1} / {:.1} ms | {:.0} | {:.2} |\n",
+                    "| {n} | {} | {} | {:.1} | {:.1} | {:.1} / {:.1} ms | {:.0} | {:.2} |\n",
                     rep.delivery,
+                    rep.admitted,
                     rep.updates_per_s_per_session,
+                    rep.throughput_fps,
                     rep.latency_ms_p50,
                     rep.latency_ms_p99,
                     rep.bytes_per_s_per_session / 1024.0,
                     rep.mean_batch
                 ));
+                curves[k][0].push((n as f64, rep.updates_per_s_per_session));
+                curves[k][1].push((n as f64, rep.throughput_fps));
                 runs.push(rep);
             }
         }
+        let svg = relit_loadtest::svg_panels_over(
+            "Delivery against concurrent sessions (relit serve, its clients on the same cores)",
+            "sessions",
+            &[
+                ("texture, updates/s per admitted session", &curves[0][0]),
+                ("texture, updates/s over all sessions", &curves[0][1]),
+                ("frames, frames/s per admitted session", &curves[1][0]),
+                ("frames, frames/s over all sessions", &curves[1][1]),
+            ],
+        );
+        write_atomic(&table.with_extension("svg"), svg.as_bytes())?;
         write_atomic(table, md.as_bytes())?;
         serde_json::to_string_pretty(&runs)?
     } else if a.abuse {

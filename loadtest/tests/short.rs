@@ -93,6 +93,10 @@ async fn a_spawned_server_serves_and_its_process_is_sampled() {
     assert_eq!(relit_loadtest::proc_sample(u32::MAX, 0.0).rss_bytes, 0, "no such process: zeros");
     let svg = relit_loadtest::svg_panels("t", &[("rss", &[(0.0, 1.0), (5.0, 2.0)])]);
     assert!(svg.starts_with("<svg") && svg.contains("<polyline") && svg.trim_end().ends_with("</svg>"));
+    // A sweep (a few points over another quantity) is marked and captioned in its unit.
+    let sweep = relit_loadtest::svg_panels_over("t", "sessions", &[("updates/s", &[(1.0, 20.0), (8.0, 3.0)])]);
+    assert_eq!(sweep.matches("<circle").count(), 2, "{sweep}");
+    assert!(sweep.contains("over 0 to 8 sessions"), "{sweep}");
 }
 
 /// `--abuse`, shortened: every abuser runs against a spawned server beside an honest
