@@ -24,7 +24,8 @@
 #   results/geometry/              relit bench iou (silhouette IoU, depth offsets, overlays)
 #   results/scale/                 relit bench scale (frame time per stage against the work)
 #   results/texture/               relit bench texture (texture delivery against the truth and
-#                                  the frame, the worst texels and pixels, fingertip close-ups;
+#                                  the frame, the worst texels and pixels, close-ups of the
+#                                  fingertips, a fist's knuckles, a pinch and two hands;
 #                                  fingertips_before_after.png's top row is an earlier build's)
 #   results/table2.md, .csv,
 #   results/error_breakdown.md,
@@ -41,6 +42,9 @@
 #                                  (10 min; its verdict is in abuse.md, so a bound that does
 #                                  not hold does not stop the script) and --admission
 #                                  against a relit serve child (RELIT_LOAD=1)
+#   results/texture_delivery.*,
+#   results/delivery_quality.*     relit-loadtest --delivery-table (1-8 sessions, both
+#                                  deliveries; .svg: updates/s against sessions; RELIT_LOAD=1)
 #   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test readme
 #
 # Ground truth is cached in WORK: delete it to render it again.
@@ -124,6 +128,10 @@ if [ "${RELIT_LOAD:-0}" = 1 ]; then
     $load --admission --sessions 12 --rate 30 --size 64 --seconds 10 --json results/loadtest_admission.json >/dev/null
     $load --soak --sessions 6 --rate 30 --size 128 --seconds 600 --json results/soak.json >/dev/null
     $load --abuse --sessions 1 --rate 72 --fps 30 --size 128 --preset fast --seconds 600 --json results/abuse.json >/dev/null || true
+    # Delivery against concurrent sessions (1, 2, 4, 8), texture and frames, at `fast` and
+    # at `quality` as an XR client asks it (poses at 72 Hz, 30 updates/s asked at open).
+    $load --delivery-table results/texture_delivery.md --json results/texture_delivery.json --preset fast --rate 60 --seconds 10 --size 256 >/dev/null
+    $load --delivery-table results/delivery_quality.md --json results/delivery_quality.json --preset quality --rate 72 --fps 30 --seconds 10 --size 256 >/dev/null
 fi
 
 RELIT_UPDATE_README=1 cargo test --release --test readme

@@ -877,12 +877,12 @@ fn teacher_on_the_device_matches_the_cpu_teacher() {
     for h in &mut scene {
         h.pose.root.translation.x *= 0.5;
     }
-    // A uniform sky: a budget of 2 % of it is 7 lights, four chunks of two (first, middle and
-    // a short last submission; on llvmpipe each light costs a second or more).
+    // A uniform sky: a budget of 1.4 % of it is 5 lights, three chunks of two (first, middle
+    // and a short last submission; on llvmpipe each light costs a second or more).
     let env = procedural::uniform([0.5, 0.55, 0.6], 64);
     let lg = relit::envmap::LightGrid::from_envmap(&env, p.spec.env[0], p.spec.env[1], 0.0, 1);
     let cam = relit::frame::scene::camera_preset("front", &s, &scene, 48, 48).unwrap();
-    let share = 0.02;
+    let share = 0.014;
     let mut gt = relit::gpu::teacher::GpuTeacher::new(g.clone(), (*k).clone(), p.clone(), &teacher, 48 * 48).unwrap();
     assert_eq!(gt.chunk(), relit::gpu::teacher::CHUNK);
     for bad in [0, relit::gpu::teacher::CHUNK + 1] {

@@ -8,8 +8,8 @@
 //! the frame against the truth and the draw against the frame. Every surface texel seen in a
 //! view is also compared with the frame's pixel at its point of the surface: the worst 0.1 %
 //! of texels, with their part and place on the chart, are where the texture shows what the
-//! frame does not. `--out` also writes close-ups of the thumb and index fingertips, the draw
-//! above the frame.
+//! frame does not. `--out` also writes close-ups (fingertips, a fist's knuckles, a pinch, two
+//! hands overlapping), the draw above the frame.
 
 use crate::camera::Camera;
 use crate::capture::reference::{EnvSampler, Light, RefScene, Renderer as PathTracer, Settings};
@@ -20,6 +20,7 @@ use crate::frame::{Backend, ColourModel, FrameInput, Knobs, Output, Prepared, Re
 use crate::math::Side;
 use crate::mvp::march::Image;
 use crate::nn::eval::{metrics, Metrics};
+use crate::subject::mesh::Posed;
 use crate::subject::pose::{Pose, PRESETS};
 use crate::subject::procedural::PART_NAMES;
 use crate::subject::{Subject, Tier};
@@ -39,7 +40,8 @@ pub struct TextureArgs {
     /// Path-tracer samples per pixel for the truth.
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
-    /// Where to write texture.md, texture.json and fingertips.png.
+    /// Where to write texture.md, texture.json and the close-up sheets (fingertips.png,
+    /// knuckles.png, pinch.png, two_hands.png).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
 }
@@ -113,8 +115,8 @@ pub fn run(a: &TextureArgs) -> Result<()> {
                 tg.push(compare(&draw, &gt, s));
                 fg.push(compare(&frame, &gt, s));
                 tf.push(compare(&draw, &frame, s));
-                texels_against_frame(&r, &prepared, &texture, &draw, &frame, &cam, &mut texel_err);
-                pixels_against_frame(&draw, &frame, &seen, &hand.coarse, &charts, &mut pixels);
+                texels_against_frame(&r, &prepared, &texture[0], &draw, &frame, &cam, &mut texel_err);
+                pixels_against_frame(&draw, &frame, &seen, &[&hand.coarse], &charts, &mut pixels);
             }
         }
         let mean = |m: &[Option<Metrics>]| {
@@ -151,24 +153,26 @@ pub fn run(a: &TextureArgs) -> Result<()> {
     let seen = texels.len();
     let worst: Vec<TexelRow> = texels.iter().take(seen.div_ceil(1000)).cloned().collect();
     pixels.sort_by(|p, q| q.error.total_cmp(&p.error));
-    let (sheet, mut close) = fingertips(&mut r, &subject, &charts, &part)?;
-    close.sort_by(|p, q| q.error.total_cmp(&p.error));
     let mut report = report(a, &rows, &worst, &texels);
     report.push_str(&pixel_report("The draw's pixels the frame covers", 0.001, &pixels));
-    report.push_str(&pixel_report(
-        "The fingertip close-ups' pixels (open pose, thumb and index, along the finger and from its side, 256²)",
-        0.01,
-        &close,
-    ));
+    let mut sheets = Vec::new();
+    for c in close_ups(&subject, &part, 256)? {
+        let (sheet, mut close) = close_up_sheet(&mut r, &c, &charts)?;
+        close.sort_by(|p, q| q.error.total_cmp(&p.error));
+        report.push_str(&pixel_report(&format!("{} ({}, 256²)", c.what, c.file), 0.01, &close));
+        sheets.push((c.file, sheet));
+    }
     print!("{report}");
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)?;
         crate::encode::write_atomic(&dir.join("texture.md"), report.as_bytes())?;
         let json = serde_json::to_string_pretty(&serde_json::json!({ "poses": rows, "worst_texels": worst }))?;
         crate::encode::write_atomic(&dir.join("texture.json"), json.as_bytes())?;
-        let path = dir.join("fingertips.png");
-        crate::encode::write_atomic(&path, &sheet)?;
-        println!("wrote {}, texture.json and {}", dir.join("texture.md").display(), path.display());
+        for (file, sheet) in &sheets {
+            crate::encode::write_atomic(&dir.join(file), sheet)?;
+        }
+        let files: Vec<&str> = sheets.iter().map(|s| s.0).collect();
+        println!("wrote {}, texture.json and {}", dir.join("texture.md").display(), files.join(", "));
     }
     Ok(())
 }
@@ -249,7 +253,7 @@ fn pixels_against_frame(
     draw: &Image,
     frame: &Image,
     seen: &[Option<Seen>],
-    mesh: &crate::subject::mesh::Mesh,
+    meshes: &[&crate::subject::mesh::Mesh],
     charts: &[[f32; 4]],
     out: &mut Vec<Pixel>,
 ) {
@@ -263,6 +267,7 @@ fn pixels_against_frame(
         if f[3] < 0.9 {
             continue;
         }
+        let mesh = meshes[s.mesh];
         let t = mesh.triangles[s.tri as usize];
         let ch = charts[t[0] as usize];
         out.push(Pixel {
@@ -285,26 +290,38 @@ fn vertex_parts(mesh: &crate::subject::mesh::Mesh) -> Vec<u8> {
     part
 }
 
-/// Render the texture of `view`'s scene (hand 0), fill it as texture sessions do into
-/// `texture`, and draw the posed coarse mesh with it seen by its first view (what each pixel
-/// shows into `seen`, if given).
+/// Render the textures of `view`'s scene (every hand), fill each as texture sessions do and
+/// draw the posed coarse meshes with them from `view`'s camera (the client's draw); `seen`
+/// gets what each pixel shows (the mesh is the scene hand's index).
 fn draw_texture(
     r: &mut Renderer,
     view: &FrameInput,
     charts: &[[f32; 4]],
-    texture: &mut Vec<[f32; 3]>,
+    textures: &mut Vec<Vec<[f32; 3]>>,
     seen: Option<&mut Vec<Option<Seen>>>,
 ) -> Result<Image> {
     Backend::render(r, &FrameInput { output: Output::Textures, ..*view })?;
     let cam = &view.views[0];
-    let mut texels = Vec::new();
-    Backend::read_texture(r, 0, &mut texels)?;
     let prepared = r.prepared.clone();
-    let table = &prepared.hands[0].table;
-    texture.clear();
-    texture.extend(table.source.iter().map(|&t| texels[t as usize]));
-    let meshes =
-        [Textured { mesh: &prepared.subject.hands[0].coarse, posed: r.posed(0), charts, texture, res: table.res }];
+    let idx = prepared.hand_indices(view.scene)?;
+    textures.resize(idx.len(), Vec::new());
+    let mut texels = Vec::new();
+    for (k, &i) in idx.iter().enumerate() {
+        Backend::read_texture(r, k, &mut texels)?;
+        textures[k].clear();
+        textures[k].extend(prepared.hands[i].table.source.iter().map(|&t| texels[t as usize]));
+    }
+    let meshes: Vec<Textured> = idx
+        .iter()
+        .zip(textures.iter())
+        .map(|(&i, texture)| Textured {
+            mesh: &prepared.subject.hands[i].coarse,
+            posed: r.posed(i),
+            charts,
+            texture,
+            res: prepared.hands[i].table.res,
+        })
+        .collect();
     let mut img = Image::default();
     raster_seen(&meshes, cam, &mut img, seen);
     Ok(img)
@@ -384,56 +401,165 @@ fn texels_against_frame(
     }
 }
 
-/// Close-ups of the thumb and index fingertips (open pose, a held-out envmap): a PNG sheet
-/// whose columns are a view along each finger and one from its side, the texture's draw
-/// above the frame; and the draws' pixels against the frames.
-fn fingertips(r: &mut Renderer, subject: &Subject, charts: &[[f32; 4]], part: &[u8]) -> Result<(Vec<u8>, Vec<Pixel>)> {
-    let side = 256usize;
-    let scene = crate::frame::scene::arrange(subject, &[(Side::Right, Pose::preset("open", Side::Right)?)], 0.0);
+/// One close-up sheet: its file, what it shows, the scene and the cameras (a column each).
+struct CloseUp {
+    file: &'static str,
+    what: &'static str,
+    scene: Vec<SceneHand>,
+    cams: Vec<Camera>,
+}
+
+/// The tip of `part` on a posed right hand (its chart's top row: the cap pole) and the mean
+/// of the part's vertices.
+fn tip_and_centre(mesh: &crate::subject::mesh::Mesh, posed: &Posed, part: &[u8], name: &str) -> (Vec3A, Vec3A) {
+    let p = PART_NAMES.iter().position(|n| *n == name).expect("a part") as u8;
+    let verts: Vec<usize> = (0..mesh.positions.len()).filter(|&v| part[v] == p).collect();
+    let top = verts.iter().map(|&v| mesh.uvs[v].y).fold(f32::MIN, f32::max);
+    let tip: Vec<Vec3A> = verts.iter().filter(|&&v| mesh.uvs[v].y > top - 1e-4).map(|&v| posed.positions[v]).collect();
+    let tip = tip.iter().copied().sum::<Vec3A>() / tip.len() as f32;
+    let centre = verts.iter().map(|&v| posed.positions[v]).sum::<Vec3A>() / verts.len() as f32;
+    (tip, centre)
+}
+
+/// The base of `part` on a posed right hand: the mean of its vertices in the lowest 15 % of
+/// its chart's rows (a finger's chart runs from its base to its tip).
+fn part_base(mesh: &crate::subject::mesh::Mesh, posed: &Posed, part: &[u8], name: &str) -> Vec3A {
+    let p = PART_NAMES.iter().position(|n| *n == name).expect("a part") as u8;
+    let verts: Vec<usize> = (0..mesh.positions.len()).filter(|&v| part[v] == p).collect();
+    let (lo, hi) = verts.iter().fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(mesh.uvs[v].y), b.max(mesh.uvs[v].y)));
+    let base: Vec<Vec3A> =
+        verts.iter().filter(|&&v| mesh.uvs[v].y <= lo + 0.15 * (hi - lo)).map(|&v| posed.positions[v]).collect();
+    base.iter().copied().sum::<Vec3A>() / base.len().max(1) as f32
+}
+
+/// A camera at `target + dir · dist` looking at it (30° field of view, `side`² pixels).
+fn close_camera(target: Vec3A, dir: Vec3A, dist: f32, side: u32) -> Result<Camera> {
+    let dir = dir.normalize();
+    let up = if dir.y.abs() > 0.9 { glam::Vec3::Z } else { glam::Vec3::Y };
+    Ok(Camera::look_at(glam::Vec3::from(target + dir * dist), target.into(), up, 30.0, side, side)?)
+}
+
+/// The close-ups a person looks at (#35): the thumb and index fingertips of the open hand
+/// (along each finger and from its side), the knuckles of a fist (from above and from behind),
+/// a pinch's touching tips (from two sides), and two hands overlapping (the left behind the
+/// right, front and three-quarter views).
+fn close_ups(subject: &Subject, part: &[u8], side: u32) -> Result<Vec<CloseUp>> {
+    let right = subject.hand(Side::Right).context("a right hand")?;
+    let posed = |scene: &[SceneHand]| {
+        let mut out = Posed { positions: Vec::new(), normals: Vec::new() };
+        crate::subject::mesh::skin(&right.coarse, &scene[0].pose.skinning_matrices(&right.skeleton), &mut out);
+        out
+    };
+    let alone = |pose: &str| -> Result<Vec<SceneHand>> {
+        Ok(crate::frame::scene::arrange(subject, &[(Side::Right, Pose::preset(pose, Side::Right)?)], 0.0))
+    };
+    let mut out = Vec::new();
+    // Fingertips.
+    let scene = alone("open")?;
+    let p = posed(&scene);
+    let mut cams = Vec::new();
+    for name in ["thumb", "index"] {
+        let (tip, centre) = tip_and_centre(&right.coarse, &p, part, name);
+        let axis = (tip - centre).normalize();
+        let across = axis.cross(Vec3A::Y).normalize_or(Vec3A::X);
+        for dir in [axis, axis + across * 0.8 + Vec3A::Z * 0.5] {
+            cams.push(close_camera(tip, dir, 0.06, side)?);
+        }
+    }
+    out.push(CloseUp {
+        file: "fingertips.png",
+        what: "The fingertip close-ups' pixels (open pose, thumb and index, along the finger and from its side)",
+        scene,
+        cams,
+    });
+    // A fist's knuckles: the mean of the four fingers' bases (their parts' vertices nearest
+    // the palm), seen from above the fist and from behind the hand.
+    let scene = alone("fist")?;
+    let p = posed(&scene);
+    let knuckles = ["index", "middle", "ring", "little"]
+        .iter()
+        .map(|name| part_base(&right.coarse, &p, part, name))
+        .sum::<Vec3A>()
+        / 4.0;
+    let cams = vec![
+        close_camera(knuckles, Vec3A::new(0.0, 1.0, -0.35), 0.14, side)?,
+        close_camera(knuckles, Vec3A::new(0.35, 0.45, -1.0), 0.14, side)?,
+    ];
+    out.push(CloseUp {
+        file: "knuckles.png",
+        what: "The fist's knuckle close-ups' pixels (from above, from behind)",
+        scene,
+        cams,
+    });
+    // A pinch: between the thumb and index tips, from either side of the pair, far enough
+    // back to hold both tips.
+    let scene = alone("pinch")?;
+    let p = posed(&scene);
+    let (thumb, _) = tip_and_centre(&right.coarse, &p, part, "thumb");
+    let (index, _) = tip_and_centre(&right.coarse, &p, part, "index");
+    let mid = (thumb + index) * 0.5;
+    let across = (index - thumb).cross(Vec3A::Y).normalize_or(Vec3A::Z);
+    let cams = vec![
+        close_camera(mid, across + Vec3A::Y * 0.3, 0.09 + 1.5 * (index - thumb).length(), side)?,
+        close_camera(mid, -across + Vec3A::Y * 0.3, 0.09 + 1.5 * (index - thumb).length(), side)?,
+    ];
+    out.push(CloseUp {
+        file: "pinch.png",
+        what: "The pinch close-ups' pixels (the thumb and index tips, from either side)",
+        scene,
+        cams,
+    });
+    // Two hands overlapping: the left hand 4 cm behind the right and drawn across it.
+    let hands =
+        [(Side::Right, Pose::preset("relaxed", Side::Right)?), (Side::Left, Pose::preset("relaxed", Side::Left)?)];
+    let mut scene = crate::frame::scene::arrange(subject, &hands, 0.0);
+    for h in &mut scene {
+        h.pose.root.translation.x *= 0.35;
+        if h.side == Side::Left {
+            h.pose.root.translation.z -= 0.04;
+        }
+    }
+    let cams = ["front", "three-quarter"]
+        .iter()
+        .map(|c| crate::frame::scene::camera_preset(c, subject, &scene, side, side))
+        .collect::<Result<Vec<_>, _>>()?;
+    out.push(CloseUp {
+        file: "two_hands.png",
+        what: "The two overlapping hands' pixels (relaxed, the left behind the right; front and three-quarter)",
+        scene,
+        cams,
+    });
+    Ok(out)
+}
+
+/// A close-up's sheet (a PNG whose columns are its cameras, the texture's draw above the
+/// frame, black behind the hands) and its draws' pixels against the frames, under a
+/// held-out envmap.
+fn close_up_sheet(r: &mut Renderer, c: &CloseUp, charts: &[[f32; 4]]) -> Result<(Vec<u8>, Vec<Pixel>)> {
     let (_, test) = crate::envmap::sets::train_test(1, 0, 1);
     let (env, _) = crate::envmap::sets::from_spec(&test[0].spec)?;
     let prepared = r.prepared.clone();
     let grid = LightGrid::from_envmap(&env, prepared.spec.env[0], prepared.spec.env[1], 0.0, r.knobs().spec_sub);
     let sgrid = ShadingGrid::new(&grid);
-    let mesh = &subject.hands[0].coarse;
-    let mut texture = Vec::new();
-    // Pose the hand once to find the tips.
-    let first = crate::frame::scene::camera_preset("front", subject, &scene, 64, 64)?;
-    draw_texture(r, &FrameInput::single(&scene, &grid, &sgrid, &first), charts, &mut texture, None)?;
-    let mut cams = Vec::new();
-    for name in ["thumb", "index"] {
-        let p = PART_NAMES.iter().position(|n| *n == name).expect("a part") as u8;
-        let posed = r.posed(0);
-        let verts: Vec<usize> = (0..mesh.positions.len()).filter(|&v| part[v] == p).collect();
-        let top = verts.iter().map(|&v| mesh.uvs[v].y).fold(f32::MIN, f32::max);
-        let tip: Vec<Vec3A> =
-            verts.iter().filter(|&&v| mesh.uvs[v].y > top - 1e-4).map(|&v| posed.positions[v]).collect();
-        let tip = tip.iter().copied().sum::<Vec3A>() / tip.len() as f32;
-        let centre = verts.iter().map(|&v| posed.positions[v]).sum::<Vec3A>() / verts.len() as f32;
-        let axis = (tip - centre).normalize();
-        let across = axis.cross(Vec3A::Y).normalize_or(Vec3A::X);
-        for dir in [axis, (axis + across * 0.8 + Vec3A::Z * 0.5).normalize()] {
-            let up = if dir.y.abs() > 0.9 { glam::Vec3::Z } else { glam::Vec3::Y };
-            let eye = glam::Vec3::from(tip + dir * 0.06);
-            cams.push(Camera::look_at(eye, tip.into(), up, 30.0, side as u32, side as u32)?);
-        }
-    }
-    let mut sheet = vec![0u8; cams.len() * side * 2 * side * 4];
-    let stride = cams.len() * side * 4;
+    let meshes: Vec<&crate::subject::mesh::Mesh> =
+        prepared.hand_indices(&c.scene)?.iter().map(|&i| &prepared.subject.hands[i].coarse).collect();
+    let (w, h) = (c.cams[0].width as usize, c.cams[0].height as usize);
+    let mut sheet = vec![0u8; c.cams.len() * w * 2 * h * 4];
+    let stride = c.cams.len() * w * 4;
     let tm = crate::encode::ToneMap { exposure: 0.0, filmic: true };
-    let (mut seen, mut pixels) = (Vec::new(), Vec::new());
-    for (c, cam) in cams.iter().enumerate() {
-        let view = FrameInput::single(&scene, &grid, &sgrid, cam);
-        let draw = draw_texture(r, &view, charts, &mut texture, Some(&mut seen))?;
-        r.render_with_eye(&scene, &grid, &sgrid, cam, cam.position())?;
-        pixels_against_frame(&draw, &r.image, &seen, mesh, charts, &mut pixels);
+    let (mut textures, mut seen, mut pixels) = (Vec::new(), Vec::new(), Vec::new());
+    for (col, cam) in c.cams.iter().enumerate() {
+        let view = FrameInput::single(&c.scene, &grid, &sgrid, cam);
+        let draw = draw_texture(r, &view, charts, &mut textures, Some(&mut seen))?;
+        r.render_with_eye(&c.scene, &grid, &sgrid, cam, cam.position())?;
+        pixels_against_frame(&draw, &r.image, &seen, &meshes, charts, &mut pixels);
         for (row, img) in [draw, r.image.clone()].iter().enumerate() {
             let mut px = Vec::new();
             crate::encode::tonemap_rgba8(img, tm, &mut px);
-            for y in 0..side {
-                for x in 0..side {
-                    let o = (row * side + y) * stride + (c * side + x) * 4;
-                    let q = &px[(y * side + x) * 4..][..4];
+            for y in 0..h {
+                for x in 0..w {
+                    let o = (row * h + y) * stride + (col * w + x) * 4;
+                    let q = &px[(y * w + x) * 4..][..4];
                     // Black behind the hand, so the silhouettes read in any viewer.
                     let al = q[3] as u32;
                     for k in 0..3 {
@@ -444,6 +570,6 @@ fn fingertips(r: &mut Renderer, subject: &Subject, charts: &[[f32; 4]], part: &[
             }
         }
     }
-    let png = crate::encode::encode_png_rgba8(cams.len() * side, 2 * side, &sheet).map_err(anyhow::Error::msg)?;
+    let png = crate::encode::encode_png_rgba8(c.cams.len() * w, 2 * h, &sheet).map_err(anyhow::Error::msg)?;
     Ok((png, pixels))
 }
