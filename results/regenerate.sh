@@ -85,7 +85,7 @@ gt() { # gt DIR HANDS [envgt args...]
 
 $relit bench >results/bench.txt
 $relit bench scale
-$relit bench iou --out results/geometry
+$relit bench iou --out results/geometry >results/geometry/iou.txt
 $relit bench texture --out results/texture
 
 for h in right left both; do gt "$work/gt-$h" "$h"; done

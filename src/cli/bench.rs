@@ -467,7 +467,7 @@ pub enum BenchCmd {
     /// at a time, as a table and a stacked-bar plot.
     Scale(crate::cli::scale::ScaleArgs),
     /// Texture delivery's draw against ground truth and the frame on every pose preset, the
-    /// atlas texels that differ most from the frame, and fingertip close-ups.
+    /// atlas texels that differ most from the frame, and close-ups (fingertips, a fist's knuckles, a pinch, two hands).
     Texture(crate::cli::texture::TextureArgs),
 }
 

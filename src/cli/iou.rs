@@ -1,6 +1,6 @@
 //! `relit bench iou`: the silhouette IoU of the march against the true hand (see `silhouette`)
-//! for each tier, hand set, pose and camera, as a table, `iou.json` and an overlay PNG of each
-//! group's worst view.
+//! for each tier, hand set, pose and camera, as a table, each tier's five worst views,
+//! `iou.json` and an overlay PNG of each group's worst view.
 
 use crate::frame::{Knobs, Prepared, Renderer, VisMode};
 use crate::math::Side;
@@ -110,6 +110,27 @@ pub fn run(a: &IouArgs) -> anyhow::Result<()> {
             s.worst
         );
     }
+    // The five worst views of each tier, over its hand sets (what a fix has to lift).
+    let mut worst_views = serde_json::Map::new();
+    for &tier in &tiers {
+        let mut of: Vec<&Case> = cases.iter().filter(|c| c.tier == tier.name()).collect();
+        of.sort_by(|x, y| x.iou.total_cmp(&y.iou));
+        of.truncate(5);
+        println!("the five worst views at {}:", tier.name());
+        println!("  {:<6} {:<10} {:<14} {:>6} {:>7} {:>7}", "hands", "pose", "camera", "IoU", "extra", "missed");
+        for c in &of {
+            println!(
+                "  {:<6} {:<10} {:<14} {:>6.3} {:>6.1}% {:>6.1}%",
+                c.hands,
+                c.pose,
+                c.camera,
+                c.iou,
+                c.extra * 100.0,
+                c.missed * 100.0
+            );
+        }
+        worst_views.insert(tier.name().into(), serde_json::to_value(&of)?);
+    }
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)?;
         let subject = Subject::default_subject();
@@ -138,7 +159,9 @@ pub fn run(a: &IouArgs) -> anyhow::Result<()> {
             crate::encode::write_atomic(&path, &png)?;
             println!("wrote {} ({} {}, IoU {:.3})", path.display(), worst.pose, worst.camera, worst.iou);
         }
-        let json = serde_json::to_string_pretty(&serde_json::json!({ "summary": sums, "views": cases }))?;
+        let json = serde_json::to_string_pretty(
+            &serde_json::json!({ "summary": sums, "worst_views": worst_views, "views": cases }),
+        )?;
         crate::encode::write_atomic(&dir.join("iou.json"), json.as_bytes())?;
         println!("wrote {}", dir.join("iou.json").display());
     }
