@@ -12,6 +12,7 @@
 
 pub mod camera;
 pub mod capture;
+#[cfg(feature = "render")]
 pub mod cli;
 pub mod encode;
 pub mod envmap;
@@ -21,10 +22,13 @@ pub mod files;
 pub mod frame;
 #[cfg(any(test, feature = "fuzzing"))]
 pub mod fuzzing;
+#[cfg(feature = "render")]
 pub mod gpu;
 pub mod math;
 pub mod mvp;
+#[cfg(feature = "render")]
 pub mod nn;
+#[cfg(feature = "render")]
 pub mod server;
 pub mod subject;
 
@@ -115,5 +119,30 @@ mod layers {
         }
         assert!(layer.len() >= 15, "the table lists {} modules", layer.len());
         assert!(wrong.is_empty(), "{} arrows run up the table:\n{}", wrong.len(), wrong.join("\n"));
+    }
+
+    /// What the format fuzz targets build on, the library without `render`, resolves without
+    /// the networks' and the GPU's crates; the default build has them (so the check can fail).
+    #[test]
+    fn the_formats_build_without_burn_and_wgpu() {
+        let tree = |extra: &[&str]| {
+            let out = std::process::Command::new(env!("CARGO"))
+                .args(["tree", "--offline", "-p", "relit", "-e", "normal", "--prefix", "none"])
+                .args(extra)
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .output()
+                .expect("cargo tree runs");
+            assert!(out.status.success(), "cargo tree: {}", String::from_utf8_lossy(&out.stderr));
+            String::from_utf8(out.stdout).expect("utf-8")
+        };
+        let heavy = |t: &str| -> Vec<String> {
+            let names = ["burn ", "burn-flex ", "wgpu ", "wgpu-core ", "naga ", "gemm "];
+            t.lines().filter(|l| names.iter().any(|n| l.starts_with(n))).map(str::to_string).collect()
+        };
+        let light = tree(&["--no-default-features", "--features", "fuzzing"]);
+        assert!(heavy(&light).is_empty(), "the formats pull {:?}", heavy(&light));
+        assert!(light.lines().any(|l| l.starts_with("exr ")) && light.lines().any(|l| l.starts_with("gltf ")));
+        let full = tree(&[]);
+        assert!(heavy(&full).len() >= 4, "the default build: {:?}", heavy(&full));
     }
 }
