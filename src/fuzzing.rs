@@ -7,21 +7,14 @@
 //! invariants the rest of the pipeline relies on; those are asserted here, so a violation is a
 //! crash the fuzzer reports like any other.
 //!
-//! `envmap` and `gltf` need only the formats: `fuzz/` builds them on the library without its
-//! `render` feature (no burn, no wgpu). `request` validates as the service does, and the
-//! service's validation still reads the networks' model choice, the shipped teacher's check
-//! and the GPU's error mapping, so it needs `render` (`cargo fuzz run request --features
-//! render`).
+//! They need only the formats and the service's validation: `fuzz/` builds them on the
+//! library without its `render` feature (no burn, no wgpu, no service around validation).
 
 use crate::envmap::{Envmap, MAX_RADIANCE};
-#[cfg(feature = "render")]
 use crate::server::proto;
-#[cfg(feature = "render")]
 use crate::subject::Subject;
-#[cfg(feature = "render")]
 use prost::Message;
 use std::path::Path;
-#[cfg(feature = "render")]
 use std::sync::{Arc, OnceLock};
 
 /// Envmap decoding as the service decodes uploads (its default budget and kept size): the
@@ -61,7 +54,6 @@ pub fn gltf(data: &[u8]) {
     }
 }
 
-#[cfg(feature = "render")]
 fn subjects() -> &'static [Arc<Subject>] {
     static S: OnceLock<Vec<Arc<Subject>>> = OnceLock::new();
     S.get_or_init(|| vec![Arc::new(Subject::default_subject())])
@@ -71,7 +63,6 @@ fn subjects() -> &'static [Arc<Subject>] {
 /// validated as the service would (`open`, `frame` against a valid session, a unary render,
 /// a job submission, an upload chunk's format). An accepted open's views are within the
 /// size bounds; an accepted frame has exactly the hands the session named.
-#[cfg(feature = "render")]
 pub fn request(data: &[u8]) {
     use crate::server::validate;
     let Some((&which, body)) = data.split_first() else { return };
@@ -124,7 +115,7 @@ pub fn request(data: &[u8]) {
         }
         3 => {
             if let Ok(r) = proto::SubmitJobRequest::decode(body) {
-                let _ = crate::server::jobs::validate_request(&r, subjects);
+                let _ = validate::job(&r, subjects);
             }
         }
         _ => {

@@ -26,9 +26,7 @@ pub mod fuzzing;
 pub mod gpu;
 pub mod math;
 pub mod mvp;
-#[cfg(feature = "render")]
 pub mod nn;
-#[cfg(feature = "render")]
 pub mod server;
 pub mod subject;
 

@@ -1,23 +1,39 @@
 //! Networks (Section 4 of the paper): the OLAT teacher, the student, the DRAM-style bottleneck
 //! baseline, their inputs, weights, training and evaluation. See [`net`] for the architecture.
+//!
+//! Without the `render` feature only what validation reads is here: the model choice
+//! ([`registry::Choice`], [`registry::ModelError`]) and whether the shipped weights apply
+//! ([`shipped::applies_to`]).
 
+#[cfg(feature = "render")]
 pub mod eval;
+#[cfg(feature = "render")]
 pub mod geom;
+#[cfg(feature = "render")]
 pub mod infer;
+#[cfg(feature = "render")]
 pub mod inputs;
+#[cfg(feature = "render")]
 pub mod net;
+#[cfg(feature = "render")]
 pub mod plot;
 pub mod registry;
 pub mod shipped;
+#[cfg(feature = "render")]
 pub mod student;
+#[cfg(feature = "render")]
 pub mod teacher;
+#[cfg(feature = "render")]
 pub mod train;
+#[cfg(feature = "render")]
 pub mod weights;
 
+#[cfg(feature = "render")]
 use std::path::{Path, PathBuf};
 
 /// Errors of the networks' layer: loading and checking weights, building inputs, training
 /// and evaluating. `kind()` is stable (metrics, statuses).
+#[cfg(feature = "render")]
 #[derive(Debug, thiserror::Error)]
 pub enum NnError {
     #[error(transparent)]
@@ -50,6 +66,7 @@ pub enum NnError {
     Plot(String),
 }
 
+#[cfg(feature = "render")]
 impl NnError {
     pub fn kind(&self) -> &'static str {
         match self {

@@ -12,13 +12,22 @@
 //! Each is parsed and rebuilt as the fast decoder once, keyed by (subject content hash, tier,
 //! source), and shared by every renderer and session after that.
 
+#[cfg(feature = "render")]
 use super::infer::FastStudentModel;
+#[cfg(feature = "render")]
 use super::net::NetKind;
+#[cfg(feature = "render")]
 use super::student::{Student, Variant};
+#[cfg(feature = "render")]
 use crate::frame::Prepared;
+#[cfg(feature = "render")]
 use crate::subject::Tier;
+#[cfg(feature = "render")]
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+#[cfg(feature = "render")]
+use std::path::Path;
+use std::path::PathBuf;
+#[cfg(feature = "render")]
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// What a render asks for.
@@ -70,8 +79,10 @@ impl ModelError {
     }
 }
 
+#[cfg(feature = "render")]
 type Key = (String, Tier, String);
 
+#[cfg(feature = "render")]
 #[derive(Default)]
 pub struct Registry {
     /// Subject content hash → the folder it was loaded from.
@@ -79,6 +90,7 @@ pub struct Registry {
     loaded: Mutex<HashMap<Key, Arc<FastStudentModel>>>,
 }
 
+#[cfg(feature = "render")]
 impl Registry {
     /// The process's registry.
     pub fn global() -> &'static Registry {

@@ -2,13 +2,20 @@
 //! that everything runs with no files. `relit train teacher` and `relit train student` on
 //! the default capture reproduce them (README, "Networks").
 
+#[cfg(feature = "render")]
 use super::infer::FastStudentModel;
+#[cfg(feature = "render")]
 use super::student::{Student, Variant};
+#[cfg(feature = "render")]
 use super::teacher::Teacher;
+#[cfg(feature = "render")]
 use super::weights;
+#[cfg(feature = "render")]
 use crate::frame::Prepared;
 use crate::subject::{Subject, Tier};
-use std::sync::{Arc, OnceLock};
+#[cfg(feature = "render")]
+use std::sync::Arc;
+use std::sync::OnceLock;
 
 pub const TEACHER: &[u8] = include_bytes!("../../models/default/lite/teacher.safetensors");
 pub const STUDENT: &[u8] = include_bytes!("../../models/default/lite/student.safetensors");
@@ -19,6 +26,7 @@ fn default_hash() -> &'static str {
     DEFAULT.get_or_init(|| Subject::default_subject().content_hash())
 }
 
+#[cfg(feature = "render")]
 /// Whether `prepared` is the default subject at the lite tier (what the weights were trained
 /// for); cheap: both hashes are computed once.
 pub fn applies(prepared: &Prepared) -> bool {
@@ -30,6 +38,7 @@ pub fn applies_to(subject: &Subject, tier: Tier) -> bool {
     tier == Tier::Lite && subject.content_hash() == default_hash()
 }
 
+#[cfg(feature = "render")]
 /// The shipped teacher, for the default subject at the lite tier.
 pub fn teacher(prepared: &Prepared) -> Option<Teacher> {
     if !applies(prepared) {
@@ -40,6 +49,7 @@ pub fn teacher(prepared: &Prepared) -> Option<Teacher> {
     Some(Teacher::new(spec, net, dev))
 }
 
+#[cfg(feature = "render")]
 /// The shipped student's burn network (training, evaluation and the reference the fast
 /// decoder is tested against), for the default subject at lite.
 pub fn student_net(prepared: &Prepared) -> Option<Student> {
@@ -51,6 +61,7 @@ pub fn student_net(prepared: &Prepared) -> Option<Student> {
     Some(Student { variant: Variant::Ours, spec, net, dev })
 }
 
+#[cfg(feature = "render")]
 /// The shipped student as the renderer's colour stage (the direct-convolution decoder of
 /// `infer`), for the default subject at lite (built once per process and shared by every
 /// renderer and session).

@@ -70,6 +70,7 @@ impl FrameError {
     }
 }
 
+#[cfg(feature = "render")]
 impl From<crate::gpu::GpuError> for FrameError {
     fn from(e: crate::gpu::GpuError) -> FrameError {
         match e {
@@ -577,6 +578,7 @@ pub fn open(
     })
 }
 
+#[cfg(feature = "render")]
 /// The colour model a validated open asks for, from the registry: FAILED_PRECONDITION for
 /// `student` where no trained student applies, INTERNAL for weights that fail to load.
 pub fn colour_model(
@@ -760,6 +762,7 @@ pub fn job(req: &proto::SubmitJobRequest, subjects: &[std::sync::Arc<Subject>]) 
 }
 
 #[cfg(test)]
+#[cfg(feature = "render")]
 mod frame_error_tests {
     use super::*;
     use crate::frame::RenderError;

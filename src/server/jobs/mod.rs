@@ -25,7 +25,7 @@ mod render;
 mod service;
 
 pub use checkpoint::{read_teacher_partial, write_partial, write_teacher_partial};
-pub use service::{validate_request, JobService, FETCH_CHUNK};
+pub use service::{JobService, FETCH_CHUNK};
 
 use super::proto;
 use super::refusal::Refusal;
@@ -454,10 +454,10 @@ impl Jobs {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .thread_name(|_| "relit-job-render".into())
-            .start_handler(|_| super::nice())
+            .start_handler(|_| super::service::nice())
             .build()
             .expect("pool");
-        super::nice();
+        super::service::nice();
         while let Ok(id) = rx.recv() {
             let Ok(e) = self.entry(&id) else { continue };
             if e.tx.borrow().state != State::Queued || e.cancel.load(Ordering::SeqCst) {

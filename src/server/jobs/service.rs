@@ -3,16 +3,9 @@
 use super::Jobs;
 use crate::server::proto;
 use crate::server::refusal::Refusal;
-use crate::server::validate;
-use crate::subject::Subject;
 use std::path::Path;
 use std::sync::Arc;
 use tonic::{Request, Response, Status};
-
-/// Validate a submission as `Submit` does, without queueing it (the fuzz target's entry).
-pub fn validate_request(req: &proto::SubmitJobRequest, subjects: &[Arc<Subject>]) -> Result<(), Status> {
-    validate::job(req, subjects).map(|_| ())
-}
 
 /// The gRPC face of the job store.
 pub struct JobService {
