@@ -28,6 +28,8 @@ fn chromium() -> Option<std::path::PathBuf> {
 
 /// A DevTools session over the pipe.
 struct Cdp {
+    /// One browser at a time: page, SwiftShader and server share this machine's cores.
+    _turn: std::sync::MutexGuard<'static, ()>,
     child: std::process::Child,
     to: std::fs::File,
     from: std::fs::File,
@@ -39,6 +41,8 @@ struct Cdp {
 
 impl Cdp {
     fn launch(browser: &std::path::Path, url: &str) -> Cdp {
+        static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        let turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
         let (mut a, mut b) = ([0 as RawFd; 2], [0 as RawFd; 2]);
         // SAFETY: two fresh pipes; the child gets their ends as fds 3 (its input) and 4.
         unsafe {
@@ -46,7 +50,9 @@ impl Cdp {
             assert_eq!(libc::pipe(b.as_mut_ptr()), 0);
         }
         let (child_in, child_out) = (a[0], b[1]);
-        let profile = std::env::temp_dir().join(format!("relit-chromium-{}", std::process::id()));
+        static LAUNCHES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = LAUNCHES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let profile = std::env::temp_dir().join(format!("relit-chromium-{}-{n}", std::process::id()));
         let mut cmd = std::process::Command::new(browser);
         cmd.args([
             "--headless=new",
@@ -78,7 +84,7 @@ impl Cdp {
             libc::close(child_out);
             (std::fs::File::from_raw_fd(a[1]), std::fs::File::from_raw_fd(b[0]))
         };
-        Cdp { child, to, from, buf: Vec::new(), id: 0, session: None, _profile: profile }
+        Cdp { _turn: turn, child, to, from, buf: Vec::new(), id: 0, session: None, _profile: profile }
     }
 
     /// Send a command and wait for its result (events in between are dropped).
@@ -252,4 +258,143 @@ fn the_viewer_draws_relit_hands_in_a_real_browser() {
         })
         .count();
     assert!(lit > 5_000, "no hands in the frames-mode screenshot: {lit} lit canvas pixels");
+}
+
+/// The viewer's protobuf code is generated from `proto/` (protobuf-es, `npm run generate` in
+/// src/server/web): the file descriptor it embeds, which its encoders and decoders read,
+/// is the one protox compiles from the proto today, field for field. Stripped as protobuf-es
+/// strips it on both sides: dependencies, source info and default JSON names.
+#[test]
+fn the_viewers_generated_protobuf_code_matches_the_proto() {
+    use prost::Message;
+    let web = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/server/web");
+    let code = std::fs::read_to_string(web.join("gen/relit/v1/relit_pb.js")).unwrap();
+    let start = code.find("fileDesc(\"").expect("relit_pb.js embeds its descriptor with fileDesc(\"…\")") + 10;
+    let len = code[start..].find('"').unwrap();
+    let embedded = prost_types::FileDescriptorProto::decode(&base64_decode(&code[start..start + len])[..]).unwrap();
+    let set = prost_types::FileDescriptorSet::decode(relit::server::proto::DESCRIPTOR).unwrap();
+    let mut proto = set.file.into_iter().find(|f| f.name() == "relit/v1/relit.proto").expect("relit.proto in the set");
+    fn strip(f: &mut prost_types::FileDescriptorProto) {
+        fn names(m: &mut prost_types::DescriptorProto) {
+            for field in &mut m.field {
+                field.json_name = None;
+            }
+            m.nested_type.iter_mut().for_each(names);
+        }
+        f.dependency.clear();
+        f.source_code_info = None;
+        f.message_type.iter_mut().for_each(names);
+    }
+    let mut embedded = embedded;
+    strip(&mut embedded);
+    strip(&mut proto);
+    if embedded != proto {
+        // Name what differs before failing on the whole.
+        let by_name = |f: &prost_types::FileDescriptorProto| {
+            f.message_type.iter().map(|m| (m.name().to_string(), format!("{m:?}"))).collect::<Vec<_>>()
+        };
+        let (a, b) = (by_name(&embedded), by_name(&proto));
+        let differ: Vec<&str> = b
+            .iter()
+            .filter(|(n, d)| a.iter().find(|(m, _)| m == n).is_none_or(|(_, e)| e != d))
+            .map(|(n, _)| n.as_str())
+            .collect();
+        panic!(
+            "src/server/web/gen/relit/v1/relit_pb.js is not generated from proto/relit/v1/relit.proto as it is \
+             (messages that differ or are missing: {differ:?}; services or enums otherwise): run \
+             `npm ci && npm run generate` in src/server/web"
+        );
+    }
+}
+
+/// The viewer's WebXR path on an emulated headset (`?xr=emulate`: IWER's Quest 3 with tracked
+/// hands): the page enters an immersive session with hand tracking through three.js, draws
+/// both eyes side by side (two viewports, the device's IPD apart), sends the tracked joints
+/// (they follow the emulated hand when it moves) and receives textures for them.
+#[test]
+fn the_viewer_runs_webxr_hand_tracking_on_an_emulated_headset() {
+    let Some(browser) = chromium() else { return };
+    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
+    let (url, _stop) = start(&rt);
+    let mut cdp = Cdp::launch(&browser, &format!("{url}/?mode=texture&hands=right&hz=8&xr=emulate"));
+    cdp.attach();
+    let json = |cdp: &mut Cdp, js: &str| -> serde_json::Value {
+        serde_json::from_str(cdp.eval(&format!("JSON.stringify({js})")).as_str().unwrap_or("null")).unwrap()
+    };
+    // The button is enabled once the (emulated) runtime says immersive-vr is supported.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while json(&mut cdp, "!document.getElementById('xr').disabled") != true {
+        assert!(Instant::now() < deadline, "the XR button was never enabled: {}", json(&mut cdp, "window.relitStats"));
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    // A real click (user activation), as a user enters XR.
+    let r = json(
+        &mut cdp,
+        "(b => (b.scrollIntoView(), b.getBoundingClientRect().toJSON()))(document.getElementById('xr'))",
+    );
+    let (x, y) = (
+        r["x"].as_f64().unwrap() + r["width"].as_f64().unwrap() / 2.0,
+        r["y"].as_f64().unwrap() + r["height"].as_f64().unwrap() / 2.0,
+    );
+    for kind in ["mousePressed", "mouseReleased"] {
+        let e = serde_json::json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1});
+        cdp.call("Input.dispatchMouseEvent", e);
+    }
+    let deadline = Instant::now() + Duration::from_secs(90);
+    let s = loop {
+        std::thread::sleep(Duration::from_secs(1));
+        let s = json(&mut cdp, "window.relitStats");
+        if s["xr"] == true && s["xrReceived"].as_u64().unwrap_or(0) >= 5 && s["xrFrames"].as_u64().unwrap_or(0) >= 30 {
+            break s;
+        }
+        assert!(Instant::now() < deadline, "no XR session drawing and receiving textures in 90 s: {s}");
+    };
+    eprintln!("XR stats: {s}");
+    assert_eq!(s["errors"].as_u64(), Some(0), "the page saw errors: {}", s["lastError"]);
+    assert_eq!(s["mode"], "texture");
+    assert!(s["xrPushes"].as_u64().unwrap() >= 5, "{s}");
+    // Per-eye views: two, side by side, tiling the framebuffer, the device's IPD apart.
+    assert_eq!(s["xrViews"], 2, "{s}");
+    let vp: Vec<Vec<f64>> = serde_json::from_value(s["xrViewports"].clone()).unwrap();
+    assert_eq!(vp.len(), 2);
+    assert!(vp[0][2] > 0.0 && vp[0][2] == vp[1][2] && vp[1][0] == vp[0][0] + vp[0][2], "viewports {vp:?}");
+    let ipd = json(&mut cdp, "window.relitXRDevice.ipd").as_f64().unwrap();
+    let sep = s["xrEyeSeparation"].as_f64().unwrap();
+    assert!((sep - ipd).abs() < 1e-3, "eyes {sep} m apart, the device's IPD is {ipd} m");
+    // Both emulated hands are tracked and sent (the session reopened for both).
+    let wrist = |s: &serde_json::Value, side: &str| -> Vec<f64> {
+        serde_json::from_value(s["xrHands"][side].clone()).unwrap_or_else(|_| panic!("no {side} hand sent: {s}"))
+    };
+    let (right, left) = (wrist(&s, "right"), wrist(&s, "left"));
+    assert!(right[0] > left[0] + 0.1, "right wrist {right:?}, left {left:?}");
+    // The joints are the emulated hand's: move it 5 cm to the right and the wrist sent follows.
+    cdp.eval("window.relitXRDevice.hands.right.position.x += 0.05");
+    std::thread::sleep(Duration::from_secs(2));
+    let moved = wrist(&json(&mut cdp, "window.relitStats"), "right");
+    assert!(
+        (moved[0] - right[0] - 0.05).abs() < 2e-3,
+        "wrist at {right:?}, then {moved:?} after the hand moved +5 cm in x"
+    );
+    assert!((moved[1] - right[1]).abs() < 2e-3 && (moved[2] - right[2]).abs() < 2e-3, "{right:?} → {moved:?}");
+    // Each eye's half of the canvas shows lit hands.
+    let canvas = json(&mut cdp, "document.getElementById('view').getBoundingClientRect().toJSON()");
+    let shot = cdp.call("Page.captureScreenshot", serde_json::json!({"format": "png"}));
+    let png = base64_decode(shot["data"].as_str().unwrap());
+    if let Ok(path) = std::env::var("RELIT_BROWSER_XR_SHOT") {
+        std::fs::write(path, &png).unwrap();
+    }
+    let img = image::load_from_memory(&png).unwrap().to_rgb8();
+    let (cx, cy) = (canvas["x"].as_f64().unwrap() as u32, canvas["y"].as_f64().unwrap() as u32);
+    let (cw, ch) = (canvas["width"].as_f64().unwrap() as u32, canvas["height"].as_f64().unwrap() as u32);
+    let lit_in = |x0: u32, x1: u32| {
+        (cy..(cy + ch).min(img.height()))
+            .flat_map(|y| (x0..x1.min(img.width())).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let p = img.get_pixel(x, y);
+                p[0] as i32 + p[1] as i32 + p[2] as i32 > 3 * 60 && p[0] > p[2]
+            })
+            .count()
+    };
+    let (l, r) = (lit_in(cx, cx + cw / 2), lit_in(cx + cw / 2, cx + cw));
+    assert!(l > 1_000 && r > 1_000, "lit hand pixels: {l} in the left eye's half, {r} in the right's");
 }

@@ -134,6 +134,7 @@ pub fn method_name(path: &str) -> &'static str {
         "/" => "web/index",
         "/viewer.js" => "web/viewer.js",
         "/scene.json" => "web/scene.json",
+        p if super::web::MODULES.iter().any(|(m, _)| *m == p) => "web/module",
         p if p.strip_prefix("/envmap/").is_some_and(|f| !f.is_empty() && !f.contains('/')) => "web/envmap",
         _ => UNKNOWN_METHOD,
     })
@@ -296,6 +297,8 @@ mod tests {
         );
         assert_eq!(method_name("/envmap/png"), "web/envmap");
         assert_eq!(method_name("/viewer.js"), "web/viewer.js");
+        assert_eq!(method_name("/vendor/three/three.module.js"), "web/module");
+        assert_eq!(method_name("/vendor/three/no-such.js"), UNKNOWN_METHOD);
         // Whatever a client makes up shares one label.
         for p in ["/relit.v1.Relit/Nope", "/x.y/z", "/envmap/a/b", "/..", "", "/Relit/Stream", "/relit.v1.Relit"] {
             assert_eq!(method_name(p), UNKNOWN_METHOD, "{p:?}");

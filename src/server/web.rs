@@ -1,9 +1,14 @@
 //! The browser viewer (`relit serve --web-listen`): a page and its script, built into the
 //! binary, beside the same gRPC services over gRPC-Web on one HTTP/1.1 port.
 //!
-//! - `GET /`: the page (`web/index.html`); `GET /viewer.js`: its script (`web/viewer.js`,
-//!   this project's own code: a protobuf codec for the messages it uses, gRPC-Web framing,
-//!   a glTF reader and a WebGL2 skinned draw).
+//! - `GET /`: the page (`web/index.html`); `GET /viewer.js`: its script (`web/viewer.js`, an
+//!   ES module on three.js, protobuf-es and Connect's gRPC-Web transport).
+//! - `GET /gen/…` and `GET /vendor/…` ([`MODULES`]): the modules it imports, built into the
+//!   binary as checked in: the protobuf-es code generated from `proto/`
+//!   (`web/gen/relit/v1/relit_pb.js`) and the vendored libraries (`web/vendor/`: three.js
+//!   with GLTFLoader, protobuf-es with Connect's gRPC-Web transport, and IWER, the WebXR
+//!   emulation runtime behind `?xr=emulate`). `npm run generate` in `src/server/web` writes
+//!   both from `package.json`'s pinned versions; nothing is fetched at run time.
 //! - `GET /scene.json`: what the page starts from: for one and for two hands, each hand's
 //!   root and the front camera as an OpenXR view, and every pose preset's 26 local rotations
 //!   per side (the server's own `Pose::preset`, so page and server agree on the motion).
@@ -34,6 +39,22 @@ use std::sync::Arc;
 pub const INDEX_HTML: &str = include_str!("web/index.html");
 /// Its script.
 pub const VIEWER_JS: &str = include_str!("web/viewer.js");
+
+/// The modules the page imports, by path: generated code and vendored libraries, as
+/// checked in under `src/server/web/` (a test fails when a file there is missing here).
+pub const MODULES: &[(&str, &str)] = &[
+    ("/gen/relit/v1/relit_pb.js", include_str!("web/gen/relit/v1/relit_pb.js")),
+    ("/vendor/three/three.core.js", include_str!("web/vendor/three/three.core.js")),
+    ("/vendor/three/three.module.js", include_str!("web/vendor/three/three.module.js")),
+    ("/vendor/three/addons/loaders/GLTFLoader.js", include_str!("web/vendor/three/addons/loaders/GLTFLoader.js")),
+    (
+        "/vendor/three/addons/utils/BufferGeometryUtils.js",
+        include_str!("web/vendor/three/addons/utils/BufferGeometryUtils.js"),
+    ),
+    ("/vendor/three/addons/utils/SkeletonUtils.js", include_str!("web/vendor/three/addons/utils/SkeletonUtils.js")),
+    ("/vendor/protobuf-es.js", include_str!("web/vendor/protobuf-es.js")),
+    ("/vendor/iwer.js", include_str!("web/vendor/iwer.js")),
+];
 
 /// Largest upload, as `UploadEnvmap`'s.
 const MAX_UPLOAD: usize = 64 << 20;
@@ -97,8 +118,23 @@ pub fn routes(
 ) -> tonic::service::Routes {
     let scene = scene_json(&state);
     let (t1, t2) = (token.clone(), token);
-    let router = routes
-        .into_axum_router()
+    let mut router = routes.into_axum_router();
+    for &(path, body) in MODULES {
+        // The files change only with the binary: a day's caching, revalidated by a reload.
+        router = router.route(
+            path,
+            get(move || async move {
+                (
+                    [
+                        (header::CONTENT_TYPE, "text/javascript; charset=utf-8"),
+                        (header::CACHE_CONTROL, "max-age=86400"),
+                    ],
+                    body,
+                )
+            }),
+        );
+    }
+    let router = router
         .route("/", get(|| async { ([(header::CONTENT_TYPE, "text/html; charset=utf-8")], INDEX_HTML) }))
         .route("/viewer.js", get(|| async { ([(header::CONTENT_TYPE, "text/javascript; charset=utf-8")], VIEWER_JS) }))
         .route(
@@ -243,6 +279,54 @@ fn peer_ip(ext: &axum::http::Extensions) -> Option<std::net::IpAddr> {
 #[cfg(test)]
 mod tests {
     use super::allowed_hosts;
+
+    /// Every module under `web/gen` and `web/vendor` is served, and nothing served is missing.
+    #[test]
+    fn every_generated_and_vendored_module_is_served() {
+        fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    walk(&p, out);
+                } else if p.extension().is_some_and(|x| x == "js") {
+                    out.push(p);
+                }
+            }
+        }
+        let web = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/server/web");
+        let mut files = Vec::new();
+        for d in ["gen", "vendor"] {
+            walk(&web.join(d), &mut files);
+        }
+        let mut on_disk: Vec<String> =
+            files.iter().map(|p| format!("/{}", p.strip_prefix(&web).unwrap().to_string_lossy())).collect();
+        on_disk.sort();
+        let mut served: Vec<String> = super::MODULES.iter().map(|(p, _)| p.to_string()).collect();
+        served.sort();
+        assert_eq!(on_disk, served, "src/server/web's modules against web::MODULES");
+        for (p, body) in super::MODULES {
+            assert_eq!(*body, std::fs::read_to_string(web.join(&p[1..])).unwrap(), "{p}");
+        }
+        // vendor/ was written from the versions package.json pins (vendor.mjs records them).
+        let pkg: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(web.join("package.json")).unwrap()).unwrap();
+        let record = std::fs::read_to_string(web.join("vendor/README.md")).unwrap();
+        for (lib, row) in [
+            ("three", "| three/ |"),
+            ("@bufbuild/protobuf", "| protobuf-es.js |"),
+            ("@connectrpc/connect", "| protobuf-es.js |"),
+            ("@connectrpc/connect-web", "| protobuf-es.js |"),
+            ("iwer", "| iwer.js |"),
+        ] {
+            let pinned = pkg["devDependencies"][lib].as_str().unwrap_or_else(|| panic!("{lib} pinned in package.json"));
+            let line =
+                record.lines().find(|l| l.starts_with(row)).unwrap_or_else(|| panic!("{row} in vendor/README.md"));
+            assert!(
+                line.contains(pinned),
+                "vendor/ holds {line:?}, package.json pins {lib} {pinned}: npm run generate"
+            );
+        }
+    }
 
     #[test]
     fn a_loopback_listener_answers_to_its_local_names_only() {
