@@ -40,6 +40,28 @@ pub struct Config {
     pub texture: bool,
     /// Knob preset for every session ("" for the defaults, "fast", "balanced", "quality").
     pub preset: String,
+    /// Two views, the second eye [`IPD`] to the right of the first (frame delivery renders
+    /// both; texture delivery lights for their centre).
+    pub stereo: bool,
+    /// With `stereo`: `Knobs.stereo_shared` (view-dependent features once, at the centre eye).
+    pub stereo_shared: bool,
+}
+
+/// Distance between the eyes of a stereo session, metres.
+pub const IPD: f32 = 0.064;
+
+/// `pose` moved `d` metres along its own +x (its right).
+fn right_of(pose: &relit_client::proto::Pose, d: f32) -> relit_client::proto::Pose {
+    let mut p = pose.clone();
+    let q = pose.orientation.clone().unwrap_or(relit_client::proto::Quat { w: 1.0, ..Default::default() });
+    // q · (d, 0, 0) · q⁻¹ for a unit q: the rotated x axis, scaled.
+    let axis = [1.0 - 2.0 * (q.y * q.y + q.z * q.z), 2.0 * (q.x * q.y + q.z * q.w), 2.0 * (q.x * q.z - q.y * q.w)];
+    let mut pos = p.position.unwrap_or_default();
+    pos.x += d * axis[0];
+    pos.y += d * axis[1];
+    pos.z += d * axis[2];
+    p.position = Some(pos);
+    p
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -75,6 +97,8 @@ pub struct Report {
     pub bytes_per_s_per_session: f64,
     /// Replies per second per session that got any.
     pub updates_per_s_per_session: f64,
+    /// Rendered views per reply (2 for a stereo frame session, 0 for texture delivery).
+    pub views_per_reply: f64,
 }
 
 struct SessionResult {
@@ -89,6 +113,7 @@ struct SessionResult {
     batch_sum: u64,
     models: Vec<String>,
     bytes: u64,
+    views: u64,
 }
 
 async fn one(cfg: Config, id: usize) -> SessionResult {
@@ -104,6 +129,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
         batch_sum: 0,
         models: Vec::new(),
         bytes: 0,
+        views: 0,
     };
     let Ok(mut client) = RelitClient::connect(cfg.server.clone()).await else {
         res.error = true;
@@ -112,12 +138,18 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
     let mut open = demo::open(cfg.size);
     open.tier = cfg.tier.clone();
     open.fps = cfg.fps_hz.unwrap_or(cfg.rate_hz) as f32;
-    if !cfg.visibility.is_empty() || !cfg.preset.is_empty() {
+    if !cfg.visibility.is_empty() || !cfg.preset.is_empty() || cfg.stereo_shared {
         open.knobs = Some(relit_client::proto::Knobs {
             visibility: cfg.visibility.clone(),
             preset: cfg.preset.clone(),
+            stereo_shared: cfg.stereo && cfg.stereo_shared,
             ..Default::default()
         });
+    }
+    if cfg.stereo {
+        let mut right = open.views[0].clone();
+        right.pose = right.pose.as_ref().map(|p| right_of(p, IPD));
+        open.views.push(right);
     }
     if cfg.texture {
         open.delivery = relit_client::proto::Delivery::Texture as i32;
@@ -158,6 +190,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
     let left = run_end.saturating_duration_since(Instant::now()).as_secs_f64().max(0.2);
     let frames = (left * cfg.rate_hz).ceil().max(1.0) as u64;
     let static_pose = cfg.static_pose;
+    let stereo = cfg.stereo;
     let sender = {
         let sent_at = sent_at.clone();
         tokio::spawn(async move {
@@ -166,7 +199,11 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
             for k in 0..frames {
                 // Each session moves with its own phase.
                 let phase = if static_pose { 0 } else { k };
-                let f = relit_client::proto::Frame { seq: k, ..demo::frame(phase + 7 * id as u64) };
+                let mut f = relit_client::proto::Frame { seq: k, ..demo::frame(phase + 7 * id as u64) };
+                if stereo && f.view_poses.len() == 1 {
+                    let right = right_of(&f.view_poses[0], IPD);
+                    f.view_poses.push(right);
+                }
                 sent_at.lock().unwrap().insert(k, Instant::now());
                 if tx.send(StreamRequest { msg: Some(Msg::Frame(f)) }).await.is_err() {
                     break;
@@ -186,6 +223,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
                 res.received += 1;
                 res.skipped = r.skipped;
                 res.batch_sum += r.batch as u64;
+                res.views += r.views.len() as u64;
                 res.bytes += r.views.iter().map(|v| v.image.len() as u64).sum::<u64>()
                     + r.textures.iter().map(|t| t.image.len() as u64).sum::<u64>();
                 if !res.models.contains(&r.model) {
@@ -222,6 +260,7 @@ pub struct Tally {
     hist: hdrhistogram::Histogram<u64>,
     batch_sum: u64,
     bytes: u64,
+    views: u64,
     /// Session-seconds of the runs: replies per session-second is the update rate.
     with_seconds: f64,
 }
@@ -235,7 +274,7 @@ impl Tally {
             ..Report::default()
         };
         let hist = hdrhistogram::Histogram::<u64>::new_with_bounds(1, 600_000_000, 3).expect("histogram");
-        Tally { rep, hist, batch_sum: 0, bytes: 0, with_seconds: 0.0 }
+        Tally { rep, hist, batch_sum: 0, bytes: 0, views: 0, with_seconds: 0.0 }
     }
 
     /// Run `cfg`'s sessions once (until `cfg.seconds` end) and add what they measured.
@@ -256,6 +295,7 @@ impl Tally {
                 batch_sum: 0,
                 models: Vec::new(),
                 bytes: 0,
+                views: 0,
             });
             with += (r.received > 0) as usize;
             self.take(r);
@@ -271,6 +311,7 @@ impl Tally {
         let rep = &mut self.rep;
         self.batch_sum += r.batch_sum;
         self.bytes += r.bytes;
+        self.views += r.views;
         for m in r.models {
             if !rep.models.contains(&m) {
                 rep.models.push(m);
@@ -298,6 +339,7 @@ impl Tally {
         let session_s = self.with_seconds.max(1e-9);
         rep.bytes_per_s_per_session = self.bytes as f64 / session_s;
         rep.updates_per_s_per_session = rep.received as f64 / session_s;
+        rep.views_per_reply = self.views as f64 / rep.received.max(1) as f64;
         let ms = |q: f64| hist.value_at_quantile(q) as f64 / 1000.0;
         rep.latency_ms_p50 = ms(0.5);
         rep.latency_ms_p90 = ms(0.9);

@@ -34,6 +34,12 @@ struct Args {
     /// Knob preset for every session: fast, balanced, quality (empty: the defaults).
     #[arg(long, default_value = "")]
     preset: String,
+    /// Two views per session, the second eye 64 mm to the right of the first.
+    #[arg(long)]
+    stereo: bool,
+    /// With --stereo: the view-dependent features once at the centre eye (`Knobs.stereo_shared`).
+    #[arg(long)]
+    stereo_shared: bool,
     /// Write the JSON report here as well as to stdout.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
@@ -124,6 +130,8 @@ async fn main() -> anyhow::Result<()> {
             d => anyhow::bail!("`delivery` must be frames or texture, got {d:?}"),
         },
         preset: a.preset,
+        stereo: a.stereo,
+        stereo_shared: a.stereo_shared,
     };
     let own = relit_loadtest::ServerOptions::new(a.workers, a.max_batch[0], a.max_queue_delay_ms)?;
     if let Some(p) = &a.soak_markdown {
@@ -193,13 +201,18 @@ async fn main() -> anyhow::Result<()> {
             anyhow::bail!("`delivery-sessions` must be session counts of 1 or more, got {:?}", a.delivery_sessions);
         }
         let mut md = format!(
-            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz ({} Hz asked at open) for {} s, views {}², the default subject's moving right hand. Sessions the server refuses at open (admission by measured capacity) retry every 200 ms; *admitted* counts those that streamed, and the rates are per admitted session and over all of them.\n\n| sessions | delivery | admitted | updates/s per admitted session | updates/s, all sessions | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|---|---|\n",
+            "Texture delivery against frames: `relit-loadtest --delivery-table` on its own server (`relit serve` beside the clients on the same cores), {} tier, `{}` knobs, poses sent at {} Hz ({} Hz asked at open) for {} s, views {}²{}, the default subject's moving right hand. Sessions the server refuses at open (admission by measured capacity) retry every 200 ms; *admitted* counts those that streamed, and the rates are per admitted session and over all of them.\n\n| sessions | delivery | admitted | updates/s per admitted session | updates/s, all sessions | pose → reply p50 / p99 | KiB/s per session | mean batch |\n|---|---|---|---|---|---|---|---|\n",
             cfg.tier,
             if cfg.preset.is_empty() { "default" } else { &cfg.preset },
             cfg.rate_hz,
             cfg.fps_hz.unwrap_or(cfg.rate_hz),
             cfg.seconds,
-            cfg.size
+            cfg.size,
+            match (cfg.stereo, cfg.stereo_shared) {
+                (false, _) => "",
+                (true, false) => " in stereo (two eyes 64 mm apart, each shaded at its own eye; a texture is lit for their centre)",
+                (true, true) => " in stereo (two eyes 64 mm apart, `stereo_shared`: shaded once at their centre)",
+            }
         );
         let mut runs = Vec::new();
         // Per delivery: (sessions, per admitted session), (sessions, all sessions).

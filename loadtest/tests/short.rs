@@ -32,6 +32,8 @@ async fn short_load_run() {
         static_pose: false,
         texture: false,
         preset: String::new(),
+        stereo: false,
+        stereo_shared: false,
     })
     .await;
     assert_eq!(rep.errors, 0, "{rep:?}");
@@ -55,10 +57,34 @@ async fn short_load_run() {
         static_pose: false,
         texture: true,
         preset: "fast".into(),
+        stereo: false,
+        stereo_shared: false,
     })
     .await;
     assert_eq!((tex.errors, tex.sessions_with_frames, tex.delivery.as_str()), (0, 2, "texture"), "{tex:?}");
     assert!(tex.updates_per_s_per_session > 0.0 && tex.bytes_per_s_per_session > 0.0, "{tex:?}");
+    assert_eq!(tex.views_per_reply, 0.0, "texture replies carry no views: {tex:?}");
+    assert_eq!(rep.views_per_reply, 1.0, "{rep:?}");
+    // Stereo frames: every reply carries both eyes.
+    let stereo = relit_loadtest::run(&relit_loadtest::Config {
+        server: rep_addr.clone(),
+        sessions: 1,
+        rate_hz: 30.0,
+        fps_hz: None,
+        seconds: 1.0,
+        size: 32,
+        tier: "tiny".into(),
+        visibility: String::new(),
+        token: None,
+        static_pose: false,
+        texture: false,
+        preset: "balanced".into(),
+        stereo: true,
+        stereo_shared: false,
+    })
+    .await;
+    assert_eq!((stereo.errors, stereo.sessions_with_frames), (0, 1), "{stereo:?}");
+    assert_eq!(stereo.views_per_reply, 2.0, "{stereo:?}");
     drop(stop);
 }
 
@@ -84,6 +110,8 @@ async fn a_spawned_server_serves_and_its_process_is_sampled() {
         static_pose: false,
         texture: false,
         preset: String::new(),
+        stereo: false,
+        stereo_shared: false,
     })
     .await;
     assert_eq!((rep.errors, rep.sessions_with_frames), (0, 1), "{rep:?}");
@@ -122,6 +150,8 @@ async fn abuse_is_answered_as_the_limits_say() {
         static_pose: false,
         texture: false,
         preset: "fast".into(),
+        stereo: false,
+        stereo_shared: false,
     };
     let a = AbuseConfig {
         seconds: 14.0,
