@@ -52,8 +52,8 @@ pub const IPD: f32 = 0.064;
 
 /// `pose` moved `d` metres along its own +x (its right).
 fn right_of(pose: &relit_client::proto::Pose, d: f32) -> relit_client::proto::Pose {
-    let mut p = pose.clone();
-    let q = pose.orientation.clone().unwrap_or(relit_client::proto::Quat { w: 1.0, ..Default::default() });
+    let mut p = *pose;
+    let q = pose.orientation.unwrap_or(relit_client::proto::Quat { w: 1.0, ..Default::default() });
     // q · (d, 0, 0) · q⁻¹ for a unit q: the rotated x axis, scaled.
     let axis = [1.0 - 2.0 * (q.y * q.y + q.z * q.z), 2.0 * (q.x * q.y + q.z * q.w), 2.0 * (q.x * q.z - q.y * q.w)];
     let mut pos = p.position.unwrap_or_default();
@@ -147,7 +147,7 @@ async fn one(cfg: Config, id: usize) -> SessionResult {
         });
     }
     if cfg.stereo {
-        let mut right = open.views[0].clone();
+        let mut right = open.views[0];
         right.pose = right.pose.as_ref().map(|p| right_of(p, IPD));
         open.views.push(right);
     }
