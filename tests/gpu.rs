@@ -567,6 +567,16 @@ fn every_knob_means_the_same_on_both_backends() {
     // (≤ ~1 mm at the fingertips each) and one large one; the left hand slides. Turning
     // changes the shadows against the fixed light; sliding alone would not.
     let turns = [0.0f32, 0.0, 0.006, 0.012, 0.018, 0.08];
+    // The small steps are what the reuse knobs (vis_every, vis_tolerance) tell apart; a
+    // visibility mode is compared on the start, the repeat and the large turn, since each of
+    // its frames retraces (full visibility on llvmpipe costs seconds a frame).
+    let frames_of = |k: &Knobs| -> Vec<usize> {
+        if k.visibility != base.visibility {
+            vec![0, 1, 5]
+        } else {
+            (0..turns.len()).collect()
+        }
+    };
     let mut reference: Vec<relit::mvp::march::Image> = Vec::new();
     let base_name = settings[0].0;
     for (name, knobs) in settings {
@@ -576,7 +586,9 @@ fn every_knob_means_the_same_on_both_backends() {
         gpu.poison();
         let (mut a, mut b) = (relit::mvp::march::Image::default(), relit::mvp::march::Image::default());
         let mut changed = false;
-        for (j, &turn) in turns.iter().enumerate() {
+        let frames = frames_of(&knobs);
+        for &j in &frames {
+            let turn = turns[j];
             let mut scene = start.clone();
             let r = &mut scene[0].pose.root;
             r.rotation = glam::Quat::from_rotation_y(turn) * r.rotation;
@@ -599,7 +611,7 @@ fn every_knob_means_the_same_on_both_backends() {
         assert_eq!((c.pose_hits, c.feature_hits, c.colour_hits), (1, 1, 1), "{name}: the repeat hits every cache");
         // cull only saves work (its image is the same by design); the rest change the picture.
         assert!(changed || name == base_name || name == "cull off", "{name}: the knob changed nothing");
-        eprintln!("{name}: both backends agree over {} frames", turns.len());
+        eprintln!("{name}: both backends agree over {} frames", frames.len());
     }
 }
 

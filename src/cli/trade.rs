@@ -53,6 +53,10 @@ pub struct TradeArgs {
 pub struct Point {
     pub knob: String,
     pub setting: String,
+    /// What the point delivers ([`output_of`]): the Pareto front is drawn per output, since
+    /// a texture, a stereo pair, a close-up or another image size is not what a 128² frame
+    /// of the same view is.
+    pub output: String,
     pub latency_ms_median: f64,
     pub latency_ms_p90: f64,
     pub mse_teacher: f64,
@@ -61,7 +65,7 @@ pub struct Point {
     pub mse_gt: f64,
     pub psnr_gt: f64,
     pub ssim_gt: f64,
-    /// No other point is both faster and closer to the ground truth.
+    /// No other point of the same output is both faster and closer to the ground truth.
     pub pareto: bool,
     /// Primitives left out by frustum culling, mean per frame.
     pub culled: f64,
@@ -551,17 +555,21 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         }
         points.push(point("teacher_budget", &format!("{:.0}% energy", share * 100.0), &mut lat, &mt, &mg));
     }
+    for p in &mut points {
+        p.output = output_of(&p.knob, &p.setting, a.size);
+    }
     mark_pareto(&mut points);
     std::fs::create_dir_all(&a.out).with_context(|| format!("`out` {}", a.out.display()))?;
     let mut csv = String::from(
-        "knob,setting,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto,culled,march_ms_median,gpu_ms_median\n",
+        "knob,setting,output,latency_ms_median,latency_ms_p90,mse_teacher,psnr_teacher,ssim_teacher,mse_gt,psnr_gt,ssim_gt,pareto,culled,march_ms_median,gpu_ms_median\n",
     );
     for p in &points {
         let q = |f: &str| format!("\"{}\"", f.replace('"', "\"\""));
         csv += &format!(
-            "{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{},{:.1},{:.3},{:.3}\n",
+            "{},{},{},{:.3},{:.3},{:.6},{:.3},{:.4},{:.6},{:.3},{:.4},{},{:.1},{:.3},{:.3}\n",
             q(&p.knob),
             q(&p.setting),
+            q(&p.output),
             p.latency_ms_median,
             p.latency_ms_p90,
             p.mse_teacher,
@@ -628,18 +636,19 @@ pub fn run(a: &TradeArgs) -> Result<()> {
 }
 
 /// The trade table as Markdown (the README includes `trade.md`); ★ marks the Pareto front
-/// against the ground truth.
+/// against the ground truth among the points of the same output.
 pub fn markdown(points: &[Point]) -> String {
     let mut s = String::from(
-        "| knob | setting | p50 ms | p90 ms | march ms | MSE×10³ vs teacher | PSNR vs teacher | MSE×10³ vs GT | PSNR vs GT | SSIM vs GT | front |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| knob | setting | output | p50 ms | p90 ms | march ms | MSE×10³ vs teacher | PSNR vs teacher | MSE×10³ vs GT | PSNR vs GT | SSIM vs GT | front of its output |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let ms = |v: f64| if v.is_finite() { format!("{v:.1}") } else { "–".into() };
     for p in points {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {} |\n",
             p.knob,
             p.setting,
+            p.output,
             ms(p.latency_ms_median),
             ms(p.latency_ms_p90),
             ms(p.march_ms_median),
@@ -672,6 +681,7 @@ fn point(knob: &str, setting: &str, lat: &mut [f64], mt: &[Option<Metrics>], mg:
     Point {
         knob: knob.into(),
         setting: setting.into(),
+        output: String::new(),
         latency_ms_median: q(0.5),
         latency_ms_p90: q(0.9),
         mse_teacher: mean(mt, |m| m.mse),
@@ -740,20 +750,31 @@ fn gpu_latency(
     Ok(lat[lat.len() / 2])
 }
 
-/// Knobs measured on another view (the close-up), whose errors are not comparable with the
-/// rest: never on the front, never dominating.
-const OTHER_VIEW: &[&str] = &["frustum_cull"];
+/// The output a knob's row delivers: a frame of the held-out views at the run's size (every
+/// row that only changes how that frame is made, the teacher's included), or another thing:
+/// a stereo pair, a texture drawn by the client, a close-up (another view), an image of
+/// another size.
+pub fn output_of(knob: &str, setting: &str, size: u32) -> String {
+    match knob {
+        "stereo" => format!("stereo pair {size}²"),
+        "delivery" => format!("texture, drawn {size}²"),
+        "frustum_cull" => format!("close-up {size}²"),
+        "resolution" => format!("frame {setting}"),
+        _ => format!("frame {size}²"),
+    }
+}
 
+/// Mark each point that no other point of its output dominates (as fast or faster and as
+/// close or closer to the ground truth, strictly one of them).
 fn mark_pareto(points: &mut [Point]) {
-    let snapshot: Vec<(f64, f64, bool)> =
-        points.iter().map(|p| (p.latency_ms_median, p.mse_gt, OTHER_VIEW.contains(&p.knob.as_str()))).collect();
+    let snapshot: Vec<(f64, f64, String)> =
+        points.iter().map(|p| (p.latency_ms_median, p.mse_gt, p.output.clone())).collect();
     for (i, p) in points.iter_mut().enumerate() {
-        let (l, e, other) = snapshot[i];
-        p.pareto = !other
-            && !snapshot
-                .iter()
-                .enumerate()
-                .any(|(j, &(l2, e2, o2))| j != i && !o2 && l2 <= l && e2 <= e && (l2 < l || e2 < e));
+        let (l, e, out) = &snapshot[i];
+        p.pareto = !snapshot
+            .iter()
+            .enumerate()
+            .any(|(j, (l2, e2, o2))| j != i && o2 == out && l2 <= l && e2 <= e && (l2 < l || e2 < e));
     }
 }
 
@@ -890,14 +911,34 @@ where
             .label(*k)
             .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
     }
-    let mut front: Vec<(f64, f64)> =
-        pts.iter().filter(|p| p.pareto).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
-    front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    chart
-        .draw_series(LineSeries::new(front, BLACK.stroke_width(2)))
-        .map_err(err)?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], BLACK.stroke_width(2)));
+    // One front per output: the frames' in black, the others' (texture, stereo, close-up)
+    // in shades of grey.
+    let mut outputs: Vec<&str> = Vec::new();
+    for p in pts.iter().filter(|p| p.pareto) {
+        if !outputs.contains(&p.output.as_str()) {
+            outputs.push(&p.output);
+        }
+    }
+    outputs.sort_by_key(|o| !o.starts_with("frame") as u8);
+    for (i, o) in outputs.iter().enumerate() {
+        let mut front: Vec<(f64, f64)> =
+            pts.iter().filter(|p| p.pareto && p.output == *o).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
+        if front.len() < 2 {
+            continue;
+        }
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let shade = if i == 0 {
+            BLACK
+        } else {
+            RGBColor(90 + 40 * (i as u8 % 4), 90 + 40 * (i as u8 % 4), 90 + 40 * (i as u8 % 4))
+        };
+        let width = if i == 0 { 2 } else { 1 };
+        chart
+            .draw_series(LineSeries::new(front, shade.stroke_width(width)))
+            .map_err(err)?
+            .label(format!("Pareto front: {o}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], shade.stroke_width(width)));
+    }
     for p in pts.iter().filter(|p| p.pareto || p.knob == "preset") {
         chart
             .draw_series(std::iter::once(Text::new(
@@ -927,6 +968,7 @@ mod tests {
         Point {
             knob: "k".into(),
             setting: "s".into(),
+            output: "frame 128²".into(),
             latency_ms_median: l,
             latency_ms_p90: l,
             mse_teacher: e,
@@ -944,12 +986,26 @@ mod tests {
 
     #[test]
     fn pareto_front_keeps_only_undominated_points() {
-        let mut p = vec![pt(10.0, 5.0), pt(20.0, 3.0), pt(30.0, 4.0), pt(5.0, 9.0), pt(20.0, 3.0), pt(1.0, 1.0)];
-        p[5].knob = "frustum_cull".into();
+        let mut p = vec![
+            pt(10.0, 5.0),
+            pt(20.0, 3.0),
+            pt(30.0, 4.0),
+            pt(5.0, 9.0),
+            pt(20.0, 3.0),
+            pt(1.0, 3.0),
+            pt(40.0, 2.0),
+            pt(50.0, 2.5),
+        ];
+        for q in &mut p[5..] {
+            q.output = output_of("delivery", "texture", 128);
+        }
         mark_pareto(&mut p);
         let front: Vec<bool> = p.iter().map(|x| x.pareto).collect();
-        // (30, 4) is dominated by (20, 3); equal points do not dominate each other; a point
-        // on another view neither joins the front nor dominates.
-        assert_eq!(front, [true, true, false, true, true, false]);
+        // (30, 4) is dominated by (20, 3); equal points do not dominate each other; another
+        // output's (1, 3) dominates none of the frames (it would dominate three) and has a
+        // front of its own, on which (50, 2.5) is dominated by (40, 2).
+        assert_eq!(front, [true, true, false, true, true, true, true, false]);
+        assert_eq!(output_of("resolution", "64²", 128), "frame 64²");
+        assert_eq!(output_of("preset", "fast", 128), output_of("default", "lite", 128));
     }
 }
