@@ -17,7 +17,7 @@ use crate::nn::eval::{metrics, Metrics};
 use crate::subject::pose::Pose;
 use crate::subject::{Subject, Tier};
 use anyhow::{Context, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -46,10 +46,13 @@ pub struct TradeArgs {
     /// hands, the teacher) get no GPU figure.
     #[arg(long)]
     pub gpu: bool,
+    /// Measure nothing: redraw `out`'s trade.svg and trade.png from its trade.json.
+    #[arg(long)]
+    pub plot_only: bool,
 }
 
 /// One measured point.
-#[derive(Serialize, Clone, Debug)]
+#[derive(Serialize, Deserialize, Clone, Debug)]
 pub struct Point {
     pub knob: String,
     pub setting: String,
@@ -57,22 +60,38 @@ pub struct Point {
     /// a texture, a stereo pair, a close-up or another image size is not what a 128² frame
     /// of the same view is.
     pub output: String,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub latency_ms_median: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub latency_ms_p90: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub mse_teacher: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub psnr_teacher: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub ssim_teacher: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub mse_gt: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub psnr_gt: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub ssim_gt: f64,
     /// No other point of the same output is both faster and closer to the ground truth.
     pub pareto: bool,
     /// Primitives left out by frustum culling, mean per frame.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub culled: f64,
     /// The march stage alone (volume fill and ray march), median per view.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub march_ms_median: f64,
     /// The frame on the GPU path (inputs queued to RGBA8 back), median; NaN where not run.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub gpu_ms_median: f64,
+}
+
+/// A number of trade.json, where JSON writes NaN (not measured) as null.
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// A renderer configuration to measure.
@@ -158,6 +177,17 @@ fn passes(cam: &crate::camera::Camera, stereo: Option<bool>) -> Vec<(Vec<crate::
 const CAMERAS: [&str; 3] = ["front", "three-quarter", "side"];
 
 pub fn run(a: &TradeArgs) -> Result<()> {
+    if a.plot_only {
+        let path = a.out.join("trade.json");
+        let text =
+            std::fs::read_to_string(&path).with_context(|| format!("`out` {}: no trade.json", a.out.display()))?;
+        let json: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}", path.display()))?;
+        let points: Vec<Point> = serde_json::from_value(json["points"].clone())
+            .with_context(|| format!("{}: `points` is not a trade run's", path.display()))?;
+        plot(&points, &a.out).map_err(|e| anyhow::anyhow!("{e}"))?;
+        println!("redrew {}/trade.{{svg,png}} from trade.json", a.out.display());
+        return Ok(());
+    }
     if a.cases == 0 || a.repeats == 0 || a.spp == 0 || !(32..=1024).contains(&a.size) {
         anyhow::bail!(
             "`cases`, `repeats` and `spp` must be > 0 and `size` in 32..=1024, got {}, {}, {}, {}",
@@ -882,18 +912,19 @@ where
     }
     let (lo_x, hi_x) =
         pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.latency_ms_median), b.max(p.latency_ms_median)));
-    let hi_y = pts.iter().fold(0.0f64, |a, p| a.max(p.mse_gt * 1e3));
+    let (lo_y, hi_y) =
+        pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.mse_gt * 1e3), b.max(p.mse_gt * 1e3)));
     let mut chart = ChartBuilder::on(&root)
         .caption("relit: latency against error (lower left is better)", ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(60)
-        .build_cartesian_2d((lo_x * 0.7..hi_x * 1.4).log_scale(), 0.0..hi_y * 1.1)
+        .build_cartesian_2d((lo_x * 0.7..hi_x * 1.4).log_scale(), (lo_y * 0.9..hi_y * 1.1).log_scale())
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("frame latency, median ms (log)")
-        .y_desc("MSE × 10³ against ground truth")
+        .y_desc("MSE × 10³ against ground truth (log)")
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(err)?;
@@ -911,8 +942,8 @@ where
             .label(*k)
             .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
     }
-    // One front per output: the frames' in black, the others' (texture, stereo, close-up)
-    // in shades of grey.
+    // One front per output: the frames' in black, each other output's (texture, stereo,
+    // close-up) dashed in the colour of the knob whose rows make it.
     let mut outputs: Vec<&str> = Vec::new();
     for p in pts.iter().filter(|p| p.pareto) {
         if !outputs.contains(&p.output.as_str()) {
@@ -921,25 +952,31 @@ where
     }
     outputs.sort_by_key(|o| !o.starts_with("frame") as u8);
     for (i, o) in outputs.iter().enumerate() {
-        let mut front: Vec<(f64, f64)> =
-            pts.iter().filter(|p| p.pareto && p.output == *o).map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
-        if front.len() < 2 {
+        let on: Vec<&&Point> = pts.iter().filter(|p| p.pareto && p.output == *o).collect();
+        if on.len() < 2 {
             continue;
         }
+        let mut front: Vec<(f64, f64)> = on.iter().map(|p| (p.latency_ms_median, p.mse_gt * 1e3)).collect();
         front.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let shade = if i == 0 {
-            BLACK
+        let label = format!("Pareto front: {o}");
+        if i == 0 {
+            chart
+                .draw_series(LineSeries::new(front, BLACK.stroke_width(2)))
+                .map_err(err)?
+                .label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], BLACK.stroke_width(2)));
         } else {
-            RGBColor(90 + 40 * (i as u8 % 4), 90 + 40 * (i as u8 % 4), 90 + 40 * (i as u8 % 4))
-        };
-        let width = if i == 0 { 2 } else { 1 };
-        chart
-            .draw_series(LineSeries::new(front, shade.stroke_width(width)))
-            .map_err(err)?
-            .label(format!("Pareto front: {o}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], shade.stroke_width(width)));
+            let k = knobs.iter().position(|k| *k == on[0].knob).unwrap_or(0);
+            let colour = Palette99::pick(k).to_rgba();
+            chart
+                .draw_series(DashedLineSeries::new(front, 6, 4, colour.stroke_width(2)))
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], colour.stroke_width(2)));
+        }
     }
-    for p in pts.iter().filter(|p| p.pareto || p.knob == "preset") {
+    let frame_output = outputs.first().copied().unwrap_or("");
+    for p in pts.iter().filter(|p| (p.pareto && p.output == frame_output) || p.knob == "preset") {
         chart
             .draw_series(std::iter::once(Text::new(
                 p.setting.clone(),
@@ -982,6 +1019,17 @@ mod tests {
             march_ms_median: 0.0,
             gpu_ms_median: f64::NAN,
         }
+    }
+
+    /// trade.json reads back (`--plot-only`), unmeasured figures (NaN, null in JSON) included.
+    #[test]
+    fn points_read_back_from_their_json() {
+        let mut p = pt(10.0, 5.0);
+        p.march_ms_median = 3.5;
+        let json = serde_json::json!({ "points": [p.clone()] });
+        let back: Vec<Point> = serde_json::from_value(json["points"].clone()).unwrap();
+        assert!(back[0].gpu_ms_median.is_nan(), "null reads as NaN");
+        assert_eq!((back[0].latency_ms_median, back[0].march_ms_median, &back[0].output), (10.0, 3.5, &p.output));
     }
 
     #[test]
