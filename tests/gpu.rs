@@ -734,8 +734,11 @@ fn decoder_case(
     if fast.spec.physics_base {
         geom.physics(&planes, fast.spec.in_ch, inv, &mut base);
     }
+    // The net reads each texel's input texel's planes; the base is the surface's.
+    let mut read = planes.clone();
+    geom.network_planes(&mut read);
     let mut want = Vec::new();
-    fast.decode(&planes, inv, &joint, fast.spec.physics_base.then_some(&base[..]), energy, &mut want);
+    fast.decode(&read, inv, &joint, fast.spec.physics_base.then_some(&base[..]), energy, &mut want);
     let want: Vec<f32> = want.concat();
     let vmax = want.iter().fold(0.0f32, |a, b| a.max(*b));
     assert!(vmax > 0.0, "the decoder lights the hand");
@@ -1031,7 +1034,9 @@ fn batched_decoder_matches_the_cpu_decoder_per_hand() {
         geom.physics(&planes, student.fast.spec.in_ch, 1.0 / energy, &mut base);
         let mut out = Vec::new();
         let b = student.fast.spec.physics_base.then_some(&base[..]);
-        student.fast.decode(&planes, 1.0 / energy, &joint, b, energy, &mut out);
+        let mut read = planes.clone();
+        geom.network_planes(&mut read);
+        student.fast.decode(&read, 1.0 / energy, &joint, b, energy, &mut out);
         want.push(out);
         hands_gpu.push(h);
     }

@@ -90,18 +90,21 @@ impl InferSlot {
     }
 }
 
-/// Per-texel skinning influences for the joint planes. Keep in sync with `Influence`.
+/// Per-texel skinning influences for the joint planes, and the texel whose planes the
+/// network reads there (`TexelGeom::input`). Keep in sync with `Influence`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Influence {
     pub joint: [u32; 4],
     pub weight: [f32; 4],
+    pub input: u32,
+    pub pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<Influence>() == 32);
+const _: () = assert!(std::mem::size_of::<Influence>() == 48);
 
-/// A hand's geometry (its materials) and per-texel skin influences at the network's
-/// resolution.
-type HandInputs<'a> = (&'a TexelGeom, &'a [[(u16, f32); 4]]);
+/// A hand's geometry (its materials), per-texel skin influences and input texels at the
+/// network's resolution.
+type HandInputs<'a> = (&'a TexelGeom, &'a [[(u16, f32); 4]], &'a [u32]);
 
 /// Stride of the ops in their uniform buffer (the dynamic-offset alignment).
 const OP_STRIDE: u64 = 256;
@@ -227,8 +230,7 @@ impl GpuDecoder {
                 got: fast.spec.res,
             });
         }
-        let inf = geom.skin.clone();
-        Self::build(gpu, k, fast, &[(geom, &inf)], Some((planes, colour)), 1, 0)
+        Self::build(gpu, k, fast, &[(geom, &geom.skin, &geom.input)], Some((planes, colour)), 1, 0)
     }
 
     /// A decoder of up to `capacity` hands per dispatch (one per layer for the whole batch),
@@ -248,7 +250,7 @@ impl GpuDecoder {
                 got: fast.spec.res,
             });
         }
-        let hands: Vec<HandInputs> = geoms.iter().map(|g| (g, &g.skin[..])).collect();
+        let hands: Vec<HandInputs> = geoms.iter().map(|g| (g, &g.skin[..], &g.input[..])).collect();
         Self::build(gpu, k, fast, &hands, None, capacity.max(1), 0)
     }
 
@@ -274,7 +276,9 @@ impl GpuDecoder {
         // The teacher reads every stride-th texel's joint features (`nn::inputs::subsample`).
         let inf: Vec<[(u16, f32); 4]> =
             (0..r * r).map(|j| geom.skin[(j / r) * stride * geom.res + (j % r) * stride]).collect();
-        Self::build(gpu, k, fast, &[(geom, &inf)], Some((planes, colour)), 1, max_lights)
+        // Its per-light planes are its own texels' (the shadow pass writes them).
+        let own: Vec<u32> = (0..(r * r) as u32).collect();
+        Self::build(gpu, k, fast, &[(geom, &inf, &own)], Some((planes, colour)), 1, max_lights)
     }
 
     /// `hands`: per hand its geometry (materials) and per-texel skin influences at the
@@ -443,7 +447,7 @@ impl GpuDecoder {
             // The neural texture, then each hand's E(μ, r) table (the physics base of nets
             // that read the view-cosine plane).
             let mut tex_lut = fast.tex.clone();
-            for (geom, _) in hands {
+            for (geom, _, _) in hands {
                 tex_lut.extend_from_slice(geom.specular_albedo.table());
             }
             let tex = gpu.upload("neural texture", &tex_lut);
@@ -452,7 +456,7 @@ impl GpuDecoder {
             let view = fast.spec.in_ch > crate::features::VIEW_COS;
             let mats: Vec<super::physics_colour::TexelMaterial> = hands
                 .iter()
-                .flat_map(|(geom, _)| {
+                .flat_map(|(geom, _, _)| {
                     super::physics_colour::materials_of(
                         &geom.albedo,
                         &geom.roughness,
@@ -465,8 +469,13 @@ impl GpuDecoder {
             let texel = gpu.upload("decoder materials", &mats);
             let inf: Vec<Influence> = hands
                 .iter()
-                .flat_map(|(_, skin)| {
-                    skin.iter().map(|s| Influence { joint: s.map(|(j, _)| j as u32), weight: s.map(|(_, w)| w) })
+                .flat_map(|(_, skin, input)| {
+                    skin.iter().zip(input.iter()).map(|(s, &input)| Influence {
+                        joint: s.map(|(j, _)| j as u32),
+                        weight: s.map(|(_, w)| w),
+                        input,
+                        pad: [0; 3],
+                    })
                 })
                 .collect();
             let influences = gpu.upload("texel influences", &inf);

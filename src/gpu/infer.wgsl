@@ -74,6 +74,11 @@ struct Material {
 struct Influence {
     joint: vec4<u32>,
     weight: vec4<f32>,
+    // The texel whose planes the network reads here (TexelGeom::input).
+    input: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> op: Op;
@@ -124,18 +129,18 @@ fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     let x = t % r;
     let a = at(ab + frame.input_base, r, frame.input_c, y, x);
     let xs = (*sd).x_scale;
+    let inf = influences[(*sd).hand * n + t];
     for (var c = 0u; c < frame.in_ch; c++) {
         // The view-cosine plane (features::VIEW_COS) is geometry, not light: unscaled.
         var k = xs;
         if c == VIEW_COS {
             k = 1.0;
         }
-        acts[a + c] = planes[pb + c * n + t] * k;
+        acts[a + c] = planes[pb + c * n + inf.input] * k;
     }
     for (var c = 0u; c < frame.tex_ch; c++) {
         acts[a + frame.in_ch + c] = tex[t * frame.tex_ch + c];
     }
-    let inf = influences[(*sd).hand * n + t];
     let j = at(ab + frame.joint_base, r, 9u, y, x);
     for (var c = 0u; c < 9u; c++) {
         var v = 0.0;

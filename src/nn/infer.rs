@@ -691,7 +691,7 @@ impl FastStudent {
         out: &mut Vec<[f32; 3]>,
     ) {
         let mut sc = self.scratch();
-        self.decode_with(&mut sc, x, x_scale, joint, base, energy, out);
+        self.decode_with(&mut sc, x, x_scale, joint, None, base, energy, out);
         self.scratch.lock().expect("lock").push(sc);
     }
 
@@ -702,6 +702,7 @@ impl FastStudent {
         x: &[f32],
         x_scale: f32,
         joint: &[f32],
+        input: Option<&[u32]>,
         base: Option<&[[f32; 3]]>,
         energy: f32,
         out: &mut Vec<[f32; 3]>,
@@ -716,9 +717,11 @@ impl FastStudent {
             for t in 0..n {
                 let at = inp.at(t / r, t % r);
                 let px = &mut inp.data[at..at + ci + ct];
+                // The planes at the texel's input texel (the physics base stays its own).
+                let s = input.map_or(t, |m| m[t] as usize);
                 for c in 0..ci {
                     let k = if c == crate::features::VIEW_COS { 1.0 } else { x_scale };
-                    px[c] = x[c * n + t] * k;
+                    px[c] = x[c * n + s] * k;
                 }
                 px[ci..].copy_from_slice(&self.tex[t * ct..(t + 1) * ct]);
             }
@@ -808,7 +811,8 @@ impl crate::frame::ColourModel for FastStudentModel {
             if with_base {
                 geom.physics(c.uv, self.fast.spec.in_ch, inv, &mut base);
             }
-            self.fast.decode_with(&mut sc, c.uv, inv, &joint, with_base.then_some(&base[..]), c.energy, o);
+            let input = Some(&geom.input[..]);
+            self.fast.decode_with(&mut sc, c.uv, inv, &joint, input, with_base.then_some(&base[..]), c.energy, o);
             sc.joint = joint;
             sc.base = base;
         }

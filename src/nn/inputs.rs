@@ -37,8 +37,12 @@ pub struct TexelGeom {
     pub side: Side,
     /// The primitive (layout slot) whose UV cell holds each texel, or `u32::MAX`.
     pub slot: Vec<u32>,
-    /// Up to 4 (joint, weight) skinning influences per texel (weights sum to 1, or 0 off-chart).
+    /// Up to 4 (joint, weight) skinning influences per texel (weights sum to 1, or 0 off-chart):
+    /// the joint input's, so each texel's are its `input` texel's.
     pub skin: Vec<[(u16, f32); 4]>,
+    /// The texel whose inputs the networks read at each texel
+    /// ([`TexelTable::input`](crate::subject::atlas::TexelTable::input)).
+    pub input: Vec<u32>,
     /// Texels with a triangle (chart plus dilation ring).
     pub valid: Vec<bool>,
     /// Per texel: the material's linear albedo and specular lobe blends (the physics prior:
@@ -57,6 +61,18 @@ pub struct TexelGeom {
 }
 
 impl TexelGeom {
+    /// Planes as the networks read them: each texel takes its `input` texel's values, for
+    /// every plane of `x` (channels-first, `res²` texels each).
+    pub fn network_planes(&self, x: &mut [f32]) {
+        let n = self.res * self.res;
+        for plane in x.chunks_exact_mut(n) {
+            let own = plane.to_vec();
+            for (v, &k) in plane.iter_mut().zip(&self.input) {
+                *v = own[k as usize];
+            }
+        }
+    }
+
     /// The physics-only colour per unit energy of input planes `x` (channels-first, `in_ch`
     /// of them; the light planes × `x_scale` are per unit energy, the view-cosine plane is as
     /// it is) into `out` [texel][rgb]. The students add their output to this. By what a net
@@ -128,11 +144,14 @@ impl TexelGeom {
                 }
             }
         }
+        // The joint input reads each texel's input texel, as the networks were trained.
+        let skin = ht.table.input.iter().map(|&k| skin[k as usize]).collect();
         TexelGeom {
             res,
             side: ht.side,
             slot,
             skin,
+            input: ht.table.input.clone(),
             valid,
             albedo: ht.albedo.clone(),
             lobe: ht.lobe.clone(),

@@ -160,6 +160,9 @@ pub fn inputs(
     if variant != Variant::Dram {
         geom.physics(&x, in_ch, 1.0, &mut base);
     }
+    // The base is the surface's; the net reads its input texels.
+    let mut x = x;
+    geom.network_planes(&mut x);
     Inputs { x, joint: fg.joint[k].clone(), env, s, base }
 }
 
@@ -296,9 +299,10 @@ impl crate::frame::ColourModel for StudentModel {
                 let mut joint = vec![0.0; JOINT_IN * n];
                 let geom = &self.geoms.hands[c.hand];
                 super::inputs::joint_input(geom, c.pose, &mut joint);
-                let x = scaled_planes(c.uv, ch, n, inv);
+                let mut x = scaled_planes(c.uv, ch, n, inv);
                 let mut base = Vec::new();
                 geom.physics(&x, ch, 1.0, &mut base);
+                geom.network_planes(&mut x);
                 Inputs { x, joint, env: Vec::new(), s: c.energy, base }
             })
             .collect();

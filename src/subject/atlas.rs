@@ -23,7 +23,8 @@ pub const NO_TRIANGLE: u32 = u32::MAX;
 /// that meet) take the surface beyond it. `source` names, for every texel, the surface texel
 /// whose colour a texture shows there (itself on the surface): a decoder's colours off the
 /// surface are untrained, so a texture carries the surface's own there, and across a seam
-/// that is the texel on the other side.
+/// that is the texel on the other side. `input` names, for every texel, the texel whose
+/// inputs the networks read there ([`TexelTable::input`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TexelTable {
     pub res: usize,
@@ -32,6 +33,14 @@ pub struct TexelTable {
     pub covered: Vec<bool>,
     pub surface: Vec<bool>,
     pub source: Vec<u32>,
+    /// For every texel, the texel whose network inputs (feature planes, joint features) it
+    /// takes: itself where covered, elsewhere the covered texel the chart dilation copies
+    /// (ring by ring from the footprint alone, without folds and gutters), and itself beyond
+    /// the dilation. This is the table the shipped networks were trained on: their
+    /// convolutions carry what lies off the footprint into the texels on it, so they read
+    /// there what they were trained to, while the physics base (added at their output) and
+    /// texture delivery read the surface points of `tri` and `bary`.
+    pub input: Vec<u32>,
 }
 
 /// A hole of the UV chart that is no area on the surface: vertices `i`, `j`, `q` where `j`
@@ -194,6 +203,36 @@ fn folds(mesh: &Mesh) -> Vec<Fold> {
     out
 }
 
+/// [`TexelTable::input`]: the footprint grown `dilate` rings, each texel off it copying the
+/// source of its first covered neighbour in the ring order below.
+fn dilated_inputs(covered: &[bool], res: usize, dilate: usize) -> Vec<u32> {
+    let mut src: Vec<u32> = (0..res * res).map(|i| if covered[i] { i as u32 } else { NO_TRIANGLE }).collect();
+    for _ in 0..dilate {
+        let prev = src.clone();
+        for y in 0..res {
+            for x in 0..res {
+                let i = y * res + x;
+                if prev[i] != NO_TRIANGLE {
+                    continue;
+                }
+                let nb = [(0i32, -1i32), (-1, 0), (1, 0), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)];
+                for (dx, dy) in nb {
+                    let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                    if nx < 0 || ny < 0 || nx >= res as i32 || ny >= res as i32 {
+                        continue;
+                    }
+                    let j = ny as usize * res + nx as usize;
+                    if prev[j] != NO_TRIANGLE {
+                        src[i] = prev[j];
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    src.iter().enumerate().map(|(i, &s)| if s == NO_TRIANGLE { i as u32 } else { s }).collect()
+}
+
 impl TexelTable {
     pub fn build(mesh: &Mesh, res: usize, dilate: usize) -> TexelTable {
         let n = res * res;
@@ -209,6 +248,7 @@ impl TexelTable {
             });
         }
         let covered: Vec<bool> = tri.iter().map(|&t| t != NO_TRIANGLE).collect();
+        let input = dilated_inputs(&covered, res, dilate);
         // Folds: their texels take the point of the surface edge they collapse to.
         for f in folds(mesh) {
             texels_of(f.uv.map(|p| p * r), res, |i, _, b| {
@@ -283,7 +323,7 @@ impl TexelTable {
                 nearest[y as usize * res + x as usize]
             })
             .collect();
-        TexelTable { res, tri, bary, covered, surface, source }
+        TexelTable { res, tri, bary, covered, surface, source, input }
     }
 
     /// Share of texels that lie on a chart.
@@ -389,6 +429,56 @@ mod tests {
         let triangles =
             (0..segments as u32).flat_map(|j| [[j, j + 1, j + 1 + row], [j, j + 1 + row, j + row]]).collect();
         Mesh { positions, normals, uvs, triangles, ..Mesh::default() }
+    }
+
+    /// The networks' input texels are the old chart dilation's: every texel's input entry is
+    /// the (triangle, barycentrics) a ring-by-ring dilation of the footprint alone copies
+    /// there (covered texels their own), while folds and gutters keep their surface points.
+    #[test]
+    fn the_networks_read_the_dilated_footprint() {
+        let mesh = crate::subject::procedural::generate(&crate::subject::skeleton::Skeleton::default_hand(
+            crate::math::Side::Right,
+        ))
+        .coarse;
+        let (res, dilate) = (128, 4);
+        let t = TexelTable::build(&mesh, res, dilate);
+        // The dilation as the networks' training tables made it, on the footprint's entries.
+        let mut tri: Vec<u32> = (0..res * res).map(|i| if t.covered[i] { t.tri[i] } else { NO_TRIANGLE }).collect();
+        let mut bary = t.bary.clone();
+        for _ in 0..dilate {
+            let (pt, pb) = (tri.clone(), bary.clone());
+            for y in 0..res {
+                for x in 0..res {
+                    let i = y * res + x;
+                    if pt[i] != NO_TRIANGLE {
+                        continue;
+                    }
+                    for (dx, dy) in [(0i32, -1i32), (-1, 0), (1, 0), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)] {
+                        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                        if nx >= 0 && ny >= 0 && nx < res as i32 && ny < res as i32 {
+                            let j = ny as usize * res + nx as usize;
+                            if pt[j] != NO_TRIANGLE {
+                                (tri[i], bary[i]) = (pt[j], pb[j]);
+                                break;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut differ = 0;
+        for i in 0..res * res {
+            let s = t.input[i] as usize;
+            if t.covered[i] {
+                assert_eq!(s, i, "a covered texel reads itself");
+            } else if tri[i] != NO_TRIANGLE {
+                assert!(t.covered[s], "texel {i} reads {s}, off the footprint");
+                assert_eq!((t.tri[s], t.bary[s]), (tri[i], bary[i]), "texel {i}");
+            }
+            // Where the surface table has its own point (a fold, a gutter), it differs.
+            differ += (t.surface[i] && !t.covered[i]) as usize;
+        }
+        assert!(differ > 0, "the hand's atlas has folds");
     }
 
     /// Around a cylinder the normal turns 2π over the map's width, so 2π / res radians per
