@@ -106,6 +106,9 @@ const _: () = assert!(std::mem::size_of::<Influence>() == 48);
 /// network's resolution.
 type HandInputs<'a> = (&'a TexelGeom, &'a [[(u16, f32); 4]], &'a [u32]);
 
+/// Output channels one `conv` invocation sums (`CONV_BLOCK` in infer.wgsl).
+const CONV_BLOCK: usize = 8;
+
 /// Stride of the ops in their uniform buffer (the dynamic-offset alignment).
 const OP_STRIDE: u64 = 256;
 
@@ -321,7 +324,8 @@ impl GpuDecoder {
                     let l = &fast.layers[layer];
                     let (ih, ic) = fast.shapes[from.act];
                     let (oh, oc) = fast.shapes[to.act];
-                    let items = oh * oh * l.cout;
+                    // CONV_BLOCK output channels per invocation, 64-pixel workgroups.
+                    let items = l.cout.div_ceil(CONV_BLOCK) * (oh * oh).div_ceil(64) * 64;
                     (
                         1u8,
                         InferOp {
@@ -642,3 +646,12 @@ impl GpuDecoder {
 }
 
 pub const SOURCE: &str = include_str!("infer.wgsl");
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_shader_blocks_as_many_output_channels_as_the_dispatch_counts() {
+        let line = format!("const CONV_BLOCK: u32 = {}u;", super::CONV_BLOCK);
+        assert!(super::SOURCE.contains(&line), "infer.wgsl must declare `{line}`");
+    }
+}

@@ -25,7 +25,8 @@ struct Op {
     w_off: u32,
     b_off: u32,
     leaky: u32,
-    // Work items of this op (out pixels × channels).
+    // Invocations of this op per slot (conv: CONV_BLOCK channels of a pixel each, in
+    // groups of 64 pixels; the others: out pixels × channels).
     items: u32,
 }
 
@@ -154,16 +155,31 @@ fn input(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) 
     }
 }
 
+// Output channels of one `conv` invocation; keep in sync with `CONV_BLOCK` in infer.rs.
+const CONV_BLOCK: u32 = 8u;
+
+// One workgroup: 64 output pixels × one block of CONV_BLOCK output channels of one slot
+// (`op.items` = blocks × pixel groups × 64 invocations per slot, slot-major, then block,
+// then pixel group). Every weight a step reads is the same for the whole group, and each
+// activation read feeds eight sums; each sum still runs bias, then ky, kx, cin.
 @compute @workgroup_size(64)
-fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
-    let st = split(item(id, nw), op.items);
-    let g = st.y;
-    if st.x >= frame.slots {
+fn conv(
+    @builtin(local_invocation_index) li: u32,
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(num_workgroups) nw: vec3<u32>,
+) {
+    let npx = op.out_w * op.out_w;
+    let groups = (npx + 63u) / 64u;
+    let per = op.items / 64u;
+    let w = wid.x + wid.y * nw.x;
+    let slot = w / per;
+    let r = w % per;
+    let px = (r % groups) * 64u + li;
+    if slot >= frame.slots || px >= npx {
         return;
     }
-    let ab = st.x * frame.acts_stride;
-    let o = g % op.cout;
-    let px = g / op.cout;
+    let o0 = (r / groups) * CONV_BLOCK;
+    let ab = slot * frame.acts_stride;
     let y = px / op.out_w;
     let x = px % op.out_w;
     // A 1×1 kernel reads the interior pixel; a 3×3 starts one up and left of it.
@@ -172,20 +188,38 @@ fn conv(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
         shift = 1u;
     }
     let iw2 = op.in_w + 2u;
-    var acc = weights[op.b_off + o];
+    // Channels of the block past cout (the head's last five) repeat its last channel and are
+    // not written.
+    let last = op.cout - 1u;
+    let c0 = vec4<u32>(min(o0, last), min(o0 + 1u, last), min(o0 + 2u, last), min(o0 + 3u, last));
+    let c1 = vec4<u32>(min(o0 + 4u, last), min(o0 + 5u, last), min(o0 + 6u, last), min(o0 + 7u, last));
+    var acc0 = vec4<f32>(weights[op.b_off + c0.x], weights[op.b_off + c0.y], weights[op.b_off + c0.z], weights[op.b_off + c0.w]);
+    var acc1 = vec4<f32>(weights[op.b_off + c1.x], weights[op.b_off + c1.y], weights[op.b_off + c1.z], weights[op.b_off + c1.w]);
     for (var ky = 0u; ky < op.k; ky++) {
         for (var kx = 0u; kx < op.k; kx++) {
             let base = ab + op.in_base + ((y * op.stride + ky + shift) * iw2 + x * op.stride + kx + shift) * op.in_c + op.in_off;
-            let wk = op.w_off + (ky * op.k + kx) * op.cin * op.cout + o;
+            var wk = op.w_off + (ky * op.k + kx) * op.cin * op.cout;
             for (var ci = 0u; ci < op.cin; ci++) {
-                acc += acts[base + ci] * weights[wk + ci * op.cout];
+                let a = acts[base + ci];
+                acc0 += a * vec4<f32>(weights[wk + c0.x], weights[wk + c0.y], weights[wk + c0.z], weights[wk + c0.w]);
+                acc1 += a * vec4<f32>(weights[wk + c1.x], weights[wk + c1.y], weights[wk + c1.z], weights[wk + c1.w]);
+                wk += op.cout;
             }
         }
     }
-    if op.leaky != 0u && acc < 0.0 {
-        acc = acc * SLOPE;
+    if op.leaky != 0u {
+        acc0 = select(acc0, acc0 * SLOPE, acc0 < vec4<f32>(0.0));
+        acc1 = select(acc1, acc1 * SLOPE, acc1 < vec4<f32>(0.0));
     }
-    acts[at(ab + op.out_base, op.out_w, op.out_c, y, x) + op.out_off + o] = acc;
+    let out = at(ab + op.out_base, op.out_w, op.out_c, y, x) + op.out_off + o0;
+    let n = min(op.cout - o0, CONV_BLOCK);
+    for (var j = 0u; j < n; j++) {
+        if j < 4u {
+            acts[out + j] = acc0[j];
+        } else {
+            acts[out + j] = acc1[j - 4u];
+        }
+    }
 }
 
 fn src_index(o: u32, n: u32) -> vec2<f32> {
