@@ -169,7 +169,10 @@ fn start(rt: &tokio::runtime::Runtime) -> (String, tokio::sync::oneshot::Sender<
         let web = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let url = format!("http://{}", web.local_addr().unwrap());
         let (stop, rx) = tokio::sync::oneshot::channel::<()>();
-        let config = Config { warm_tiers: vec![Tier::Lite], ..Config::default() };
+        // Admission far above the pool: these tests check the viewer, not capacity (the
+        // service's tests do). The suite runs other tests beside them, and on a busy machine
+        // the XR test's two texture sessions can each measure near one worker.
+        let config = Config { warm_tiers: vec![Tier::Lite], max_load: 16.0, ..Config::default() };
         tokio::spawn(async move {
             serve_on_with_web(grpc, Some(web), vec![Arc::new(Subject::default_subject())], config, async {
                 let _ = rx.await;

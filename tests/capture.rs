@@ -1,8 +1,7 @@
 #![allow(clippy::needless_range_loop)]
 //! The capture format: round trip, refusals naming the field, resumption byte for byte.
 
-mod common;
-use common::*;
+use crate::common::*;
 use relit::capture::format::{image_name, mask_name, Capture, CaptureError, Lit, Manifest, RenderParams};
 use relit::capture::rig::RigSpec;
 use relit::capture::synth::{envgt_manifest, olat_manifest, synth, OlatSpec, SynthOptions};

@@ -1,8 +1,7 @@
 #![allow(clippy::needless_range_loop)]
 //! Analytic checks of the light features (docs/architecture.md, "Conventions").
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::envmap::{procedural, Envmap};
 use relit::frame::{Knobs, VisMode};

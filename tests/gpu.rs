@@ -16,8 +16,7 @@
 //! - tone mapping: pow differs by a few ulps, so a byte may land one step off where the value
 //!   sits on a rounding edge: ≤ 1 step everywhere, ≥ 99 % exact.
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::Vec3A;
 use relit::envmap::procedural;
 use relit::features::visibility::{HandRays, Tracer, VisDirections, Visibility};

@@ -2,8 +2,7 @@
 //! File formats and their errors: envmaps (EXR, HDR, PNG), subject bundles, glTF import,
 //! and the deterministic default subject.
 
-mod common;
-use common::*;
+use crate::common::*;
 use relit::envmap::{DecodeLimits, Envmap, EnvmapError};
 use relit::math::Side;
 use relit::subject::bundle::{self, BundleError};

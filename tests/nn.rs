@@ -1,8 +1,7 @@
 //! The networks: the linear march and its transpose, weights files, scale equivariance,
 //! mirror invariance, light budgets, and a short teacher/student training run that learns.
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::capture::format::{Capture, RenderParams};
 use relit::capture::rig::RigSpec;

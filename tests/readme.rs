@@ -3,7 +3,7 @@
 //! repository) verbatim, a `.md` file as Markdown and anything else in a ```text fence. The
 //! files are what the commands write (`relit bench > results/bench.txt`, `relit eval`,
 //! `relit bench iou`), so a README figure cannot drift from the results of the build that
-//! made them. `RELIT_UPDATE_README=1 cargo test --release --test readme` rewrites the blocks.
+//! made them. `RELIT_UPDATE_README=1 cargo test --release --test suite readme::` rewrites the blocks.
 
 use std::path::Path;
 
@@ -59,7 +59,7 @@ fn readme_figures_are_the_results_files() {
         let line = want.lines().zip(readme.lines()).position(|(a, b)| a != b).unwrap_or(0) + 1;
         panic!(
             "README.md line {line} differs from the results files it includes ({paths:?}); \
-             run RELIT_UPDATE_README=1 cargo test --release --test readme"
+             run RELIT_UPDATE_README=1 cargo test --release --test suite readme::"
         );
     }
 }

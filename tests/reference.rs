@@ -2,8 +2,7 @@
 //! The light stage's reference renderer: furnace, inverse-square falloff, linearity in the
 //! lights, envmap = sum of its grid cells as directional lights, convergence, determinism.
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::Vec3;
 use relit::camera::Camera;
 use relit::capture::reference::{EnvSampler, Light, RefScene, Renderer, Settings};

@@ -2,8 +2,7 @@
 //! Whole-frame checks of the physics-only render: linearity in light, finite output at the
 //! extremes, coverage of the surface by primitives, and a golden image.
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::{Quat, Vec3, Vec3A};
 use relit::camera::Camera;
 use relit::envmap::{procedural, Envmap};

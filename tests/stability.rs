@@ -5,8 +5,7 @@
 //! alpha in [0, 1] and no negative colour, and nothing may panic: physics colour at the tiny
 //! tier, and the shipped student at lite.
 
-mod common;
-use common::*;
+use crate::common::*;
 use glam::{Quat, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
