@@ -46,10 +46,14 @@ fn the_client_crates_recording_is_current() {
         relit::encode::write_atomic(&path, &relit_client::demo::encode(&open, &frames)).unwrap();
         return;
     }
-    let (o, f) = relit_client::demo::decode(relit_client::demo::RECORDING)
-        .unwrap_or_else(|e| panic!("{e}: rewrite it with RELIT_UPDATE_DEMO=1 cargo test --release --test suite client_demo::"));
+    let (o, f) = relit_client::demo::decode(relit_client::demo::RECORDING).unwrap_or_else(|e| {
+        panic!("{e}: rewrite it with RELIT_UPDATE_DEMO=1 cargo test --release --test suite client_demo::")
+    });
     let ((want, want_rest), (got, got_rest)) = (split(&open, &frames), split(&o, &f));
-    assert_eq!(got_rest, want_rest, "the recording is stale: RELIT_UPDATE_DEMO=1 cargo test --release --test suite client_demo::");
+    assert_eq!(
+        got_rest, want_rest,
+        "the recording is stale: RELIT_UPDATE_DEMO=1 cargo test --release --test suite client_demo::"
+    );
     assert_eq!(got.len(), want.len());
     let worst = got.iter().zip(&want).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
     assert!(worst <= 1e-6, "the recording is {worst} away from relit's: RELIT_UPDATE_DEMO=1 rewrites it");
