@@ -48,7 +48,7 @@
 #                                  deliveries; .svg: updates/s against sessions; the stereo
 #                                  ones at balanced, 1-2 sessions, with and without
 #                                  stereo_shared; RELIT_LOAD=1)
-#   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test readme
+#   README.md include blocks       RELIT_UPDATE_README=1 cargo test --release --test suite readme::
 #
 # Ground truth is cached in WORK: delete it to render it again.
 set -euo pipefail
@@ -139,4 +139,4 @@ if [ "${RELIT_LOAD:-0}" = 1 ]; then
     $load --delivery-table results/delivery_stereo_shared.md --json results/delivery_stereo_shared.json --preset balanced --stereo --stereo-shared --rate 72 --fps 30 --seconds 10 --size 256 --delivery-sessions 1,2 >/dev/null
 fi
 
-RELIT_UPDATE_README=1 cargo test --release --test readme
+RELIT_UPDATE_README=1 cargo test --release --test suite readme::
