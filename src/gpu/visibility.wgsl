@@ -82,10 +82,21 @@ struct Projected {
     kept: bool,
 }
 
-fn project(t: u32, m: u32) -> Projected {
-    let a = dirs[3u * m].xyz;
-    let b = dirs[3u * m + 1u].xyz;
-    let d = dirs[3u * m + 2u].xyz;
+// Direction m's frame: a, b and d = a × b.
+struct DirFrame {
+    a: vec3<f32>,
+    b: vec3<f32>,
+    d: vec3<f32>,
+}
+
+fn frame_of(m: u32) -> DirFrame {
+    return DirFrame(dirs[3u * m].xyz, dirs[3u * m + 1u].xyz, dirs[3u * m + 2u].xyz);
+}
+
+fn project(t: u32, f: DirFrame) -> Projected {
+    let a = f.a;
+    let b = f.b;
+    let d = f.d;
     let c0 = corners[3u * t];
     let c1 = corners[3u * t + 1u].xyz;
     let c2 = corners[3u * t + 2u].xyz;
@@ -126,12 +137,13 @@ fn bin(
         return;
     }
     let gr = grid_of(m);
+    let fr = frame_of(m);
     for (var c = li; c < CELLS; c += 256u) {
         atomicStore(&count[c], 0u);
     }
     workgroupBarrier();
     for (var t = li; t < params.tris; t += 256u) {
-        let p = project(t, m);
+        let p = project(t, fr);
         if !p.kept {
             continue;
         }
@@ -179,7 +191,7 @@ fn bin(
     }
     workgroupBarrier();
     for (var t = li; t < params.tris; t += 256u) {
-        let p = project(t, m);
+        let p = project(t, fr);
         if !p.kept {
             continue;
         }
@@ -195,8 +207,8 @@ fn bin(
 }
 
 // Does the ray from o (projected: x, y, depth) along direction m hit triangle t?
-fn hits(t: u32, m: u32, o: vec3<f32>) -> bool {
-    let p = project(t, m);
+fn hits(t: u32, f: DirFrame, o: vec3<f32>) -> bool {
+    let p = project(t, f);
     if !p.kept {
         return false;
     }
@@ -222,15 +234,13 @@ fn hits(t: u32, m: u32, o: vec3<f32>) -> bool {
 }
 
 fn escapes(m: u32, origin: vec3<f32>) -> bool {
-    let o = vec3<f32>(
-        dot3(origin, dirs[3u * m].xyz),
-        dot3(origin, dirs[3u * m + 1u].xyz),
-        dot3(origin, dirs[3u * m + 2u].xyz),
-    );
+    // The direction's frame is read once here, not once per triangle tested.
+    let fr = frame_of(m);
+    let o = vec3<f32>(dot3(origin, fr.a), dot3(origin, fr.b), dot3(origin, fr.d));
     let row = m * (CELLS + 1u);
     if start[row + CELLS] == OVERFLOW {
         for (var t = 0u; t < params.tris; t++) {
-            if hits(t, m, o) {
+            if hits(t, fr, o) {
                 return false;
             }
         }
@@ -240,7 +250,7 @@ fn escapes(m: u32, origin: vec3<f32>) -> bool {
     let c = cell_of(gr, o.x, o.y);
     let cell = c.y * u32(gr.g) + c.x;
     for (var e = start[row + cell]; e < start[row + cell + 1u]; e++) {
-        if hits(entries[m * params.cap + e], m, o) {
+        if hits(entries[m * params.cap + e], fr, o) {
             return false;
         }
     }
