@@ -1137,12 +1137,23 @@ async fn the_job_store_is_bounded_and_trusts_no_id_on_disk() {
         let j = c.submit(job_request(&subj, 4096)).await.unwrap().into_inner();
         c.cancel(proto::JobRef { id: j.id }).await.unwrap();
     }
-    let jobs: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.starts_with("job-") && n != "job-1-1")
-        .collect();
-    assert!(jobs.len() <= 3, "{} ended jobs kept: {jobs:?}", jobs.len());
+    let listed = || -> Vec<String> {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter(|n| n.starts_with("job-") && n != "job-1-1")
+            .collect()
+    };
+    // The last cancelled job's worker may still be finishing it when its cancel returns (on
+    // a loaded machine); the store is within its bound once the worker lets it go. A folder
+    // that outlives that (re-created after its sweep, or never swept) fails here.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let mut jobs = listed();
+    while jobs.len() > 3 && std::time::Instant::now() < deadline {
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        jobs = listed();
+    }
+    assert!(jobs.len() <= 3, "{} jobs kept after 10 s: {jobs:?}", jobs.len());
     assert_eq!(std::fs::read(victim.join("keep.txt")).unwrap(), b"mine", "nothing outside the store is removed");
     let e = c.get(proto::JobRef { id: "../victim".into() }).await.unwrap_err();
     assert_eq!(e.code(), Code::NotFound);

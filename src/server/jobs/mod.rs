@@ -277,6 +277,13 @@ impl Jobs {
     /// Remove the folders (and entries) of jobs that ended more than the retention ago, and
     /// of the oldest ended jobs beyond the retention count or bytes.
     fn sweep(&self) {
+        self.sweep_ending(None)
+    }
+
+    /// [`Self::sweep`], counting `ending` (a job about to be published as ended) as ended
+    /// already: whoever waits on its end (a cancel's reply) hears of it only once the store
+    /// is back within its bounds.
+    fn sweep_ending(&self, ending: Option<&Record>) {
         let now = now_ms();
         let keep = self.limits.retention.as_millis() as u64;
         let old: Vec<String> = {
@@ -285,6 +292,9 @@ impl Jobs {
             let mut ended: Vec<(u64, String, u64)> = entries
                 .iter()
                 .filter_map(|(id, e)| {
+                    if let Some(r) = ending.filter(|r| &r.id == id) {
+                        return Some((r.finished_ms, id.clone(), r.result_bytes));
+                    }
                     let r = e.tx.borrow();
                     r.state.terminal().then(|| (r.finished_ms, id.clone(), r.result_bytes))
                 })
@@ -350,11 +360,10 @@ impl Jobs {
         }
         metrics::counter!("relit_teacher_jobs_total", "state" => format!("{:?}", rec.state).to_lowercase())
             .increment(1);
-        let ended = rec.state.terminal();
-        e.tx.send_replace(rec);
-        if ended {
-            self.sweep();
+        if rec.state.terminal() {
+            self.sweep_ending(Some(&rec));
         }
+        e.tx.send_replace(rec);
         let (mut queued, mut running) = (0, 0);
         for e in self.entries.lock().expect("lock").values() {
             match e.tx.borrow().state {
