@@ -70,6 +70,8 @@ struct Report {
     stages: Vec<StageRow>,
     /// Visibility by projection against obvhs rays, per mode and scene.
     visibility: Vec<VisRow>,
+    /// The march by screen tiles against the BVH per pixel, per scene and step.
+    march: Vec<MarchRow>,
     /// Whole frames (student colour, tone map) at the default knobs and each preset.
     whole: Vec<FrameRow>,
     knobs: Vec<KnobRow>,
@@ -355,6 +357,58 @@ fn frame_row(prepared: &Arc<Prepared>, name: &str, knobs: Knobs, seq: &[Vec<Scen
     }
 }
 
+/// The march of one view by screen tiles (the frame's) against each pixel asking the BVH,
+/// on the same filled scene.
+#[derive(Serialize)]
+struct MarchRow {
+    scene: String,
+    /// Step in voxels.
+    step: f32,
+    /// Pixels that see a box.
+    covered: usize,
+    /// Median ms of the frame's march (tiles).
+    tiles_ms: f64,
+    /// Median ms with each pixel's candidates from the BVH.
+    bvh_ms: f64,
+    /// Pixels whose RGBA or depth differ between the two (bits).
+    pixels_differ: usize,
+    pixels: usize,
+}
+
+/// Time [`crate::mvp::march::march`] against [`crate::mvp::march::march_by_bvh`] on the
+/// scene `r` marched last, at `step` voxels (`base` is the step it was filled at).
+fn march_against_bvh(label: &str, r: &Renderer, cam: &Camera, base: f32, step: f32, frames: usize) -> MarchRow {
+    use crate::mvp::march::{march, march_by_bvh, MarchParams};
+    let (scene, p) = r.march_scene();
+    let params = MarchParams { step: p.step / base * step, t_min: p.t_min };
+    let (mut a, mut b) = (Image::default(), Image::default());
+    let time = |f: &dyn Fn(&mut Image), img: &mut Image| {
+        let mut ts: Vec<f64> = (0..frames + 1)
+            .map(|_| {
+                let t0 = Instant::now();
+                f(img);
+                t0.elapsed().as_secs_f64() * 1e3
+            })
+            .skip(1)
+            .collect();
+        median(&mut ts)
+    };
+    let tiles_ms = time(&|img| march(scene, cam, &params, img), &mut a);
+    let bvh_ms = time(&|img| march_by_bvh(scene, cam, &params, img), &mut b);
+    let same = |i: usize| {
+        a.rgba[i].map(f32::to_bits) == b.rgba[i].map(f32::to_bits) && a.depth[i].to_bits() == b.depth[i].to_bits()
+    };
+    MarchRow {
+        scene: label.into(),
+        step,
+        covered: a.rgba.iter().filter(|c| c[3] > 0.0).count(),
+        tiles_ms,
+        bvh_ms,
+        pixels_differ: (0..a.rgba.len()).filter(|&i| !same(i)).count(),
+        pixels: a.rgba.len(),
+    }
+}
+
 /// One visibility mode computed by projection (the frame's method) and ray by ray with
 /// obvhs (the reference), on the same scene and rays.
 #[derive(Serialize)]
@@ -509,6 +563,7 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         frames,
         stages: Vec::new(),
         visibility: Vec::new(),
+        march: Vec::new(),
         whole: Vec::new(),
         knobs: Vec::new(),
         reference: Vec::new(),
@@ -534,6 +589,9 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         row.median_ms.insert("tonemap".into(), tone * 1e3);
         row.total_ms += tone * 1e3;
         report.stages.push(row);
+        for step in [0.5, 1.0] {
+            report.march.push(march_against_bvh(label, &r, cam, Knobs::default().step, step, frames));
+        }
     }
     // The same scene with the per-session caches on: a static hand re-marches only.
     {
@@ -784,6 +842,23 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
             v.traced_ms,
             v.traced_ms / v.ours_ms,
             format!("{}/{}", v.bits_differ, v.bits)
+        );
+    }
+    println!("\nthe march by screen tiles (the frame's) against each pixel asking the BVH, same scene and rays:");
+    println!(
+        "{:<11}{:>7}{:>9}{:>10}{:>9}{:>10}{:>15}",
+        "scene", "step", "covered", "tiles ms", "bvh ms", "bvh/tiles", "pixels diff"
+    );
+    for m in &report.march {
+        println!(
+            "{:<11}{:>7}{:>9}{:>10.2}{:>9.2}{:>10.1}{:>15}",
+            m.scene,
+            m.step,
+            m.covered,
+            m.tiles_ms,
+            m.bvh_ms,
+            m.bvh_ms / m.tiles_ms,
+            format!("{}/{}", m.pixels_differ, m.pixels)
         );
     }
     println!(

@@ -94,6 +94,8 @@ pub struct Renderer {
     tone: crate::encode::ToneMap,
     /// Rays traced in the last frame.
     pub rays: u64,
+    /// The last marched view's march parameters (its scene is `march.scene`).
+    march_params: MarchParams,
 }
 
 impl Renderer {
@@ -113,6 +115,7 @@ impl Renderer {
             last_idx: Vec::new(),
             tone: Default::default(),
             rays: 0,
+            march_params: MarchParams { step: 0.0, t_min: 0.0 },
         }
     }
 
@@ -355,6 +358,7 @@ impl Renderer {
             let voxel_size = fill_march_scene(&self.prepared, &st.idx, &posed, &colour, cull, &mut self.march);
             let params = MarchParams { step: m.step * voxel_size, t_min: m.t_min };
             march(&self.march.scene, camera, &params, &mut out);
+            self.march_params = params;
             if v == 0 {
                 self.image = out;
             } else {
@@ -363,6 +367,12 @@ impl Renderer {
             self.views_marched = self.views_marched.max(v + 1);
             total.march += s6.elapsed().as_secs_f64();
         }
+    }
+
+    /// The last marched view's filled scene and march parameters (`relit bench` times the
+    /// march on them alone).
+    pub fn march_scene(&self) -> (&crate::mvp::march::MarchScene, MarchParams) {
+        (&self.march.scene, self.march_params)
     }
 
     /// The marched image of view `v` of the last frame.

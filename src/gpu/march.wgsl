@@ -1,7 +1,8 @@
 // Front-to-back ray marching of the posed primitives; the GPU mirror of `mvp::march::march`
 // with the trilinear RGB shader. Candidate primitives along each ray come from a binary BVH
 // over their occupied world bounds (built on the CPU by obvhs, uploaded), refined by the
-// exact slab test in each primitive's frame; then the same fixed-step walk as the CPU:
+// exact slab test in each primitive's frame and kept in the CPU's order (the CPU finds the
+// same intervals through screen tiles); then the same fixed-step walk as the CPU:
 // steps shortened to land on box boundaries, densities of overlapping boxes added, colour
 // their density-weighted mean, early exit below `t_min`. One invocation per pixel.
 
@@ -114,6 +115,12 @@ fn sample(p: Prim, l: vec3<f32>) -> vec4<f32> {
     return acc;
 }
 
+// Whether the interval entered at `ta` of primitive `ia` comes before the one entered at `tb`
+// of `ib`: by entry, then by primitive (`mvp::march::before`).
+fn before(ta: f32, ia: u32, tb: f32, ib: u32) -> bool {
+    return ta < tb || (ta == tb && ia < ib);
+}
+
 // What one ray gathers: premultiplied colour and alpha, and the distance where opacity
 // reached ½ (0 if it never did).
 struct MarchOut {
@@ -154,10 +161,18 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
                 let mx = max(a, b);
                 let t0 = max(max(max(mn.x, mn.y), mn.z), 0.0);
                 let t1 = min(min(mx.x, mx.y), mx.z);
-                if t1 > t0 && n < MAX_INTERVALS {
-                    // Insertion by entry distance.
+                // Insertion by (entry, primitive), the CPU's order; a full list drops its
+                // last interval for a nearer one (`mvp::march::keep`).
+                var take = t1 > t0;
+                if take && n == MAX_INTERVALS {
+                    take = before(t0, pi, t0s[n - 1u], ids[n - 1u]);
+                    if take {
+                        n -= 1u;
+                    }
+                }
+                if take {
                     var j = n;
-                    while j > 0u && t0s[j - 1u] > t0 {
+                    while j > 0u && before(t0, pi, t0s[j - 1u], ids[j - 1u]) {
                         t0s[j] = t0s[j - 1u];
                         t1s[j] = t1s[j - 1u];
                         ids[j] = ids[j - 1u];

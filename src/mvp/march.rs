@@ -1,10 +1,20 @@
-//! Front-to-back ray marching of the posed primitives (MVP). Candidate primitives along each
-//! ray come from a BVH over their world bounds (obvhs CwBvh, any-hit traversal), refined by
-//! an exact ray/box slab test in each primitive's frame. Samples are taken at a fixed world
-//! step, shortened to land exactly on box boundaries; at each sample the densities of all
-//! boxes containing it add up (union of overlapping primitives) and colour is their
-//! density-weighted mean. Compositing stops once transmittance falls below `t_min`.
+//! Front-to-back ray marching of the posed primitives (MVP). Candidate primitives along a
+//! ray are refined by an exact ray/box slab test in each primitive's frame. Samples are taken
+//! at a fixed world step, shortened to land exactly on box boundaries; at each sample the
+//! densities of all boxes containing it add up (union of overlapping primitives) and colour
+//! is their density-weighted mean. Compositing stops once transmittance falls below `t_min`.
 //! Output: premultiplied linear RGBA and the view depth where opacity first reaches ½.
+//!
+//! **Where the candidates come from.** A ray from anywhere ([`march_ray`], [`march_with`]:
+//! shadow rays, training's linear maps) asks a BVH over the boxes' world bounds (obvhs CwBvh,
+//! any-hit traversal). A camera's image ([`march`]) shares one origin across its pixels, so
+//! each box is projected once per view instead: its eight corners give the screen rectangle
+//! it can cover, the boxes are binned into [`TILE`]² pixel tiles, and a pixel tests the boxes
+//! of its tile. The slab test's ray-independent half (the camera in the box's frame) is
+//! computed once per box. Both give a ray the same intervals, kept and ordered by (entry,
+//! primitive), so a pixel of [`march`] equals [`march_ray`] on its ray to the bit (tested);
+//! at 256² the tiles take the candidate search from most of the march's time to a small part
+//! of it (`relit bench`, the march stage).
 
 use crate::camera::Camera;
 use crate::subject::primitives::PrimitivePose;
@@ -13,8 +23,11 @@ use obvhs::{aabb::Aabb, cwbvh::CwBvh, ray::Ray, BvhBuildParams};
 use rayon::prelude::*;
 use std::time::Duration;
 
-/// Most boxes one ray may cross; the rest (farthest by entry) are ignored and counted.
+/// Most boxes one ray may cross; beyond it the farthest by (entry, primitive) are ignored.
 pub const MAX_INTERVALS: usize = 48;
+
+/// Pixels per side of the screen tiles a camera's march bins the boxes into.
+pub const TILE: usize = 8;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MarchParams {
@@ -239,23 +252,68 @@ pub fn march_with<S: Shader>(
         let pi = bvh.primitive_indices[id];
         let p = &scene.prims[pi as usize];
         let o = p.inv * (origin - p.center);
-        let d = p.inv * dir;
-        // Slab test against the occupied part of [−1, 1]³ in local space.
-        let inv_d = d.recip();
-        let a = (p.lo - o) * inv_d;
-        let b = (p.hi - o) * inv_d;
-        let t0 = a.min(b).max_element().max(0.0);
-        let t1 = a.max(b).min_element();
-        if t1 > t0 && n < MAX_INTERVALS {
-            iv[n] = Interval { t0, t1, prim: pi };
-            n += 1;
+        if let Some((t0, t1)) = slab(p, p.lo - o, p.hi - o, dir) {
+            keep(&mut iv, &mut n, Interval { t0, t1, prim: pi });
         }
     });
+    walk(scene, origin, dir, params, &mut iv[..n], shader)
+}
+
+/// The slab test against the occupied part of a box in its local frame, given that part's
+/// corners relative to the ray's origin there (`lo − o`, `hi − o`): the ray's (entry, exit)
+/// distances if it crosses that part ahead of its origin.
+#[inline(always)]
+fn slab(p: &MarchPrim, lo_o: Vec3A, hi_o: Vec3A, dir: Vec3A) -> Option<(f32, f32)> {
+    let d = p.inv * dir;
+    let inv_d = d.recip();
+    let a = lo_o * inv_d;
+    let b = hi_o * inv_d;
+    let t0 = a.min(b).max_element().max(0.0);
+    let t1 = a.max(b).min_element();
+    (t1 > t0).then_some((t0, t1))
+}
+
+/// Whether interval `a` comes before `b`: by entry, then by primitive (the order the walk
+/// takes them in, whatever order they were found in).
+#[inline(always)]
+fn before(a: &Interval, b: &Interval) -> bool {
+    a.t0 < b.t0 || (a.t0 == b.t0 && a.prim < b.prim)
+}
+
+/// Add `it` to the `n` intervals found so far, keeping the [`MAX_INTERVALS`] first by
+/// [`before`] (a full list drops its last one for a nearer interval).
+#[inline(always)]
+fn keep(iv: &mut [Interval; MAX_INTERVALS], n: &mut usize, it: Interval) {
+    if *n < MAX_INTERVALS {
+        iv[*n] = it;
+        *n += 1;
+        return;
+    }
+    let mut last = 0;
+    for k in 1..MAX_INTERVALS {
+        if before(&iv[last], &iv[k]) {
+            last = k;
+        }
+    }
+    if before(&it, &iv[last]) {
+        iv[last] = it;
+    }
+}
+
+/// The walk along one ray through its intervals (in any order; sorted here).
+fn walk<S: Shader>(
+    scene: &MarchScene,
+    origin: Vec3A,
+    dir: Vec3A,
+    params: &MarchParams,
+    iv: &mut [Interval],
+    shader: &mut S,
+) -> (f32, f32) {
+    let n = iv.len();
     if n == 0 {
         return (0.0, 0.0);
     }
-    let iv = &mut iv[..n];
-    iv.sort_unstable_by(|a, b| a.t0.total_cmp(&b.t0));
+    iv.sort_unstable_by(|a, b| a.t0.total_cmp(&b.t0).then(a.prim.cmp(&b.prim)));
     let mut t = iv[0].t0;
     let mut trans = 1.0f32;
     let mut depth = 0.0f32;
@@ -331,8 +389,9 @@ pub fn march_with<S: Shader>(
     (1.0 - trans, depth)
 }
 
-/// March every pixel of `camera` into `out` (rows in parallel).
-pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mut Image) {
+/// [`march`] with each pixel's candidates from the BVH ([`march_ray`]) instead of the view's
+/// tiles: the same image, to the bit; `relit bench` times the two against each other.
+pub fn march_by_bvh(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mut Image) {
     let (w, h) = (camera.width as usize, camera.height as usize);
     out.resize(w, h);
     let fwd = -camera.world_from_cam.matrix3.z_axis;
@@ -341,6 +400,120 @@ pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mu
             let (o, d) = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
             let (c, t) = march_ray(scene, o, d, params);
             rgba[x] = c;
+            depth[x] = if t > 0.0 { t * d.dot(fwd) } else { 0.0 };
+        }
+    });
+}
+
+/// The boxes of one view binned by the screen tiles they can cover (see the module docs).
+struct ViewBins {
+    tiles_x: usize,
+    /// Per tile (row-major), its boxes' range in `items`; tiles + 1 entries.
+    start: Vec<u32>,
+    /// Box indices, ascending within each tile.
+    items: Vec<u32>,
+    /// Per box, the occupied part's corners relative to the camera in the box's frame.
+    rel: Vec<[Vec3A; 2]>,
+}
+
+impl ViewBins {
+    fn new(scene: &MarchScene, camera: &Camera) -> ViewBins {
+        let (w, h) = (camera.width as usize, camera.height as usize);
+        let (tiles_x, tiles_y) = (w.div_ceil(TILE), h.div_ceil(TILE));
+        let origin = camera.world_from_cam.translation;
+        let cam_from_world = camera.world_from_cam.inverse();
+        let mut rel = Vec::with_capacity(scene.prims.len());
+        // Each box's tile rectangle [x0, x1] × [y0, y1] (inclusive).
+        let mut rects = Vec::with_capacity(scene.prims.len());
+        for p in &scene.prims {
+            let o = p.inv * (origin - p.center);
+            rel.push([p.lo - o, p.hi - o]);
+            rects.push(tile_rect(p, camera, &cam_from_world, tiles_x, tiles_y));
+        }
+        let tiles = tiles_x * tiles_y;
+        let mut start = vec![0u32; tiles + 1];
+        for &[x0, x1, y0, y1] in &rects {
+            for ty in y0..=y1 {
+                for tx in x0..=x1 {
+                    start[ty * tiles_x + tx + 1] += 1;
+                }
+            }
+        }
+        for t in 0..tiles {
+            start[t + 1] += start[t];
+        }
+        let mut at: Vec<u32> = start[..tiles].to_vec();
+        let mut items = vec![0u32; start[tiles] as usize];
+        for (pi, &[x0, x1, y0, y1]) in rects.iter().enumerate() {
+            for ty in y0..=y1 {
+                for tx in x0..=x1 {
+                    let c = &mut at[ty * tiles_x + tx];
+                    items[*c as usize] = pi as u32;
+                    *c += 1;
+                }
+            }
+        }
+        ViewBins { tiles_x, start, items, rel }
+    }
+}
+
+/// The tiles (x0, x1, y0, y1, inclusive) whose pixel centres' rays can cross the occupied
+/// part of `p`: the bounds of its eight corners projected, widened by a pixel; every tile
+/// where a corner lies at or behind the camera's plane.
+fn tile_rect(p: &MarchPrim, camera: &Camera, cam_from_world: &glam::Affine3A, tx: usize, ty: usize) -> [usize; 4] {
+    let all = [0, tx - 1, 0, ty - 1];
+    let local_to_world = p.inv.inverse();
+    let (mut u0, mut u1, mut v0, mut v1) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+    for k in 0..8 {
+        let l = Vec3A::new(
+            if k & 1 == 0 { p.lo.x } else { p.hi.x },
+            if k & 2 == 0 { p.lo.y } else { p.hi.y },
+            if k & 4 == 0 { p.lo.z } else { p.hi.z },
+        );
+        let c = cam_from_world.transform_point3a(p.center + local_to_world * l);
+        if !(c.z < -1e-6) {
+            return all;
+        }
+        let (u, v) = (camera.cx + camera.fx * c.x / -c.z, camera.cy - camera.fy * c.y / -c.z);
+        (u0, u1, v0, v1) = (u0.min(u), u1.max(u), v0.min(v), v1.max(v));
+    }
+    if !(u0.is_finite() && u1.is_finite() && v0.is_finite() && v1.is_finite()) {
+        return all;
+    }
+    // Pixel x's centre is x + 0.5: the pixels within a pixel of [u0, u1].
+    let (w, h) = (camera.width as f32, camera.height as f32);
+    if u1 < -1.0 || v1 < -1.0 || u0 > w + 1.0 || v0 > h + 1.0 {
+        return [1, 0, 1, 0]; // an empty range: no tile
+    }
+    let px = |u: f32, n: f32| (u - 0.5).clamp(0.0, n - 1.0) as usize;
+    let (x0, x1) = (px(u0 - 1.0, w) / TILE, px(u1 + 1.0, w) / TILE);
+    let (y0, y1) = (px(v0 - 1.0, h) / TILE, px(v1 + 1.0, h) / TILE);
+    [x0, x1.min(tx - 1), y0, y1.min(ty - 1)]
+}
+
+/// March every pixel of `camera` into `out` (rows in parallel), the candidates from the
+/// view's tiles (see the module docs).
+pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mut Image) {
+    let (w, h) = (camera.width as usize, camera.height as usize);
+    out.resize(w, h);
+    let fwd = -camera.world_from_cam.matrix3.z_axis;
+    let bins = ViewBins::new(scene, camera);
+    out.rgba.par_chunks_mut(w).zip(out.depth.par_chunks_mut(w)).enumerate().for_each(|(y, (rgba, depth))| {
+        let mut iv = [Interval { t0: 0.0, t1: 0.0, prim: 0 }; MAX_INTERVALS];
+        let row = (y / TILE) * bins.tiles_x;
+        for x in 0..w {
+            let (o, d) = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let t = row + x / TILE;
+            let mut n = 0usize;
+            for &pi in &bins.items[bins.start[t] as usize..bins.start[t + 1] as usize] {
+                let [lo_o, hi_o] = bins.rel[pi as usize];
+                if let Some((t0, t1)) = slab(&scene.prims[pi as usize], lo_o, hi_o, d) {
+                    keep(&mut iv, &mut n, Interval { t0, t1, prim: pi });
+                }
+            }
+            let mut rgb = Rgb([0.0; 3]);
+            let (alpha, t) = walk(scene, o, d, params, &mut iv[..n], &mut rgb);
+            rgba[x] = [rgb.0[0], rgb.0[1], rgb.0[2], alpha];
             depth[x] = if t > 0.0 { t * d.dot(fwd) } else { 0.0 };
         }
     });
@@ -384,6 +557,138 @@ mod tests {
         let s = slab_scene(10.0, 0.1);
         let (c, t) = march_ray(&s, Vec3A::new(3.0, 0.0, 5.0), Vec3A::NEG_Z, &MarchParams { step: 0.01, t_min: 1e-3 });
         assert_eq!((c, t), ([0.0; 4], 0.0));
+    }
+
+    /// A small deterministic generator (xorshift), values in [0, 1).
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn range(&mut self, lo: f32, hi: f32) -> f32 {
+            lo + (hi - lo) * self.f()
+        }
+    }
+
+    /// Random rotated boxes with random voxels (a quarter of them empty) and random occupied
+    /// sub-boxes; then `stack` boxes threaded on the z axis (more than a ray may keep), and a
+    /// large box around the point (0, 0, 0.3).
+    fn random_scene(rng: &mut Rng, boxes: usize, stack: usize) -> (MarchScene, Vec<(PrimitivePose, u32, [Vec3A; 2])>) {
+        let voxels = [4usize, 4, 4];
+        let per = 64;
+        let mut s = MarchScene::new(voxels);
+        let mut poses = Vec::new();
+        let mut push = |rng: &mut Rng, s: &mut MarchScene, center: Vec3A, half: Vec3A, sub: bool| {
+            let axis =
+                Vec3A::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)).normalize_or(Vec3A::Z);
+            let rotation = Mat3::from_axis_angle(axis.into(), rng.range(0.0, 6.28));
+            let (lo, hi) = if sub {
+                let a = Vec3A::new(rng.range(-1.0, 0.0), rng.range(-1.0, 0.0), rng.range(-1.0, 0.0));
+                (a, a + Vec3A::new(rng.range(0.3, 1.0), rng.range(0.3, 1.0), rng.range(0.3, 1.0)))
+            } else {
+                (Vec3A::NEG_ONE, Vec3A::ONE)
+            };
+            let offset = (poses.len() * per) as u32;
+            poses.push((PrimitivePose { center, rotation, half }, offset, [lo, hi]));
+            for _ in 0..per {
+                let sigma = if rng.f() < 0.25 { 0.0 } else { rng.range(0.0, 300.0) };
+                s.data.push([rng.f(), rng.f(), rng.f(), sigma]);
+            }
+        };
+        for _ in 0..boxes {
+            let c = Vec3A::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
+            let h = Vec3A::new(rng.range(0.004, 0.04), rng.range(0.004, 0.04), rng.range(0.002, 0.02));
+            push(rng, &mut s, c, h, true);
+        }
+        for k in 0..stack {
+            let c =
+                Vec3A::new(rng.range(-0.002, 0.002), rng.range(-0.002, 0.002), -0.1 + 0.2 * k as f32 / stack as f32);
+            push(rng, &mut s, c, Vec3A::new(0.01, 0.01, 0.003), false);
+        }
+        push(rng, &mut s, Vec3A::new(0.0, 0.0, 0.3), Vec3A::splat(0.05), false);
+        s.set_prims(poses.clone().into_iter());
+        (s, poses)
+    }
+
+    /// A camera's march (candidates from its screen tiles) equals `march_ray` (candidates from
+    /// the BVH) on every pixel's ray, to the bit: views from outside, from the side, from
+    /// inside a box and with boxes behind the camera, at a size that is not a whole number
+    /// of tiles, with pixels that cross more boxes than a ray keeps.
+    #[test]
+    fn tiles_find_the_boxes_the_bvh_finds() {
+        let mut rng = Rng(0x9e3779b97f4a7c15);
+        let (scene, _) = random_scene(&mut rng, 300, 60);
+        let params = MarchParams { step: 0.002, t_min: 1e-3 };
+        let eyes = [(0.0, 0.0, 0.6), (0.4, 0.2, 0.3), (-0.05, 0.45, -0.2), (0.0, 0.01, 0.3), (0.0, 0.0, 0.05)];
+        let mut crowded = 0;
+        for (k, e) in eyes.into_iter().enumerate() {
+            let eye = glam::Vec3::from(e);
+            let target = if k == 3 { glam::Vec3::new(0.0, 0.0, -1.0) } else { glam::Vec3::ZERO };
+            let cam = Camera::look_at(eye, target, glam::Vec3::Y, 50.0, 61, 44).unwrap();
+            let mut img = Image::default();
+            march(&scene, &cam, &params, &mut img);
+            let fwd = -cam.world_from_cam.matrix3.z_axis;
+            let mut hit = 0;
+            for y in 0..44 {
+                for x in 0..61 {
+                    let (o, d) = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                    let (c, t) = march_ray(&scene, o, d, &params);
+                    let depth = if t > 0.0 { t * d.dot(fwd) } else { 0.0 };
+                    let i = y * 61 + x;
+                    assert_eq!(img.rgba[i].map(f32::to_bits), c.map(f32::to_bits), "view {k} pixel ({x}, {y})");
+                    assert_eq!(img.depth[i].to_bits(), depth.to_bits(), "view {k} pixel ({x}, {y}) depth");
+                    hit += usize::from(c[3] > 0.0);
+                    let boxes = scene
+                        .prims
+                        .iter()
+                        .filter(|p| {
+                            let l = p.inv * (o - p.center);
+                            slab(p, p.lo - l, p.hi - l, d).is_some()
+                        })
+                        .count();
+                    crowded += usize::from(boxes > MAX_INTERVALS);
+                }
+            }
+            assert!(hit > 100, "view {k}: only {hit} pixels see a box");
+        }
+        assert!(crowded > 0, "no ray crossed more than {MAX_INTERVALS} boxes");
+    }
+
+    /// A ray that crosses more boxes than it keeps marches the nearest [`MAX_INTERVALS`] by
+    /// entry: the same as a scene of only those boxes.
+    #[test]
+    fn a_crowded_ray_keeps_its_nearest_boxes() {
+        let mut rng = Rng(7);
+        let (scene, poses) = random_scene(&mut rng, 0, 70);
+        let params = MarchParams { step: 0.001, t_min: 0.0 };
+        let (o, d) = (Vec3A::new(0.0, 0.0, 0.2), Vec3A::NEG_Z);
+        let mut entries: Vec<(f32, usize)> = scene
+            .prims
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let l = p.inv * (o - p.center);
+                slab(p, p.lo - l, p.hi - l, d).map(|(t0, _)| (t0, i))
+            })
+            .collect();
+        assert!(entries.len() > MAX_INTERVALS + 10, "{} boxes on the ray", entries.len());
+        entries.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut kept: Vec<usize> = entries[..MAX_INTERVALS].iter().map(|e| e.1).collect();
+        kept.sort();
+        let mut near = MarchScene::new(scene.voxels);
+        let mut sub = Vec::new();
+        for &i in &kept {
+            let (pose, offset, b) = poses[i];
+            sub.push((pose, near.data.len() as u32, b));
+            near.data.extend_from_slice(&scene.data[offset as usize..offset as usize + 64]);
+        }
+        near.set_prims(sub.into_iter());
+        let all = march_ray(&scene, o, d, &params);
+        assert!(all.0[3] > 0.0);
+        assert_eq!(all, march_ray(&near, o, d, &params));
     }
 
     #[test]
