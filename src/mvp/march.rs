@@ -21,6 +21,7 @@ use crate::subject::primitives::PrimitivePose;
 use glam::{Mat3A, Vec3A};
 use obvhs::{aabb::Aabb, cwbvh::CwBvh, ray::Ray, BvhBuildParams};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use std::time::Duration;
 
 /// Most boxes one ray may cross; beyond it the farthest by (entry, primitive) are ignored.
@@ -72,17 +73,19 @@ pub struct MarchScene {
     pub prims: Vec<MarchPrim>,
     /// (r, g, b, σ) per voxel, σ in 1/m of world space.
     pub data: Vec<[f32; 4]>,
-    pub bvh: Option<CwBvh>,
+    /// The BVH over `aabbs`, built when a ray from anywhere first asks for it (a camera's
+    /// march uses screen tiles instead and never does).
+    bvh: OnceLock<Option<CwBvh>>,
     aabbs: Vec<Aabb>,
 }
 
 impl MarchScene {
     pub fn new(voxels: [usize; 3]) -> MarchScene {
-        MarchScene { voxels, prims: Vec::new(), data: Vec::new(), bvh: None, aabbs: Vec::new() }
+        MarchScene { voxels, prims: Vec::new(), data: Vec::new(), bvh: OnceLock::new(), aabbs: Vec::new() }
     }
 
-    /// Set the primitives (poses, voxel offsets, occupied local bounds) and build the BVH
-    /// over their occupied world bounds.
+    /// Set the primitives (poses, voxel offsets, occupied local bounds) and their occupied
+    /// world bounds (the BVH over them is built when first needed).
     pub fn set_prims(&mut self, poses: impl Iterator<Item = (PrimitivePose, u32, [Vec3A; 2])>) {
         self.prims.clear();
         self.aabbs.clear();
@@ -91,12 +94,19 @@ impl MarchScene {
             self.prims.push(m);
             self.aabbs.push(aabb);
         }
-        self.bvh = if self.aabbs.is_empty() {
-            None
-        } else {
-            let mut dt = Duration::ZERO;
-            Some(obvhs::cwbvh::builder::build_cwbvh(&self.aabbs, BvhBuildParams::very_fast_build(), &mut dt))
-        };
+        self.bvh = OnceLock::new();
+    }
+
+    /// The BVH over the occupied world bounds (built on first use; `None` without boxes).
+    fn bvh(&self) -> Option<&CwBvh> {
+        self.bvh
+            .get_or_init(|| {
+                (!self.aabbs.is_empty()).then(|| {
+                    let mut dt = Duration::ZERO;
+                    obvhs::cwbvh::builder::build_cwbvh(&self.aabbs, BvhBuildParams::very_fast_build(), &mut dt)
+                })
+            })
+            .as_ref()
     }
 
     /// Trilinear corners of primitive `p` at local coordinates l ∈ [−1, 1]³: voxel indices
@@ -242,7 +252,7 @@ pub fn march_with<S: Shader>(
     params: &MarchParams,
     shader: &mut S,
 ) -> (f32, f32) {
-    let Some(bvh) = &scene.bvh else {
+    let Some(bvh) = scene.bvh() else {
         return (0.0, 0.0);
     };
     let mut iv = [Interval { t0: 0.0, t1: 0.0, prim: 0 }; MAX_INTERVALS];
