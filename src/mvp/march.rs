@@ -481,7 +481,8 @@ fn tile_rect(p: &MarchPrim, camera: &Camera, cam_from_world: &glam::Affine3A, tx
             if k & 4 == 0 { p.lo.z } else { p.hi.z },
         );
         let c = cam_from_world.transform_point3a(p.center + local_to_world * l);
-        if !(c.z < -1e-6) {
+        // At or behind the camera's plane (or not a number): the box may cover any pixel.
+        if c.z.is_nan() || c.z >= -1e-6 {
             return all;
         }
         let (u, v) = (camera.cx + camera.fx * c.x / -c.z, camera.cy - camera.fy * c.y / -c.z);
@@ -594,7 +595,7 @@ mod tests {
         let mut push = |rng: &mut Rng, s: &mut MarchScene, center: Vec3A, half: Vec3A, sub: bool| {
             let axis =
                 Vec3A::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)).normalize_or(Vec3A::Z);
-            let rotation = Mat3::from_axis_angle(axis.into(), rng.range(0.0, 6.28));
+            let rotation = Mat3::from_axis_angle(axis.into(), rng.range(0.0, std::f32::consts::TAU));
             let (lo, hi) = if sub {
                 let a = Vec3A::new(rng.range(-1.0, 0.0), rng.range(-1.0, 0.0), rng.range(-1.0, 0.0));
                 (a, a + Vec3A::new(rng.range(0.3, 1.0), rng.range(0.3, 1.0), rng.range(0.3, 1.0)))
