@@ -16,7 +16,10 @@
 //! without a division; two triangles that share an edge evaluate it from the same two
 //! products, so no ray slips between them. The bounds test makes the bits independent of
 //! the binning: the GPU twin (`gpu/visibility.wgsl`) bins the triangles instead (one
-//! workgroup per direction) and gets the same bits.
+//! workgroup per direction) and gets the same bits. With AVX2 the triangles of a direction
+//! are set up eight at a time (facing, projected corners, bounds, cells: the scalar pass's
+//! operations, in its order) and each tests its rays eight at a time; the bits are the
+//! scalar pass's exactly (tested).
 //!
 //! **Light-facing faces suffice on closed meshes.** A ray that hits anything leaves the last
 //! closed surface it crosses through a face whose outward normal faces along the ray (the
@@ -299,6 +302,16 @@ pub struct Tracer {
     /// Triangles indexing `pos`, hand after hand, and their (unnormalised) normals.
     tris: Vec<[u32; 3]>,
     normals: Vec<Vec3A>,
+    /// The same apart (corner by corner, axis by axis), for the vector setup.
+    ti: Vec<u32>,
+    tj: Vec<u32>,
+    tk: Vec<u32>,
+    nx: Vec<f32>,
+    ny: Vec<f32>,
+    nz: Vec<f32>,
+    /// Tests only: every direction through the scalar path.
+    #[cfg(test)]
+    scalar_only: bool,
     /// Each hand's triangle range and facing.
     ranges: Vec<(std::ops::Range<usize>, Facing)>,
     /// Width of a binning cell (metres).
@@ -521,10 +534,17 @@ impl DirScratch {
             sz: &self.sz,
             start: &self.start,
             nx: self.nx,
+            ny: self.ny,
+            inv,
+            inv_y,
             bounds: [x0, x1, y0, y1],
         };
+        #[cfg(test)]
+        let simd = !tr.scalar_only;
+        #[cfg(not(test))]
+        let simd = true;
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if simd && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked just above).
             unsafe { splat.run_avx2(&mut self.hit) };
             return;
@@ -548,7 +568,11 @@ struct Splat<'a> {
     sy: &'a [f32],
     sz: &'a [f32],
     start: &'a [u32],
+    /// The grid: cells along x and y, and cells per metre along each.
     nx: usize,
+    ny: usize,
+    inv: f32,
+    inv_y: f32,
     /// The rays' (x, y) bounds: x0, x1, y0, y1.
     bounds: [f32; 4],
 }
@@ -636,43 +660,153 @@ impl Splat<'_> {
     /// Every triangle that can stop a ray, against the rays in the cells its bounds span.
     #[inline(always)]
     fn run<R: RowTest>(&self, hit: &mut [u32]) {
-        let (xs, ys, zs, gx, gy) = (self.xs, self.ys, self.zs, self.gx, self.gy);
-        let [x0, x1, y0, y1] = self.bounds;
-        let d = self.d;
         for (range, facing) in &self.tr.ranges {
-            for (t, nrm) in self.tr.tris[range.clone()].iter().zip(&self.tr.normals[range.clone()]) {
-                let s = dot(*nrm, d);
-                let keep = match facing {
-                    Facing::Outward => s > 0.0,
-                    Facing::Inward => s < 0.0,
-                    Facing::Open => s != 0.0,
-                };
-                if !keep {
-                    continue;
-                }
-                let [i, j, k] = t.map(|v| v as usize);
-                // Counter-clockwise in (a, b): the side the light sees first.
-                let (j, k) = if s > 0.0 { (j, k) } else { (k, j) };
-                let p = Projected::new([xs[i], ys[i], zs[i], xs[j], ys[j], zs[j], xs[k], ys[k], zs[k]]);
-                if p.hi[0] < x0 || p.lo[0] > x1 || p.hi[1] < y0 || p.lo[1] > y1 {
-                    continue;
-                }
-                let (i0, i1) = (gx[i].min(gx[j]).min(gx[k]) as usize, gx[i].max(gx[j]).max(gx[k]) as usize);
-                let (j0, j1) = (gy[i].min(gy[j]).min(gy[k]) as usize, gy[i].max(gy[j]).max(gy[k]) as usize);
-                for cj in j0..=j1 {
-                    let row = cj * self.nx;
-                    let (r0, r1) = (self.start[row + i0] as usize, self.start[row + i1 + 1] as usize);
-                    R::row(&p, self, hit, r0, r1);
-                }
+            for t in range.clone() {
+                self.triangle::<R>(t, *facing, hit);
             }
         }
     }
 
-    /// [`Splat::run`] compiled for AVX2, eight rays a test.
+    /// Triangle `t` (of a hand facing `facing`), if it can stop a ray, against the rays in
+    /// the cells its bounds span.
+    #[inline(always)]
+    fn triangle<R: RowTest>(&self, t: usize, facing: Facing, hit: &mut [u32]) {
+        let (xs, ys, zs, gx, gy) = (self.xs, self.ys, self.zs, self.gx, self.gy);
+        let [x0, x1, y0, y1] = self.bounds;
+        let s = dot(self.tr.normals[t], self.d);
+        let keep = match facing {
+            Facing::Outward => s > 0.0,
+            Facing::Inward => s < 0.0,
+            Facing::Open => s != 0.0,
+        };
+        if !keep {
+            return;
+        }
+        let [i, j, k] = self.tr.tris[t].map(|v| v as usize);
+        // Counter-clockwise in (a, b): the side the light sees first.
+        let (j, k) = if s > 0.0 { (j, k) } else { (k, j) };
+        let p = Projected::new([xs[i], ys[i], zs[i], xs[j], ys[j], zs[j], xs[k], ys[k], zs[k]]);
+        if p.hi[0] < x0 || p.lo[0] > x1 || p.hi[1] < y0 || p.lo[1] > y1 {
+            return;
+        }
+        let (i0, i1) = (gx[i].min(gx[j]).min(gx[k]) as usize, gx[i].max(gx[j]).max(gx[k]) as usize);
+        let (j0, j1) = (gy[i].min(gy[j]).min(gy[k]) as usize, gy[i].max(gy[j]).max(gy[k]) as usize);
+        self.rows::<R>(&p, [i0, i1, j0, j1], hit);
+    }
+
+    /// The rays of cells [i0, i1] × [j0, j1] against `p`.
+    #[inline(always)]
+    fn rows<R: RowTest>(&self, p: &Projected, [i0, i1, j0, j1]: [usize; 4], hit: &mut [u32]) {
+        for cj in j0..=j1 {
+            let row = cj * self.nx;
+            let (r0, r1) = (self.start[row + i0] as usize, self.start[row + i1 + 1] as usize);
+            R::row(p, self, hit, r0, r1);
+        }
+    }
+
+    /// [`Splat::run`] compiled for AVX2: eight rays a test, and the triangles set up eight at
+    /// a time (facing, projected corners, bounds and cells, the same operations in the same
+    /// order as [`Splat::triangle`], so the same triangles reach the same rows).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&self, hit: &mut [u32]) {
-        self.run::<Avx2>(hit)
+        use std::arch::x86_64::*;
+        let tr = self.tr;
+        let [x0, x1, y0, y1] = self.bounds;
+        let (mx, my) = ((self.nx - 1) as f32, (self.ny - 1) as f32);
+        let (inv, inv_y) = (self.inv, self.inv_y);
+        // SAFETY: AVX2 is present (the caller checked); every gather reads an index of a
+        // triangle corner, which `set_scene` made an index into the projected vertices, and
+        // every plain load reads 8 triangles below `range.end` ≤ the SoA arrays' length.
+        unsafe {
+            let v = _mm256_set1_ps;
+            let (dx, dy, dz) = (v(self.d.x), v(self.d.y), v(self.d.z));
+            let zero = _mm256_setzero_ps();
+            let (bx0, bx1, by0, by1) = (v(x0), v(x1), v(y0), v(y1));
+            let (vinv, vinv_y, vmx, vmy) = (v(inv), v(inv_y), v(mx), v(my));
+            let (xs, ys, zs) = (self.xs.as_ptr(), self.ys.as_ptr(), self.zs.as_ptr());
+            let lane = |a: __m256| -> [f32; 8] { std::mem::transmute(a) };
+            let ilane = |a: __m256i| -> [i32; 8] { std::mem::transmute(a) };
+            for (range, facing) in &tr.ranges {
+                let mut t = range.start;
+                while t + 8 <= range.end {
+                    let ld = |a: &[f32]| _mm256_loadu_ps(a.as_ptr().add(t));
+                    let li = |a: &[u32]| _mm256_loadu_si256(a.as_ptr().add(t) as *const __m256i);
+                    // s = n·d, as `dot` sums it.
+                    let s = _mm256_add_ps(
+                        _mm256_add_ps(_mm256_mul_ps(ld(&tr.nx), dx), _mm256_mul_ps(ld(&tr.ny), dy)),
+                        _mm256_mul_ps(ld(&tr.nz), dz),
+                    );
+                    let pos = _mm256_cmp_ps::<_CMP_GT_OQ>(s, zero);
+                    let keep = match facing {
+                        Facing::Outward => pos,
+                        Facing::Inward => _mm256_cmp_ps::<_CMP_LT_OQ>(s, zero),
+                        Facing::Open => _mm256_cmp_ps::<_CMP_NEQ_UQ>(s, zero),
+                    };
+                    if _mm256_movemask_ps(keep) == 0 {
+                        t += 8;
+                        continue;
+                    }
+                    let (vi, vj0, vk0) = (li(&tr.ti), li(&tr.tj), li(&tr.tk));
+                    // Counter-clockwise in (a, b): j and k swap where s ≤ 0.
+                    let pm = _mm256_castps_si256(pos);
+                    let vj = _mm256_blendv_epi8(vk0, vj0, pm);
+                    let vk = _mm256_blendv_epi8(vj0, vk0, pm);
+                    let g = |p: *const f32, ix: __m256i| _mm256_i32gather_ps::<4>(p, ix);
+                    let (ax, ay, az) = (g(xs, vi), g(ys, vi), g(zs, vi));
+                    let (bxv, byv, bzv) = (g(xs, vj), g(ys, vj), g(zs, vj));
+                    let (cxv, cyv, czv) = (g(xs, vk), g(ys, vk), g(zs, vk));
+                    // `Projected::new`: min and max as `lo` and `hi` take them.
+                    let lx = _mm256_min_ps(_mm256_min_ps(ax, bxv), cxv);
+                    let ly = _mm256_min_ps(_mm256_min_ps(ay, byv), cyv);
+                    let hx = _mm256_max_ps(_mm256_max_ps(ax, bxv), cxv);
+                    let hy = _mm256_max_ps(_mm256_max_ps(ay, byv), cyv);
+                    let top = _mm256_max_ps(_mm256_max_ps(az, bzv), czv);
+                    let out = _mm256_or_ps(
+                        _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(hx, bx0), _mm256_cmp_ps::<_CMP_GT_OQ>(lx, bx1)),
+                        _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(hy, by0), _mm256_cmp_ps::<_CMP_GT_OQ>(ly, by1)),
+                    );
+                    let mut live = _mm256_movemask_ps(_mm256_andnot_ps(out, keep)) as u32;
+                    if live == 0 {
+                        t += 8;
+                        continue;
+                    }
+                    // Each corner's cell, as `trace` computes gx and gy.
+                    let cell = |c: __m256, o: __m256, iv: __m256, m: __m256| {
+                        _mm256_cvttps_epi32(_mm256_min_ps(
+                            _mm256_max_ps(_mm256_mul_ps(_mm256_sub_ps(c, o), iv), zero),
+                            m,
+                        ))
+                    };
+                    let (gxa, gxb, gxc) =
+                        (cell(ax, bx0, vinv, vmx), cell(bxv, bx0, vinv, vmx), cell(cxv, bx0, vinv, vmx));
+                    let (gya, gyb, gyc) =
+                        (cell(ay, by0, vinv_y, vmy), cell(byv, by0, vinv_y, vmy), cell(cyv, by0, vinv_y, vmy));
+                    let i0 = ilane(_mm256_min_epi32(_mm256_min_epi32(gxa, gxb), gxc));
+                    let i1 = ilane(_mm256_max_epi32(_mm256_max_epi32(gxa, gxb), gxc));
+                    let j0 = ilane(_mm256_min_epi32(_mm256_min_epi32(gya, gyb), gyc));
+                    let j1 = ilane(_mm256_max_epi32(_mm256_max_epi32(gya, gyb), gyc));
+                    let c = [ax, ay, az, bxv, byv, bzv, cxv, cyv, czv].map(lane);
+                    let (lx, ly, hx, hy, top) = (lane(lx), lane(ly), lane(hx), lane(hy), lane(top));
+                    while live != 0 {
+                        let l = live.trailing_zeros() as usize;
+                        live &= live - 1;
+                        let p = Projected {
+                            c: std::array::from_fn(|q| c[q][l]),
+                            lo: [lx[l], ly[l]],
+                            hi: [hx[l], hy[l]],
+                            top: top[l],
+                        };
+                        let cells = [i0[l], i1[l], j0[l], j1[l]].map(|x| x as usize);
+                        self.rows::<Avx2>(&p, cells, hit);
+                    }
+                    t += 8;
+                }
+                for t in t..range.end {
+                    self.triangle::<Avx2>(t, *facing, hit);
+                }
+            }
+        }
     }
 }
 
@@ -685,6 +819,12 @@ impl Tracer {
         self.tris.clear();
         self.normals.clear();
         self.ranges.clear();
+        for v in [&mut self.ti, &mut self.tj, &mut self.tk] {
+            v.clear();
+        }
+        for v in [&mut self.nx, &mut self.ny, &mut self.nz] {
+            v.clear();
+        }
         let (mut edge_sum, mut edges) = (0.0f64, 0usize);
         for h in hands {
             let base = self.px.len() as u32;
@@ -694,6 +834,11 @@ impl Tracer {
             self.pz.extend(h.posed.positions.iter().map(|p| p.z));
             self.tris.extend(h.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
             self.ranges.push((first..self.tris.len(), h.facing));
+            for t in &self.tris[first..] {
+                self.ti.push(t[0]);
+                self.tj.push(t[1]);
+                self.tk.push(t[2]);
+            }
             for t in &h.mesh.triangles {
                 let [p, q, r] = t.map(|v| h.posed.positions[v as usize]);
                 self.normals.push(face_normal(p, q, r));
@@ -702,6 +847,11 @@ impl Tracer {
             }
         }
         self.cell = CELL_EDGES * (edge_sum / edges.max(1) as f64) as f32;
+        for n in &self.normals {
+            self.nx.push(n.x);
+            self.ny.push(n.y);
+            self.nz.push(n.z);
+        }
     }
 
     /// Words per direction in `cols`: each hand's vertices rounded up to 64.
@@ -1126,6 +1276,46 @@ mod tests {
             eprintln!("{poses:?}, factor {factor}: {diff} of {traced} bits differ from the rays'");
             assert!(traced > 100_000 / factor / factor, "{poses:?}: {traced} rays");
             assert!((diff as f64) <= 1e-5 * traced as f64, "{poses:?}/{factor}: {diff} of {traced} bits differ");
+        }
+    }
+
+    /// The AVX2 pass (triangles set up eight at a time, rays tested eight at a time) gives
+    /// the scalar pass's bits exactly: every facing rule, one and two hands, grid and
+    /// adaptive directions. (On a CPU without AVX2 both runs take the scalar pass.)
+    #[test]
+    fn the_vector_pass_gives_the_scalar_bits() {
+        let s = Subject::default_subject();
+        let g = grid(23.0);
+        let (full, coarse) = (VisDirections::new(&g, 1), VisDirections::new(&g, 2));
+        for (poses, rule) in [
+            (&["fist"][..], None),
+            (&["relaxed", "open"][..], None),
+            (&["pinch"][..], Some(Facing::Open)),
+            (&["point"][..], Some(Facing::Inward)),
+        ] {
+            let (posed, dedup, mut facing) = scene(&s, poses);
+            if let Some(r) = rule {
+                facing.iter_mut().for_each(|f| *f = r);
+            }
+            let hands = rays(&s, &posed, &dedup, &facing);
+            let run = |scalar: bool, adaptive: bool| {
+                let mut out: Vec<Visibility> = (0..hands.len()).map(|_| Visibility::default()).collect();
+                let mut t = Tracer { scalar_only: scalar, ..Tracer::default() };
+                let mut refs: Vec<&mut Visibility> = out.iter_mut().collect();
+                if adaptive {
+                    t.compute_adaptive(&hands, &coarse, &full, &mut refs);
+                } else {
+                    t.compute(&hands, &full, &mut refs);
+                }
+                out
+            };
+            for adaptive in [false, true] {
+                let (a, b) = (run(false, adaptive), run(true, adaptive));
+                let blocked: usize =
+                    b.iter().map(|v| v.bits.iter().map(|w| w.count_zeros() as usize).sum::<usize>()).sum();
+                assert!(blocked > 1000, "{poses:?}: only {blocked} rays blocked");
+                assert_eq!(a, b, "{poses:?} ({rule:?}, adaptive {adaptive}): the vector pass differs");
+            }
         }
     }
 
