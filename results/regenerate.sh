@@ -43,7 +43,7 @@
 #                                  not hold does not stop the script) and --admission
 #                                  against a relit serve child (RELIT_LOAD=1)
 #   results/texture_delivery.*,
-#   results/delivery_quality.*,
+#   results/delivery_quality*.*,
 #   results/delivery_stereo*.*     relit-loadtest --delivery-table (1-8 sessions, both
 #                                  deliveries; .svg: updates/s against sessions; the stereo
 #                                  ones at balanced, 1-2 sessions, with and without
@@ -135,6 +135,8 @@ if [ "${RELIT_LOAD:-0}" = 1 ]; then
     # at `quality` as an XR client asks it (poses at 72 Hz, 30 updates/s asked at open).
     $load --delivery-table results/texture_delivery.md --json results/texture_delivery.json --preset fast --rate 60 --seconds 10 --size 256 >/dev/null
     $load --delivery-table results/delivery_quality.md --json results/delivery_quality.json --preset quality --rate 72 --fps 30 --seconds 10 --size 256 >/dev/null
+    # #32's two sessions asking 15 updates/s each.
+    $load --delivery-table results/delivery_quality_15hz.md --json results/delivery_quality_15hz.json --preset quality --rate 72 --fps 15 --seconds 10 --size 256 --delivery-sessions 1,2 >/dev/null
     $load --delivery-table results/delivery_stereo.md --json results/delivery_stereo.json --preset balanced --stereo --rate 72 --fps 30 --seconds 10 --size 256 --delivery-sessions 1,2 >/dev/null
     $load --delivery-table results/delivery_stereo_shared.md --json results/delivery_stereo_shared.json --preset balanced --stereo --stereo-shared --rate 72 --fps 30 --seconds 10 --size 256 --delivery-sessions 1,2 >/dev/null
 fi
