@@ -18,8 +18,8 @@
 //! the binning: the GPU twin (`gpu/visibility.wgsl`) bins the triangles instead (one
 //! workgroup per direction) and gets the same bits. With AVX2 the triangles of a direction
 //! are set up eight at a time (facing, projected corners, bounds, cells: the scalar pass's
-//! operations, in its order) and each tests its rays eight at a time; the bits are the
-//! scalar pass's exactly (tested).
+//! operations, in its order) and each tests its rays eight at a time (with AVX-512VL masks
+//! where the CPU has them); the bits are the scalar pass's exactly (tested, every pass).
 //!
 //! **Light-facing faces suffice on closed meshes.** A ray that hits anything leaves the last
 //! closed surface it crosses through a face whose outward normal faces along the ray (the
@@ -309,9 +309,10 @@ pub struct Tracer {
     nx: Vec<f32>,
     ny: Vec<f32>,
     nz: Vec<f32>,
-    /// Tests only: every direction through the scalar path.
+    /// Tests only: the widest pass a direction may take (`Simd::Avx512` allows every one the
+    /// CPU has).
     #[cfg(test)]
-    scalar_only: bool,
+    widest: Simd,
     /// Each hand's triangle range and facing.
     ranges: Vec<(std::ops::Range<usize>, Facing)>,
     /// Width of a binning cell (metres).
@@ -540,14 +541,22 @@ impl DirScratch {
             bounds: [x0, x1, y0, y1],
         };
         #[cfg(test)]
-        let simd = !tr.scalar_only;
+        let widest = tr.widest;
         #[cfg(not(test))]
-        let simd = true;
+        let widest = Simd::Avx512;
         #[cfg(target_arch = "x86_64")]
-        if simd && std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            unsafe { splat.run_avx2(&mut self.hit) };
-            return;
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if widest >= Simd::Avx512 && has!("avx2") && has!("avx512f") && has!("avx512vl") {
+                // SAFETY: the CPU has AVX2, AVX-512F and AVX-512VL (checked just above).
+                unsafe { splat.run_avx512(&mut self.hit) };
+                return;
+            }
+            if widest >= Simd::Avx2 && has!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                unsafe { splat.run_avx2(&mut self.hit) };
+                return;
+            }
         }
         splat.run::<Scalar>(&mut self.hit);
     }
@@ -575,6 +584,19 @@ struct Splat<'a> {
     inv_y: f32,
     /// The rays' (x, y) bounds: x0, x1, y0, y1.
     bounds: [f32; 4],
+}
+
+/// The triangle passes, narrowest first: each gives the same bits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(not(test), allow(dead_code))]
+enum Simd {
+    Scalar,
+    /// Triangles set up eight at a time, rays tested eight at a time.
+    Avx2,
+    /// The same, the ray tests with AVX-512VL masks (compares chained into one mask, the
+    /// hits stored through it).
+    #[default]
+    Avx512,
 }
 
 /// Rays past the last one that the vector tests may load.
@@ -656,6 +678,62 @@ impl RowTest for Avx2 {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+struct Avx512;
+
+#[cfg(target_arch = "x86_64")]
+impl RowTest for Avx512 {
+    /// Eight rays at a time, as [`Avx2`], each comparison narrowing one mask (the valid
+    /// lanes first) and the hits stored through it: the same operations on the same lanes,
+    /// so the same bits.
+    #[inline(always)]
+    fn row(t: &Projected, sp: &Splat, hit: &mut [u32], r0: usize, r1: usize) {
+        use std::arch::x86_64::*;
+        assert!(r1 <= sp.sx.len() && r1 <= sp.sy.len() && r1 <= sp.sz.len() && r1 <= hit.len() && r0 <= r1);
+        // SAFETY: only called from `run_avx512` (AVX2, AVX-512F and VL present); the loads
+        // and the store are masked to the lanes below r1, within every array (asserted).
+        unsafe {
+            let v = _mm256_set1_ps;
+            let (top, lx, hx, ly, hy) = (v(t.top), v(t.lo[0]), v(t.hi[0]), v(t.lo[1]), v(t.hi[1]));
+            let c = &t.c;
+            let zero = _mm256_setzero_ps();
+            let ones = _mm256_set1_epi32(-1);
+            let mut q = r0;
+            while q < r1 {
+                let left = r1 - q;
+                let valid: __mmask8 = if left >= 8 { 0xff } else { ((1u32 << left) - 1) as u8 };
+                let ox = _mm256_maskz_loadu_ps(valid, sp.sx.as_ptr().add(q));
+                let oy = _mm256_maskz_loadu_ps(valid, sp.sy.as_ptr().add(q));
+                let oz = _mm256_maskz_loadu_ps(valid, sp.sz.as_ptr().add(q));
+                let mut k = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(valid, oz, top);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, ox, lx);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(k, ox, hx);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, oy, ly);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(k, oy, hy);
+                let (ax, ay) = (_mm256_sub_ps(v(c[0]), ox), _mm256_sub_ps(v(c[1]), oy));
+                let (bx, by) = (_mm256_sub_ps(v(c[3]), ox), _mm256_sub_ps(v(c[4]), oy));
+                let (cx, cy) = (_mm256_sub_ps(v(c[6]), ox), _mm256_sub_ps(v(c[7]), oy));
+                let w0 = _mm256_sub_ps(_mm256_mul_ps(bx, cy), _mm256_mul_ps(by, cx));
+                let w1 = _mm256_sub_ps(_mm256_mul_ps(cx, ay), _mm256_mul_ps(cy, ax));
+                let w2 = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
+                let depth = _mm256_add_ps(
+                    _mm256_add_ps(
+                        _mm256_mul_ps(w0, _mm256_sub_ps(v(c[2]), oz)),
+                        _mm256_mul_ps(w1, _mm256_sub_ps(v(c[5]), oz)),
+                    ),
+                    _mm256_mul_ps(w2, _mm256_sub_ps(v(c[8]), oz)),
+                );
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, w0, zero);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, w1, zero);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, w2, zero);
+                k = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(k, depth, zero);
+                _mm256_mask_storeu_epi32(hit.as_mut_ptr().add(q) as *mut i32, k, ones);
+                q += 8;
+            }
+        }
+    }
+}
+
 impl Splat<'_> {
     /// Every triangle that can stop a ray, against the rays in the cells its bounds span.
     #[inline(always)]
@@ -710,6 +788,23 @@ impl Splat<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&self, hit: &mut [u32]) {
+        // SAFETY: AVX2 is present (the caller checked).
+        unsafe { self.setup8::<Avx2>(hit) }
+    }
+
+    /// [`Splat::run_avx2`] with the ray tests of [`Avx512`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    unsafe fn run_avx512(&self, hit: &mut [u32]) {
+        // SAFETY: AVX2, AVX-512F and VL are present (the caller checked).
+        unsafe { self.setup8::<Avx512>(hit) }
+    }
+
+    /// The triangles eight at a time (see [`Splat::run_avx2`]), the rays tested by `R`; only
+    /// inlined into a function compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn setup8<R: RowTest>(&self, hit: &mut [u32]) {
         use std::arch::x86_64::*;
         let tr = self.tr;
         let [x0, x1, y0, y1] = self.bounds;
@@ -798,12 +893,12 @@ impl Splat<'_> {
                             top: top[l],
                         };
                         let cells = [i0[l], i1[l], j0[l], j1[l]].map(|x| x as usize);
-                        self.rows::<Avx2>(&p, cells, hit);
+                        self.rows::<R>(&p, cells, hit);
                     }
                     t += 8;
                 }
                 for t in t..range.end {
-                    self.triangle::<Avx2>(t, *facing, hit);
+                    self.triangle::<R>(t, *facing, hit);
                 }
             }
         }
@@ -1279,9 +1374,10 @@ mod tests {
         }
     }
 
-    /// The AVX2 pass (triangles set up eight at a time, rays tested eight at a time) gives
-    /// the scalar pass's bits exactly: every facing rule, one and two hands, grid and
-    /// adaptive directions. (On a CPU without AVX2 both runs take the scalar pass.)
+    /// The vector passes (triangles set up eight at a time, rays tested eight at a time with
+    /// AVX2, or with AVX-512VL masks) give the scalar pass's bits exactly: every facing
+    /// rule, one and two hands, grid and adaptive directions. (A pass the CPU lacks falls
+    /// back to the next narrower one.)
     #[test]
     fn the_vector_pass_gives_the_scalar_bits() {
         let s = Subject::default_subject();
@@ -1298,9 +1394,9 @@ mod tests {
                 facing.iter_mut().for_each(|f| *f = r);
             }
             let hands = rays(&s, &posed, &dedup, &facing);
-            let run = |scalar: bool, adaptive: bool| {
+            let run = |widest: Simd, adaptive: bool| {
                 let mut out: Vec<Visibility> = (0..hands.len()).map(|_| Visibility::default()).collect();
-                let mut t = Tracer { scalar_only: scalar, ..Tracer::default() };
+                let mut t = Tracer { widest, ..Tracer::default() };
                 let mut refs: Vec<&mut Visibility> = out.iter_mut().collect();
                 if adaptive {
                     t.compute_adaptive(&hands, &coarse, &full, &mut refs);
@@ -1310,11 +1406,17 @@ mod tests {
                 out
             };
             for adaptive in [false, true] {
-                let (a, b) = (run(false, adaptive), run(true, adaptive));
+                let b = run(Simd::Scalar, adaptive);
                 let blocked: usize =
                     b.iter().map(|v| v.bits.iter().map(|w| w.count_zeros() as usize).sum::<usize>()).sum();
                 assert!(blocked > 1000, "{poses:?}: only {blocked} rays blocked");
-                assert_eq!(a, b, "{poses:?} ({rule:?}, adaptive {adaptive}): the vector pass differs");
+                for pass in [Simd::Avx2, Simd::Avx512] {
+                    let a = run(pass, adaptive);
+                    assert_eq!(
+                        a, b,
+                        "{poses:?} ({rule:?}, adaptive {adaptive}): {pass:?} differs from the scalar pass"
+                    );
+                }
             }
         }
     }
