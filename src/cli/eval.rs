@@ -35,6 +35,11 @@ pub struct EvalArgs {
     /// students' physics gap into shading and shadowing.
     #[arg(long)]
     pub decompose: bool,
+    /// Also write one PNG per image into this folder: the ground truth, the teacher, ours and
+    /// physics only on the metric's scale, above each one's signed error against the truth
+    /// (red brighter, blue darker; the silhouette band, where the masks disagree or meet, grey).
+    #[arg(long)]
+    pub images: Option<PathBuf>,
 }
 
 pub fn run_eval(a: &EvalArgs) -> Result<()> {
@@ -64,8 +69,16 @@ pub fn run_eval(a: &EvalArgs) -> Result<()> {
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-    let opts =
-        crate::nn::eval::EvalOptions { cameras: a.cameras, share: a.share, progress: !a.quiet, decompose: a.decompose };
+    if let Some(d) = &a.images {
+        std::fs::create_dir_all(d).with_context(|| d.display().to_string())?;
+    }
+    let opts = crate::nn::eval::EvalOptions {
+        cameras: a.cameras,
+        share: a.share,
+        progress: !a.quiet,
+        decompose: a.decompose,
+        images: a.images.clone(),
+    };
     let t0 = std::time::Instant::now();
     let table =
         crate::nn::eval::evaluate(&prepared, &caps, &teacher, &students, &opts, &a.out).map_err(anyhow::Error::msg)?;
@@ -76,7 +89,7 @@ pub fn run_eval(a: &EvalArgs) -> Result<()> {
         a.cameras,
         table.teacher_lights.0 as f64 / table.teacher_lights.1.max(1) as f64,
         a.share,
-        table.markdown()
+        table.markdown() + &table.per_envmap_markdown()
     );
     crate::encode::write_atomic(&a.out.join("table2.md"), md.as_bytes())?;
     crate::encode::write_atomic(&a.out.join("table2.csv"), table.csv().as_bytes())?;

@@ -102,6 +102,11 @@ pub struct Breakdown {
     /// Share of the union's squared error in its 0.1 % worst pixels (outliers, e.g. a firefly
     /// in the reference).
     pub outlier_share: f64,
+    /// The image's light in the band over the truth's (sums of grey radiance over the band's
+    /// pixels): near 1 with a large band MSE, the rim's light is there but misplaced (the
+    /// silhouettes differ by a pixel); well under 1, the method misses light the truth has
+    /// at the rim (a grazing highlight, light through thin skin).
+    pub band_light: f64,
 }
 
 /// Split the error of `img` against `reference` (premultiplied RGB) by region and by gain;
@@ -140,6 +145,7 @@ pub fn breakdown(
         }
     }
     let (mut se_b, mut n_b, mut se_i, mut n_i, mut se_ig) = (0.0f64, 0usize, 0.0f64, 0usize, 0.0f64);
+    let (mut light_img, mut light_ref) = (0.0f64, 0.0f64);
     let mut per_pixel = Vec::new();
     for p in 0..w * h {
         if !union[p] {
@@ -157,6 +163,8 @@ pub fn breakdown(
         if band[p] {
             se_b += e;
             n_b += 3;
+            light_img += img[p].iter().map(|&v| v as f64).sum::<f64>();
+            light_ref += reference[p].iter().map(|&v| v as f64).sum::<f64>();
         } else {
             se_i += e;
             se_ig += eg;
@@ -176,6 +184,7 @@ pub fn breakdown(
         gain,
         mse_interior_after_gain: if n_i > 0 { se_ig / n_i as f64 } else { 0.0 },
         outlier_share: frac(outliers),
+        band_light: if light_ref > 0.0 { light_img / light_ref } else { 0.0 },
     })
 }
 
@@ -213,6 +222,11 @@ pub struct EvalOptions {
     /// the teacher's base into shading and shadowing (slow: a ray per texel and light); and
     /// the students' physics base in its parts ([`PHYSICS_F0`], [`PHYSICS_F0_WIDE`]).
     pub decompose: bool,
+    /// Where to write one sheet per image (`CONFIG_fFRAME_cCAMERA.png`): the ground truth,
+    /// the teacher, ours and physics only, each on the metric's scale (the truth's
+    /// 99th-percentile hand pixel is white), above each one's signed error against the truth
+    /// (red brighter, blue darker, full at ±0.5 on that scale) with the silhouette band grey.
+    pub images: Option<std::path::PathBuf>,
 }
 
 /// The direct-light physics of every scene hand's texels under `lights` (the path tracer's
@@ -293,6 +307,8 @@ pub struct ImageRow {
     /// The breakdown's band and interior MSE against the ground truth.
     pub mse_band: f64,
     pub mse_interior: f64,
+    /// The breakdown's band light against the truth's ([`Breakdown::band_light`]).
+    pub band_light: f64,
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a line break.
@@ -334,6 +350,7 @@ impl Table {
         }
         s.mse_interior_after_gain += b.mse_interior_after_gain;
         s.outlier_share += b.outlier_share;
+        s.band_light += b.band_light;
         e.1 += 1;
     }
 
@@ -343,16 +360,18 @@ impl Table {
             "Error against the ground truth, split (MSE ×10³ on the union of the two silhouettes; band: \
              pixels where the march and the ground truth disagree or within 2 px of either boundary; \
              gain: the per-channel least-squares gain over pixels both cover, and the interior MSE left \
-             after it; outliers: the share of the squared error in the 0.1 % worst pixels).\n\n\
-             | config | method | band MSE | interior MSE | band share of error | band share of pixels | gain R / G / B | interior MSE after gain | outliers |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
+             after it; outliers: the share of the squared error in the 0.1 % worst pixels; band light: \
+             the method's light summed over the band against the truth's, near 1 where the rim's light \
+             is there but a pixel off, under 1 where the method misses it).\n\n\
+             | config | method | band MSE | interior MSE | band share of error | band share of pixels | gain R / G / B | interior MSE after gain | outliers | band light |\n\
+             |---|---|---|---|---|---|---|---|---|---|\n",
         );
         for c in &self.configs {
             for m in &self.methods {
                 let Some((b, n)) = self.breakdowns.get(&(c.clone(), m.clone())) else { continue };
                 let n = *n as f64;
                 s.push_str(&format!(
-                    "| {c} | {m} | {:.2} | {:.2} | {:.0}% | {:.0}% | {:.2} / {:.2} / {:.2} | {:.2} | {:.1}% |\n",
+                    "| {c} | {m} | {:.2} | {:.2} | {:.0}% | {:.0}% | {:.2} / {:.2} / {:.2} | {:.2} | {:.1}% | {:.2} |\n",
                     b.mse_band / n * 1e3,
                     b.mse_interior / n * 1e3,
                     b.band_share / n * 100.0,
@@ -362,6 +381,7 @@ impl Table {
                     b.gain[2] / n,
                     b.mse_interior_after_gain / n * 1e3,
                     b.outlier_share / n * 100.0,
+                    b.band_light / n,
                 ));
             }
         }
@@ -407,13 +427,75 @@ impl Table {
         s
     }
 
+    /// Table 2 against the ground truth split by envmap (a file's stem or a preset's spec):
+    /// the mean over each envmap's images of the teacher, ours and physics only, and ours'
+    /// band and interior (the breakdown's), so one map whose light the methods get wrong
+    /// (a small sun) shows as its own line instead of moving every mean a little.
+    pub fn per_envmap_markdown(&self) -> String {
+        let shown = ["teacher", "ours", "physics only"];
+        let label = |spec: &str| {
+            let p = Path::new(spec);
+            // A file as `from_spec` tells one (a preset's "size=0.5" has no extension).
+            match p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+                Some("exr" | "hdr" | "png" | "jpg" | "jpeg") => {
+                    p.file_stem().and_then(|s| s.to_str()).unwrap_or(spec).to_string()
+                }
+                _ => spec.to_string(),
+            }
+        };
+        let mut envs: Vec<&str> = Vec::new();
+        for r in &self.per_image {
+            if !envs.contains(&r.envmap.as_str()) {
+                envs.push(&r.envmap);
+            }
+        }
+        let mut s = String::from(
+            "\n**against the reference ground truth, per envmap** — MSE ×10³ ↓ (means over each envmap's \
+             images; band and interior as in error_breakdown.md)\n\n\
+             | envmap | config | images | teacher | ours | physics only | ours / physics | ours band | ours interior |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+        );
+        for e in envs {
+            for c in &self.configs {
+                let rows = |m: &str| -> Vec<&ImageRow> {
+                    self.per_image.iter().filter(|r| r.envmap == e && &r.config == c && r.method == m).collect()
+                };
+                let mean = |m: &str, f: fn(&ImageRow) -> f64| {
+                    let r = rows(m);
+                    (!r.is_empty()).then(|| r.iter().map(|r| f(r)).sum::<f64>() / r.len() as f64)
+                };
+                let n = rows("ours").len().max(rows("teacher").len());
+                if n == 0 {
+                    continue;
+                }
+                let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.2}", v * 1e3));
+                let [t, o, p] = shown.map(|m| mean(m, |r| r.mse_gt));
+                let ratio = match (o, p) {
+                    (Some(o), Some(p)) if p > 0.0 => format!("{:.2}", o / p),
+                    _ => "–".into(),
+                };
+                s.push_str(&format!(
+                    "| {} | {c} | {n} | {} | {} | {} | {ratio} | {} | {} |\n",
+                    label(e),
+                    cell(t),
+                    cell(o),
+                    cell(p),
+                    cell(mean("ours", |r| r.mse_band)),
+                    cell(mean("ours", |r| r.mse_interior)),
+                ));
+            }
+        }
+        s
+    }
+
     /// Every image's scores: one row per (config, frame, camera, method).
     pub fn per_image_csv(&self) -> String {
-        let mut s = String::from("config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior\n");
+        let mut s =
+            String::from("config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior,band_light\n");
         for r in &self.per_image {
             let t = r.mse_teacher.map_or(String::new(), |v| format!("{v:.6e}"));
             s.push_str(&format!(
-                "{},{},{},{},{},{:.6e},{t},{:.6e},{:.6e}\n",
+                "{},{},{},{},{},{:.6e},{t},{:.6e},{:.6e},{:.4}\n",
                 csv_field(&r.config),
                 r.frame,
                 r.camera,
@@ -421,7 +503,8 @@ impl Table {
                 csv_field(&r.method),
                 r.mse_gt,
                 r.mse_band,
-                r.mse_interior
+                r.mse_interior,
+                r.band_light
             ));
         }
         s
@@ -447,6 +530,46 @@ fn put_tile(grid: &mut image::RgbImage, img: &[[f32; 3]], w: usize, h: usize, sc
             grid.put_pixel((col * w + x) as u32, (row * h + y) as u32, px);
         }
     }
+}
+
+/// One image's sheet (see [`EvalOptions::images`]): the truth then `methods` along the top
+/// row, on the metric's scale; below each method its signed error against the truth (red
+/// brighter, blue darker; the silhouette band grey where the error is small).
+fn write_sheet(
+    path: &Path,
+    truth: &[[f32; 3]],
+    truth_mask: &[bool],
+    methods: &[&[[f32; 3]]],
+    band: &[bool],
+    w: usize,
+    h: usize,
+) -> Result<(), super::NnError> {
+    let mut vals: Vec<f32> = (0..w * h).filter(|&p| truth_mask[p]).flat_map(|p| truth[p]).collect();
+    let scale = if vals.is_empty() {
+        1.0
+    } else {
+        let k = ((vals.len() as f32 * 0.99) as usize).min(vals.len() - 1);
+        1.0 / vals.select_nth_unstable_by(k, f32::total_cmp).1.max(1e-9)
+    };
+    let mut g = image::RgbImage::from_pixel((w * (methods.len() + 1)) as u32, (2 * h) as u32, image::Rgb([24, 24, 24]));
+    put_tile(&mut g, truth, w, h, scale, 0, 0);
+    for (i, img) in methods.iter().enumerate() {
+        put_tile(&mut g, img, w, h, scale, i + 1, 0);
+        for p in 0..w * h {
+            // Signed: red where the method is brighter than the truth, blue where darker,
+            // full at ±0.5 on the metric's scale (square root, so small errors show).
+            let d: f32 = (0..3).map(|c| (img[p][c] - truth[p][c]) * scale).sum::<f32>() / 3.0;
+            let v = (d.abs() / 0.5).sqrt().min(1.0) * 255.0;
+            let base = if band[p] { 48.0 } else { 0.0 };
+            let px = if d > 0.0 { [v.max(base), base, base] } else { [base, base, v.max(base)] };
+            g.put_pixel(((i + 1) * w + p % w) as u32, (h + p / w) as u32, image::Rgb(px.map(|c| c as u8)));
+        }
+    }
+    let mut bytes = Vec::new();
+    image::DynamicImage::ImageRgb8(g)
+        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| crate::encode::EncodeError::Codec { format: "png", msg: e.to_string() })?;
+    crate::encode::write_atomic(path, &bytes).map_err(super::NnError::io(path))
 }
 
 /// Evaluate every method on each (name, envgt capture).
@@ -602,8 +725,18 @@ pub fn evaluate(
                             mse_teacher: t_mse,
                             mse_band: b.mse_band,
                             mse_interior: b.mse_interior,
+                            band_light: b.band_light,
                         });
                     }
+                }
+                if let Some(dir) = &opts.images {
+                    let path = dir.join(format!("{name}_f{f}_c{c}.png"));
+                    let band = silhouette::band(&march_mask, &gt_mask, lv.width, lv.height, 2);
+                    let shown: Vec<&[[f32; 3]]> = ["teacher", "ours", "physics only"]
+                        .iter()
+                        .filter_map(|m| images.iter().find(|(n, _)| n == m).map(|(_, i)| i.as_slice()))
+                        .collect();
+                    write_sheet(&path, &gt_rgb, &gt_mask, &shown, &band, lv.width, lv.height)?;
                 }
                 table.images += 1;
                 if fig.is_empty() {
@@ -682,6 +815,7 @@ mod tests {
             mse_teacher: teacher,
             mse_band: 1.0e-2,
             mse_interior: 1.25e-3,
+            band_light: 0.75,
         };
         let t = Table {
             per_image: vec![row("teacher", "/hdri/studio.exr", None), row("ours", "/a,b/\"x\".exr", Some(5e-4))],
@@ -689,12 +823,53 @@ mod tests {
         };
         let csv = t.per_image_csv();
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], "config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior");
+        assert_eq!(lines[0], "config,frame,camera,envmap,method,mse_gt,mse_teacher,mse_band,mse_interior,band_light");
         // The teacher has no score against itself: an empty field, not a zero.
-        assert_eq!(lines[1], "both,3,1,/hdri/studio.exr,teacher,2.500000e-3,,1.000000e-2,1.250000e-3");
+        assert_eq!(lines[1], "both,3,1,/hdri/studio.exr,teacher,2.500000e-3,,1.000000e-2,1.250000e-3,0.7500");
         // A path with a comma or a quote is one quoted field.
-        assert_eq!(lines[2], "both,3,1,\"/a,b/\"\"x\"\".exr\",ours,2.500000e-3,5.000000e-4,1.000000e-2,1.250000e-3");
+        assert_eq!(
+            lines[2],
+            "both,3,1,\"/a,b/\"\"x\"\".exr\",ours,2.500000e-3,5.000000e-4,1.000000e-2,1.250000e-3,0.7500"
+        );
         assert_eq!(lines.len(), 3);
+    }
+
+    #[test]
+    fn each_envmap_gets_its_own_line() {
+        let row = |envmap: &str, method: &str, mse: f64| ImageRow {
+            config: "right".into(),
+            frame: 0,
+            camera: 0,
+            envmap: envmap.into(),
+            method: method.into(),
+            mse_gt: mse,
+            mse_teacher: None,
+            mse_band: 4.0 * mse,
+            mse_interior: mse / 2.0,
+            band_light: 1.0,
+        };
+        let t = Table {
+            configs: vec!["right".into()],
+            per_image: vec![
+                row("/maps/park.exr", "ours", 0.02),
+                row("/maps/park.exr", "ours", 0.04),
+                row("/maps/park.exr", "physics only", 0.06),
+                row("/maps/park.exr", "teacher", 0.01),
+                row("sky:elev=12,size=0.5", "ours", 0.005),
+                row("sky:elev=12,size=0.5", "physics only", 0.004),
+            ],
+            ..Table::default()
+        };
+        let md = t.per_envmap_markdown();
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| envmap")).collect();
+        // The file by its stem, two images of ours averaged; the preset by its spec, no teacher.
+        assert_eq!(
+            lines,
+            [
+                "| park | right | 2 | 10.00 | 30.00 | 60.00 | 0.50 | 120.00 | 15.00 |",
+                "| sky:elev=12,size=0.5 | right | 1 | – | 5.00 | 4.00 | 1.25 | 20.00 | 2.50 |",
+            ]
+        );
     }
 
     #[test]
@@ -716,8 +891,11 @@ mod tests {
         assert!(b.mse_band > b.mse_interior, "{b:?}");
         assert!(b.band_share > 0.5 && b.band_share < 1.0 && b.band_pixels < 1.0, "{b:?}");
         assert!(b.outlier_share > 0.0 && b.outlier_share < 0.05, "{b:?}");
+        // The band is all but the 5×6 core: the truth has 114 white pixels there (3 each),
+        // the march 114 at 0.5 + 1 + 1, so 5/6 of the truth's light.
+        assert!((b.band_light - 5.0 / 6.0).abs() < 1e-9, "{b:?}");
         // An exact image has no error anywhere.
         let z = breakdown(&reference, &reference, &truth, &truth, w, h).unwrap();
-        assert_eq!((z.mse_band, z.mse_interior, z.band_share), (0.0, 0.0, 0.0));
+        assert_eq!((z.mse_band, z.mse_interior, z.band_share, z.band_light), (0.0, 0.0, 0.0, 1.0));
     }
 }
