@@ -246,6 +246,8 @@ fn caches_reuse_work_only_while_the_scene_is_unchanged() {
     let (g2, sg2) = grid(&procedural::from_name("studio").unwrap(), 0.0, 2);
     r.render(&scene, &g2, &sg2, &cam).unwrap();
     assert_eq!((r.cache().pose_hits, r.cache().feature_misses), (2, 2));
+    // Its light sits elsewhere in the cells, so visibility looks along other directions.
+    assert!(r.rays > 0, "a new envmap's visibility directions are traced");
     // A moved hand invalidates both, and the result matches a fresh renderer.
     let moved = default_scene("fist");
     r.render(&moved, &g2, &sg2, &cam).unwrap();

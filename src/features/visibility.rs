@@ -60,6 +60,10 @@ pub const MAX_CELLS_AXIS: usize = 256;
 
 /// Which directions visibility is traced along: the shading grid itself (factor 1) or a
 /// grid `factor` times coarser in each axis, whose bit then serves all the fine cells inside.
+/// Each direction points where its cells' light comes from: the energy centroid of the
+/// cells it covers ([`LightGrid::centroids`], weighted by each cell's grey E ω), so a sun
+/// anywhere in its cell casts its shadows from where it is, not from the cell's centre (up
+/// to 8° away at 16×32); the cells' geometric centre where they hold no light.
 #[derive(Clone, Debug)]
 pub struct VisDirections {
     pub factor: usize,
@@ -74,21 +78,56 @@ pub struct VisDirections {
     /// For each shading cell: that direction and its 8 neighbours on this grid (φ wraps, θ
     /// clamps), for adaptive refinement.
     pub around: Vec<[u16; 9]>,
+    /// A hash of `dirs`' bits: two tables with the same key trace the same rays.
+    pub key: u64,
 }
 
 impl VisDirections {
-    pub fn new(grid: &LightGrid, factor: usize) -> VisDirections {
+    /// The directions of [`VisDirections`] for `grid` at `factor` (cheap: a pass over the
+    /// cells), and their key.
+    pub fn directions(grid: &LightGrid, factor: usize) -> (Vec<Vec3A>, u64) {
         let f = factor.max(1);
         let (rows, cols) = (grid.rows.div_ceil(f), grid.cols.div_ceil(f));
         let rot = Quat::from_rotation_y(grid.yaw);
         let mut dirs = Vec::with_capacity(rows * cols);
         for i in 0..rows {
             for j in 0..cols {
-                let theta = std::f32::consts::PI * (i as f32 + 0.5) / rows as f32;
-                let phi = std::f32::consts::TAU * (j as f32 + 0.5) / cols as f32 - std::f32::consts::PI;
-                dirs.push((rot * crate::envmap::direction(theta, phi)).into());
+                let mut acc = glam::DVec3::ZERO;
+                if grid.centroids.len() == grid.rows * grid.cols {
+                    for fi in i * f..((i + 1) * f).min(grid.rows) {
+                        for fj in j * f..((j + 1) * f).min(grid.cols) {
+                            let m = fi * grid.cols + fj;
+                            let e =
+                                grid.radiance[m].iter().map(|&c| c as f64).sum::<f64>() * grid.solid_angle[m] as f64;
+                            if e > 0.0 {
+                                acc += grid.centroids[m].as_dvec3() * e;
+                            }
+                        }
+                    }
+                }
+                let d = if acc.length() > 0.0 {
+                    Vec3A::from(acc.normalize().as_vec3())
+                } else {
+                    let theta = std::f32::consts::PI * (i as f32 + 0.5) / rows as f32;
+                    let phi = std::f32::consts::TAU * (j as f32 + 0.5) / cols as f32 - std::f32::consts::PI;
+                    (rot * crate::envmap::direction(theta, phi)).into()
+                };
+                dirs.push(d);
             }
         }
+        let mut key = 0xcbf2_9ce4_8422_2325u64 ^ (f as u64);
+        for d in &dirs {
+            for c in d.to_array() {
+                key = (key ^ c.to_bits() as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        (dirs, key)
+    }
+
+    pub fn new(grid: &LightGrid, factor: usize) -> VisDirections {
+        let f = factor.max(1);
+        let (rows, cols) = (grid.rows.div_ceil(f), grid.cols.div_ceil(f));
+        let (dirs, key) = Self::directions(grid, f);
         let frames = dirs.iter().map(|&d| projection_frame(d)).collect();
         let of_cell: Vec<u16> =
             (0..grid.rows * grid.cols).map(|m| ((m / grid.cols) / f * cols + (m % grid.cols) / f) as u16).collect();
@@ -109,7 +148,7 @@ impl VisDirections {
                 a
             })
             .collect();
-        VisDirections { factor: f, rows, cols, dirs, frames, of_cell, around }
+        VisDirections { factor: f, rows, cols, dirs, frames, of_cell, around, key }
     }
     pub fn words(&self) -> usize {
         self.dirs.len().div_ceil(64)
@@ -1248,6 +1287,45 @@ mod tests {
 
     fn grid(yaw_deg: f32) -> LightGrid {
         LightGrid::from_envmap_without_parts(&Envmap::new(64, 32, [1.0; 3]), 16, 32, yaw_deg, 1)
+    }
+
+    #[test]
+    fn visibility_looks_where_the_light_is() {
+        // One bright texel (a sun) off its cell's centre, on a dim uniform sky.
+        let sunlit = |col: usize| {
+            let mut env = Envmap::new(256, 128, [0.01; 3]);
+            env.data[37 * 256 + col] = [500.0; 3];
+            (env.texel_direction(37, col), env)
+        };
+        let (sun, env) = sunlit(201);
+        for yaw in [0.0f32, 73.0] {
+            let g = LightGrid::from_envmap_without_parts(&env, 16, 32, yaw, 1);
+            let to_sun = Quat::from_rotation_y(yaw.to_radians()) * sun;
+            let m = g.cell_of(to_sun);
+            assert!(Vec3::from(g.dirs[m]).angle_between(to_sun).to_degrees() > 2.0, "the sun is off its cell's centre");
+            // Each factor's direction over the sun's cell points at the sun: the sky around it
+            // holds 1/800 of its light per cell.
+            for (f, most) in [(1, 0.05f32), (2, 0.2), (4, 0.8)] {
+                let d = VisDirections::new(&g, f);
+                let at = Vec3::from(d.dirs[d.of_cell[m] as usize]).angle_between(to_sun).to_degrees();
+                assert!(at < most, "factor {f}, yaw {yaw}: traced {at}° from the sun");
+                assert!(d.dirs.iter().all(|v| v.is_normalized()));
+            }
+            // The uniform sky's cells keep a direction inside themselves.
+            let d = VisDirections::new(&g, 1);
+            for k in (0..g.len()).filter(|&k| k != m) {
+                assert_eq!(g.cell_of(d.dirs[k].into()), k, "cell {k}");
+            }
+        }
+        // Moving the sun by one texel inside its cell changes the directions and their key;
+        // the same envmap gives the same key.
+        let g = |env: &Envmap| LightGrid::from_envmap_without_parts(env, 16, 32, 0.0, 1);
+        let (a, b) = (VisDirections::new(&g(&env), 1), VisDirections::new(&g(&sunlit(202).1), 1));
+        assert_ne!(a.key, b.key);
+        assert_eq!(a.key, VisDirections::new(&g(&env), 1).key);
+        // Where there is no light the cells' centres are traced, as the shading grid has them.
+        let black = LightGrid::from_envmap_without_parts(&Envmap::new(64, 32, [0.0; 3]), 16, 32, 30.0, 1);
+        assert_eq!(VisDirections::new(&black, 1).dirs, black.dirs);
     }
 
     /// The scene of `poses` (the right hand, then the left beside it when two are given).

@@ -15,8 +15,8 @@ use glam::Vec3A;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// (grid rows, grid cols, yaw bits, factor) a direction table was built for.
-type DirsKey = (usize, usize, u32, usize);
+/// (grid rows, grid cols, the directions' key, factor) a direction table was built for.
+type DirsKey = (usize, usize, u64, usize);
 
 const FNV: u64 = 0x100_0000_01b3;
 
@@ -26,8 +26,8 @@ const FNV: u64 = 0x100_0000_01b3;
 enum VisStep {
     /// Visibility off: every direction visible.
     Off,
-    /// The bits traced in an earlier frame still hold (same hands, mode and light
-    /// orientation; the pose within the schedule); the shading reads them along `shade`.
+    /// The bits traced in an earlier frame still hold (same hands, mode and visibility
+    /// directions; the pose within the schedule); the shading reads them along `shade`.
     Reuse { shade: Arc<VisDirections> },
     /// Trace along `dirs` (refined to `fine` where coarse bits disagree, adaptive mode); the
     /// shading reads the result along `shade`.
@@ -141,8 +141,9 @@ pub struct FrameState {
     /// Frames whose pose changed, this one included (the `vis_every` schedule counts these).
     moves: u64,
     last_pose: Option<u64>,
-    /// (hand indices, mode, yaw) the cached visibility was traced for.
-    vis_key: Option<(Vec<usize>, VisMode, u32)>,
+    /// (hand indices, mode, the directions' key) the cached visibility was traced for: a
+    /// new yaw or envmap whose light sits elsewhere in its cells traces again.
+    vis_key: Option<(Vec<usize>, VisMode, u64)>,
     vis_pose: Option<u64>,
     last_features: Option<u64>,
     colour_key: Option<u64>,
@@ -283,14 +284,14 @@ impl FrameState {
         [Op::Fill { cull: self.knobs.cull }, Op::March { step: self.knobs.step, t_min: self.knobs.t_min }]
     }
 
-    /// Visibility is traced when the hands, the mode or the light grid's orientation changed,
+    /// Visibility is traced when the hands, the mode or the visibility directions (the grid's yaw, where its light sits) changed,
     /// or when the pose moved (beyond `vis_tolerance` of where it was traced) on a frame the
     /// `vis_every` schedule picks: counting the frames whose pose changed from 0, every N-th
     /// (0, N, 2N, …). Reused otherwise.
     fn plan_visibility(&mut self, idx: &[usize], grid: &LightGrid, pose_key: u64, moved_pose: bool) -> VisStep {
         let mode = self.knobs.visibility;
         let (Some(f), Some(sf)) = (mode.factor(), mode.shading_factor()) else { return VisStep::Off };
-        let key = (idx.to_vec(), mode, grid.yaw.to_bits());
+        let key = (idx.to_vec(), mode, VisDirections::directions(grid, f).1);
         let stale = self.vis_key.as_ref() != Some(&key) || self.vis_pose.is_none();
         let tol = self.knobs.vis_tolerance;
         let moved = moved_pose
@@ -314,9 +315,10 @@ impl FrameState {
         VisStep::Trace { dirs, fine, shade }
     }
 
-    /// Visibility directions for this grid and factor, built once per (grid, yaw, factor).
+    /// Visibility directions for this grid and factor, built once per (grid shape, factor,
+    /// directions: they follow the yaw and where the cells' light is).
     pub fn vis_dirs(&mut self, grid: &LightGrid, f: usize) -> Arc<VisDirections> {
-        let key = (grid.rows, grid.cols, grid.yaw.to_bits(), f);
+        let key = (grid.rows, grid.cols, VisDirections::directions(grid, f).1, f);
         if let Some((_, d)) = self.dirs.iter().find(|(k, _)| *k == key) {
             return d.clone();
         }
