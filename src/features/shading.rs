@@ -13,7 +13,8 @@
 //! (the grid at k times the rows and columns), each at its energy centroid and weighted by
 //! its share of the cell's light, so a bright source that fills part of a cell (a softbox, a
 //! sun) reaches the lobes from where it is; the error of each choice is measured in
-//! `relit bench`.
+//! `relit bench`. r_m, in the diffuse sum and at k = 1, is the cell's energy centroid too
+//! (the direction its visibility bit is traced along).
 
 use super::visibility::{VisDirections, Visibility};
 use super::{PLANES, SHININESS, VIEW_COS};
@@ -29,6 +30,11 @@ const LOBE_REACH_DEG: f32 = 48.0;
 /// Per-grid data laid out for the shading loop (built once per envmap × grid).
 #[derive(Clone, Debug)]
 pub struct ShadingGrid {
+    /// Where each cell's light comes from: its energy centroid ([`LightGrid::centroids`];
+    /// the cell's centre where it holds no light). The diffuse sum, the horizon test and, at
+    /// `spec_sub = 1`, the lobes take the cell's light from here, as the visibility bits do
+    /// ([`VisDirections`]): a sun up to 8° from its 16×32 cell's centre no longer lights a
+    /// grazing face from the centre.
     pub dirs: Vec<Vec3A>,
     /// E_m ω_m per channel.
     pub weight: Vec<[f32; 3]>,
@@ -46,7 +52,7 @@ impl ShadingGrid {
         let cell_deg = 180.0 / grid.rows as f32;
         let reach = (LOBE_REACH_DEG + cell_deg * std::f32::consts::FRAC_1_SQRT_2 * 1.5).min(180.0);
         ShadingGrid {
-            dirs: grid.dirs.clone(),
+            dirs: if grid.centroids.len() == grid.dirs.len() { grid.centroids.clone() } else { grid.dirs.clone() },
             weight,
             ns: grid.ns,
             sub_dirs: grid.sub_dirs.clone(),
@@ -181,6 +187,39 @@ pub fn shade(
 mod tests {
     use super::*;
     use crate::envmap::{procedural, Envmap};
+
+    /// A sun off its cell's centre lights a vertex with its own cosine: a face that turns
+    /// from the sun by 87° gets cos 87° of its light, also where its normal faces away from
+    /// the cell's centre, and a face away from the sun is dark, at k = 1 and k = 2 alike.
+    #[test]
+    fn the_diffuse_sum_takes_a_cells_light_from_where_it_is() {
+        let mut env = Envmap::new(256, 128, [0.0; 3]);
+        env.data[37 * 256 + 201] = [500.0; 3];
+        let sun = Vec3A::from(env.texel_direction(37, 201));
+        for ns in [1, 2] {
+            let g = LightGrid::from_envmap(&env, 16, 32, 0.0, ns);
+            let grid = ShadingGrid::new(&g);
+            let m = g.cell_of(sun.into());
+            assert!(g.dirs[m].angle_between(sun).to_degrees() > 2.0, "the sun is off its cell's centre");
+            let e = grid.weight[m][0];
+            // Unit normals at 87° from the sun: one in the plane of the sun and the cell's
+            // centre, on the far side from the centre, and one across that plane.
+            let side = (g.dirs[m] - sun * sun.dot(g.dirs[m])).normalize();
+            let (c, s) = (87f32.to_radians().cos(), 87f32.to_radians().sin());
+            let away = (sun * c - side * s).normalize();
+            let across = (sun * c + sun.cross(side) * s).normalize();
+            assert!(away.dot(g.dirs[m]) < 0.0, "this face turns from the cell's centre");
+            let posed = Posed { positions: vec![Vec3A::ZERO; 3], normals: vec![away, across, -sun] };
+            let mut out = Vec::new();
+            shade(&posed, &grid, None, Vec3A::new(0.0, 0.0, 1.0), &mut out);
+            let want = e * c;
+            for (i, name) in [(0, "away from the centre"), (1, "across")] {
+                let rel = (out[i][0] - want).abs() / want;
+                assert!(rel < 1e-3, "spec_sub {ns}, {name}: diffuse {} against {want}", out[i][0]);
+            }
+            assert_eq!(out[2][0], 0.0, "spec_sub {ns}: the face away from the sun is dark");
+        }
+    }
 
     /// The sums over a vertex's visible cells, taken from its visibility bits a word at a
     /// time, are the sums over every cell that skip the hidden ones, to the bit: on random

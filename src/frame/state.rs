@@ -239,6 +239,11 @@ impl FrameState {
                 fkey = (fkey ^ v.to_bits() as u64).wrapping_mul(FNV);
             }
         }
+        for d in &sgrid.dirs {
+            for v in [d.x, d.y, d.z] {
+                fkey = (fkey ^ v.to_bits() as u64).wrapping_mul(FNV);
+            }
+        }
         fkey ^= (sgrid.ns as u64) << 40 ^ (self.knobs.visibility.shading_factor().unwrap_or(0) as u64) << 48;
         // Bits traced this frame are shaded this frame (a retrace at the same pose, after the
         // mode changed, keys the same features).
