@@ -6,12 +6,18 @@
 #
 # Optional environment:
 #   RELIT_HDRI_DIR   a folder of .exr/.hdr environment maps: adds the envmap-file rows
-#                    (results/envmap-files/), ground truth rendered under each of them.
-#                    The shipped figures used four CC0 Poly Haven maps (city, forest, studio,
-#                    sunset; 512×256 EXR) from the npm package @pmndrs/assets 1.7.0, whose
+#                    (results/envmap-files/), ground truth rendered under each of them (at
+#                    512 spp: a low sun behind the hand lights a rim thinner than a pixel,
+#                    and at 64 spp those views' truth is 16-30 MSE×10³ from its 1024-spp
+#                    self), plus a procedural sky whose 0.5° sun holds a third of the energy
+#                    (psun: written to WORK/maps/psun.exr). That eval leaves out --decompose
+#                    (128 images; the procedural set's rows carry the decomposition). The
+#                    shipped figures used seven CC0 Poly Haven maps (city, forest, studio, sunset, and the sunny park,
+#                    sky and sunrise, whose suns hold 31-60 % of the energy in 10 texels;
+#                    512×256 EXR) from the npm package @pmndrs/assets 1.7.0, whose
 #                    hdri/NAME.exr.js files hold each EXR as a base64 data URL:
 #                      npm pack @pmndrs/assets@1.7.0 && tar xzf pmndrs-assets-1.7.0.tgz
-#                      for n in city forest studio sunset; do
+#                      for n in city forest studio sunset park sky sunrise; do
 #                        sed -e "s/^export default 'data:application\/exr;base64,//" -e "s/'.*//" \
 #                          package/hdri/$n.exr.js | base64 -d > hdri/$n.exr; done
 #   RELIT_RETRAIN=1  also retrain the shipped networks first (light-stage capture, teacher,
@@ -77,11 +83,11 @@ if [ "${RELIT_RETRAIN:-0}" = 1 ]; then
     cargo build --release # the shipped weights are embedded in the binary
 fi
 
-gt() { # gt DIR HANDS [envgt args...]
-    local dir=$1 hands=$2
-    shift 2
+gt() { # gt DIR HANDS SPP [envgt args...]
+    local dir=$1 hands=$2 spp=$3
+    shift 3
     if [ ! -f "$dir/.complete" ]; then
-        $relit capture envgt --out "$dir" --hands "$hands" --spp 64 --cameras 2 --quiet "$@"
+        $relit capture envgt --out "$dir" --hands "$hands" --spp "$spp" --cameras 2 --quiet "$@"
         touch "$dir/.complete"
     fi
 }
@@ -91,18 +97,21 @@ $relit bench scale
 $relit bench iou --out results/geometry >results/geometry/iou.txt
 $relit bench texture --out results/texture
 
-for h in right left both; do gt "$work/gt-$h" "$h"; done
+for h in right left both; do gt "$work/gt-$h" "$h" 64; done
 $relit eval --captures "right=$work/gt-right,left=$work/gt-left,both=$work/gt-both" \
     --cameras 2 --models "$models" --out results --decompose --quiet
 
 if [ -n "${RELIT_HDRI_DIR:-}" ]; then
-    files=()
+    mkdir -p "$work/maps"
+    sun="$work/maps/psun.exr"
+    [ -f "$sun" ] || $relit envmap --envmap "sky:elev=12,azim=40,size=0.5,sun=3,sky=1,res=1024" --out "$sun"
+    files=(--envmap-file "$sun")
     for f in "$RELIT_HDRI_DIR"/*.exr "$RELIT_HDRI_DIR"/*.hdr; do
         [ -e "$f" ] && files+=(--envmap-file "$(realpath "$f")")
     done
-    for h in right both; do gt "$work/gtf-$h" "$h" --envmaps 0 "${files[@]}"; done
+    for h in right both; do gt "$work/gtf-$h" "$h" 512 --envmaps 0 "${files[@]}"; done
     $relit eval --captures "right=$work/gtf-right,both=$work/gtf-both" \
-        --cameras 2 --models "$models" --out results/envmap-files --decompose --quiet
+        --cameras 2 --models "$models" --out results/envmap-files --quiet
 fi
 
 # The path-tracer-trained student (models/default/lite-reference/) beside the shipped
