@@ -15,14 +15,19 @@ use std::time::Duration;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuPrim {
+    /// The box's centre, then in `w` u₀ ([`MarchPrim::bend_box`]).
     pub center: [f32; 4],
+    /// The world→local columns, then in `w` u₁, v₀ and v₁.
     pub cols: [[f32; 4]; 3],
     /// Occupied local box; `lo[3]` holds the first voxel's index in its hand's voxel buffer
     /// and `hi[3]` that buffer (0 or 1), as u32 bits.
     pub lo: [f32; 4],
     pub hi: [f32; 4],
+    /// The bend's coefficients c₀…c₃, then c₄, c₅ and the rest voxels' occupied z range
+    /// ([`MarchPrim::bend`], [`MarchPrim::rest_z`]).
+    pub bend: [[f32; 4]; 2],
 }
-const _: () = assert!(std::mem::size_of::<GpuPrim>() == 96);
+const _: () = assert!(std::mem::size_of::<GpuPrim>() == 128);
 
 impl GpuPrim {
     /// `m.offset` already local to voxel buffer `hand`.
@@ -32,7 +37,15 @@ impl GpuPrim {
         lo[3] = f32::from_bits(m.offset);
         let mut hi = v(m.hi);
         hi[3] = f32::from_bits(hand);
-        GpuPrim { center: v(m.center), cols: [v(m.inv.x_axis), v(m.inv.y_axis), v(m.inv.z_axis)], lo, hi }
+        let (c, [u0, u1, v0, v1]) = (m.bend, m.bend_box);
+        let w = |a: glam::Vec3A, w: f32| [a.x, a.y, a.z, w];
+        GpuPrim {
+            center: w(m.center, u0),
+            cols: [w(m.inv.x_axis, u1), w(m.inv.y_axis, v0), w(m.inv.z_axis, v1)],
+            lo,
+            hi,
+            bend: [[c[0], c[1], c[2], c[3]], [c[4], c[5], m.rest_z[0], m.rest_z[1]]],
+        }
     }
 }
 
@@ -170,7 +183,7 @@ impl MarchPass {
     pub fn new(gpu: &Gpu, kernel: &Kernel, hand_prims: &[usize], per: usize, max_pixels: usize) -> MarchPass {
         assert!(hand_prims.len() <= 2, "the march reads at most two hands' voxels");
         let max_prims: usize = hand_prims.iter().sum();
-        let prims = gpu.storage("march prims", (max_prims * 96) as u64);
+        let prims = gpu.storage("march prims", (max_prims * std::mem::size_of::<GpuPrim>()) as u64);
         let nodes = gpu.storage("march bvh", (2 * max_prims.max(1) * 48) as u64);
         let leaf_prims = gpu.storage("march leaves", (max_prims * 4) as u64);
         let vox = |h: usize| gpu.storage("voxels", (hand_prims.get(h).copied().unwrap_or(0) * per * 16) as u64);

@@ -32,6 +32,8 @@ struct Camera {
 
 // Keep in sync with `GpuPrim` in march.rs.
 struct Prim {
+    // The centre; w: u0 of the rectangle the bend is read in (`MarchPrim::bend_box`), whose
+    // u1, v0 and v1 are c0.w, c1.w and c2.w.
     center: vec4<f32>,
     // Columns of the world→local matrix (rows of Rᵀ scaled by 1/half).
     c0: vec4<f32>,
@@ -41,6 +43,10 @@ struct Prim {
     // that hand (0 or 1), both as u32 bits.
     lo: vec4<f32>,
     hi: vec4<f32>,
+    // The bend Δ(u, v) = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v²: bend0 = c0…c3,
+    // bend1 = (c4, c5, the rest voxels' occupied z range).
+    bend0: vec4<f32>,
+    bend1: vec4<f32>,
 }
 
 struct Node {
@@ -82,6 +88,11 @@ fn box_hit(n: Node, o: vec3<f32>, inv_d: vec3<f32>) -> bool {
     let tn = max(max(tmin.x, tmin.y), tmin.z);
     let tf = min(min(tmax.x, tmax.y), tmax.z);
     return tf >= tn && tf >= 0.0;
+}
+
+// Whether p's content is sheared (`MarchPrim::local`).
+fn bent(p: Prim) -> bool {
+    return any(p.bend0 != vec4<f32>(0.0)) || p.bend1.x != 0.0 || p.bend1.y != 0.0;
 }
 
 // Trilinear (colour, σ) of primitive p at local coordinates l ∈ [−1, 1]³.
@@ -256,7 +267,18 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
                 continue;
             }
             let p = prims[ids[k]];
-            let s = sample(p, mul3(p, pos - p.center.xyz));
+            // Rest-voxel coordinates: the bend undone (`MarchPrim::local`).
+            var l = mul3(p, pos - p.center.xyz);
+            if bent(p) {
+                let c = p.bend0;
+                let u = clamp(l.x, p.center.w, p.c0.w);
+                let v = clamp(l.y, p.c1.w, p.c2.w);
+                l.z -= c.x + u * (c.y + c.w * u + p.bend1.x * v) + v * (c.z + p.bend1.y * v);
+                if !(l.z >= p.bend1.z && l.z <= p.bend1.w) {
+                    continue;
+                }
+            }
+            let s = sample(p, l);
             if s.w > 0.0 {
                 sig += s.w;
                 ssig[ns] = s.w;

@@ -235,7 +235,7 @@ impl GpuTeacher {
             let shadow = pipeline("shadow");
             let physics = teacher.spec.physics_base.then(|| (pipeline("physics_full"), pipeline("combine")));
             let camera = gpu.storage_uniform("shadow march", 112);
-            let prims = gpu.storage("shadow prims", (max_prims * 96) as u64);
+            let prims = gpu.storage("shadow prims", (max_prims * std::mem::size_of::<GpuPrim>()) as u64);
             let nodes = gpu.storage("shadow bvh", (2 * max_prims * 48) as u64);
             let leaf_prims = gpu.storage("shadow leaves", (max_prims * 4) as u64);
             let voxels = gpu.storage("opacity voxels", (max_prims * per * 16) as u64);

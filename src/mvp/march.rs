@@ -15,9 +15,15 @@
 //! primitive), so a pixel of [`march`] equals [`march_ray`] on its ray to the bit (tested);
 //! at 256² the tiles take the candidate search from most of the march's time to a small part
 //! of it (`relit bench`, the march stage).
+//!
+//! **Bent boxes.** A box's content may be sheared along its z axis by its pose's bend
+//! Δ(u, v) (`subject::primitives`): a sample at local (u, v, w) reads the rest voxels at
+//! (u, v, w − Δ(u, v)) ([`MarchPrim::local`]), and sees nothing where that leaves the
+//! occupied voxels. The slab test, the tiles and the BVH use the occupied box grown along z by
+//! Δ's range over it, so they still find every box a ray can meet.
 
 use crate::camera::Camera;
-use crate::subject::primitives::PrimitivePose;
+use crate::subject::primitives::{quadratic, quadratic_range, PrimitivePose, MAX_BEND};
 use glam::{Mat3A, Vec3A};
 use obvhs::{aabb::Aabb, cwbvh::CwBvh, ray::Ray, BvhBuildParams};
 use rayon::prelude::*;
@@ -46,9 +52,16 @@ pub struct MarchPrim {
     pub inv: Mat3A,
     /// Offset of its first voxel in the voxel array.
     pub offset: u32,
-    /// Occupied sub-box in local coordinates (empty space skipping).
+    /// Occupied sub-box in local coordinates (empty space skipping), grown along z by the
+    /// bend's range: where the ray can meet the sheared content.
     pub lo: Vec3A,
     pub hi: Vec3A,
+    /// The pose's bend Δ(u, v) ([`crate::subject::primitives::quadratic`]), zero when rigid.
+    pub bend: [f32; 6],
+    /// The occupied z range of the rest voxels, which a sheared sample must fall in.
+    pub rest_z: [f32; 2],
+    /// The (u₀, u₁, v₀, v₁) rectangle Δ is read in ([`PrimitivePose::bend_box`]).
+    pub bend_box: [f32; 4],
 }
 
 impl MarchPrim {
@@ -57,12 +70,47 @@ impl MarchPrim {
     pub fn from_pose(p: &PrimitivePose, offset: u32, lo: Vec3A, hi: Vec3A) -> (MarchPrim, Aabb) {
         let r = Mat3A::from(p.rotation);
         let inv = Mat3A::from_cols(r.x_axis / p.half.x, r.y_axis / p.half.y, r.z_axis / p.half.z).transpose();
+        let rest_z = [lo.z, hi.z];
+        let (mut bend, (mut dlo, mut dhi)) = (p.bend, (0.0, 0.0));
+        let [u0, u1, v0, v1] = p.bend_box;
+        if bend != [0.0; 6] && hi.x > lo.x && hi.y > lo.y && u0 <= u1 && v0 <= v1 {
+            // Δ's range over the occupied part, read with (u, v) clamped to the fit's box.
+            let (a, b) = (glam::Vec2::new(u0, v0), glam::Vec2::new(u1, v1));
+            let (rlo, rhi) = (lo.truncate().clamp(a, b), hi.truncate().clamp(a, b));
+            (dlo, dhi) = quadratic_range(&bend, rlo, rhi);
+            let reach = dlo.abs().max(dhi.abs());
+            if reach.is_nan() || reach > MAX_BEND {
+                let f = if reach.is_finite() { MAX_BEND / reach } else { 0.0 };
+                bend = bend.map(|c| c * f);
+                (dlo, dhi) = (dlo * f, dhi * f);
+            }
+        } else {
+            bend = [0.0; 6];
+        }
+        let lo = Vec3A::new(lo.x, lo.y, lo.z + dlo);
+        let hi = Vec3A::new(hi.x, hi.y, hi.z + dhi);
         // World bounds of the occupied part of the oriented box.
         let cl = (lo + hi) * 0.5 * p.half;
         let hl = (hi - lo) * 0.5 * p.half;
         let c = p.center + r * cl;
         let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
-        (MarchPrim { center: p.center, inv, offset, lo, hi }, Aabb::new(c - e, c + e))
+        let bend_box = if bend == [0.0; 6] { [0.0; 4] } else { p.bend_box };
+        (MarchPrim { center: p.center, inv, offset, lo, hi, bend, rest_z, bend_box }, Aabb::new(c - e, c + e))
+    }
+
+    /// The rest-voxel coordinates of world point `pos`: its local coordinates with the bend
+    /// undone (w − Δ(u, v)); `None` where the shear takes it off the occupied voxels.
+    #[inline(always)]
+    pub fn local(&self, pos: Vec3A) -> Option<Vec3A> {
+        let mut l = self.inv * (pos - self.center);
+        if self.bend != [0.0; 6] {
+            let [u0, u1, v0, v1] = self.bend_box;
+            l.z -= quadratic(&self.bend, l.x.clamp(u0, u1), l.y.clamp(v0, v1));
+            if !(l.z >= self.rest_z[0] && l.z <= self.rest_z[1]) {
+                return None;
+            }
+        }
+        Some(l)
     }
 }
 
@@ -372,7 +420,8 @@ fn walk<S: Shader>(
                 continue;
             }
             let p = &scene.prims[it.prim as usize];
-            let (sp, payload) = shader.sample(scene, p, p.inv * (pos - p.center));
+            let Some(l) = p.local(pos) else { continue };
+            let (sp, payload) = shader.sample(scene, p, l);
             if sp > 0.0 {
                 sig += sp;
                 samples[ns] = (sp, payload);
@@ -536,14 +585,61 @@ mod tests {
     use glam::Mat3;
 
     fn slab_scene(sigma: f32, half_z: f32) -> MarchScene {
+        bent_slab(sigma, half_z, [0.0; 6])
+    }
+
+    /// A uniform slab of half thickness `half_z` whose content is sheared by `bend`, read
+    /// over the whole box.
+    fn bent_slab(sigma: f32, half_z: f32, bend: [f32; 6]) -> MarchScene {
         let mut s = MarchScene::new([4, 4, 4]);
         s.data = vec![[0.5, 0.25, 1.0, sigma]; 64];
         s.set_prims(std::iter::once((
-            PrimitivePose { center: Vec3A::ZERO, rotation: Mat3::IDENTITY, half: Vec3A::new(1.0, 1.0, half_z) },
+            PrimitivePose {
+                center: Vec3A::ZERO,
+                rotation: Mat3::IDENTITY,
+                half: Vec3A::new(1.0, 1.0, half_z),
+                bend,
+                bend_box: [-1.0, 1.0, -1.0, 1.0],
+            },
             0,
             [Vec3A::NEG_ONE, Vec3A::ONE],
         )));
         s
+    }
+
+    /// A bent slab's surface follows its bend: a constant Δ moves it along the box's z by
+    /// Δ · half, a curved one lifts it by c₃u² at u; a sample the shear takes off the rest
+    /// voxels sees nothing (no smear of the edge voxels).
+    #[test]
+    fn a_bent_slab_follows_its_bend() {
+        let (sigma, half_z) = (400.0f32, 0.05f32);
+        let params = MarchParams { step: 0.0005, t_min: 1e-6 };
+        let bent = |bend: [f32; 6]| bent_slab(sigma, half_z, bend);
+        let front = |s: &MarchScene, x: f32| {
+            let (c, t) = march_ray(s, Vec3A::new(x, 0.1, 5.0), Vec3A::NEG_Z, &params);
+            assert!(c[3] > 0.99, "x = {x}: alpha {}", c[3]);
+            5.0 - t + (2.0f32).ln() / sigma
+        };
+        let flat = bent([0.0; 6]);
+        assert!((front(&flat, 0.3) - half_z).abs() < 1e-3, "{}", front(&flat, 0.3));
+        let lifted = bent([0.5, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!((front(&lifted, 0.3) - 1.5 * half_z).abs() < 1e-3, "{}", front(&lifted, 0.3));
+        // The box grew to hold it: its occupied z range reaches 1.5.
+        assert!((lifted.prims[0].hi.z - 1.5).abs() < 1e-6 && (lifted.prims[0].lo.z + 0.5).abs() < 1e-6);
+        let curved = bent([0.0, 0.0, 0.0, -0.8, 0.0, 0.0]);
+        for x in [0.0f32, 0.5, -0.9] {
+            let want = half_z * (1.0 - 0.8 * x * x);
+            assert!((front(&curved, x) - want).abs() < 1e-3, "x = {x}: {} vs {want}", front(&curved, x));
+        }
+        // Through the lifted slab from below: the back face moved up too, the rest voxels'
+        // bottom edge is not stretched down to the grown box's floor.
+        let (c, t) = march_ray(&lifted, Vec3A::new(0.3, 0.1, -5.0), Vec3A::Z, &params);
+        assert!(c[3] > 0.99);
+        let back = t - 5.0 - (2.0f32).ln() / sigma;
+        assert!((back + 0.5 * half_z).abs() < 1e-3, "{back}");
+        // A bend beyond MAX_BEND over the box is scaled down to it.
+        let far = bent([3.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert!((far.prims[0].bend[0] - MAX_BEND).abs() < 1e-6);
     }
 
     #[test]
@@ -603,7 +699,13 @@ mod tests {
                 (Vec3A::NEG_ONE, Vec3A::ONE)
             };
             let offset = (poses.len() * per) as u32;
-            poses.push((PrimitivePose { center, rotation, half }, offset, [lo, hi]));
+            // Half the sub-boxes bend (the slab test then meets their grown z range).
+            let bend = if sub && rng.f() < 0.5 { std::array::from_fn(|_| rng.range(-0.3, 0.3)) } else { [0.0; 6] };
+            poses.push((
+                PrimitivePose { center, rotation, half, bend, bend_box: [-0.8, 0.9, -1.0, 0.7] },
+                offset,
+                [lo, hi],
+            ));
             for _ in 0..per {
                 let sigma = if rng.f() < 0.25 { 0.0 } else { rng.range(0.0, 300.0) };
                 s.data.push([rng.f(), rng.f(), rng.f(), sigma]);
@@ -707,7 +809,12 @@ mod tests {
         let mut s = MarchScene::new([2, 2, 2]);
         s.data = vec![[1.0, 0.0, 0.0, 3.0]; 8];
         s.data.extend(vec![[0.0, 0.0, 1.0, 1.0]; 8]);
-        let pose = PrimitivePose { center: Vec3A::ZERO, rotation: Mat3::IDENTITY, half: Vec3A::splat(0.5) };
+        let pose = PrimitivePose {
+            center: Vec3A::ZERO,
+            rotation: Mat3::IDENTITY,
+            half: Vec3A::splat(0.5),
+            ..Default::default()
+        };
         let b = [Vec3A::NEG_ONE, Vec3A::ONE];
         s.set_prims([(pose, 0, b), (pose, 8, b)].into_iter());
         let (c, _) = march_ray(&s, Vec3A::new(0.0, 0.0, 2.0), Vec3A::NEG_Z, &MarchParams { step: 0.01, t_min: 1e-6 });

@@ -1,9 +1,17 @@
 //! Opacity volumes, derived once per subject and tier from the fine mesh: every voxel of every
 //! primitive, placed at rest, takes its signed distance to the fine surface of the part the
 //! primitive is anchored on (parts overlap; the ray marcher sums densities, which makes the
-//! union). Density σ = σ_max · clamp(a − sdf / h, 0, 1) with h the voxel size: a one-voxel
-//! ramp that starts `RAMP_START` = a voxels from the surface, and σ_max = 20 / h makes one
-//! voxel of solid skin opaque (e^−20). The ramp starts inside the surface (a < 0) so that the
+//! union). Density σ = σ_max · clamp(a − sdf / h_r, 0, 1): a one-voxel ramp that starts
+//! `RAMP_START` = a voxels from the surface, and σ_max = 20 / h (h the smallest voxel side)
+//! makes one voxel of solid skin opaque (e^−20). The ramp's voxel h_r is h, except where the
+//! grid has fewer voxels along the box's normal axis than across it (paper's 16×16×8): there
+//! it is the voxel along that axis, the one trilinear filtering spreads the surface by. With
+//! h there, paper's silhouette sat a voxel outside the mesh (worst view IoU 0.962, `relit
+//! bench iou`; 0.981 with h_r). At lite (4×4×8) the normal-axis voxel moved the silhouette
+//! in as well (worst view 0.959 → 0.970) but made every method's error against the truth
+//! worse (Table 2's right-hand images, MSE ×10³: ours 4.23 → 4.40, physics 5.46 → 5.91), so
+//! lite keeps h.
+//! The ramp starts inside the surface (a < 0) so that the
 //! march's half-opacity surface, trilinear filtering and grazing rays included, lands on the
 //! mesh (see `RAMP_START`).
 //! A voxel whose nearest surface point lies outside its primitive's UV cell (grown by
@@ -31,7 +39,8 @@ pub const SIGMA_VOXELS: f32 = 20.0;
 /// front of the mesh and covered 20 % more pixels than the hand (IoU 0.84); a = −½ leaves it
 /// 0.7 mm behind at normal incidence and puts the silhouette, where rays cross the ramp at a
 /// grazing angle and gather optical depth over a long path, on the mesh's (3 % extra, 0.1 %
-/// missed). a = −¾ buys 0.005 IoU for twice the inset.
+/// missed). a = −¾ buys 0.005 IoU for twice the inset (rigid boxes; with bending boxes it
+/// trades lite's surplus for 1.3 % missed pixels).
 pub const RAMP_START: f32 = -0.5;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -69,6 +78,11 @@ impl OpacityVolumes {
                 let tree = &trees.iter().find(|(p, _)| *p == part).expect("part has fine triangles").1;
                 let h = (0..3).map(|a| 2.0 * slot.rest_half[a] / voxels[a] as f32).fold(f32::INFINITY, f32::min);
                 let sigma_max = SIGMA_VOXELS / h;
+                // The ramp's unit: the voxel along the box's normal axis where the grid has
+                // fewer voxels along it than across (paper's 16×16×8, whose normal voxels are
+                // twice its tangential ones), else the smallest voxel side (see module docs).
+                let h_ramp =
+                    if voxels[2] < voxels[0].min(voxels[1]) { 2.0 * slot.rest_half[2] / voxels[2] as f32 } else { h };
                 let w = layout.w as f32;
                 let cell =
                     glam::Vec2::new((slot.cell as usize % layout.w) as f32, (slot.cell as usize / layout.w) as f32);
@@ -93,7 +107,7 @@ impl OpacityVolumes {
                             // so that neighbouring boxes blend where they overlap.
                             let out = ((cell_lo - uv).max(uv - cell_hi)).max(glam::Vec2::ZERO) * w;
                             let keep = 1.0 - crate::math::smoothstep(0.0, UV_MARGIN, out.max_element());
-                            dens[i] = keep * sigma_max * (RAMP_START - sdf / h).clamp(0.0, 1.0);
+                            dens[i] = keep * sigma_max * (RAMP_START - sdf / h_ramp).clamp(0.0, 1.0);
                             let tx = ((uv.x * uv_res as f32) as usize).min(uv_res - 1);
                             let ty = ((uv.y * uv_res as f32) as usize).min(uv_res - 1);
                             tex[i] = (ty * uv_res + tx) as u32;
