@@ -62,6 +62,8 @@ pub struct MarchPrim {
     pub rest_z: [f32; 2],
     /// The (u₀, u₁, v₀, v₁) rectangle Δ is read in ([`PrimitivePose::bend_box`]).
     pub bend_box: [f32; 4],
+    /// Whether `bend` is not zero.
+    pub bent: bool,
 }
 
 impl MarchPrim {
@@ -95,7 +97,8 @@ impl MarchPrim {
         let c = p.center + r * cl;
         let e = r.x_axis.abs() * hl.x + r.y_axis.abs() * hl.y + r.z_axis.abs() * hl.z;
         let bend_box = if bend == [0.0; 6] { [0.0; 4] } else { p.bend_box };
-        (MarchPrim { center: p.center, inv, offset, lo, hi, bend, rest_z, bend_box }, Aabb::new(c - e, c + e))
+        let bent = bend != [0.0; 6];
+        (MarchPrim { center: p.center, inv, offset, lo, hi, bend, rest_z, bend_box, bent }, Aabb::new(c - e, c + e))
     }
 
     /// The rest-voxel coordinates of world point `pos`: its local coordinates with the bend
@@ -103,7 +106,7 @@ impl MarchPrim {
     #[inline(always)]
     pub fn local(&self, pos: Vec3A) -> Option<Vec3A> {
         let mut l = self.inv * (pos - self.center);
-        if self.bend != [0.0; 6] {
+        if self.bent {
             let [u0, u1, v0, v1] = self.bend_box;
             l.z -= quadratic(&self.bend, l.x.clamp(u0, u1), l.y.clamp(v0, v1));
             if !(l.z >= self.rest_z[0] && l.z <= self.rest_z[1]) {

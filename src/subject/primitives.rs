@@ -17,6 +17,7 @@ use super::atlas::{TexelTable, NO_TRIANGLE};
 use super::mesh::{Mesh, Posed};
 use crate::math::{frame_from_normal_tangent, triangle_tangents};
 use glam::{Mat3, Vec2, Vec3, Vec3A};
+use rayon::prelude::*;
 
 /// How much larger than its UV cell a primitive box is, so neighbours overlap and the
 /// surface has no cracks between boxes (also across chart seams and at bent joints).
@@ -259,7 +260,8 @@ impl Layout {
     /// Place every primitive on the posed mesh.
     pub fn pose(&self, mesh: &Mesh, posed: &Posed, out: &mut Vec<PrimitivePose>) {
         out.clear();
-        out.extend(self.slots.iter().map(|s| {
+        // Slots in parallel (each fits its bend to its own points), in slot order.
+        out.par_extend(self.slots.par_iter().map(|s| {
             let idx = mesh.triangles[s.tri as usize];
             let p = idx.map(|k| Vec3::from(posed.positions[k as usize]));
             let uv = idx.map(|k| mesh.uvs[k as usize]);
