@@ -490,6 +490,61 @@ fn whole_frame_on_the_device_matches_the_cpu_render() {
     }
 }
 
+/// The device's camera march takes each pixel's boxes from its screen tile's list, the CPU
+/// march's own bins (`mvp::march::ViewBins`): with visibility off (so no traced bit can
+/// differ) every pixel of the device's frame equals the CPU's within 1e-3 of the image's
+/// peak, colour and alpha, at sizes that are no whole number of tiles, for two hands, and
+/// for a camera inside the hand, whose boxes reach behind it and so cover every tile. (A
+/// march that dropped the last box of each tile's list is 4e-2 off.)
+#[test]
+fn the_device_march_takes_each_tiles_boxes() {
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let env = procedural::random(0x71e5, 64);
+    let (lg, sg) = grid(&env, 30.0, 2);
+    let knobs = Knobs { visibility: relit::frame::VisMode::Off, ..Knobs::default() };
+    for (case, sides, cam_name) in [
+        (0u64, vec![Side::Right], "three-quarter"),
+        (1, vec![Side::Right, Side::Left], "front"),
+        (2, vec![Side::Right], "inside"),
+    ] {
+        let hands: Vec<_> = sides
+            .iter()
+            .map(|&side| {
+                (side, Pose::sample(&mut Rng::new(40 + case * 3 + side as u64), &s.hand(side).unwrap().skeleton))
+            })
+            .collect();
+        let scene = relit::frame::scene::arrange(&s, &hands, 0.0);
+        let cam = if cam_name == "inside" {
+            // From the middle of the hand's bounds towards the fingers' side, 100° wide.
+            let (lo, hi) = relit::frame::scene::posed_bounds(&s, &scene[0]);
+            let c = (lo + hi) * 0.5;
+            relit::camera::Camera::look_at(c, c + glam::Vec3::new(0.3, 1.0, 0.2), glam::Vec3::Z, 100.0, 71, 53).unwrap()
+        } else {
+            relit::frame::scene::camera_preset(cam_name, &s, &scene, 83, 61).unwrap()
+        };
+        let mut r = Renderer::new(p.clone(), knobs);
+        r.render(&scene, &lg, &sg, &cam).unwrap();
+        let want = r.image.clone();
+        let mut f = relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 128 * 128).unwrap();
+        f.poison();
+        f.render(&scene, &lg, &sg, &cam, cam.position(), relit::encode::ToneMap::default(), None).unwrap();
+        let got = f.read_rgba().unwrap();
+        assert_eq!(got.len(), want.rgba.len());
+        let vmax = want.rgba.iter().flat_map(|p| p[..3].iter()).fold(0.0f32, |a, b| a.max(*b));
+        let covered = want.rgba.iter().filter(|p| p[3] > 0.5).count();
+        assert!(covered > 200 && vmax > 0.0, "case {case}: the hand covers {covered} pixels");
+        let mut worst = 0.0f32;
+        for (i, (a, b)) in got.iter().zip(&want.rgba).enumerate() {
+            let d = (0..4).map(|c| (a[c] - b[c]).abs() / if c == 3 { 1.0 } else { vmax }).fold(0.0f32, f32::max);
+            assert!(d <= 1e-3, "case {case}: pixel {i}: GPU {a:?} vs CPU {b:?}");
+            worst = worst.max(d);
+        }
+        eprintln!("device march case {case} ({cam_name}): {covered} pixels covered, worst {worst:.2e}");
+    }
+}
+
 /// Both frames of one input agree: at most 1 pixel in 500 beyond 1e-4 of the image's peak,
 /// none beyond 0.05 (the march's `exp` and a rare differing visibility bit; see the whole-
 /// frame test above), and every pixel finite.

@@ -5,8 +5,9 @@
 //! no device kernel) and uploaded as bits, or the resident bits are reused (`vis_every`,
 //! `vis_tolerance`); feature and colour passes run only when the plan's caches miss. The CPU
 //! skins once (the BVH and the primitive placement need the posed meshes) and uploads the
-//! posed vertices; per frame go up only those, the light grid, the BVH when visibility is
-//! traced and the primitive boxes; the RGBA8 image comes down.
+//! posed vertices; per frame go up only those, the light grid, the occluders when visibility
+//! is traced, the primitive boxes and each view's screen-tile bins of them; the RGBA8 image
+//! comes down.
 
 use super::encode::TonePass;
 use super::infer::GpuDecoder;

@@ -1,15 +1,14 @@
 //! GPU voxel fill (`fill.wgsl`) and ray marching (`march.wgsl`), mirroring
 //! [`crate::frame::fill_march_scene`] and [`crate::mvp::march::march`]. Primitive placement
-//! and the BVH over their boxes are built on the CPU (obvhs) and uploaded; the voxels never
-//! leave the device.
+//! and each view's screen-tile bins of the boxes ([`ViewBins`], the CPU march's own) are
+//! built on the CPU and uploaded; the voxels never leave the device. (Rays from anywhere,
+//! the GPU teacher's shadow rays, traverse a BVH instead, as on the CPU: `march_ray` in
+//! march.wgsl.)
 
-use super::{groups, Gpu, GpuError, Kernel};
+use super::{bind_entry, groups, Gpu, GpuError, Kernel};
 use crate::camera::Camera;
 use crate::frame::{HandTier, MarchBuffers};
-use crate::mvp::march::MarchPrim;
-use obvhs::bvh2::node::Bvh2Node;
-use obvhs::BvhBuildParams;
-use std::time::Duration;
+use crate::mvp::march::{MarchPrim, ViewBins};
 
 /// Keep in sync with `Prim` in march.wgsl.
 #[repr(C)]
@@ -64,9 +63,13 @@ pub struct MarchCamera {
     pub step: f32,
     pub t_min: f32,
     pub voxels: [u32; 3],
+    /// Whether the BVH (`march_ray`'s) holds any box.
     pub has_prims: u32,
+    /// Screen tiles per row of the view's bins (the camera march's).
+    pub tiles_x: u32,
+    pub pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<MarchCamera>() == 112);
+const _: () = assert!(std::mem::size_of::<MarchCamera>() == 128);
 
 /// Keep in sync with `Params` in fill.wgsl.
 #[repr(C)]
@@ -79,13 +82,13 @@ pub struct FillParams {
 }
 const _: () = assert!(std::mem::size_of::<FillParams>() == 16);
 
-/// The frame's primitives for the device: kept primitives, the BVH over their boxes, and
-/// per hand the kept layout indices (in voxel order).
+/// The frame's primitives for the device: kept primitives (as uploaded, and as the CPU's
+/// march sees them, which the views' tiles are binned from), and per hand the kept layout
+/// indices (in voxel order).
 #[derive(Default)]
 pub struct GpuPrims {
     pub prims: Vec<GpuPrim>,
-    pub nodes: Vec<Bvh2Node>,
-    pub leaf_prims: Vec<u32>,
+    pub march: Vec<MarchPrim>,
     pub kept: Vec<Vec<u32>>,
 }
 
@@ -93,24 +96,19 @@ impl GpuPrims {
     /// From a placement ([`crate::frame::place_march_prims`]) of the prepared hands
     /// `hands` (scene order); each hand's voxels go to buffer `hands[k]`.
     pub fn build(buf: &MarchBuffers, hands: &[usize]) -> GpuPrims {
-        let mut aabbs = Vec::with_capacity(buf.poses.len());
+        let mut march = Vec::with_capacity(buf.poses.len());
         let mut prims = Vec::with_capacity(buf.poses.len());
         for ((p, offset, [lo, hi]), &(k, _)) in buf.poses.iter().zip(&buf.kept) {
             let local = *offset - buf.offsets[k as usize] as u32;
-            let (m, aabb) = MarchPrim::from_pose(p, local, *lo, *hi);
+            let (m, _) = MarchPrim::from_pose(p, local, *lo, *hi);
             prims.push(GpuPrim::new(&m, hands[k as usize] as u32));
-            aabbs.push(aabb);
+            march.push(m);
         }
         let mut kept = vec![Vec::new(); hands.len()];
         for &(k, j) in &buf.kept {
             kept[k as usize].push(j);
         }
-        if aabbs.is_empty() {
-            return GpuPrims { prims, nodes: Vec::new(), leaf_prims: Vec::new(), kept };
-        }
-        let mut dt = Duration::ZERO;
-        let bvh = obvhs::bvh2::builder::build_bvh2(&aabbs, BvhBuildParams::very_fast_build(), &mut dt);
-        GpuPrims { prims, nodes: bvh.nodes, leaf_prims: bvh.primitive_indices, kept }
+        GpuPrims { prims, march, kept }
     }
 }
 
@@ -153,9 +151,12 @@ impl FillPass {
 /// Most views one frame marches (a stereo pair).
 pub const MAX_VIEWS: usize = 2;
 
-/// One view's camera and output.
+/// One view's camera, its tile bins and its output.
 pub struct View {
     pub camera: wgpu::Buffer,
+    /// [`ViewBins::start`] and [`ViewBins::items`]; grown when a view needs more.
+    pub tile_start: wgpu::Buffer,
+    pub tile_items: wgpu::Buffer,
     pub rgba: wgpu::Buffer,
     pub depth: wgpu::Buffer,
     pub size: (u32, u32),
@@ -166,13 +167,12 @@ pub struct View {
 /// (vec4) and depth per view.
 pub struct MarchPass {
     pub prims: wgpu::Buffer,
-    pub nodes: wgpu::Buffer,
-    pub leaf_prims: wgpu::Buffer,
     /// One voxel buffer per prepared hand (two at most).
     pub voxels: [wgpu::Buffer; 2],
     pub views: Vec<View>,
     /// Views the last frame set.
     pub active: usize,
+    layout: wgpu::BindGroupLayout,
     max_prims: usize,
     max_pixels: usize,
 }
@@ -184,21 +184,51 @@ impl MarchPass {
         assert!(hand_prims.len() <= 2, "the march reads at most two hands' voxels");
         let max_prims: usize = hand_prims.iter().sum();
         let prims = gpu.storage("march prims", (max_prims * std::mem::size_of::<GpuPrim>()) as u64);
-        let nodes = gpu.storage("march bvh", (2 * max_prims.max(1) * 48) as u64);
-        let leaf_prims = gpu.storage("march leaves", (max_prims * 4) as u64);
         let vox = |h: usize| gpu.storage("voxels", (hand_prims.get(h).copied().unwrap_or(0) * per * 16) as u64);
         let voxels = [vox(0), vox(1)];
+        let layout = kernel.pipeline.get_bind_group_layout(0);
         let views = (0..MAX_VIEWS)
             .map(|_| {
-                let camera = gpu.storage_uniform("march camera", 112);
+                let camera = gpu.storage_uniform("march camera", std::mem::size_of::<MarchCamera>() as u64);
+                // Sized by the first frame's bins (`set` grows them).
+                let tile_start = gpu.storage("march tile starts", 16);
+                let tile_items = gpu.storage("march tile boxes", 16);
                 let rgba = gpu.storage("rgba", (max_pixels * 16) as u64);
                 let depth = gpu.storage("depth", (max_pixels * 4) as u64);
-                let bind =
-                    kernel.bind(gpu, &[&camera, &prims, &nodes, &leaf_prims, &voxels[0], &voxels[1], &rgba, &depth]);
-                View { camera, rgba, depth, size: (0, 0), bind }
+                let bind = Self::bind(gpu, &layout, &camera, &prims, &voxels, &tile_start, &tile_items, &rgba, &depth);
+                View { camera, tile_start, tile_items, rgba, depth, size: (0, 0), bind }
             })
             .collect();
-        MarchPass { prims, nodes, leaf_prims, voxels, views, active: 0, max_prims, max_pixels }
+        MarchPass { prims, voxels, views, active: 0, layout, max_prims, max_pixels }
+    }
+
+    /// A view's bindings (march.wgsl's `main`: the BVH's 2 and 3 are the teacher's).
+    #[allow(clippy::too_many_arguments)]
+    fn bind(
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        camera: &wgpu::Buffer,
+        prims: &wgpu::Buffer,
+        voxels: &[wgpu::Buffer; 2],
+        tile_start: &wgpu::Buffer,
+        tile_items: &wgpu::Buffer,
+        rgba: &wgpu::Buffer,
+        depth: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("march"),
+            layout,
+            entries: &[
+                bind_entry(0, camera),
+                bind_entry(1, prims),
+                bind_entry(4, &voxels[0]),
+                bind_entry(5, &voxels[1]),
+                bind_entry(6, rgba),
+                bind_entry(7, depth),
+                bind_entry(15, tile_start),
+                bind_entry(16, tile_items),
+            ],
+        })
     }
 
     /// Queue the frame's primitives and its views.
@@ -229,6 +259,35 @@ impl MarchPass {
             }
         }
         for (view, camera) in self.views.iter_mut().zip(cameras) {
+            let bins = ViewBins::new(&prims.march, camera);
+            // Room for this view's bins: the buffers double until they hold them.
+            let (start_bytes, item_bytes) = ((bins.start.len() * 4) as u64, (bins.items.len() * 4) as u64);
+            if start_bytes > view.tile_start.size() || item_bytes > view.tile_items.size() {
+                let grow = |b: &wgpu::Buffer, need: u64, label| {
+                    if need > b.size() {
+                        gpu.storage(label, need.next_power_of_two())
+                    } else {
+                        b.clone()
+                    }
+                };
+                view.tile_start = grow(&view.tile_start, start_bytes, "march tile starts");
+                view.tile_items = grow(&view.tile_items, item_bytes, "march tile boxes");
+                view.bind = Self::bind(
+                    gpu,
+                    &self.layout,
+                    &view.camera,
+                    &self.prims,
+                    &self.voxels,
+                    &view.tile_start,
+                    &view.tile_items,
+                    &view.rgba,
+                    &view.depth,
+                );
+            }
+            gpu.queue.write_buffer(&view.tile_start, 0, bytemuck::cast_slice(&bins.start));
+            if !bins.items.is_empty() {
+                gpu.queue.write_buffer(&view.tile_items, 0, bytemuck::cast_slice(&bins.items));
+            }
             let m = camera.world_from_cam.matrix3;
             let v = |a: glam::Vec3A| [a.x, a.y, a.z, 0.0];
             let cam = MarchCamera {
@@ -243,16 +302,16 @@ impl MarchPass {
                 step,
                 t_min,
                 voxels: voxels.map(|x| x as u32),
-                has_prims: !prims.nodes.is_empty() as u32,
+                has_prims: 0,
+                tiles_x: bins.tiles_x as u32,
+                pad: [0; 3],
             };
             gpu.queue.write_buffer(&view.camera, 0, bytemuck::bytes_of(&cam));
             view.size = (camera.width, camera.height);
         }
         self.active = cameras.len();
-        if !prims.nodes.is_empty() {
+        if !prims.prims.is_empty() {
             gpu.queue.write_buffer(&self.prims, 0, bytemuck::cast_slice(&prims.prims));
-            gpu.queue.write_buffer(&self.nodes, 0, bytemuck::cast_slice(&prims.nodes));
-            gpu.queue.write_buffer(&self.leaf_prims, 0, bytemuck::cast_slice(&prims.leaf_prims));
         }
         Ok(())
     }

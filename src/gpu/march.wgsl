@@ -1,8 +1,10 @@
 // Front-to-back ray marching of the posed primitives; the GPU mirror of `mvp::march::march`
-// with the trilinear RGB shader. Candidate primitives along each ray come from a binary BVH
-// over their occupied world bounds (built on the CPU by obvhs, uploaded), refined by the
-// exact slab test in each primitive's frame and kept in the CPU's order (the CPU finds the
-// same intervals through screen tiles); then the same fixed-step walk as the CPU:
+// with the trilinear RGB shader. A camera's pixel (`main`) takes its candidate primitives
+// from its screen tile's list (`mvp::march::ViewBins`, binned on the CPU and uploaded), as
+// the CPU's march does; a ray from anywhere (`march_ray`: the GPU teacher's shadow rays)
+// from a binary BVH over their occupied world bounds (obvhs, uploaded), as the CPU's
+// `march_with` does. Either way the candidates are refined by the exact slab test in each
+// primitive's frame and kept in the CPU's order; then the same fixed-step walk as the CPU:
 // steps shortened to land on box boundaries, densities of overlapping boxes added, colour
 // their density-weighted mean, early exit below `t_min`. One invocation per pixel.
 
@@ -27,7 +29,13 @@ struct Camera {
     vx: u32,
     vy: u32,
     vz: u32,
+    // Whether the BVH holds any box (`march_ray`).
     has_prims: u32,
+    // Screen tiles per row of `tile_start` (`main`).
+    tiles_x: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // Keep in sync with `GpuPrim` in march.rs.
@@ -68,6 +76,10 @@ struct Node {
 @group(0) @binding(5) var<storage, read> voxels1: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> rgba: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> depth: array<f32>;
+// The view's tiles (`mvp::march::ViewBins`): tile t's boxes are
+// tile_items[tile_start[t] .. tile_start[t + 1]], ascending. (8-14 are the teacher's.)
+@group(0) @binding(15) var<storage, read> tile_start: array<u32>;
+@group(0) @binding(16) var<storage, read> tile_items: array<u32>;
 
 fn voxel(hand: u32, i: u32) -> vec4<f32> {
     if hand == 0u {
@@ -139,20 +151,61 @@ struct MarchOut {
     t_half: f32,
 }
 
-// March one ray (`mvp::march::march_with`): boxes from the BVH, then the fixed-step walk.
+// The intervals one ray crosses, kept as the CPU keeps them (`mvp::march::keep`): at most
+// MAX_INTERVALS, ordered by (entry, primitive), a full list dropping its last interval for
+// a nearer one.
+struct Intervals {
+    t0s: array<f32, 48>,
+    t1s: array<f32, 48>,
+    ids: array<u32, 48>,
+    n: u32,
+}
+
+// The slab test of primitive `pi` (`mvp::march::slab`); keeps its interval if the ray
+// crosses its occupied part ahead of the origin.
+fn test_box(iv: ptr<function, Intervals>, pi: u32, origin: vec3<f32>, dir: vec3<f32>) {
+    let p = prims[pi];
+    let o = mul3(p, origin - p.center.xyz);
+    let d = mul3(p, dir);
+    let id_ = 1.0 / d;
+    let a = (p.lo.xyz - o) * id_;
+    let b = (p.hi.xyz - o) * id_;
+    let mn = min(a, b);
+    let mx = max(a, b);
+    let t0 = max(max(max(mn.x, mn.y), mn.z), 0.0);
+    let t1 = min(min(mx.x, mx.y), mx.z);
+    var take = t1 > t0;
+    var n = (*iv).n;
+    if take && n == MAX_INTERVALS {
+        take = before(t0, pi, (*iv).t0s[n - 1u], (*iv).ids[n - 1u]);
+        if take {
+            n -= 1u;
+        }
+    }
+    if take {
+        var j = n;
+        while j > 0u && before(t0, pi, (*iv).t0s[j - 1u], (*iv).ids[j - 1u]) {
+            (*iv).t0s[j] = (*iv).t0s[j - 1u];
+            (*iv).t1s[j] = (*iv).t1s[j - 1u];
+            (*iv).ids[j] = (*iv).ids[j - 1u];
+            j -= 1u;
+        }
+        (*iv).t0s[j] = t0;
+        (*iv).t1s[j] = t1;
+        (*iv).ids[j] = pi;
+        n += 1u;
+    }
+    (*iv).n = n;
+}
+
+// March one ray from anywhere (`mvp::march::march_with`): boxes from the BVH, then the walk.
 fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
-    var out: MarchOut;
-    out.rgba = vec4<f32>(0.0);
-    out.t_half = 0.0;
-    // Gather the boxes this ray crosses.
-    var t0s: array<f32, 48>;
-    var t1s: array<f32, 48>;
-    var ids: array<u32, 48>;
-    var n = 0u;
+    var iv: Intervals;
+    iv.n = 0u;
     var stack: array<u32, 96>;
     let inv_d = 1.0 / dir;
     var sp = 0u;
-    if box_hit(nodes[0], origin, inv_d) {
+    if cam.has_prims != 0u && box_hit(nodes[0], origin, inv_d) {
         stack[0] = 0u;
         sp = 1u;
     }
@@ -161,39 +214,7 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
         let node = nodes[stack[sp]];
         if node.prim_count > 0u {
             for (var k = node.first_index; k < node.first_index + node.prim_count; k++) {
-                let pi = leaf_prims[k];
-                let p = prims[pi];
-                let o = mul3(p, origin - p.center.xyz);
-                let d = mul3(p, dir);
-                let id_ = 1.0 / d;
-                let a = (p.lo.xyz - o) * id_;
-                let b = (p.hi.xyz - o) * id_;
-                let mn = min(a, b);
-                let mx = max(a, b);
-                let t0 = max(max(max(mn.x, mn.y), mn.z), 0.0);
-                let t1 = min(min(mx.x, mx.y), mx.z);
-                // Insertion by (entry, primitive), the CPU's order; a full list drops its
-                // last interval for a nearer one (`mvp::march::keep`).
-                var take = t1 > t0;
-                if take && n == MAX_INTERVALS {
-                    take = before(t0, pi, t0s[n - 1u], ids[n - 1u]);
-                    if take {
-                        n -= 1u;
-                    }
-                }
-                if take {
-                    var j = n;
-                    while j > 0u && before(t0, pi, t0s[j - 1u], ids[j - 1u]) {
-                        t0s[j] = t0s[j - 1u];
-                        t1s[j] = t1s[j - 1u];
-                        ids[j] = ids[j - 1u];
-                        j -= 1u;
-                    }
-                    t0s[j] = t0;
-                    t1s[j] = t1;
-                    ids[j] = pi;
-                    n += 1u;
-                }
+                test_box(&iv, leaf_prims[k], origin, dir);
             }
             continue;
         }
@@ -207,10 +228,19 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
             sp += 1u;
         }
     }
+    return walk(&iv, origin, dir);
+}
+
+// The fixed-step walk through the gathered intervals (`mvp::march::walk`).
+fn walk(iv: ptr<function, Intervals>, origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
+    var out: MarchOut;
+    out.rgba = vec4<f32>(0.0);
+    out.t_half = 0.0;
+    let n = (*iv).n;
     if n == 0u {
         return out;
     }
-    var t = t0s[0];
+    var t = (*iv).t0s[0];
     var trans = 1.0;
     var dep = 0.0;
     var first = 0u;
@@ -218,7 +248,7 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
     var ssig: array<f32, 48>;
     var scol: array<vec3<f32>, 48>;
     loop {
-        while first < n && t1s[first] <= t {
+        while first < n && (*iv).t1s[first] <= t {
             first += 1u;
         }
         if first == n {
@@ -227,13 +257,13 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
         var next = t + cam.step;
         var any_active = false;
         for (var k = first; k < n; k++) {
-            if t0s[k] > t {
-                next = min(next, t0s[k]);
+            if (*iv).t0s[k] > t {
+                next = min(next, (*iv).t0s[k]);
                 break;
             }
-            if t1s[k] > t {
+            if (*iv).t1s[k] > t {
                 any_active = true;
-                next = min(next, t1s[k]);
+                next = min(next, (*iv).t1s[k]);
             }
         }
         if !any_active {
@@ -241,9 +271,9 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
             var found = false;
             var tn = 0.0;
             for (var k = first; k < n; k++) {
-                if t0s[k] > t {
-                    if !found || t0s[k] < tn {
-                        tn = t0s[k];
+                if (*iv).t0s[k] > t {
+                    if !found || (*iv).t0s[k] < tn {
+                        tn = (*iv).t0s[k];
                     }
                     found = true;
                 }
@@ -260,13 +290,13 @@ fn march_ray(origin: vec3<f32>, dir: vec3<f32>) -> MarchOut {
         var sig = 0.0;
         var ns = 0u;
         for (var k = first; k < n; k++) {
-            if t0s[k] > tm {
+            if (*iv).t0s[k] > tm {
                 break;
             }
-            if t1s[k] <= tm {
+            if (*iv).t1s[k] <= tm {
                 continue;
             }
-            let p = prims[ids[k]];
+            let p = prims[(*iv).ids[k]];
             // Rest-voxel coordinates: the bend undone (`MarchPrim::local`).
             var l = mul3(p, pos - p.center.xyz);
             if bent(p) {
@@ -316,16 +346,20 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let pix = id.y * cam.width + id.x;
     rgba[pix] = vec4<f32>(0.0);
     depth[pix] = 0.0;
-    if cam.has_prims == 0u {
-        return;
-    }
     // Camera ray through the pixel centre (Camera::ray).
     let u = f32(id.x) + 0.5;
     let v = f32(id.y) + 0.5;
     let dc = vec3<f32>((u - cam.cx) / cam.fx, -(v - cam.cy) / cam.fy, -1.0);
     let dw = cam.x_axis.xyz * dc.x + cam.y_axis.xyz * dc.y + cam.z_axis.xyz * dc.z;
     let dir = dw * (1.0 / sqrt(dot(dw, dw)));
-    let m = march_ray(cam.origin.xyz, dir);
+    // The boxes of this pixel's tile (`mvp::march::march`).
+    var iv: Intervals;
+    iv.n = 0u;
+    let t = (id.y / 8u) * cam.tiles_x + id.x / 8u;
+    for (var k = tile_start[t]; k < tile_start[t + 1u]; k++) {
+        test_box(&iv, tile_items[k], cam.origin.xyz, dir);
+    }
+    let m = walk(&iv, cam.origin.xyz, dir);
     rgba[pix] = m.rgba;
     let fwd = -cam.z_axis.xyz;
     if m.t_half > 0.0 {

@@ -234,7 +234,7 @@ impl GpuTeacher {
             };
             let shadow = pipeline("shadow");
             let physics = teacher.spec.physics_base.then(|| (pipeline("physics_full"), pipeline("combine")));
-            let camera = gpu.storage_uniform("shadow march", 112);
+            let camera = gpu.storage_uniform("shadow march", std::mem::size_of::<MarchCamera>() as u64);
             let prims = gpu.storage("shadow prims", (max_prims * std::mem::size_of::<GpuPrim>()) as u64);
             let nodes = gpu.storage("shadow bvh", (2 * max_prims * 48) as u64);
             let leaf_prims = gpu.storage("shadow leaves", (max_prims * 4) as u64);
@@ -431,6 +431,8 @@ impl GpuTeacher {
             t_min: 1e-3,
             voxels: prepared.spec.voxels.map(|x| x as u32),
             has_prims: 1,
+            tiles_x: 0,
+            pad: [0; 3],
         };
         gpu.queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
         for (k, &i) in fg.hands.iter().enumerate() {

@@ -468,26 +468,29 @@ pub fn march_by_bvh(scene: &MarchScene, camera: &Camera, params: &MarchParams, o
 }
 
 /// The boxes of one view binned by the screen tiles they can cover (see the module docs).
-struct ViewBins {
-    tiles_x: usize,
+/// The GPU's camera march (`gpu/march.wgsl`) reads the same bins, uploaded.
+pub struct ViewBins {
+    /// Tiles per row: [`TILE`]-pixel tiles cover the image, the last row and column partly.
+    pub tiles_x: usize,
     /// Per tile (row-major), its boxes' range in `items`; tiles + 1 entries.
-    start: Vec<u32>,
+    pub start: Vec<u32>,
     /// Box indices, ascending within each tile.
-    items: Vec<u32>,
+    pub items: Vec<u32>,
     /// Per box, the occupied part's corners relative to the camera in the box's frame.
     rel: Vec<[Vec3A; 2]>,
 }
 
 impl ViewBins {
-    fn new(scene: &MarchScene, camera: &Camera) -> ViewBins {
+    /// Bin `prims` (a [`MarchScene`]'s boxes, in its order) by the tiles of `camera`.
+    pub fn new(prims: &[MarchPrim], camera: &Camera) -> ViewBins {
         let (w, h) = (camera.width as usize, camera.height as usize);
         let (tiles_x, tiles_y) = (w.div_ceil(TILE), h.div_ceil(TILE));
         let origin = camera.world_from_cam.translation;
         let cam_from_world = camera.world_from_cam.inverse();
-        let mut rel = Vec::with_capacity(scene.prims.len());
+        let mut rel = Vec::with_capacity(prims.len());
         // Each box's tile rectangle [x0, x1] × [y0, y1] (inclusive).
-        let mut rects = Vec::with_capacity(scene.prims.len());
-        for p in &scene.prims {
+        let mut rects = Vec::with_capacity(prims.len());
+        for p in prims {
             let o = p.inv * (origin - p.center);
             rel.push([p.lo - o, p.hi - o]);
             rects.push(tile_rect(p, camera, &cam_from_world, tiles_x, tiles_y));
@@ -560,7 +563,7 @@ pub fn march(scene: &MarchScene, camera: &Camera, params: &MarchParams, out: &mu
     let (w, h) = (camera.width as usize, camera.height as usize);
     out.resize(w, h);
     let fwd = -camera.world_from_cam.matrix3.z_axis;
-    let bins = ViewBins::new(scene, camera);
+    let bins = ViewBins::new(&scene.prims, camera);
     out.rgba.par_chunks_mut(w).zip(out.depth.par_chunks_mut(w)).enumerate().for_each(|(y, (rgba, depth))| {
         let mut iv = [Interval { t0: 0.0, t1: 0.0, prim: 0 }; MAX_INTERVALS];
         let row = (y / TILE) * bins.tiles_x;
