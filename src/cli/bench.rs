@@ -315,34 +315,88 @@ fn feature_err(a: &Renderer, b: &Renderer, hands: usize) -> f64 {
 struct FrameRow {
     scene: String,
     knobs: String,
-    /// Mean per frame over the sequence (ms): all stages, the decode and the tone map.
+    /// "mono", "stereo" (each eye shaded at its own position, a feature pass per eye, as a
+    /// session without `stereo_shared` renders) or "stereo, shared" (one feature pass at the
+    /// centre eye for both).
+    views: String,
+    /// Mean per frame over the sequence (ms): all stages, the decode and the tone map, every
+    /// view.
     frame_ms: f64,
     /// The slowest frame of the sequence (ms).
     max_ms: f64,
     /// Mean visibility (and its scene set-up) per frame (ms).
     visibility_ms: f64,
     decode_ms: f64,
+    /// Mean PNG encoding of the frame's views per frame (ms): what a session's reply adds at
+    /// its default encoding, outside `frame_ms`.
+    png_ms: f64,
 }
 
-fn frame_row(prepared: &Arc<Prepared>, name: &str, knobs: Knobs, seq: &[Vec<SceneHand>], cam: &Camera) -> FrameRow {
+/// The right eye of a stereo pair whose left eye is `cam` (64 mm to its right).
+fn right_eye(cam: &Camera) -> Camera {
+    let mut c = *cam;
+    c.world_from_cam.translation += c.world_from_cam.matrix3.x_axis * 0.064;
+    c
+}
+
+/// Whole frames of `seq` through the [`crate::frame::Backend`] a session renders with: one
+/// view (`stereo` None), or a stereo pair with the right eye 64 mm beside `cam`, shaded at
+/// each eye (`Some(false)`) or at their centre (`Some(true)`).
+fn frame_row(
+    prepared: &Arc<Prepared>,
+    name: &str,
+    knobs: Knobs,
+    seq: &[Vec<SceneHand>],
+    cam: &Camera,
+    stereo: Option<bool>,
+) -> FrameRow {
+    use crate::frame::{Backend, FrameInput, Output};
     let st = setup(knobs.spec_sub);
     let mut r = Renderer::new(prepared.clone(), knobs);
     r.model = crate::nn::shipped::student(prepared).map(|m| m as Arc<dyn crate::frame::ColourModel>);
+    let views: Vec<Camera> = if stereo.is_some() { vec![*cam, right_eye(cam)] } else { vec![*cam] };
+    let centre = views.iter().map(|c| c.position()).sum::<glam::Vec3A>() / views.len() as f32;
+    let tone = crate::encode::ToneMap::default();
     let mut px = Vec::new();
     // One pass to warm up, then the timed one.
-    let (mut total, mut max, mut vis, mut dec) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut total, mut max, mut vis, mut dec, mut png) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for pass in 0..2 {
         r.clear_caches();
         for scene in seq {
             let t0 = Instant::now();
-            let t = r.render(scene, &st.grid, &st.sgrid, cam).expect("render");
-            crate::encode::tonemap_rgba8(&r.image, crate::encode::ToneMap::default(), &mut px);
+            // Shared: one frame of both views at the centre; otherwise a frame per view, each
+            // shaded at its own eye (the frame plan's `eye: None`).
+            let mut t = crate::frame::Timings::default();
+            let mut render = |vs: &[Camera], eye: Option<glam::Vec3A>, r: &mut Renderer| {
+                let input =
+                    FrameInput { scene, grid: &st.grid, sgrid: &st.sgrid, views: vs, eye, output: Output::Views, tone };
+                let s = Backend::render(r, &input).expect("render");
+                for v in 0..vs.len() {
+                    r.read_rgba8(v, &mut px).expect("view");
+                }
+                s
+            };
+            if stereo == Some(true) {
+                t = render(&views, Some(centre), &mut r);
+            } else {
+                for v in &views {
+                    let s = render(std::slice::from_ref(v), None, &mut r);
+                    (t.bvh, t.visibility, t.colour) = (t.bvh + s.bvh, t.visibility + s.visibility, t.colour + s.colour);
+                }
+            }
             let ms = t0.elapsed().as_secs_f64() * 1e3;
+            let e0 = Instant::now();
+            for _ in &views {
+                let (w, h) = (cam.width as usize, cam.height as usize);
+                std::hint::black_box(crate::encode::encode_png_rgba8(w, h, &px).expect("png"));
+            }
+            let png_ms = e0.elapsed().as_secs_f64() * 1e3;
             if pass == 1 {
                 total += ms;
                 max = max.max(ms);
                 vis += (t.bvh + t.visibility) * 1e3;
                 dec += t.colour * 1e3;
+                png += png_ms;
             }
         }
     }
@@ -350,10 +404,16 @@ fn frame_row(prepared: &Arc<Prepared>, name: &str, knobs: Knobs, seq: &[Vec<Scen
     FrameRow {
         scene: if seq[0].len() == 1 { "one hand".into() } else { "two hands".into() },
         knobs: name.into(),
+        views: match stereo {
+            None => "mono".into(),
+            Some(false) => "stereo".into(),
+            Some(true) => "stereo, shared".into(),
+        },
         frame_ms: total / n,
         max_ms: max,
         visibility_ms: vis / n,
         decode_ms: dec / n,
+        png_ms: png / n,
     }
 }
 
@@ -637,8 +697,14 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     points.extend(crate::frame::PRESETS.iter().map(|p| (p.name, p.knobs)));
     for (seq, cam) in [(&seq1, &cam1), (&seq2, &cam2)] {
         for (name, knobs) in &points {
-            report.whole.push(frame_row(&prepared, name, *knobs, seq, cam));
+            report.whole.push(frame_row(&prepared, name, *knobs, seq, cam, None));
         }
+    }
+    // A stereo pair of the one hand at `balanced`, each eye shaded at its own position and
+    // both at their centre (#32's stereo sessions).
+    let balanced = crate::frame::preset("balanced").map_err(anyhow::Error::msg)?.knobs;
+    for shared in [false, true] {
+        report.whole.push(frame_row(&prepared, "balanced", balanced, &seq1, &cam1, Some(shared)));
     }
 
     // Knobs, one at a time from the default, on the one-hand scene.
@@ -862,23 +928,25 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "\nwhole frames, shipped student, {}², a moving hand (mean of 8 frames; visibility and decode within it):",
+        "\nwhole frames, shipped student, {}², a moving hand (mean of 8 frames; visibility and decode within it, each view tone-mapped; png: encoding the views, apart):",
         a.size
     );
     println!(
-        "{:<11}{:<10}{:>10}{:>10}{:>14}{:>12}{:>11}",
-        "scene", "knobs", "frame ms", "max ms", "visibility ms", "share", "decode ms"
+        "{:<11}{:<10}{:<16}{:>10}{:>10}{:>14}{:>8}{:>11}{:>9}",
+        "scene", "knobs", "views", "frame ms", "max ms", "visibility ms", "share", "decode ms", "png ms"
     );
     for f in &report.whole {
         println!(
-            "{:<11}{:<10}{:>10.1}{:>10.1}{:>14.1}{:>11.0}%{:>11.1}",
+            "{:<11}{:<10}{:<16}{:>10.1}{:>10.1}{:>14.1}{:>7.0}%{:>11.1}{:>9.1}",
             f.scene,
             f.knobs,
+            f.views,
             f.frame_ms,
             f.max_ms,
             f.visibility_ms,
             100.0 * f.visibility_ms / f.frame_ms,
-            f.decode_ms
+            f.decode_ms,
+            f.png_ms
         );
     }
     println!("\nknobs (one hand; error against full visibility, 4×4 specular, 0.25-voxel step):");

@@ -357,8 +357,10 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         ("grid/2, 1×1, 1 voxel, every 2nd frame", "grid/2", 1, 1.0, 2),
         ("grid/2, 1×1, 1 voxel, every 4th frame", "grid/2", 1, 1.0, 4),
         ("grid/2, every 2nd frame", "grid/2", 2, 0.5, 2),
-        ("full, 1×1, 1 voxel, every 2nd frame", "full", 1, 1.0, 2),
-        ("full, 0.25 voxel, every 2nd frame", "full", 2, 0.25, 2),
+        ("grid/2, 1 voxel, every 2nd frame", "grid/2", 2, 1.0, 2),
+        ("grid/2, 1 voxel, every 4th frame", "grid/2", 2, 1.0, 4),
+        ("grid/4, 1 voxel, every 2nd frame", "grid/4", 2, 1.0, 2),
+        ("grid/4, 1×1, 1 voxel, every 4th frame", "grid/4", 1, 1.0, 4),
         ("full, 1 voxel, every 2nd frame", "full", 2, 1.0, 2),
         ("full, every 3rd frame", "full", 2, 0.5, 3),
     ] {

@@ -132,16 +132,32 @@ pub struct Preset {
 
 /// The presets, picked from the trade table (README, "Speed against accuracy"; presets are
 /// for sessions, so `relit bench trade` measures them on a moving hand, like its update_rate
-/// rows, averaged over the update schedule's phases). Visibility by projection made full
-/// visibility cheaper than adaptive refinement was, and adaptive/2 no longer cheaper than
-/// full (each fine direction projects the scene again), so the presets trade the grid
-/// factor and the update rate.
+/// rows, averaged over the update schedule's phases). Since each visibility direction points
+/// at its cells' energy centroid, a coarse grid's shadows fall where the light is: grid/2
+/// costs the student 1 % of its error against the truth (6.23 against 6.16 MSE×10³ at 128²)
+/// for a quarter of the directions, grid/4 5 % for a sixteenth. So every preset traces a
+/// coarse grid, and they trade its factor, the update rate and the specular sub-samples; all
+/// march at the 1-voxel step (+0.3 % at 128², about half the march at 256²).
 pub const PRESETS: [Preset; 3] = [
-    // At least as accurate as physics-only colour at full visibility (grid/4, the previous
-    // fast, was not): the light grid's directions two cells at a time, retraced every
-    // fourth frame, one specular sample per cell and the coarse march step.
+    // More accurate than physics-only colour at full visibility (6.62 against 7.51): the
+    // light grid's directions four cells at a time, retraced every fourth frame, one
+    // specular sample per cell.
     Preset {
         name: "fast",
+        knobs: Knobs {
+            visibility: VisMode::Grid(4),
+            vis_every: 4,
+            spec_sub: 1,
+            step: 1.0,
+            t_min: 1e-3,
+            vis_tolerance: 0.0,
+            cull: true,
+        },
+    },
+    // Two cells at a time, retraced every fourth frame, one specular sample per cell: between
+    // `fast` and `quality` in error (6.34).
+    Preset {
+        name: "balanced",
         knobs: Knobs {
             visibility: VisMode::Grid(2),
             vis_every: 4,
@@ -152,28 +168,12 @@ pub const PRESETS: [Preset; 3] = [
             cull: true,
         },
     },
-    // The default's knobs, visibility retraced every fourth frame: about halfway between
-    // `fast` and `quality` in both error and time.
-    Preset {
-        name: "balanced",
-        knobs: Knobs {
-            visibility: VisMode::Grid(1),
-            vis_every: 4,
-            spec_sub: 2,
-            step: 0.5,
-            t_min: 1e-3,
-            vis_tolerance: 0.0,
-            cull: true,
-        },
-    },
-    // The default's visibility and specular sub-samples, retraced every second frame, with
-    // the coarse march step: the march step costs the least error per millisecond saved of
-    // any knob (1 voxel against 0.25: +0.01 MSE×10³ at 128², while at 256² the march drops
-    // from about 43 to 25 ms), so quality spends its time on visibility instead.
+    // The default's error within 0.5 % (6.19): two cells at a time, retraced every second
+    // frame, the default's 2×2 specular sub-samples.
     Preset {
         name: "quality",
         knobs: Knobs {
-            visibility: VisMode::Grid(1),
+            visibility: VisMode::Grid(2),
             vis_every: 2,
             spec_sub: 2,
             step: 1.0,
