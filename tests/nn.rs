@@ -176,7 +176,6 @@ fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
     let mut xr = vec![0.0; 7 * r * r];
     let mut xl = vec![0.0; 7 * r * r];
     let mut irr = vec![[0.0; 3]; r * r];
-    let mut trans = vec![0.0; r * r];
     let eye_r = Vec3A::new(0.2, 0.1, 0.6);
     let eye_l = Vec3A::new(-0.2, 0.1, 0.6);
     relit::nn::inputs::light_input(
@@ -189,7 +188,6 @@ fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
         fr.voxel,
         &mut xr,
         &mut irr,
-        &mut trans,
     );
     relit::nn::inputs::light_input(
         &fl.frames[0],
@@ -201,7 +199,6 @@ fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
         fl.voxel,
         &mut xl,
         &mut irr,
-        &mut trans,
     );
     let mut worst = 0.0f32;
     for i in 0..6 * r * r {
@@ -210,50 +207,6 @@ fn left_hands_in_the_mirror_get_the_right_hands_inputs() {
     assert!(worst < 1e-3, "direction inputs differ by {worst}");
     let differing = (6 * r * r..7 * r * r).filter(|&i| (xr[i] - xl[i]).abs() > 0.05).count();
     assert!(differing * 100 < r * r, "{differing} shadow texels differ");
-}
-
-/// The teacher's per-light network planes are its grid texels' input texels' (the chart
-/// dilation's table it was trained on), while the transmittance its physics base
-/// interpolates is each texel's own: at stride 1, every texel's planes are those of its
-/// input texel traced as itself, and its base transmittance its own.
-#[test]
-fn the_teacher_reads_its_planes_at_the_input_texels() {
-    let p = prepared(Tier::Lite);
-    let geoms = Geoms::new(&p);
-    let fg = FrameGeom::new(&p, &geoms, &two_hands()).unwrap();
-    let res = p.spec.uv_res;
-    let n = res * res;
-    let light =
-        Light::Directional { direction: Vec3A::new(0.3, 0.8, 0.5).normalize(), irradiance: [1.0; 3], parts: None };
-    let eye = Vec3A::new(0.1, 0.2, 0.6);
-    let run = |f: &relit::nn::inputs::TexelFrames| {
-        let (mut x, mut irr, mut trans) = (vec![0.0; 7 * n], vec![[0.0; 3]; n], vec![0.0; n]);
-        let (sc, vx) = (&fg.march.scene, fg.voxel);
-        relit::nn::inputs::light_input(f, res, 1, &light, eye, sc, vx, &mut x, &mut irr, &mut trans);
-        (x, irr, trans)
-    };
-    let fr = &fg.frames[0];
-    let mut own = fr.clone();
-    own.input.clear();
-    let (xi, irr_i, ti) = run(fr);
-    let (xo, irr_o, to) = run(&own);
-    let mut moved = 0;
-    let mut differs = 0;
-    for i in 0..n {
-        let s = fr.input[i] as usize;
-        for c in 0..7 {
-            assert_eq!(xi[c * n + i], xo[c * n + s], "plane {c} of texel {i} is texel {s}'s");
-        }
-        assert_eq!(ti[i], xo[6 * n + i], "texel {i}'s base transmittance is its own");
-        assert_eq!(to[i], xo[6 * n + i]);
-        assert_eq!(irr_i[i], irr_o[i], "texel {i}'s irradiance is its own");
-        if s != i && fr.ok[i] {
-            moved += 1;
-            differs += (0..7).any(|c| xo[c * n + s] != xo[c * n + i]) as usize;
-        }
-    }
-    // Folds and gutters have surface points of their own that the networks do not read.
-    assert!(moved > 0 && differs > 0, "{moved} texels read another's planes, {differs} of them different ones");
 }
 
 #[test]
@@ -901,18 +854,17 @@ fn a_fresh_teacher_is_direct_light_physics() {
         for l in &lights {
             let mut x = vec![0.0; relit::nn::inputs::TEACHER_IN * r * r];
             let mut irr = vec![[0.0; 3]; r * r];
-            let mut trans = vec![0.0; r * r];
             let f = &fg.frames[k];
-            let (sc, vx) = (&fg.march.scene, fg.voxel);
-            relit::nn::inputs::light_input(f, full, stride, l, eye, sc, vx, &mut x, &mut irr, &mut trans);
+            relit::nn::inputs::light_input(f, full, stride, l, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
             let mut low = vec![[0.0; 3]; r * r];
+            let trans = &x[6 * r * r..];
             relit::nn::inputs::light_physics(
                 f,
                 full,
                 stride,
                 l,
                 eye,
-                &trans,
+                trans,
                 &fg.march.scene,
                 fg.voxel,
                 &mut want,

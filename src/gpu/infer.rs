@@ -8,9 +8,8 @@ use crate::nn::infer::{FastStudent, Op, INPUT, JOINT, OUTPUT};
 use crate::nn::inputs::{TexelGeom, JOINT_IN};
 
 /// Planes per light of the teacher's shadow pass output (`gpu::teacher`): light dir, view
-/// dir, transmittance (the network's 7, at the input texel), irradiance, physics base, the
-/// base's transmittance.
-pub const PLANES: usize = 14;
+/// dir, transmittance, irradiance, physics base.
+pub const PLANES: usize = 13;
 
 /// One op of the program. Keep in sync with `Op` in infer.wgsl.
 #[repr(C)]

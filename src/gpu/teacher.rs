@@ -444,12 +444,7 @@ impl GpuTeacher {
                     GpuTexelFrame {
                         pos: v(fr.pos[t], fr.ok[t] as u32 as f32),
                         nrm: v(fr.nrm[t], fr.f0),
-                        // c0.w: the texel whose planes the network reads (`TexelTable::input`).
-                        cols: [
-                            v(m.x_axis, f32::from_bits(fr.input.get(t).map_or(t as u32, |&s| s))),
-                            v(m.y_axis, 0.0),
-                            v(m.z_axis, 0.0),
-                        ],
+                        cols: [v(m.x_axis, 0.0), v(m.y_axis, 0.0), v(m.z_axis, 0.0)],
                         mat: [fr.albedo[t][0], fr.albedo[t][1], fr.albedo[t][2], fr.roughness[t]],
                     }
                 })

@@ -3,11 +3,10 @@
 // shadow transmittance along the light (a march of the opacity volumes from just off the
 // surface), plus the light's irradiance there. Appended to march.wgsl (its `march_ray`,
 // with the camera uniform carrying only the march step and the voxel layout). One
-// invocation per (light, texel); out[l · 14n + c · n + j]: c 0-2 light dir, 3-5 view dir,
-// 6 transmittance (at the texel's input texel: what the network reads), 7-9 irradiance,
-// 10-12 the physics base per unit irradiance (the skin BRDF's direct reflection times the
-// transmittance: what a teacher with a physics base adds its correction to), 13 the
-// transmittance at the texel itself (the base's).
+// invocation per (light, texel); out[l · 13n + c · n + j]: c 0-2 light dir, 3-5 view dir,
+// 6 transmittance, 7-9 irradiance, 10-12 the physics base per unit irradiance (the skin
+// BRDF's direct reflection times the transmittance: what a teacher with a physics base adds
+// its correction to).
 //
 // `physics_full` and `combine` are that base at the tier's texels
 // (`nn::inputs::light_physics`): Σ_l base_l · E_l, with the transmittance interpolated from
@@ -62,7 +61,7 @@ struct Light {
 // at 2 (l · PARTS + k) and its irradiance at 2 (l · PARTS + k) + 1.
 @group(0) @binding(14) var<uniform> light_parts: array<vec4<f32>, 1024>;
 
-const PLANES: u32 = 14u;
+const PLANES: u32 = 13u;
 // `envmap::grid::PARTS`.
 const PARTS: u32 = 16u;
 const INV_PI: f32 = 0.31830987;
@@ -144,18 +143,6 @@ fn local(f: TexelFrame, v: vec3<f32>) -> vec3<f32> {
     return f.c0.xyz * v.x + f.c1.xyz * v.y + f.c2.xyz * v.z;
 }
 
-// The transmittance toward light l of the chunk from texel frame f (0 off the surface).
-fn shadow_of(f: TexelFrame, l: u32) -> f32 {
-    if f.pos.w == 0.0 {
-        return 0.0;
-    }
-    let ldir = light_at(light_list[l], f.pos.xyz)[0];
-    let o = f.pos.xyz + (f.nrm.xyz * 0.5 + ldir * shadow_params.offset_voxels) * shadow_params.voxel;
-    return 1.0 - march_ray(o, ldir).rgba.w;
-}
-
-// The planes the network reads (0-6) are the grid texel's input texel's (`TexelTable::input`,
-// in the bits of c0.w); the irradiance, the base and the base's transmittance (13) its own.
 @compute @workgroup_size(64)
 fn shadow(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) nw: vec3<u32>) {
     let sp = shadow_params;
@@ -167,42 +154,37 @@ fn shadow(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups)
     let j = g % sp.low;
     let i = (j / sp.r) * sp.stride * sp.full + (j % sp.r) * sp.stride;
     let f = texel_frames[i];
-    let ti = bitcast<u32>(f.c0.w);
-    let fi = texel_frames[ti];
     let base = l * PLANES * sp.low + j;
-    for (var c = 0u; c < PLANES; c++) {
-        light_planes[base + c * sp.low] = 0.0;
-    }
-    let trans_in = shadow_of(fi, l);
-    if fi.pos.w != 0.0 {
-        let p = fi.pos.xyz;
-        let lv = local(fi, light_at(light_list[l], p)[0]);
-        let vv = local(fi, view_dir(p));
-        light_planes[base] = lv.x;
-        light_planes[base + sp.low] = lv.y;
-        light_planes[base + 2u * sp.low] = lv.z;
-        light_planes[base + 3u * sp.low] = vv.x;
-        light_planes[base + 4u * sp.low] = vv.y;
-        light_planes[base + 5u * sp.low] = vv.z;
-        light_planes[base + 6u * sp.low] = trans_in;
-    }
     if f.pos.w == 0.0 {
+        for (var c = 0u; c < PLANES; c++) {
+            light_planes[base + c * sp.low] = 0.0;
+        }
         return;
     }
-    var trans = trans_in;
-    if ti != i {
-        trans = shadow_of(f, l);
-    }
     let p = f.pos.xyz;
-    let e = light_at(light_list[l], p)[1];
-    let b = reflect_light(l, p, f.nrm.xyz, view_dir(p), f.mat.xyz, f.mat.w, f.nrm.w) * trans;
+    let le = light_at(light_list[l], p);
+    let ldir = le[0];
+    let e = le[1];
+    let o = p + (f.nrm.xyz * 0.5 + ldir * sp.offset_voxels) * sp.voxel;
+    let m = march_ray(o, ldir);
+    let trans = 1.0 - m.rgba.w;
+    let vdir = view_dir(p);
+    let lv = local(f, ldir);
+    let vv = local(f, vdir);
+    let b = reflect_light(l, p, f.nrm.xyz, vdir, f.mat.xyz, f.mat.w, f.nrm.w) * trans;
+    light_planes[base] = lv.x;
+    light_planes[base + sp.low] = lv.y;
+    light_planes[base + 2u * sp.low] = lv.z;
+    light_planes[base + 3u * sp.low] = vv.x;
+    light_planes[base + 4u * sp.low] = vv.y;
+    light_planes[base + 5u * sp.low] = vv.z;
+    light_planes[base + 6u * sp.low] = trans;
     light_planes[base + 7u * sp.low] = e.x;
     light_planes[base + 8u * sp.low] = e.y;
     light_planes[base + 9u * sp.low] = e.z;
     light_planes[base + 10u * sp.low] = b.x;
     light_planes[base + 11u * sp.low] = b.y;
     light_planes[base + 12u * sp.low] = b.z;
-    light_planes[base + 13u * sp.low] = trans;
 }
 
 // One invocation per texel of the tier: Σ over this chunk's lights of the physics base
@@ -251,7 +233,7 @@ fn physics_full(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
             if wsum > 1e-6 {
                 for (var k = 0u; k < 4u; k++) {
                     if ws[k] > 0.0 {
-                        t += ws[k] * light_planes[l * PLANES * sp.low + 13u * sp.low + taps[k]];
+                        t += ws[k] * light_planes[l * PLANES * sp.low + 6u * sp.low + taps[k]];
                     }
                 }
                 t = t / wsum;

@@ -227,9 +227,6 @@ pub struct TexelFrames {
     pub albedo: Vec<[f32; 3]>,
     pub roughness: Vec<f32>,
     pub f0: f32,
-    /// [`TexelGeom::input`]: where the teacher's per-light planes are read at each texel
-    /// (empty: every texel its own).
-    pub input: Vec<u32>,
 }
 
 pub fn texel_frames(
@@ -248,7 +245,6 @@ pub fn texel_frames(
     out.albedo.clone_from(&geom.albedo);
     out.roughness.clone_from(&geom.base_roughness);
     out.f0 = geom.f0;
-    out.input.clone_from(&geom.input);
     let flip =
         if geom.side == Side::Left { Mat3A::from_diagonal(glam::Vec3::new(1.0, -1.0, 1.0)) } else { Mat3A::IDENTITY };
     for i in 0..n {
@@ -342,13 +338,6 @@ pub const SHADOW_OFFSET_VOXELS: f32 = 1.5;
 /// ([r²] RGB), at every `stride`-th texel of the full-resolution frames (the teacher runs at
 /// a coarser UV grid than the tier's maps; r = res / stride). `scene` holds the opacity of
 /// every hand in the scene (cross-hand shadows); `voxel` is its voxel size (metres).
-///
-/// The planes a network reads (`x`: directions and transmittance) are its grid texel's
-/// `input` texel's ([`TexelTable::input`](crate::subject::atlas::TexelTable::input)), as
-/// the students' are: the teacher was trained on the chart dilation's table, so folds and
-/// gutters give it what a neighbouring covered texel would. What is added to its output is
-/// the texel's own: the irradiance, and `base_trans` ([r²]), the transmittance at the grid
-/// texel's own surface point, which [`light_physics`] interpolates.
 #[allow(clippy::too_many_arguments)]
 pub fn light_input(
     fr: &TexelFrames,
@@ -360,38 +349,31 @@ pub fn light_input(
     voxel: f32,
     x: &mut [f32],
     irr: &mut [[f32; 3]],
-    base_trans: &mut [f32],
 ) {
     let r = res / stride;
     let n = r * r;
     let full = |i: usize| (i / r) * stride * res + (i % r) * stride;
-    let input = |i: usize| fr.input.get(i).map_or(i, |&t| t as usize);
     let params = MarchParams { step: 0.5 * voxel, t_min: 1e-3 };
-    let shadow = |i: usize| {
-        if !fr.ok[i] {
-            return 0.0;
-        }
-        let (l, _) = light.at(fr.pos[i]);
-        let o = fr.pos[i] + (fr.nrm[i] * 0.5 + l * SHADOW_OFFSET_VOXELS) * voxel;
-        1.0 - march_ray(scene, o, l, &params).0[3]
-    };
     let (xs, rest) = x.split_at_mut(6 * n);
     let trans = &mut rest[..n];
-    // Per texel: shadow transmittance (the costly part) in parallel; a second ray only where
-    // the input texel is another one.
-    trans.par_chunks_mut(64).zip(irr.par_chunks_mut(64)).zip(base_trans.par_chunks_mut(64)).enumerate().for_each(
-        |(c, ((tr, ir), bt))| {
-            for k in 0..tr.len() {
-                let i = full(c * 64 + k);
-                let t = input(i);
-                ir[k] = if fr.ok[i] { light.at(fr.pos[i]).1 } else { [0.0; 3] };
-                tr[k] = shadow(t);
-                bt[k] = if t == i { tr[k] } else { shadow(i) };
+    // Per texel: shadow transmittance (the costly part) in parallel.
+    trans.par_chunks_mut(64).zip(irr.par_chunks_mut(64)).enumerate().for_each(|(c, (tr, ir))| {
+        for k in 0..tr.len() {
+            let i = full(c * 64 + k);
+            if !fr.ok[i] {
+                tr[k] = 0.0;
+                ir[k] = [0.0; 3];
+                continue;
             }
-        },
-    );
+            let (l, e) = light.at(fr.pos[i]);
+            ir[k] = e;
+            let o = fr.pos[i] + (fr.nrm[i] * 0.5 + l * SHADOW_OFFSET_VOXELS) * voxel;
+            let (c4, _) = march_ray(scene, o, l, &params);
+            tr[k] = 1.0 - c4[3];
+        }
+    });
     for j in 0..n {
-        let i = input(full(j));
+        let i = full(j);
         let (l, v) = if fr.ok[i] {
             let (l, _) = light.at(fr.pos[i]);
             (fr.to_local[i] * l, fr.to_local[i] * (eye - fr.pos[i]).normalize_or_zero())
@@ -409,7 +391,7 @@ pub fn light_input(
 /// skin BRDF reflects toward `eye` by direct lighting ([`reflect_cos`], the path tracer's
 /// diffuse and capped GGX terms) times the shadow transmittance, per unit irradiance.
 ///
-/// The transmittance is the teacher grid's (`trans`, [`light_input`]'s `base_trans`),
+/// The transmittance is the teacher grid's (`trans`, channel 6 of [`light_input`]'s planes),
 /// interpolated bilinearly over the grid texels on a chart; a texel with none on a chart
 /// around it marches its own shadow ray. Adds base · irradiance into `acc` ([res²]) and writes
 /// the base at the grid's texels into `low` ([r²], per unit irradiance: what the teacher's

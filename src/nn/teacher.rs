@@ -76,10 +76,9 @@ pub fn budget_cells(grid: &LightGrid, share: f32) -> (Vec<usize>, f32) {
 /// How the teacher lights an envmap, named for whatever keeps its renders or light sums
 /// across runs (the students' target cache, teacher jobs' checkpoints): its lights sit at
 /// their cells' energy centroids and its physics base shades each cell's parts, with each
-/// texel's lobe widened by how far the normal turns over it, and its network reads its
-/// per-light planes at the texel table's input texels. Renders or sums made another way are
-/// not read as these.
-pub const ENVMAP_LIGHTING: &str = "lights-at-centroids/base-over-cell-parts/footprint-roughness/input-texels";
+/// texel's lobe widened by how far the normal turns over it. Renders or sums made another way
+/// are not read as these.
+pub const ENVMAP_LIGHTING: &str = "lights-at-centroids/base-over-cell-parts/footprint-roughness";
 
 /// The key of a teacher's renders: the SHA-256 of its weight file and [`ENVMAP_LIGHTING`].
 pub fn renders_key(weights: &[u8]) -> String {
@@ -135,19 +134,19 @@ impl Teacher {
             .spec
             .physics_base
             .then(|| LightsBase { full: vec![[0.0; 3]; full * full], low: vec![vec![[0.0; 3]; n]; lights.len()] });
-        let mut trans = vec![0.0f32; n];
         for (l, light) in lights.iter().enumerate() {
             let xl = &mut x[l * TEACHER_IN * n..(l + 1) * TEACHER_IN * n];
             let f = &fg.frames[k];
-            light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, xl, &mut irr[l], &mut trans);
+            light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, xl, &mut irr[l]);
             if let Some(b) = &mut base {
+                let trans = &xl[6 * n..7 * n];
                 light_physics(
                     f,
                     full,
                     stride,
                     light,
                     eye,
-                    &trans,
+                    trans,
                     &fg.march.scene,
                     fg.voxel,
                     &mut b.full,
@@ -223,17 +222,17 @@ impl Teacher {
         if let Some(fast) = &self.fast {
             // Per light: inputs, one decode (max(out, 0) at its output), the weighted sum.
             let (mut x, mut irr, mut o) = (vec![0.0f32; TEACHER_IN * n], vec![[0.0f32; 3]; n], Vec::new());
-            let mut trans = vec![0.0f32; n];
             let mut base_full = std::mem::take(&mut acc.base);
             let mut base_low = vec![[0.0f32; 3]; if with_base { n } else { 0 }];
             let joint = subsample(&fg.joint[k], full, stride);
             for chunk in lights[acc.lights..].chunks(self.batch.max(1)) {
                 for light in chunk {
                     let f = &fg.frames[k];
-                    let (sc, vx) = (&fg.march.scene, fg.voxel);
-                    light_input(f, full, stride, light, eye, sc, vx, &mut x, &mut irr, &mut trans);
+                    light_input(f, full, stride, light, eye, &fg.march.scene, fg.voxel, &mut x, &mut irr);
                     if with_base {
-                        light_physics(f, full, stride, light, eye, &trans, sc, vx, &mut base_full, &mut base_low);
+                        let trans = &x[6 * n..7 * n];
+                        let (sc, vx) = (&fg.march.scene, fg.voxel);
+                        light_physics(f, full, stride, light, eye, trans, sc, vx, &mut base_full, &mut base_low);
                     }
                     fast.decode(&x, 1.0, &joint, with_base.then_some(&base_low[..]), 1.0, &mut o);
                     for (t, (l, v)) in low.iter_mut().zip(&o).enumerate() {
