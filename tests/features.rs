@@ -16,6 +16,7 @@ const NO_VIS: Knobs = Knobs {
     t_min: 1e-3,
     vis_tolerance: 0.0,
     cull: true,
+    sharp: 0,
 };
 
 fn normals(side: Side, preset: &str, rot: Quat, t: Vec3) -> Vec<Vec3A> {
@@ -331,4 +332,116 @@ fn visibility_mode_parses() {
     assert_eq!(VisMode::parse("full"), Ok(VisMode::Grid(1)));
     let e = VisMode::parse("grid/0").unwrap_err().to_string();
     assert!(e.contains("`knobs.visibility`") && e.contains("grid/0"), "{e}");
+}
+
+/// Sharp lights: the brightest cells leave the vertices' sums and are traced and shaded at
+/// each texel. The texels' bits are the rays' (one obvhs ray per texel and light, against
+/// both hands), a shadow edge now splits coarse triangles (texels of one triangle lit and
+/// shadowed), and the planes are the vertices' without those cells plus the texels' terms.
+#[test]
+fn sharp_lights_shadow_each_texel() {
+    use relit::features::sharp::{texel_points, SharpLights};
+    use relit::features::visibility::{HandRays, SceneBvh, Tracer, Visibility};
+    use relit::subject::mesh::Posed;
+    let p = prepared(relit::subject::Tier::Lite);
+    let s = subject();
+    let env = procedural::from_name("sky:elev=35,azim=60,size=1,sun=8,sky=0.3").unwrap();
+    let (_, sg) = grid(&env, 0.0, 2);
+    let lights = SharpLights::new(&sg, 3);
+    // The brightest cells, brightest first; the rest is the grid without them.
+    let lum = |w: &[f32; 3]| 0.2126 * w[0] + 0.7152 * w[1] + 0.0722 * w[2];
+    let top = (0..sg.weight.len()).max_by(|&a, &b| lum(&sg.weight[a]).total_cmp(&lum(&sg.weight[b]))).unwrap();
+    assert_eq!(lights.cells.len(), 3);
+    assert_eq!(lights.cells[0], top);
+    for m in 0..sg.weight.len() {
+        let want = if lights.cells.contains(&m) { [0.0; 3] } else { sg.weight[m] };
+        assert_eq!(lights.rest.weight[m], want, "cell {m}");
+    }
+    assert_eq!(lights.grid.sub_dirs.len(), 3 * 4);
+    // A fist with a relaxed hand in front of it: self-shadows and the one hand's on the other.
+    let scene = [
+        hand(Side::Right, "fist", Quat::from_rotation_x(0.4), Vec3::ZERO),
+        hand(Side::Left, "relaxed", Quat::from_rotation_y(0.5), Vec3::new(0.03, 0.05, 0.04)),
+    ];
+    let idx = p.hand_indices(&scene).unwrap();
+    let posed: Vec<Posed> = scene
+        .iter()
+        .zip(&idx)
+        .map(|(h, &i)| {
+            let hd = &s.hands[i];
+            let mut out = Posed::default();
+            relit::subject::mesh::skin(&hd.coarse, &h.pose.skinning_matrices(&hd.skeleton), &mut out);
+            out
+        })
+        .collect();
+    let occluders: Vec<HandRays> = idx
+        .iter()
+        .zip(&posed)
+        .map(|(&i, ps)| {
+            let ht = &p.hands[i];
+            HandRays { mesh: &s.hands[i].coarse, posed: ps, dedup: &ht.dedup, facing: ht.facing, eps: ht.eps }
+        })
+        .collect();
+    let texels: Vec<Posed> = idx
+        .iter()
+        .zip(&posed)
+        .map(|(&i, ps)| {
+            let mut t = Posed::default();
+            texel_points(&s.hands[i].coarse, &p.hands[i].table, ps, &mut t);
+            t
+        })
+        .collect();
+    let refs: Vec<&Posed> = texels.iter().collect();
+    let eps: Vec<f32> = idx.iter().map(|&i| p.hands[i].eps).collect();
+    let mut vis = vec![Visibility::default(), Visibility::default()];
+    let rays = relit::features::sharp::trace(&mut Tracer::default(), &occluders, &refs, &eps, &lights.dirs, &mut vis);
+    let meshes: Vec<_> = idx.iter().zip(&posed).map(|(&i, ps)| (&s.hands[i].coarse, ps)).collect();
+    let bvh = SceneBvh::build(&meshes);
+    let (mut traced, mut differ, mut split) = (0u64, 0u64, 0usize);
+    for (k, &i) in idx.iter().enumerate() {
+        let table = &p.hands[i].table;
+        let mut lit_of: std::collections::HashMap<u32, [bool; 2]> = Default::default();
+        for t in 0..texels[k].positions.len() {
+            let n = texels[k].normals[t];
+            for (m, &d) in lights.dirs.dirs.iter().enumerate() {
+                if n.dot(d) <= 0.0 {
+                    continue;
+                }
+                traced += 1;
+                let want = bvh.escapes(texels[k].positions[t] + n * eps[k], d);
+                differ += (vis[k].get(t, m) != want) as u64;
+                if m == 0 {
+                    lit_of.entry(table.tri[t]).or_default()[want as usize] = true;
+                }
+            }
+        }
+        split += lit_of.values().filter(|b| b[0] && b[1]).count();
+    }
+    eprintln!("sharp lights: {traced} texel rays, {differ} bits differ from obvhs', {split} triangles split");
+    assert_eq!(rays, traced, "a ray per texel facing each light");
+    assert!(traced > 40_000, "{traced} texel rays");
+    assert!((differ as f64) <= 1e-4 * traced as f64, "{differ} of {traced} texel bits differ from the rays'");
+    assert!(split > 50, "the sun's shadow edge splits only {split} coarse triangles");
+    // Through the renderer: the planes are the vertices' without the sharp cells, plus the
+    // texels' terms over them alone.
+    let (g, _) = grid(&env, 0.0, 2);
+    let eye = Vec3A::new(0.05, 0.1, 0.5);
+    let knobs = Knobs { visibility: VisMode::Grid(1), sharp: 3, ..NO_VIS };
+    let mut r = relit::frame::Renderer::new(p.clone(), knobs);
+    let mut tm = relit::frame::Timings::default();
+    r.features(&scene, &g, &sg, eye, &mut tm).unwrap();
+    for (k, &i) in idx.iter().enumerate() {
+        let bits = r.visibility(i);
+        let dirs = relit::features::visibility::VisDirections::new(&g, 1);
+        let mut f = Vec::new();
+        relit::features::shading::shade(&posed[k], &lights.rest, Some((bits, &dirs)), eye, &mut f);
+        let mut want = Vec::new();
+        relit::features::projection::project(&s.hands[i].coarse, &p.hands[i].table, &f, &mut want);
+        let mut scratch = Vec::new();
+        relit::features::sharp::add_to_planes(&lights, &texels[k], &vis[k], eye, &mut scratch, &mut want);
+        let got = r.uv_features(i);
+        let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let scale = want.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+        assert!(worst <= 1e-6 * scale, "hand {k}: planes {worst} from the vertices' rest plus the texels' terms");
+    }
 }

@@ -52,7 +52,8 @@ fn gpu() -> Option<(Arc<Gpu>, &'static Arc<Kernels>)> {
 fn gpu_hand(g: &Gpu, k: &Kernels, p: &relit::frame::Prepared, i: usize) -> (SceneBins, GpuHand) {
     let max_tris = p.subject.hands.iter().map(|h| h.coarse.triangles.len()).sum();
     let bins = SceneBins::new(g, &k.visibility_bin, max_tris, relit::gpu::backend::MAX_CELLS, 512);
-    let h = GpuHand::new(g, k, p, i, &bins).unwrap();
+    let sharp = SceneBins::new(g, &k.visibility_bin, max_tris, 16, 16);
+    let h = GpuHand::new(g, k, p, i, &bins, &sharp).unwrap();
     (bins, h)
 }
 
@@ -211,6 +212,54 @@ fn gpu_features_match_the_renderer_frame() {
     let cmax = cc.iter().fold(0.0f32, |a, b| a.max(b.abs()));
     assert!(cmax > 0.0);
     assert_close("frame colour", &gc, &cc, |_| 5e-5 * cmax);
+}
+
+/// The sharp lights on the device (`sharp.rs`, `sharp.wgsl`): the texel points traced toward
+/// the brightest cells against both hands by the visibility pass, shaded over those cells by
+/// the shading pass and added to the planes, for one and 2×2 specular sub-cells. The planes
+/// are the CPU's within f32 rounding, and not the planes without sharp lights.
+#[test]
+fn sharp_lights_on_the_device_match_the_cpu() {
+    use relit::frame::{Backend, FrameInput, VisMode};
+    let Some((g, k)) = gpu() else { return };
+    let p = prepared(Tier::Lite);
+    let s = subject();
+    let scene = relit::frame::scene::arrange(
+        &s,
+        &[
+            (Side::Right, Pose::preset("fist", Side::Right).unwrap()),
+            (Side::Left, Pose::preset("relaxed", Side::Left).unwrap()),
+        ],
+        25.0,
+    );
+    let cam = relit::frame::scene::camera_preset("front", &s, &scene, 40, 32).unwrap();
+    let env = procedural::from_name("sky:elev=35,azim=60,size=1,sun=8,sky=0.3").unwrap();
+    let idx = p.hand_indices(&scene).unwrap();
+    for spec_sub in [1, 2] {
+        let (lg, sg) = grid(&env, 30.0, spec_sub);
+        let planes = |knobs: Knobs| {
+            let mut cpu = Renderer::new(p.clone(), knobs);
+            let mut gpu =
+                relit::gpu::backend::GpuFrame::new(g.clone(), (*k).clone(), p.clone(), knobs, 40 * 32).unwrap();
+            gpu.poison();
+            let input = FrameInput::single(&scene, &lg, &sg, &cam);
+            Backend::render(&mut cpu, &input).unwrap();
+            Backend::render(&mut gpu, &input).unwrap();
+            idx.iter()
+                .map(|&i| (cpu.uv_features(i).to_vec(), gpu.hands[i].read_planes(&g).unwrap()))
+                .collect::<Vec<_>>()
+        };
+        let base = Knobs { visibility: VisMode::Grid(4), spec_sub, ..Knobs::default() };
+        let sharp = planes(Knobs { sharp: 4, ..base });
+        let plain = planes(base);
+        for (h, ((c, d), (c0, _))) in sharp.iter().zip(&plain).enumerate() {
+            let vmax = c.iter().fold(0.0f32, |a, b| a.max(b.abs()));
+            assert!(vmax > 0.0);
+            assert_close(&format!("sharp planes, spec_sub {spec_sub}, hand {h}"), d, c, |_| 2e-5 * vmax);
+            let moved = c.iter().zip(c0).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            assert!(moved > 1e-2 * vmax, "spec_sub {spec_sub}, hand {h}: sharp lights moved the planes by {moved}");
+        }
+    }
 }
 
 #[test]
@@ -579,7 +628,7 @@ fn every_knob_means_the_same_on_both_backends() {
     let s = subject();
     let env = procedural::random(0x6a0b, 64);
     let base = Knobs { visibility: VisMode::Grid(4), ..Knobs::default() };
-    let settings: [(&str, Knobs); 12] = [
+    let settings: [(&str, Knobs); 13] = [
         ("base (grid/4)", base),
         ("visibility off", Knobs { visibility: VisMode::Off, ..base }),
         ("visibility full", Knobs { visibility: VisMode::Grid(1), ..base }),
@@ -592,11 +641,12 @@ fn every_knob_means_the_same_on_both_backends() {
         ("vis_every 3", Knobs { vis_every: 3, ..base }),
         ("vis_tolerance 2 mm", Knobs { vis_tolerance: 0.002, ..base }),
         ("cull off", Knobs { cull: false, ..base }),
+        ("sharp 3", Knobs { sharp: 3, ..base }),
     ];
     // Every knob is varied by some setting. The pattern names every field (no `..`), so a new
     // knob does not compile here until it has a setting above and a line below.
-    let varied = |k: &Knobs| -> [(&str, bool); 7] {
-        let Knobs { visibility, vis_every, spec_sub, step, t_min, vis_tolerance, cull } = *k;
+    let varied = |k: &Knobs| -> [(&str, bool); 8] {
+        let Knobs { visibility, vis_every, spec_sub, step, t_min, vis_tolerance, cull, sharp } = *k;
         [
             ("visibility", visibility != base.visibility),
             ("vis_every", vis_every != base.vis_every),
@@ -605,6 +655,7 @@ fn every_knob_means_the_same_on_both_backends() {
             ("t_min", t_min != base.t_min),
             ("vis_tolerance", vis_tolerance != base.vis_tolerance),
             ("cull", cull != base.cull),
+            ("sharp", sharp != base.sharp),
         ]
     };
     for (f, _) in varied(&base) {

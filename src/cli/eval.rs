@@ -40,6 +40,10 @@ pub struct EvalArgs {
     /// (red brighter, blue darker; the silhouette band, where the masks disagree or meet, grey).
     #[arg(long)]
     pub images: Option<PathBuf>,
+    /// Sharp lights in the students' features: the light grid's N brightest cells lit and
+    /// shadowed per texel (the `sharp` knob, 0..=16; 0: none, the shipped default).
+    #[arg(long, default_value_t = 0)]
+    pub sharp: usize,
 }
 
 pub fn run_eval(a: &EvalArgs) -> Result<()> {
@@ -78,17 +82,19 @@ pub fn run_eval(a: &EvalArgs) -> Result<()> {
         progress: !a.quiet,
         decompose: a.decompose,
         images: a.images.clone(),
+        sharp: a.sharp,
     };
     let t0 = std::time::Instant::now();
     let table =
         crate::nn::eval::evaluate(&prepared, &caps, &teacher, &students, &opts, &a.out).map_err(anyhow::Error::msg)?;
     let md = format!(
-        "# Table 2 (relit, {} tier)\n\n{} images: held-out poses × held-out envmaps × {} cameras; teacher with {:.0} lights per envmap on average (budget {}).\n{}",
+        "# Table 2 (relit, {} tier)\n\n{} images: held-out poses × held-out envmaps × {} cameras; teacher with {:.0} lights per envmap on average (budget {}){}.\n{}",
         a.tier,
         table.images,
         a.cameras,
         table.teacher_lights.0 as f64 / table.teacher_lights.1.max(1) as f64,
         a.share,
+        if a.sharp > 0 { format!("; the students' features with {} sharp lights (`--sharp`)", a.sharp) } else { String::new() },
         table.markdown() + &table.per_envmap_markdown()
     );
     crate::encode::write_atomic(&a.out.join("table2.md"), md.as_bytes())?;

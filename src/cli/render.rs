@@ -169,6 +169,10 @@ pub struct RenderArgs {
     /// Retrace visibility on every N-th frame whose pose changed (1..=1000).
     #[arg(long)]
     pub vis_every: Option<u32>,
+    /// Sharp lights: shade the light grid's N brightest cells at every texel, shadows traced
+    /// from each texel (0..=16; 0: none).
+    #[arg(long)]
+    pub sharp: Option<usize>,
     /// cpu (the reference), gpu (the adapter `RELIT_ADAPTER` picks; fails if none opens) or
     /// auto (a hardware GPU if one opens, else the CPU).
     #[arg(long, env = "RELIT_DEVICE", default_value = "cpu")]
@@ -193,6 +197,7 @@ fn render_knobs(a: &RenderArgs) -> Result<crate::frame::Knobs> {
         spec_sub: a.spec_sub,
         step: a.step,
         vis_tolerance_mm: a.vis_tolerance_mm,
+        sharp: a.sharp,
     }
     .resolve()?;
     Ok(k)

@@ -4,6 +4,7 @@
 
 pub mod projection;
 pub mod shading;
+pub mod sharp;
 pub mod visibility;
 
 /// Per-vertex light channels: diffuse RGB, then specular RGB for α = 16, 32, 64.

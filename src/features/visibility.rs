@@ -153,6 +153,29 @@ impl VisDirections {
     pub fn words(&self) -> usize {
         self.dirs.len().div_ceil(64)
     }
+
+    /// A table of the given directions, each its own cell (one row of `dirs.len()`): the
+    /// sharp lights' ([`super::sharp`]).
+    pub fn of(dirs: Vec<Vec3A>) -> VisDirections {
+        let mut key = 0xcbf2_9ce4_8422_2325u64 ^ 0x5a;
+        for d in &dirs {
+            for c in d.to_array() {
+                key = (key ^ c.to_bits() as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        let frames = dirs.iter().map(|&d| projection_frame(d)).collect();
+        let n = dirs.len();
+        VisDirections {
+            factor: 1,
+            rows: 1,
+            cols: n,
+            dirs,
+            frames,
+            of_cell: (0..n as u16).collect(),
+            around: (0..n as u16).map(|c| [c; 9]).collect(),
+            key,
+        }
+    }
 }
 
 /// Unit a, b perpendicular to the unit `d` with a × b = d.

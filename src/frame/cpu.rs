@@ -12,6 +12,7 @@ use super::{
 use crate::camera::Camera;
 use crate::envmap::LightGrid;
 use crate::features::shading::{shade, ShadingGrid};
+use crate::features::sharp::{self, SharpLights};
 use crate::features::visibility::{HandRays, Tracer, VisDirections, Visibility};
 use crate::features::{projection, PLANES};
 use crate::mvp::march::{march, Image, MarchParams};
@@ -26,6 +27,10 @@ struct HandScratch {
     features: Vec<[f32; PLANES]>,
     uv: Vec<f32>,
     colour: Vec<[f32; 3]>,
+    /// The sharp lights' pass ([`Op::Sharp`]): texel points, their bits, their features.
+    texels: Posed,
+    texel_vis: Visibility,
+    texel_features: Vec<[f32; PLANES]>,
 }
 
 /// Execute an [`Op::Trace`] on the CPU: the visibility of the scene's hands (prepared
@@ -170,12 +175,13 @@ impl Renderer {
                     }
                 }
                 // The plan checked that `sgrid` holds the `spec_sub` sub-cells it names.
-                Op::Shade { vis, eye, spec_sub: _ } => {
+                Op::Shade { vis, eye, spec_sub: _, sharp } => {
                     let s3 = Instant::now();
+                    let g = sharp.as_ref().map_or(sgrid, |s| &s.rest);
                     for &i in &plan.idx {
                         let sc = &mut self.scratch[i];
                         let bits = vis.as_ref().map(|d| (&sc.vis, &**d));
-                        shade(self.state.posed(i), sgrid, bits, *eye, &mut sc.features);
+                        shade(self.state.posed(i), g, bits, *eye, &mut sc.features);
                     }
                     t.shading = s3.elapsed().as_secs_f64();
                 }
@@ -192,11 +198,60 @@ impl Renderer {
                     }
                     t.projection = s4.elapsed().as_secs_f64();
                 }
+                Op::Sharp { lights, eye } => {
+                    let s5 = Instant::now();
+                    self.rays += self.sharp(&plan.idx, lights);
+                    t.visibility += s5.elapsed().as_secs_f64();
+                    let s6 = Instant::now();
+                    for &i in &plan.idx {
+                        let sc = &mut self.scratch[i];
+                        sharp::add_to_planes(
+                            lights,
+                            &sc.texels,
+                            &sc.texel_vis,
+                            *eye,
+                            &mut sc.texel_features,
+                            &mut sc.uv,
+                        );
+                    }
+                    t.shading += s6.elapsed().as_secs_f64();
+                }
                 // The colour and the march halves: `stage`, the decode, `finish`.
                 Op::Colour { .. } | Op::Fill { .. } | Op::March { .. } | Op::Texture => {}
             }
         }
         Ok(plan)
+    }
+
+    /// The texel points of the scene's hands (prepared indices `idx`) and their bits toward
+    /// the sharp lights; returns the rays traced.
+    fn sharp(&mut self, idx: &[usize], lights: &SharpLights) -> u64 {
+        let p = &self.prepared;
+        for &i in idx {
+            let sc = &mut self.scratch[i];
+            sharp::texel_points(&p.subject.hands[i].coarse, &p.hands[i].table, self.state.posed(i), &mut sc.texels);
+        }
+        let occluders: Vec<HandRays> = idx
+            .iter()
+            .map(|&i| {
+                let ht = &p.hands[i];
+                HandRays {
+                    mesh: &p.subject.hands[i].coarse,
+                    posed: self.state.posed(i),
+                    dedup: &ht.dedup,
+                    facing: ht.facing,
+                    eps: ht.eps,
+                }
+            })
+            .collect();
+        let texels: Vec<&Posed> = idx.iter().map(|&i| &self.scratch[i].texels).collect();
+        let eps: Vec<f32> = idx.iter().map(|&i| p.hands[i].eps).collect();
+        let mut vis: Vec<Visibility> = idx.iter().map(|_| Visibility::default()).collect();
+        let rays = sharp::trace(&mut self.tracer, &occluders, &texels, &eps, &lights.dirs, &mut vis);
+        for (&i, v) in idx.iter().zip(vis) {
+            self.scratch[i].texel_vis = v;
+        }
+        rays
     }
 
     /// Forget the cached pose, visibility and features: the next frame computes everything

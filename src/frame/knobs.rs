@@ -80,6 +80,10 @@ pub struct Knobs {
     /// Leave out primitives outside the view frustum (the image is the same either way; off
     /// only to measure the saving).
     pub cull: bool,
+    /// Sharp lights: the light grid's `sharp` brightest cells are shaded at every texel, with
+    /// visibility traced from each texel's point, instead of at the coarse mesh's vertices
+    /// and interpolated (0: none; [`crate::features::sharp`]). Needs visibility on.
+    pub sharp: usize,
 }
 
 impl Default for Knobs {
@@ -92,6 +96,7 @@ impl Default for Knobs {
             t_min: 1e-3,
             vis_tolerance: 0.0,
             cull: true,
+            sharp: 0,
         }
     }
 }
@@ -118,6 +123,9 @@ impl Knobs {
         }
         if !(self.t_min.is_finite() && (0.0..0.5).contains(&self.t_min)) {
             return knob("t_min", "in 0..0.5", self.t_min.to_string());
+        }
+        if self.sharp > crate::features::sharp::MAX_SHARP {
+            return knob("sharp", "in 0..=16", self.sharp.to_string());
         }
         Ok(())
     }
@@ -152,6 +160,7 @@ pub const PRESETS: [Preset; 3] = [
             t_min: 1e-3,
             vis_tolerance: 0.0,
             cull: true,
+            sharp: 0,
         },
     },
     // Two cells at a time, retraced every fourth frame, one specular sample per cell: between
@@ -166,6 +175,7 @@ pub const PRESETS: [Preset; 3] = [
             t_min: 1e-3,
             vis_tolerance: 0.0,
             cull: true,
+            sharp: 0,
         },
     },
     // The default's error within 0.5 % (6.19): two cells at a time, retraced every second
@@ -180,6 +190,7 @@ pub const PRESETS: [Preset; 3] = [
             t_min: 1e-3,
             vis_tolerance: 0.0,
             cull: true,
+            sharp: 0,
         },
     },
 ];
@@ -203,6 +214,7 @@ pub struct KnobOverrides {
     pub spec_sub: Option<usize>,
     pub step: Option<f32>,
     pub vis_tolerance_mm: Option<f32>,
+    pub sharp: Option<usize>,
 }
 
 impl KnobOverrides {
@@ -228,6 +240,9 @@ impl KnobOverrides {
         }
         if let Some(s) = self.step {
             k.step = s;
+        }
+        if let Some(n) = self.sharp {
+            k.sharp = n;
         }
         if let Some(t) = self.vis_tolerance_mm {
             if !t.is_finite() {
@@ -274,17 +289,18 @@ mod tests {
             spec_sub: Some(2),
             step: Some(0.25),
             vis_tolerance_mm: Some(2.0),
+            sharp: Some(4),
         };
         let (k, name) = o.resolve().unwrap();
         assert_eq!(name, "custom");
         assert_eq!(k.visibility, VisMode::Adaptive(2));
-        assert_eq!((k.vis_every, k.spec_sub, k.step), (3, 2, 0.25));
+        assert_eq!((k.vis_every, k.spec_sub, k.step, k.sharp), (3, 2, 0.25, 4));
         assert!((k.vis_tolerance - 0.002).abs() < 1e-9, "millimetres become metres once");
     }
 
     #[test]
     fn every_bad_knob_names_its_field_bound_and_value() {
-        let cases: [(KnobOverrides, &str, &str); 7] = [
+        let cases: [(KnobOverrides, &str, &str); 8] = [
             (KnobOverrides { visibility: Some("grid/9".into()), ..Default::default() }, "visibility", "grid/9"),
             (KnobOverrides { visibility: Some("sometimes".into()), ..Default::default() }, "visibility", "sometimes"),
             (KnobOverrides { vis_every: Some(0), ..Default::default() }, "vis_every", "1..=1000"),
@@ -292,6 +308,7 @@ mod tests {
             (KnobOverrides { step: Some(f32::NAN), ..Default::default() }, "step", "NaN"),
             (KnobOverrides { vis_tolerance_mm: Some(51.0), ..Default::default() }, "vis_tolerance", "0.051"),
             (KnobOverrides { vis_tolerance_mm: Some(f32::INFINITY), ..Default::default() }, "vis_tolerance_mm", "inf"),
+            (KnobOverrides { sharp: Some(17), ..Default::default() }, "sharp", "17"),
         ];
         for (o, field, value) in cases {
             let e = o.resolve().unwrap_err();

@@ -9,6 +9,7 @@
 use super::{CacheStats, Knobs, Output, Prepared, RenderError, SceneHand, VisMode};
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
+use crate::features::sharp::SharpLights;
 use crate::features::visibility::VisDirections;
 use crate::subject::mesh::{skin, Posed};
 use glam::Vec3A;
@@ -57,10 +58,16 @@ pub enum Op {
     Trace { dirs: Arc<VisDirections>, fine: Option<Arc<VisDirections>> },
     /// Per-vertex diffuse and specular features for a viewer at `eye`, over the light grid's
     /// `spec_sub`² sub-cells per cell; the visibility bits are read along `vis` (those traced
-    /// this frame, or kept from the last trace), every direction visible when `None`.
-    Shade { vis: Option<Arc<VisDirections>>, eye: Vec3A, spec_sub: usize },
+    /// this frame, or kept from the last trace), every direction visible when `None`. With
+    /// `sharp`, the vertices shade its `rest` (the sharp cells left out).
+    Shade { vis: Option<Arc<VisDirections>>, eye: Vec3A, spec_sub: usize, sharp: Option<Arc<SharpLights>> },
     /// Each hand's per-vertex features into its UV feature planes.
     Project,
+    /// The sharp lights at every texel (the `sharp` knob): each hand's texel points traced
+    /// toward them against every hand of the scene, their terms for a viewer at `eye` added
+    /// to the UV planes. Follows `Project` whenever the features are computed with sharp
+    /// lights.
+    Sharp { lights: Arc<SharpLights>, eye: Vec3A },
     /// Texel colours from the UV planes: the learned model's decode when `learned`, physics
     /// colour otherwise; `energy` is the light's energy s (the networks' normalisation).
     Colour { learned: bool, energy: f32 },
@@ -245,6 +252,7 @@ impl FrameState {
             }
         }
         fkey ^= (sgrid.ns as u64) << 40 ^ (self.knobs.visibility.shading_factor().unwrap_or(0) as u64) << 48;
+        fkey = (fkey ^ self.knobs.sharp as u64).wrapping_mul(FNV);
         // Bits traced this frame are shaded this frame (a retrace at the same pose, after the
         // mode changed, keys the same features).
         let features = self.last_features != Some(fkey) || matches!(vis, VisStep::Trace { .. });
@@ -270,8 +278,15 @@ impl FrameState {
             ops.push(Op::Trace { dirs: dirs.clone(), fine: fine.clone() });
         }
         if features {
-            ops.push(Op::Shade { vis: vis.shade_dirs().cloned(), eye, spec_sub: k.spec_sub });
+            // Sharp lights need visibility: without it nothing is shadowed to sharpen.
+            let sharp = (k.sharp > 0 && vis.shade_dirs().is_some())
+                .then(|| Arc::new(SharpLights::new(sgrid, k.sharp)))
+                .filter(|s| !s.cells.is_empty());
+            ops.push(Op::Shade { vis: vis.shade_dirs().cloned(), eye, spec_sub: k.spec_sub, sharp: sharp.clone() });
             ops.push(Op::Project);
+            if let Some(lights) = sharp {
+                ops.push(Op::Sharp { lights, eye });
+            }
         }
         if colour {
             ops.push(Op::Colour { learned: model_id != 0, energy });

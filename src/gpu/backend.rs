@@ -15,12 +15,14 @@ use super::march::{FillPass, GpuPrims, MarchPass};
 use super::physics_colour::ColourPass;
 use super::projection::ProjectPass;
 use super::shading::{ShadeCell, ShadePass};
+use super::sharp::SharpPass;
 use super::visibility::{Occluders, SceneBins, VisPass};
 use super::{Gpu, GpuError, Kernel, Timer};
 use crate::camera::Camera;
 use crate::encode::ToneMap;
 use crate::envmap::LightGrid;
 use crate::features::shading::ShadingGrid;
+use crate::features::sharp::SharpLights;
 use crate::features::visibility::Tracer;
 use crate::features::visibility::{VisDirections, Visibility};
 use crate::features::PLANES;
@@ -41,6 +43,8 @@ type Vec4 = [f32; 4];
 
 /// Most light-grid cells (64×64) and specular sub-directions per cell (8×8) a frame may use.
 pub const MAX_CELLS: usize = 4096;
+/// Directions the sharp bins' entries are sized for (up to the knob's bound).
+const MAX_SHARP_BINS: usize = crate::features::sharp::MAX_SHARP;
 pub const MAX_SUB_PER_CELL: usize = 64;
 
 /// Every pipeline of the GPU path, compiled once per device.
@@ -54,6 +58,8 @@ pub struct Kernels {
     pub visibility_bin: Kernel,
     pub fill: Kernel,
     pub march: Kernel,
+    /// The sharp lights' addition to the UV planes (`sharp.wgsl`).
+    pub sharp: Kernel,
     pub infer: super::infer::InferKernels,
     /// The batch decoders of the frames recorded together on this device
     /// ([`GpuFrame::render_batch`]), built on the first batch that needs one.
@@ -84,6 +90,7 @@ impl Kernels {
             visibility_bin: gpu.kernel_at("visibility bin", super::visibility::SOURCE, "bin"),
             fill: gpu.kernel("fill", super::march::FILL_SOURCE),
             march: gpu.kernel("march", super::march::SOURCE),
+            sharp: gpu.kernel("sharp", super::sharp::SOURCE),
             infer: super::infer::InferKernels::new(gpu),
             batch: BatchDecoders::default(),
         })
@@ -96,17 +103,21 @@ enum HandPass {
     Visibility,
     Shading,
     Projection,
+    /// The sharp lights at the texels (trace, shading, addition to the planes).
+    Sharp,
     Colour,
 }
 
 impl HandPass {
-    const ALL: [HandPass; 4] = [HandPass::Visibility, HandPass::Shading, HandPass::Projection, HandPass::Colour];
+    const ALL: [HandPass; 5] =
+        [HandPass::Visibility, HandPass::Shading, HandPass::Projection, HandPass::Sharp, HandPass::Colour];
     /// The stage's name (its timer's label, `Timings`' field).
     fn name(self) -> &'static str {
         match self {
             HandPass::Visibility => "visibility",
             HandPass::Shading => "shading",
             HandPass::Projection => "projection",
+            HandPass::Sharp => "shading",
             HandPass::Colour => "colour",
         }
     }
@@ -123,6 +134,10 @@ pub struct GpuHand {
     pub project: ProjectPass,
     pub colour: ColourPass,
     pub vis_pass: VisPass,
+    /// The sharp lights' passes over the texels ([`SharpPass`]).
+    pub sharp: SharpPass,
+    /// Whether this frame runs them.
+    sharp_due: bool,
     /// Whether this frame traces visibility on the device.
     trace: bool,
     /// Whether this frame runs the feature passes (false: the resident features hold).
@@ -153,6 +168,7 @@ impl GpuHand {
         prepared: &Prepared,
         hand: usize,
         bins: &SceneBins,
+        sharp_bins: &SceneBins,
     ) -> Result<GpuHand, GpuError> {
         gpu.checked(|| {
             let mesh = &prepared.subject.hands[hand].coarse;
@@ -168,6 +184,9 @@ impl GpuHand {
             let vis_pass = VisPass::new(gpu, &k.visibility, bins, &positions, &normals, &ht.dedup.dup_of, &vis);
             let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
             let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
+            let texels = ht.table.res * ht.table.res;
+            let kernels = (&k.visibility, &k.shading, &k.sharp);
+            let sharp = SharpPass::new(gpu, kernels, sharp_bins, texels, MAX_SUB_PER_CELL, &project.planes);
             GpuHand {
                 hand,
                 vertices,
@@ -177,6 +196,8 @@ impl GpuHand {
                 project,
                 colour,
                 vis_pass,
+                sharp,
+                sharp_due: false,
                 trace: false,
                 features: true,
                 colour_due: true,
@@ -234,6 +255,7 @@ impl GpuHand {
             gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&self.sub_buf));
         }
         self.trace = false;
+        self.sharp_due = false;
         self.features = true;
         self.colour_due = true;
         let mut words = 0;
@@ -274,6 +296,7 @@ impl GpuHand {
     /// that computed them: nothing of this hand's is recorded but what `colour` asks.
     pub fn keep_features(&mut self, colour: bool) {
         self.trace = false;
+        self.sharp_due = false;
         self.features = false;
         self.colour_due = colour;
     }
@@ -289,6 +312,7 @@ impl GpuHand {
         match pass {
             HandPass::Visibility => self.trace && self.features,
             HandPass::Shading | HandPass::Projection => self.features,
+            HandPass::Sharp => self.features && self.sharp_due,
             HandPass::Colour => self.physics && self.colour_due,
         }
     }
@@ -299,6 +323,7 @@ impl GpuHand {
             HandPass::Visibility => self.vis_pass.record(&k.visibility, p),
             HandPass::Shading => self.shade.record(&k.shading, p),
             HandPass::Projection => self.project.record(&k.projection, p),
+            HandPass::Sharp => self.sharp.record((&k.visibility, &k.shading, &k.sharp), p),
             HandPass::Colour => self.colour.record(&k.physics_colour, p),
         };
         let stages = HandPass::ALL.into_iter().filter(|&p| self.due(p));
@@ -346,6 +371,23 @@ impl GpuHand {
         }
         self.record(k, &mut enc, None);
         gpu.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    /// Queue this frame's sharp lights (after [`GpuHand::set_frame`]): the hand's texel
+    /// points, traced against `bins` (set along `lights.dirs`), their terms added to the
+    /// planes after the projection.
+    pub fn set_sharp(
+        &mut self,
+        gpu: &Gpu,
+        lights: &SharpLights,
+        texels: &Posed,
+        bins: &SceneBins,
+        eps: f32,
+        eye: Vec3A,
+    ) -> Result<(), GpuError> {
+        self.sharp.set(gpu, lights, texels, bins, eps, eye)?;
+        self.sharp_due = true;
         Ok(())
     }
 
@@ -402,6 +444,11 @@ pub struct GpuFrame {
     bins: SceneBins,
     /// Whether this frame bins (some hand traces visibility on the device).
     bin_due: bool,
+    /// The scene binned along the sharp lights' directions, and whether this frame bins it.
+    sharp_bins: SceneBins,
+    sharp_bin_due: bool,
+    /// Each prepared hand's texel points for the sharp lights (interpolated on the CPU).
+    texel_points: Vec<Posed>,
     /// Visibility traced on the CPU (adaptive mode), per prepared hand, and its tracer.
     cpu_vis: Vec<Visibility>,
     tracer: Tracer,
@@ -447,9 +494,12 @@ impl GpuFrame {
                 prepared.spec.env[0] * prepared.spec.env[1],
             )
         })?;
+        let sharp_bins = gpu.checked(|| {
+            SceneBins::new(&gpu, &kernels.visibility_bin, max_tris, crate::features::sharp::MAX_SHARP, MAX_SHARP_BINS)
+        })?;
         let mut hands = Vec::new();
         for i in 0..prepared.hands.len() {
-            hands.push(GpuHand::new(&gpu, &kernels, &prepared, i, &bins)?);
+            hands.push(GpuHand::new(&gpu, &kernels, &prepared, i, &bins, &sharp_bins)?);
         }
         let per = prepared.hands[0].volumes.per_prim();
         let hand_prims: Vec<usize> = prepared.hands.iter().map(|h| h.layout.slots.len()).collect();
@@ -473,6 +523,9 @@ impl GpuFrame {
             tracer: Tracer::default(),
             bins,
             bin_due: false,
+            sharp_bins,
+            sharp_bin_due: false,
+            texel_points: (0..prepared.hands.len()).map(|_| Posed::default()).collect(),
             prepared,
             decoders: (0..hands.len()).map(|_| None).collect(),
             hands,
@@ -591,6 +644,7 @@ impl GpuFrame {
         let plan = self.state.plan(scene, grid, sgrid, eye, self.model_id, output)?;
         let mut t = Timings { lbs: plan.lbs_s, ..Timings::default() };
         self.bin_due = false;
+        self.sharp_bin_due = false;
         // Where this frame's bits come from: traced on the device along these directions,
         // traced on the CPU (adaptive), or, with neither, the resident ones.
         let mut device_trace: Option<Arc<VisDirections>> = None;
@@ -630,7 +684,8 @@ impl GpuFrame {
                 }
                 // The plan checked that `sgrid` holds the `spec_sub` sub-cells it names. The
                 // shading and projection passes are queued together (`GpuHand::set_frame`).
-                Op::Shade { vis, eye, spec_sub: _ } => {
+                Op::Shade { vis, eye, spec_sub: _, sharp } => {
+                    let g = sharp.as_ref().map_or(sgrid, |s| &s.rest);
                     for &i in &plan.idx {
                         let v = match (vis, &device_trace) {
                             (None, _) => Vis::Off,
@@ -638,11 +693,36 @@ impl GpuFrame {
                             (Some(d), None) if cpu_trace => Vis::Bits(&self.cpu_vis[i], d),
                             (Some(d), None) => Vis::Keep(d),
                         };
-                        self.hands[i].set_frame(&gpu, self.state.posed(i), sgrid, v, *eye)?;
+                        self.hands[i].set_frame(&gpu, self.state.posed(i), g, v, *eye)?;
                     }
                     shaded = true;
                 }
                 Op::Project => {}
+                // The texel points on the CPU (as the CPU backend's), the scene binned along
+                // the sharp directions; each hand's passes follow its projection.
+                Op::Sharp { lights, eye } => {
+                    let s1 = std::time::Instant::now();
+                    let scene: Vec<_> = plan
+                        .idx
+                        .iter()
+                        .map(|&i| (&p.subject.hands[i].coarse, self.state.posed(i), p.hands[i].facing))
+                        .collect();
+                    let occ = Occluders::build(&scene);
+                    self.sharp_bins.set(&gpu, &occ, &lights.dirs)?;
+                    self.sharp_bin_due = true;
+                    for &i in &plan.idx {
+                        let ht = &p.hands[i];
+                        let pts = &mut self.texel_points[i];
+                        crate::features::sharp::texel_points(
+                            &p.subject.hands[i].coarse,
+                            &ht.table,
+                            self.state.posed(i),
+                            pts,
+                        );
+                        self.hands[i].set_sharp(&gpu, lights, pts, &self.sharp_bins, ht.eps, *eye)?;
+                    }
+                    t.bvh += s1.elapsed().as_secs_f64();
+                }
                 Op::Colour { learned: _, energy } => {
                     colour = true;
                     // With a student the decoders colour the texels, else the physics pass.
@@ -734,6 +814,14 @@ impl GpuFrame {
             let mut pass =
                 enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bin"), timestamp_writes: writes });
             self.bins.record(&k.visibility_bin, &mut pass);
+        }
+        if self.sharp_bin_due {
+            let writes = timer.as_deref_mut().and_then(|t| t.pass("visibility"));
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("sharp bin"),
+                timestamp_writes: writes,
+            });
+            self.sharp_bins.record(&k.visibility_bin, &mut pass);
         }
         for &i in &self.idx {
             self.hands[i].record(k, enc, timer.as_deref_mut());

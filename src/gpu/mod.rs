@@ -15,6 +15,7 @@ pub mod march;
 pub mod physics_colour;
 pub mod projection;
 pub mod shading;
+pub mod sharp;
 pub mod teacher;
 pub mod visibility;
 

@@ -479,6 +479,7 @@ fn knobs(k: &Option<proto::Knobs>) -> Result<(Knobs, String), Invalid> {
         spec_sub: (k.spec_sub != 0).then_some(k.spec_sub as usize),
         step: (k.step != 0.0).then_some(k.step),
         vis_tolerance_mm: (k.vis_tolerance_mm != 0.0).then_some(k.vis_tolerance_mm),
+        sharp: k.sharp.map(|n| n as usize),
     }
     .resolve()
     .map_err(|e| match e {
@@ -797,6 +798,25 @@ mod frame_error_tests {
         let on_gpu = Status::from(FrameError::from(crate::gpu::GpuError::from(bad)));
         assert_eq!(on_gpu.code(), Code::InvalidArgument, "{}", on_gpu.message());
         assert!(on_gpu.message().contains("`knobs.step`"), "{}", on_gpu.message());
+    }
+
+    /// The wire's `sharp`: unset keeps the preset's (none), a value sets it, 0 included, and
+    /// one past the bound is refused by field, bound and value.
+    #[test]
+    fn the_wires_sharp_knob_is_optional_and_bounded() {
+        let wire = |sharp: Option<u32>| knobs(&Some(proto::Knobs { sharp, ..Default::default() }));
+        assert_eq!(wire(None).unwrap().0.sharp, 0);
+        let (k, name) = wire(Some(4)).unwrap();
+        assert_eq!((k.sharp, name.as_str()), (4, "custom"));
+        assert_eq!(wire(Some(0)).unwrap(), (Knobs::default(), "default".into()));
+        let e = wire(Some(17)).unwrap_err();
+        let s = Status::from(e);
+        assert_eq!(s.code(), Code::InvalidArgument);
+        assert!(
+            s.message().contains("knobs.sharp") && s.message().contains("0..=16") && s.message().contains("17"),
+            "{}",
+            s.message()
+        );
     }
 }
 

@@ -227,6 +227,9 @@ pub struct EvalOptions {
     /// 99th-percentile hand pixel is white), above each one's signed error against the truth
     /// (red brighter, blue darker, full at ±0.5 on that scale) with the silhouette band grey.
     pub images: Option<std::path::PathBuf>,
+    /// The `sharp` knob of the students' feature pass (0: none): how many of the brightest
+    /// cells are lit per texel ([`crate::features::sharp`]).
+    pub sharp: usize,
 }
 
 /// The direct-light physics of every scene hand's texels under `lights` (the path tracer's
@@ -582,7 +585,9 @@ pub fn evaluate(
     out_dir: &Path,
 ) -> Result<Table, super::NnError> {
     let geoms = Geoms::new(prepared);
-    let mut vis = Renderer::new(prepared.clone(), Knobs::default());
+    let knobs = Knobs { sharp: opts.sharp, ..Knobs::default() };
+    knobs.validate().map_err(|e| super::NnError::data(e.to_string()))?;
+    let mut vis = Renderer::new(prepared.clone(), knobs);
     let mut novis = Renderer::new(prepared.clone(), Knobs { visibility: VisMode::Off, ..Knobs::default() });
     let [rows, cols] = prepared.spec.env;
     let mut table = Table::default();
