@@ -695,6 +695,10 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
     let (seq1, seq2) = (moving(&one), moving(&two));
     let mut points = vec![("default", Knobs::default())];
     points.extend(crate::frame::PRESETS.iter().map(|p| (p.name, p.knobs)));
+    // What the sharp lights cost: four cells per texel, at the default and at `quality`.
+    let quality = crate::frame::preset("quality").map_err(anyhow::Error::msg)?.knobs;
+    points.push(("default+sharp4", Knobs { sharp: 4, ..Knobs::default() }));
+    points.push(("quality+sharp4", Knobs { sharp: 4, ..quality }));
     for (seq, cam) in [(&seq1, &cam1), (&seq2, &cam2)] {
         for (name, knobs) in &points {
             report.whole.push(frame_row(&prepared, name, *knobs, seq, cam, None));
@@ -932,12 +936,12 @@ pub fn run(a: &BenchArgs) -> anyhow::Result<()> {
         a.size
     );
     println!(
-        "{:<11}{:<10}{:<16}{:>10}{:>10}{:>14}{:>8}{:>11}{:>9}",
+        "{:<11}{:<16}{:<16}{:>10}{:>10}{:>14}{:>8}{:>11}{:>9}",
         "scene", "knobs", "views", "frame ms", "max ms", "visibility ms", "share", "decode ms", "png ms"
     );
     for f in &report.whole {
         println!(
-            "{:<11}{:<10}{:<16}{:>10.1}{:>10.1}{:>14.1}{:>7.0}%{:>11.1}{:>9.1}",
+            "{:<11}{:<16}{:<16}{:>10.1}{:>10.1}{:>14.1}{:>7.0}%{:>11.1}{:>9.1}",
             f.scene,
             f.knobs,
             f.views,

@@ -284,6 +284,14 @@ pub fn run(a: &TradeArgs) -> Result<()> {
         c.size = sz;
         configs.push(c);
     }
+    // Sharp lights: the brightest cells lit and shadowed per texel, for the student (its
+    // weights trained without them) and for physics colour.
+    for (k, student) in [(2usize, true), (4, true), (8, true), (4, false)] {
+        let mut c = base("sharp", &format!("{k} cells{}", if student { "" } else { ", physics" }));
+        c.knobs.sharp = k;
+        c.student = student;
+        configs.push(c);
+    }
     {
         let mut c = base("env_grid", "8×16");
         c.env = [8, 16];
