@@ -259,6 +259,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         progress: false,
         stop_at: None,
         sample_cap: None,
+        init: None,
     };
     // From scratch (no physics base) the net itself must learn fast; the run mechanics below
     // (resume, slices) are checked on this teacher.
@@ -372,6 +373,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
             progress: false,
             targets: Targets::Teacher,
             cache: None,
+            sharp: 0,
         },
     )
     .unwrap();
@@ -401,6 +403,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         progress: false,
         targets: Targets::Teacher,
         cache: Some((cache.clone(), key.into())),
+        sharp: 0,
     };
     let first = relit::nn::train::student_data(&p, &cap, Some(&t), &with("a")).unwrap();
     let bytes = std::fs::read(&cache).unwrap();
@@ -492,6 +495,64 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
     relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Exposure, &tk2, &dev()).unwrap();
     assert_eq!(held_steps(&tk2), ["50", "60", "70"], "the same targets go on");
     held.targets = None;
+    // Sharp lights: a student trained on features with K of them records K in its weights.
+    // `init` starts a run from other weights (here the 40-step student, trained without),
+    // so the new run's first held-out point is those weights on the new features, not
+    // physics; a checkpoint of another K does not resume silently.
+    let sharp = relit::nn::train::student_data(
+        &p,
+        &cap,
+        Some(&t),
+        &relit::nn::train::DataOptions { samples: 8, heldout: 3, cache: None, sharp: 2, ..with("unused") },
+    )
+    .unwrap();
+    assert_eq!(sharp.sharp, 2);
+    for (a, b) in sharp.samples.iter().zip(&held.samples) {
+        assert_eq!(a.target, b.target, "the targets do not depend on the features' sharp lights");
+    }
+    assert!(
+        sharp.samples.iter().zip(&held.samples).any(|(a, b)| a.uv_vis != b.uv_vis),
+        "two sharp cells change the features"
+    );
+    let init = relit::nn::train::TrainOptions {
+        steps: 10,
+        checkpoint_every: 10,
+        name: "student_sharp".into(),
+        init: Some(o.path(".safetensors")),
+        ..o.clone()
+    };
+    let tuned = relit::nn::train::train_student(&p, &sharp, Variant::Ours, LossSpace::Texel, &init, &dev()).unwrap();
+    assert_eq!(tuned.spec.sharp, 2);
+    let (spec, _) = relit::nn::weights::load(&init.path(".safetensors"), &dev()).unwrap();
+    assert_eq!(spec.sharp, 2, "the weights on disk record the sharp lights");
+    let (from_spec, from_net) = relit::nn::weights::load(&o.path(".safetensors"), &dev()).unwrap();
+    assert_eq!(from_spec.sharp, 0);
+    let from = relit::nn::student::Student {
+        variant: Variant::Ours,
+        spec: relit::nn::net::NetSpec { sharp: 2, ..from_spec },
+        net: from_net,
+        dev: dev(),
+    };
+    let at_init = relit::nn::train::heldout_losses(&p, &sharp, &from).unwrap().texel;
+    let text = std::fs::read_to_string(init.path(".heldout.csv")).unwrap();
+    let h0: f64 = text.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
+    assert!((h0 - at_init).abs() <= 1e-4 * at_init, "first held-out point {h0:.6e}, the init weights' {at_init:.6e}");
+    assert!((h0 - h[0]).abs() > 1e-3 * h[0], "the run started from the init weights, not from physics ({h0:.6e})");
+    // Resumed on features without sharp lights, the checkpoint names what differs.
+    let on_plain = relit::nn::train::TrainOptions { steps: 20, ..init.clone() };
+    let err =
+        relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Texel, &on_plain, &dev()).err().unwrap();
+    assert_eq!(err.kind(), "checkpoint");
+    assert!(err.to_string().contains("2 sharp lights") && err.to_string().contains("computes 0"), "{err}");
+    // Weights of another architecture cannot start a student.
+    let wrong = relit::nn::train::TrainOptions {
+        name: "student_wrong_init".into(),
+        init: Some(dir.join("models").join("teacher.safetensors")),
+        ..init.clone()
+    };
+    let err =
+        relit::nn::train::train_student(&p, &held, Variant::Ours, LossSpace::Texel, &wrong, &dev()).err().unwrap();
+    assert!(err.to_string().contains("architecture"), "{err}");
     // A per-sample cap on the image loss: a cap no sample reaches changes nothing, one
     // every sample exceeds changes the update but not the loss the run reports (the sample's
     // own). It bounds image losses only, and must be a positive number.
@@ -630,6 +691,7 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         progress: false,
         targets,
         cache: None,
+        sharp: 0,
     };
     let err = relit::nn::train::student_data(&p, &cap, None, &ropts(Targets::Teacher)).err().unwrap();
     assert_eq!(err.kind(), "data");

@@ -41,9 +41,39 @@ pub struct EvalArgs {
     #[arg(long)]
     pub images: Option<PathBuf>,
     /// Sharp lights in the students' features: the light grid's N brightest cells lit and
-    /// shadowed per texel (the `sharp` knob, 0..=16; 0: none, the shipped default).
-    #[arg(long, default_value_t = 0)]
-    pub sharp: usize,
+    /// shadowed per texel (the `sharp` knob, 0..=16; 0: none) for every student and physics
+    /// only. Unset: each student's own (what its weights were trained on), physics only
+    /// with ours'.
+    #[arg(long)]
+    pub sharp: Option<usize>,
+}
+
+/// The table header's note on the students' sharp lights (none when nothing has them).
+fn sharp_note(
+    flag: Option<usize>,
+    students: &[crate::nn::student::Student],
+    opts: &crate::nn::eval::EvalOptions,
+) -> String {
+    match flag {
+        Some(k) if k > 0 => format!("; the students' features with {k} sharp lights (`--sharp`)"),
+        Some(_) => String::new(),
+        None => {
+            let with: Vec<String> = students
+                .iter()
+                .filter(|s| s.variant.visibility() && opts.sharp_of(s) > 0)
+                .map(|s| format!("{} {}", s.variant.label(), opts.sharp_of(s)))
+                .collect();
+            if with.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; sharp lights in the features as trained: {}, physics only {}",
+                    with.join(", "),
+                    opts.physics_sharp(students)
+                )
+            }
+        }
+    }
 }
 
 pub fn run_eval(a: &EvalArgs) -> Result<()> {
@@ -94,7 +124,7 @@ pub fn run_eval(a: &EvalArgs) -> Result<()> {
         a.cameras,
         table.teacher_lights.0 as f64 / table.teacher_lights.1.max(1) as f64,
         a.share,
-        if a.sharp > 0 { format!("; the students' features with {} sharp lights (`--sharp`)", a.sharp) } else { String::new() },
+        sharp_note(a.sharp, &students, &opts),
         table.markdown() + &table.per_envmap_markdown()
     );
     crate::encode::write_atomic(&a.out.join("table2.md"), md.as_bytes())?;

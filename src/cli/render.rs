@@ -64,7 +64,7 @@ pub fn run_teacher_render(a: &RenderArgs, share: f32, quiet: bool) -> Result<()>
     );
     let t0 = std::time::Instant::now();
     let mut image = crate::mvp::march::Image::default();
-    let step = render_knobs(a)?.step;
+    let step = render_knobs(a, 0)?.step;
     let mut progress = |d: usize, n: usize| {
         pb.set_length(n as u64);
         pb.set_position(d as u64);
@@ -188,8 +188,9 @@ pub struct RenderArgs {
     pub bounces: u32,
 }
 
-/// The knobs of a render: the preset's (or the defaults), then the explicit flags.
-fn render_knobs(a: &RenderArgs) -> Result<crate::frame::Knobs> {
+/// The knobs of a render: the preset's (or the defaults, with the colour model's sharp
+/// lights), then the explicit flags.
+fn render_knobs(a: &RenderArgs, model_sharp: usize) -> Result<crate::frame::Knobs> {
     let (k, _) = crate::frame::KnobOverrides {
         preset: a.preset.clone(),
         visibility: a.visibility.clone(),
@@ -199,7 +200,7 @@ fn render_knobs(a: &RenderArgs) -> Result<crate::frame::Knobs> {
         vis_tolerance_mm: a.vis_tolerance_mm,
         sharp: a.sharp,
     }
-    .resolve()?;
+    .resolve_for(model_sharp)?;
     Ok(k)
 }
 
@@ -224,10 +225,10 @@ pub fn run_render(a: &RenderArgs) -> Result<()> {
     let prepared = Arc::new(Prepared::new(subject.clone(), tier));
     let prep = t0.elapsed();
     let spec = prepared.spec;
-    let knobs = render_knobs(a)?;
+    let model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
+    let knobs = render_knobs(a, model.as_ref().map_or(0, |m| crate::frame::ColourModel::sharp(&**m)))?;
     let grid = LightGrid::from_envmap(&env, spec.env[0], spec.env[1], a.yaw, knobs.spec_sub);
     let sgrid = ShadingGrid::new(&grid);
-    let model = colour_model(&a.model, a.weights.as_deref(), &prepared)?;
     let device = crate::frame::DeviceChoice::parse(&a.device)?;
     let mut backend: Box<dyn crate::frame::Backend> = match crate::gpu::open(device)? {
         None => {

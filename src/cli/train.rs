@@ -63,6 +63,11 @@ pub enum TrainCmd {
         /// samples a run cannot fit.
         #[arg(long)]
         sample_losses: bool,
+        /// The features' sharp lights (the `sharp` knob, 0..=16): the light grid's K
+        /// brightest cells shaded per texel. The weights record it, and every render with
+        /// them uses it unless its knobs say otherwise. The cached targets serve any value.
+        #[arg(long, default_value_t = 0)]
+        sharp: usize,
     },
 }
 
@@ -93,6 +98,11 @@ pub struct TrainArgs {
     /// samples score). Unset: every sample at full weight.
     #[arg(long)]
     pub sample_cap: Option<f64>,
+    /// Start from these weights (a fine-tune: this run's schedule from step 0, Adam fresh)
+    /// when `--out` holds no checkpoint of the run yet. Same architecture; the students'
+    /// sharp lights may differ.
+    #[arg(long)]
+    pub init: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     #[arg(long, env = "RELIT_SUBJECT")]
@@ -152,6 +162,7 @@ fn run_train_teacher(a: &TrainArgs) -> Result<()> {
         progress: !a.quiet,
         stop_at: a.stop_at,
         sample_cap: None,
+        init: a.init.clone(),
     };
     if let Some(c) = a.sample_cap {
         bail!("`sample-cap` bounds the students' image losses; the teacher trains on texels (got {c})");
@@ -169,13 +180,16 @@ fn run_train_student(
     envmaps: usize,
     share: f32,
     pair_every: usize,
-    (targets, space, sample_losses): (crate::nn::train::Targets, crate::nn::train::LossSpace, bool),
+    (targets, space, sample_losses, sharp): (crate::nn::train::Targets, crate::nn::train::LossSpace, bool, usize),
 ) -> Result<()> {
     use crate::nn::student::Variant;
     let subject = Arc::new(load_subject(a.subject.as_deref())?);
     let tier = Tier::parse(&a.tier).map_err(anyhow::Error::msg)?;
     let (steps, lr) = a.schedule(STUDENT_STEPS)?;
     let samples = samples.unwrap_or(if a.preset == "quick" { 4 } else { STUDENT_SAMPLES });
+    if sharp > crate::features::sharp::MAX_SHARP {
+        bail!("`sharp` must be in 0..={}, got {sharp}", crate::features::sharp::MAX_SHARP);
+    }
     if samples == 0 || envmaps == 0 || !(share > 0.0 && share <= 1.0) {
         bail!("`samples` and `envmaps` must be > 0 and `share` in (0, 1], got {samples}, {envmaps}, {share}");
     }
@@ -235,6 +249,7 @@ fn run_train_student(
             progress: !a.quiet,
             targets,
             cache: Some((a.out.join(file), key(targets))),
+            sharp,
         };
         crate::nn::train::student_data(&prepared, &cap, teacher.as_ref(), &dopts).map_err(anyhow::Error::msg)
     };
@@ -261,6 +276,7 @@ fn run_train_student(
             progress: !a.quiet,
             stop_at: a.stop_at,
             sample_cap: a.sample_cap,
+            init: a.init.clone(),
         };
         let trained =
             crate::nn::train::train_student(&prepared, &data, v, space, &opts, &dev).map_err(anyhow::Error::msg)?;
@@ -335,10 +351,19 @@ pub fn run(cmd: TrainCmd) -> Result<()> {
             spp,
             loss,
             sample_losses,
+            sharp,
         } => {
             let targets = crate::nn::train::Targets::parse(&targets, spp).map_err(anyhow::Error::msg)?;
             let space = crate::nn::train::LossSpace::parse(&loss).map_err(anyhow::Error::msg)?;
-            run_train_student(&common, &variant, samples, envmaps, share, pair_every, (targets, space, sample_losses))
+            run_train_student(
+                &common,
+                &variant,
+                samples,
+                envmaps,
+                share,
+                pair_every,
+                (targets, space, sample_losses, sharp),
+            )
         }
     }
 }

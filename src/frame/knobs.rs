@@ -221,13 +221,21 @@ impl KnobOverrides {
     /// The knobs, validated, and the name of what they are: the preset's name (or "default"),
     /// or "custom" when an override changed a value.
     pub fn resolve(&self) -> Result<(Knobs, String), RenderError> {
-        let (base, name) = match &self.preset {
+        self.resolve_for(0)
+    }
+
+    /// [`resolve`](Self::resolve) for a colour model trained on features with `model_sharp`
+    /// sharp lights ([`ColourModel::sharp`](super::ColourModel::sharp)): that is the
+    /// preset's `sharp` (a student is fed what it learnt from), unless overridden.
+    pub fn resolve_for(&self, model_sharp: usize) -> Result<(Knobs, String), RenderError> {
+        let (mut base, name) = match &self.preset {
             Some(p) => {
                 let p = preset(p)?;
                 (p.knobs, p.name)
             }
             None => (Knobs::default(), "default"),
         };
+        base.sharp = model_sharp;
         let mut k = base;
         if let Some(v) = &self.visibility {
             k.visibility = VisMode::parse(v)?;
@@ -296,6 +304,20 @@ mod tests {
         assert_eq!(k.visibility, VisMode::Adaptive(2));
         assert_eq!((k.vis_every, k.spec_sub, k.step, k.sharp), (3, 2, 0.25, 4));
         assert!((k.vis_tolerance - 0.002).abs() < 1e-9, "millimetres become metres once");
+    }
+
+    /// A colour model's sharp lights are the preset's value: unset keeps them (and the
+    /// preset's name), an override, 0 included, replaces them.
+    #[test]
+    fn a_models_sharp_lights_are_the_presets_value() {
+        for preset in [None, Some("fast"), Some("quality")] {
+            let o = KnobOverrides { preset: preset.map(String::from), ..Default::default() };
+            let (plain, name) = o.resolve().unwrap();
+            let (k, n) = o.resolve_for(4).unwrap();
+            assert_eq!((k, n.as_str()), (Knobs { sharp: 4, ..plain }, name.as_str()));
+            let off = KnobOverrides { sharp: Some(0), ..o.clone() }.resolve_for(4).unwrap();
+            assert_eq!((off.0, off.1.as_str()), (plain, "custom"));
+        }
     }
 
     #[test]

@@ -51,6 +51,12 @@ pub trait ColourModel: Send + Sync {
     fn name(&self) -> &'static str;
     /// Texel colours (res² RGB) for each input into `out[i]`.
     fn colour(&self, inputs: &[ColourIn], out: &mut [Vec<[f32; 3]>]);
+    /// The `sharp` knob its inputs were computed with when it was trained (a student's
+    /// `NetSpec::sharp`): the value a render with it takes where the caller set none
+    /// ([`KnobOverrides::resolve_for`]).
+    fn sharp(&self) -> usize {
+        0
+    }
 }
 
 /// One hand in a scene.

@@ -799,6 +799,9 @@ impl crate::frame::ColourModel for FastStudentModel {
     fn name(&self) -> &'static str {
         self.name
     }
+    fn sharp(&self) -> usize {
+        self.fast.spec.sharp
+    }
     fn colour(&self, ins: &[crate::frame::ColourIn], out: &mut [Vec<[f32; 3]>]) {
         let mut sc = self.fast.scratch();
         for (c, o) in ins.iter().zip(out.iter_mut()) {

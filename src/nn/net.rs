@@ -67,6 +67,12 @@ pub struct NetSpec {
     /// written before this field existed have none.
     #[serde(default)]
     pub physics_base: bool,
+    /// Students: the `sharp` knob its features were computed with at training (the light
+    /// grid's brightest cells shaded per texel, [`crate::features::sharp`]), which every
+    /// render with these weights uses unless told otherwise. Weights written before this
+    /// field existed were trained without (0).
+    #[serde(default)]
+    pub sharp: usize,
 }
 
 impl NetSpec {

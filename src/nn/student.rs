@@ -82,6 +82,7 @@ impl Variant {
             env_hidden: if dram { 256 } else { 0 },
             env_code: if dram { 64 } else { 0 },
             physics_base: !dram,
+            sharp: 0,
         }
     }
 }
@@ -273,6 +274,13 @@ impl StudentModel {
                 crate::features::PLANES
             )));
         }
+        if student.spec.sharp > crate::features::sharp::MAX_SHARP {
+            return Err(super::NnError::Spec(format!(
+                "student weights record {} sharp lights; the renderer shades at most {}",
+                student.spec.sharp,
+                crate::features::sharp::MAX_SHARP
+            )));
+        }
         if student.spec.res != prepared.spec.uv_res {
             return Err(super::NnError::Spec(format!(
                 "student weights are for UV maps of {}², the {} tier uses {}²",
@@ -288,6 +296,9 @@ impl StudentModel {
 impl crate::frame::ColourModel for StudentModel {
     fn name(&self) -> &'static str {
         self.student.variant.name()
+    }
+    fn sharp(&self) -> usize {
+        self.student.spec.sharp
     }
     fn colour(&self, ins: &[crate::frame::ColourIn], out: &mut [Vec<[f32; 3]>]) {
         let n = self.student.spec.res * self.student.spec.res;

@@ -28,6 +28,7 @@ pub fn spec(uv_res: usize) -> NetSpec {
         env_hidden: 0,
         env_code: 0,
         physics_base: true,
+        sharp: 0,
     }
 }
 

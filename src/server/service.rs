@@ -426,12 +426,13 @@ impl Service {
         peer: Option<std::net::IpAddr>,
         mut inbound: impl Stream<Item = Result<proto::StreamRequest, Status>> + Send + Unpin + 'static,
     ) -> Result<mpsc::Receiver<Result<proto::StreamReply, Status>>, Status> {
-        let valid = self.state.validate_open(&open).await?;
+        let mut valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let permit = self.state.acquire(peer)?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         // Loaded once per (subject, tier, weights) per process; later sessions share it.
         let model = validate::colour_model(&valid, &prepared)?;
+        valid.for_model(model.as_deref().map(|m| m as &dyn crate::frame::ColourModel));
         let kind = admission::Kind {
             tier: valid.tier.name(),
             model: model.as_ref().map_or("physics", |m| crate::frame::ColourModel::name(&**m)).into(),
@@ -880,12 +881,13 @@ impl Relit for Service {
         let r = req.into_inner();
         let open = r.open.ok_or_else(|| Refusal::InvalidArgument.status("`open` is required"))?;
         let frame = r.frame.ok_or_else(|| Refusal::InvalidArgument.status("`frame` is required"))?;
-        let valid = self.state.validate_open(&open).await?;
+        let mut valid = self.state.validate_open(&open).await?;
         check_reply_size(&valid, self.state.config.max_reply_bytes)?;
         let _permit = self.state.acquire(peer)?;
         let prepared = self.state.prepared(&valid.subject, valid.tier).await?;
         let (vf, _) = validate::frame(&frame, &valid, &prepared.subject, &self.state.uploads)?;
         let model = validate::colour_model(&valid, &prepared)?;
+        valid.for_model(model.as_deref().map(|m| m as &dyn crate::frame::ColourModel));
         let seat = self.state.pool.seat();
         let session = Box::new(session::Session::new(prepared, valid, model));
         let arrived = Instant::now();

@@ -209,6 +209,9 @@ pub struct ValidOpen {
     pub knobs: Knobs,
     /// The preset the knobs are ("default", "fast", "balanced", "quality" or "custom").
     pub preset: String,
+    /// Whether the open set `knobs.sharp`; where it did not, the colour model's own value
+    /// applies ([`ValidOpen::for_model`]).
+    pub sharp_set: bool,
     pub views: Vec<ValidView>,
     pub encoding: proto::Encoding,
     pub depth: bool,
@@ -221,6 +224,17 @@ pub struct ValidOpen {
     pub fps: f64,
     /// Relit textures instead of frames (`Delivery::Texture`).
     pub texture: bool,
+}
+
+impl ValidOpen {
+    /// The knobs for the colour model the registry chose: a student trained on features
+    /// with sharp lights is fed them unless the open said otherwise
+    /// ([`KnobOverrides::resolve_for`]).
+    pub fn for_model(&mut self, model: Option<&dyn crate::frame::ColourModel>) {
+        if !self.sharp_set {
+            self.knobs.sharp = model.map_or(0, |m| m.sharp());
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -567,6 +581,7 @@ pub fn open(
         tier,
         knobs: kn,
         preset,
+        sharp_set: o.knobs.as_ref().is_some_and(|k| k.sharp.is_some()),
         views,
         encoding,
         depth: o.depth,
@@ -851,6 +866,38 @@ mod view_tests {
         f.view_poses = vec![bad];
         let e = frame(&f, &v, &subject, &uploads).unwrap_err();
         assert!(e.field.starts_with("frame.view_poses[0]"), "{e}");
+    }
+    /// A colour model trained on features with sharp lights is fed them, unless the open set
+    /// `knobs.sharp` (0 included); physics colour takes the open's value or none.
+    #[test]
+    fn a_session_feeds_its_student_the_sharp_lights_it_was_trained_on() {
+        struct Trained(usize);
+        impl crate::frame::ColourModel for Trained {
+            fn name(&self) -> &'static str {
+                "student"
+            }
+            fn colour(&self, _: &[crate::frame::ColourIn], _: &mut [Vec<[f32; 3]>]) {}
+            fn sharp(&self) -> usize {
+                self.0
+            }
+        }
+        let subject = std::sync::Arc::new(Subject::default_subject());
+        let uploads = Uploads::default();
+        let mut o = super::super::client::default_open(32);
+        let unset = open(&o, std::slice::from_ref(&subject), &uploads).unwrap();
+        assert!(!unset.sharp_set);
+        let mut v = unset.clone();
+        v.for_model(Some(&Trained(4)));
+        assert_eq!((v.knobs.sharp, v.preset.as_str()), (4, unset.preset.as_str()));
+        v.for_model(None);
+        assert_eq!(v.knobs.sharp, 0, "physics colour has no trained value");
+        for set in [0, 2] {
+            o.knobs.get_or_insert_with(Default::default).sharp = Some(set);
+            let mut v = open(&o, std::slice::from_ref(&subject), &uploads).unwrap();
+            assert!(v.sharp_set);
+            v.for_model(Some(&Trained(4)));
+            assert_eq!(v.knobs.sharp, set as usize, "the open's own value stands");
+        }
     }
 }
 

@@ -228,8 +228,22 @@ pub struct EvalOptions {
     /// (red brighter, blue darker, full at ±0.5 on that scale) with the silhouette band grey.
     pub images: Option<std::path::PathBuf>,
     /// The `sharp` knob of the students' feature pass (0: none): how many of the brightest
-    /// cells are lit per texel ([`crate::features::sharp`]).
-    pub sharp: usize,
+    /// cells are lit per texel ([`crate::features::sharp`]). `None`: each student's own
+    /// (`NetSpec::sharp`, what it was trained on), and physics only with ours'.
+    pub sharp: Option<usize>,
+}
+
+impl EvalOptions {
+    /// The sharp lights of `student`'s features in this evaluation.
+    pub fn sharp_of(&self, student: &Student) -> usize {
+        self.sharp.unwrap_or(student.spec.sharp)
+    }
+
+    /// The sharp lights of physics only (and of the physics base's parts): the override, or
+    /// the features ours is fed (none without ours).
+    pub fn physics_sharp(&self, students: &[Student]) -> usize {
+        self.sharp.unwrap_or_else(|| students.iter().find(|s| s.variant == Variant::Ours).map_or(0, |s| s.spec.sharp))
+    }
 }
 
 /// The direct-light physics of every scene hand's texels under `lights` (the path tracer's
@@ -585,9 +599,15 @@ pub fn evaluate(
     out_dir: &Path,
 ) -> Result<Table, super::NnError> {
     let geoms = Geoms::new(prepared);
-    let knobs = Knobs { sharp: opts.sharp, ..Knobs::default() };
-    knobs.validate().map_err(|e| super::NnError::data(e.to_string()))?;
-    let mut vis = Renderer::new(prepared.clone(), knobs);
+    // One renderer per distinct sharp-light count of the visibility features (the students'
+    // own, and physics only's).
+    let phys_sharp = opts.physics_sharp(students);
+    let mut vis: BTreeMap<usize, Renderer> = BTreeMap::new();
+    for k in students.iter().filter(|s| s.variant.visibility()).map(|s| opts.sharp_of(s)).chain([phys_sharp]) {
+        let knobs = Knobs { sharp: k, ..Knobs::default() };
+        knobs.validate().map_err(|e| super::NnError::data(e.to_string()))?;
+        vis.entry(k).or_insert_with(|| Renderer::new(prepared.clone(), knobs));
+    }
     let mut novis = Renderer::new(prepared.clone(), Knobs { visibility: VisMode::Off, ..Knobs::default() });
     let [rows, cols] = prepared.spec.env;
     let mut table = Table::default();
@@ -623,7 +643,11 @@ pub fn evaluate(
                 let gt = cap.read_image(f, c)?;
                 let lv = LinearView::build(&fg, prepared, &camera, 0.5);
                 let mut t = Timings::default();
-                let iv = vis.features(&hands, grid, &sgrid, eye, &mut t)?.idx;
+                let mut iv: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+                for (&k, r) in vis.iter_mut() {
+                    iv.insert(k, r.features(&hands, grid, &sgrid, eye, &mut t)?.idx);
+                }
+                let vis_uv = |sharp: usize, k: usize| vis[&sharp].uv_features(iv[&sharp][k]);
                 let inv = novis.features(&hands, grid, &sgrid, eye, &mut t)?.idx;
                 let n = prepared.spec.uv_res * prepared.spec.uv_res;
                 let nh = fg.hands.len();
@@ -650,8 +674,11 @@ pub fn evaluate(
                 for s in students {
                     let mut all = vec![[0.0f32; 3]; nh * n];
                     for k in 0..nh {
-                        let uv =
-                            if s.variant.visibility() { vis.uv_features(iv[k]) } else { novis.uv_features(inv[k]) };
+                        let uv = if s.variant.visibility() {
+                            vis_uv(opts.sharp_of(s), k)
+                        } else {
+                            novis.uv_features(inv[k])
+                        };
                         let inp = inputs(
                             s.variant,
                             &geoms.hands[fg.hands[k]],
@@ -674,7 +701,7 @@ pub fn evaluate(
                 }
                 let mut phys = vec![[0.0f32; 3]; nh * n];
                 for k in 0..nh {
-                    physics_colour(&prepared.hands[fg.hands[k]], vis.uv_features(iv[k]), &mut phys[k * n..(k + 1) * n]);
+                    physics_colour(&prepared.hands[fg.hands[k]], vis_uv(phys_sharp, k), &mut phys[k * n..(k + 1) * n]);
                 }
                 method_colour.push(("physics only".into(), phys));
                 if opts.decompose {
@@ -682,7 +709,7 @@ pub fn evaluate(
                     for (label, base) in [(PHYSICS_F0, physics_colour_f0 as Base), (PHYSICS_F0_WIDE, physics_f0_wide)] {
                         let mut c = vec![[0.0f32; 3]; nh * n];
                         for k in 0..nh {
-                            base(&prepared.hands[fg.hands[k]], vis.uv_features(iv[k]), &mut c[k * n..(k + 1) * n]);
+                            base(&prepared.hands[fg.hands[k]], vis_uv(phys_sharp, k), &mut c[k * n..(k + 1) * n]);
                         }
                         method_colour.push((label.into(), c));
                     }

@@ -84,6 +84,9 @@ pub struct StudentData {
     /// None for a set made without one. A student's checkpoints record it, and a run resumed
     /// on other targets restarts its held-out curve and best point.
     pub targets: Option<String>,
+    /// The `sharp` knob the samples' features were computed with ([`DataOptions::sharp`]):
+    /// the students trained on them record it in their weights (`NetSpec::sharp`).
+    pub sharp: usize,
 }
 
 impl StudentData {
@@ -110,7 +113,20 @@ impl StudentData {
             (Some(t), Some(r)) => Some(format!("{t}+{r}")),
             _ => None,
         };
-        Ok(StudentData { frames, samples, heldout: reference.heldout, cameras: reference.cameras, targets })
+        if teacher.sharp != reference.sharp {
+            return Err(NnError::data(format!(
+                "mixed targets: both sets' features need the same sharp lights, got {} and {}",
+                teacher.sharp, reference.sharp
+            )));
+        }
+        Ok(StudentData {
+            frames,
+            samples,
+            heldout: reference.heldout,
+            cameras: reference.cameras,
+            targets,
+            sharp: reference.sharp,
+        })
     }
 
     /// Samples before the held-out ones.
@@ -143,6 +159,10 @@ pub struct DataOptions {
     /// rest are rendered (each sample is drawn from its own index, so the prefix is the same
     /// samples); see [`Cached`].
     pub cache: Option<(std::path::PathBuf, String)>,
+    /// The `sharp` knob of the samples' features (0: none; [`crate::features::sharp`]). The
+    /// targets do not depend on it (a cache serves any value): the features are computed at
+    /// every load.
+    pub sharp: usize,
 }
 
 /// The cached targets of a student data set, in two parts: the training renders (indices
@@ -250,7 +270,14 @@ pub fn student_data(
         (split(crate::capture::sequence::Split::Train), split(crate::capture::sequence::Split::Test));
     let heldout = if test_poses.is_empty() { 0 } else { opts.heldout };
     let shared = std::sync::Arc::new(Prepared::new(prepared.subject.clone(), prepared.spec.tier));
-    let mut vis = Renderer::new(shared.clone(), Knobs::default());
+    if opts.sharp > crate::features::sharp::MAX_SHARP {
+        return Err(NnError::data(format!(
+            "sharp: must be in 0..={}, got {}",
+            crate::features::sharp::MAX_SHARP,
+            opts.sharp
+        )));
+    }
+    let mut vis = Renderer::new(shared.clone(), Knobs { sharp: opts.sharp, ..Knobs::default() });
     let mut novis = Renderer::new(shared, Knobs { visibility: VisMode::Off, ..Knobs::default() });
     let [rows, cols] = prepared.spec.env;
     let pb = if opts.progress {
@@ -267,7 +294,8 @@ pub fn student_data(
     );
     let cameras = cap.manifest.cameras.iter().map(|c| c.camera().map_err(NnError::from)).collect::<Result<_, _>>()?;
     let targets = opts.cache.as_ref().map(|(_, key)| key.clone());
-    let mut data = StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras, targets };
+    let mut data =
+        StudentData { frames: HashMap::new(), samples: Vec::new(), heldout: 0, cameras, targets, sharp: opts.sharp };
     let mut colour = Vec::new();
     // Teacher texels are RGB; reference pixels RGBA (the image loss keeps the pixels where
     // the march's silhouette and the path tracer's agree).

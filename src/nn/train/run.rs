@@ -28,6 +28,11 @@ pub struct TrainOptions {
     /// no student fits (targets under a sun-like envmap that the physics base is far from)
     /// cannot take over a batch and Adam's moments. `None`: every sample at full weight.
     pub sample_cap: Option<f64>,
+    /// Start from these weights instead of fresh ones (a fine-tune: step 0 of this run's
+    /// schedule, Adam's moments fresh) when the run has no checkpoint yet; a checkpoint
+    /// resumes as always. They must be of the run's architecture; what they were trained on
+    /// (`NetSpec::sharp`) may differ.
+    pub init: Option<PathBuf>,
 }
 
 impl TrainOptions {
@@ -90,6 +95,15 @@ pub(super) fn resume(
     if ck.exists() {
         let bytes = std::fs::read(&ck).map_err(NnError::io(&ck))?;
         let (s, net) = weights::from_bytes(&bytes, &ck.display().to_string(), dev)?;
+        if (NetSpec { sharp: spec.sharp, ..s.clone() }) == *spec && s.sharp != spec.sharp {
+            return Err(NnError::Checkpoint {
+                path: ck.clone(),
+                msg: format!(
+                    "was trained on features with {} sharp lights, this run computes {}; remove it to start over",
+                    s.sharp, spec.sharp
+                ),
+            });
+        }
         if &s != spec {
             return Err(NnError::Checkpoint {
                 path: ck.clone(),
@@ -126,6 +140,16 @@ pub(super) fn resume(
             }
         };
         Ok((net, step, curve, optim))
+    } else if let Some(init) = &opts.init {
+        let bytes = std::fs::read(init).map_err(NnError::io(init))?;
+        let (s, net) = weights::from_bytes(&bytes, &init.display().to_string(), dev)?;
+        if (NetSpec { sharp: spec.sharp, ..s }) != *spec {
+            return Err(NnError::Checkpoint {
+                path: init.clone(),
+                msg: "init: these weights are of another architecture than the run's".into(),
+            });
+        }
+        Ok((net, 0, Curves::default(), fresh))
     } else {
         dev.seed(opts.seed);
         Ok((Net::new(spec, dev), 0, Curves::default(), fresh))

@@ -316,7 +316,13 @@ pub fn train_student(
 ) -> Result<crate::nn::student::Student, NnError> {
     use crate::nn::student::Student;
     let [rows, cols] = prepared.spec.env;
-    let spec = variant.spec(prepared.spec.uv_res, rows * cols);
+    let mut spec = variant.spec(prepared.spec.uv_res, rows * cols);
+    // The weights record the sharp lights of the features they learn from, so that every
+    // render with them computes the same (DRAM has no features; without visibility there
+    // is nothing to sharpen).
+    if variant.visibility() && spec.physics_base {
+        spec.sharp = data.sharp;
+    }
     let ad = dev.clone().autodiff();
     let (mut net, start, mut curve, mut optim) = resume(opts, &spec, &ad)?;
     let geoms = Geoms::new(prepared);
