@@ -438,10 +438,117 @@ fn sharp_lights_shadow_each_texel() {
         let mut want = Vec::new();
         relit::features::projection::project(&s.hands[i].coarse, &p.hands[i].table, &f, &mut want);
         let mut scratch = Vec::new();
-        relit::features::sharp::add_to_planes(&lights, &texels[k], &vis[k], eye, &mut scratch, &mut want);
+        let mat = p.hands[i].sharp_material();
+        relit::features::sharp::add_to_planes(&lights, &texels[k], &vis[k], eye, &mat, &mut scratch, &mut want);
         let got = r.uv_features(i);
         let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
         let scale = want.iter().fold(0.0f32, |a, b| a.max(b.abs()));
         assert!(worst <= 1e-6 * scale, "hand {k}: planes {worst} from the vertices' rest plus the texels' terms");
     }
+}
+
+/// The sharp cells are shaded by the path tracer's BRDF: a texel's terms, read back through
+/// the physics colour (albedo · d / π plus the lobe blend × E(μ, r)), are `reflect_cos` of
+/// each visible cell times its E ω, at one sample per cell and at 2×2 sub-cells (each with
+/// its share of the specular), for views from normal to grazing and three roughnesses; a
+/// hidden cell adds nothing.
+#[test]
+fn sharp_lights_shade_by_the_path_tracers_brdf() {
+    use relit::features::sharp::{texel_terms, SharpLights, SharpMaterial};
+    use relit::frame::tier::{physics_texel, reflected_lobe_weights};
+    use relit::subject::material::{reflect_cos, schlick, SpecularAlbedo};
+    let albedo_table = SpecularAlbedo::new(0.028);
+    let env = procedural::from_name("sky:elev=20,azim=30,size=2,sun=12,sky=0.2").unwrap();
+    let albedo = [0.56, 0.36, 0.28];
+    let nrm = Vec3A::new(0.1, 0.2, 1.0).normalize();
+    let p = Vec3A::new(0.01, -0.02, 0.03);
+    for ns in [1, 2] {
+        let (_, sg) = grid(&env, 0.0, ns);
+        let lights = SharpLights::new(&sg, 3);
+        let g = &lights.grid;
+        for rough in [0.15f32, 0.45, 0.8] {
+            let rs = vec![rough];
+            let mat = SharpMaterial { roughness: &rs, f0: 0.028, albedo: &albedo_table };
+            // Views from the normal through the sun's mirror direction out to grazing.
+            let sun = g.dirs[0];
+            let mirror = nrm * (2.0 * nrm.dot(sun)) - sun;
+            let tilt = (mirror - nrm * nrm.dot(mirror)).normalize();
+            for k in 0..12 {
+                let t = k as f32 / 11.0;
+                let wo = (nrm * (1.0 - 0.97 * t) + tilt * t).normalize();
+                let eye = p + wo * 0.4;
+                let mu = nrm.dot(wo);
+                for hidden in [None, Some(0)] {
+                    let f = texel_terms(g, p, nrm, eye, mu, rough, &mat, |j| Some(j) != hidden);
+                    let d = [f[0], f[1], f[2]];
+                    let s: [[f32; 3]; 3] = std::array::from_fn(|a| [f[3 + 3 * a], f[4 + 3 * a], f[5 + 3 * a]]);
+                    let got = physics_texel(albedo, d, s, reflected_lobe_weights(rough), albedo_table.at(mu, rough));
+                    let mut want = [0.0f64; 3];
+                    for (j, (&dir, w)) in g.dirs.iter().zip(&g.weight).enumerate() {
+                        if Some(j) == hidden {
+                            continue;
+                        }
+                        if ns == 1 {
+                            let r = reflect_cos(nrm, wo, dir, albedo, rough, 0.028);
+                            for c in 0..3 {
+                                want[c] += (w[c] * r[c]) as f64;
+                            }
+                        } else {
+                            // Diffuse from the cell's centroid, specular from its sub-cells.
+                            let c0 = nrm.dot(dir).max(0.0);
+                            let fd = (1.0 - schlick(0.028, c0)) * c0 / PI;
+                            for c in 0..3 {
+                                want[c] += (w[c] * albedo[c] * fd) as f64;
+                            }
+                            for q in 0..4 {
+                                let sd = g.sub_dirs[j * 4 + q];
+                                let sp = reflect_cos(nrm, wo, sd, [0.0; 3], rough, 0.028);
+                                for c in 0..3 {
+                                    want[c] += (w[c] * g.sub_share[j * 4 + q] * sp[c]) as f64;
+                                }
+                            }
+                        }
+                    }
+                    for c in 0..3 {
+                        let err = (got[c] as f64 - want[c]).abs();
+                        assert!(
+                            err <= 1e-4 * want[c].abs().max(1e-3),
+                            "ns {ns}, r {rough}, view {k}, hidden {hidden:?}, ch {c}: {} against reflect_cos {}",
+                            got[c],
+                            want[c]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    // Why the texels do not use the lobes: a sun seen in its mirror direction, from the
+    // normal and toward grazing, through the Phong lobes × E(μ, r) against the BRDF.
+    let (_, sg) = grid(&env, 0.0, 1);
+    let lights = SharpLights::new(&sg, 1);
+    let sun = lights.grid.dirs[0];
+    let perp = sun.cross(Vec3A::new(0.3, 0.9, 0.1)).normalize();
+    let rough = 0.45;
+    let rs = vec![rough];
+    let mat = SharpMaterial { roughness: &rs, f0: 0.028, albedo: &albedo_table };
+    let w = reflected_lobe_weights(rough);
+    let ratio = |deg: f32| {
+        let t = deg.to_radians();
+        let nrm = sun * t.cos() + perp * t.sin();
+        let wo = nrm * (2.0 * nrm.dot(sun)) - sun;
+        let (eye, mu) = (p + wo * 0.4, nrm.dot(wo));
+        let e = albedo_table.at(mu, rough);
+        let f = texel_terms(&lights.grid, p, nrm, eye, mu, rough, &mat, |_| true);
+        let posed = relit::subject::mesh::Posed { positions: vec![p], normals: vec![nrm] };
+        let mut lobes = Vec::new();
+        relit::features::shading::shade(&posed, &lights.grid, None, eye, &mut lobes);
+        let spec =
+            |f: &[f32]| physics_texel([0.0; 3], [0.0; 3], std::array::from_fn(|a| [0.0, f[4 + 3 * a], 0.0]), w, e)[1];
+        spec(&lobes[0]) / spec(&f)
+    };
+    let (head_on, grazing) = (ratio(0.0), ratio(80.0));
+    eprintln!("the lobes' highlight of a sun against GGX's: {head_on:.2}x head-on, {grazing:.2}x at 80°");
+    assert!((0.7..1.5).contains(&head_on), "head-on: the lobes give {head_on}x GGX's highlight");
+    assert!(grazing < 0.5, "at 80°: the lobes give {grazing}x GGX's highlight");
 }

@@ -216,7 +216,7 @@ fn gpu_features_match_the_renderer_frame() {
 
 /// The sharp lights on the device (`sharp.rs`, `sharp.wgsl`): the texel points traced toward
 /// the brightest cells against both hands by the visibility pass, shaded over those cells by
-/// the shading pass and added to the planes, for one and 2×2 specular sub-cells. The planes
+/// the path tracer's BRDF and added to the planes, for one and 2×2 specular sub-cells. The planes
 /// are the CPU's within f32 rounding, and not the planes without sharp lights.
 #[test]
 fn sharp_lights_on_the_device_match_the_cpu() {

@@ -9,13 +9,18 @@
 //! terms unchanged and in the same order) and are shaded at each covered texel instead: its
 //! point and normal interpolated over its coarse triangle ([`texel_points`]), its visibility
 //! traced toward each cell's energy centroid by the same projection tracer, against every
-//! hand of the scene ([`trace`]), and its terms (Eq. 8-9 for those cells alone) added to the
-//! UV planes. The view-cosine plane is the vertices' either way.
+//! hand of the scene ([`trace`]), and its terms added to the UV planes by the path tracer's
+//! BRDF ([`texel_terms`]), in the planes' units: the physics colour of those terms is
+//! `reflect_cos` of each cell. The Phong lobes of Eq. 9 stay the vertices' (the many dim
+//! cells, where a lobe's shape matters little); a sun is where they fail: toward grazing
+//! views E(μ, r) × lobe gives its highlight a sixth to a third of GGX's strength, and 45°
+//! off the mirror direction a tenth. The view-cosine plane is the vertices' either way.
 
-use super::shading::{shade, ShadingGrid};
+use super::shading::ShadingGrid;
 use super::visibility::{Facing, HandRays, Tracer, VertexDedup, VisDirections, Visibility};
-use super::{CHANNELS, PLANES};
+use super::{CHANNELS, VIEW_COS};
 use crate::subject::atlas::{TexelTable, NO_TRIANGLE};
+use crate::subject::material::{ggx_capped, schlick, SpecularAlbedo, SPECULAR_CAP};
 use crate::subject::mesh::{Mesh, Posed};
 use glam::Vec3A;
 
@@ -132,22 +137,109 @@ pub fn trace(
     rays
 }
 
+/// What the sharp texels are shaded with: the skin's GGX roughness per texel (the physics
+/// colour's, `HandTier::roughness`), its F0, and the table of its capped lobe's directional
+/// albedo E(μ, r) that the physics colour scales the lobe planes by.
+#[derive(Clone, Copy)]
+pub struct SharpMaterial<'a> {
+    pub roughness: &'a [f32],
+    pub f0: f32,
+    pub albedo: &'a SpecularAlbedo,
+}
+
+/// The sharp cells' terms at one texel, in the planes' units, by the path tracer's BRDF
+/// ([`reflect_cos`](crate::subject::material::reflect_cos)) rather than by the Phong lobes of
+/// Eq. 9, whose split product E(μ, r) × lobe a bright cell shows up (module docs).
+///
+/// - Diffuse: Σ E ω (1 − F(n·l)) n·l, so that `albedo · d / π` is the BRDF's diffuse term.
+/// - Specular: Σ E ω f_s(n, v, l) n·l (capped as the path tracer caps it; at the cell's
+///   sub-cells, each with its share, where the grid has them), divided by E(`mu`, r) and added
+///   to each of the three lobe planes alike: the physics colour blends the lobes with weights
+///   that sum to one and scales the blend by E(μ, r), which gives the BRDF's term back.
+///
+/// `mu` is the texel's view-cosine plane (the vertices', which the physics colour reads),
+/// `visible(j)` whether sharp cell j reaches the texel.
+#[allow(clippy::too_many_arguments)]
+pub fn texel_terms(
+    grid: &ShadingGrid,
+    p: Vec3A,
+    nrm: Vec3A,
+    eye: Vec3A,
+    mu: f32,
+    roughness: f32,
+    mat: &SharpMaterial,
+    visible: impl Fn(usize) -> bool,
+) -> [f32; CHANNELS] {
+    let mut f = [0.0f32; CHANNELS];
+    if nrm == Vec3A::ZERO {
+        return f;
+    }
+    let v = (eye - p).normalize_or(nrm);
+    let ns2 = if grid.sub_dirs.is_empty() { 0 } else { grid.ns * grid.ns };
+    let spec = |l: Vec3A| {
+        let c = nrm.dot(l);
+        if c <= 0.0 {
+            return 0.0;
+        }
+        ggx_capped(nrm, v, l, roughness, mat.f0, Some(SPECULAR_CAP)) * c
+    };
+    let (mut d, mut s) = ([0.0f32; 3], [0.0f32; 3]);
+    for (j, (&dir, w)) in grid.dirs.iter().zip(&grid.weight).enumerate() {
+        if !visible(j) {
+            continue;
+        }
+        let c = nrm.dot(dir);
+        if c > 0.0 {
+            let fd = (1.0 - schlick(mat.f0, c)) * c;
+            for ch in 0..3 {
+                d[ch] += w[ch] * fd;
+            }
+        }
+        let fs = if ns2 <= 1 {
+            spec(dir)
+        } else {
+            let subs = &grid.sub_dirs[j * ns2..(j + 1) * ns2];
+            let shares = &grid.sub_share[j * ns2..(j + 1) * ns2];
+            subs.iter().zip(shares).map(|(&sd, &share)| share * spec(sd)).sum()
+        };
+        for ch in 0..3 {
+            s[ch] += w[ch] * fs;
+        }
+    }
+    let e = mat.albedo.at(mu, roughness).max(1e-6);
+    f[..3].copy_from_slice(&d);
+    for a in 0..3 {
+        for ch in 0..3 {
+            f[3 + 3 * a + ch] = s[ch] / e;
+        }
+    }
+    f
+}
+
 /// Add the sharp lights' terms at every texel to a hand's UV planes (channels-first, `PLANES`
-/// planes of `texels.positions.len()` texels): the light channels of [`shade`] over the sharp
-/// cells alone, at the texels' points and normals, with their traced bits. `scratch` holds
-/// the per-texel features between calls.
+/// planes of `texels.positions.len()` texels): [`texel_terms`] over the sharp cells alone, at
+/// the texels' points and normals, with their traced bits and the view-cosine plane already
+/// in `planes`. `scratch` holds the per-texel terms between calls.
 pub fn add_to_planes(
     lights: &SharpLights,
     texels: &Posed,
     vis: &Visibility,
     eye: Vec3A,
-    scratch: &mut Vec<[f32; PLANES]>,
+    mat: &SharpMaterial,
+    scratch: &mut Vec<[f32; CHANNELS]>,
     planes: &mut [f32],
 ) {
+    use rayon::prelude::*;
     let n = texels.positions.len();
-    shade(texels, &lights.grid, Some((vis, &lights.dirs)), eye, scratch);
+    let mu = &planes[VIEW_COS * n..(VIEW_COS + 1) * n];
+    let of_cell = &lights.dirs.of_cell;
+    scratch.clear();
+    scratch.par_extend((0..n).into_par_iter().map(|t| {
+        let (p, nrm) = (texels.positions[t], texels.normals[t]);
+        texel_terms(&lights.grid, p, nrm, eye, mu[t], mat.roughness[t], mat, |j| vis.get(t, of_cell[j] as usize))
+    }));
     for (t, f) in scratch.iter().enumerate() {
-        for (c, v) in f[..CHANNELS].iter().enumerate() {
+        for (c, v) in f.iter().enumerate() {
             planes[c * n + t] += v;
         }
     }

@@ -30,7 +30,7 @@ struct HandScratch {
     /// The sharp lights' pass ([`Op::Sharp`]): texel points, their bits, their features.
     texels: Posed,
     texel_vis: Visibility,
-    texel_features: Vec<[f32; PLANES]>,
+    texel_features: Vec<[f32; crate::features::CHANNELS]>,
 }
 
 /// Execute an [`Op::Trace`] on the CPU: the visibility of the scene's hands (prepared
@@ -205,11 +205,14 @@ impl Renderer {
                     let s6 = Instant::now();
                     for &i in &plan.idx {
                         let sc = &mut self.scratch[i];
+                        let ht = &self.prepared.hands[i];
+                        let mat = ht.sharp_material();
                         sharp::add_to_planes(
                             lights,
                             &sc.texels,
                             &sc.texel_vis,
                             *eye,
+                            &mat,
                             &mut sc.texel_features,
                             &mut sc.uv,
                         );

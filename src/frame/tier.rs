@@ -85,6 +85,13 @@ pub fn lobe_blend(alpha: f32) -> [f32; 3] {
     }
 }
 
+impl HandTier {
+    /// What the sharp lights shade this hand's texels with ([`crate::features::sharp`]).
+    pub fn sharp_material(&self) -> crate::features::sharp::SharpMaterial<'_> {
+        crate::features::sharp::SharpMaterial { roughness: &self.roughness, f0: self.f0, albedo: &self.specular_albedo }
+    }
+}
+
 impl Prepared {
     pub fn new(subject: Arc<Subject>, tier: Tier) -> Prepared {
         Prepared::with_spec(subject, tier.spec())

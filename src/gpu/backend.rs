@@ -184,9 +184,8 @@ impl GpuHand {
             let vis_pass = VisPass::new(gpu, &k.visibility, bins, &positions, &normals, &ht.dedup.dup_of, &vis);
             let project = ProjectPass::new(gpu, &k.projection, mesh, &ht.table, &shade.features);
             let colour = ColourPass::new(gpu, &k.physics_colour, ht, &project.planes);
-            let texels = ht.table.res * ht.table.res;
-            let kernels = (&k.visibility, &k.shading, &k.sharp);
-            let sharp = SharpPass::new(gpu, kernels, sharp_bins, texels, MAX_SUB_PER_CELL, &project.planes);
+            let kernels = (&k.visibility, &k.sharp);
+            let sharp = SharpPass::new(gpu, kernels, sharp_bins, ht, MAX_SUB_PER_CELL, &project.planes);
             GpuHand {
                 hand,
                 vertices,
@@ -323,7 +322,7 @@ impl GpuHand {
             HandPass::Visibility => self.vis_pass.record(&k.visibility, p),
             HandPass::Shading => self.shade.record(&k.shading, p),
             HandPass::Projection => self.project.record(&k.projection, p),
-            HandPass::Sharp => self.sharp.record((&k.visibility, &k.shading, &k.sharp), p),
+            HandPass::Sharp => self.sharp.record((&k.visibility, &k.sharp), p),
             HandPass::Colour => self.colour.record(&k.physics_colour, p),
         };
         let stages = HandPass::ALL.into_iter().filter(|&p| self.due(p));

@@ -1,13 +1,13 @@
 //! The sharp lights on the device ([`crate::features::sharp`], the `sharp` knob): per hand,
 //! its texel points (interpolated on the CPU, as the CPU backend does, and uploaded) traced
-//! toward the sharp lights by the visibility pass against the frame's sharp bins, shaded over
-//! the sharp cells alone by the shading pass, and added to the UV planes (`sharp.wgsl`).
+//! toward the sharp lights by the visibility pass against the frame's sharp bins, then shaded
+//! by the path tracer's BRDF over the sharp cells and added to the UV planes (`sharp.wgsl`).
 
-use super::shading::{ShadeCell, ShadePass};
+use super::shading::ShadeCell;
 use super::visibility::{SceneBins, VisPass};
 use super::{groups, Gpu, GpuError, Kernel};
 use crate::features::sharp::{SharpLights, MAX_SHARP};
-use crate::features::PLANES;
+use crate::frame::HandTier;
 use crate::subject::mesh::Posed;
 use glam::Vec3A;
 
@@ -15,37 +15,44 @@ use glam::Vec3A;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SharpParams {
+    pub eye: [f32; 4],
     pub texels: u32,
+    pub cells: u32,
+    pub ns: u32,
+    pub vis_words: u32,
+    pub f0: f32,
     pub pad: [u32; 3],
 }
+const _: () = assert!(std::mem::size_of::<SharpParams>() == 48);
 
 /// One hand's sharp-light passes over its texels.
 pub struct SharpPass {
     pub texels: usize,
+    f0: f32,
     positions: wgpu::Buffer,
     normals: wgpu::Buffer,
     cells: wgpu::Buffer,
     sub_dirs: wgpu::Buffer,
     pub vis: wgpu::Buffer,
     vis_pass: VisPass,
-    pub shade: ShadePass,
+    params: wgpu::Buffer,
     bind: wgpu::BindGroup,
     staging: Vec<[f32; 4]>,
     cell_buf: Vec<ShadeCell>,
 }
 
 impl SharpPass {
-    /// Buffers for `texels` texels whose terms go into `planes` (the projection pass's).
-    #[allow(clippy::too_many_arguments)]
+    /// Buffers for the texels of `ht` whose terms go into `planes` (the projection pass's).
     pub fn new(
         gpu: &Gpu,
-        kernels: (&Kernel, &Kernel, &Kernel),
+        kernels: (&Kernel, &Kernel),
         bins: &SceneBins,
-        texels: usize,
+        ht: &HandTier,
         max_sub: usize,
         planes: &wgpu::Buffer,
     ) -> SharpPass {
-        let (visibility, shading, add) = kernels;
+        let (visibility, shade) = kernels;
+        let texels = ht.table.res * ht.table.res;
         let positions = gpu.storage("texel points", (texels * 16) as u64);
         let normals = gpu.storage("texel normals", (texels * 16) as u64);
         let cells = gpu.storage("sharp cells", (MAX_SHARP * 32) as u64);
@@ -54,18 +61,20 @@ impl SharpPass {
         let vis = gpu.storage("texel visibility", (texels * 2 * 4) as u64);
         let identity: Vec<u32> = (0..texels as u32).collect();
         let vis_pass = VisPass::new(gpu, visibility, bins, &positions, &normals, &identity, &vis);
-        let shade = ShadePass::new(gpu, shading, texels, &positions, &normals, &cells, &sub_dirs, &vis);
-        let params = gpu.uniform("sharp params", &SharpParams { texels: texels as u32, pad: [0; 3] });
-        let bind = add.bind(gpu, &[&params, &shade.features, planes]);
+        let params = gpu.storage_uniform("sharp params", std::mem::size_of::<SharpParams>() as u64);
+        let roughness = gpu.upload("texel roughness", &ht.roughness);
+        let lut = gpu.upload("specular albedo", ht.specular_albedo.table());
+        let bind = shade.bind(gpu, &[&params, &positions, &normals, &cells, &sub_dirs, &vis, &roughness, &lut, planes]);
         SharpPass {
             texels,
+            f0: ht.f0,
             positions,
             normals,
             cells,
             sub_dirs,
             vis,
             vis_pass,
-            shade,
+            params,
             bind,
             staging: Vec::new(),
             cell_buf: Vec::new(),
@@ -99,27 +108,30 @@ impl SharpPass {
         }
         super::shading::cells(&lights.grid, Some(&lights.dirs), &mut self.cell_buf);
         gpu.queue.write_buffer(&self.cells, 0, bytemuck::cast_slice(&self.cell_buf));
-        if lights.grid.ns > 1 {
+        let ns = if lights.grid.sub_dirs.is_empty() { 1 } else { lights.grid.ns };
+        if ns > 1 {
             let sub = super::shading::sub_dirs(&lights.grid);
             gpu.queue.write_buffer(&self.sub_dirs, 0, bytemuck::cast_slice(&sub));
         }
         self.vis_pass.set(gpu, bins, eps);
-        let words = self.vis_pass.stride;
-        self.shade.set_params(gpu, &super::shading::params(&lights.grid, words, eye, self.texels));
+        let p = SharpParams {
+            eye: [eye.x, eye.y, eye.z, 0.0],
+            texels: self.texels as u32,
+            cells: lights.grid.dirs.len() as u32,
+            ns: ns as u32,
+            vis_words: self.vis_pass.stride as u32,
+            f0: self.f0,
+            pad: [0; 3],
+        };
+        gpu.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
         Ok(())
     }
 
-    /// Record the trace, the shading over the sharp cells and the addition to the planes.
-    pub fn record(&self, kernels: (&Kernel, &Kernel, &Kernel), pass: &mut wgpu::ComputePass<'_>) {
-        let (visibility, shading, add) = kernels;
+    /// Record the trace, then the shading over the sharp cells into the planes.
+    pub fn record(&self, kernels: (&Kernel, &Kernel), pass: &mut wgpu::ComputePass<'_>) {
+        let (visibility, shade) = kernels;
         self.vis_pass.record(visibility, pass);
-        self.shade.record(shading, pass);
-        add.dispatch(pass, &self.bind, groups(self.texels, 64));
-    }
-
-    /// The texels' features over the sharp cells (tests).
-    pub fn read_features(&self, gpu: &Gpu) -> Result<Vec<[f32; PLANES]>, GpuError> {
-        gpu.read(&self.shade.features, self.texels)
+        shade.dispatch(pass, &self.bind, groups(self.texels, 64));
     }
 }
 
