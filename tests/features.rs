@@ -468,7 +468,7 @@ fn sharp_lights_shade_by_the_path_tracers_brdf() {
         let g = &lights.grid;
         for rough in [0.15f32, 0.45, 0.8] {
             let rs = vec![rough];
-            let mat = SharpMaterial { roughness: &rs, f0: 0.028, albedo: &albedo_table };
+            let mat = SharpMaterial { roughness: &rs, lobe_roughness: &rs, f0: 0.028, albedo: &albedo_table };
             // Views from the normal through the sun's mirror direction out to grazing.
             let sun = g.dirs[0];
             let mirror = nrm * (2.0 * nrm.dot(sun)) - sun;
@@ -479,7 +479,7 @@ fn sharp_lights_shade_by_the_path_tracers_brdf() {
                 let eye = p + wo * 0.4;
                 let mu = nrm.dot(wo);
                 for hidden in [None, Some(0)] {
-                    let f = texel_terms(g, p, nrm, eye, mu, rough, &mat, |j| Some(j) != hidden);
+                    let f = texel_terms(g, p, nrm, eye, mu, (rough, rough), &mat, |j| Some(j) != hidden);
                     let d = [f[0], f[1], f[2]];
                     let s: [[f32; 3]; 3] = std::array::from_fn(|a| [f[3 + 3 * a], f[4 + 3 * a], f[5 + 3 * a]]);
                     let got = physics_texel(albedo, d, s, reflected_lobe_weights(rough), albedo_table.at(mu, rough));
@@ -531,7 +531,7 @@ fn sharp_lights_shade_by_the_path_tracers_brdf() {
     let perp = sun.cross(Vec3A::new(0.3, 0.9, 0.1)).normalize();
     let rough = 0.45;
     let rs = vec![rough];
-    let mat = SharpMaterial { roughness: &rs, f0: 0.028, albedo: &albedo_table };
+    let mat = SharpMaterial { roughness: &rs, lobe_roughness: &rs, f0: 0.028, albedo: &albedo_table };
     let w = reflected_lobe_weights(rough);
     let ratio = |deg: f32| {
         let t = deg.to_radians();
@@ -539,7 +539,7 @@ fn sharp_lights_shade_by_the_path_tracers_brdf() {
         let wo = nrm * (2.0 * nrm.dot(sun)) - sun;
         let (eye, mu) = (p + wo * 0.4, nrm.dot(wo));
         let e = albedo_table.at(mu, rough);
-        let f = texel_terms(&lights.grid, p, nrm, eye, mu, rough, &mat, |_| true);
+        let f = texel_terms(&lights.grid, p, nrm, eye, mu, (rough, rough), &mat, |_| true);
         let posed = relit::subject::mesh::Posed { positions: vec![p], normals: vec![nrm] };
         let mut lobes = Vec::new();
         relit::features::shading::shade(&posed, &lights.grid, None, eye, &mut lobes);

@@ -138,11 +138,14 @@ pub fn trace(
 }
 
 /// What the sharp texels are shaded with: the skin's GGX roughness per texel (the physics
-/// colour's, `HandTier::roughness`), its F0, and the table of its capped lobe's directional
-/// albedo E(μ, r) that the physics colour scales the lobe planes by.
+/// colour's, `HandTier::roughness`, which E(μ, r) is read at), the same widened by the
+/// texel's normal spread (`HandTier::lobe_roughness`, the teacher's base's, which the GGX
+/// lobe is evaluated at), its F0, and the table of its capped lobe's directional albedo
+/// E(μ, r) that the physics colour scales the lobe planes by.
 #[derive(Clone, Copy)]
 pub struct SharpMaterial<'a> {
     pub roughness: &'a [f32],
+    pub lobe_roughness: &'a [f32],
     pub f0: f32,
     pub albedo: &'a SpecularAlbedo,
 }
@@ -158,7 +161,9 @@ pub struct SharpMaterial<'a> {
 ///   that sum to one and scales the blend by E(μ, r), which gives the BRDF's term back.
 ///
 /// `mu` is the texel's view-cosine plane (the vertices', which the physics colour reads),
-/// `visible(j)` whether sharp cell j reaches the texel.
+/// `roughness` the texel's (E(μ, r) is read at it, as the physics colour reads it) and
+/// `lobe_roughness` its footprint-widened one (the GGX lobe's), `visible(j)` whether sharp
+/// cell j reaches the texel.
 #[allow(clippy::too_many_arguments)]
 pub fn texel_terms(
     grid: &ShadingGrid,
@@ -166,7 +171,7 @@ pub fn texel_terms(
     nrm: Vec3A,
     eye: Vec3A,
     mu: f32,
-    roughness: f32,
+    (roughness, lobe_roughness): (f32, f32),
     mat: &SharpMaterial,
     visible: impl Fn(usize) -> bool,
 ) -> [f32; CHANNELS] {
@@ -181,7 +186,7 @@ pub fn texel_terms(
         if c <= 0.0 {
             return 0.0;
         }
-        ggx_capped(nrm, v, l, roughness, mat.f0, Some(SPECULAR_CAP)) * c
+        ggx_capped(nrm, v, l, lobe_roughness, mat.f0, Some(SPECULAR_CAP)) * c
     };
     let (mut d, mut s) = ([0.0f32; 3], [0.0f32; 3]);
     for (j, (&dir, w)) in grid.dirs.iter().zip(&grid.weight).enumerate() {
@@ -236,7 +241,8 @@ pub fn add_to_planes(
     scratch.clear();
     scratch.par_extend((0..n).into_par_iter().map(|t| {
         let (p, nrm) = (texels.positions[t], texels.normals[t]);
-        texel_terms(&lights.grid, p, nrm, eye, mu[t], mat.roughness[t], mat, |j| vis.get(t, of_cell[j] as usize))
+        let r = (mat.roughness[t], mat.lobe_roughness[t]);
+        texel_terms(&lights.grid, p, nrm, eye, mu[t], r, mat, |j| vis.get(t, of_cell[j] as usize))
     }));
     for (t, f) in scratch.iter().enumerate() {
         for (c, v) in f.iter().enumerate() {

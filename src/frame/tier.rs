@@ -36,6 +36,12 @@ pub struct HandTier {
     pub specular_albedo: Arc<SpecularAlbedo>,
     /// Per texel: the GGX roughness; and the material's F0 (the teacher's physics base).
     pub roughness: Vec<f32>,
+    /// Per texel: the roughness widened by how far the coarse mesh's normal turns across the
+    /// texel ([`footprint_roughness`](crate::subject::material::footprint_roughness)), what a
+    /// lobe shaded at one texel's normal uses (the teacher's base, the sharp lights): a texel
+    /// whose centre mirrors a compact light would otherwise take a nail's glint at full
+    /// strength where its square reflects a fraction of it.
+    pub lobe_roughness: Vec<f32>,
     pub f0: f32,
     /// Visibility ray offset (metres).
     pub eps: f32,
@@ -88,7 +94,12 @@ pub fn lobe_blend(alpha: f32) -> [f32; 3] {
 impl HandTier {
     /// What the sharp lights shade this hand's texels with ([`crate::features::sharp`]).
     pub fn sharp_material(&self) -> crate::features::sharp::SharpMaterial<'_> {
-        crate::features::sharp::SharpMaterial { roughness: &self.roughness, f0: self.f0, albedo: &self.specular_albedo }
+        crate::features::sharp::SharpMaterial {
+            roughness: &self.roughness,
+            lobe_roughness: &self.lobe_roughness,
+            f0: self.f0,
+            albedo: &self.specular_albedo,
+        }
     }
 }
 
@@ -123,6 +134,12 @@ impl Prepared {
                         roughness.push(rough);
                     }
                 }
+                let lobe_roughness = table
+                    .normal_spread(&h.coarse)
+                    .iter()
+                    .zip(&roughness)
+                    .map(|(&s, &r)| crate::subject::material::footprint_roughness(r, s))
+                    .collect();
                 HandTier {
                     side: h.side(),
                     table,
@@ -135,6 +152,7 @@ impl Prepared {
                     spec_weight,
                     specular_albedo: albedo_table(h.material.f0),
                     roughness,
+                    lobe_roughness,
                     f0: h.material.f0,
                     eps: visibility::EPS_REL * h.skeleton.length(),
                 }

@@ -62,7 +62,9 @@ impl SharpPass {
         let identity: Vec<u32> = (0..texels as u32).collect();
         let vis_pass = VisPass::new(gpu, visibility, bins, &positions, &normals, &identity, &vis);
         let params = gpu.storage_uniform("sharp params", std::mem::size_of::<SharpParams>() as u64);
-        let roughness = gpu.upload("texel roughness", &ht.roughness);
+        // Per texel: the roughness E(μ, r) is read at, then the lobe's (footprint-widened).
+        let roughness: Vec<f32> = ht.roughness.iter().zip(&ht.lobe_roughness).flat_map(|(&r, &l)| [r, l]).collect();
+        let roughness = gpu.upload("texel roughness", &roughness);
         let lut = gpu.upload("specular albedo", ht.specular_albedo.table());
         let bind = shade.bind(gpu, &[&params, &positions, &normals, &cells, &sub_dirs, &vis, &roughness, &lut, planes]);
         SharpPass {

@@ -31,6 +31,7 @@ struct Cell {
 @group(0) @binding(3) var<storage, read> cells: array<Cell>;
 @group(0) @binding(4) var<storage, read> sub_dirs: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> vis: array<u32>;
+// Per texel, two values: the roughness E(μ, r) is read at, then the lobe's.
 @group(0) @binding(6) var<storage, read> roughness: array<f32>;
 // E(μ, r), `subject::material::SpecularAlbedo`'s table: [r][μ], ALBEDO_RES² entries.
 @group(0) @binding(7) var<storage, read> lut: array<f32>;
@@ -115,7 +116,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
     if l2 > 0.0 && l2 < 3.0e38 {
         v = e * (1.0 / sqrt(l2));
     }
-    let r = roughness[t];
+    // The roughness E(μ, r) is read at (the physics colour's), and the lobe's: widened by
+    // the texel's normal spread, as the teacher's base.
+    let r = roughness[2u * t];
+    let rl = roughness[2u * t + 1u];
     let f0 = params.f0;
     let ns2 = params.ns * params.ns;
     var d = vec3<f32>(0.0);
@@ -138,10 +142,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n
             for (var k = 0u; k < ns2; k++) {
                 // xyz: the sub-cell's energy centroid; w: its share of the cell's light.
                 let sub = sub_dirs[m * ns2 + k];
-                fs += sub.w * lobe_cos(nrm, v, sub.xyz, r, f0);
+                fs += sub.w * lobe_cos(nrm, v, sub.xyz, rl, f0);
             }
         } else {
-            fs = lobe_cos(nrm, v, dir, r, f0);
+            fs = lobe_cos(nrm, v, dir, rl, f0);
         }
         s += w * fs;
     }

@@ -159,13 +159,7 @@ impl TexelGeom {
             specular_albedo: ht.specular_albedo.clone(),
             roughness: ht.roughness.clone(),
             f0: ht.f0,
-            base_roughness: ht
-                .table
-                .normal_spread(mesh)
-                .iter()
-                .zip(&ht.roughness)
-                .map(|(&s, &r)| crate::subject::material::footprint_roughness(r, s))
-                .collect(),
+            base_roughness: ht.lobe_roughness.clone(),
         }
     }
 }
