@@ -533,7 +533,8 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         net: from_net,
         dev: dev(),
     };
-    let at_init = relit::nn::train::heldout_losses(&p, &sharp, &from).unwrap().texel;
+    let at_init =
+        relit::nn::train::heldout_losses(&p, &sharp, &from).unwrap().texel.expect("teacher targets have a texel loss");
     let text = std::fs::read_to_string(init.path(".heldout.csv")).unwrap();
     let h0: f64 = text.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
     assert!((h0 - at_init).abs() <= 1e-4 * at_init, "first held-out point {h0:.6e}, the init weights' {at_init:.6e}");
@@ -740,7 +741,10 @@ fn teacher_and_student_learn_and_are_scale_equivariant() {
         assert!(mixed.frames.contains_key(&s.frame), "every sample's scene is in the set");
     }
     let o = relit::nn::train::TrainOptions { steps: 4, name: "student_mixed".into(), ..opts.clone() };
-    relit::nn::train::train_student(&p, &mixed, Variant::Ours, LossSpace::Texel, &o, &dev()).unwrap();
+    let s = relit::nn::train::train_student(&p, &mixed, Variant::Ours, LossSpace::Texel, &o, &dev()).unwrap();
+    // Held out on path-traced images: an image loss, and no texel loss to report.
+    let h = relit::nn::train::heldout_losses(&p, &mixed, &s).unwrap();
+    assert!(h.texel.is_none() && h.seen.is_none() && h.image.is_finite() && h.image > 0.0, "{h:?}");
     let text = std::fs::read_to_string(o.path(".heldout.csv")).unwrap();
     let held_loss: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
     assert!(!held_loss.is_empty() && held_loss.iter().all(|l| l.is_finite() && *l > 0.0));

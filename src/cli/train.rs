@@ -299,20 +299,26 @@ fn run_train_student(
                 crate::encode::write_atomic(&path, csv.as_bytes())?;
                 eprintln!("wrote {}", path.display());
             }
-            say!(
-                "{}: held-out loss (texel / seen texels / image): physics {:.4e} / {:.4e} / {:.4e}, trained \
-                 {:.4e} / {:.4e} / {:.4e} ({:.2}x / {:.2}x / {:.2}x physics)",
-                v.name(),
-                p.texel,
-                p.seen,
-                p.image,
-                t.texel,
-                t.seen,
-                t.image,
-                t.texel / p.texel,
-                t.seen / p.seen,
-                t.image / p.image
-            );
+            match (p.texel.zip(t.texel), p.seen.zip(t.seen)) {
+                (Some((pt, tt)), Some((ps, ts))) => say!(
+                    "{}: held-out loss (texel / seen texels / image): physics {pt:.4e} / {ps:.4e} / {:.4e}, \
+                     trained {tt:.4e} / {ts:.4e} / {:.4e} ({:.2}x / {:.2}x / {:.2}x physics)",
+                    v.name(),
+                    p.image,
+                    t.image,
+                    tt / pt,
+                    ts / ps,
+                    t.image / p.image
+                ),
+                // Reference held-out samples are images: there is no texel loss to report.
+                _ => say!(
+                    "{}: held-out image loss against the path tracer: physics {:.4e}, trained {:.4e} ({:.2}x physics)",
+                    v.name(),
+                    p.image,
+                    t.image,
+                    t.image / p.image
+                ),
+            }
         }
     }
     Ok(())

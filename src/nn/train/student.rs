@@ -266,11 +266,12 @@ pub fn sample_losses_csv(
     csv
 }
 
-/// A student's held-out loss in each space (texel ones NaN for reference targets).
+/// A student's held-out loss in each space; the texel spaces are None for reference targets
+/// (images only: there are no target texels to compare).
 #[derive(Clone, Copy, Debug)]
 pub struct HeldOut {
-    pub texel: f64,
-    pub seen: f64,
+    pub texel: Option<f64>,
+    pub seen: Option<f64>,
     pub image: f64,
 }
 
@@ -288,13 +289,8 @@ pub fn heldout_losses(
     }
     let geoms = Geoms::new(prepared);
     let mut views = HashMap::new();
-    let mut texel = |space| {
-        if held[0].image.is_empty() {
-            mean_loss(prepared, data, &geoms, student, &held, space, &mut views)
-        } else {
-            f64::NAN // reference targets are images only
-        }
-    };
+    let mut texel =
+        |space| held[0].image.is_empty().then(|| mean_loss(prepared, data, &geoms, student, &held, space, &mut views));
     let (t, seen) = (texel(LossSpace::Texel), texel(LossSpace::Seen));
     Ok(HeldOut {
         texel: t,
